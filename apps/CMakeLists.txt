@@ -1,0 +1,1 @@
+# apps/: command-line programs and the allocating file loaders (mapfix::io).

@@ -1,0 +1,1 @@
+# bench/: latency and allocation benchmarks against ViSP and OpenCV.

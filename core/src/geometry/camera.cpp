@@ -1,0 +1,85 @@
+#include "mapfix/geometry/camera.hpp"
+
+#include <cmath>
+
+namespace mapfix {
+
+bool Intrinsics::isValid() const {
+  const double v[] = {fx, fy, cx, cy, distortion.k1, distortion.k2, distortion.k3, distortion.p1, distortion.p2};
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return fx > 0 && fy > 0 && width > 0 && height > 0;
+}
+
+Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const {
+  const Distortion& d = k_.distortion;
+  const double x = n.x(), y = n.y();
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
+  return {x * radial + 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x),
+          y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y};
+}
+
+// Jacobian of distort() at n, for the Newton polish of the inverse.
+static Eigen::Matrix2d distortJacobian(const Distortion& d, const Eigen::Vector2d& n) {
+  const double x = n.x(), y = n.y();
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
+  const double dradial_dr2 = d.k1 + r2 * (2.0 * d.k2 + 3.0 * r2 * d.k3);
+  Eigen::Matrix2d j;
+  j(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * d.p1 * y + 6.0 * d.p2 * x;
+  j(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
+  j(1, 0) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
+  j(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * d.p1 * y + 2.0 * d.p2 * x;
+  return j;
+}
+
+bool Camera::undistort(const Eigen::Vector2d& distorted, Eigen::Vector2d* undistorted) const {
+  if (k_.distortion.isZero()) {
+    *undistorted = distorted;
+    return true;
+  }
+  // Newton on f(n) = distort(n) - distorted, started at the distorted point; 1e-3 px at f = 1000
+  // is 1e-6 in normalized units, so iterate to 1e-10 to be well inside it.
+  Eigen::Vector2d n = distorted;
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector2d r = distort(n) - distorted;
+    if (r.squaredNorm() < 1e-20) {
+      *undistorted = n;
+      return true;
+    }
+    const Eigen::Matrix2d j = distortJacobian(k_.distortion, n);
+    const double det = j.determinant();
+    if (!(std::abs(det) > 1e-12)) break;
+    n -= j.inverse() * r;
+    if (!n.allFinite()) break;
+  }
+  *undistorted = n;
+  return (distort(n) - distorted).squaredNorm() < 1e-16;
+}
+
+Eigen::Vector2d Camera::normalizedToPixel(const Eigen::Vector2d& n) const {
+  const Eigen::Vector2d d = k_.distortion.isZero() ? n : distort(n);
+  return {k_.fx * d.x() + k_.cx, k_.fy * d.y() + k_.cy};
+}
+
+Eigen::Vector2d Camera::pixelToNormalized(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d d((uv.x() - k_.cx) / k_.fx, (uv.y() - k_.cy) / k_.fy);
+  Eigen::Vector2d n;
+  (void)undistort(d, &n);
+  return n;
+}
+
+bool Camera::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv, double min_z) const {
+  if (!(p.z() > min_z)) return false;
+  *uv = normalizedToPixel(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  return true;
+}
+
+Eigen::Vector3d Camera::unproject(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d n = pixelToNormalized(uv);
+  return {n.x(), n.y(), 1.0};
+}
+
+}  // namespace mapfix

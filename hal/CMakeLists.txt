@@ -1,0 +1,1 @@
+# hal/: devices (camera, GPIO, UART, MAVLink, clock).
