@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${MAPFIX_JOBS:-$(nproc)}
 
-scripts/deps.sh build io data hal cross fuzz node
+scripts/deps.sh build io data hal cross fuzz
 
 run_preset() {
   local preset=$1

@@ -1,0 +1,15 @@
+# libFuzzer targets: tests/fuzz/fuzz_<name>.cpp, each with a seed corpus in tests/fuzz/corpus/<name>/.
+# Built by the `fuzz` preset (clang); scripts/fuzz.sh runs each for a bounded time.
+file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(_src ${_fuzzers})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_compile_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${_name} PRIVATE mapfix::core mapfix_warnings)
+  foreach(_lib mapfix_io mapfix_hal)
+    if(TARGET ${_lib})
+      target_link_libraries(${_name} PRIVATE ${_lib})
+    endif()
+  endforeach()
+endforeach()
