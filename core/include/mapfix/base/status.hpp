@@ -43,17 +43,17 @@ constexpr bool ok(Status s) { return s == Status::kOk; }
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(const T& value) : status_(Status::kOk) { new (&storage_) T(value); }  // NOLINT: implicit by design
-  Result(T&& value) : status_(Status::kOk) { new (&storage_) T(std::move(value)); }  // NOLINT
+  Result(const T& value) : status_(Status::kOk) { new (&value_) T(value); }  // NOLINT: implicit by design
+  Result(T&& value) : status_(Status::kOk) { new (&value_) T(std::move(value)); }  // NOLINT
   Result(Status error) : status_(error == Status::kOk ? Status::kInvalidArgument : error) {}  // NOLINT
   Result(const Result& o) : status_(o.status_) {
-    if (o.ok()) new (&storage_) T(o.value());
+    if (o.ok()) new (&value_) T(o.value_);
   }
   Result& operator=(const Result& o) {
     if (this != &o) {
       reset();
       status_ = o.status_;
-      if (o.ok()) new (&storage_) T(o.value());
+      if (o.ok()) new (&value_) T(o.value_);
     }
     return *this;
   }
@@ -62,20 +62,22 @@ class [[nodiscard]] Result {
   bool ok() const { return status_ == Status::kOk; }
   explicit operator bool() const { return ok(); }
   Status status() const { return status_; }
-  const T& value() const { return *ptr(); }
-  T& value() { return *ptr(); }
-  const T& operator*() const { return value(); }
-  const T* operator->() const { return ptr(); }
-  T valueOr(const T& fallback) const { return ok() ? value() : fallback; }
+  const T& value() const { return value_; }
+  T& value() { return value_; }
+  const T& operator*() const { return value_; }
+  const T* operator->() const { return &value_; }
+  T valueOr(const T& fallback) const { return ok() ? value_ : fallback; }
 
  private:
-  const T* ptr() const { return std::launder(reinterpret_cast<const T*>(&storage_)); }
-  T* ptr() { return std::launder(reinterpret_cast<T*>(&storage_)); }
   void reset() {
-    if (ok()) ptr()->~T();
+    if (ok()) value_.~T();
   }
   Status status_;
-  alignas(T) unsigned char storage_[sizeof(T)];
+  // A union member is only constructed when status_ is kOk, and needs no casts (which 32-bit ARM
+  // flags with -Wcast-align).
+  union {
+    T value_;
+  };
 };
 
 }  // namespace mapfix
