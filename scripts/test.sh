@@ -24,6 +24,7 @@ run_preset release
 run_preset asan
 run_preset aarch64
 run_preset armhf build-only
+scripts/consumer.sh
 if [[ -x scripts/fuzz.sh ]]; then
   scripts/fuzz.sh
 fi

@@ -1,5 +1,6 @@
 #include "mapfix/geometry/so3.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
