@@ -3,7 +3,7 @@
 add_library(mapfix_warnings INTERFACE)
 target_compile_options(mapfix_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Wnull-dereference -Wdouble-promotion -Wformat -Wformat-security -Wimplicit-fallthrough)
 if(MAPFIX_WERROR)
   target_compile_options(mapfix_warnings INTERFACE -Werror)
 endif()
