@@ -18,7 +18,7 @@ for src in "${sources[@]}"; do
   work=$(mktemp -d)
   [[ -d tests/fuzz/corpus/${name#fuzz_} ]] && cp -r "tests/fuzz/corpus/${name#fuzz_}/." "$work/"
   echo "=== [fuzz] $name for ${seconds}s"
-  build/fuzz/tests/fuzz/"$name" -max_total_time="$seconds" -print_final_stats=1 "$work" 2>&1 |
+  build/fuzz/bin/"$name" -max_total_time="$seconds" -print_final_stats=1 "$work" 2>&1 |
     grep -E 'stat::number_of_executed_units|Done|ERROR|SUMMARY' || true
   status=${PIPESTATUS[0]}
   rm -rf "$work"

@@ -7,4 +7,4 @@ jobs=${MAPFIX_JOBS:-$(nproc)}
 scripts/deps.sh build io data hal
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
-build/release/apps/mapfix-selfcheck "$@"
+build/release/bin/mapfix-selfcheck "$@"
