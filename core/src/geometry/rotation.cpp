@@ -76,6 +76,24 @@ Eigen::Vector4d quaternionToXyzw(const Eigen::Quaterniond& q) { return {q.x(), q
 
 Eigen::Quaterniond quaternionFromXyzw(const Eigen::Vector4d& v) { return Eigen::Quaterniond(v(3), v(0), v(1), v(2)); }
 
+Eigen::Quaterniond attitudeQuaternion(const RollPitchYaw& rpy) {
+  // Product of half-angle quaternions q_z(yaw) q_y(pitch) q_x(roll) (each an active rotation,
+  // the transpose of the seed's frame rotation), expanded as eq. A.4 prints it.
+  const double cr = std::cos(0.5 * rpy.roll_rad), sr = std::sin(0.5 * rpy.roll_rad);
+  const double cp = std::cos(0.5 * rpy.pitch_rad), sp = std::sin(0.5 * rpy.pitch_rad);
+  const double cy = std::cos(0.5 * rpy.yaw_rad), sy = std::sin(0.5 * rpy.yaw_rad);
+  Eigen::Quaterniond q(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                       cr * cp * sy - sr * sp * cy);
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return q;
+}
+
+RollPitchYaw rollPitchYawFromAttitudeQuaternion(const Eigen::Quaterniond& level_q_body) {
+  // Through the matrix rather than eq. A.5: asin() of A.5's pitch loses half the digits near
+  // +-90 deg, and the matrix path shares the gimbal-lock handling above.
+  return rollPitchYawFromRotation(rotationFromQuaternion(level_q_body).transpose());
+}
+
 Eigen::Quaterniond quaternionFromRotationVector(const Eigen::Vector3d& v) {
   const double theta = v.norm();
   // sin(theta/2)/theta, with its Taylor series where the division loses precision.

@@ -48,6 +48,13 @@ Eigen::Quaterniond quaternionFromWxyz(const Eigen::Vector4d& wxyz);
 Eigen::Vector4d quaternionToXyzw(const Eigen::Quaterniond& q);
 Eigen::Quaterniond quaternionFromXyzw(const Eigen::Vector4d& xyzw);
 
+// Attitude quaternion of roll-pitch-yaw as autopilots exchange it (MAVLink ATTITUDE_QUATERNION,
+// PX4, and the seed's eq. A.4): the rotation taking body (FRD) vectors into the level frame, so
+// attitudeQuaternion(rpy).toRotationMatrix() = rotationFromRollPitchYaw(rpy)^T. (The seed's eq.
+// A.6 writes the transpose of that matrix, body_R_level, from the same q.)
+Eigen::Quaterniond attitudeQuaternion(const RollPitchYaw& rpy);
+RollPitchYaw rollPitchYawFromAttitudeQuaternion(const Eigen::Quaterniond& level_q_body);
+
 // Rotation vector <-> quaternion without going through a matrix (exact near 0 and near pi).
 Eigen::Quaterniond quaternionFromRotationVector(const Eigen::Vector3d& v);
 Eigen::Vector3d rotationVectorFromQuaternion(const Eigen::Quaterniond& q);
