@@ -1,0 +1,130 @@
+#pragma once
+// Error-state EKF of the camera's pose in the model frame, for the tracker (docs/FUSION.md).
+//
+// State: model_T_camera as camera centre p_model, velocity v_model, model_R_camera (right
+// perturbation), body rate w_camera, and the AHRS yaw offset (estimated, so the AHRS heading is
+// used for its relative information only). Layout and retraction: ekf_state.hpp; measurement
+// models: aid_sources.hpp. Fixed-size Eigen throughout: no call allocates.
+//
+// Per frame the tracker calls predict() (or predictWithAttitude()) to the frame time, gates its
+// pose hypotheses with insideGate(), then updatePose() with the accepted resection. Updates
+// never advance time: predict to the measurement's time first.
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "mapfix/base/status.hpp"
+#include "mapfix/fuse/ekf_state.hpp"
+#include "mapfix/geometry/pose.hpp"
+
+namespace mapfix {
+
+struct EkfConfig {
+  // Process noise as continuous white-noise densities (standard deviations per sqrt(second)).
+  double accel_noise_mps2 = 2.0;             // acceleration, m/s^2/sqrt(Hz): constant-velocity model
+  double angular_accel_noise_radps2 = 1.0;   // angular acceleration, rad/s^2/sqrt(Hz)
+  double attitude_increment_std_rad = 0.002;  // per predictWithAttitude() step (AHRS relative noise)
+  double yaw_offset_drift_radps = 1e-4;      // random walk of the AHRS yaw offset, rad/sqrt(s)
+  // Initial uncertainty of the parts a pose measurement does not give.
+  double init_velocity_std_mps = 1.0;
+  double init_rate_std_radps = 0.5;
+  // AHRS attitude noise (the ZYX angles of the camera's forward-right-down frame).
+  double ahrs_tilt_std_rad = 0.0175;  // ~1 degree
+  double ahrs_yaw_std_rad = 0.035;    // relative yaw noise; the constant offset is a state
+  Eigen::Matrix3d level_R_model = Eigen::Matrix3d::Identity();  // geometry/level_frame.hpp
+  // Mahalanobis gate: a measurement is rejected when its squared Mahalanobis distance exceeds the
+  // chi-square quantile of this probability (degrees of freedom = measurement dimension).
+  double gate_probability = 0.999;
+  // Lost: the largest position or attitude standard deviation (along any axis) past these.
+  double lost_position_std_m = 1.0;
+  double lost_attitude_std_rad = 0.17;  // ~10 degrees
+};
+
+// What the last update of one aid source did (PX4's estimator_aid_source message, in short).
+struct AidStatus {
+  std::int64_t t_us = 0;
+  Vector6d innovation = Vector6d::Zero();  // first `dim` entries used
+  std::int32_t dim = 0;
+  double mahalanobis_sq = 0.0;
+  double test_ratio = 0.0;  // mahalanobis_sq / gate threshold; > 1 means rejected
+  bool fused = false;
+  bool rejected = false;
+};
+
+class PoseEkf {
+ public:
+  // Validates the configuration and precomputes the gate thresholds (iterative: call at init).
+  [[nodiscard]] Status configure(const EkfConfig& config);
+  // Starts the filter at a pose with its covariance in the pose-measurement parametrisation
+  // (aid_sources.hpp: rotation-vector left perturbation of camera_R_model, then translation).
+  [[nodiscard]] Status init(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance);
+
+  // Constant-velocity (and constant body rate) prediction to t_us; covariance grows.
+  [[nodiscard]] Status predict(std::int64_t t_us);
+  // Prediction whose rotation comes from the autopilot's attitude: the increment between this and
+  // the previous call's level_R_camera (the yaw offset cancels in it); the first call only stores
+  // it and predicts with the body rate. Position still follows the constant-velocity model.
+  [[nodiscard]] Status predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& level_R_camera_ahrs);
+
+  // Updates. kOk when the measurement was processed, fused or gate-rejected (see the AidStatus
+  // accessors); kInvalidArgument for non-finite input, a covariance that is not positive
+  // definite, or a filter that is not initialized.
+  [[nodiscard]] Status updatePose(const Pose& camera_T_model, const Matrix6d& covariance);
+  // The first AHRS update sets the yaw offset from the measurement and fuses only the tilt.
+  [[nodiscard]] Status updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs);
+  [[nodiscard]] Status updateGps(const Eigen::Vector3d& p_model, const Eigen::Matrix3d& covariance);
+
+  // The tracker's hypothesis gate: is a candidate pose (with its own covariance, same
+  // parametrisation) inside the predicted pose's error ellipsoid (chi-square, 6 dof)?
+  bool insideGate(const Pose& candidate, const Matrix6d& cov) const;
+  double poseTestRatio(const Pose& candidate, const Matrix6d& cov) const;
+
+  Pose cameraTModel() const { return state_.cameraTModel(); }
+  // The pose covariance in the pose-measurement parametrisation (what the tracker reports).
+  Matrix6d poseCovariance() const;
+  // Largest standard deviation along any axis of the camera centre (m) / of the attitude (rad).
+  double positionStdM() const;
+  double attitudeStdRad() const;
+  bool isLost() const;
+
+  bool initialized() const { return initialized_; }
+  std::int64_t timeUs() const { return t_us_; }
+  const EkfState& state() const { return state_; }
+  const EkfMatrix& covariance() const { return p_; }
+  const EkfConfig& config() const { return config_; }
+  double gateThreshold(std::int32_t dof) const { return gate_[dof]; }
+  const AidStatus& poseAid() const { return pose_aid_; }
+  const AidStatus& attitudeAid() const { return attitude_aid_; }
+  const AidStatus& gpsAid() const { return gps_aid_; }
+
+ private:
+  [[nodiscard]] Status advance(std::int64_t t_us, double* dt_s) const;
+  void predictTranslation(double dt_s);
+  void predictRotationWithRate(double dt_s);
+  void addDiagonalNoise(int first, double variance);
+  template <int M>
+  [[nodiscard]] Status fuse(const Eigen::Matrix<double, M, 1>& residual,
+                            const Eigen::Matrix<double, M, ekf::kDim>& jacobian,
+                            const Eigen::Matrix<double, M, M>& noise, AidStatus* aid);
+  Eigen::Matrix<double, 6, 6> poseBlockJacobian() const;
+  void initYawOffset(const Eigen::Matrix3d& level_R_camera_ahrs);
+
+  // Measurement variance that makes a row of an update carry no information.
+  static constexpr double kUnusedVariance = 1e12;
+
+  EkfConfig config_;
+  double gate_[7] = {0, 0, 0, 0, 0, 0, 0};
+  bool configured_ = false;
+  bool initialized_ = false;
+  bool have_yaw_offset_ = false;
+  bool have_previous_ahrs_ = false;
+  std::int64_t t_us_ = 0;
+  EkfState state_;
+  EkfMatrix p_ = EkfMatrix::Zero();
+  Eigen::Matrix3d previous_level_R_camera_ = Eigen::Matrix3d::Identity();
+  AidStatus pose_aid_;
+  AidStatus attitude_aid_;
+  AidStatus gps_aid_;
+};
+
+}  // namespace mapfix

@@ -1,0 +1,158 @@
+// Deterministic behaviour: covariance growth while predicting (against the closed form), the lost
+// criterion, the attitude-aided prediction, input validation, and zero heap allocations.
+#include <cmath>
+
+#include "alloc_counter.hpp"
+#include "fuse_test_util.hpp"
+#include "mapfix/fuse/aid_sources.hpp"
+#include "mapfix/fuse/ekf.hpp"
+#include "mapfix_test.hpp"
+
+namespace {
+
+using mapfix::Status;
+
+constexpr double kSigmaP = 0.01;  // initial camera-centre std (m), isotropic
+constexpr double kSigmaV = 0.2;   // initial velocity std (m/s)
+constexpr double kAccel = 1.5;    // acceleration noise density
+
+mapfix::Matrix6d isotropicPoseCov(double rot_std, double pos_std) {
+  mapfix::Matrix6d c = mapfix::Matrix6d::Zero();
+  c.topLeftCorner<3, 3>() = rot_std * rot_std * Eigen::Matrix3d::Identity();
+  c.bottomRightCorner<3, 3>() = pos_std * pos_std * Eigen::Matrix3d::Identity();
+  return c;
+}
+
+// Camera at the model origin, so the pose covariance's translation part is the centre's.
+void startAtOrigin(mapfix::PoseEkf& filter, const mapfix::EkfConfig& c) {
+  REQUIRE(filter.configure(c) == Status::kOk);
+  const mapfix::Pose camera_T_model(mapfix::expSO3(Eigen::Vector3d(0.3, -0.2, 1.0)), Eigen::Vector3d::Zero());
+  REQUIRE(filter.init(1000, camera_T_model, isotropicPoseCov(0.002, kSigmaP)) == Status::kOk);
+}
+
+mapfix::EkfConfig growthConfig() {
+  mapfix::EkfConfig c;
+  c.accel_noise_mps2 = kAccel;
+  c.init_velocity_std_mps = kSigmaV;
+  c.lost_position_std_m = 0.5;
+  c.lost_attitude_std_rad = 10.0;  // only the position bound in these tests
+  return c;
+}
+
+// Variance of one position axis after t seconds of constant-velocity prediction.
+double positionVariance(double t) {
+  return kSigmaP * kSigmaP + kSigmaV * kSigmaV * t * t + kAccel * kAccel * t * t * t / 3.0;
+}
+
+}  // namespace
+
+TEST_CASE("prediction-only covariance grows as the constant-velocity closed form") {
+  mapfix::PoseEkf filter;
+  startAtOrigin(filter, growthConfig());
+  double previous = filter.positionStdM();
+  for (int k = 1; k <= 30; ++k) {
+    REQUIRE(filter.predict(1000 + k * 33333) == Status::kOk);
+    const double t = k * 0.033333;
+    CHECK(filter.positionStdM() > previous);
+    CHECK(filter.positionStdM() == doctest::Approx(std::sqrt(positionVariance(t))).epsilon(1e-9));
+    previous = filter.positionStdM();
+  }
+  const double att_before = filter.attitudeStdRad();
+  REQUIRE(filter.predict(2000000) == Status::kOk);
+  CHECK(filter.attitudeStdRad() > att_before);
+}
+
+TEST_CASE("lost exactly when the position std passes its bound") {
+  mapfix::PoseEkf filter;
+  startAtOrigin(filter, growthConfig());
+  // Solve positionVariance(t) = 0.5^2 by bisection for the expected crossing time.
+  double lo = 0, hi = 10;
+  for (int i = 0; i < 60; ++i) (positionVariance(0.5 * (lo + hi)) < 0.25 ? lo : hi) = 0.5 * (lo + hi);
+  const std::int64_t cross_us = 1000 + static_cast<std::int64_t>(lo * 1e6);
+  REQUIRE(filter.predict(cross_us - 2000) == Status::kOk);
+  CHECK_FALSE(filter.isLost());
+  REQUIRE(filter.predict(cross_us + 2000) == Status::kOk);
+  CHECK(filter.isLost());
+  // A pose update brings it back.
+  REQUIRE(filter.updatePose(filter.cameraTModel(), isotropicPoseCov(0.002, 0.01)) == Status::kOk);
+  CHECK(filter.poseAid().fused);
+  CHECK_FALSE(filter.isLost());
+}
+
+TEST_CASE("attitude-aided prediction follows the AHRS increment whatever its yaw offset") {
+  mapfix::PoseEkf filter;
+  mapfix::EkfConfig c = growthConfig();
+  c.level_R_model = mapfix::expSO3(Eigen::Vector3d(0.1, 0.7, -0.4));
+  startAtOrigin(filter, c);
+  const Eigen::Matrix3d model_R_camera0 = filter.state().model_R_camera;
+  const Eigen::Matrix3d offset = mapfix::yawRotation(0.9);  // AHRS heading off by 0.9 rad
+  const Eigen::Matrix3d turn = mapfix::expSO3(Eigen::Vector3d(0.05, 0.2, -0.1));
+  const Eigen::Matrix3d ahrs0 = offset * c.level_R_model * model_R_camera0;
+  REQUIRE(filter.predictWithAttitude(11000, ahrs0) == Status::kOk);
+  const double att_std0 = filter.attitudeStdRad();
+  REQUIRE(filter.predictWithAttitude(111000, ahrs0 * turn) == Status::kOk);
+  CHECK(mapfix::rotationErrorRad(mapfix::Pose((model_R_camera0 * turn).transpose(), Eigen::Vector3d::Zero()),
+                                 filter.cameraTModel()) < 1e-12);
+  CHECK((filter.state().w_camera - mapfix::logSO3(turn) / 0.1).norm() < 1e-9);
+  CHECK(filter.attitudeStdRad() > att_std0);
+  CHECK(filter.attitudeStdRad() < att_std0 + 2 * c.attitude_increment_std_rad);
+}
+
+TEST_CASE("AHRS updates estimate the yaw offset and correct tilt") {
+  mapfix::PoseEkf filter;
+  mapfix::EkfConfig c = growthConfig();
+  startAtOrigin(filter, c);
+  const Eigen::Matrix3d truth = filter.state().model_R_camera;
+  const Eigen::Matrix3d ahrs = mapfix::yawRotation(-0.6) * c.level_R_model * truth;
+  REQUIRE(filter.updateAttitude(ahrs) == Status::kOk);
+  CHECK(filter.attitudeAid().fused);
+  CHECK(filter.state().ahrs_yaw_offset_rad == doctest::Approx(-0.6).epsilon(1e-9));
+  // The offset's std is the AHRS yaw noise combined with the filter's own yaw uncertainty.
+  const double var_o = filter.covariance()(mapfix::ekf::kYawOffset, mapfix::ekf::kYawOffset);
+  CHECK(std::sqrt(var_o) > c.ahrs_yaw_std_rad);
+  CHECK(std::sqrt(var_o) < c.ahrs_yaw_std_rad + 0.003);
+  // A 30-degree tilt disagreement is an outlier for a 1-degree AHRS.
+  const Eigen::Matrix3d tilted = mapfix::expSO3(Eigen::Vector3d(0.52, 0, 0)) * ahrs;
+  REQUIRE(filter.updateAttitude(tilted) == Status::kOk);
+  CHECK(filter.attitudeAid().rejected);
+}
+
+TEST_CASE("invalid input is reported, never fused") {
+  mapfix::PoseEkf filter;
+  mapfix::EkfConfig bad;
+  bad.gate_probability = 1.0;
+  CHECK(filter.configure(bad) == Status::kInvalidArgument);
+  CHECK(filter.predict(0) == Status::kInvalidArgument);  // not configured / initialized
+  startAtOrigin(filter, growthConfig());
+  CHECK(filter.predict(0) == Status::kInvalidArgument);  // time going backwards
+  mapfix::Pose nan_pose;
+  nan_pose.translation.x() = std::nan("");
+  CHECK(filter.updatePose(nan_pose, isotropicPoseCov(0.01, 0.01)) == Status::kInvalidArgument);
+  CHECK(filter.updatePose(filter.cameraTModel(), -isotropicPoseCov(0.01, 0.01)) == Status::kInvalidArgument);
+  CHECK(filter.updateGps(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()) == Status::kInvalidArgument);
+  CHECK_FALSE(filter.insideGate(nan_pose, isotropicPoseCov(0.01, 0.01)));
+}
+
+TEST_CASE("predict, updates, gate and queries allocate nothing") {
+  mapfix::PoseEkf filter;
+  startAtOrigin(filter, growthConfig());
+  const mapfix::Matrix6d cov = isotropicPoseCov(0.002, 0.01);
+  const Eigen::Matrix3d ahrs = filter.config().level_R_model * filter.state().model_R_camera;
+  std::size_t count = 0;
+  bool all_ok = true;
+  {
+    mapfix::test::AllocationScope scope;
+    for (int k = 1; k <= 20; ++k) {
+      all_ok &= ok(filter.predict(1000 + k * 20000));
+      all_ok &= ok(filter.predictWithAttitude(1000 + k * 20000 + 10000, ahrs));
+      all_ok &= filter.insideGate(filter.cameraTModel(), cov);
+      all_ok &= ok(filter.updatePose(filter.cameraTModel(), cov));
+      all_ok &= ok(filter.updateAttitude(ahrs));
+      all_ok &= ok(filter.updateGps(filter.state().p_model, 0.25 * Eigen::Matrix3d::Identity()));
+      all_ok &= filter.poseCovariance().allFinite() && !filter.isLost();
+    }
+    count = scope.count();
+  }
+  CHECK(all_ok);
+  CHECK(count == 0);
+}
