@@ -12,6 +12,19 @@ bool Intrinsics::isValid() const {
   return fx > 0 && fy > 0 && width > 0 && height > 0;
 }
 
+Camera::Camera(const Intrinsics& k) : k_(k) {
+  // d/dr [r (1 + k1 r^2 + k2 r^4 + k3 r^6)] = 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6: march outward
+  // to its first zero. Init-time only (10^4 polynomial evaluations at most).
+  const Distortion& d = k_.distortion;
+  for (int i = 1; i <= 10000; ++i) {
+    const double r2 = 1e-6 * i * i;  // r = i / 1000
+    if (1.0 + r2 * (3.0 * d.k1 + r2 * (5.0 * d.k2 + r2 * 7.0 * d.k3)) <= 0.0) {
+      max_r2_ = 1e-6 * (i - 1) * (i - 1);
+      return;
+    }
+  }
+}
+
 Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const {
   const Distortion& d = k_.distortion;
   const double x = n.x(), y = n.y();
@@ -50,9 +63,11 @@ bool Camera::undistort(const Eigen::Vector2d& distorted, Eigen::Vector2d* undist
       return true;
     }
     const Eigen::Matrix2d j = distortJacobian(k_.distortion, n);
-    const double det = j.determinant();
+    // Solve the 2x2 by its adjugate: Eigen's inverse() needs <Eigen/LU> and, without it, the
+    // expression recursed until the stack overflowed.
+    const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
     if (!(std::abs(det) > 1e-12)) break;
-    n -= j.inverse() * r;
+    n -= Eigen::Vector2d(j(1, 1) * r.x() - j(0, 1) * r.y(), j(0, 0) * r.y() - j(1, 0) * r.x()) / det;
     if (!n.allFinite()) break;
   }
   *undistorted = n;
@@ -73,7 +88,9 @@ Eigen::Vector2d Camera::pixelToNormalized(const Eigen::Vector2d& uv) const {
 
 bool Camera::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv, double min_z) const {
   if (!(p.z() > min_z)) return false;
-  *uv = normalizedToPixel(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  const Eigen::Vector2d n(p.x() / p.z(), p.y() / p.z());
+  if (!(n.squaredNorm() <= max_r2_)) return false;
+  *uv = normalizedToPixel(n);
   return true;
 }
 

@@ -24,8 +24,12 @@ struct Intrinsics {
 class Camera {
  public:
   Camera() = default;
-  explicit Camera(const Intrinsics& k) : k_(k) {}
+  explicit Camera(const Intrinsics& k);
   const Intrinsics& intrinsics() const { return k_; }
+  // Radial distortion r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing at some undistorted
+  // radius for strong barrel lenses; beyond it the model folds points back into the image. This is
+  // the square of that radius (normalized units, +inf when it keeps increasing to r = 10).
+  double maxRadiusSquared() const { return max_r2_; }
 
   // Normalized (x/z, y/z) <-> distorted normalized coordinates.
   Eigen::Vector2d distort(const Eigen::Vector2d& undistorted) const;
@@ -36,13 +40,15 @@ class Camera {
   Eigen::Vector2d normalizedToPixel(const Eigen::Vector2d& n) const;  // distorts
   Eigen::Vector2d pixelToNormalized(const Eigen::Vector2d& uv) const;  // undistorts (best effort)
 
-  // Project a point in the camera frame; false when it is not in front of the camera (z <= min_z).
+  // Project a point in the camera frame; false when it is not in front of the camera (z <= min_z)
+  // or lies beyond maxRadiusSquared(), where the distortion model is not one-to-one.
   bool project(const Eigen::Vector3d& p_camera, Eigen::Vector2d* uv, double min_z = 1e-9) const;
   // The ray (z = 1) through a pixel.
   Eigen::Vector3d unproject(const Eigen::Vector2d& uv) const;
 
  private:
   Intrinsics k_;
+  double max_r2_ = 1e300;
 };
 
 }  // namespace mapfix
