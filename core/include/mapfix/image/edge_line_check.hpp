@@ -1,0 +1,63 @@
+#pragma once
+// Does a straight line between two image points run along edge pixels? The tests of Smith, Reid
+// and Davison (2006, "Real-time monocular SLAM with straight lines"), cheapest first: length,
+// midpoint, the two quarter points, then a full Bresenham walk. A sample "hits" when an edge pixel
+// lies on it or one pixel to either side across the walk's major axis, which absorbs the +-1 px
+// staircase of a Canny edge.
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "mapfix/base/image_view.hpp"
+
+namespace mapfix {
+
+struct LineCheckConfig {
+  double min_length_px = 10.0;  // shorter lines are rejected without touching the image
+  double min_support = 0.85;    // fraction of walk samples that must hit
+  int max_gap_px = 6;           // longest run of missing samples
+  int end_margin_px = 2;        // samples skipped at each end (corners round Canny edges off)
+};
+
+struct LineSupport {
+  int samples = 0;  // Bresenham steps walked (without the end margins)
+  int hits = 0;
+  int max_gap = 0;  // longest run of misses
+  double fraction() const { return samples > 0 ? double(hits) / samples : 0.0; }
+};
+
+// `edges` must be an EdgeDetector::edgeMap() (readable one pixel outside its bounds); points are
+// clamped into the image. Returns true when every test passes; `support` (optional) is filled by
+// the walk when it ran.
+bool checkEdgeLine(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                   const LineCheckConfig& config, LineSupport* support = nullptr);
+
+// Nearest pixel index to a coordinate, clamped into [0, size): rounds half up, independent of the
+// FPU rounding mode.
+int roundToPixel(double v, int size);
+
+// Calls f(x, y, i, steps) for the 8-connected Bresenham line from (x0, y0) to (x1, y1), i = 0..steps,
+// steps = max(|dx|, |dy|).
+template <typename F>
+void forEachBresenhamPixel(int x0, int y0, int x1, int y1, F&& f) {
+  const int dx = x1 > x0 ? x1 - x0 : x0 - x1, dy = -(y1 > y0 ? y1 - y0 : y0 - y1);
+  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  const int steps = dx >= -dy ? dx : -dy;
+  int err = dx + dy, x = x0, y = y0;
+  for (int i = 0; i <= steps; ++i) {
+    f(x, y, i, steps);
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y += sy;
+    }
+  }
+}
+
+// The Bresenham walk alone, over integer end points inside the image.
+LineSupport walkEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1, int end_margin);
+
+}  // namespace mapfix
