@@ -1,0 +1,48 @@
+#include "mapfix/track/line_matcher.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mapfix {
+
+double segmentLineDistance(const Segment2& model, const Segment2& image, const LineMatchConfig& config) {
+  const Eigen::Vector2d m = model.b - model.a;
+  const double model_len = m.norm();
+  const Eigen::Vector2d d = image.b - image.a;
+  const double image_len = d.norm();
+  if (model_len < config.min_model_length_px || image_len < config.min_image_length_px) return -1.0;
+  const Eigen::Vector2d u = m / model_len;
+  // |sin| of the angle between the two directions, sign-free: segments have no orientation here.
+  if (std::abs(u.x() * d.y() - u.y() * d.x()) > std::sin(config.max_angle_rad) * image_len) return -1.0;
+  const Eigen::Vector2d n(-u.y(), u.x());
+  const double d0 = std::abs(n.dot(image.a - model.a));
+  const double d1 = std::abs(n.dot(image.b - model.a));
+  if (d0 > config.max_distance_px || d1 > config.max_distance_px) return -1.0;
+  const double s0 = u.dot(image.a - model.a), s1 = u.dot(image.b - model.a);
+  const double lo = std::max(std::min(s0, s1), -config.overlap_margin_px);
+  const double hi = std::min(std::max(s0, s1), model_len + config.overlap_margin_px);
+  if (hi - lo < config.min_overlap * std::abs(s1 - s0)) return -1.0;
+  return 0.5 * (d0 + d1);
+}
+
+Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
+                  IVector<LineMatch>& out) {
+  out.clear();
+  for (std::uint32_t i = 0; i < image.size(); ++i) {
+    LineMatch best;
+    best.distance_px = -1.0;
+    for (std::uint32_t m = 0; m < model.size(); ++m) {
+      const double dist = segmentLineDistance(model[m], image[i], config);
+      if (dist >= 0.0 && (best.distance_px < 0.0 || dist < best.distance_px)) {
+        best.model = m;
+        best.distance_px = dist;
+      }
+    }
+    if (best.distance_px < 0.0) continue;
+    best.image = i;
+    if (!out.push_back(best)) return Status::kCapacityExceeded;
+  }
+  return Status::kOk;
+}
+
+}  // namespace mapfix
