@@ -35,13 +35,13 @@ void addPairNoise(EkfMatrix& p, int value, int rate, double density_sq, double d
 }  // namespace
 
 Status PoseEkf::configure(const EkfConfig& c) {
-  const bool valid = std::isfinite(c.accel_noise_mps2) && c.accel_noise_mps2 >= 0.0 &&
-                     std::isfinite(c.angular_accel_noise_radps2) && c.angular_accel_noise_radps2 >= 0.0 &&
-                     positive(c.attitude_increment_std_rad) && std::isfinite(c.yaw_offset_drift_radps) &&
-                     positive(c.init_velocity_std_mps) && positive(c.init_rate_std_radps) &&
-                     positive(c.ahrs_tilt_std_rad) && positive(c.ahrs_yaw_std_rad) &&
-                     c.gate_probability > 0.0 && c.gate_probability < 1.0 && positive(c.lost_position_std_m) &&
-                     positive(c.lost_attitude_std_rad) && c.level_R_model.allFinite();
+  const bool valid =
+      std::isfinite(c.accel_noise_mps2) && c.accel_noise_mps2 >= 0.0 &&
+      std::isfinite(c.angular_accel_noise_radps2) && c.angular_accel_noise_radps2 >= 0.0 &&
+      positive(c.attitude_increment_std_rad) && std::isfinite(c.yaw_offset_drift_radps) &&
+      positive(c.init_velocity_std_mps) && positive(c.init_rate_std_radps) && positive(c.ahrs_tilt_std_rad) &&
+      positive(c.ahrs_yaw_std_rad) && c.gate_probability > 0.0 && c.gate_probability < 1.0 &&
+      positive(c.lost_position_std_m) && positive(c.lost_attitude_std_rad) && c.level_R_model.allFinite();
   if (!valid) return Status::kInvalidArgument;
   config_ = c;
   for (std::int32_t dof = 1; dof <= 6; ++dof) gate_[dof] = chiSquareQuantile(c.gate_probability, dof);
@@ -98,7 +98,8 @@ void PoseEkf::predictTranslation(double dt_s) {
   f.block<3, 3>(ekf::kPos, ekf::kVel) = dt_s * Eigen::Matrix3d::Identity();
   p_ = f * p_ * f.transpose();
   addPairNoise(p_, ekf::kPos, ekf::kVel, config_.accel_noise_mps2 * config_.accel_noise_mps2, dt_s);
-  p_(ekf::kYawOffset, ekf::kYawOffset) += config_.yaw_offset_drift_radps * config_.yaw_offset_drift_radps * dt_s;
+  p_(ekf::kYawOffset, ekf::kYawOffset) +=
+      config_.yaw_offset_drift_radps * config_.yaw_offset_drift_radps * dt_s;
 }
 
 // R <- R exp(w dt): the old attitude error is seen through exp(-w dt), a rate error adds
@@ -154,8 +155,8 @@ Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& le
 
 template <int M>
 Status PoseEkf::fuse(const Eigen::Matrix<double, M, 1>& residual,
-                     const Eigen::Matrix<double, M, ekf::kDim>& jacobian, const Eigen::Matrix<double, M, M>& noise,
-                     AidStatus* aid) {
+                     const Eigen::Matrix<double, M, ekf::kDim>& jacobian,
+                     const Eigen::Matrix<double, M, M>& noise, AidStatus* aid) {
   const Eigen::Matrix<double, ekf::kDim, M> pjt = p_ * jacobian.transpose();
   const Eigen::Matrix<double, M, M> s = jacobian * pjt + noise;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(s);
@@ -179,13 +180,16 @@ Status PoseEkf::fuse(const Eigen::Matrix<double, M, 1>& residual,
   return Status::kOk;
 }
 
-template Status PoseEkf::fuse<3>(const Eigen::Matrix<double, 3, 1>&, const Eigen::Matrix<double, 3, ekf::kDim>&,
+template Status PoseEkf::fuse<3>(const Eigen::Matrix<double, 3, 1>&,
+                                 const Eigen::Matrix<double, 3, ekf::kDim>&,
                                  const Eigen::Matrix<double, 3, 3>&, AidStatus*);
-template Status PoseEkf::fuse<6>(const Eigen::Matrix<double, 6, 1>&, const Eigen::Matrix<double, 6, ekf::kDim>&,
+template Status PoseEkf::fuse<6>(const Eigen::Matrix<double, 6, 1>&,
+                                 const Eigen::Matrix<double, 6, ekf::kDim>&,
                                  const Eigen::Matrix<double, 6, 6>&, AidStatus*);
 
 double PoseEkf::poseTestRatio(const Pose& candidate, const Matrix6d& cov) const {
-  if (!initialized_ || !candidate.isFinite() || !cov.allFinite()) return std::numeric_limits<double>::infinity();
+  if (!initialized_ || !candidate.isFinite() || !cov.allFinite())
+    return std::numeric_limits<double>::infinity();
   PoseJacobian j;
   const Vector6d r = poseResidual(state_, candidate, &j);
   const Matrix6d s = j * p_ * j.transpose() + cov;

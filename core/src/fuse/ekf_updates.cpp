@@ -59,7 +59,8 @@ Status PoseEkf::updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs) {
 }
 
 Status PoseEkf::updateGps(const Eigen::Vector3d& p_model, const Eigen::Matrix3d& covariance) {
-  if (!initialized_ || !p_model.allFinite() || !validCovariance<3>(covariance)) return Status::kInvalidArgument;
+  if (!initialized_ || !p_model.allFinite() || !validCovariance<3>(covariance))
+    return Status::kInvalidArgument;
   Vec3Jacobian j;
   const Eigen::Vector3d r = gpsResidual(state_, p_model, &j);
   return fuse<3>(r, j, covariance, &gps_aid_);

@@ -26,7 +26,7 @@ mapfix::EkfConfig simConfig() {
   c.ahrs_yaw_std_rad = 0.02;
   c.yaw_offset_drift_radps = 1e-3;
   c.level_R_model << 0, 0, 1, 1, 0, 0, 0, 1, 0;  // some fixed level frame (a proper rotation)
-  c.gate_probability = 0.9999;                    // consistency runs must not gate inliers away
+  c.gate_probability = 0.9999;                   // consistency runs must not gate inliers away
   return c;
 }
 
@@ -53,7 +53,8 @@ struct Run {
   EkfState truth;
 };
 
-void startRun(Run& run, const mapfix::EkfConfig& c, const mapfix::Matrix6d& pose_cov, mapfix::test::Gaussian& g) {
+void startRun(Run& run, const mapfix::EkfConfig& c, const mapfix::Matrix6d& pose_cov,
+              mapfix::test::Gaussian& g) {
   REQUIRE(run.filter.configure(c) == mapfix::Status::kOk);
   const EkfState nominal = g.state();
   REQUIRE(run.filter.init(0, nominal.cameraTModel(), pose_cov) == mapfix::Status::kOk);
@@ -76,8 +77,8 @@ void checkMeanNees(double sum, int runs, int dims) {
   const double lo = mapfix::chiSquareQuantile(0.0005, runs * dims) / runs;
   const double hi = mapfix::chiSquareQuantile(0.9995, runs * dims) / runs;
   const double mean = sum / runs;
-  MESSAGE("mean NEES " << mean << " over " << runs << " runs, " << dims << " dof, 99.9% bounds [" << lo << ", " << hi
-                       << "]");
+  MESSAGE("mean NEES " << mean << " over " << runs << " runs, " << dims << " dof, 99.9% bounds [" << lo
+                       << ", " << hi << "]");
   CAPTURE(lo);
   CAPTURE(hi);
   CHECK(mean > lo);

@@ -43,8 +43,9 @@ TEST_CASE("AHRS attitude Jacobian matches finite differences, yaw offset include
   for (int trial = 0; trial < 50; ++trial) {
     const EkfState x = g.state();
     const Eigen::Matrix3d level_R_model = mapfix::expSO3(2.0 * g.vector<3>());
-    const Eigen::Matrix3d meas = mapfix::expSO3(0.4 * g.vector<3>()) * mapfix::yawRotation(x.ahrs_yaw_offset_rad) *
-                                 level_R_model * x.model_R_camera;
+    const Eigen::Matrix3d meas = mapfix::expSO3(0.4 * g.vector<3>()) *
+                                 mapfix::yawRotation(x.ahrs_yaw_offset_rad) * level_R_model *
+                                 x.model_R_camera;
     mapfix::Vec3Jacobian analytic;
     (void)mapfix::attitudeResidual(x, level_R_model, meas, &analytic);
     const auto numeric = numericJacobian<3>(
@@ -59,7 +60,8 @@ TEST_CASE("GPS Jacobian matches finite differences") {
   const Eigen::Vector3d meas = x.p_model + g.vector<3>();
   mapfix::Vec3Jacobian analytic;
   (void)mapfix::gpsResidual(x, meas, &analytic);
-  const auto numeric = numericJacobian<3>(x, [&](const EkfState& y) { return mapfix::gpsResidual(y, meas, nullptr); });
+  const auto numeric =
+      numericJacobian<3>(x, [&](const EkfState& y) { return mapfix::gpsResidual(y, meas, nullptr); });
   CHECK((analytic - numeric).cwiseAbs().maxCoeff() < 1e-8);
 }
 

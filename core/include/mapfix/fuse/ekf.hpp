@@ -9,9 +9,8 @@
 // Per frame the tracker calls predict() (or predictWithAttitude()) to the frame time, gates its
 // pose hypotheses with insideGate(), then updatePose() with the accepted resection. Updates
 // never advance time: predict to the measurement's time first.
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "mapfix/base/status.hpp"
 #include "mapfix/fuse/ekf_state.hpp"
@@ -21,10 +20,10 @@ namespace mapfix {
 
 struct EkfConfig {
   // Process noise as continuous white-noise densities (standard deviations per sqrt(second)).
-  double accel_noise_mps2 = 2.0;             // acceleration, m/s^2/sqrt(Hz): constant-velocity model
-  double angular_accel_noise_radps2 = 1.0;   // angular acceleration, rad/s^2/sqrt(Hz)
+  double accel_noise_mps2 = 2.0;              // acceleration, m/s^2/sqrt(Hz): constant-velocity model
+  double angular_accel_noise_radps2 = 1.0;    // angular acceleration, rad/s^2/sqrt(Hz)
   double attitude_increment_std_rad = 0.002;  // per predictWithAttitude() step (AHRS relative noise)
-  double yaw_offset_drift_radps = 1e-4;      // random walk of the AHRS yaw offset, rad/sqrt(s)
+  double yaw_offset_drift_radps = 1e-4;       // random walk of the AHRS yaw offset, rad/sqrt(s)
   // Initial uncertainty of the parts a pose measurement does not give.
   double init_velocity_std_mps = 1.0;
   double init_rate_std_radps = 0.5;
