@@ -8,3 +8,11 @@ add_test(NAME hal.mavlink_interop
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/run_interop.sh $<TARGET_FILE:mapfix_mavlink_interop>
           ${CMAKE_BINARY_DIR}/npm-cache/mavlink-interop)
 set_tests_properties(hal.mavlink_interop PROPERTIES LABELS hal TIMEOUT 300)
+
+# Hardware-in-the-loop: mapfix-node against an autopilot emulator on a pseudo-terminal.
+if(TARGET mapfix-node)
+  add_executable(mapfix_node_hil hil/peer/node_hil.cpp)
+  target_link_libraries(mapfix_node_hil PRIVATE mapfix::hal mapfix_warnings)
+  add_test(NAME hal.node_hil COMMAND mapfix_node_hil $<TARGET_FILE:mapfix-node> 300)
+  set_tests_properties(hal.node_hil PROPERTIES LABELS hal TIMEOUT 120)
+endif()

@@ -31,13 +31,12 @@ int SimCameraSource::acquire(int timeout_ms, CameraFrame* out) {
   const int slot = slots_.take();
   if (slot < 0) return -EBUSY;
   const double t_s = config_.fps > 0 ? double(next_) / config_.fps : double(next_) / 30.0;
-  const std::int64_t t_ns = monotonicNs();
   if (const int r = renderer_->render(next_, t_s, slots_.view(slot), &truth_[std::size_t(slot)]); r < 0) {
     (void)slots_.give(slot);
     return r;
   }
   out->luma = slots_.view(slot);
-  out->t_capture_ns = t_ns;
+  out->t_capture_ns = monotonicNs();  // after drawing: like a camera's end of readout
   out->sequence = next_++;
   out->slot = slot;
   return 1;

@@ -16,6 +16,8 @@ class FrameRenderer {
   virtual ~FrameRenderer() = default;
   virtual int width() const = 0;
   virtual int height() const = 0;
+  // false for a renderer without a scene (a test pattern): there is no pose to report then.
+  virtual bool hasTruth() const { return true; }
   // Frames the flight has (0 = endless).
   virtual std::uint64_t frameCount() const = 0;
   // Draws frame `index` at simulated time t_s into out; *camera_T_model = the pose drawn. 0 or -errno.
@@ -34,6 +36,7 @@ class SimCameraSource final : public CameraSource {
   int width() const override { return renderer_->width(); }
   int height() const override { return renderer_->height(); }
   PixelFormat format() const override { return PixelFormat::kGrey; }
+  bool hasTruth() const { return renderer_->hasTruth(); }
   // The pose drawn into a frame still held (by slot).
   const Pose& groundTruth(int slot) const { return truth_[std::size_t(slot)]; }
 

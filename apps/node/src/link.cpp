@@ -1,0 +1,60 @@
+#include "link.hpp"
+
+namespace mapfix::node {
+
+int Link::service(int timeout_ms, std::int64_t now_ns, AutopilotState* autopilot) {
+  if (!uart_.isOpen()) return -19;  // ENODEV
+  const std::ptrdiff_t n = uart_.read(rx_, sizeof(rx_), timeout_ms);
+  if (n < 0) return int(n);
+  parser_.push(Span<const std::uint8_t>(rx_, std::size_t(n)), [&](const mav::Frame& f) { handle(f, now_ns, autopilot); });
+  return 0;
+}
+
+void Link::handle(const mav::Frame& f, std::int64_t now_ns, AutopilotState* autopilot) {
+  ++stats_.rx_frames;
+  mav::Heartbeat hb;
+  mav::Timesync ts;
+  mav::Attitude att;
+  mav::AttitudeQuaternion aq;
+  if (mav::unpack(f, &hb)) {
+    // Only an autopilot's heartbeat counts for the link state (not a GCS or another companion).
+    if (hb.autopilot != mav::kMavAutopilotInvalid) {
+      last_heartbeat_ns_ = now_ns;
+      ++stats_.heartbeats_rx;
+    }
+  } else if (mav::unpack(f, &ts)) {
+    if (ts.tc1 == 0) {  // a request: answer with our clock, echo theirs
+      mav::Timesync reply;
+      reply.tc1 = now_ns;
+      reply.ts1 = ts.ts1;
+      reply.target_system = f.sysid;
+      reply.target_component = f.compid;
+      if (send(reply) == 0) ++stats_.timesync_replies;
+    }
+  } else if (mav::unpack(f, &att)) {
+    autopilot->has_attitude = true;
+    autopilot->roll = att.roll, autopilot->pitch = att.pitch, autopilot->yaw = att.yaw;
+    autopilot->t_attitude_ns = now_ns;
+  } else if (mav::unpack(f, &aq)) {
+    autopilot->has_attitude = true;
+    for (int i = 0; i < 4; ++i) autopilot->q[i] = aq.q[i];
+    autopilot->t_attitude_ns = now_ns;
+  }
+}
+
+int Link::sendHeartbeat(std::uint8_t system_status) {
+  mav::Heartbeat hb;
+  hb.type = mav::kMavTypeOnboardController;
+  hb.autopilot = mav::kMavAutopilotInvalid;
+  hb.system_status = system_status;
+  return send(hb);
+}
+
+int Link::sendStatusText(std::uint8_t severity, const char* text) {
+  mav::StatusText st;
+  st.severity = severity;
+  st.setText(text);
+  return send(st);
+}
+
+}  // namespace mapfix::node

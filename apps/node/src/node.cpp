@@ -1,0 +1,230 @@
+#include "node.hpp"
+
+#include <errno.h>
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <thread>
+
+#include "mapfix/hal/clock.hpp"
+#include "mapfix/hal/sim_camera.hpp"
+
+namespace mapfix::node {
+
+namespace {
+constexpr std::int64_t kSecondNs = 1000000000;
+
+// Pins the calling thread; a board with fewer cores just runs unpinned (reported once).
+void pinTo(int cpu, const char* who) {
+  if (cpu < 0) return;
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);  // NOLINT: sysconf's type
+  if (cpu >= n) {
+    std::fprintf(stderr, "mapfix-node: %s thread not pinned (cpu %d, %ld online)\n", who, cpu, n);
+    return;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (const int r = pthread_setaffinity_np(pthread_self(), sizeof(set), &set); r != 0)
+    std::fprintf(stderr, "mapfix-node: pinning %s thread to cpu %d: %s\n", who, cpu, std::strerror(r));
+}
+
+void copyLuma(ConstImageU8 src, ImageU8 dst) {
+  for (int y = 0; y < dst.height; ++y) std::memcpy(dst.row(y), src.row(y), std::size_t(dst.width));
+}
+}  // namespace
+
+Node::Node(const NodeConfig& config, std::unique_ptr<hal::CameraSource> camera, std::unique_ptr<PoseSource> poses,
+           std::atomic<bool>* stop)
+    : cfg_(config), camera_(std::move(camera)), poses_(std::move(poses)), stop_(stop), link_(config.sysid, config.compid) {
+  makeOutputFrames(cfg_.mount_rpy_deg, cfg_.lever_arm_m, cfg_.model_up, &frames_);
+}
+
+Node::~Node() {
+  if (gt_) std::fclose(gt_);
+}
+
+bool Node::openCamera() {
+  hal::Backoff backoff;
+  while (!stop_->load()) {
+    const int r = camera_->open(cfg_.capture);
+    if (r == 0) return true;
+    std::fprintf(stderr, "mapfix-node: camera %s: open failed: %s; retrying\n", cfg_.camera.c_str(), std::strerror(-r));
+    if (r == -EINVAL || r == -ENOTSUP) return false;  // configuration errors do not heal by waiting
+    const int ms = backoff.nextDelayMs();
+    for (int t = 0; t < ms && !stop_->load(); t += 50) usleep(50000);
+  }
+  return false;
+}
+
+void Node::captureLoop() {
+  pinTo(cfg_.capture_cpu, "capture");
+  while (!stop_->load() && !(cfg_.frames && frames_in_.load() >= cfg_.frames)) {
+    if (!camera_->isOpen() && !openCamera()) break;
+    (void)gpio_->trigger();
+    hal::CameraFrame frame;
+    const int r = camera_->acquire(200, &frame);
+    if (r == 0) continue;
+    if (r == -EPIPE) break;  // end of a file sequence or flight
+    if (r < 0) {
+      ++camera_errors_;
+      std::fprintf(stderr, "mapfix-node: camera: %s; reopening\n", std::strerror(-r));
+      camera_->close();
+      ++camera_reopens_;
+      continue;
+    }
+    FrameSlot* slot = ring_.beginWrite();
+    if (slot == nullptr || frame.luma.width != slot->luma.width || frame.luma.height != slot->luma.height) {
+      ++dropped_;
+    } else {
+      copyLuma(frame.luma, slot->luma);
+      slot->t_capture_ns = frame.t_capture_ns;
+      slot->sequence = frame.sequence;
+      auto* sim = dynamic_cast<hal::SimCameraSource*>(camera_.get());
+      slot->has_truth = sim != nullptr && sim->hasTruth();
+      if (slot->has_truth) slot->camera_T_model_truth = sim->groundTruth(frame.slot);
+      ring_.commitWrite();
+      ++frames_in_;
+    }
+    (void)camera_->release(frame);
+  }
+  capture_done_.store(true);
+}
+
+void Node::setState(const char* what, int severity) {
+  if (std::strncmp(state_, what, sizeof(state_)) == 0) return;
+  std::snprintf(state_, sizeof(state_), "%s", what);
+  std::fprintf(stderr, "mapfix-node: state: %s\n", what);
+  (void)link_.sendStatusText(std::uint8_t(severity), what);
+}
+
+void Node::publish(const FrameSlot& slot, std::int64_t now_ns) {
+  PoseEstimate est;
+  const int r = poses_->process(slot, autopilot_, &est);
+  if (r == 1) {
+    if (est.relocalized) ++reset_counter_;
+    const auto t_us = std::uint64_t(slot.t_capture_ns / 1000);
+    const int w = cfg_.output == OutputMessage::kOdometry
+                      ? link_.send(toOdometry(est, frames_, t_us, cfg_.odometry_frame, reset_counter_))
+                      : link_.send(toVisionPosition(est, frames_, t_us, reset_counter_));
+    if (w == 0) ++poses_out_;
+  } else {
+    ++no_pose_;
+  }
+  latency_.add(hal::monotonicNs() - slot.t_capture_ns);
+  ++processed_;
+  if (gt_ && slot.has_truth) {
+    const Eigen::Matrix3d& R = slot.camera_T_model_truth.rotation;
+    const Eigen::Vector3d& t = slot.camera_T_model_truth.translation;
+    std::fprintf(gt_, "%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 static_cast<unsigned long long>(slot.sequence), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1),  // NOLINT
+                 R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z());
+  }
+  (void)now_ns;
+}
+
+void Node::periodic(std::int64_t now_ns) {
+  if (now_ns >= next_heartbeat_ns_) {
+    (void)link_.sendHeartbeat(mav::kMavStateActive);
+    next_heartbeat_ns_ += std::int64_t(double(kSecondNs) / cfg_.heartbeat_hz);
+    if (next_heartbeat_ns_ < now_ns) next_heartbeat_ns_ = now_ns;
+  }
+  const bool up = link_.autopilotAlive(now_ns);
+  if (up != link_up_) {
+    link_up_ = up;
+    setState(up ? "mapfix: autopilot link up" : "mapfix: autopilot link lost", up ? mav::kSeverityInfo : mav::kSeverityWarning);
+  }
+  if (now_ns >= next_health_ns_) {
+    printHealth(now_ns, false);
+    next_health_ns_ += std::int64_t(double(kSecondNs) / cfg_.health_hz);
+  }
+}
+
+void Node::printHealth(std::int64_t now_ns, bool final) {
+  const LinkStats& ls = link_.stats();
+  const mav::ParserStats& ps = link_.parserStats();
+  std::printf(
+      "%s t=%.1fs frames_in=%llu dropped=%llu processed=%llu poses_out=%llu no_pose=%llu pose_source=\"%s\" "
+      "camera_errors=%llu link=%s tx=%llu tx_err=%llu rx=%llu crc_err=%u timesync=%llu "
+      "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f\n",
+      final ? "final" : "health", double(now_ns - t_start_ns_) / 1e9,
+      static_cast<unsigned long long>(frames_in_.load()), static_cast<unsigned long long>(dropped_.load()),  // NOLINT
+      static_cast<unsigned long long>(processed_), static_cast<unsigned long long>(poses_out_),             // NOLINT
+      static_cast<unsigned long long>(no_pose_), poses_->name(),                                            // NOLINT
+      static_cast<unsigned long long>(camera_errors_.load()),                                              // NOLINT
+      !link_.isOpen() ? "none" : link_up_ ? "up" : "waiting", static_cast<unsigned long long>(ls.tx_frames),  // NOLINT
+      static_cast<unsigned long long>(ls.tx_errors), static_cast<unsigned long long>(ls.rx_frames),         // NOLINT
+      ps.crc_errors, static_cast<unsigned long long>(ls.timesync_replies), latency_.quantileMs(0.5),        // NOLINT
+      latency_.quantileMs(0.99), latency_.maxMs());
+  std::fflush(stdout);
+}
+
+void Node::processLoop() {
+  pinTo(cfg_.process_cpu, "process");
+  hal::Backoff link_backoff;
+  std::int64_t link_retry_ns = 0;
+  for (;;) {
+    const std::int64_t now = hal::monotonicNs();
+    if (FrameSlot* slot = ring_.beginRead()) {
+      publish(*slot, now);
+      ring_.commitRead();
+    } else if (capture_done_.load()) {
+      break;  // drained
+    }
+    if (!cfg_.uart.empty() && !link_.isOpen() && now >= link_retry_ns) {
+      const int r = link_.open(cfg_.uart, cfg_.baud);
+      if (r < 0) {
+        std::fprintf(stderr, "mapfix-node: uart %s: %s\n", cfg_.uart.c_str(), std::strerror(-r));
+        link_retry_ns = now + std::int64_t(link_backoff.nextDelayMs()) * 1000000;
+      } else {
+        link_backoff.reset();
+        (void)link_.sendStatusText(mav::kSeverityInfo, state_);  // the state so far, for a fresh link
+      }
+    }
+    // Wait on the link when there is no frame to process: it is the only other input.
+    const int wait_ms = ring_.beginRead() ? 0 : 2;
+    if (link_.isOpen()) {
+      if (link_.service(wait_ms, now, &autopilot_) == -EPIPE) link_.close();
+    } else if (wait_ms) {
+      usleep(2000);
+    }
+    periodic(hal::monotonicNs());
+  }
+}
+
+int Node::run() {
+  hal::GpioConfig gc;
+  gc.chip = cfg_.gpio_chip.empty() ? nullptr : cfg_.gpio_chip.c_str();
+  gc.trigger_line = cfg_.trigger_line;
+  gc.strobe_line = cfg_.strobe_line;
+  gc.pulse_us = cfg_.pulse_us;
+  if (const int r = hal::openGpio(gc, &gpio_); r < 0) {
+    std::fprintf(stderr, "mapfix-node: gpio %s: %s\n", cfg_.gpio_chip.c_str(), std::strerror(-r));
+    return 1;
+  }
+  if (!cfg_.gt_out.empty()) {
+    gt_ = std::fopen(cfg_.gt_out.c_str(), "w");
+    if (!gt_) return std::fprintf(stderr, "mapfix-node: cannot write %s\n", cfg_.gt_out.c_str()), 1;
+    std::fprintf(gt_, "frame,r11,r12,r13,r21,r22,r23,r31,r32,r33,tx,ty,tz\n");
+  }
+  if (!openCamera()) return stop_->load() ? 0 : 1;
+  ring_.init(cfg_.ring_slots, camera_->width(), camera_->height());
+  t_start_ns_ = next_heartbeat_ns_ = next_health_ns_ = hal::monotonicNs();
+  std::fprintf(stderr, "mapfix-node: camera %s (%s %dx%d %s), pose source: %s, uart: %s\n", cfg_.camera.c_str(),
+               camera_->backendName(), camera_->width(), camera_->height(), hal::pixelFormatName(camera_->format()),
+               poses_->name(), cfg_.uart.empty() ? "none" : cfg_.uart.c_str());
+  char state[50];
+  std::snprintf(state, sizeof(state), "mapfix: running, %s", poses_->name());
+  setState(state, mav::kSeverityInfo);
+  std::thread capture([this] { captureLoop(); });
+  processLoop();
+  capture.join();
+  (void)link_.sendStatusText(mav::kSeverityNotice, "mapfix: node stopping");
+  printHealth(hal::monotonicNs(), true);
+  camera_->close();
+  return 0;
+}
+
+}  // namespace mapfix::node

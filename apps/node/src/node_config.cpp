@@ -1,0 +1,167 @@
+#include "node_config.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "json.hpp"
+
+namespace mapfix::node {
+
+const char* usage() {
+  return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
+         "                   [--uart DEVICE] [--baud N] [--frames N] [--gt-out FILE]\n"
+         "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
+}
+
+namespace {
+// Every key a section may have: a typo in a config file is an error, not a silent default.
+bool checkKeys(const Json& section, const std::set<std::string>& known, const std::string& where,
+               std::string* error) {
+  for (const auto& kv : section.object) {
+    if (!known.count(kv.first)) {
+      *error = "unknown key '" + where + "." + kv.first + "'";
+      return false;
+    }
+  }
+  return true;
+}
+
+void number(const Json& s, const char* key, double* v) {
+  if (const Json* j = s.find(key); j && j->isNumber()) *v = j->number;
+}
+template <typename Int>
+void integer(const Json& s, const char* key, Int* v) {
+  if (const Json* j = s.find(key); j && j->isNumber()) *v = static_cast<Int>(j->number);
+}
+void text(const Json& s, const char* key, std::string* v) {
+  if (const Json* j = s.find(key); j && j->isString()) *v = j->string;
+}
+void numbers(const Json& s, const char* key, double* v, std::size_t n) {
+  if (const Json* j = s.find(key); j && j->isArray()) {
+    for (std::size_t i = 0; i < n && i < j->array.size(); ++i) v[i] = j->array[i].number;
+  }
+}
+
+bool readCamera(const Json& c, NodeConfig* cfg, std::string* error) {
+  if (!checkKeys(c, {"source", "width", "height", "format", "fps", "buffers", "intrinsics", "loop"}, "camera", error))
+    return false;
+  text(c, "source", &cfg->camera);
+  integer(c, "width", &cfg->capture.width);
+  integer(c, "height", &cfg->capture.height);
+  integer(c, "buffers", &cfg->capture.buffers);
+  number(c, "fps", &cfg->capture.fps);
+  if (const Json* l = c.find("loop")) cfg->capture.loop = l->boolean;
+  std::string format;
+  text(c, "format", &format);
+  if (!format.empty()) {
+    cfg->capture.format = hal::pixelFormatFromName(format.c_str());
+    if (cfg->capture.format == hal::PixelFormat::kUnknown) return *error = "camera.format '" + format + "'", false;
+  }
+  if (const Json* in = c.find("intrinsics")) {
+    if (!checkKeys(*in, {"fx", "fy", "cx", "cy", "distortion"}, "camera.intrinsics", error)) return false;
+    number(*in, "fx", &cfg->fx), number(*in, "fy", &cfg->fy), number(*in, "cx", &cfg->cx), number(*in, "cy", &cfg->cy);
+    numbers(*in, "distortion", cfg->dist, 5);
+  }
+  return true;
+}
+
+bool readOutput(const Json& o, NodeConfig* cfg, std::string* error) {
+  if (!checkKeys(o, {"message", "frame"}, "output", error)) return false;
+  std::string msg = "ODOMETRY", frame = "LOCAL_NED";
+  text(o, "message", &msg);
+  text(o, "frame", &frame);
+  if (msg == "ODOMETRY") cfg->output = OutputMessage::kOdometry;
+  else if (msg == "VISION_POSITION_ESTIMATE") cfg->output = OutputMessage::kVisionPositionEstimate;
+  else return *error = "output.message '" + msg + "' (ODOMETRY or VISION_POSITION_ESTIMATE)", false;
+  if (frame == "LOCAL_NED") cfg->odometry_frame = 1;
+  else if (frame == "LOCAL_FRD") cfg->odometry_frame = 20;
+  else return *error = "output.frame '" + frame + "' (LOCAL_NED or LOCAL_FRD)", false;
+  return true;
+}
+
+bool readSections(const Json& root, NodeConfig* cfg, std::string* error) {
+  if (!checkKeys(root, {"camera", "mounting", "model", "output", "mavlink", "gpio", "threads"}, "", error)) return false;
+  if (const Json* c = root.find("camera"); c && !readCamera(*c, cfg, error)) return false;
+  if (const Json* m = root.find("mounting")) {
+    if (!checkKeys(*m, {"rpy_deg", "lever_arm_m"}, "mounting", error)) return false;
+    numbers(*m, "rpy_deg", cfg->mount_rpy_deg, 3);
+    numbers(*m, "lever_arm_m", cfg->lever_arm_m, 3);
+  }
+  if (const Json* m = root.find("model")) {
+    if (!checkKeys(*m, {"file", "database", "up", "origin"}, "model", error)) return false;
+    text(*m, "file", &cfg->model_file), text(*m, "database", &cfg->database_file), text(*m, "up", &cfg->model_up);
+    if (const Json* g = m->find("origin")) {
+      if (!checkKeys(*g, {"lat_deg", "lon_deg", "alt_m"}, "model.origin", error)) return false;
+      number(*g, "lat_deg", &cfg->origin_lat_deg), number(*g, "lon_deg", &cfg->origin_lon_deg);
+      number(*g, "alt_m", &cfg->origin_alt_m);
+    }
+  }
+  if (const Json* o = root.find("output"); o && !readOutput(*o, cfg, error)) return false;
+  if (const Json* l = root.find("mavlink")) {
+    if (!checkKeys(*l, {"uart", "baud", "sysid", "compid", "heartbeat_hz", "health_hz"}, "mavlink", error)) return false;
+    text(*l, "uart", &cfg->uart), integer(*l, "baud", &cfg->baud), integer(*l, "sysid", &cfg->sysid);
+    integer(*l, "compid", &cfg->compid), number(*l, "heartbeat_hz", &cfg->heartbeat_hz);
+    number(*l, "health_hz", &cfg->health_hz);
+  }
+  if (const Json* g = root.find("gpio")) {
+    if (!checkKeys(*g, {"chip", "trigger_line", "strobe_line", "pulse_us"}, "gpio", error)) return false;
+    text(*g, "chip", &cfg->gpio_chip), integer(*g, "trigger_line", &cfg->trigger_line);
+    integer(*g, "strobe_line", &cfg->strobe_line), integer(*g, "pulse_us", &cfg->pulse_us);
+  }
+  if (const Json* t = root.find("threads")) {
+    if (!checkKeys(*t, {"capture_cpu", "process_cpu", "ring_slots"}, "threads", error)) return false;
+    integer(*t, "capture_cpu", &cfg->capture_cpu), integer(*t, "process_cpu", &cfg->process_cpu);
+    integer(*t, "ring_slots", &cfg->ring_slots);
+  }
+  return true;
+}
+
+bool parseUnsigned(const char* s, std::uint64_t* v) {
+  char* end = nullptr;
+  const unsigned long long x = std::strtoull(s, &end, 10);  // NOLINT: strtoull's type
+  if (end == s || *end != '\0' || s[0] == '-') return false;
+  *v = x;
+  return true;
+}
+}  // namespace
+
+bool loadConfigFile(const std::string& path, NodeConfig* cfg, std::string* error) {
+  std::ifstream in(path);
+  if (!in) return *error = path + ": cannot read", false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Json root;
+  std::string what;
+  if (!parseJson(ss.str(), &root, &what)) return *error = path + ": " + what, false;
+  if (!root.isObject()) return *error = path + ": the top level must be an object", false;
+  if (!readSections(root, cfg, &what)) return *error = path + ": " + what, false;
+  cfg->config_file = path;
+  return true;
+}
+
+bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error, bool* help) {
+  *help = false;
+  for (int i = 1; i + 1 < argc; ++i) {  // the config file first, so the command line wins over it
+    if (std::strcmp(argv[i], "--config") == 0 && !loadConfigFile(argv[i + 1], cfg, error)) return false;
+  }
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") return *help = true, false;
+    if (i + 1 >= argc) return *error = "missing value after " + a, false;
+    const char* v = argv[++i];
+    std::uint64_t n = 0;
+    if (a == "--config") continue;
+    if (a == "--camera") cfg->camera = v;
+    else if (a == "--uart") cfg->uart = v;
+    else if (a == "--gt-out") cfg->gt_out = v;
+    else if (a == "--baud" && parseUnsigned(v, &n)) cfg->baud = static_cast<std::uint32_t>(n);
+    else if (a == "--frames" && parseUnsigned(v, &n)) cfg->frames = n;
+    else return *error = "bad option or value: " + a + " " + v, false;
+  }
+  return true;
+}
+
+}  // namespace mapfix::node

@@ -1,0 +1,59 @@
+#pragma once
+// mapfix-node configuration: built-in defaults (simulator camera, ODOMETRY out), then the config
+// file (docs/node.example.json documents every key), then the command line.
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "mapfix/hal/camera.hpp"
+#include "mapfix/hal/gpio.hpp"
+
+namespace mapfix::node {
+
+enum class OutputMessage { kOdometry, kVisionPositionEstimate };
+
+struct NodeConfig {
+  // camera
+  std::string camera = "sim";  // sim | v4l2:/dev/videoN | libcamera:ID | files:PATTERN
+  hal::CameraConfig capture;
+  double fx = 700, fy = 700, cx = 320, cy = 240;  // pinhole intrinsics, pixels
+  double dist[5] = {0, 0, 0, 0, 0};               // k1 k2 p1 p2 k3
+  // camera-to-body mounting: body_R_camera from roll/pitch/yaw (deg, ZYX) and the lever arm
+  // (camera centre in the body FRD frame, m).
+  double mount_rpy_deg[3] = {0, 0, 0};
+  double lever_arm_m[3] = {0, 0, 0};
+  // model
+  std::string model_file, database_file;
+  std::string model_up = "-z";  // the model's up axis (+y for ViSP's .cao scenes)
+  double origin_lat_deg = 0, origin_lon_deg = 0, origin_alt_m = 0;
+  // output
+  OutputMessage output = OutputMessage::kOdometry;
+  std::uint8_t odometry_frame = 1;  // MAV_FRAME_LOCAL_NED (1) or LOCAL_FRD (20)
+  // link
+  std::string uart;  // empty: no autopilot link
+  std::uint32_t baud = 921600;
+  std::uint8_t sysid = 1, compid = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
+  double heartbeat_hz = 1.0;
+  double health_hz = 1.0;
+  // gpio
+  std::string gpio_chip;
+  int trigger_line = -1, strobe_line = -1;
+  std::uint32_t pulse_us = 100;
+  // threads and buffers
+  int capture_cpu = 0, process_cpu = 1;
+  int ring_slots = 4;
+  // run control
+  std::uint64_t frames = 0;  // 0 = until a signal
+  std::string gt_out;
+  std::string config_file;
+};
+
+// Reads a JSON configuration over `cfg`; false with *error ("FILE: line L: ...", or an unknown key).
+bool loadConfigFile(const std::string& path, NodeConfig* cfg, std::string* error);
+// Parses argv over `cfg` (loading --config first, wherever it appears); false with *error, or
+// with *error empty and *help true for --help.
+bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error, bool* help);
+const char* usage();
+
+}  // namespace mapfix::node

@@ -1,0 +1,41 @@
+#pragma once
+// Where poses come from: the tracker and the localizer (core/track, core/locate) once they land.
+// Until then the node runs with NoPoseSource and says so in its health line; it never invents
+// poses (in particular not from the simulator's ground truth).
+#include <cstdint>
+
+#include "frame_ring.hpp"
+#include "mapfix/geometry/pose.hpp"
+
+namespace mapfix::node {
+
+// The autopilot's latest state, for the tracker's prediction and gravity direction.
+struct AutopilotState {
+  bool has_attitude = false;
+  float roll = 0, pitch = 0, yaw = 0;  // rad, ATTITUDE
+  float q[4] = {1, 0, 0, 0};           // ATTITUDE_QUATERNION (w x y z)
+  std::int64_t t_attitude_ns = 0;
+};
+
+struct PoseEstimate {
+  Pose camera_T_model;
+  float covariance[21] = {};  // upper triangle of the 6x6 (x y z roll pitch yaw), row-major
+  std::int8_t quality = 0;    // 0..100, -1 failed
+  bool relocalized = false;   // a jump: the ODOMETRY reset_counter increments
+};
+
+class PoseSource {
+ public:
+  virtual ~PoseSource() = default;
+  virtual const char* name() const = 0;
+  // 1 with *out filled, 0 no pose for this frame, -errno.
+  virtual int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) = 0;
+};
+
+class NoPoseSource final : public PoseSource {
+ public:
+  const char* name() const override { return "no pose source"; }
+  int process(const FrameSlot&, const AutopilotState&, PoseEstimate*) override { return 0; }
+};
+
+}  // namespace mapfix::node
