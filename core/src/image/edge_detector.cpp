@@ -1,12 +1,14 @@
 #include "mapfix/image/edge_detector.hpp"
 
 #include <cstdlib>
+#include <cstring>
+#include <type_traits>
 
 namespace mapfix {
 namespace {
 
 constexpr int kMaxHalfWidth = 3;  // kernel half width = blur radius + 1 (Sobel's own radius)
-constexpr int kTan22Q15 = 13573;  // tan(22.5 deg) * 2^15, as cv::Canny
+constexpr int kTan22Q16 = 27146;  // tan(22.5 deg) * 2^16
 
 // Blur folded into Sobel: smoothing = binomial(2 + 2r), derivative = binomial(2r) * [-1 0 1].
 template <int K>
@@ -30,38 +32,68 @@ struct Kernel<3> {  // [1 4 6 4 1]/16 blur: raw = 256 x Sobel units; >> 4 floors
   static int toQ4(int raw) { return raw >> 4; }
 };
 
-// Vertical pass: per column, the smoothing and derivative sums over 2K + 1 rows. Max |sum| is
-// 64 * 255, so int16 holds both.
+// Vertical pass: per column, the smoothing and derivative sums over 2K + 1 rows, in int16 lanes
+// (max |sum| is 64 * 255 = 16320), so the compiler packs 8 columns per SSE2 / NEON register.
 template <int K>
 void verticalPass(const std::uint8_t* const* rows, int width, std::int16_t* __restrict col_s,
                   std::int16_t* __restrict col_d) {
   for (int x = 0; x < width; ++x) {
-    int s = 0, d = 0;
+    std::int16_t s = 0, d = 0;
     for (int k = 0; k < 2 * K + 1; ++k) {
-      const int v = rows[k][x];
-      s += Kernel<K>::s[k] * v;
-      d += Kernel<K>::d[k] * v;
+      const std::int16_t v = rows[k][x];
+      s = std::int16_t(s + std::int16_t(Kernel<K>::s[k] * v));
+      d = std::int16_t(d + std::int16_t(Kernel<K>::d[k] * v));
     }
-    col_s[x] = static_cast<std::int16_t>(s);
-    col_d[x] = static_cast<std::int16_t>(d);
+    col_s[x] = s;
+    col_d[x] = d;
   }
 }
 
 // Horizontal pass over the padded column sums: gx = derivative of the smoothing sums, gy =
-// smoothing of the derivative sums; magnitude = |gx| + |gy| (<= 32640).
+// smoothing of the derivative sums; magnitude = |gx| + |gy| (<= 32640). Radius 0 and 1 stay in
+// int16 (raw |g| <= 12240); radius 2 needs int32 before its >> 4.
 template <int K>
 void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
                     std::int16_t* __restrict gx, std::int16_t* __restrict gy, std::int16_t* __restrict mag) {
+  using Acc = std::conditional_t<K == 3, int, std::int16_t>;
   for (int x = 0; x < width; ++x) {
-    int sx = 0, sy = 0;
+    Acc sx = 0, sy = 0;
     for (int k = 0; k < 2 * K + 1; ++k) {
-      sx += Kernel<K>::d[k] * col_s[x + k];
-      sy += Kernel<K>::s[k] * col_d[x + k];
+      sx = Acc(sx + Acc(Kernel<K>::d[k] * col_s[x + k]));
+      sy = Acc(sy + Acc(Kernel<K>::s[k] * col_d[x + k]));
     }
-    const int qx = Kernel<K>::toQ4(sx), qy = Kernel<K>::toQ4(sy);
-    gx[x] = static_cast<std::int16_t>(qx);
-    gy[x] = static_cast<std::int16_t>(qy);
-    mag[x] = static_cast<std::int16_t>(std::abs(qx) + std::abs(qy));
+    const std::int16_t qx = std::int16_t(Kernel<K>::toQ4(sx)), qy = std::int16_t(Kernel<K>::toQ4(sy));
+    gx[x] = qx;
+    gy[x] = qy;
+    mag[x] = std::int16_t((qx < 0 ? -qx : qx) + (qy < 0 ? -qy : qy));
+  }
+}
+
+// Non-maximum suppression of one row, written with int16 masks (0 / -1) instead of branches so it
+// vectorizes (8 pixels per SSE2 / NEON register): the sector from the tan(22.5 deg) test (0.41421
+// in Q16 through a high-half multiply), the two neighbours across the edge, and the code byte.
+// Ties: on the axis sectors the later neighbour may equal m, as in cv::Canny.
+void suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
+                  const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
+                  const std::int16_t* __restrict gy, int width, std::int16_t low, std::int16_t high,
+                  std::uint8_t* __restrict e) {
+  using I16 = std::int16_t;
+  for (int x = 0; x < width; ++x) {
+    const I16 m = m0[x], g = gx[x], h = gy[x];
+    const I16 ax = I16(g < 0 ? -g : g), ay = I16(h < 0 ? -h : h);
+    const I16 t22 = I16((int(ax) * kTan22Q16) >> 16);
+    const I16 horizontal = I16(-(ay < t22));
+    const I16 vertical = I16(-(I16(ay - ax) > I16(ax + t22)));  // ay > (2 + 0.41421) ax, without overflow
+    const I16 opposite = I16((g ^ h) >> 15);                      // -1: gx, gy of opposite signs
+    const I16 da = I16((mu[x - 1] & ~opposite) | (mu[x + 1] & opposite));
+    const I16 db = I16((md[x + 1] & ~opposite) | (md[x - 1] & opposite));
+    const I16 a = I16((m0[x - 1] & horizontal) | (~horizontal & ((mu[x] & vertical) | (da & ~vertical))));
+    const I16 b = I16((m0[x + 1] & horizontal) | (~horizontal & ((md[x] & vertical) | (db & ~vertical))));
+    const I16 axis = I16(horizontal | vertical);
+    const I16 is_max = I16(-(m > low) & -(m > a) & (-(m > b) | (axis & -(m == b))));
+    const I16 sector = I16((vertical & 2) | (~axis & (1 | (opposite & 2))));  // EdgeSector
+    const I16 kind = I16(edge_code::kWeak + (m > high));                       // kWeak or kEdge
+    e[x] = std::uint8_t(is_max & (kind | (sector << edge_code::kSectorShift)));
   }
 }
 
@@ -85,32 +117,6 @@ void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* 
 }
 
 }  // namespace
-
-void sectorStep(EdgeSector sector, int* dx, int* dy) {
-  static constexpr int kDx[4] = {1, 1, 0, -1};
-  static constexpr int kDy[4] = {0, 1, 1, 1};
-  *dx = kDx[static_cast<int>(sector)];
-  *dy = kDy[static_cast<int>(sector)];
-}
-
-int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int y, EdgeSector sector) {
-  int dx, dy;
-  sectorStep(sector, &dx, &dy);
-  const int a = magnitude.at(x - dx, y - dy), m = magnitude.at(x, y), b = magnitude.at(x + dx, y + dy);
-  const int curvature = a - 2 * m + b;  // < 0 at a maximum
-  if (curvature >= 0) return 0;
-  const int off = 128 * (a - b) / curvature;
-  return off < -128 ? -128 : (off > 128 ? 128 : off);
-}
-
-void edgePointQ8(const EdgeDetector& detector, int x, int y, std::int64_t* x_q8, std::int64_t* y_q8) {
-  const EdgeSector sector = edgeSector(detector.edgeMap().at(x, y));
-  int dx, dy;
-  sectorStep(sector, &dx, &dy);
-  const int off = subpixelOffsetQ8(detector.magnitude(), x, y, sector);
-  *x_q8 = std::int64_t(x) * 256 + off * dx;
-  *y_q8 = std::int64_t(y) * 256 + off * dy;
-}
 
 std::size_t EdgeDetector::requiredBytes(int width, int height) {
   if (width <= 0 || height <= 0) return 0;
@@ -159,46 +165,23 @@ void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
 }
 
 // Non-maximum suppression of image row y (its gradients are in slot y & 1, the magnitudes of rows
-// y - 1 .. y + 1 are final). Strong maxima go straight onto the hysteresis stack.
+// y - 1 .. y + 1 are final); then the strong maxima go onto the hysteresis stack.
 void EdgeDetector::suppressRow(int y) {
-  const int low = config_.low_threshold * 16, high = config_.high_threshold * 16;
-  const std::int16_t* gx = gx_[y & 1].data();
-  const std::int16_t* gy = gy_[y & 1].data();
   const std::int16_t* m0 = mag_.row(y + 1) + 1;
-  const std::int16_t* mu = m0 - mag_.stride;
-  const std::int16_t* md = m0 + mag_.stride;
   std::uint8_t* e = edges_.row(y + 1) + 1;
+  suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
+               std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), e);
   const std::uint32_t base = static_cast<std::uint32_t>((y + 1) * edges_.stride + 1);
-  for (int x = 0; x < width_; ++x) {
-    const int m = m0[x];
-    if (m <= low) {
-      e[x] = edge_code::kNone;
-      continue;
+  int x = 0;
+  for (; x + 8 <= width_; x += 8) {  // eight codes per word; kEdge has bit 1 set, kWeak not
+    std::uint64_t strong = loadCodes(e + x) & kBit1PerByte;
+    while (strong != 0) {
+      stack_[stack_top_++] = base + static_cast<std::uint32_t>(x + firstByte(strong));
+      strong &= strong - 1;
     }
-    const int ax = std::abs(int(gx[x])), ay = std::abs(int(gy[x]));
-    const int tg22x = ax * kTan22Q15, ys = ay << 15;
-    int sector;
-    bool is_max;
-    if (ys < tg22x) {
-      sector = 0;
-      is_max = m > m0[x - 1] && m >= m0[x + 1];
-    } else if (ys > tg22x + (ax << 16)) {  // tan(67.5) = 1 + 2 tan(22.5)
-      sector = 2;
-      is_max = m > mu[x] && m >= md[x];
-    } else {
-      const int s = (gx[x] ^ gy[x]) < 0 ? -1 : 1;
-      sector = s > 0 ? 1 : 3;
-      is_max = m > mu[x - s] && m > md[x + s];
-    }
-    if (!is_max) {
-      e[x] = edge_code::kNone;
-      continue;
-    }
-    const bool strong = m > high;
-    e[x] = static_cast<std::uint8_t>((strong ? edge_code::kEdge : edge_code::kWeak) |
-                                     (sector << edge_code::kSectorShift));
-    if (strong) stack_[stack_top_++] = base + static_cast<std::uint32_t>(x);
   }
+  for (; x < width_; ++x)
+    if ((e[x] & edge_code::kMask) == edge_code::kEdge) stack_[stack_top_++] = base + static_cast<std::uint32_t>(x);
 }
 
 // Grows strong pixels into 8-connected weak ones. Every pixel is pushed at most once (it turns

@@ -162,6 +162,7 @@ Status SegmentExtractor::addPiece(const EdgeDetector& detector, Span<const std::
   }
   piece.end[0] = subpixelPoint(detector, chain[i0]);
   piece.end[1] = subpixelPoint(detector, chain[i1]);
+  piece.fit = fitLine(piece.m);
   piece.parent = std::int32_t(pieces_.size());
   return pieces_.append(piece);
 }
@@ -170,21 +171,23 @@ Status SegmentExtractor::traceAll(const EdgeDetector& detector) {
   ImageView<std::uint8_t> edges = detector.edgeMap();
   Span<std::uint32_t> chain = detector.scratch();
   Status status = Status::kOk;
+  auto traceFrom = [&](int x, int y) {
+    const std::size_t n = traceChain(edges, x, y, chain);
+    if (!ok(splitChain(detector, Span<const std::uint32_t>(chain.data(), n)))) status = Status::kCapacityExceeded;
+  };
   for (int y = 0; y < height_; ++y) {
     const std::uint8_t* row = edges.row(y);
-    for (int x = 0; x < width_; ++x) {
-      if (x + 8 <= width_) {  // most of an edge map is empty: skip it eight bytes at a time
-        std::uint64_t word;
-        std::memcpy(&word, row + x, 8);
-        if (word == 0) {
-          x += 7;
-          continue;
-        }
+    int x = 0;
+    for (; x + 8 <= width_; x += 8) {  // most of an edge map is empty: eight codes at a time
+      const std::uint64_t w = loadCodes(row + x);
+      std::uint64_t seeds = w & kBit1PerByte & ~((w >> 3) & kBit1PerByte);  // kEdge without kVisited
+      for (; seeds != 0; seeds &= seeds - 1) {
+        const int i = firstByte(seeds);
+        if (isUnvisitedEdge(row[x + i])) traceFrom(x + i, y);  // an earlier chain may have taken it
       }
-      if (!isUnvisitedEdge(row[x])) continue;
-      const std::size_t n = traceChain(edges, x, y, chain);
-      if (!ok(splitChain(detector, Span<const std::uint32_t>(chain.data(), n)))) status = Status::kCapacityExceeded;
     }
+    for (; x < width_; ++x)
+      if (isUnvisitedEdge(row[x])) traceFrom(x, y);
   }
   return status;
 }
@@ -205,7 +208,8 @@ bool SegmentExtractor::tryMerge(std::int32_t a, std::int32_t b) {
   if (rb < ra) std::swap(ra, rb);
   Piece& pa = pieces_[std::size_t(ra)];
   Piece& pb = pieces_[std::size_t(rb)];
-  const LineFit fa = fitLine(pa.m), fb = fitLine(pb.m);
+  const LineFit& fa = pa.fit;
+  const LineFit& fb = pb.fit;
   if (!fa.valid || !fb.valid || std::abs(cross2(fa.direction, fb.direction)) > config_.merge_angle_sin) return false;
   for (int e = 0; e < 2; ++e)
     if (fa.normalDistance(pb.end[e]) > config_.merge_offset_px || fb.normalDistance(pa.end[e]) > config_.merge_offset_px)
@@ -228,6 +232,7 @@ bool SegmentExtractor::tryMerge(std::int32_t a, std::int32_t b) {
   pa.end[0] = candidates[keep_order ? lo : hi];
   pa.end[1] = candidates[keep_order ? hi : lo];
   pa.m = merged;
+  pa.fit = f;
   pb.parent = ra;
   return true;
 }
@@ -268,7 +273,7 @@ Status SegmentExtractor::emitSegments(const EdgeDetector& detector, IVector<Line
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     if (root(std::int32_t(i)) != std::int32_t(i)) continue;
     const Piece& p = pieces_[i];
-    const LineFit f = fitLine(p.m);
+    const LineFit& f = p.fit;
     if (!f.valid) continue;
     LineSegment s;
     s.p0 = f.project(p.end[0]);

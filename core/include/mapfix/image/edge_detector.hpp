@@ -15,6 +15,7 @@
 //   direction    2-bit sector from the tan(22.5 deg) test in Q15 (13573 / 32768).
 //   thresholds   configured in plain Sobel units (what cv::Canny takes), scaled by 16 inside.
 #include <cstdint>
+#include <cstring>
 
 #include "mapfix/base/arena.hpp"
 #include "mapfix/base/image_view.hpp"
@@ -92,13 +93,48 @@ class EdgeDetector {
   std::size_t edge_count_ = 0;
 };
 
+// The neighbour step of a sector, as used by NMS and subpixelOffsetQ8.
+inline void sectorStep(EdgeSector sector, int* dx, int* dy) {
+  static constexpr int kDx[4] = {1, 1, 0, -1};
+  static constexpr int kDy[4] = {0, 1, 1, 1};
+  *dx = kDx[static_cast<int>(sector)];
+  *dy = kDy[static_cast<int>(sector)];
+}
+
 // Parabolic sub-pixel offset of an edge pixel across the edge, in 1/256 of the step to the NMS
 // neighbour (range [-128, 128]); the step is (1,0), (1,1), (0,1) or (-1,1) by sector.
-int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int y, EdgeSector sector);
-// The neighbour step of a sector, as used by NMS and subpixelOffsetQ8.
-void sectorStep(EdgeSector sector, int* dx, int* dy);
+inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int y, EdgeSector sector) {
+  int dx, dy;
+  sectorStep(sector, &dx, &dy);
+  const int a = magnitude.at(x - dx, y - dy), m = magnitude.at(x, y), b = magnitude.at(x + dx, y + dy);
+  const int curvature = a - 2 * m + b;  // < 0 at a maximum
+  if (curvature >= 0) return 0;
+  const int off = 128 * (a - b) / curvature;  // truncates towards zero on every target
+  return off < -128 ? -128 : (off > 128 ? 128 : off);
+}
+
 // Edge pixel (x, y) of the detector's last frame moved across the edge by its sub-pixel offset,
 // in Q8 (1/256 px).
-void edgePointQ8(const EdgeDetector& detector, int x, int y, std::int64_t* x_q8, std::int64_t* y_q8);
+inline void edgePointQ8(const EdgeDetector& detector, int x, int y, std::int64_t* x_q8, std::int64_t* y_q8) {
+  const EdgeSector sector = edgeSector(detector.edgeMap().at(x, y));
+  int dx, dy;
+  sectorStep(sector, &dx, &dy);
+  const int off = subpixelOffsetQ8(detector.magnitude(), x, y, sector);
+  *x_q8 = std::int64_t(x) * 256 + off * dx;
+  *y_q8 = std::int64_t(y) * 256 + off * dy;
+}
+
+// Word-at-a-time scans of code bytes: eight codes as one little-endian word (byte i = code x + i).
+constexpr std::uint64_t kBit1PerByte = 0x0202020202020202ull;  // kEdge's bit in every byte
+inline std::uint64_t loadCodes(const std::uint8_t* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, 8);  // one unaligned load
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  w = __builtin_bswap64(w);
+#endif
+  return w;
+}
+// Index of the lowest byte with a set bit in a non-zero word.
+inline int firstByte(std::uint64_t w) { return __builtin_ctzll(w) >> 3; }
 
 }  // namespace mapfix

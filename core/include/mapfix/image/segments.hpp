@@ -89,6 +89,7 @@ class SegmentExtractor {
  private:
   struct Piece {
     LineMoments m;
+    LineFit fit;  // of m, kept current: merging tests refit only the union
     Eigen::Vector2d end[2];  // sub-pixel first and last chain points (extremes once merged)
     std::int32_t parent;
   };
