@@ -212,6 +212,10 @@ double PoseEkf::positionStdM() const { return largestStd(p_.block<3, 3>(ekf::kPo
 
 double PoseEkf::attitudeStdRad() const { return largestStd(p_.block<3, 3>(ekf::kAtt, ekf::kAtt)); }
 
+Eigen::Vector3d PoseEkf::gravityDirectionCamera() const {
+  return gravityDirectionInCamera(state_.model_R_camera.transpose() * config_.level_R_model.transpose());
+}
+
 bool PoseEkf::isLost() const {
   return !initialized_ || positionStdM() > config_.lost_position_std_m ||
          attitudeStdRad() > config_.lost_attitude_std_rad;

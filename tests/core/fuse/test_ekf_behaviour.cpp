@@ -156,3 +156,33 @@ TEST_CASE("predict, updates, gate and queries allocate nothing") {
   CHECK(all_ok);
   CHECK(count == 0);
 }
+
+TEST_CASE("AHRS angles through level_frame.hpp: a yaw offset is a left Rz in the level frame") {
+  const mapfix::RollPitchYaw truth{0.1, -0.2, 0.7};
+  const mapfix::RollPitchYaw offset{0.1, -0.2, 0.7 + 0.5};
+  const Eigen::Matrix3d level_R_camera = mapfix::cameraRLevel(truth).transpose();
+  const Eigen::Matrix3d level_R_camera_off = mapfix::cameraRLevel(offset).transpose();
+  CHECK((level_R_camera_off - mapfix::yawRotation(0.5) * level_R_camera).cwiseAbs().maxCoeff() < 1e-12);
+
+  // The filter started from this attitude (Castle-simu's +y up) takes the angles as they are.
+  mapfix::EkfConfig c = growthConfig();
+  c.level_R_model = mapfix::levelRModel(mapfix::UpAxis::kPosY);
+  mapfix::PoseEkf filter;
+  REQUIRE(filter.configure(c) == Status::kOk);
+  const Eigen::Matrix3d camera_R_model = mapfix::cameraRModel(truth, mapfix::UpAxis::kPosY);
+  REQUIRE(filter.init(0, mapfix::Pose(camera_R_model, Eigen::Vector3d(0, 0, 2)),
+                      isotropicPoseCov(0.01, 0.01)) == Status::kOk);
+  REQUIRE(filter.updateAttitude(offset) == Status::kOk);
+  CHECK(filter.state().ahrs_yaw_offset_rad == doctest::Approx(0.5).epsilon(1e-9));
+  CHECK(filter.attitudeAid().innovation.head<2>().norm() < 1e-9);
+  const Eigen::Vector3d down = mapfix::gravityDirectionInCamera(camera_R_model, mapfix::UpAxis::kPosY);
+  CHECK((filter.gravityDirectionCamera() - down).norm() < 1e-12);
+  REQUIRE(filter.predictWithAttitude(100000, offset) == Status::kOk);
+  REQUIRE(filter.predictWithAttitude(200000, mapfix::RollPitchYaw{0.1, -0.2, 0.7 + 0.5 + 0.05}) ==
+          Status::kOk);
+  // Turning 0.05 rad about level down: the camera yaws by the same, whatever the offset.
+  const Eigen::Matrix3d expected =
+      mapfix::cameraRModel(mapfix::RollPitchYaw{0.1, -0.2, 0.75}, mapfix::UpAxis::kPosY);
+  CHECK(mapfix::rotationErrorRad(filter.cameraTModel(), mapfix::Pose(expected, Eigen::Vector3d::Zero())) <
+        1e-9);
+}

@@ -14,6 +14,7 @@
 
 #include "mapfix/base/status.hpp"
 #include "mapfix/fuse/ekf_state.hpp"
+#include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
 
 namespace mapfix {
@@ -30,7 +31,7 @@ struct EkfConfig {
   // AHRS attitude noise (the ZYX angles of the camera's forward-right-down frame).
   double ahrs_tilt_std_rad = 0.0175;  // ~1 degree
   double ahrs_yaw_std_rad = 0.035;    // relative yaw noise; the constant offset is a state
-  Eigen::Matrix3d level_R_model = Eigen::Matrix3d::Identity();  // geometry/level_frame.hpp
+  Eigen::Matrix3d level_R_model = Eigen::Matrix3d::Identity();  // levelRModel(up), level_frame.hpp
   // Mahalanobis gate: a measurement is rejected when its squared Mahalanobis distance exceeds the
   // chi-square quantile of this probability (degrees of freedom = measurement dimension).
   double gate_probability = 0.999;
@@ -71,6 +72,13 @@ class PoseEkf {
   [[nodiscard]] Status updatePose(const Pose& camera_T_model, const Matrix6d& covariance);
   // The first AHRS update sets the yaw offset from the measurement and fuses only the tilt.
   [[nodiscard]] Status updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs);
+  // The same with the autopilot's ZYX angles of the camera's FRD frame (level_frame.hpp).
+  [[nodiscard]] Status predictWithAttitude(std::int64_t t_us, const RollPitchYaw& ahrs) {
+    return predictWithAttitude(t_us, cameraRLevel(ahrs).transpose());
+  }
+  [[nodiscard]] Status updateAttitude(const RollPitchYaw& ahrs) {
+    return updateAttitude(cameraRLevel(ahrs).transpose());
+  }
   [[nodiscard]] Status updateGps(const Eigen::Vector3d& p_model, const Eigen::Matrix3d& covariance);
 
   // The tracker's hypothesis gate: is a candidate pose (with its own covariance, same
@@ -85,6 +93,9 @@ class PoseEkf {
   double positionStdM() const;
   double attitudeStdRad() const;
   bool isLost() const;
+  // Unit gravity direction (level "down") in camera coordinates at the current attitude: the
+  // vertical the line features need.
+  Eigen::Vector3d gravityDirectionCamera() const;
 
   bool initialized() const { return initialized_; }
   std::int64_t timeUs() const { return t_us_; }
