@@ -1,0 +1,185 @@
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "mapfix/io/obj_writer.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix_test.hpp"
+
+namespace mapfix::io {
+namespace {
+
+void checkAllGroupsClosed(const SimMesh& mesh) {
+  const std::vector<MeshCheck> checks = checkMeshPerGroup(mesh);
+  REQUIRE(checks.size() == mesh.group_names.size());
+  for (std::size_t g = 0; g < checks.size(); ++g) {
+    INFO("group " << mesh.group_names[g]);
+    CHECK(checks[g].closed);
+    CHECK(checks[g].boundary_edges == 0);
+    CHECK(checks[g].nonmanifold_edges == 0);
+    CHECK(checks[g].degenerate_triangles == 0);
+  }
+}
+
+void checkMaterialsValid(const SimScene& s) {
+  CHECK(s.rendered.triangle_material.size() == s.rendered.triangles.size());
+  std::size_t bad = 0;
+  for (std::uint16_t m : s.rendered.triangle_material) bad += m >= s.materials.size();
+  CHECK(bad == 0);
+}
+
+TEST_CASE("campus: closed buildings 10-45 m tall, clutter only in the rendered mesh") {
+  const SimScene s = buildCampusScene(3);
+  CHECK(s.up == UpAxis::kPosZ);
+  REQUIRE(s.tracker_model.group_names.size() >= 5);
+  checkAllGroupsClosed(s.tracker_model);
+  checkAllGroupsClosed(s.rendered);
+  checkMaterialsValid(s);
+  std::vector<double> top(s.tracker_model.group_names.size(), -1e9), bottom(top.size(), 1e9);
+  for (std::size_t i = 0; i < s.tracker_model.vertices.size(); ++i) {
+    const std::uint32_t g = s.tracker_model.vertex_group[i];
+    top[g] = std::max(top[g], s.tracker_model.vertices[i].z());
+    bottom[g] = std::min(bottom[g], s.tracker_model.vertices[i].z());
+  }
+  for (std::size_t g = 0; g < top.size(); ++g) {
+    CHECK(bottom[g] == 0.0);
+    CHECK(top[g] >= 10.0);
+    CHECK(top[g] <= 45.0);
+  }
+  CHECK(*std::max_element(top.begin(), top.end()) == 45.0);
+  // L-shapes have 6 walls, T and U 8: non-convex footprints are in the model.
+  std::size_t max_walls = 0;
+  for (const auto& p : s.tracker_model.polygons) max_walls = std::max(max_walls, p.size());
+  CHECK(max_walls == 8);
+  std::set<std::string> clutter;
+  for (std::size_t g = s.tracker_model.group_names.size(); g < s.rendered.group_names.size(); ++g) {
+    clutter.insert(s.rendered.group_names[g].substr(0, 4));
+  }
+  CHECK(clutter.count("tree") == 1);
+  CHECK(clutter.count("car_") == 1);
+  CHECK(clutter.count("grou") == 1);
+  CHECK(s.rendered.triangles.size() > 5 * s.tracker_model.triangles.size());  // windows, trees
+  // The rendered mesh starts with the tracker model, unchanged.
+  for (std::size_t i = 0; i < s.tracker_model.vertices.size(); ++i) {
+    REQUIRE(s.rendered.vertices[i] == s.tracker_model.vertices[i]);
+  }
+}
+
+TEST_CASE("corridor: one closed inside surface with doors, furniture as separate closed clutter") {
+  const SimScene s = buildCorridorScene(3);
+  REQUIRE(s.tracker_model.group_names.size() == 1);
+  const MeshCheck c = checkMesh(s.tracker_model);
+  CHECK(c.closed);
+  CHECK(c.boundary_edges == 0);
+  checkAllGroupsClosed(s.rendered);
+  checkMaterialsValid(s);
+  double lo_z = 1e9, hi_z = -1e9, lo_x = 1e9, hi_x = -1e9;
+  for (const Eigen::Vector3d& v : s.tracker_model.vertices) {
+    lo_z = std::min(lo_z, v.z());
+    hi_z = std::max(hi_z, v.z());
+    lo_x = std::min(lo_x, v.x());
+    hi_x = std::max(hi_x, v.x());
+  }
+  CHECK(lo_z == 0.0);
+  CHECK(hi_z == doctest::Approx(2.7));
+  CHECK(hi_x - lo_x >= 30.0);
+  // Door heads at 2.1 m are model vertices (nine doors, four corners each at least).
+  int door_heads = 0;
+  for (const Eigen::Vector3d& v : s.tracker_model.vertices) door_heads += std::abs(v.z() - 2.1) < 1e-9;
+  CHECK(door_heads >= 36);
+  // The inside surface faces the air: every floor triangle's normal points up (+z), every
+  // ceiling triangle's down.
+  int up = 0, down = 0, flat = 0;
+  for (const Triangle& t : s.tracker_model.triangles) {
+    const Eigen::Vector3d& p0 = s.tracker_model.vertices[t.v[0]];
+    const Eigen::Vector3d& p1 = s.tracker_model.vertices[t.v[1]];
+    const Eigen::Vector3d& p2 = s.tracker_model.vertices[t.v[2]];
+    if (p0.z() != p1.z() || p0.z() != p2.z()) continue;
+    ++flat;
+    const double nz = (p1 - p0).cross(p2 - p0).z();
+    up += p0.z() == 0.0 && nz > 0;
+    down += p0.z() > 2.0 && nz < 0;
+  }
+  CHECK(flat > 20);
+  CHECK(up + down == flat);
+}
+
+TEST_CASE("perturbed map: block offsets and vertex noise of the requested sigma, still closed") {
+  const SimScene s = buildCorridorScene(1);
+  const SimMesh p = perturbMesh(s.tracker_model, 0.0, 0.04, 99);
+  REQUIRE(p.vertices.size() == s.tracker_model.vertices.size());
+  CHECK(checkMesh(p).closed);
+  double sum2 = 0;
+  for (std::size_t i = 0; i < p.vertices.size(); ++i) sum2 += (p.vertices[i] - s.tracker_model.vertices[i]).squaredNorm();
+  const double per_axis = std::sqrt(sum2 / (3.0 * double(p.vertices.size())));
+  CHECK(per_axis == doctest::Approx(0.04).epsilon(0.15));
+  // Same seed, same map; another seed, another map.
+  CHECK(perturbMesh(s.tracker_model, 0.0, 0.04, 99).vertices == p.vertices);
+  CHECK(perturbMesh(s.tracker_model, 0.0, 0.04, 98).vertices != p.vertices);
+
+  const SimScene campus = buildCampusScene(1);
+  const SimMesh blocks = perturbMesh(campus.tracker_model, 0.3, 0.0, 5);
+  // Without vertex noise every building moves rigidly: all its vertices share one offset.
+  std::vector<Eigen::Vector3d> offset(campus.tracker_model.group_names.size(), Eigen::Vector3d::Constant(1e9));
+  double spread = 0, size2 = 0;
+  for (std::size_t i = 0; i < blocks.vertices.size(); ++i) {
+    const Eigen::Vector3d d = blocks.vertices[i] - campus.tracker_model.vertices[i];
+    Eigen::Vector3d& o = offset[campus.tracker_model.vertex_group[i]];
+    if (o.x() == 1e9) {
+      o = d;
+      size2 += d.squaredNorm();
+    }
+    spread = std::max(spread, (d - o).norm());
+  }
+  CHECK(spread < 1e-9);
+  CHECK(size2 > 0);
+  checkAllGroupsClosed(blocks);
+}
+
+TEST_CASE("OBJ writer: vertices, groups and polygon faces that read back") {
+  SimMesh m;
+  m.beginGroup("box one");
+  m.addBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 2, 3.25), 0);
+  m.beginGroup("b2");
+  m.addPrism({Eigen::Vector2d(0, 0), Eigen::Vector2d(4, 0), Eigen::Vector2d(4, 1), Eigen::Vector2d(1, 1),
+              Eigen::Vector2d(1, 3), Eigen::Vector2d(0, 3)},
+             0.5, 10.0 / 3.0, 0, 0);
+  const std::string text = formatObj(m, "made by a test\nsecond line");
+  std::stringstream in(text);
+  std::string line;
+  std::vector<Eigen::Vector3d> v;
+  int faces = 0, groups = 0, comments = 0, hexagon = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      ls >> p.x() >> p.y() >> p.z();
+      v.push_back(p);
+    } else if (tag == "f") {
+      ++faces;
+      int count = 0, idx = 0;
+      while (ls >> idx) {
+        CHECK(idx >= 1);
+        CHECK(idx <= int(m.vertices.size()));
+        ++count;
+      }
+      hexagon += count == 6;
+    } else if (tag == "g") {
+      ++groups;
+    } else if (tag == "#") {
+      ++comments;
+    }
+  }
+  CHECK(comments == 2);
+  CHECK(groups == 2);
+  CHECK(faces == 6 + 8);
+  CHECK(hexagon == 2);  // the L-shaped prism's roof and floor stay single polygons
+  REQUIRE(v.size() == m.vertices.size());
+  for (std::size_t i = 0; i < v.size(); ++i) CHECK((v[i] - m.vertices[i]).norm() < 1e-8);
+  CHECK(text.find("g box_one\n") != std::string::npos);
+}
+
+}  // namespace
+}  // namespace mapfix::io
