@@ -16,3 +16,14 @@ if(TARGET mapfix-node)
   add_test(NAME hal.node_hil COMMAND mapfix_node_hil $<TARGET_FILE:mapfix-node> 300)
   set_tests_properties(hal.node_hil PROPERTIES LABELS hal TIMEOUT 120)
 endif()
+
+# mapfix-node's logic (config, pose output, ring, latency); in hil/unit/ so the area glob skips it.
+if(TARGET mapfix_node_lib)
+  file(GLOB _node_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hil/unit/test_*.cpp)
+  add_executable(mapfix_test_hal_node ${_node_tests})
+  target_link_libraries(mapfix_test_hal_node PRIVATE mapfix_test_support mapfix_node_lib mapfix_warnings)
+  target_compile_definitions(mapfix_test_hal_node PRIVATE MAPFIX_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+    MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}" MAPFIX_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_test(NAME hal.node COMMAND mapfix_test_hal_node --no-version)
+  set_tests_properties(hal.node PROPERTIES LABELS hal TIMEOUT 60)
+endif()
