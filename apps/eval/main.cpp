@@ -1,5 +1,7 @@
 // mapfix-eval: compare mapfix-track's poses CSV with a ground-truth CSV (docs/EVAL.md).
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
