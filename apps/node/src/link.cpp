@@ -1,9 +1,30 @@
 #include "link.hpp"
 
+#include <poll.h>
+#include <unistd.h>
+
 namespace mapfix::node {
 
-int Link::service(int timeout_ms, std::int64_t now_ns, AutopilotState* autopilot) {
-  if (!uart_.isOpen()) return -19;  // ENODEV
+static int waitWake(int timeout_ms, int wake_fd, int link_fd) {
+  pollfd p[2] = {{wake_fd, POLLIN, 0}, {link_fd, POLLIN, 0}};
+  const int r = ::poll(p, 2, timeout_ms);
+  if (r > 0 && (p[0].revents & POLLIN)) {
+    std::uint64_t n = 0;
+    (void)!::read(wake_fd, &n, sizeof(n));
+  }
+  return r;
+}
+
+int Link::service(int timeout_ms, int wake_fd, std::int64_t now_ns, AutopilotState* autopilot) {
+  if (!uart_.isOpen()) {
+    if (wake_fd >= 0) waitWake(timeout_ms, wake_fd, -1);
+    return -19;  // ENODEV
+  }
+  // A frame ready (wake_fd) ends the wait early; the link is then read without waiting.
+  if (wake_fd >= 0 && timeout_ms > 0) {
+    waitWake(timeout_ms, wake_fd, uart_.fd());
+    timeout_ms = 0;
+  }
   const std::ptrdiff_t n = uart_.read(rx_, sizeof(rx_), timeout_ms);
   if (n < 0) return int(n);
   parser_.push(Span<const std::uint8_t>(rx_, std::size_t(n)), [&](const mav::Frame& f) { handle(f, now_ns, autopilot); });

@@ -23,8 +23,9 @@ class Link {
   int open(const std::string& device, std::uint32_t baud) { return uart_.open(device.c_str(), baud); }
   void close() { uart_.close(); }
   bool isOpen() const { return uart_.isOpen(); }
-  // Reads for at most timeout_ms and handles what arrived; 0 or -errno (-EPIPE: hung up).
-  int service(int timeout_ms, std::int64_t now_ns, AutopilotState* autopilot);
+  // Waits at most timeout_ms for link data or for `wake_fd` (an eventfd, -1 = none) to become
+  // readable, then handles what arrived; 0 or -errno (-EPIPE: hung up).
+  int service(int timeout_ms, int wake_fd, std::int64_t now_ns, AutopilotState* autopilot);
   // The autopilot's HEARTBEAT seen within the last 3 s.
   bool autopilotAlive(std::int64_t now_ns) const { return last_heartbeat_ns_ != 0 && now_ns - last_heartbeat_ns_ < 3000000000LL; }
   int sendHeartbeat(std::uint8_t system_status);

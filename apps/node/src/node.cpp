@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/eventfd.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -44,6 +45,7 @@ Node::Node(const NodeConfig& config, std::unique_ptr<hal::CameraSource> camera, 
 
 Node::~Node() {
   if (gt_) std::fclose(gt_);
+  if (wake_fd_ >= 0) ::close(wake_fd_);
 }
 
 bool Node::openCamera() {
@@ -87,6 +89,8 @@ void Node::captureLoop() {
       if (slot->has_truth) slot->camera_T_model_truth = sim->groundTruth(frame.slot);
       ring_.commitWrite();
       ++frames_in_;
+      const std::uint64_t one = 1;
+      (void)!::write(wake_fd_, &one, sizeof(one));
     }
     (void)camera_->release(frame);
   }
@@ -183,13 +187,10 @@ void Node::processLoop() {
         (void)link_.sendStatusText(mav::kSeverityInfo, state_);  // the state so far, for a fresh link
       }
     }
-    // Wait on the link when there is no frame to process: it is the only other input.
-    const int wait_ms = ring_.beginRead() ? 0 : 2;
-    if (link_.isOpen()) {
-      if (link_.service(wait_ms, now, &autopilot_) == -EPIPE) link_.close();
-    } else if (wait_ms) {
-      usleep(2000);
-    }
+    // With no frame to process, wait for the next one (wake_fd_) or link data, whichever first;
+    // 20 ms at most, so heartbeat and health stay on time.
+    const int wait_ms = ring_.beginRead() ? 0 : 20;
+    if (link_.service(wait_ms, wake_fd_, now, &autopilot_) == -EPIPE) link_.close();
     periodic(hal::monotonicNs());
   }
 }
@@ -209,6 +210,8 @@ int Node::run() {
     if (!gt_) return std::fprintf(stderr, "mapfix-node: cannot write %s\n", cfg_.gt_out.c_str()), 1;
     std::fprintf(gt_, "frame,r11,r12,r13,r21,r22,r23,r31,r32,r33,tx,ty,tz\n");
   }
+  wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake_fd_ < 0) return std::fprintf(stderr, "mapfix-node: eventfd: %s\n", std::strerror(errno)), 1;
   if (!openCamera()) return stop_->load() ? 0 : 1;
   ring_.init(cfg_.ring_slots, camera_->width(), camera_->height());
   t_start_ns_ = next_heartbeat_ns_ = next_health_ns_ = hal::monotonicNs();

@@ -46,6 +46,7 @@ class Node {
   AutopilotState autopilot_;
   LatencyHistogram latency_;
   std::FILE* gt_ = nullptr;
+  int wake_fd_ = -1;  // eventfd: the capture thread signals a filled slot
   // counters: written by one thread each, read by the health line
   std::atomic<std::uint64_t> frames_in_{0}, dropped_{0}, camera_errors_{0}, camera_reopens_{0};
   std::uint64_t processed_ = 0, poses_out_ = 0, no_pose_ = 0;
