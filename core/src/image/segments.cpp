@@ -211,26 +211,28 @@ bool SegmentExtractor::tryMerge(std::int32_t a, std::int32_t b) {
   const LineFit& fa = pa.fit;
   const LineFit& fb = pb.fit;
   if (!fa.valid || !fb.valid || std::abs(cross2(fa.direction, fb.direction)) > config_.merge_angle_sin) return false;
-  for (int e = 0; e < 2; ++e)
-    if (fa.normalDistance(pb.end[e]) > config_.merge_offset_px || fb.normalDistance(pa.end[e]) > config_.merge_offset_px)
-      return false;
-  const double ta0 = fa.along(pa.end[0]), ta1 = fa.along(pa.end[1]);
-  const double tb0 = fa.along(pb.end[0]), tb1 = fa.along(pb.end[1]);
-  const double gap = std::max(std::min(tb0, tb1) - std::max(ta0, ta1), std::min(ta0, ta1) - std::max(tb0, tb1));
-  if (gap > config_.merge_gap_px) return false;
   LineMoments merged = pa.m;
   merged.add(pb.m);
   const LineFit f = fitLine(merged);
   if (!f.valid || f.sigma_px > config_.max_sigma_px) return false;
-  const Eigen::Vector2d candidates[4] = {pa.end[0], pa.end[1], pb.end[0], pb.end[1]};
+  // Every end, first projected onto its own line (a chain's last pixels often hook off the edge),
+  // close to the union's line: a short piece's own line would be too uncertain to extrapolate.
+  const Eigen::Vector2d ends[4] = {fa.project(pa.end[0]), fa.project(pa.end[1]), fb.project(pb.end[0]),
+                                   fb.project(pb.end[1])};
+  for (const Eigen::Vector2d& e : ends)
+    if (f.normalDistance(e) > config_.merge_offset_px) return false;
+  const double ta0 = f.along(ends[0]), ta1 = f.along(ends[1]), tb0 = f.along(ends[2]), tb1 = f.along(ends[3]);
+  const double gap = std::max(std::min(tb0, tb1) - std::max(ta0, ta1), std::min(ta0, ta1) - std::max(tb0, tb1));
+  if (gap > config_.merge_gap_px) return false;
+  const double t[4] = {ta0, ta1, tb0, tb1};
   int lo = 0, hi = 0;
   for (int i = 1; i < 4; ++i) {
-    if (f.along(candidates[i]) < f.along(candidates[lo])) lo = i;
-    if (f.along(candidates[i]) > f.along(candidates[hi])) hi = i;
+    if (t[i] < t[lo]) lo = i;
+    if (t[i] > t[hi]) hi = i;
   }
-  const bool keep_order = f.direction.dot(fa.direction) * (ta1 - ta0) >= 0.0;  // p0 -> p1 as piece a ran
-  pa.end[0] = candidates[keep_order ? lo : hi];
-  pa.end[1] = candidates[keep_order ? hi : lo];
+  const bool keep_order = ta1 >= ta0;  // p0 -> p1 as piece a ran
+  pa.end[0] = ends[keep_order ? lo : hi];
+  pa.end[1] = ends[keep_order ? hi : lo];
   pa.m = merged;
   pa.fit = f;
   pb.parent = ra;

@@ -132,8 +132,9 @@ TEST_CASE("degenerate frames: nothing found, nothing written out of bounds") {
   const GreyImage noisy = mapfix::test::renderPolygons(96, 64, {}, noise);
   ExtractorFixture fxn(96, 64);
   REQUIRE(fxn.extractor.extract(noisy.view()) == Status::kOk);
-  CHECK(fxn.extractor.features().empty());
-  CHECK(fxn.extractor.segments().size() <= 3);  // strong noise: at most a few chance alignments
+  CHECK(fxn.extractor.edges().edgeCount() > 1000);  // the noise does make edges ...
+  CHECK(fxn.extractor.features().empty());          // ... but no features
+  for (const LineSegment& s : fxn.extractor.segments()) CHECK(s.length() < 30.0);  // only short chance alignments
 }
 
 TEST_CASE("capacities: overflow is reported and the results stay within them") {

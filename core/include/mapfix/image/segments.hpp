@@ -23,8 +23,8 @@ namespace mapfix {
 
 struct SegmentConfig {
   int min_piece_pixels = 8;          // straight chain pieces shorter than this are dropped
-  double split_tolerance_px = 1.0;   // max distance of a chain pixel from its piece's chord
-  double merge_angle_sin = 0.035;    // sin(2 deg): pieces merged only when this parallel
+  double split_tolerance_px = 1.25;  // max distance of a chain pixel from its piece's chord
+  double merge_angle_sin = 0.105;    // sin(6 deg): pieces merged only when this parallel (short pieces are noisy)
   double merge_offset_px = 1.5;      // ... their end points this close to the other's line
   double merge_gap_px = 10.0;        // ... and this close along it
   double max_sigma_px = 1.0;         // merged groups straighter than this
