@@ -74,9 +74,9 @@ const char* simUsage() {
          "         [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4] [--seed N]\n"
          "         [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
-         "         [--quiet]\n"
+         "         [--overlay] [--quiet]\n"
          "Writes DIR/frame_%04d.pgm, gt.csv (camera_T_model), ahrs.csv, gps.csv, model.obj, model_perturbed.obj,\n"
-         "camera.txt. See docs/SIMULATOR.md.\n";
+         "camera.txt; with --overlay also overlay_%04d.png (visible model lines in red). See docs/SIMULATOR.md.\n";
 }
 
 bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, std::string* error) {
@@ -110,8 +110,8 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
       *help = true;
       return true;
     }
-    if (arg == "--quiet") {
-      o->quiet = true;
+    if (arg == "--quiet" || arg == "--overlay") {
+      (arg == "--quiet" ? o->quiet : o->overlay) = true;
       continue;
     }
     const auto it = with_value.find(arg);

@@ -26,6 +26,7 @@ struct SimOptions {
   std::string out_dir;
   std::string format = "pgm";  // frame files: pgm (default) or png
   bool quiet = false;
+  bool overlay = false;  // also write overlay_%04d.png: visible model lines over the frame
 };
 
 // Parses argv; false with a one-line message in *error. *help is set by --help.

@@ -17,6 +17,7 @@
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix/sim/post_effects.hpp"
 #include "mapfix/sim/random.hpp"
+#include "sim_overlay.hpp"
 
 namespace mapfix::sim_app {
 namespace {
@@ -170,6 +171,8 @@ bool runSimulation(const SimOptions& o, std::string* error) {
   if (rows.empty()) return false;
   FrameRenderer renderer;
   if (!makeDir(o.out_dir, error) || !renderer.init(o, error) || !writeModels(o, scene, error)) return false;
+  LineOverlay overlay;
+  if (o.overlay && !overlay.init(scene, o.intrinsics, error)) return false;
   const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
   SimRandom random(o.seed);
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -177,6 +180,12 @@ bool runSimulation(const SimOptions& o, std::string* error) {
     char name[64];
     std::snprintf(name, sizeof name, "/frame_%04lld.%s", static_cast<long long>(rows[i].frame), o.format.c_str());
     if (!io::writeImage(o.out_dir + name, io::fromGrey(renderer.frame().view()), error)) return false;
+    if (o.overlay) {
+      io::Image picture;
+      overlay.draw(renderer.frame(), rows[i].camera_T_model, &picture);
+      std::snprintf(name, sizeof name, "/overlay_%04lld.png", static_cast<long long>(rows[i].frame));
+      if (!io::writeImage(o.out_dir + name, picture, error)) return false;
+    }
     if (tty) std::fprintf(stderr, "\rmapfix-sim: %s frame %zu/%zu", o.scene.c_str(), i + 1, rows.size());
   }
   if (tty) std::fprintf(stderr, "\n");

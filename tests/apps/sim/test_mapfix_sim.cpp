@@ -2,6 +2,7 @@
 // frames and checks every output file against the library that defines it.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -131,6 +132,39 @@ TEST_CASE("mapfix-sim replays a trajectory file with a distorted lens indoors") 
   CHECK(frame.width == 120);
   CHECK(slurp(dir + "/o/camera.txt").find("intrinsics 100.000000,100.000000,59.500000,44.500000,-0.2") !=
         std::string::npos);
+}
+
+TEST_CASE("mapfix-sim --overlay draws the visible model lines where the rendered edges are") {
+  const std::string dir = tempDir();
+  std::string err, error;
+  REQUIRE(runSim("--scene campus --frames 3 --size 320x240 --noise 0 --blur 0 --exposure-jitter 0 --overlay --quiet "
+                 "--out " + dir, &err) == 0);
+  io::Image overlay;
+  io::GreyImage frame;
+  REQUIRE(io::readImage(dir + "/overlay_0001.png", &overlay, &error));
+  REQUIRE(io::readGrey(dir + "/frame_0001.pgm", &frame, &error));
+  REQUIRE(overlay.channels == 3);
+  // Red pixels should sit on edges of the rendered frame: a grey step of > 12 levels within 2
+  // pixels (line pixels are rounded, anti-aliased edges span two). Not all of them can: where two
+  // facades of the same shade meet, or a roof meets ground of its grey, the frame has no edge.
+  int red = 0, on_edge = 0;
+  for (int y = 2; y + 2 < frame.height; ++y) {
+    for (int x = 2; x + 2 < frame.width; ++x) {
+      if (!(overlay.at(x, y, 0) == 255 && overlay.at(x, y, 1) == 40)) continue;
+      ++red;
+      int lo = 255, hi = 0;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int v = frame.pixels[std::size_t((y + dy) * frame.width + x + dx)];
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      on_edge += hi - lo > 12;
+    }
+  }
+  MESSAGE("overlay pixels on a frame edge: " << on_edge << " of " << red);
+  CHECK(red > 300);
+  CHECK(on_edge > 0.9 * red);
 }
 
 TEST_CASE("mapfix-sim refuses bad arguments with a message") {
