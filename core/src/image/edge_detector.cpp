@@ -7,6 +7,16 @@
 namespace mapfix {
 namespace {
 
+// On x86-64 the per-pixel kernels are also compiled for AVX2 and picked at load time (GCC function
+// multi-versioning, as OpenCV dispatches its own kernels); the integer results are identical, only
+// the register width differs. Other targets use their baseline SIMD (NEON on aarch64).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define MAPFIX_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MAPFIX_SIMD_CLONES
+#endif
+#define MAPFIX_INLINE inline __attribute__((always_inline))
+
 constexpr int kMaxHalfWidth = 3;  // kernel half width = blur radius + 1 (Sobel's own radius)
 constexpr int kTan22Q16 = 27146;  // tan(22.5 deg) * 2^16
 
@@ -35,7 +45,7 @@ struct Kernel<3> {  // [1 4 6 4 1]/16 blur: raw = 256 x Sobel units; >> 4 floors
 // Vertical pass: per column, the smoothing and derivative sums over 2K + 1 rows, in int16 lanes
 // (max |sum| is 64 * 255 = 16320), so the compiler packs 8 columns per SSE2 / NEON register.
 template <int K>
-void verticalPass(const std::uint8_t* const* rows, int width, std::int16_t* __restrict col_s,
+MAPFIX_INLINE void verticalPass(const std::uint8_t* const* rows, int width, std::int16_t* __restrict col_s,
                   std::int16_t* __restrict col_d) {
   for (int x = 0; x < width; ++x) {
     std::int16_t s = 0, d = 0;
@@ -53,7 +63,7 @@ void verticalPass(const std::uint8_t* const* rows, int width, std::int16_t* __re
 // smoothing of the derivative sums; magnitude = |gx| + |gy| (<= 32640). Radius 0 and 1 stay in
 // int16 (raw |g| <= 12240); radius 2 needs int32 before its >> 4.
 template <int K>
-void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
+MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
                     std::int16_t* __restrict gx, std::int16_t* __restrict gy, std::int16_t* __restrict mag) {
   using Acc = std::conditional_t<K == 3, int, std::int16_t>;
   for (int x = 0; x < width; ++x) {
@@ -73,7 +83,7 @@ void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __
 // vectorizes (8 pixels per SSE2 / NEON register): the sector from the tan(22.5 deg) test (0.41421
 // in Q16 through a high-half multiply), the two neighbours across the edge, and the code byte.
 // Ties: on the axis sectors the later neighbour may equal m, as in cv::Canny.
-void suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
+MAPFIX_SIMD_CLONES void suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
                   const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
                   const std::int16_t* __restrict gy, int width, std::int16_t low, std::int16_t high,
                   std::uint8_t* __restrict e) {
@@ -98,7 +108,7 @@ void suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restr
 }
 
 template <int K>
-void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d, std::int16_t* gx,
+MAPFIX_INLINE void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d, std::int16_t* gx,
                   std::int16_t* gy, std::int16_t* mag) {
   const std::uint8_t* rows[2 * K + 1];
   for (int k = 0; k < 2 * K + 1; ++k) {
@@ -114,6 +124,20 @@ void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* 
     col_d[K + image.width + k] = col_d[K + image.width - 1];
   }
   horizontalPass<K>(col_s, col_d, image.width, gx, gy, mag);
+}
+
+// One multi-versioned entry per kernel size (target_clones does not apply to templates).
+MAPFIX_SIMD_CLONES void gradientRow1(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
+                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
+  gradientRowK<1>(image, y, col_s, col_d, gx, gy, mag);
+}
+MAPFIX_SIMD_CLONES void gradientRow2(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
+                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
+  gradientRowK<2>(image, y, col_s, col_d, gx, gy, mag);
+}
+MAPFIX_SIMD_CLONES void gradientRow3(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
+                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
+  gradientRowK<3>(image, y, col_s, col_d, gx, gy, mag);
 }
 
 }  // namespace
@@ -158,9 +182,9 @@ void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
   std::int16_t* gy = gy_[y & 1].data();
   std::int16_t* mag = mag_.row(y + 1) + 1;
   switch (config_.blur_radius) {
-    case 0: gradientRowK<1>(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
-    case 1: gradientRowK<2>(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
-    default: gradientRowK<3>(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    case 0: gradientRow1(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    case 1: gradientRow2(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    default: gradientRow3(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
   }
 }
 
