@@ -57,7 +57,7 @@ TEST_CASE("geodetic <-> ECEF at exact points: equator, poles, antimeridian") {
   CHECK((ecefFromGeodetic({-kPi / 2, 0, 100}) - Eigen::Vector3d(0, 0, -kWgs84B_m - 100)).norm() < 1e-9);
   const Geodetic north = geodeticFromEcef({0, 0, kWgs84B_m + 5});
   CHECK(north.lat_rad == kPi / 2);
-  CHECK(north.height_m == doctest::Approx(5.0).epsilon(1e-12));
+  CHECK(std::abs(north.height_m - 5.0) < 1e-6);  // ECEF z ~ 6.4e6 m has a 1e-9 m ulp
   const Geodetic south = geodeticFromEcef({0, 0, -kWgs84B_m + 1});
   CHECK(south.lat_rad == -kPi / 2);
   CHECK(std::abs(south.height_m + 1.0) < 1e-6);
