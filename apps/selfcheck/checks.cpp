@@ -29,10 +29,13 @@ class Sampler {
     return Eigen::Vector3d(n(gen_), n(gen_), n(gen_)).normalized();
   }
   // Angles in [0, pi], every fourth within 1e-9 of pi where log needs its special case.
-  Eigen::Matrix3d rotation(int i) { return expSO3((i % 4 == 0 ? kPi - uniform(0, 1e-9) : uniform(0, kPi)) * axis()); }
+  Eigen::Matrix3d rotation(int i) {
+    return expSO3((i % 4 == 0 ? kPi - uniform(0, 1e-9) : uniform(0, kPi)) * axis());
+  }
   // Euler triple with the middle angle near +-90 deg (gimbal lock) every other sample.
   Eigen::Vector3d euler(int i) {
-    const double middle = i % 2 == 0 ? uniform(-kPi / 2, kPi / 2) : (i % 4 == 1 ? 1 : -1) * (kPi / 2 - uniform(0, 1e-7));
+    const double middle =
+        i % 2 == 0 ? uniform(-kPi / 2, kPi / 2) : (i % 4 == 1 ? 1 : -1) * (kPi / 2 - uniform(0, 1e-7));
     return {uniform(-kPi, kPi), middle, uniform(-kPi, kPi)};
   }
 
@@ -40,7 +43,9 @@ class Sampler {
   std::mt19937 gen_;
 };
 
-double matrixDiff(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return (a - b).cwiseAbs().maxCoeff(); }
+double matrixDiff(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
 
 double rotationVectorRoundTrip(Sampler& s) {
   double worst = 0;
@@ -84,7 +89,8 @@ double omegaPhiKappaRoundTrip(Sampler& s) {
 }
 
 double ahrsRoundTrip(Sampler& s) {
-  constexpr UpAxis kAxes[] = {UpAxis::kPosX, UpAxis::kNegX, UpAxis::kPosY, UpAxis::kNegY, UpAxis::kPosZ, UpAxis::kNegZ};
+  constexpr UpAxis kAxes[] = {UpAxis::kPosX, UpAxis::kNegX, UpAxis::kPosY,
+                              UpAxis::kNegY, UpAxis::kPosZ, UpAxis::kNegZ};
   double worst = 0;
   for (int i = 0; i < kRotationSamples; ++i) {
     const Eigen::Vector3d e = s.euler(i);
@@ -132,7 +138,8 @@ double geodeticInverse(Sampler& s) {
   const double heights[] = {-10e3, 0.0, 500.0, 400e3, 35786e3};
   double worst = 0;
   for (int i = 0; i < 20000; ++i) {
-    const double lat = i % 5 == 0 ? (i % 10 == 0 ? 1 : -1) * (kPi / 2 - s.uniform(0, 1e-6)) : s.uniform(-kPi / 2, kPi / 2);
+    const double lat =
+        i % 5 == 0 ? (i % 10 == 0 ? 1 : -1) * (kPi / 2 - s.uniform(0, 1e-6)) : s.uniform(-kPi / 2, kPi / 2);
     const Geodetic g{lat, s.uniform(-kPi, kPi), heights[i % 5]};
     const Eigen::Vector3d ecef = ecefFromGeodetic(g);
     worst = std::max(worst, (ecefFromGeodetic(geodeticFromEcef(ecef)) - ecef).norm());
@@ -168,9 +175,11 @@ double collinearityAgreement(Sampler& s) {
     eo.centre_model = {s.uniform(-20, 20), s.uniform(-20, 20), s.uniform(-20, 20)};
     eo.angles = {s.uniform(-3, 3), s.uniform(-1.5, 1.5), s.uniform(-3, 3)};
     const Pose c_T_m = cameraTModelFromExterior(eo);
-    const Eigen::Vector3d p_model = c_T_m.inverse().apply(s.uniform(1, 50) * Eigen::Vector3d(s.uniform(-0.4, 0.4), s.uniform(-0.3, 0.3), 1));
+    const Eigen::Vector3d p_model = c_T_m.inverse().apply(
+        s.uniform(1, 50) * Eigen::Vector3d(s.uniform(-0.4, 0.4), s.uniform(-0.3, 0.3), 1));
     Eigen::Vector2d xy, uv;
-    if (!collinearityProject(eo, io, p_model, &xy) || !camera.project(c_T_m.apply(p_model), &uv)) return HUGE_VAL;
+    if (!collinearityProject(eo, io, p_model, &xy) || !camera.project(c_T_m.apply(p_model), &uv))
+      return HUGE_VAL;
     worst = std::max(worst, (pixelFromSensor(io, xy) - uv).norm());
   }
   return worst;

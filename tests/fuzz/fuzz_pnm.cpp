@@ -21,7 +21,8 @@ void roundTrip(mapfix::Span<const std::uint8_t> file, const mapfix::PnmInfo& inf
   }
   std::vector<std::uint8_t> encoded(mapfix::pnmEncodedSizeBound(info));
   std::size_t written = 0;
-  if (!mapfix::ok(mapfix::encodePnm(info, mapfix::Span<const T>(samples), mapfix::Span<std::uint8_t>(encoded), &written))) {
+  if (!mapfix::ok(mapfix::encodePnm(info, mapfix::Span<const T>(samples), mapfix::Span<std::uint8_t>(encoded),
+                                    &written))) {
     std::abort();  // decoded samples are always encodable
   }
   mapfix::PnmInfo again;

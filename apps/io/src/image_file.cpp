@@ -149,7 +149,8 @@ bool decodePng(const std::vector<std::uint8_t>& bytes, Image* image, std::string
 // ---- Netpbm through core's codec.
 
 template <typename T>
-bool decodePnmSamples(const std::vector<std::uint8_t>& bytes, const PnmInfo& info, Image* image, std::string* error) {
+bool decodePnmSamples(const std::vector<std::uint8_t>& bytes, const PnmInfo& info, Image* image,
+                      std::string* error) {
   std::vector<T> samples(info.sampleCount());
   const char* reason = nullptr;
   if (!ok(decodePnm(Span<const std::uint8_t>(bytes), info, Span<T>(samples), &reason))) {
@@ -162,7 +163,8 @@ bool decodePnmSamples(const std::vector<std::uint8_t>& bytes, const PnmInfo& inf
 bool decodePnmBytes(const std::vector<std::uint8_t>& bytes, Image* image, std::string* error) {
   PnmInfo info;
   const char* reason = nullptr;
-  if (!ok(parsePnmHeader(Span<const std::uint8_t>(bytes), &info, &reason))) return fail(error, std::string("PNM: ") + reason);
+  if (!ok(parsePnmHeader(Span<const std::uint8_t>(bytes), &info, &reason)))
+    return fail(error, std::string("PNM: ") + reason);
   image->width = info.width;
   image->height = info.height;
   image->channels = info.channels;
@@ -172,8 +174,8 @@ bool decodePnmBytes(const std::vector<std::uint8_t>& bytes, Image* image, std::s
 }
 
 bool validImage(const Image& image, std::string* error) {
-  if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 || image.maxval == 0 ||
-      image.maxval > 65535 || image.samples.size() != image.sampleCount()) {
+  if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 ||
+      image.maxval == 0 || image.maxval > 65535 || image.samples.size() != image.sampleCount()) {
     return fail(error, "invalid image description (size, channels, maxval or sample count)");
   }
   return true;
@@ -224,7 +226,8 @@ bool readImage(const std::string& path, Image* image, std::string* error) {
 
 bool encodePnmFile(const Image& image, std::vector<std::uint8_t>* bytes, std::string* error) {
   if (!validImage(image, error)) return false;
-  if (image.channels != 1 && image.channels != 3) return fail(error, "PNM holds 1 (grey) or 3 (RGB) channels only");
+  if (image.channels != 1 && image.channels != 3)
+    return fail(error, "PNM holds 1 (grey) or 3 (RGB) channels only");
   PnmInfo info;
   info.format = image.channels == 1 ? PnmFormat::kP5 : PnmFormat::kP6;
   info.width = image.width;
@@ -233,7 +236,8 @@ bool encodePnmFile(const Image& image, std::vector<std::uint8_t>* bytes, std::st
   info.maxval = image.maxval;
   bytes->resize(pnmEncodedSizeBound(info));
   std::size_t written = 0;
-  const Status s = encodePnm(info, Span<const std::uint16_t>(image.samples), Span<std::uint8_t>(*bytes), &written);
+  const Status s =
+      encodePnm(info, Span<const std::uint16_t>(image.samples), Span<std::uint8_t>(*bytes), &written);
   if (!ok(s)) return fail(error, std::string("PNM encode: ") + statusString(s));
   bytes->resize(written);
   return true;
@@ -250,7 +254,8 @@ bool encodePng(const Image& image, std::vector<std::uint8_t>* bytes, std::string
   pngPrepareRows(&r, static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels) *
                          static_cast<std::size_t>(r.bit_depth / 8));
   for (std::size_t i = 0; i < image.samples.size(); ++i) {
-    const auto v = static_cast<std::uint16_t>(std::lround(std::min<double>(image.samples[i], image.maxval) * full / image.maxval));
+    const auto v = static_cast<std::uint16_t>(
+        std::lround(std::min<double>(image.samples[i], image.maxval) * full / image.maxval));
     if (r.bit_depth == 16) {
       std::memcpy(r.bytes.data() + 2 * i, &v, 2);
     } else {
@@ -265,7 +270,8 @@ bool encodePng(const Image& image, std::vector<std::uint8_t>* bytes, std::string
 
 bool writeImage(const std::string& path, const Image& image, std::string* error) {
   std::vector<std::uint8_t> bytes;
-  const bool encoded = lowerExtension(path) == "png" ? encodePng(image, &bytes, error) : encodePnmFile(image, &bytes, error);
+  const bool encoded =
+      lowerExtension(path) == "png" ? encodePng(image, &bytes, error) : encodePnmFile(image, &bytes, error);
   if (!encoded) {
     if (error != nullptr) *error = path + ": " + *error;
     return false;
@@ -302,7 +308,8 @@ Image fromGrey(ConstImageU8 grey) {
   image.channels = 1;
   image.maxval = 255;
   image.samples.reserve(grey.pixelCount());
-  for (int y = 0; y < grey.height; ++y) image.samples.insert(image.samples.end(), grey.row(y), grey.row(y) + grey.width);
+  for (int y = 0; y < grey.height; ++y)
+    image.samples.insert(image.samples.end(), grey.row(y), grey.row(y) + grey.width);
   return image;
 }
 

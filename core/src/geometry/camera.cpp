@@ -5,7 +5,8 @@
 namespace mapfix {
 
 bool Intrinsics::isValid() const {
-  const double v[] = {fx, fy, cx, cy, distortion.k1, distortion.k2, distortion.k3, distortion.p1, distortion.p2};
+  const double v[] = {fx,           fy, cx, cy, distortion.k1, distortion.k2, distortion.k3, distortion.p1,
+                      distortion.p2};
   for (double x : v) {
     if (!std::isfinite(x)) return false;
   }

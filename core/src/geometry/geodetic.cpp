@@ -5,7 +5,9 @@
 namespace mapfix {
 
 namespace {
-double primeVerticalRadius(double sin_lat) { return kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * sin_lat * sin_lat); }
+double primeVerticalRadius(double sin_lat) {
+  return kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * sin_lat * sin_lat);
+}
 
 // Bowring (1976): one step from the parametric latitude, already ~1e-10 rad near the surface.
 double bowringLatitude(double p, double z) {
@@ -48,9 +50,13 @@ Eigen::Matrix3d nedREcef(double lat, double lon) {
 }
 
 LocalNed::LocalNed(const Geodetic& origin)
-    : origin_(origin), origin_ecef_(ecefFromGeodetic(origin)), ned_R_ecef_(mapfix::nedREcef(origin.lat_rad, origin.lon_rad)) {}
+    : origin_(origin),
+      origin_ecef_(ecefFromGeodetic(origin)),
+      ned_R_ecef_(mapfix::nedREcef(origin.lat_rad, origin.lon_rad)) {}
 
-Eigen::Vector3d LocalNed::nedFromEcef(const Eigen::Vector3d& p_ecef) const { return ned_R_ecef_ * (p_ecef - origin_ecef_); }
+Eigen::Vector3d LocalNed::nedFromEcef(const Eigen::Vector3d& p_ecef) const {
+  return ned_R_ecef_ * (p_ecef - origin_ecef_);
+}
 
 Eigen::Vector3d LocalNed::ecefFromNed(const Eigen::Vector3d& p_ned) const {
   return origin_ecef_ + ned_R_ecef_.transpose() * p_ned;

@@ -50,13 +50,17 @@ Eigen::Matrix3d cameraRFrd() {
   return r;
 }
 
-Eigen::Matrix3d cameraRLevel(const RollPitchYaw& ahrs) { return cameraRFrd() * rotationFromRollPitchYaw(ahrs); }
+Eigen::Matrix3d cameraRLevel(const RollPitchYaw& ahrs) {
+  return cameraRFrd() * rotationFromRollPitchYaw(ahrs);
+}
 
 RollPitchYaw ahrsFromCameraRLevel(const Eigen::Matrix3d& camera_R_level) {
   return rollPitchYawFromRotation(cameraRFrd().transpose() * camera_R_level);
 }
 
-Eigen::Matrix3d cameraRModel(const RollPitchYaw& ahrs, UpAxis up) { return cameraRLevel(ahrs) * levelRModel(up); }
+Eigen::Matrix3d cameraRModel(const RollPitchYaw& ahrs, UpAxis up) {
+  return cameraRLevel(ahrs) * levelRModel(up);
+}
 
 RollPitchYaw ahrsFromCameraRModel(const Eigen::Matrix3d& camera_R_model, UpAxis up) {
   return ahrsFromCameraRLevel(camera_R_model * levelRModel(up).transpose());

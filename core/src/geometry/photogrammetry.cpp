@@ -41,8 +41,8 @@ Intrinsics intrinsicsFromInterior(const InteriorOrientation& io, int width, int 
   return k;
 }
 
-bool collinearityProject(const ExteriorOrientation& eo, const InteriorOrientation& io, const Eigen::Vector3d& p_model,
-                         Eigen::Vector2d* xy_sensor) {
+bool collinearityProject(const ExteriorOrientation& eo, const InteriorOrientation& io,
+                         const Eigen::Vector3d& p_model, Eigen::Vector2d* xy_sensor) {
   const Eigen::Vector3d q = rotationFromOmegaPhiKappa(eo.angles) * (p_model - eo.centre_model);
   if (!(q.z() < 0.0)) return false;  // in front of the camera is -z in this convention
   const Eigen::Vector2d ideal(-io.f * q.x() / q.z(), -io.f * q.y() / q.z());
@@ -58,7 +58,8 @@ Eigen::Vector2d seedDistortion(const InteriorOrientation& io, const Eigen::Vecto
           y * radial + io.p2 * (r2 + 2.0 * y * y) + 2.0 * io.p1 * x * y};
 }
 
-Eigen::Vector2d radialDistortionZeroRadius(const Eigen::Vector2d& xy, double k1, double k2, double k3, double r0) {
+Eigen::Vector2d radialDistortionZeroRadius(const Eigen::Vector2d& xy, double k1, double k2, double k3,
+                                           double r0) {
   const double r2 = xy.squaredNorm(), r02 = r0 * r0;
   const double bracket = k1 * (r2 - r02) + k2 * (r2 * r2 - r02 * r02) + k3 * (r2 * r2 * r2 - r02 * r02 * r02);
   return bracket * xy;

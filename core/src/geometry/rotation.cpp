@@ -66,15 +66,21 @@ Eigen::Quaterniond quaternionFromRotation(const Eigen::Matrix3d& r) {
   return q;
 }
 
-Eigen::Matrix3d rotationFromQuaternion(const Eigen::Quaterniond& q) { return q.normalized().toRotationMatrix(); }
+Eigen::Matrix3d rotationFromQuaternion(const Eigen::Quaterniond& q) {
+  return q.normalized().toRotationMatrix();
+}
 
 Eigen::Vector4d quaternionToWxyz(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
-Eigen::Quaterniond quaternionFromWxyz(const Eigen::Vector4d& v) { return Eigen::Quaterniond(v(0), v(1), v(2), v(3)); }
+Eigen::Quaterniond quaternionFromWxyz(const Eigen::Vector4d& v) {
+  return Eigen::Quaterniond(v(0), v(1), v(2), v(3));
+}
 
 Eigen::Vector4d quaternionToXyzw(const Eigen::Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w()}; }
 
-Eigen::Quaterniond quaternionFromXyzw(const Eigen::Vector4d& v) { return Eigen::Quaterniond(v(3), v(0), v(1), v(2)); }
+Eigen::Quaterniond quaternionFromXyzw(const Eigen::Vector4d& v) {
+  return Eigen::Quaterniond(v(3), v(0), v(1), v(2));
+}
 
 Eigen::Quaterniond attitudeQuaternion(const RollPitchYaw& rpy) {
   // Product of half-angle quaternions q_z(yaw) q_y(pitch) q_x(roll) (each an active rotation,

@@ -9,7 +9,9 @@ Status fail(const char** reason, const char* text, Status s = Status::kParseErro
   return s;
 }
 
-bool isSpace(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
+bool isSpace(std::uint8_t c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
 bool isDigit(std::uint8_t c) { return c >= '0' && c <= '9'; }
 
 struct Reader {
@@ -34,8 +36,8 @@ struct Reader {
 };
 
 // A decimal number in [0, limit] ending at whitespace, a comment or the end of the data.
-Status readUint(Reader& r, std::uint32_t limit, std::uint32_t* value, const char** reason, const char* missing,
-                const char* too_large) {
+Status readUint(Reader& r, std::uint32_t limit, std::uint32_t* value, const char** reason,
+                const char* missing, const char* too_large) {
   r.skipSpaceAndComments();
   if (r.atEnd()) return fail(reason, missing);
   if (!isDigit(r.peek())) return fail(reason, "expected a decimal number");
@@ -55,8 +57,10 @@ Status readMagic(Reader& r, PnmInfo* info, const char** reason) {
   if (r.s.size() < 2) return fail(reason, "truncated header");
   if (r.s[0] != 'P') return fail(reason, "not a PGM/PPM file (magic P2, P3, P5 or P6)");
   const std::uint8_t m = r.s[1];
-  if (m == '1' || m == '4' || m == '7') return fail(reason, "PBM and PAM files are not supported", Status::kUnsupported);
-  if (m != '2' && m != '3' && m != '5' && m != '6') return fail(reason, "not a PGM/PPM file (magic P2, P3, P5 or P6)");
+  if (m == '1' || m == '4' || m == '7')
+    return fail(reason, "PBM and PAM files are not supported", Status::kUnsupported);
+  if (m != '2' && m != '3' && m != '5' && m != '6')
+    return fail(reason, "not a PGM/PPM file (magic P2, P3, P5 or P6)");
   info->format = static_cast<PnmFormat>(m - '0');
   info->channels = (m == '3' || m == '6') ? 3 : 1;
   r.pos = 2;
@@ -68,9 +72,12 @@ Status readMagic(Reader& r, PnmInfo* info, const char** reason) {
 Status readSizes(Reader& r, PnmInfo* info, const char** reason) {
   std::uint32_t w = 0, h = 0, maxval = 0;
   const std::uint32_t side = kPnmMaxSide;
-  if (Status s = readUint(r, side, &w, reason, "truncated header (width)", "width too large"); !ok(s)) return s;
-  if (Status s = readUint(r, side, &h, reason, "truncated header (height)", "height too large"); !ok(s)) return s;
-  if (Status s = readUint(r, 65535, &maxval, reason, "truncated header (maxval)", "maxval above 65535"); !ok(s)) {
+  if (Status s = readUint(r, side, &w, reason, "truncated header (width)", "width too large"); !ok(s))
+    return s;
+  if (Status s = readUint(r, side, &h, reason, "truncated header (height)", "height too large"); !ok(s))
+    return s;
+  if (Status s = readUint(r, 65535, &maxval, reason, "truncated header (maxval)", "maxval above 65535");
+      !ok(s)) {
     return s;
   }
   if (w == 0 || h == 0) return fail(reason, "zero width or height");
@@ -94,18 +101,22 @@ Status findRaster(Reader& r, PnmInfo* info, const char** reason) {
 
 bool sameHeader(const PnmInfo& a, const PnmInfo& b) {
   return a.format == b.format && a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         a.bytes_per_sample == b.bytes_per_sample && a.maxval == b.maxval && a.raster_offset == b.raster_offset;
+         a.bytes_per_sample == b.bytes_per_sample && a.maxval == b.maxval &&
+         a.raster_offset == b.raster_offset;
 }
 
 template <typename T>
-Status checkDecodeTarget(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> samples, const char** reason) {
+Status checkDecodeTarget(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> samples,
+                         const char** reason) {
   PnmInfo parsed;
   if (Status s = parsePnmHeader(file, &parsed, reason); !ok(s)) return s;
-  if (!sameHeader(parsed, info)) return fail(reason, "header does not match the file", Status::kInvalidArgument);
+  if (!sameHeader(parsed, info))
+    return fail(reason, "header does not match the file", Status::kInvalidArgument);
   if (info.bytes_per_sample != static_cast<std::int32_t>(sizeof(T))) {
     return fail(reason, "sample size does not match the buffer type", Status::kInvalidArgument);
   }
-  if (samples.size() < info.sampleCount()) return fail(reason, "sample buffer too small", Status::kCapacityExceeded);
+  if (samples.size() < info.sampleCount())
+    return fail(reason, "sample buffer too small", Status::kCapacityExceeded);
   return Status::kOk;
 }
 
@@ -115,14 +126,16 @@ Status decodeAscii(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> s
   const std::size_t n = info.sampleCount();
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t v = 0;
-    if (Status s = readUint(r, info.maxval, &v, reason, "truncated raster", "sample exceeds maxval"); !ok(s)) return s;
+    if (Status s = readUint(r, info.maxval, &v, reason, "truncated raster", "sample exceeds maxval"); !ok(s))
+      return s;
     samples[i] = static_cast<T>(v);
   }
   return Status::kOk;
 }
 
 template <typename T>
-Status decodeBinary(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> samples, const char** reason) {
+Status decodeBinary(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> samples,
+                    const char** reason) {
   const std::size_t n = info.sampleCount();
   const std::size_t bps = sizeof(T);
   if (file.size() - info.raster_offset < n * bps) return fail(reason, "truncated raster");
@@ -138,7 +151,8 @@ Status decodeBinary(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> 
 template <typename T>
 Status decodeAny(Span<const std::uint8_t> file, const PnmInfo& info, Span<T> samples, const char** reason) {
   if (Status s = checkDecodeTarget(file, info, samples, reason); !ok(s)) return s;
-  const Status s = info.ascii() ? decodeAscii(file, info, samples, reason) : decodeBinary(file, info, samples, reason);
+  const Status s =
+      info.ascii() ? decodeAscii(file, info, samples, reason) : decodeBinary(file, info, samples, reason);
   if (ok(s) && reason != nullptr) *reason = "ok";
   return s;
 }
@@ -170,8 +184,8 @@ bool validForEncoding(const PnmInfo& info) {
   const bool grey = info.format == PnmFormat::kP2 || info.format == PnmFormat::kP5;
   const bool colour = info.format == PnmFormat::kP3 || info.format == PnmFormat::kP6;
   return (grey || colour) && info.channels == (grey ? 1 : 3) && info.width > 0 && info.height > 0 &&
-         info.width <= kPnmMaxSide && info.height <= kPnmMaxSide && info.maxval >= 1 && info.maxval <= 65535 &&
-         info.sampleCount() <= kPnmMaxSamples;
+         info.width <= kPnmMaxSide && info.height <= kPnmMaxSide && info.maxval >= 1 &&
+         info.maxval <= 65535 && info.sampleCount() <= kPnmMaxSamples;
 }
 
 void writeHeader(Writer& w, const PnmInfo& info) {
@@ -235,11 +249,13 @@ Status parsePnmHeader(Span<const std::uint8_t> file, PnmInfo* info, const char**
   return Status::kOk;
 }
 
-Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint8_t> samples, const char** reason) {
+Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint8_t> samples,
+                 const char** reason) {
   return decodeAny(file, info, samples, reason);
 }
 
-Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint16_t> samples, const char** reason) {
+Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint16_t> samples,
+                 const char** reason) {
   return decodeAny(file, info, samples, reason);
 }
 
@@ -248,11 +264,13 @@ std::size_t pnmEncodedSizeBound(const PnmInfo& info) {
   return 32 + info.sampleCount() * per_sample;
 }
 
-Status encodePnm(const PnmInfo& info, Span<const std::uint8_t> samples, Span<std::uint8_t> out, std::size_t* written) {
+Status encodePnm(const PnmInfo& info, Span<const std::uint8_t> samples, Span<std::uint8_t> out,
+                 std::size_t* written) {
   return encodeAny(info, samples, out, written);
 }
 
-Status encodePnm(const PnmInfo& info, Span<const std::uint16_t> samples, Span<std::uint8_t> out, std::size_t* written) {
+Status encodePnm(const PnmInfo& info, Span<const std::uint16_t> samples, Span<std::uint8_t> out,
+                 std::size_t* written) {
   return encodeAny(info, samples, out, written);
 }
 

@@ -35,6 +35,8 @@ class Rng {
   std::mt19937 gen_;
 };
 
-inline double maxAbsDiff(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return (a - b).cwiseAbs().maxCoeff(); }
+inline double maxAbsDiff(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
 
 }  // namespace mapfix::test

@@ -26,7 +26,9 @@ constexpr ReferencePoint kReference[] = {
 };
 
 // Distance in metres between two geodetic points, measured in ECEF.
-double geodeticDistance(const Geodetic& a, const Geodetic& b) { return (ecefFromGeodetic(a) - ecefFromGeodetic(b)).norm(); }
+double geodeticDistance(const Geodetic& a, const Geodetic& b) {
+  return (ecefFromGeodetic(a) - ecefFromGeodetic(b)).norm();
+}
 }  // namespace
 
 TEST_CASE("WGS84 constants: 1/298.257223563 is the flattening (seed table 2.1 typo)") {
@@ -90,9 +92,11 @@ TEST_CASE("eq. 2.4: NED at (lat, lon) is the printed matrix, a rotation with the
   // Down is minus the ellipsoid normal; north is the lat derivative direction of the surface.
   const Eigen::Vector3d normal(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
   CHECK((r.row(2).transpose() + normal).norm() < 1e-15);
-  const Eigen::Vector3d dlat = ecefFromGeodetic({lat + 1e-7, lon, 0}) - ecefFromGeodetic({lat - 1e-7, lon, 0});
+  const Eigen::Vector3d dlat =
+      ecefFromGeodetic({lat + 1e-7, lon, 0}) - ecefFromGeodetic({lat - 1e-7, lon, 0});
   CHECK((r.row(0).transpose() - dlat.normalized()).norm() < 1e-8);
-  // The seed's factorisation typo: Rx(lat - pi/2) Rz(lon) is some other frame; Ry(-lat - pi/2) Rz(lon) is NED.
+  // The seed's factorisation typo: Rx(lat - pi/2) Rz(lon) is some other frame; Ry(-lat - pi/2) Rz(lon) is
+  // NED.
   CHECK(maxAbsDiff(frameRotX(lat - kPi / 2) * frameRotZ(lon), r) > 0.5);
   CHECK(maxAbsDiff(frameRotY(-lat - kPi / 2) * frameRotZ(lon), r) < 1e-15);
 }

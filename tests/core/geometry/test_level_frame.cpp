@@ -12,7 +12,8 @@ namespace {
 constexpr UpAxis kAllAxes[] = {UpAxis::kPosX, UpAxis::kNegX, UpAxis::kPosY,
                                UpAxis::kNegY, UpAxis::kPosZ, UpAxis::kNegZ};
 
-Eigen::Matrix3d rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
+Eigen::Matrix3d rows(double a, double b, double c, double d, double e, double f, double g, double h,
+                     double i) {
   Eigen::Matrix3d m;
   m << a, b, c, d, e, f, g, h, i;
   return m;
@@ -88,8 +89,8 @@ TEST_CASE("AHRS angles round-trip through camera_R_model for every up axis, incl
     const RollPitchYaw b = ahrsFromCameraRModel(c_R_m, up);
     worst_matrix = std::max(worst_matrix, maxAbsDiff(cameraRModel(b, up), c_R_m));
     if (i % 2 == 0) {  // away from gimbal lock the angles themselves come back
-      worst_angle = std::max({worst_angle, std::abs(a.roll_rad - b.roll_rad), std::abs(a.pitch_rad - b.pitch_rad),
-                              std::abs(a.yaw_rad - b.yaw_rad)});
+      worst_angle = std::max({worst_angle, std::abs(a.roll_rad - b.roll_rad),
+                              std::abs(a.pitch_rad - b.pitch_rad), std::abs(a.yaw_rad - b.yaw_rad)});
     }
     const Eigen::Vector3d g = gravityDirectionInCamera(c_R_m, up);
     CHECK((g - gravityDirectionInCamera(cameraRLevel(a))).norm() < 1e-14);

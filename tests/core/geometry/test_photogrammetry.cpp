@@ -46,7 +46,8 @@ TEST_CASE("exterior orientation <-> camera_T_model round-trips both ways") {
     const Pose camera_T_model = cameraTModelFromExterior(eo);
     const ExteriorOrientation back = exteriorFromCameraTModel(camera_T_model);
     worst_eo = std::max(worst_eo, (back.centre_model - eo.centre_model).norm());
-    worst_eo = std::max(worst_eo, maxAbsDiff(rotationFromOmegaPhiKappa(back.angles), rotationFromOmegaPhiKappa(eo.angles)));
+    worst_eo = std::max(
+        worst_eo, maxAbsDiff(rotationFromOmegaPhiKappa(back.angles), rotationFromOmegaPhiKappa(eo.angles)));
     const Pose again = cameraTModelFromExterior(back);
     worst_pose = std::max(worst_pose, maxAbsDiff(again.rotation, camera_T_model.rotation));
     worst_pose = std::max(worst_pose, (again.translation - camera_T_model.translation).norm());
@@ -119,7 +120,8 @@ TEST_CASE("seed eq. 6.2 typo: x' multiplies the whole k1..k3 bracket") {
   io.k1 = k1;
   io.k2 = k2;
   io.k3 = k3;
-  for (const Eigen::Vector2d& xy : {Eigen::Vector2d(1.2, -0.7), Eigen::Vector2d(-1.9, 1.4), Eigen::Vector2d(0.3, 0.1)}) {
+  for (const Eigen::Vector2d& xy :
+       {Eigen::Vector2d(1.2, -0.7), Eigen::Vector2d(-1.9, 1.4), Eigen::Vector2d(0.3, 0.1)}) {
     CHECK((radialDistortionZeroRadius(xy, k1, k2, k3, 0.0) - seedDistortion(io, xy)).norm() < 1e-15);
     // r0 is the zero-distortion radius: points at r = r0 are not displaced.
     const double r0 = xy.norm();

@@ -24,7 +24,8 @@ TEST_CASE("pose inverse and composition: a^-1 a = I, (c b) a = c (b a), matrices
     worst = std::max(worst, poseDiff(a.inverse() * a, Pose::identity()));
     worst = std::max(worst, poseDiff(a * a.inverse(), Pose::identity()));
     worst = std::max(worst, poseDiff((c * b) * a, c * (b * a)));
-    worst = std::max(worst, (Pose::fromMatrix(b.matrix() * a.matrix()).matrix() - (b * a).matrix()).cwiseAbs().maxCoeff());
+    worst = std::max(
+        worst, (Pose::fromMatrix(b.matrix() * a.matrix()).matrix() - (b * a).matrix()).cwiseAbs().maxCoeff());
     const Eigen::Vector3d p(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3));
     worst = std::max(worst, ((b * a).apply(p) - b.apply(a.apply(p))).norm());
     worst = std::max(worst, (a.inverse().apply(a.apply(p)) - p).norm());

@@ -32,8 +32,8 @@ TEST_CASE("roll-pitch-yaw matches the seed's expanded eq. 2.9") {
   const double cr = std::cos(r), sr = std::sin(r), cp = std::cos(p), sp = std::sin(p), cy = std::cos(y),
                sy = std::sin(y);
   Eigen::Matrix3d eq29;
-  eq29 << cp * cy, cp * sy, -sp, sr * sp * cy - cr * sy, sr * sp * sy + cr * cy, sr * cp, cr * sp * cy + sr * sy,
-      cr * sp * sy - sr * cy, cr * cp;
+  eq29 << cp * cy, cp * sy, -sp, sr * sp * cy - cr * sy, sr * sp * sy + cr * cy, sr * cp,
+      cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp;
   CHECK(maxAbsDiff(rotationFromRollPitchYaw({r, p, y}), eq29) < 1e-15);
 }
 
@@ -61,7 +61,8 @@ TEST_CASE("Euler angles round-trip, matrices even at gimbal lock") {
     if (i % 2 == 0) {
       const Eigen::Vector3d back_rpy(rpy.roll_rad, rpy.pitch_rad, rpy.yaw_rad);
       const Eigen::Vector3d back_opk(opk.omega_rad, opk.phi_rad, opk.kappa_rad);
-      worst_angle = std::max({worst_angle, (back_rpy - e).cwiseAbs().maxCoeff(), (back_opk - e).cwiseAbs().maxCoeff()});
+      worst_angle =
+          std::max({worst_angle, (back_rpy - e).cwiseAbs().maxCoeff(), (back_opk - e).cwiseAbs().maxCoeff()});
     }
   }
   CHECK(worst_rpy_m < 1e-14);
@@ -137,9 +138,9 @@ TEST_CASE("seed appendix A: A.4 is the attitude quaternion (scalar first), A.6 i
     const Eigen::Quaterniond q = attitudeQuaternion(rpy);
     const double q0 = q.w(), q1 = q.x(), q2 = q.y(), q3 = q.z();
     Eigen::Matrix3d a6;  // eq. A.6 with q0 as the scalar part
-    a6 << 1 - 2 * (q2 * q2 + q3 * q3), 2 * (q1 * q2 + q0 * q3), 2 * (q1 * q3 - q0 * q2), 2 * (q1 * q2 - q0 * q3),
-        1 - 2 * (q1 * q1 + q3 * q3), 2 * (q2 * q3 + q0 * q1), 2 * (q1 * q3 + q0 * q2), 2 * (q2 * q3 - q0 * q1),
-        1 - 2 * (q1 * q1 + q2 * q2);
+    a6 << 1 - 2 * (q2 * q2 + q3 * q3), 2 * (q1 * q2 + q0 * q3), 2 * (q1 * q3 - q0 * q2),
+        2 * (q1 * q2 - q0 * q3), 1 - 2 * (q1 * q1 + q3 * q3), 2 * (q2 * q3 + q0 * q1),
+        2 * (q1 * q3 + q0 * q2), 2 * (q2 * q3 - q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2);
     const Eigen::Matrix3d body_R_level = rotationFromRollPitchYaw(rpy);
     CHECK(maxAbsDiff(a6, body_R_level) < 1e-14);
     CHECK(maxAbsDiff(q.toRotationMatrix(), body_R_level.transpose()) < 1e-14);
@@ -147,7 +148,8 @@ TEST_CASE("seed appendix A: A.4 is the attitude quaternion (scalar first), A.6 i
     const RollPitchYaw back = rollPitchYawFromAttitudeQuaternion(q);
     CHECK(maxAbsDiff(rotationFromRollPitchYaw(back), body_R_level) < 1e-14);
     if (i % 2 == 0) {  // eq. A.5 (atan of quotients read as atan2) recovers the angles
-      CHECK(std::atan2(2 * (q2 * q3 + q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2)) == doctest::Approx(rpy.roll_rad));
+      CHECK(std::atan2(2 * (q2 * q3 + q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2)) ==
+            doctest::Approx(rpy.roll_rad));
       CHECK(-std::asin(2 * (q1 * q3 - q0 * q2)) == doctest::Approx(rpy.pitch_rad));
       CHECK(std::atan2(2 * (q1 * q2 + q0 * q3), 1 - 2 * (q2 * q2 + q3 * q3)) == doctest::Approx(rpy.yaw_rad));
     }
@@ -159,8 +161,8 @@ TEST_CASE("seed appendix A: A.7 yields (x, y, z, w), scalar LAST, of the matrix 
   for (int i = 0; i < 200; ++i) {
     const Eigen::Matrix3d r = expSO3(rng.uniform(0, 2.5) * rng.unitVector());  // A.7 needs 1 + tr > 0
     const double s = std::sqrt(1 + r.trace());
-    const Eigen::Vector4d a7((r(2, 1) - r(1, 2)) / (2 * s), (r(0, 2) - r(2, 0)) / (2 * s), (r(1, 0) - r(0, 1)) / (2 * s),
-                             s / 2);
+    const Eigen::Vector4d a7((r(2, 1) - r(1, 2)) / (2 * s), (r(0, 2) - r(2, 0)) / (2 * s),
+                             (r(1, 0) - r(0, 1)) / (2 * s), s / 2);
     CHECK(quaternionDistance(quaternionFromXyzw(a7), quaternionFromRotation(r)) < 1e-13);
   }
 }
@@ -197,14 +199,17 @@ TEST_CASE("so3 Jacobians match central finite differences of exp and log") {
     Eigen::Matrix3d num_l, num_r, num_log;
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d d = h * Eigen::Vector3d::Unit(k);
-      num_l.col(k) = (logSO3(expSO3(w + d) * r.transpose()) - logSO3(expSO3(w - d) * r.transpose())) / (2 * h);
-      num_r.col(k) = (logSO3(r.transpose() * expSO3(w + d)) - logSO3(r.transpose() * expSO3(w - d))) / (2 * h);
+      num_l.col(k) =
+          (logSO3(expSO3(w + d) * r.transpose()) - logSO3(expSO3(w - d) * r.transpose())) / (2 * h);
+      num_r.col(k) =
+          (logSO3(r.transpose() * expSO3(w + d)) - logSO3(r.transpose() * expSO3(w - d))) / (2 * h);
       num_log.col(k) = (logSO3(expSO3(d) * r) - logSO3(expSO3(-d) * r)) / (2 * h);
     }
     worst_l = std::max(worst_l, maxAbsDiff(num_l, leftJacobianSO3(w)));
     worst_r = std::max(worst_r, maxAbsDiff(num_r, leftJacobianSO3(-w)));
     worst_log = std::max(worst_log, maxAbsDiff(num_log, leftJacobianInverseSO3(w)));
-    worst_inv = std::max(worst_inv, maxAbsDiff(leftJacobianSO3(w) * leftJacobianInverseSO3(w), Eigen::Matrix3d::Identity()));
+    worst_inv = std::max(
+        worst_inv, maxAbsDiff(leftJacobianSO3(w) * leftJacobianInverseSO3(w), Eigen::Matrix3d::Identity()));
   }
   CHECK(worst_l < 1e-8);
   CHECK(worst_r < 1e-8);

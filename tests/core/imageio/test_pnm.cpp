@@ -2,9 +2,9 @@
 #include <string>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "mapfix/imageio/pnm.hpp"
 #include "mapfix_test.hpp"
-#include "alloc_counter.hpp"
 
 using namespace mapfix;
 
@@ -76,10 +76,25 @@ TEST_CASE("header comments where netpbm allows them, including right after maxva
 }
 
 TEST_CASE("malformed headers give kParseError with a reason") {
-  const char* cases[] = {"",          "P",         "Q5 1 1 255 x", "P9 1 1 255 x", "P5",          "P5x 1 1 255 x",
-                         "P5 1",      "P5 1 1",    "P5 1 1 255",   "P5 0 1 255 x", "P5 1 0 255 x", "P5 1 1 0 x",
-                         "P5 1 1 65536 x", "P5 -1 1 255 x", "P5 1a 1 255 x", "P5 99999999999999999999 1 255 x",
-                         "P5 32769 1 255 x", "P5 32768 32768 255 x", "P5 1 1 255#no newline"};
+  const char* cases[] = {"",
+                         "P",
+                         "Q5 1 1 255 x",
+                         "P9 1 1 255 x",
+                         "P5",
+                         "P5x 1 1 255 x",
+                         "P5 1",
+                         "P5 1 1",
+                         "P5 1 1 255",
+                         "P5 0 1 255 x",
+                         "P5 1 0 255 x",
+                         "P5 1 1 0 x",
+                         "P5 1 1 65536 x",
+                         "P5 -1 1 255 x",
+                         "P5 1a 1 255 x",
+                         "P5 99999999999999999999 1 255 x",
+                         "P5 32769 1 255 x",
+                         "P5 32768 32768 255 x",
+                         "P5 1 1 255#no newline"};
   for (const char* c : cases) {
     INFO("input: " << c);
     const Parsed p = parse(c);
@@ -164,14 +179,16 @@ TEST_CASE("encode then decode round-trips every format and sample size, without 
     info.width = c.channels == 1 ? 4 : 2;
     info.height = c.channels == 1 ? 3 : 2;
     std::uint16_t in[12];
-    for (int i = 0; i < 12; ++i) in[i] = static_cast<std::uint16_t>(c.maxval == 255 ? samples[i] % 256 : samples[i]);
+    for (int i = 0; i < 12; ++i)
+      in[i] = static_cast<std::uint16_t>(c.maxval == 255 ? samples[i] % 256 : samples[i]);
     std::uint8_t file[256];
     std::uint16_t back[12] = {};
     std::size_t written = 0;
     PnmInfo parsed;
     const char* reason = nullptr;
     mapfix::test::AllocationScope scope;
-    const Status enc = encodePnm(info, Span<const std::uint16_t>(in, info.sampleCount()), Span<std::uint8_t>(file), &written);
+    const Status enc = encodePnm(info, Span<const std::uint16_t>(in, info.sampleCount()),
+                                 Span<std::uint8_t>(file), &written);
     const Status hdr = parsePnmHeader(Span<const std::uint8_t>(file, written), &parsed, &reason);
     Status dec = Status::kOk;
     if (parsed.bytes_per_sample == 2) {
@@ -202,18 +219,23 @@ TEST_CASE("encode refuses a too-small buffer, bad descriptions and samples above
   const std::uint8_t in[4] = {1, 2, 3, 4};
   std::uint8_t out[64];
   std::size_t written = 99;
-  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out, 12), &written) == Status::kCapacityExceeded);
+  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out, 12), &written) ==
+        Status::kCapacityExceeded);
   CHECK(written == 0);
   CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) == Status::kOk);
-  CHECK(std::string(reinterpret_cast<const char*>(out), written) == std::string("P5\n2 2\n255\n\x01\x02\x03\x04"));
+  CHECK(std::string(reinterpret_cast<const char*>(out), written) ==
+        std::string("P5\n2 2\n255\n\x01\x02\x03\x04"));
   info.maxval = 3;
-  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) == Status::kInvalidArgument);
+  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) ==
+        Status::kInvalidArgument);
   info.maxval = 255;
   info.channels = 3;  // P5 is grey
-  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) == Status::kInvalidArgument);
+  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) ==
+        Status::kInvalidArgument);
   info.channels = 1;
   info.width = 0;
-  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) == Status::kInvalidArgument);
+  CHECK(encodePnm(info, Span<const std::uint8_t>(in), Span<std::uint8_t>(out), &written) ==
+        Status::kInvalidArgument);
 }
 
 TEST_CASE("plain-format lines stay under 70 characters") {

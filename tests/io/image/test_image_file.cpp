@@ -11,7 +11,9 @@ using namespace mapfix;
 using namespace mapfix::io;
 
 namespace {
-std::vector<std::uint8_t> bytesOf(const std::string& s) { return std::vector<std::uint8_t>(s.begin(), s.end()); }
+std::vector<std::uint8_t> bytesOf(const std::string& s) {
+  return std::vector<std::uint8_t>(s.begin(), s.end());
+}
 
 Image makeImage(int w, int h, int channels, std::uint32_t maxval) {
   Image im;
@@ -20,7 +22,8 @@ Image makeImage(int w, int h, int channels, std::uint32_t maxval) {
   im.channels = channels;
   im.maxval = maxval;
   im.samples.resize(im.sampleCount());
-  for (std::size_t i = 0; i < im.samples.size(); ++i) im.samples[i] = static_cast<std::uint16_t>((i * 7919u + 13u) % (maxval + 1));
+  for (std::size_t i = 0; i < im.samples.size(); ++i)
+    im.samples[i] = static_cast<std::uint16_t>((i * 7919u + 13u) % (maxval + 1));
   return im;
 }
 
@@ -144,7 +147,8 @@ TEST_CASE("malformed PNG and PNM give an error message, never a crash") {
   std::vector<std::uint8_t> png;
   std::string error;
   REQUIRE(encodePng(im, &png, &error));
-  for (std::size_t cut : {std::size_t(8), std::size_t(20), std::size_t(33), png.size() / 2, png.size() - 13}) {
+  for (std::size_t cut :
+       {std::size_t(8), std::size_t(20), std::size_t(33), png.size() / 2, png.size() - 13}) {
     Image back;
     error.clear();
     const std::vector<std::uint8_t> truncated(png.begin(), png.begin() + static_cast<std::ptrdiff_t>(cut));

@@ -37,7 +37,7 @@ class Camera {
   // for the distortions real lenses have. Returns false if it did not converge.
   bool undistort(const Eigen::Vector2d& distorted, Eigen::Vector2d* undistorted) const;
 
-  Eigen::Vector2d normalizedToPixel(const Eigen::Vector2d& n) const;  // distorts
+  Eigen::Vector2d normalizedToPixel(const Eigen::Vector2d& n) const;   // distorts
   Eigen::Vector2d pixelToNormalized(const Eigen::Vector2d& uv) const;  // undistorts (best effort)
 
   // Project a point in the camera frame; false when it is not in front of the camera (z <= min_z)

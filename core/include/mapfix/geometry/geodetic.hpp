@@ -38,7 +38,9 @@ class LocalNed {
   Eigen::Vector3d nedFromEcef(const Eigen::Vector3d& p_ecef) const;
   Eigen::Vector3d ecefFromNed(const Eigen::Vector3d& p_ned) const;
   Eigen::Vector3d nedFromGeodetic(const Geodetic& g) const { return nedFromEcef(ecefFromGeodetic(g)); }
-  Geodetic geodeticFromNed(const Eigen::Vector3d& p_ned) const { return geodeticFromEcef(ecefFromNed(p_ned)); }
+  Geodetic geodeticFromNed(const Eigen::Vector3d& p_ned) const {
+    return geodeticFromEcef(ecefFromNed(p_ned));
+  }
 
  private:
   Geodetic origin_;

@@ -47,14 +47,15 @@ Intrinsics intrinsicsFromInterior(const InteriorOrientation& io, int width, int 
 
 // Collinearity equations (eq. 2.15, with eq. 2.18's distortion): sensor coordinates of a model
 // point; false when the point is behind the camera.
-bool collinearityProject(const ExteriorOrientation& eo, const InteriorOrientation& io, const Eigen::Vector3d& p_model,
-                         Eigen::Vector2d* xy_sensor);
+bool collinearityProject(const ExteriorOrientation& eo, const InteriorOrientation& io,
+                         const Eigen::Vector3d& p_model, Eigen::Vector2d* xy_sensor);
 
 // Eq. 2.19: distortion (dx, dy) at ideal sensor coordinates (x, y) relative to the principal point.
 Eigen::Vector2d seedDistortion(const InteriorOrientation& io, const Eigen::Vector2d& xy);
 
 // Eq. 6.2 read correctly (ENGINEERING.md section 6: x' multiplies the WHOLE bracket), with the
 // zero-distortion radius r0: d = xy * (k1 (r^2 - r0^2) + k2 (r^4 - r0^4) + k3 (r^6 - r0^6)).
-Eigen::Vector2d radialDistortionZeroRadius(const Eigen::Vector2d& xy, double k1, double k2, double k3, double r0);
+Eigen::Vector2d radialDistortionZeroRadius(const Eigen::Vector2d& xy, double k1, double k2, double k3,
+                                           double r0);
 
 }  // namespace mapfix

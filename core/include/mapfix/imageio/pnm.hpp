@@ -28,7 +28,8 @@ struct PnmInfo {
 
   bool ascii() const { return format == PnmFormat::kP2 || format == PnmFormat::kP3; }
   std::size_t sampleCount() const {
-    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * static_cast<std::size_t>(channels);
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *
+           static_cast<std::size_t>(channels);
   }
 };
 
@@ -42,8 +43,8 @@ constexpr std::size_t kPnmMaxSamples = std::size_t(1) << 28;
 // `samples` must hold info.sampleCount() values of the header's sample size.
 [[nodiscard]] Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint8_t> samples,
                                const char** reason);
-[[nodiscard]] Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info, Span<std::uint16_t> samples,
-                               const char** reason);
+[[nodiscard]] Status decodePnm(Span<const std::uint8_t> file, const PnmInfo& info,
+                               Span<std::uint16_t> samples, const char** reason);
 
 // Bytes encodePnm() may need for an image described by `info` (header + raster; ASCII counts
 // 6 bytes per sample).
