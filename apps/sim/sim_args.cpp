@@ -8,6 +8,8 @@
 #include <sstream>
 #include <vector>
 
+#include "mapfix/geometry/level_frame.hpp"
+
 namespace mapfix::sim_app {
 namespace {
 
@@ -70,7 +72,8 @@ std::function<bool(const std::string&)> number(double* out, double lo, double hi
 }  // namespace
 
 const char* simUsage() {
-  return "usage: mapfix-sim --out DIR [--scene campus|corridor] [--trajectory gt.csv] [--frames N]\n"
+  return "usage: mapfix-sim --out DIR [--scene campus|corridor | --model FILE.obj|.cao --up AXIS] [--trajectory gt.csv]\n"
+         "         [--frames N]"
          "         [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4] [--seed N]\n"
          "         [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
@@ -87,6 +90,8 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
   Intrinsics given;
   const std::map<std::string, std::function<bool(const std::string&)>> with_value = {
       {"--scene", [o](const std::string& v) { o->scene = v; return v == "campus" || v == "corridor"; }},
+      {"--model", [o](const std::string& v) { o->model_path = v; return !v.empty(); }},
+      {"--up", [o](const std::string& v) { o->up = v; return parseUpAxis(v.c_str()).ok(); }},
       {"--trajectory", [o](const std::string& v) { o->trajectory_csv = v; return !v.empty(); }},
       {"--frames", [o, &tmp](const std::string& v) { return toInt(v, 1, 1000000, &tmp) && (o->frames = int(tmp), true); }},
       {"--size", [o](const std::string& v) { return parseSize(v, &o->intrinsics); }},
@@ -128,6 +133,10 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
       *error = "bad value for " + arg + ": '" + value + "'";
       return false;
     }
+  }
+  if (!o->model_path.empty() && o->trajectory_csv.empty()) {
+    *error = "--model needs --trajectory (the built-in flights belong to the built-in scenes)";
+    return false;
   }
   if (o->out_dir.empty()) {
     *error = "--out DIR is required";

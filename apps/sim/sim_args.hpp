@@ -9,6 +9,8 @@ namespace mapfix::sim_app {
 
 struct SimOptions {
   std::string scene = "campus";
+  std::string model_path;      // .obj or .cao: render this model (no clutter) instead of a scene
+  std::string up = "+z";       // the model's up axis (--up), for AHRS and GPS frames
   std::string trajectory_csv;  // empty: the scene's built-in flight
   int frames = -1;             // -1: 60 for built-in flights, every row of a trajectory file
   Intrinsics intrinsics;       // width/height from --size
