@@ -73,8 +73,7 @@ std::function<bool(const std::string&)> number(double* out, double lo, double hi
 
 const char* simUsage() {
   return "usage: mapfix-sim --out DIR [--scene campus|corridor | --model FILE.obj|.cao --up AXIS] [--trajectory gt.csv]\n"
-         "         [--frames N]"
-         "         [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4] [--seed N]\n"
+         "         [--frames N] [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4] [--seed N]\n"
          "         [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
          "         [--overlay] [--quiet]\n"
