@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -27,10 +28,21 @@ std::string simExe() {
   return self.substr(0, self.rfind('/')) + "/mapfix-sim";
 }
 
+// Every directory made here is removed when the test program ends.
+struct TempDirs {
+  std::vector<std::string> made;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const std::string& d : made) std::filesystem::remove_all(d, ec);
+  }
+};
+TempDirs g_temp_dirs;
+
 std::string tempDir() {
   char tmpl[] = "/tmp/mapfix_sim_test_XXXXXX";
   const char* d = ::mkdtemp(tmpl);
   REQUIRE(d != nullptr);
+  g_temp_dirs.made.push_back(d);
   return d;
 }
 
