@@ -128,7 +128,7 @@ Status PoseEkf::predict(std::int64_t t_us) {
 Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& level_R_camera_ahrs) {
   double dt_s = 0.0;
   if (!ok(advance(t_us, &dt_s)) || !level_R_camera_ahrs.allFinite()) return Status::kInvalidArgument;
-  if (!have_previous_ahrs_ || dt_s == 0.0) {
+  if (!have_previous_ahrs_) {
     const Status s = predict(t_us);
     previous_level_R_camera_ = level_R_camera_ahrs;
     have_previous_ahrs_ = true;
@@ -138,17 +138,19 @@ Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& le
   previous_level_R_camera_ = level_R_camera_ahrs;
   predictTranslation(dt_s);
   state_.model_R_camera = state_.model_R_camera * delta;
-  // The rate is now measured, not predicted: its error is the increment's error over dt, and no
-  // longer correlated with anything.
-  state_.w_camera = logSO3(delta) / dt_s;
   EkfMatrix f = EkfMatrix::Identity();
   f.block<3, 3>(ekf::kAtt, ekf::kAtt) = delta.transpose();
   p_ = f * p_ * f.transpose();
   const double inc_var = config_.attitude_increment_std_rad * config_.attitude_increment_std_rad;
   addDiagonalNoise(ekf::kAtt, inc_var);
-  p_.middleRows<3>(ekf::kRate).setZero();
-  p_.middleCols<3>(ekf::kRate).setZero();
-  addDiagonalNoise(ekf::kRate, inc_var / (dt_s * dt_s));
+  if (dt_s > 0.0) {
+    // The rate is now measured, not predicted: its error is the increment's error over dt, and
+    // no longer correlated with anything.
+    state_.w_camera = logSO3(delta) / dt_s;
+    p_.middleRows<3>(ekf::kRate).setZero();
+    p_.middleCols<3>(ekf::kRate).setZero();
+    addDiagonalNoise(ekf::kRate, inc_var / (dt_s * dt_s));
+  }
   t_us_ = t_us;
   return Status::kOk;
 }

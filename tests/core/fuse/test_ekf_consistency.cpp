@@ -85,8 +85,8 @@ void checkMeanNees(double sum, int runs, int dims) {
   CHECK(mean < hi);
 }
 
-// Runs kRuns simulations of `steps` steps; `update(run, g, pose_cov, k)` fuses step k's
-// measurements. Checks the mean NEES at step `check_step` and at the end.
+// Runs kRuns simulations of `steps` steps; `update(run, g, pose_cov, k)` predicts to step k and
+// fuses its measurements. Checks the mean NEES at step `check_step` and at the end.
 template <typename Update>
 void checkNees(std::uint64_t seed, int steps, int check_step, int dims, Update update) {
   constexpr int kRuns = 300;
@@ -99,7 +99,6 @@ void checkNees(std::uint64_t seed, int steps, int check_step, int dims, Update u
     startRun(run, c, pose_cov, g);
     for (int k = 1; k <= steps; ++k) {
       propagateTruth(run.truth, c, g);
-      REQUIRE(run.filter.predict(k * kDtUs) == mapfix::Status::kOk);
       update(run, g, pose_cov, k);
       if (k == check_step) sum_check += nees(run, dims);
     }
@@ -109,6 +108,8 @@ void checkNees(std::uint64_t seed, int steps, int check_step, int dims, Update u
   checkMeanNees(sum_end, kRuns, dims);
 }
 
+void predictCv(Run& run, int k) { REQUIRE(run.filter.predict(k * kDtUs) == mapfix::Status::kOk); }
+
 void fusePose(Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& pose_cov) {
   const mapfix::Pose z = mapfix::test::measurePose(run.truth, g.sample<6>(pose_cov));
   REQUIRE(run.filter.updatePose(z, pose_cov) == mapfix::Status::kOk);
@@ -117,7 +118,8 @@ void fusePose(Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& pose_
 }  // namespace
 
 TEST_CASE("NEES of pose-updated constant-velocity runs is chi-square consistent") {
-  checkNees(21, 40, 20, 12, [](Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& cov, int) {
+  checkNees(21, 40, 20, 12, [](Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& cov, int k) {
+    predictCv(run, k);
     fusePose(run, g, cov);
   });
 }
@@ -126,6 +128,7 @@ TEST_CASE("NEES with AHRS (unknown yaw offset), GPS and a prediction-only gap") 
   const mapfix::EkfConfig c = simConfig();
   const Eigen::Matrix3d gps_cov = Eigen::Vector3d(0.3, 0.3, 0.5).cwiseAbs2().asDiagonal();
   auto update = [&](Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& cov, int k) {
+    predictCv(run, k);
     const Eigen::Vector3d e(c.ahrs_tilt_std_rad * g(), c.ahrs_tilt_std_rad * g(), c.ahrs_yaw_std_rad * g());
     const Eigen::Matrix3d ahrs = mapfix::expSO3(e) * mapfix::yawRotation(run.truth.ahrs_yaw_offset_rad) *
                                  c.level_R_model * run.truth.model_R_camera;
@@ -137,6 +140,21 @@ TEST_CASE("NEES with AHRS (unknown yaw offset), GPS and a prediction-only gap") 
     if (k <= 20 || k > 35) fusePose(run, g, cov);  // steps 21-35: prediction and AHRS only
   };
   checkNees(22, 60, 35, ekf::kDim, update);
+}
+
+TEST_CASE("NEES with the autopilot-attitude prediction and a pose every second frame") {
+  const mapfix::EkfConfig c = simConfig();
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();  // the AHRS's slowly wandering attitude error
+  auto update = [&](Run& run, mapfix::test::Gaussian& g, const mapfix::Matrix6d& cov, int k) {
+    if (k == 1) drift.setZero();
+    drift += c.attitude_increment_std_rad * g.vector<3>();
+    const Eigen::Matrix3d ahrs =
+        mapfix::yawRotation(0.3) * c.level_R_model * run.truth.model_R_camera * mapfix::expSO3(drift);
+    REQUIRE(run.filter.predictWithAttitude(k * kDtUs, ahrs) == mapfix::Status::kOk);
+    if (k % 2 == 0) fusePose(run, g, cov);
+  };
+  // Position, velocity and attitude: the rate is re-measured from each increment, not tracked.
+  checkNees(25, 40, 21, 9, update);
 }
 
 TEST_CASE("pose gate accepts inliers at the configured rate and rejects outliers") {
