@@ -62,10 +62,20 @@ void triangulatePolygon(const std::vector<Eigen::Vector3d>& vertices, const std:
   const std::vector<Eigen::Vector2d> q = projectLoop(vertices, loop, normal);
   std::vector<std::size_t> ring(loop.size());
   for (std::size_t i = 0; i < ring.size(); ++i) ring[i] = i;
+  // Ear clipping is quadratic per ear; past this size (no real facade has it) cut a fan instead.
+  constexpr std::size_t kMaxEarClipping = 512;
+  const bool fan = ring.size() > kMaxEarClipping;
+  std::size_t start = 0;
   while (ring.size() > 3) {
-    std::size_t k = 0;
-    while (k < ring.size() && !isEar(q, ring, k)) ++k;
-    if (k == ring.size()) k = 1;  // no ear (slightly non-simple input): cut a fan triangle anyway
+    // Resume the search where the last ear was cut: ears cluster, so this is nearly linear.
+    std::size_t k = fan ? 1 : start % ring.size();
+    std::size_t tried = 0;
+    while (!fan && tried < ring.size() && !isEar(q, ring, k)) {
+      k = (k + 1) % ring.size();
+      ++tried;
+    }
+    if (!fan && tried == ring.size()) k = 1;  // no ear (slightly non-simple input): cut one anyway
+    start = k;
     const std::size_t n = ring.size();
     for (std::size_t j : {(k + n - 1) % n, k, (k + 1) % n}) triangles->push_back(loop[ring[j]]);
     ring.erase(ring.begin() + std::ptrdiff_t(k));
