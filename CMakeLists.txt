@@ -18,6 +18,9 @@ option(MAPFIX_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(MAPFIX_WERROR "Treat warnings in project code as errors" ON)
 
 include(cmake/MapfixWarnings.cmake)
+
+# Debian's visp-images-data (scripts/deps.sh data): the reference data sets tests and benches use.
+set(MAPFIX_VISP_DATA "/usr/share/visp-images-data/ViSP-images" CACHE PATH "ViSP data sets")
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

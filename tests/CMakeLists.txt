@@ -11,8 +11,7 @@ target_link_libraries(mapfix_test_support PUBLIC doctest::doctest PRIVATE mapfix
 set(MAPFIX_ALLOC_WRAP "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign")
 target_link_options(mapfix_test_support INTERFACE ${MAPFIX_ALLOC_WRAP})
 
-# Data sets used by tests (installed by scripts/deps.sh data); tests skip with a message if absent.
-set(MAPFIX_VISP_DATA "/usr/share/visp-images-data/ViSP-images" CACHE PATH "ViSP data sets")
+# MAPFIX_VISP_DATA (top-level CMakeLists.txt): tests that need it skip with a message if absent.
 
 function(mapfix_add_test_area layer area)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/${area}/*.cpp)

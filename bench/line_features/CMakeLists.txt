@@ -7,4 +7,4 @@ add_executable(mapfix-bench-line-features main.cpp)
 target_include_directories(mapfix-bench-line-features SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mapfix-bench-line-features PRIVATE mapfix::core ${OpenCV_LIBS} PNG::PNG mapfix_warnings)
 target_compile_definitions(mapfix-bench-line-features PRIVATE
-  MAPFIX_VISP_DATA="/usr/share/visp-images-data/ViSP-images")
+  MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}")

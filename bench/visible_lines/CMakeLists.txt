@@ -3,4 +3,4 @@
 add_executable(mapfix-bench-visible-lines main.cpp)
 target_link_libraries(mapfix-bench-visible-lines PRIVATE mapfix::core mapfix_io mapfix_warnings)
 target_compile_definitions(mapfix-bench-visible-lines PRIVATE
-  MAPFIX_VISP_DATA="/usr/share/visp-images-data/ViSP-images")
+  MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}")
