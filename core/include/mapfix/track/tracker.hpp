@@ -1,0 +1,144 @@
+#pragma once
+// The incremental model-based tracker (seed chapter 6, with the fixes chapter 5 asks for).
+//
+// Per frame: predict the pose with the EKF (constant velocity, or the autopilot's attitude);
+// render the visible model lines at the prediction (occlusion-aware, near-plane clipped); extract
+// straight segments and line features from the image; match image segments to projected model
+// lines inside a search distance that follows the prediction's uncertainty; refine the pose with
+// robust point-to-line resections over all matches, re-matching with shrinking distances; finish
+// with a point-to-point resection on the model points the P2L estimated (seed steps 4-5); accept
+// the pose only if it is well determined and inside the EKF's predicted error ellipsoid, then fuse
+// it. A frame without an acceptable pose is `predicted`; past the EKF's uncertainty bound `lost`.
+//
+// Everything is sized at init() from the configuration and carved from one arena; track() never
+// allocates.
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "mapfix/base/arena.hpp"
+#include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/base/image_view.hpp"
+#include "mapfix/base/status.hpp"
+#include "mapfix/fuse/ekf.hpp"
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/geometry/pose.hpp"
+#include "mapfix/image/line_features.hpp"
+#include "mapfix/model/scene.hpp"
+#include "mapfix/model/visible_lines.hpp"
+#include "mapfix/resection/p2l.hpp"
+#include "mapfix/resection/p2p.hpp"
+#include "mapfix/track/line_matcher.hpp"
+
+namespace mapfix {
+
+enum class TrackStatus : std::uint8_t { kInit, kTracked, kPredicted, kLost };
+const char* trackStatusName(TrackStatus status);
+
+struct TrackerConfig {
+  LineFeatureConfig features;
+  VisibleLinesConfig visible;
+  EkfConfig ekf;
+  ResectionOptions resection = defaultResectionOptions();
+  LineMatchConfig match;
+  // Matching passes: the first distance grows with the prediction's pixel uncertainty (up to
+  // max_search_px), the later ones are fixed; each pass re-projects the model at the newest pose.
+  double pass_distance_px[3] = {10.0, 4.0, 2.0};
+  double max_search_px = 40.0;
+  double search_sigmas = 3.0;           // search distance = this many predicted pixel sigmas
+  double min_point_sigma_px = 0.5;      // floor on the end points' sigma (model error, blur)
+  int min_lines = 4;                    // distinct model lines a pose needs
+  double max_relative_position_std = 0.02;  // camera-centre std dev / distance to the scene
+  double max_rotation_std_rad = 0.035;      // 2 degrees
+  bool refine_with_p2p = true;
+  std::size_t max_visible = 1024;       // visible model segments
+  std::size_t max_matches = 1024;       // matched image segments
+
+  static ResectionOptions defaultResectionOptions();
+};
+
+struct TrackInput {
+  ConstImageU8 image;
+  std::int64_t t_us = 0;
+  // The autopilot's attitude (level_R_camera from its AHRS angles, geometry/level_frame.hpp), or
+  // null. It drives the prediction, the attitude update, and the local vertical of the features.
+  const Eigen::Matrix3d* level_R_camera_ahrs = nullptr;
+};
+
+struct TrackOutput {
+  TrackStatus status = TrackStatus::kInit;
+  Pose camera_T_model;
+  // EKF pose covariance: [rotation (rad, left perturbation of camera_R_model), translation (m)].
+  Matrix6d covariance = Matrix6d::Zero();
+  int visible_lines = 0;     // visible model segments at the prediction
+  int image_segments = 0;    // straight segments in the image
+  int matched_segments = 0;  // image segments matched in the last pass
+  int inlier_lines = 0;      // distinct model lines behind the accepted pose (0 when not accepted)
+  double mahalanobis_ratio = 0.0;  // of the candidate against the prediction (> 1: rejected)
+  Status stage_status = Status::kOk;  // the first stage error of this frame, if any
+  // Why the frame's pose was not accepted (kOk when it was): the last pass's resection status,
+  // kNotFound for too few matched lines, kDegenerate for a pose outside the covariance tolerance,
+  // kDiverged for one outside the EKF's gate.
+  Status rejection = Status::kOk;
+  ResectionSummary resection;  // of the last P2L pass
+  Pose candidate;              // the resections' pose, accepted or not (diagnostics, overlays)
+  PoseStdDev std_dev;          // of the candidate pose (P2L)
+};
+
+class Tracker {
+ public:
+  static std::size_t arenaBytes(const TrackerConfig& config, const Intrinsics& intrinsics);
+
+  [[nodiscard]] Status init(const TrackerConfig& config, const Camera& camera, const SceneView& scene, Arena& arena);
+  // (Re)starts tracking from a pose and its covariance (same parametrisation as TrackOutput's).
+  [[nodiscard]] Status start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance);
+  [[nodiscard]] Status track(const TrackInput& input, TrackOutput* out);
+
+  bool started() const { return ekf_.initialized(); }
+  const LineFeatureExtractor& features() const { return features_; }
+  Span<const VisibleSegment> visibleSegments() const { return visible_.span(); }
+  Span<const Segment2> projectedModel() const { return model_2d_.span(); }  // at the final pose
+  Span<const LineMatch> matches() const { return matches_.span(); }
+  const PoseEkf& ekf() const { return ekf_; }
+
+ private:
+  struct Candidate {
+    Pose camera_T_model;
+    ResectionResult p2l;
+    int lines = 0;
+  };
+  [[nodiscard]] Status predict(const TrackInput& input);
+  double searchDistancePx(const Pose& predicted) const;
+  void projectModel(const Pose& camera_T_model);
+  Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
+  Status buildObservations(int* distinct_lines);
+  void refineWithP2p(Candidate* candidate);
+  Status attempt(const Pose& predicted, double first_distance_px, Candidate* candidate, TrackOutput* out);
+  Status acceptable(const Candidate& candidate, TrackOutput* out) const;
+
+  TrackerConfig config_;
+  Camera camera_;
+  SceneView scene_;
+  LineFeatureExtractor features_;
+  VisibleLines visible_lines_;
+  P2lResection p2l_;
+  P2pResection p2p_;
+  PoseEkf ekf_;
+  ExternalVector<VisibleSegment> visible_;
+  ExternalVector<Segment2> model_2d_;
+  ExternalVector<Segment2> image_2d_;
+  ExternalVector<LineMatch> matches_;
+  ExternalVector<Line3> lines_;
+  ExternalVector<LinePointObservation> points_;
+  ExternalVector<LinePointEstimate> estimates_;
+  ExternalVector<PointObservation> p2p_points_;
+  Span<std::int32_t> line_of_model_;  // per visible segment: its index in lines_, or -1
+  bool initialized_ = false;
+};
+
+// The resections' pose covariance (delta = (dt, dw) in the camera frame, resection/types.hpp) in
+// the EKF's pose-measurement parametrisation ([e_rot, e_trans], fuse/aid_sources.hpp).
+Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& resection_covariance);
+
+}  // namespace mapfix

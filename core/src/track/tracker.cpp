@@ -1,0 +1,278 @@
+#include "mapfix/track/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/so3.hpp"
+
+namespace mapfix {
+
+const char* trackStatusName(TrackStatus status) {
+  switch (status) {
+    case TrackStatus::kInit: return "init";
+    case TrackStatus::kTracked: return "tracked";
+    case TrackStatus::kPredicted: return "predicted";
+    case TrackStatus::kLost: return "lost";
+  }
+  return "unknown";
+}
+
+ResectionOptions TrackerConfig::defaultResectionOptions() {
+  ResectionOptions o;
+  o.loss = RobustLoss::kTukey;
+  o.robust_threshold = 4.685;
+  o.max_iterations = 40;
+  o.step_tolerance = 1e-8;
+  o.cost_tolerance = 1e-10;
+  return o;
+}
+
+Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& resection_covariance) {
+  // e_rot = dw and e_trans = exp(dw) t + dt - t ~ dt - [t]x dw, to first order.
+  Matrix6d j = Matrix6d::Zero();
+  j.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
+  j.block<3, 3>(3, 0) = Eigen::Matrix3d::Identity();
+  j.block<3, 3>(3, 3) = -skew(camera_T_model.translation);
+  return j * resection_covariance * j.transpose();
+}
+
+std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
+  const std::size_t slack = 64;  // alignment padding per carve
+  const std::size_t per_visible = sizeof(VisibleSegment) + sizeof(Segment2) + sizeof(Line3) + sizeof(std::int32_t);
+  const std::size_t per_match = sizeof(LineMatch) + 2 * (sizeof(LinePointObservation) + sizeof(LinePointEstimate) +
+                                                         sizeof(PointObservation) + sizeof(P2lResection::PointState));
+  return LineFeatureExtractor::requiredBytes(c.features, k.width, k.height) +
+         VisibleLines::arenaBytes(k, c.visible) + c.max_visible * (per_visible + sizeof(P2lResection::LineState)) +
+         std::size_t(c.features.segments.max_segments) * sizeof(Segment2) + c.max_matches * per_match + 16 * slack;
+}
+
+Status Tracker::init(const TrackerConfig& config, const Camera& camera, const SceneView& scene, Arena& arena) {
+  initialized_ = false;
+  config_ = config;
+  camera_ = camera;
+  scene_ = scene;
+  const Intrinsics& k = camera.intrinsics();
+  if (!k.isValid() || config.max_visible == 0 || config.max_matches == 0) return Status::kInvalidArgument;
+  const std::size_t max_points = 2 * config.max_matches;
+  Status s = features_.init(config.features, k.width, k.height, arena);
+  if (ok(s)) s = visible_lines_.init(camera, config.visible, &arena);
+  if (ok(s)) s = p2l_.init(arena, max_points, config.max_visible, config.resection);
+  if (ok(s)) s = p2p_.init(max_points, config.resection);
+  if (ok(s)) s = ekf_.configure(config.ekf);
+  if (!ok(s)) return s;
+  visible_.bind(arena.allocate<VisibleSegment>(config.max_visible));
+  model_2d_.bind(arena.allocate<Segment2>(config.max_visible));
+  image_2d_.bind(arena.allocate<Segment2>(std::size_t(config.features.segments.max_segments)));
+  matches_.bind(arena.allocate<LineMatch>(config.max_matches));
+  lines_.bind(arena.allocate<Line3>(config.max_visible));
+  points_.bind(arena.allocate<LinePointObservation>(max_points));
+  estimates_.bind(arena.allocate<LinePointEstimate>(max_points));
+  p2p_points_.bind(arena.allocate<PointObservation>(max_points));
+  line_of_model_ = arena.allocate<std::int32_t>(config.max_visible);
+  if (arena.failed()) return Status::kCapacityExceeded;
+  initialized_ = true;
+  return Status::kOk;
+}
+
+Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance) {
+  if (!initialized_) return Status::kInvalidArgument;
+  return ekf_.init(t_us, camera_T_model, covariance);
+}
+
+Status Tracker::predict(const TrackInput& input) {
+  if (input.level_R_camera_ahrs == nullptr) return ekf_.predict(input.t_us);
+  return ekf_.predictWithAttitude(input.t_us, *input.level_R_camera_ahrs);
+}
+
+// The prediction's uncertainty in pixels at the scene: rotation moves every point by f * angle,
+// position by f * distance / depth; the search covers search_sigmas of it.
+double Tracker::searchDistancePx(const Pose& predicted) const {
+  double depth_sum = 0.0;
+  int n = 0;
+  for (const VisibleSegment& v : visible_) {
+    depth_sum += predicted.apply(0.5 * (v.p_model[0] + v.p_model[1])).z();
+    ++n;
+  }
+  const double depth = n > 0 ? std::max(depth_sum / n, 1e-3) : 1.0;
+  const double f = camera_.intrinsics().fx;
+  const double sigma_px = f * (ekf_.attitudeStdRad() + ekf_.positionStdM() / depth);
+  return std::min(config_.max_search_px, std::max(config_.pass_distance_px[0], config_.search_sigmas * sigma_px));
+}
+
+void Tracker::projectModel(const Pose& camera_T_model) {
+  model_2d_.clear();
+  for (const VisibleSegment& v : visible_) {
+    Segment2 s;
+    // A segment that left the front of the camera collapses to a point, which matching skips.
+    if (!camera_.project(camera_T_model.apply(v.p_model[0]), &s.a, config_.visible.near_m) ||
+        !camera_.project(camera_T_model.apply(v.p_model[1]), &s.b, config_.visible.near_m)) {
+      s.b = s.a;
+    }
+    (void)model_2d_.push_back(s);
+  }
+}
+
+// P2L observations from the current matches: the model line of each matched visible segment,
+// and both end points of each matched image segment with the sigma of a least-squares line's
+// end point, 2 sigma / sqrt(n) (variance sigma^2 (1/n + 3/n) at half the length from the centre).
+Status Tracker::buildObservations(int* distinct_lines) {
+  lines_.clear();
+  points_.clear();
+  std::fill(line_of_model_.begin(), line_of_model_.begin() + visible_.size(), -1);
+  const Span<const LineSegment> segments = features_.segments();
+  for (const LineMatch& m : matches_) {
+    std::int32_t& line = line_of_model_[m.model];
+    if (line < 0) {
+      const VisibleSegment& v = visible_[m.model];
+      Result<Line3> l3 = Line3::fromTwoPoints(v.p_model[0], v.p_model[1]);
+      if (!l3.ok()) continue;
+      line = std::int32_t(lines_.size());
+      if (!lines_.push_back(*l3)) return Status::kCapacityExceeded;
+    }
+    const LineSegment& seg = segments[m.image];
+    const double sigma =
+        std::max(config_.min_point_sigma_px, 2.0 * seg.sigma_px / std::sqrt(double(std::max(seg.support, 1))));
+    for (const Eigen::Vector2d& uv : {seg.p0, seg.p1}) {
+      LinePointObservation o;
+      o.uv_px = uv;
+      o.line = std::uint32_t(line);
+      o.sigma_px = sigma;
+      if (!points_.push_back(o)) return Status::kCapacityExceeded;
+    }
+  }
+  *distinct_lines = int(lines_.size());
+  return Status::kOk;
+}
+
+Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput* out) {
+  projectModel(candidate->camera_T_model);
+  LineMatchConfig match = config_.match;
+  match.max_distance_px = distance_px;
+  Status s = matchLines(model_2d_.span(), image_2d_.span(), match, matches_);
+  if (s == Status::kCapacityExceeded) s = Status::kOk;  // a full list still holds the best matches
+  if (!ok(s)) return s;
+  int lines = 0;
+  s = buildObservations(&lines);
+  if (!ok(s)) return s;
+  if (lines < config_.min_lines) return Status::kNotFound;
+  if (!estimates_.resize(points_.size())) return Status::kCapacityExceeded;
+  ResectionResult r = p2l_.solve(camera_, lines_.span(), points_.span(), candidate->camera_T_model,
+                                 estimates_.span());
+  out->resection = r.summary;
+  // An iteration limit on a coarse pass still moved the pose the right way (robust weights can
+  // cycle between near-equal solutions); the finer passes and the acceptance test decide.
+  const bool usable = r.ok() || (r.summary.status == Status::kNotConverged && r.camera_T_model.isFinite() &&
+                                 r.summary.final_cost < r.summary.initial_cost);
+  if (!usable) return r.summary.status;
+  if (!r.ok()) {
+    candidate->camera_T_model = r.camera_T_model;
+    return Status::kNotConverged;
+  }
+  candidate->camera_T_model = r.camera_T_model;
+  candidate->p2l = r;
+  candidate->lines = lines;
+  return Status::kOk;
+}
+
+// Seed step 5: the image points against the model points the P2L put on the lines.
+void Tracker::refineWithP2p(Candidate* candidate) {
+  p2p_points_.clear();
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    PointObservation o;
+    o.p_model = estimates_[i].p_model;
+    o.uv_px = points_[i].uv_px;
+    o.sigma_px = points_[i].sigma_px;
+    (void)p2p_points_.push_back(o);
+  }
+  const ResectionResult r = p2p_.solve(camera_, p2p_points_.span(), candidate->camera_T_model);
+  // P2P treats the P2L's points as exact, so its covariance is optimistic: keep the P2L's.
+  if (r.ok()) candidate->camera_T_model = r.camera_T_model;
+}
+
+Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
+  if (c.lines < config_.min_lines || !c.camera_T_model.isFinite()) return Status::kNotFound;
+  const PoseStdDev& sd = c.p2l.std_dev;
+  out->std_dev = sd;
+  const Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, c.p2l.covariance);
+  out->mahalanobis_ratio = ekf_.poseTestRatio(c.camera_T_model, cov);
+  if (!ekf_.insideGate(c.camera_T_model, cov)) return Status::kDiverged;
+  const double distance = std::max(c.camera_T_model.translation.norm(), 1e-3);
+  if (sd.position_3d_m > config_.max_relative_position_std * distance) return Status::kDegenerate;
+  if (sd.rotation_camera_rad.maxCoeff() > config_.max_rotation_std_rad) return Status::kDegenerate;
+  return Status::kOk;
+}
+
+// Matching passes at first_distance_px then the finer configured distances, then P2P and the
+// acceptance test; leaves the model projected at the attempt's final pose.
+Status Tracker::attempt(const Pose& predicted, double first_distance_px, Candidate* candidate, TrackOutput* out) {
+  *candidate = Candidate();
+  candidate->camera_T_model = predicted;
+  Status pass_status = Status::kOk;
+  for (int pass = 0; pass < 3; ++pass) {
+    const double distance = pass == 0 ? first_distance_px : std::min(first_distance_px, config_.pass_distance_px[pass]);
+    pass_status = solvePass(distance, candidate, out);
+    if (!ok(pass_status) && pass_status != Status::kNotConverged) break;
+  }
+  out->matched_segments = int(matches_.size());
+  if (!ok(pass_status)) {
+    projectModel(predicted);
+    return pass_status;
+  }
+  if (config_.refine_with_p2p) refineWithP2p(candidate);
+  projectModel(candidate->camera_T_model);
+  return acceptable(*candidate, out);
+}
+
+Status Tracker::track(const TrackInput& input, TrackOutput* out) {
+  *out = TrackOutput();
+  const Intrinsics& k = camera_.intrinsics();
+  if (!initialized_ || !input.image.valid() || input.image.width != k.width || input.image.height != k.height) {
+    return Status::kInvalidArgument;
+  }
+  if (!ekf_.initialized()) return Status::kOk;  // kInit: waiting for a start pose
+  Status s = predict(input);
+  if (!ok(s)) return s;
+  const Pose predicted = ekf_.cameraTModel();
+
+  out->stage_status = visible_lines_.compute(scene_, predicted, &visible_);
+  VerticalReference vertical;
+  if (input.level_R_camera_ahrs != nullptr) {
+    vertical = VerticalReference::fromGravity(input.level_R_camera_ahrs->transpose().col(2), camera_.intrinsics());
+  }
+  const Status fs = features_.extract(input.image, vertical);
+  if (ok(out->stage_status)) out->stage_status = fs;
+  if (fs == Status::kInvalidArgument) return fs;
+  image_2d_.clear();
+  for (const LineSegment& seg : features_.segments()) (void)image_2d_.push_back(Segment2{seg.p0, seg.p1});
+  out->visible_lines = int(visible_.size());
+  out->image_segments = int(image_2d_.size());
+
+  // The first attempt searches as far as the prediction's uncertainty asks; when its pose is
+  // refused (a wrong match pulled it into another minimum), a second one starts again from the
+  // prediction with the fine distances only.
+  Candidate candidate;
+  const double search_px = searchDistancePx(predicted);
+  out->rejection = attempt(predicted, search_px, &candidate, out);
+  if (!ok(out->rejection) && search_px > config_.pass_distance_px[1]) {
+    out->rejection = attempt(predicted, config_.pass_distance_px[1], &candidate, out);
+  }
+  out->candidate = candidate.camera_T_model;
+
+  // Only accepted poses reach the filter: a weak pose that happens to fall inside a wide gate is
+  // as likely to be a wrong match as a right one (seen on mbt/cube with 3-4 matched segments).
+  if (ok(out->rejection)) {
+    s = ekf_.updatePose(candidate.camera_T_model, resectionToEkfCovariance(candidate.camera_T_model, candidate.p2l.covariance));
+    if (!ok(s)) return s;
+    out->status = TrackStatus::kTracked;
+    out->inlier_lines = candidate.lines;
+  } else {
+    out->status = ekf_.isLost() ? TrackStatus::kLost : TrackStatus::kPredicted;
+  }
+  if (input.level_R_camera_ahrs != nullptr) (void)ekf_.updateAttitude(*input.level_R_camera_ahrs);
+  out->camera_T_model = ekf_.cameraTModel();
+  out->covariance = ekf_.poseCovariance();
+  return Status::kOk;
+}
+
+}  // namespace mapfix

@@ -1,0 +1,187 @@
+// The tracker end to end on rendered frames of a small scene with known truth.
+#include <cmath>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/geometry/so3.hpp"
+#include "mapfix/io/scene_data.hpp"
+#include "mapfix/sim/rasterizer.hpp"
+#include "mapfix/track/tracker.hpp"
+#include "mapfix_test.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+// An axis-aligned box standing on z = 0 (z up), faces counter-clockwise seen from outside.
+void addBox(io::SceneBuilder* b, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  std::uint32_t v[8];
+  for (int i = 0; i < 8; ++i) {
+    v[i] = b->addVertex({(i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()});
+  }
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : faces) {
+    io::LoadError e;
+    REQUIRE(b->addPolygon({v[f[0]], v[f[1]], v[f[2]], v[f[3]]}, "box", io::SourceRef{"test", 0}, &e));
+  }
+}
+
+io::SceneData twoBoxes() {
+  io::SceneBuilder b;
+  addBox(&b, {-1.5, -1.0, 0.0}, {0.0, 1.0, 2.5});
+  addBox(&b, {0.8, -0.5, 0.0}, {2.0, 0.7, 1.4});
+  io::SceneOptions options;
+  options.up = Eigen::Vector3d::UnitZ();
+  return b.finish(options);
+}
+
+Intrinsics testCamera() {
+  Intrinsics k;
+  k.fx = k.fy = 500;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+// Camera on a gentle arc 7 m from the scene, looking at it (x right, y down, z forward).
+Pose truthAt(int frame) {
+  const double a = 0.35 + 0.01 * frame;
+  const Eigen::Vector3d centre(7.0 * std::sin(a), -7.0 * std::cos(a), 1.6 + 0.01 * frame);
+  const Eigen::Vector3d target(0.2, 0.0, 1.1);
+  const Eigen::Vector3d z = (target - centre).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d model_R_camera;
+  model_R_camera << x, y, z;
+  return Pose(model_R_camera, centre).inverse();
+}
+
+struct Renderer {
+  explicit Renderer(const io::SceneData& scene) : scene_(scene) {
+    config.intrinsics = testCamera();
+    config.supersample = 2;
+    memory.resize(Rasterizer::arenaBytes(config));
+    Arena arena(memory.data(), memory.size());
+    REQUIRE(ok(raster.init(config, arena)));
+    material_index.assign(scene.triangles.size(), 0);
+    materials.push_back(Material());
+  }
+  std::vector<std::uint8_t> render(const Pose& camera_T_model) {
+    std::vector<std::uint8_t> image(640 * 480);
+    MaterialView mv{Span<const std::uint16_t>(material_index.data(), material_index.size()),
+                    Span<const Material>(materials.data(), materials.size())};
+    REQUIRE(ok(raster.render(scene_.view().mesh(), mv, camera_T_model, Lighting(), ImageU8(image.data(), 640, 480))));
+    return image;
+  }
+  const io::SceneData& scene_;
+  RasterConfig config;
+  std::vector<std::uint8_t> memory;
+  Rasterizer raster;
+  std::vector<std::uint16_t> material_index;
+  std::vector<Material> materials;
+};
+
+// A tracker on the two-box scene, sized and initialized as a program would.
+struct TrackerFixture {
+  TrackerFixture() : scene(twoBoxes()), camera(testCamera()) {
+    memory.resize(Tracker::arenaBytes(config, camera.intrinsics()));
+    arena = Arena(memory.data(), memory.size());
+    REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));
+  }
+  io::SceneData scene;
+  Camera camera;
+  TrackerConfig config;
+  std::vector<std::uint8_t> memory;
+  Arena arena;
+  Tracker tracker;
+};
+
+Matrix6d startCovariance() {
+  Matrix6d c = Matrix6d::Zero();
+  c.diagonal() << 1e-4, 1e-4, 1e-4, 4e-4, 4e-4, 4e-4;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("resection covariance maps onto the EKF's pose parametrisation") {
+  const Pose p(expSO3(Eigen::Vector3d(0.1, 0.2, -0.3)), Eigen::Vector3d(1, -2, 5));
+  Matrix6d cov = Matrix6d::Identity() * 1e-6;
+  const Matrix6d ekf = resectionToEkfCovariance(p, cov);
+  CHECK(ekf.topLeftCorner<3, 3>().isApprox(Eigen::Matrix3d::Identity() * 1e-6));
+  // Translation picks up the lever arm of the rotation: var = 1e-6 (1 + |t|^2 - t_i^2).
+  CHECK(ekf(3, 3) == doctest::Approx(1e-6 * (1 + 4 + 25)));
+}
+
+TEST_CASE("tracker follows rendered frames of two boxes, without allocating per frame") {
+  TrackerFixture fx;
+  Tracker& tracker = fx.tracker;
+  Renderer renderer(fx.scene);
+  // Start 2 cm and 0.5 degree off the truth, as a user's initial pose would be.
+  const Pose start = Pose(expSO3(Eigen::Vector3d(0.005, -0.006, 0.004)), Eigen::Vector3d(0.02, -0.01, 0.01)) * truthAt(0);
+  REQUIRE(ok(tracker.start(0, start, startCovariance())));
+
+  int tracked = 0;
+  double worst_pos_m = 0, worst_rot_deg = 0;
+  std::size_t allocations_after_first = 0;
+  for (int f = 0; f < 20; ++f) {
+    const std::vector<std::uint8_t> image = renderer.render(truthAt(f));
+    TrackInput in;
+    in.image = ConstImageU8(image.data(), 640, 480);
+    in.t_us = std::int64_t(f) * 33333;
+    TrackOutput out;
+    std::size_t allocations = 0;
+    {
+      test::AllocationScope scope;
+      REQUIRE(ok(tracker.track(in, &out)));
+      allocations = scope.count();
+    }
+    if (f > 0) allocations_after_first += allocations;
+    tracked += out.status == TrackStatus::kTracked ? 1 : 0;
+    worst_pos_m = std::max(worst_pos_m, positionError(out.camera_T_model, truthAt(f)));
+    worst_rot_deg = std::max(worst_rot_deg, rotationErrorRad(out.camera_T_model, truthAt(f)) * 180 / 3.14159265);
+  }
+  CHECK(tracked == 20);
+  CHECK(worst_pos_m < 0.02);
+  CHECK(worst_rot_deg < 0.3);
+  CHECK(allocations_after_first == 0);
+}
+
+TEST_CASE("a frame that shows no model line is predicted, and the tracker is lost past the bound") {
+  TrackerFixture fx;
+  Tracker& tracker = fx.tracker;
+  REQUIRE(ok(tracker.start(0, truthAt(0), startCovariance())));
+  const std::vector<std::uint8_t> blank(640 * 480, 90);
+  TrackInput in;
+  in.image = ConstImageU8(blank.data(), 640, 480);
+  TrackOutput out;
+  double previous_std = 0;
+  bool grew = true;
+  int frame = 1;
+  for (; frame < 2000; ++frame) {
+    in.t_us = std::int64_t(frame) * 33333;
+    REQUIRE(ok(tracker.track(in, &out)));
+    if (out.status != TrackStatus::kPredicted) break;
+    const double std_now = std::sqrt(out.covariance.bottomRightCorner<3, 3>().trace());
+    grew = grew && std_now > previous_std;
+    previous_std = std_now;
+  }
+  CHECK(grew);
+  CHECK(out.status == TrackStatus::kLost);
+  CHECK(frame > 2);
+}
+
+TEST_CASE("a tracker without a start pose reports init and touches nothing") {
+  TrackerFixture fx;
+  Tracker& tracker = fx.tracker;
+  const std::vector<std::uint8_t> blank(640 * 480, 0);
+  TrackInput in;
+  in.image = ConstImageU8(blank.data(), 640, 480);
+  TrackOutput out;
+  REQUIRE(ok(tracker.track(in, &out)));
+  CHECK(out.status == TrackStatus::kInit);
+  in.image = ConstImageU8(blank.data(), 320, 240);  // another size than init() was given
+  CHECK(tracker.track(in, &out) != Status::kOk);
+}
