@@ -86,10 +86,6 @@ TEST_CASE("P2L degenerate and invalid inputs are reported, the pose stays finite
   rtest::LineScene s = rtest::lineScene(cam, truth, 4, 2, rng, 0.0);
   SUBCASE("all lines parallel") {
     // Edges 2, 3, 4 and 7 of the block are its vertical corners.
-    rtest::LineScene v;
-    for (int e : {2, 3, 4}) {
-      v.lines.push_back(s.lines[static_cast<std::size_t>(e)] );
-    }
     const rtest::LineScene all = rtest::lineScene(cam, truth, 8, 2, rng, 0.0);
     std::vector<mapfix::LinePointObservation> pts;
     for (const auto& p : all.points) {
