@@ -42,4 +42,4 @@ first_pose "$out/corridor/gt.csv" >"$out/corridor/init_pose.txt"
   --up +z --preload --quiet --out "$out/corridor.csv"
 "$bin/mapfix-eval" --poses "$out/corridor.csv" --truth "$out/corridor/gt.csv" --up +z \
   --plot "$out/corridor.svg" --json "$out/corridor.json"
-echo "=== results, plots and overlays-ready CSVs in $out/"
+echo "=== poses (CSV), summaries (JSON) and plots (SVG) in $out/"
