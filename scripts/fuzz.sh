@@ -12,7 +12,10 @@ if [[ ${#sources[@]} -eq 0 ]]; then
   exit 0
 fi
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "${MAPFIX_JOBS:-$(nproc)}"
+targets=()
+for src in "${sources[@]}"; do targets+=("$(basename "$src" .cpp)"); done
+# Only the fuzzers (and the libraries they link): the programs need no clang build.
+cmake --build --preset fuzz -j "${MAPFIX_JOBS:-$(nproc)}" --target "${targets[@]}"
 for src in "${sources[@]}"; do
   name=$(basename "$src" .cpp)
   work=$(mktemp -d)
