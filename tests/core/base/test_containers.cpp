@@ -1,6 +1,7 @@
 #include "mapfix_test.hpp"
 
 #include <cstdint>
+#include <cstddef>
 #include <string>
 
 #include "mapfix/base/arena.hpp"
@@ -72,6 +73,9 @@ TEST_CASE("Arena aligns, reports overflow, and releases to a mark") {
   arena.release(mark);
   CHECK(arena.used() == mark);
   CHECK(arena.highWater() >= mark + 2 * sizeof(int));
+  Arena huge(memory, sizeof memory);
+  CHECK(huge.allocate<double>(SIZE_MAX / 4).empty());  // n * sizeof(T) would wrap to a small size
+  CHECK(huge.failed());
   ExternalVector<int> ev(arena.allocate<int>(2));
   CHECK(ev.push_back(1));
   CHECK(ev.push_back(2));

@@ -20,8 +20,12 @@ class Arena {
   template <typename T>
   Span<T> allocate(std::size_t n) {
     static_assert(std::is_trivially_destructible<T>::value, "arena memory is never destroyed");
+    if (n > SIZE_MAX / sizeof(T)) {  // checked before multiplying, so the size cannot wrap
+      failed_ = true;
+      return Span<T>();
+    }
     void* p = allocateBytes(n * sizeof(T), alignof(T));
-    if (p == nullptr || (n != 0 && n > SIZE_MAX / sizeof(T))) return Span<T>();
+    if (p == nullptr) return Span<T>();
     T* typed = static_cast<T*>(p);
     for (std::size_t i = 0; i < n; ++i) new (typed + i) T();
     return Span<T>(typed, n);
