@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "mapfix/fuse/so3_jacobian.hpp"
+#include "mapfix/geometry/so3.hpp"
 #include "mapfix/geometry/so3.hpp"
 
 namespace mapfix {

@@ -8,7 +8,7 @@
 
 #include "mapfix/fuse/aid_sources.hpp"
 #include "mapfix/fuse/chi_square.hpp"
-#include "mapfix/fuse/so3_jacobian.hpp"
+#include "mapfix/geometry/so3.hpp"
 #include "mapfix/geometry/so3.hpp"
 
 namespace mapfix {

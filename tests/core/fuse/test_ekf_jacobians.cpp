@@ -2,7 +2,7 @@
 // and at measurements far from the prediction (where Jr^-1 matters).
 #include "fuse_test_util.hpp"
 #include "mapfix/fuse/aid_sources.hpp"
-#include "mapfix/fuse/so3_jacobian.hpp"
+#include "mapfix/geometry/so3.hpp"
 #include "mapfix_test.hpp"
 
 namespace {
