@@ -26,8 +26,9 @@ Camera::Camera(const Intrinsics& k) : k_(k) {
   }
 }
 
-Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const {
-  const Distortion& d = k_.distortion;
+Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const { return distortNormalized(k_.distortion, n); }
+
+Eigen::Vector2d distortNormalized(const Distortion& d, const Eigen::Vector2d& n) {
   const double x = n.x(), y = n.y();
   const double r2 = x * x + y * y;
   const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
@@ -35,18 +36,17 @@ Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const {
           y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y};
 }
 
-// Jacobian of distort() at n, for the Newton polish of the inverse.
-static Eigen::Matrix2d distortJacobian(const Distortion& d, const Eigen::Vector2d& n) {
+Eigen::Matrix2d distortionJacobian(const Distortion& d, const Eigen::Vector2d& n) {
   const double x = n.x(), y = n.y();
   const double r2 = x * x + y * y;
   const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
   const double dradial_dr2 = d.k1 + r2 * (2.0 * d.k2 + 3.0 * r2 * d.k3);
-  Eigen::Matrix2d j;
-  j(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * d.p1 * y + 6.0 * d.p2 * x;
-  j(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
-  j(1, 0) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
-  j(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * d.p1 * y + 2.0 * d.p2 * x;
-  return j;
+  Eigen::Matrix2d jac;
+  jac(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * d.p1 * y + 6.0 * d.p2 * x;
+  jac(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
+  jac(1, 0) = jac(0, 1);
+  jac(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * d.p1 * y + 2.0 * d.p2 * x;
+  return jac;
 }
 
 bool Camera::undistort(const Eigen::Vector2d& distorted, Eigen::Vector2d* undistorted) const {
@@ -63,7 +63,7 @@ bool Camera::undistort(const Eigen::Vector2d& distorted, Eigen::Vector2d* undist
       *undistorted = n;
       return true;
     }
-    const Eigen::Matrix2d j = distortJacobian(k_.distortion, n);
+    const Eigen::Matrix2d j = distortionJacobian(k_.distortion, n);
     // Solve the 2x2 by its adjugate: Eigen's inverse() needs <Eigen/LU> and, without it, the
     // expression recursed until the stack overflowed.
     const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);

@@ -4,39 +4,21 @@
 
 namespace mapfix {
 
-namespace {
-
-// d distorted / d normalized for the Brown model of Camera::distort.
-Eigen::Matrix2d distortionJacobian(const Distortion& d, double x, double y) {
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
-  const double dradial_dr2 = d.k1 + r2 * (2.0 * d.k2 + 3.0 * r2 * d.k3);
-  Eigen::Matrix2d j;
-  j(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * d.p1 * y + 6.0 * d.p2 * x;
-  j(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * d.p1 * x + 2.0 * d.p2 * y;
-  j(1, 0) = j(0, 1);
-  j(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * d.p1 * y + 2.0 * d.p2 * x;
-  return j;
-}
-
-}  // namespace
-
 bool projectPixel(const Intrinsics& k, const Eigen::Vector3d& p_c, double min_depth, Eigen::Vector2d* uv,
                   Matrix23d* d_uv_d_pc, Matrix26d* d_uv_d_intrinsics) {
   if (!(p_c.z() > min_depth)) return false;
   const double inv_z = 1.0 / p_c.z();
   const double x = p_c.x() * inv_z, y = p_c.y() * inv_z;
   const Distortion& d = k.distortion;
+  const Eigen::Vector2d nd = distortNormalized(d, Eigen::Vector2d(x, y));
+  const double xd = nd.x(), yd = nd.y();
   const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3));
-  const double xd = x * radial + 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
-  const double yd = y * radial + d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
   *uv = Eigen::Vector2d(k.fx * xd + k.cx, k.fy * yd + k.cy);
   if (d_uv_d_pc != nullptr) {
     Matrix23d d_n_d_pc;
     d_n_d_pc << inv_z, 0.0, -x * inv_z, 0.0, inv_z, -y * inv_z;
     const Eigen::Matrix2d focal = Eigen::Vector2d(k.fx, k.fy).asDiagonal();
-    *d_uv_d_pc = focal * (d.isZero() ? Eigen::Matrix2d::Identity() : distortionJacobian(d, x, y)) * d_n_d_pc;
+    *d_uv_d_pc = focal * (d.isZero() ? Eigen::Matrix2d::Identity() : distortionJacobian(d, Eigen::Vector2d(x, y))) * d_n_d_pc;
   }
   if (d_uv_d_intrinsics != nullptr) {
     const double aspect = k.fy / k.fx;

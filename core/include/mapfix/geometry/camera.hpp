@@ -12,6 +12,11 @@ struct Distortion {
   bool isZero() const { return k1 == 0 && k2 == 0 && k3 == 0 && p1 == 0 && p2 == 0; }
 };
 
+// The Brown model on normalized coordinates and its Jacobian d distorted / d undistorted; the
+// one implementation Camera and the resections' projection share.
+Eigen::Vector2d distortNormalized(const Distortion& d, const Eigen::Vector2d& undistorted);
+Eigen::Matrix2d distortionJacobian(const Distortion& d, const Eigen::Vector2d& undistorted);
+
 struct Intrinsics {
   double fx = 0, fy = 0;  // focal lengths in pixels
   double cx = 0, cy = 0;  // principal point in pixels
