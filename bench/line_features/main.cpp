@@ -4,9 +4,8 @@
 // runs (methods interleaved run by run, so machine load hits all alike); then the repeatability of
 // the segments between consecutive cube frames; optionally the docs pictures.
 //
-//   mapfix-bench-line-features [--runs N] [--pairs N] [--data DIR] [--pictures DIR]
+//   mapfix-bench-line-features [--runs N] [--pairs N] [--data DIR] [--pictures DIR] [--json FILE]
 #include <png.h>
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "mapfix/bench/report.hpp"
 #include "mapfix/image/line_features.hpp"
 
 namespace {
@@ -31,20 +31,9 @@ struct Seg {
   double length() const { return std::hypot(x1 - x0, y1 - y0); }
 };
 
-double threadMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-double wallMs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using mapfix::bench::threadMs;
+using mapfix::bench::wallMs;
+double median(const std::vector<double>& v) { return mapfix::bench::percentile(v, 0.5); }
 
 // Owns the arena block and the extractor for one frame size.
 struct Ours {
@@ -101,7 +90,22 @@ void timeOnce(const std::function<void()>& f, std::vector<double>* cpu, std::vec
   wall->push_back(wallMs() - w0);
 }
 
-void benchFrame(const std::string& name, const cv::Mat& img, int runs) {
+// JSON rows of one frame: ours against Canny (the issue-9 target), FLD and LSD against ours.
+void reportFrame(const std::string& key, const std::string& name, const std::vector<double> (&cpu)[4],
+                 mapfix::bench::Report* report) {
+  using mapfix::bench::summarize;
+  const std::string group = "line features, " + name;
+  report->add(key + "/mapfix", group, "mapfix complete extraction", "ms", summarize(cpu[0]))
+      .ratioTo(key + "/opencv_canny")
+      .target("ratio", "<=", 1.0);
+  report->add(key + "/opencv_canny", group, "cv::Canny alone", "ms", summarize(cpu[1]));
+  report->add(key + "/opencv_fld", group, "cv::ximgproc::FastLineDetector", "ms", summarize(cpu[2]))
+      .ratioTo(key + "/mapfix");
+  report->add(key + "/opencv_lsd", group, "cv::LineSegmentDetector", "ms", summarize(cpu[3])).ratioTo(key + "/mapfix");
+}
+
+void benchFrame(const std::string& key, const std::string& name, const cv::Mat& img, int runs,
+                mapfix::bench::Report* report) {
   Methods m(img.cols, img.rows);
   std::vector<double> cpu[4], wall[4];
   const std::function<void()> fs[4] = {[&] { m.ours.run(img); }, [&] { m.canny(img); }, [&] { m.runFld(img); },
@@ -116,6 +120,7 @@ void benchFrame(const std::string& name, const cv::Mat& img, int runs) {
               name.c_str(), ours, median(wall[0]), median(cpu[1]), median(wall[1]), median(cpu[2]), median(wall[2]),
               median(cpu[3]), median(wall[3]), ours / median(cpu[1]), median(cpu[2]) / ours, median(cpu[3]) / ours,
               m.ours.extractor.segments().size(), m.ours.extractor.corners().size(), m.ours.extractor.features().size());
+  reportFrame(key, name, cpu, report);
 }
 
 double angleDeg(const Seg& s) { return std::atan2(s.y1 - s.y0, s.x1 - s.x0) * 180.0 / M_PI; }
@@ -138,7 +143,7 @@ bool hasMatch(const Seg& s, const std::vector<Seg>& others) {
   return false;
 }
 
-void repeatability(const std::string& data, int pairs) {
+void repeatability(const std::string& data, int pairs, mapfix::bench::Report* report) {
   const int kMinLength = 20;
   Methods m(640, 480);
   double rep[3] = {0, 0, 0}, count[3] = {0, 0, 0};
@@ -171,7 +176,12 @@ void repeatability(const std::string& data, int pairs) {
               used, used, kMinLength);
   std::printf("| method | repeatability | segments >= %d px per frame |\n|---|---|---|\n", kMinLength);
   const char* names[3] = {"mapfix (ours)", "FastLineDetector", "LSD"};
-  for (int k = 0; k < 3; ++k) std::printf("| %s | %.1f %% | %.0f |\n", names[k], 100.0 * rep[k] / used, count[k] / used);
+  const char* keys[3] = {"mapfix", "opencv_fld", "opencv_lsd"};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("| %s | %.1f %% | %.0f |\n", names[k], 100.0 * rep[k] / used, count[k] / used);
+    report->addValue(std::string("repeatability/") + keys[k], "segment repeatability, cube frames (higher is better)",
+                     names[k], "%", 100.0 * rep[k] / used);
+  }
 }
 
 // ---- pictures ---------------------------------------------------------------------------------
@@ -250,6 +260,9 @@ void picture(const cv::Mat& img, const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mapfix::bench::Report report("line_features", argc, argv);
+  std::string json;
+  mapfix::bench::takeJsonFlag(&argc, argv, &json);
   int runs = 101, pairs = 20;
   std::string data = MAPFIX_VISP_DATA, pictures;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -260,28 +273,40 @@ int main(int argc, char** argv) {
     else if (a == "--pictures") pictures = argv[i + 1];
   }
   cv::setNumThreads(1);
-  const std::pair<const char*, const char*> frames[3] = {{"Castle-simu Image_0001", "/mbt-depth/Castle-simu/Images/Image_0001.pgm"},
-                                                         {"cube image0000", "/mbt/cube/image0000.pgm"},
-                                                         {"castel image_0000", "/mbt-depth/castel/castel/image_0000.pgm"}};
+  struct Frame {
+    const char *key, *name, *path;
+  };
+  const Frame frames[3] = {{"castle", "Castle-simu Image_0001", "/mbt-depth/Castle-simu/Images/Image_0001.pgm"},
+                           {"cube", "cube image0000", "/mbt/cube/image0000.pgm"},
+                           {"castel", "castel image_0000", "/mbt-depth/castel/castel/image_0000.pgm"}};
+  std::printf("%s\n\n", mapfix::bench::describe(report.machine()).c_str());
   std::printf("Per-frame time, ms, median of %d runs: thread CPU time (wall clock in brackets); one thread\n"
               "(cv::setNumThreads(1)); cv::Canny with the same thresholds as ours (%d, %d, L1, aperture 3).\n\n",
               runs, mapfix::CannyConfig().low_threshold, mapfix::CannyConfig().high_threshold);
   std::printf("| frame | ours: complete extraction | cv::Canny alone | FastLineDetector | LSD | ours / Canny | FLD / ours "
               "| LSD / ours | ours: segments / corners / features |\n|---|---|---|---|---|---|---|---|---|\n");
-  for (const auto& f : frames) {
-    const cv::Mat img = cv::imread(data + f.second, cv::IMREAD_GRAYSCALE);
+  for (const Frame& f : frames) {
+    const cv::Mat img = cv::imread(data + f.path, cv::IMREAD_GRAYSCALE);
     if (img.empty()) {
-      std::printf("| %s | missing: %s%s |\n", f.first, data.c_str(), f.second);
+      std::printf("| %s | missing: %s%s |\n", f.name, data.c_str(), f.path);
+      report.note(std::string("missing frame: ") + data + f.path);
       continue;
     }
-    benchFrame(f.first, img, runs);
+    benchFrame(f.key, f.name, img, runs, &report);
   }
-  repeatability(data, pairs);
+  repeatability(data, pairs, &report);
   if (!pictures.empty()) {
     std::printf("\n");
     picture(cv::imread(data + "/mbt/cube/image0000.pgm", cv::IMREAD_GRAYSCALE), pictures + "/features_cube.png");
     picture(cv::imread(data + "/mbt-depth/Castle-simu/Images/Image_0001.pgm", cv::IMREAD_GRAYSCALE),
             pictures + "/features_castle.png");
+  }
+  report.note("thread CPU time per frame, median of " + std::to_string(runs) +
+              " runs interleaved method by method; one thread (cv::setNumThreads(1)); cv::Canny with our thresholds");
+  std::string error;
+  if (!json.empty() && !report.write(json, &error)) {
+    std::fprintf(stderr, "mapfix-bench-line-features: %s\n", error.c_str());
+    return 1;
   }
   return 0;
 }

@@ -1,84 +1,26 @@
-// mapfix-bench-visp: run ViSP's model-based tracker on a reference data set and write the poses in
-// mapfix-track's CSV format (frame,status,r11..tz,track_ms), timing only vpMbGenericTracker::track.
+// mapfix-bench-visp: run ViSP's model-based tracker on the reference data sets, print the time of
+// every vpMbGenericTracker::track() call, optionally write the poses in mapfix-track's CSV format
+// (frame,status,r11..tz,track_ms) and the timings as the bench JSON report.
 //
-//   mapfix-bench-visp --dataset castle|cube [--mode edge|edge+klt] [--data DIR] --out FILE.csv
+//   mapfix-bench-visp [--dataset castle|cube] [--mode edge|edge+klt] [--data DIR] [--out FILE.csv]
+//                     [--json FILE] [--quiet]
 //
-// Castle-simu is initialized from its frame-1 ground truth and tracked on frames 1..40 with the
-// data set's own chateau.xml settings; mbt/cube from cube.0.pos with cube.xml, frames 0..217.
-#include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/core/vpImage.h>
+// Without --dataset/--mode every data set and mode runs. Castle-simu is initialized from its frame-1
+// ground truth and tracked on frames 1..40; mbt/cube from cube.0.pos, frames 0..217 (visp_run.hpp).
 #include <visp3/io/vpImageIo.h>
-#include <visp3/mbt/vpMbGenericTracker.h>
 
-#include <algorithm>
-#include <chrono>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "mapfix/bench/report.hpp"
+#include "visp_run.hpp"
+
 namespace {
 
-struct Dataset {
-  std::string config, init_pose;  // init_pose: 4x4 text (castle) or ViSP .pos (cube)
-  std::vector<std::string> models;
-  std::vector<vpHomogeneousMatrix> placements;
-  std::string image_pattern;
-  int first = 0, last = 0;
-  bool pose_is_pos = false;
-};
-
-std::string framePath(const std::string& pattern, int i) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf, pattern.c_str(), i);
-  return buf;
-}
-
-Dataset castle(const std::string& root) {
-  const std::string d = root + "/mbt-depth/Castle-simu/";
-  Dataset s;
-  s.config = d + "Config/chateau.xml";
-  s.init_pose = d + "CameraPose/Camera_001.txt";
-  s.models = {d + "Models/chateau.cao", d + "Models/cube.cao"};
-  vpHomogeneousMatrix cube_placement;  // as ViSP's own regression test places the cube
-  cube_placement[0][0] = -1; cube_placement[0][3] = -0.2;
-  cube_placement[1][1] = 0;  cube_placement[1][2] = 1; cube_placement[1][3] = 0.12;
-  cube_placement[2][1] = 1;  cube_placement[2][2] = 0; cube_placement[2][3] = -0.15;
-  s.placements = {vpHomogeneousMatrix(), cube_placement};
-  s.image_pattern = d + "Images/Image_%04d.pgm";
-  s.first = 1;
-  s.last = 40;
-  return s;
-}
-
-Dataset cube(const std::string& root) {
-  const std::string d = root + "/mbt/";
-  Dataset s;
-  s.config = d + "cube.xml";
-  s.init_pose = d + "cube.0.pos";
-  s.pose_is_pos = true;
-  s.models = {d + "cube.cao"};
-  s.placements = {vpHomogeneousMatrix()};
-  s.image_pattern = d + "cube/image%04d.pgm";
-  s.first = 0;
-  s.last = 217;
-  return s;
-}
-
-bool readInitPose(const Dataset& s, vpHomogeneousMatrix* cMo) {
-  std::ifstream in(s.init_pose);
-  if (!in) return false;
-  if (s.pose_is_pos) {
-    vpPoseVector p;
-    for (unsigned i = 0; i < 6; ++i) in >> p[i];
-    *cMo = vpHomogeneousMatrix(p);
-  } else {
-    for (unsigned r = 0; r < 4; ++r)
-      for (unsigned c = 0; c < 4; ++c) in >> (*cMo)[r][c];
-  }
-  return bool(in);
-}
+using mapfix::bench::VispDataset;
 
 void writeRow(std::FILE* out, int frame, const char* status, const vpHomogeneousMatrix& m, double ms) {
   std::fprintf(out, "%d,%s", frame, status);
@@ -88,68 +30,101 @@ void writeRow(std::FILE* out, int frame, const char* status, const vpHomogeneous
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: mapfix-bench-visp --dataset castle|cube [--mode edge|edge+klt] [--data DIR] --out FILE.csv\n");
+  std::fprintf(stderr,
+               "usage: mapfix-bench-visp [--dataset castle|cube] [--mode edge|edge+klt] [--data DIR] [--out FILE.csv]"
+               " [--json FILE] [--quiet]\n");
   return 2;
+}
+
+struct Options {
+  std::vector<std::string> datasets{"castle", "cube"}, modes{"edge", "edge+klt"};
+  std::string out_path, root = "/usr/share/visp-images-data/ViSP-images";
+  bool quiet = false;
+};
+
+// Tracks one data set in one mode; the per-frame track() times in ms. False with a message.
+bool runOne(const VispDataset& d, const std::string& mode, const Options& o, std::vector<double>* times_ms,
+            std::string* error) {
+  mapfix::bench::VispTracker tracker;
+  vpHomogeneousMatrix cMo;
+  if (!tracker.load(d, mode, error)) return false;
+  if (!mapfix::bench::readVispInitPose(d, &cMo)) {
+    *error = "cannot read " + d.init_pose;
+    return false;
+  }
+  std::FILE* out = o.out_path.empty() ? nullptr : std::fopen(o.out_path.c_str(), "w");
+  if (!o.out_path.empty() && out == nullptr) {
+    *error = "cannot write " + o.out_path + ": " + std::strerror(errno);
+    return false;
+  }
+  if (out) std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms\n");
+  vpImage<unsigned char> image;
+  for (int f = d.first; f <= d.last; ++f) {
+    try {
+      vpImageIo::read(image, mapfix::bench::vispFramePath(d, f));
+      if (f == d.first) tracker.start(image, cMo);
+    } catch (const vpException& e) {
+      *error = mapfix::bench::vispFramePath(d, f) + ": " + e.getMessage();
+      if (out) std::fclose(out);
+      return false;
+    }
+    const double ms = tracker.track(image);
+    if (ms >= 0.0) times_ms->push_back(ms);
+    if (!o.quiet) std::printf("visp %s %s frame %d track_ms %.4f\n", mode.c_str(), d.name.c_str(), f, ms);
+    if (out) writeRow(out, f, ms >= 0.0 ? "tracked" : "lost", tracker.pose(), ms >= 0.0 ? ms : 0.0);
+  }
+  if (out) std::fclose(out);
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dataset, mode = "edge", out_path, root = "/usr/share/visp-images-data/ViSP-images";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--dataset") dataset = v;
-    else if (k == "--mode") mode = v;
-    else if (k == "--out") out_path = v;
-    else if (k == "--data") root = v;
+  mapfix::bench::Report report("visp_baseline", argc, argv);
+  std::string json;
+  mapfix::bench::takeJsonFlag(&argc, argv, &json);
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--quiet") {
+      o.quiet = true;
+      continue;
+    }
+    if (i + 1 >= argc) return usage();
+    const std::string v = argv[++i];
+    if (k == "--dataset") o.datasets = {v};
+    else if (k == "--mode") o.modes = {v};
+    else if (k == "--out") o.out_path = v;
+    else if (k == "--data") o.root = v;
     else return usage();
   }
-  if ((dataset != "castle" && dataset != "cube") || (mode != "edge" && mode != "edge+klt") || out_path.empty())
-    return usage();
-  const Dataset s = dataset == "castle" ? castle(root) : cube(root);
-
-  vpMbGenericTracker tracker(1, mode == "edge" ? vpMbGenericTracker::EDGE_TRACKER
-                                               : vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER);
-  try {
-    tracker.loadConfigFile(s.config, false);
-    for (std::size_t i = 0; i < s.models.size(); ++i) tracker.loadModel(s.models[i], false, s.placements[i]);
-  } catch (const vpException& e) {
-    std::fprintf(stderr, "mapfix-bench-visp: cannot load %s: %s\n", dataset.c_str(), e.getMessage());
-    return 1;
+  if (!o.out_path.empty() && o.datasets.size() * o.modes.size() != 1) {
+    std::fprintf(stderr, "mapfix-bench-visp: --out needs one --dataset and one --mode\n");
+    return 2;
   }
-  tracker.setDisplayFeatures(false);
-  vpHomogeneousMatrix cMo;
-  if (!readInitPose(s, &cMo)) {
-    std::fprintf(stderr, "mapfix-bench-visp: cannot read %s\n", s.init_pose.c_str());
-    return 1;
-  }
-  std::FILE* out = std::fopen(out_path.c_str(), "w");
-  if (out == nullptr) {
-    std::fprintf(stderr, "mapfix-bench-visp: cannot write %s: %s\n", out_path.c_str(), std::strerror(errno));
-    return 1;
-  }
-  std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms\n");
-  std::vector<double> times_ms;
-  vpImage<unsigned char> image;
-  for (int f = s.first; f <= s.last; ++f) {
-    try {
-      vpImageIo::read(image, framePath(s.image_pattern, f));
-      if (f == s.first) tracker.initFromPose(image, cMo);
-      const auto t0 = std::chrono::steady_clock::now();
-      tracker.track(image);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      tracker.getPose(cMo);
-      times_ms.push_back(ms);
-      writeRow(out, f, "tracked", cMo, ms);
-    } catch (const vpException& e) {
-      std::fprintf(stderr, "frame %d: %s\n", f, e.getMessage());
-      writeRow(out, f, "lost", cMo, 0.0);
+  std::printf("%s\n", mapfix::bench::describe(report.machine()).c_str());
+  for (const std::string& name : o.datasets) {
+    VispDataset d;
+    if (!mapfix::bench::vispDataset(name, o.root, &d)) return usage();
+    for (const std::string& mode : o.modes) {
+      std::vector<double> times;
+      std::string error;
+      if (!runOne(d, mode, o, &times, &error)) {
+        std::fprintf(stderr, "mapfix-bench-visp: %s\n", error.c_str());
+        return 1;
+      }
+      const mapfix::bench::Stats s = mapfix::bench::summarize(times);
+      std::printf("visp %s %s: %zu frames, track median %.3f ms, p99 %.3f ms, max %.3f ms%s%s\n", mode.c_str(),
+                  name.c_str(), s.n, s.median, s.p99, s.max, o.out_path.empty() ? "" : " -> ", o.out_path.c_str());
+      report.add(name + "/visp_" + mode, "ViSP vpMbGenericTracker::track() per frame, " + name, "ViSP 3.5 " + mode,
+                 "ms", s);
     }
   }
-  std::fclose(out);
-  std::sort(times_ms.begin(), times_ms.end());
-  const double median = times_ms.empty() ? 0.0 : times_ms[times_ms.size() / 2];
-  std::printf("visp %s %s: %zu frames, track median %.3f ms, max %.3f ms -> %s\n", mode.c_str(), dataset.c_str(),
-              times_ms.size(), median, times_ms.empty() ? 0.0 : times_ms.back(), out_path.c_str());
+  report.note("wall time of vpMbGenericTracker::track() alone (image reading outside); frames read from disk");
+  std::string error;
+  if (!json.empty() && !report.write(json, &error)) {
+    std::fprintf(stderr, "mapfix-bench-visp: %s\n", error.c_str());
+    return 1;
+  }
   return 0;
 }
