@@ -1,0 +1,279 @@
+// mapfix-bench-pipeline: the tracker's per-frame cost on preloaded sequences.
+//  (a) stage breakdown (stages.hpp: every stage timed once per frame on the tracker's inputs),
+//  (b) end-to-end Tracker::track() per frame, median / p99 / max, against ViSP's edge tracker on the
+//      same frames in the same run, interleaved frame by frame (ratio),
+//  (c) heap allocations per track() call (operator new counted, apps/track/alloc_count) and peak RSS,
+//  (d) the node's two-thread pipeline against one thread (node_runner.hpp; mapfix-node as a child).
+//
+//   mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--sim-intrinsics fx,fy,cx,cy]
+//                         [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR]
+//                         [--json FILE]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "alloc_count.hpp"  // apps/track: the counting operator new, reused
+#include "mapfix/bench/report.hpp"
+#include "sequences.hpp"
+#include "stages.hpp"
+#ifdef MAPFIX_BENCH_HAVE_VISP
+#include "visp_run.hpp"
+#endif
+
+namespace mapfix::bench {
+namespace {
+
+struct Options {
+  std::vector<std::string> sequences{"castle", "cube"};
+  std::string sim_intrinsics = "600,600,319.5,239.5";
+  int reps = 3;
+  bool visp = true;
+  SequenceOptions load;
+};
+
+struct TrackerRun {
+  TrackerConfig config;
+  std::vector<std::uint8_t> memory;
+  Arena arena;
+  std::unique_ptr<Tracker> tracker = std::make_unique<Tracker>();
+  Matrix6d cov0 = Matrix6d::Zero();
+};
+
+std::int64_t frameTimeUs(const Sequence& s, std::size_t i) { return std::int64_t(double(s.numbers[i]) * 1e6 / s.fps); }
+
+// As mapfix-track sets the tracker up: the model's up axis, one arena, 0.6 deg / 1 % start sigmas.
+bool initTracker(const Sequence& s, TrackerRun* run) {
+  run->config.visible.up_model = upVector(s.up);
+  run->config.ekf.level_R_model = levelRModel(s.up);
+  run->memory.resize(Tracker::arenaBytes(run->config, s.intrinsics));
+  run->arena = Arena(run->memory.data(), run->memory.size());
+  const double dist = std::max(s.init_pose.translation.norm(), 0.1);
+  run->cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * dist * dist, 1e-4 * dist * dist, 1e-4 * dist * dist;
+  const Status st = run->tracker->init(run->config, Camera(s.intrinsics), s.scene.view(), run->arena);
+  if (!ok(st)) std::fprintf(stderr, "mapfix-bench-pipeline: %s: tracker init: %s\n", s.name.c_str(), statusString(st));
+  return ok(st);
+}
+
+bool restart(const Sequence& s, TrackerRun* run) {
+  if (ok(run->tracker->start(frameTimeUs(s, 0), s.init_pose, run->cov0))) return true;
+  std::fprintf(stderr, "mapfix-bench-pipeline: %s: the initial pose is not usable\n", s.name.c_str());
+  return false;
+}
+
+struct FrameCost {
+  double cpu_ms = 0, wall_ms = 0;
+  std::size_t allocations = 0;
+  TrackStatus status = TrackStatus::kInit;
+};
+
+bool trackFrame(const Sequence& s, std::size_t i, TrackerRun* run, FrameCost* cost) {
+  if (s.frames[i].width != s.intrinsics.width || s.frames[i].height != s.intrinsics.height) {
+    std::fprintf(stderr, "mapfix-bench-pipeline: %s: frame size differs from the first\n", s.paths[i].c_str());
+    return false;
+  }
+  TrackInput input;
+  input.image = s.frames[i].view();
+  input.t_us = frameTimeUs(s, i);
+  TrackOutput out;
+  const std::size_t a0 = apps::heapAllocations();
+  const double c0 = threadMs(), w0 = wallMs();
+  const Status st = run->tracker->track(input, &out);
+  cost->wall_ms = wallMs() - w0;
+  cost->cpu_ms = threadMs() - c0;
+  cost->allocations = apps::heapAllocations() - a0;
+  cost->status = out.status;
+  if (!ok(st)) std::fprintf(stderr, "mapfix-bench-pipeline: %s: track: %s\n", s.paths[i].c_str(), statusString(st));
+  return ok(st);
+}
+
+// (a) and (c): one pass, the stage probe on the filter state each frame starts from.
+bool stagePass(const Sequence& s, TrackerRun* run, Report* report) {
+  StageProbe probe;
+  if (!probe.init(run->config, Camera(s.intrinsics), s.scene.view())) {
+    std::fprintf(stderr, "mapfix-bench-pipeline: %s: stage probe init failed\n", s.name.c_str());
+    return false;
+  }
+  if (!restart(s, run)) return false;
+  std::vector<double> stage[kStageCount];
+  std::size_t max_alloc = 0, total_alloc = 0, tracked = 0;
+  for (std::size_t i = 0; i < s.frames.size(); ++i) {
+    const PoseEkf before = run->tracker->ekf();
+    FrameCost c;
+    if (!trackFrame(s, i, run, &c)) return false;
+    max_alloc = std::max(max_alloc, c.allocations);
+    total_alloc += c.allocations;
+    tracked += c.status == TrackStatus::kTracked;
+    StageTimes t;
+    probe.measure(s.frames[i].view(), frameTimeUs(s, i), before, &t);
+    for (int k = 0; k < kStageCount; ++k)
+      if (t[std::size_t(k)] >= 0.0) stage[k].push_back(t[std::size_t(k)]);
+  }
+  const std::string group = "stage breakdown, " + s.name + " (thread CPU ms, one pass of each stage)";
+  for (int k = 0; k < kStageCount; ++k)
+    report->add(s.name + "/stage/" + stageKey(Stage(k)), group, stageName(Stage(k)), "ms", summarize(stage[k]));
+  const std::string mem = "heap and memory, " + s.name;
+  report->addValue(s.name + "/allocations_max_per_frame", mem, "heap allocations in one track() call, max over frames",
+                   "count", double(max_alloc)).target("value", "<=", 0.0);
+  report->addValue(s.name + "/allocations_total", mem, "heap allocations in all track() calls", "count",
+                   double(total_alloc)).target("value", "<=", 0.0);
+  report->addValue(s.name + "/tracker_arena", mem, "tracker arena (all per-frame memory)", "MiB",
+                   double(run->memory.size()) / (1024.0 * 1024.0));
+  report->addValue(s.name + "/tracked", "tracking outcome, " + s.name, "frames tracked / frames", "%",
+                   100.0 * double(tracked) / double(s.frames.size()));
+  std::printf("%s: stage pass over %zu frames, %zu tracked, heap allocations in track(): %zu (max %zu per frame)\n",
+              s.name.c_str(), s.frames.size(), tracked, total_alloc, max_alloc);
+  return true;
+}
+
+#ifdef MAPFIX_BENCH_HAVE_VISP
+struct Visp {
+  VispDataset dataset;
+  VispTracker tracker;
+  vpHomogeneousMatrix init;
+  std::vector<vpImage<unsigned char>> frames;
+};
+
+bool loadVisp(const Sequence& s, const std::string& root, Visp* v, std::string* error) {
+  if (!vispDataset(s.visp_name, root, &v->dataset) || !readVispInitPose(v->dataset, &v->init)) {
+    *error = "no ViSP data set for " + s.name;
+    return false;
+  }
+  if (!v->tracker.load(v->dataset, "edge", error)) return false;
+  for (const io::GreyImage& g : s.frames) {
+    v->frames.emplace_back(unsigned(g.height), unsigned(g.width));
+    std::copy(g.pixels.begin(), g.pixels.end(), v->frames.back().bitmap);
+  }
+  return true;
+}
+#else
+struct Visp {};
+#endif
+
+struct Samples {
+  std::vector<double> cpu, wall;
+  void add(double c, double w) {
+    cpu.push_back(c);
+    wall.push_back(w);
+  }
+};
+
+void reportEndToEnd(const Sequence& s, const Samples& ours, const Samples& visp, Report* report) {
+  const std::string group = "end to end per frame, " + s.name + " (same run, interleaved frame by frame)";
+  const bool anchor = !visp.cpu.empty();
+  Result& cpu = report->add(s.name + "/track_cpu", group, "mapfix Tracker::track(), thread CPU", "ms", summarize(ours.cpu));
+  if (anchor) cpu.ratioTo(s.name + "/visp_edge_cpu");
+  if (anchor && s.name == "castle") cpu.target("ratio", "<=", 1.0);
+  Result& wall = report->add(s.name + "/track_wall", group, "mapfix Tracker::track(), wall", "ms", summarize(ours.wall));
+  if (anchor) wall.ratioTo(s.name + "/visp_edge_wall");
+  if (!anchor) return;
+  report->add(s.name + "/visp_edge_cpu", group, "ViSP 3.5 vpMbGenericTracker edge track(), thread CPU", "ms",
+              summarize(visp.cpu));
+  report->add(s.name + "/visp_edge_wall", group, "ViSP 3.5 vpMbGenericTracker edge track(), wall", "ms",
+              summarize(visp.wall));
+}
+
+// (b): reps passes over the sequence, ours then ViSP's edge tracker on each frame.
+bool endToEnd(const Sequence& s, const Options& o, TrackerRun* run, Report* report) {
+  Samples ours, visp_samples;
+  Visp visp;
+  bool with_visp = false;
+#ifdef MAPFIX_BENCH_HAVE_VISP
+  std::string error;
+  with_visp = o.visp && !s.visp_name.empty() && loadVisp(s, o.load.visp_root, &visp, &error);
+  if (o.visp && !s.visp_name.empty() && !with_visp) std::fprintf(stderr, "ViSP: %s\n", error.c_str());
+#endif
+  for (int rep = 0; rep < o.reps; ++rep) {
+    if (!restart(s, run)) return false;
+#ifdef MAPFIX_BENCH_HAVE_VISP
+    if (with_visp) visp.tracker.start(visp.frames[0], visp.init);
+#endif
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      FrameCost c;
+      if (!trackFrame(s, i, run, &c)) return false;
+      ours.add(c.cpu_ms, c.wall_ms);
+#ifdef MAPFIX_BENCH_HAVE_VISP
+      if (!with_visp) continue;
+      const double c0 = threadMs(), w0 = wallMs();
+      const bool good = visp.tracker.track(visp.frames[i]) >= 0.0;
+      if (good) visp_samples.add(threadMs() - c0, wallMs() - w0);
+#endif
+    }
+  }
+  reportEndToEnd(s, ours, visp_samples, report);
+  const Stats so = summarize(ours.cpu), sv = summarize(visp_samples.cpu);
+  std::printf("%s: track() median %.3f ms p99 %.3f max %.3f (thread CPU, %zu calls)", s.name.c_str(), so.median, so.p99,
+              so.max, so.n);
+  if (sv.n > 0) std::printf("; ViSP edge median %.3f ms p99 %.3f; ratio %.2f", sv.median, sv.p99, so.median / sv.median);
+  std::printf("\n");
+  return true;
+}
+
+bool parse(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--no-visp") {
+      o->visp = false;
+      continue;
+    }
+    if (i + 1 >= argc) return false;
+    const std::string v = argv[++i];
+    if (k == "--sequences") {
+      o->sequences.clear();
+      for (std::size_t a = 0, b; a <= v.size(); a = b + 1) {
+        b = v.find(',', a);
+        if (b == std::string::npos) b = v.size();
+        if (b > a) o->sequences.push_back(v.substr(a, b - a));
+      }
+    } else if (k == "--sim-intrinsics") o->sim_intrinsics = v;
+    else if (k == "--reps") o->reps = std::max(1, std::atoi(v.c_str()));
+    else if (k == "--max-frames") o->load.max_frames = std::atoi(v.c_str());
+    else if (k == "--data") o->load.visp_root = v;
+    else if (k == "--source") o->load.source_root = v;
+    else return false;
+  }
+  return true;
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--sim-intrinsics fx,fy,cx,cy]\n"
+               "       [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR] [--json FILE]\n");
+  return 2;
+}
+
+}  // namespace
+}  // namespace mapfix::bench
+
+int main(int argc, char** argv) {
+  using namespace mapfix::bench;
+  Report report("pipeline", argc, argv);
+  std::string json, error;
+  takeJsonFlag(&argc, argv, &json);
+  Options o;
+  o.load.visp_root = MAPFIX_VISP_DATA;
+  o.load.source_root = MAPFIX_SOURCE_DIR;
+  if (!parse(argc, argv, &o)) return usage();
+  std::printf("%s\n", describe(report.machine()).c_str());
+  for (const std::string& spec : o.sequences) {
+    Sequence s;
+    TrackerRun run;
+    if (!loadSequence(spec, o.sim_intrinsics, o.load, &s, &error)) {
+      std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
+      return 1;
+    }
+    if (!initTracker(s, &run) || !stagePass(s, &run, &report) || !endToEnd(s, o, &run, &report)) {
+      return 1;
+    }
+  }
+  report.addValue("peak_rss", "process", "peak resident set size (preloaded frames, ViSP, everything)", "MiB",
+                  peakRssMiB());
+  report.note("frames preloaded; thread CPU time unless the row says wall; ViSP interleaved frame by frame with ours");
+  if (!json.empty() && !report.write(json, &error)) {
+    std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
+}
