@@ -5,8 +5,7 @@
 //  (c) heap allocations per track() call (operator new counted, apps/track/alloc_count) and peak RSS,
 //  (d) the node's two-thread pipeline against one thread (node_runner.hpp; mapfix-node as a child).
 //
-//   mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--sim-intrinsics fx,fy,cx,cy]
-//                         [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR]
+//   mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR]
 //                         [--json FILE]
 #include <algorithm>
 #include <cstdio>
@@ -28,7 +27,6 @@ namespace {
 
 struct Options {
   std::vector<std::string> sequences{"castle", "cube"};
-  std::string sim_intrinsics = "600,600,319.5,239.5";
   int reps = 3;
   bool visp = true;
   SequenceOptions load;
@@ -227,8 +225,7 @@ bool parse(int argc, char** argv, Options* o) {
         if (b == std::string::npos) b = v.size();
         if (b > a) o->sequences.push_back(v.substr(a, b - a));
       }
-    } else if (k == "--sim-intrinsics") o->sim_intrinsics = v;
-    else if (k == "--reps") o->reps = std::max(1, std::atoi(v.c_str()));
+    } else if (k == "--reps") o->reps = std::max(1, std::atoi(v.c_str()));
     else if (k == "--max-frames") o->load.max_frames = std::atoi(v.c_str());
     else if (k == "--data") o->load.visp_root = v;
     else if (k == "--source") o->load.source_root = v;
@@ -239,7 +236,7 @@ bool parse(int argc, char** argv, Options* o) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--sim-intrinsics fx,fy,cx,cy]\n"
+               "usage: mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...]\n"
                "       [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR] [--json FILE]\n");
   return 2;
 }
@@ -260,7 +257,7 @@ int main(int argc, char** argv) {
   for (const std::string& spec : o.sequences) {
     Sequence s;
     TrackerRun run;
-    if (!loadSequence(spec, o.sim_intrinsics, o.load, &s, &error)) {
+    if (!loadSequence(spec, o.load, &s, &error)) {
       std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
       return 1;
     }

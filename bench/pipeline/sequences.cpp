@@ -69,9 +69,29 @@ bool cube(const SequenceOptions& o, Sequence* s, std::string* error) {
   return loadFrames(d + "cube/image%04d.pgm", 0, o, s, error);
 }
 
-bool simFlight(const std::string& dir, const std::string& intrinsics, const SequenceOptions& o, Sequence* s,
-               std::string* error) {
-  s->up = UpAxis::kPosZ;
+// mapfix-sim's camera.txt: "key value" lines; the intrinsics and the up axis are what the tracker needs.
+bool readSimCamera(const std::string& dir, Sequence* s, std::string* error) {
+  std::ifstream in(dir + "/camera.txt");
+  std::string key, value, intrinsics, up = "+z";
+  while (in >> key && std::getline(in >> std::ws, value)) {
+    if (key == "intrinsics") intrinsics = value;
+    if (key == "up") up = value;
+  }
+  if (intrinsics.empty()) {
+    *error = dir + "/camera.txt: no intrinsics line";
+    return false;
+  }
+  const Result<UpAxis> axis = parseUpAxis(up.c_str());
+  if (!axis.ok()) {
+    *error = dir + "/camera.txt: bad up axis " + up;
+    return false;
+  }
+  s->up = *axis;
+  return io::parseIntrinsics(intrinsics, &s->intrinsics, error);
+}
+
+bool simFlight(const std::string& dir, const SequenceOptions& o, Sequence* s, std::string* error) {
+  if (!readSimCamera(dir, s, error)) return false;
   std::vector<io::TrajectoryRow> truth;
   if (!io::readTrajectoryCsv(dir + "/gt.csv", &truth, error)) return false;
   if (truth.empty()) {
@@ -80,19 +100,17 @@ bool simFlight(const std::string& dir, const std::string& intrinsics, const Sequ
   }
   s->init_pose = truth.front().camera_T_model;
   if (!loadScene({{dir + "/model_perturbed.obj"}}, s, error)) return false;
-  if (!io::parseIntrinsics(intrinsics, &s->intrinsics, error)) return false;
   return loadFrames(dir + "/frame_%04d.pgm", int(truth.front().frame), o, s, error);
 }
 
 }  // namespace
 
-bool loadSequence(const std::string& spec, const std::string& sim_intrinsics, const SequenceOptions& options,
-                  Sequence* out, std::string* error) {
+bool loadSequence(const std::string& spec, const SequenceOptions& options, Sequence* out, std::string* error) {
   *out = Sequence();
   const std::size_t eq = spec.find('=');
   out->name = spec.substr(0, eq);
   bool loaded = false;
-  if (eq != std::string::npos) loaded = simFlight(spec.substr(eq + 1), sim_intrinsics, options, out, error);
+  if (eq != std::string::npos) loaded = simFlight(spec.substr(eq + 1), options, out, error);
   else if (spec == "castle") loaded = castle(options, out, error);
   else if (spec == "cube") loaded = cube(options, out, error);
   else *error = "unknown sequence " + spec + " (castle, cube or NAME=DIR of mapfix-sim output)";

@@ -33,9 +33,8 @@ struct SequenceOptions {
   int max_frames = 0;        // 0: all
 };
 
-// "castle", "cube", or "NAME=DIR" for a mapfix-sim output directory rendered with `intrinsics`
-// ("fx,fy,cx,cy", the --intrinsics given to mapfix-sim) and the built-in scenes' +z up.
-bool loadSequence(const std::string& spec, const std::string& sim_intrinsics, const SequenceOptions& options,
-                  Sequence* out, std::string* error);
+// "castle", "cube", or "NAME=DIR" for a mapfix-sim output directory (intrinsics and up axis from
+// its camera.txt, the tracker's model from model_perturbed.obj, the start pose from gt.csv).
+bool loadSequence(const std::string& spec, const SequenceOptions& options, Sequence* out, std::string* error);
 
 }  // namespace mapfix::bench
