@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "alloc_count.hpp"
+#include "config_file.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/model_loader.hpp"
@@ -109,6 +110,10 @@ int track(Run& run) {
   k.height = first.height;
   const Camera camera(k);
   TrackerConfig config;
+  if (!o.config.empty() && !loadTrackerConfig(o.config, &config, &error)) {
+    std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
+    return 1;
+  }
   config.visible.up_model = upVector(o.up);
   config.ekf.level_R_model = levelRModel(o.up);
   std::vector<std::uint8_t> arena_memory(Tracker::arenaBytes(config, k));
@@ -121,7 +126,9 @@ int track(Run& run) {
   }
   Matrix6d cov0 = Matrix6d::Zero();
   const double dist = std::max(run.init_pose.translation.norm(), 0.1);
-  cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * dist * dist, 1e-4 * dist * dist, 1e-4 * dist * dist;  // 0.6 deg, 1 %
+  const double rot_var = config.start_rotation_std_rad * config.start_rotation_std_rad;
+  const double pos_var = std::pow(config.start_relative_position_std * dist, 2);
+  cov0.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
   const auto period_us = std::int64_t(1e6 / o.fps);
   if (!ok(tracker->start(std::int64_t(run.frames.front().number) * period_us, run.init_pose, cov0))) {
     std::fprintf(stderr, "mapfix-track: the initial pose is not usable\n");
@@ -216,6 +223,10 @@ int main(int argc, char** argv) {
   using namespace mapfix::apps;
   Run run;
   std::string error;
+  if (argc == 2 && std::string(argv[1]) == "--config-keys") {
+    std::printf("%s", describeTrackerConfig(mapfix::TrackerConfig()).c_str());
+    return 0;
+  }
   if (!parseTrackOptions(argc, argv, &run.options, &error)) {
     if (!error.empty()) std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
     std::fprintf(stderr, "%s", trackUsage());

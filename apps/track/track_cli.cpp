@@ -40,7 +40,8 @@ const char* trackUsage() {
          "                    --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] | --camera FILE\n"
          "                    --frames PATTERN|DIR [--first N] [--last N]\n"
          "                    --init-pose FILE [--up AXIS] [--ahrs FILE] [--preload]\n"
-         "                    [--overlay DIR] [--config FILE] [--fps HZ] [--quiet] --out FILE.csv\n";
+         "                    [--overlay DIR] [--config FILE] [--fps HZ] [--quiet] --out FILE.csv\n"
+         "       mapfix-track --config-keys   (every --config key with its default)\n";
 }
 
 bool parseTrackOptions(int argc, char** argv, TrackOptions* o, std::string* error) {

@@ -36,6 +36,29 @@ namespace mapfix {
 enum class TrackStatus : std::uint8_t { kInit, kTracked, kPredicted, kLost };
 const char* trackStatusName(TrackStatus status);
 
+// The seed's hypothesis search (section 6.1 step 2, 6.4), run when the prediction is poor (after
+// predicted frames, or when the first attempt was refused): two horizontal and two vertical image
+// lines against two of each from the projected model, paired in image order, tested with the L2L
+// resection, the best accepted hypothesis refined as usual.
+struct HypothesisConfig {
+  bool enabled = true;
+  // Seed Table 6.1, as fractions of the image width (a quarter each in the seed). The length and
+  // separation floors are relaxed by this factor, down to the floor fractions, when too few
+  // lines pass (a small object, such as mbt/cube, never shows a line a quarter of the image long).
+  double min_length_frac = 0.25;
+  double min_separation_frac = 0.25;
+  double relax_factor = 0.5;
+  double min_length_floor_frac = 0.04;
+  double min_separation_floor_frac = 0.04;
+  double line_angle_rad = 0.2618;  // 15 degrees from the image vertical / horizontal
+  int max_lines_per_set = 12;      // the longest lines of each of the four sets
+  int max_hypotheses = 48;         // L2L tests per frame (the time budget)
+  // Horizontal shift search (seed 6.4): column histograms of vertical lines, weighted by length.
+  double shift_bin_px = 4.0;
+  double max_shift_frac = 0.25;    // of the image width
+  std::uint32_t seed = 12345;      // of the deterministic generator that samples the sets
+};
+
 struct TrackerConfig {
   LineFeatureConfig features;
   VisibleLinesConfig visible;
@@ -54,6 +77,11 @@ struct TrackerConfig {
   bool refine_with_p2p = true;
   std::size_t max_visible = 1024;       // visible model segments
   std::size_t max_matches = 1024;       // matched image segments
+  HypothesisConfig hypotheses;
+  // The start pose's uncertainty the programs give start() (rotation, and position relative to
+  // the distance to the model origin).
+  double start_rotation_std_rad = 0.01;
+  double start_relative_position_std = 0.01;
 
   static ResectionOptions defaultResectionOptions();
 };
