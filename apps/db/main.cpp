@@ -1,0 +1,163 @@
+// mapfix-db: the localization database of a model (docs/LOCALIZATION.md).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+
+namespace {
+
+using namespace mapfix;
+
+const char* kUsage =
+    "usage: mapfix-db --model FILE [--place 4x4FILE] [--model FILE ...] --up AXIS --intrinsics fx,fy,cx,cy[,...]\n"
+    "                 [--size WxH] [--views facade|grid|facade,grid] [--grid-spacing M] [--grid-height M]\n"
+    "                 [--tile-size M [--tile N,E]] [--threads N] [--quiet] --out DB\n"
+    "  --tile-size M alone writes every tile as DB_n<N>_e<E>.mfxdb; with --tile only that one to DB.\n";
+
+struct Options {
+  std::vector<io::ModelFile> models;
+  io::LocateDbBuildOptions build;
+  bool up_set = false, intrinsics_set = false, all_tiles = false, quiet = false;
+  std::string out;
+};
+
+bool parse(int argc, char** argv, Options* o, std::string* error) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--help" || k == "-h") return false;
+    if (k == "--quiet") {
+      o->quiet = true;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      *error = k + " needs a value";
+      return false;
+    }
+    const std::string v = argv[++i];
+    if (k == "--model") {
+      o->models.push_back(io::ModelFile{v, Eigen::Matrix4d::Identity()});
+    } else if (k == "--place") {
+      Pose placement;
+      if (o->models.empty()) *error = "--place must follow the --model it places";
+      else if (io::loadInitPose(v, &placement, error)) o->models.back().model_T_file = placement.matrix();
+      if (!error->empty()) return false;
+    } else if (k == "--up") {
+      const Result<UpAxis> up = parseUpAxis(v.c_str());
+      if (!up) {
+        *error = "--up wants one of +x -x +y -y +z -z";
+        return false;
+      }
+      o->build.up = *up;
+      o->up_set = true;
+    } else if (k == "--intrinsics") {
+      if (!io::parseIntrinsics(v, &o->build.intrinsics, error)) return false;
+      o->intrinsics_set = true;
+    } else if (k == "--size") {
+      if (std::sscanf(v.c_str(), "%dx%d", &o->build.intrinsics.width, &o->build.intrinsics.height) != 2) {
+        *error = "--size wants WxH";
+        return false;
+      }
+    } else if (k == "--views") {
+      o->build.facade = v.find("facade") != std::string::npos;
+      o->build.grid = v.find("grid") != std::string::npos;
+      if (v.find("sphere") != std::string::npos) {
+        *error = "--views sphere is not implemented yet (facade and grid are)";
+        return false;
+      }
+    } else if (k == "--grid-spacing") {
+      o->build.grid_spacing_m = std::atof(v.c_str());
+    } else if (k == "--grid-height") {
+      o->build.grid_height_m = std::atof(v.c_str());
+    } else if (k == "--tile-size") {
+      o->build.tile_size_m = std::atof(v.c_str());
+      o->all_tiles = true;
+    } else if (k == "--tile") {
+      if (std::sscanf(v.c_str(), "%d,%d", &o->build.tile_north, &o->build.tile_east) != 2) {
+        *error = "--tile wants N,E";
+        return false;
+      }
+      o->all_tiles = false;
+    } else if (k == "--threads") {
+      o->build.threads = std::atoi(v.c_str());
+    } else if (k == "--out") {
+      o->out = v;
+    } else {
+      *error = "unknown option " + k;
+      return false;
+    }
+  }
+  if (o->models.empty() || !o->up_set || !o->intrinsics_set || o->out.empty()) {
+    *error = "--model, --up, --intrinsics and --out are required";
+    return false;
+  }
+  if (o->build.intrinsics.width == 0) {
+    o->build.intrinsics.width = int(2 * o->build.intrinsics.cx + 1);
+    o->build.intrinsics.height = int(2 * o->build.intrinsics.cy + 1);
+  }
+  return true;
+}
+
+bool buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path, bool quiet) {
+  const bool tty = !quiet && isatty(2);
+  build.progress = [tty, &path](std::size_t done, std::size_t total) {
+    if (tty) std::fprintf(stderr, "\rmapfix-db: %s: view %zu/%zu", path.c_str(), done, total);
+  };
+  io::LocateDbData data;
+  std::string error;
+  if (!io::buildLocateDb(scene, build, &data, &error) || !io::writeLocateDb(path, data, &error)) {
+    if (tty) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "mapfix-db: %s: %s\n", path.c_str(), error.c_str());
+    return false;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  const std::size_t bytes = io::serializeLocateDb(data).size();
+  std::printf("mapfix-db: %s: %zu views, %zu lines, %zu bases, %zu entries, %zu series, %.2f MB\n", path.c_str(),
+              data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(),
+              data.series.size() / (2 * data.hash.enhanced_bins), double(bytes) / 1e6);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  std::string error;
+  if (!parse(argc, argv, &o, &error)) {
+    if (!error.empty()) std::fprintf(stderr, "mapfix-db: %s\n", error.c_str());
+    std::fprintf(stderr, "%s", kUsage);
+    return error.empty() ? 0 : 2;
+  }
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(o.build.up);
+  io::SceneData scene;
+  io::LoadError le;
+  if (!io::loadModel(o.models, load, &scene, &le)) {
+    std::fprintf(stderr, "mapfix-db: model: %s\n", le.toString().c_str());
+    return 1;
+  }
+  if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet) ? 0 : 1;
+  // Every tile the model's horizontal extent touches, each its own file.
+  const Eigen::Matrix3d level_R_model = levelRModel(o.build.up);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (const Eigen::Vector3d& v : scene.vertices) {
+    lo = lo.cwiseMin(level_R_model * v);
+    hi = hi.cwiseMax(level_R_model * v);
+  }
+  const double size = o.build.tile_size_m;
+  int failures = 0;
+  for (auto n = std::int32_t(std::floor(lo.x() / size)); n <= std::int32_t(std::floor(hi.x() / size)); ++n) {
+    for (auto e = std::int32_t(std::floor(lo.y() / size)); e <= std::int32_t(std::floor(hi.y() / size)); ++e) {
+      io::LocateDbBuildOptions tile = o.build;
+      tile.tile_north = n;
+      tile.tile_east = e;
+      if (!buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet)) ++failures;
+    }
+  }
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,57 @@
+#pragma once
+// Image frames -> localization query -> LocateResult: what mapfix-locate, the evaluation and the
+// tracker's automatic start share. Owns the line-feature extractor, the localizer and their
+// memory (sized once in init(); locate() itself does not allocate).
+//
+//   io::LoadedLocateDb db;            io::loadLocateDb("castle.mfxdb", &db, &error);
+//   io::FrameLocator locator;         locator.init(db.db, intrinsics_with_size, {}, &error);
+//   io::LocateOutcome out;
+//   locator.locate({image}, {ahrs}, LocateMethod::kConventional, &out);
+//   if (ok(out.result.status)) tracker.start(t_us, out.frame_poses[0], out.result.covariance);
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mapfix/base/image_view.hpp"
+#include "mapfix/geometry/rotation.hpp"
+#include "mapfix/image/line_features.hpp"
+#include "mapfix/locate/localizer.hpp"
+
+namespace mapfix::io {
+
+struct LocateFramesOptions {
+  LocalizerConfig localizer;
+  LineFeatureConfig features;
+  double min_line_px = 20.0;         // shorter image features are not used
+  double sweep_merge_rad = 0.02;     // lines of overlapping sweep frames closer than this are one
+  std::uint32_t max_frames = 64;
+};
+
+struct LocateOutcome {
+  LocateResult result;
+  std::vector<Pose> frame_poses;  // every frame of the query (located only)
+  std::size_t query_lines = 0;
+  double features_ms = 0.0;  // line features of all frames
+  double locate_ms = 0.0;    // hashing, verification and resection
+};
+
+class FrameLocator {
+ public:
+  FrameLocator();
+  ~FrameLocator();
+  // `intrinsics` with the frames' width and height.
+  bool init(const LocateDb& db, const Intrinsics& intrinsics, const LocateFramesOptions& options, std::string* error);
+  // One frame (perspective query) or a sweep of frames (panorama query, needs their AHRS yaw
+  // differences). ahrs: one per frame (roll and pitch are required: gravity).
+  bool locate(const std::vector<ConstImageU8>& frames, const std::vector<RollPitchYaw>& ahrs, LocateMethod method,
+              LocateOutcome* out, std::string* error);
+  // The query of the last locate() (valid until the next one).
+  const LocateQuery& query() const;
+  const Localizer& localizer() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace mapfix::io

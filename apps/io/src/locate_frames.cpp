@@ -1,0 +1,109 @@
+#include "mapfix/io/locate_frames.hpp"
+
+#include <chrono>
+
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/locate/query_builder.hpp"
+
+namespace mapfix::io {
+
+struct FrameLocator::State {
+  LocateFramesOptions options;
+  LocateDb db;
+  Camera camera;
+  std::vector<unsigned char> memory;
+  Arena arena;
+  LineFeatureExtractor features;
+  Localizer localizer;
+  std::vector<QueryLine> line_storage;
+  ExternalVector<QueryLine> lines;
+  std::vector<QueryFrame> frames;
+  LocateQuery query;
+};
+
+FrameLocator::FrameLocator() : state_(new State) {}
+FrameLocator::~FrameLocator() = default;
+
+const LocateQuery& FrameLocator::query() const { return state_->query; }
+const Localizer& FrameLocator::localizer() const { return state_->localizer; }
+
+bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFramesOptions& options, std::string* error) {
+  State& s = *state_;
+  s.options = options;
+  s.db = db;
+  s.camera = Camera(k);
+  if (!k.isValid()) {
+    *error = "locate: intrinsics need an image size";
+    return false;
+  }
+  const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
+                            Localizer::arenaBytes(options.localizer, db) + 4096;
+  s.memory.assign(bytes, 0);
+  s.arena = Arena(s.memory.data(), s.memory.size());
+  if (!ok(s.features.init(options.features, k.width, k.height, s.arena))) {
+    *error = "locate: line features cannot be set up for this image size";
+    return false;
+  }
+  const Status st = s.localizer.init(options.localizer, db, &s.arena);
+  if (!ok(st)) {
+    *error = std::string("locate: localizer: ") + statusString(st);
+    return false;
+  }
+  s.line_storage.resize(options.localizer.max_query_lines);
+  s.lines.bind(Span<QueryLine>(s.line_storage.data(), s.line_storage.size()));
+  s.frames.reserve(options.max_frames);
+  return true;
+}
+
+bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::vector<RollPitchYaw>& ahrs,
+                          LocateMethod method, LocateOutcome* out, std::string* error) {
+  State& s = *state_;
+  if (images.empty() || images.size() != ahrs.size() || images.size() > s.options.max_frames) {
+    *error = "locate: want one AHRS sample per frame, 1 to " + std::to_string(s.options.max_frames) + " frames";
+    return false;
+  }
+  *out = LocateOutcome();
+  const bool sweep = images.size() > 1;
+  const ViewKind kind = sweep ? ViewKind::kPanorama : ViewKind::kPerspective;
+  s.lines.clear();
+  s.frames.clear();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t f = 0; f < images.size(); ++f) {
+    QueryFrame frame;
+    frame.camera_R_level = sweep ? cameraRLevel(ahrs[f]) : cameraRLevelHeadingFree(ahrs[f]);
+    s.frames.push_back(frame);
+    const Eigen::Vector3d gravity = gravityDirectionInCamera(frame.camera_R_level);
+    if (!ok(s.features.extract(images[f], VerticalReference::fromGravity(gravity, s.camera.intrinsics())))) {
+      // kCapacityExceeded still leaves valid (incomplete) features; anything else is a bad frame.
+      if (s.features.features().empty()) {
+        *error = "locate: frame " + std::to_string(f) + " cannot be processed";
+        return false;
+      }
+    }
+    (void)addFrameLines(s.features.features(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
+                        s.options.min_line_px, &s.lines);
+  }
+  if (sweep) mergeSweepLines(&s.lines, s.options.sweep_merge_rad);
+  const auto t1 = std::chrono::steady_clock::now();
+  s.query.kind = kind;
+  s.query.lines = Span<const QueryLine>(s.lines.data(), s.lines.size());
+  s.query.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
+  s.query.camera = s.camera;
+  const Status st = s.localizer.locate(s.query, method, &out->result);
+  const auto t2 = std::chrono::steady_clock::now();
+  if (!ok(st)) {
+    *error = std::string("locate: ") + statusString(st);
+    return false;
+  }
+  out->query_lines = s.lines.size();
+  out->features_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  out->locate_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  if (ok(out->result.status)) {
+    for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+      out->frame_poses.push_back(out->result.framePose(s.query, f, s.localizer.levelRModel()));
+    }
+  }
+  return true;
+}
+
+}  // namespace mapfix::io

@@ -1,0 +1,154 @@
+// mapfix-locate: absolute localization of frames (or yaw sweeps) against a database built by
+// mapfix-db, with no prior pose (docs/LOCALIZATION.md).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/track_inputs.hpp"
+
+namespace {
+
+using namespace mapfix;
+
+const char* kUsage =
+    "usage: mapfix-locate --db DB --intrinsics fx,fy,cx,cy[,...] --frames PATTERN [--first N] [--last N]\n"
+    "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] --out FILE.csv\n"
+    "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
+    "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n";
+
+struct Options {
+  std::string db, frames, ahrs, out;
+  Intrinsics intrinsics;
+  int first = 1, last = -1, sweep = 1;
+  bool intrinsics_set = false, method_set = false;
+  LocateMethod method = LocateMethod::kConventional;
+};
+
+bool parse(int argc, char** argv, Options* o, std::string* error) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--help" || k == "-h") return false;
+    if (i + 1 >= argc) {
+      *error = k + " needs a value";
+      return false;
+    }
+    const std::string v = argv[++i];
+    if (k == "--db") o->db = v;
+    else if (k == "--frames") o->frames = v;
+    else if (k == "--ahrs") o->ahrs = v;
+    else if (k == "--out") o->out = v;
+    else if (k == "--first") o->first = std::atoi(v.c_str());
+    else if (k == "--last") o->last = std::atoi(v.c_str());
+    else if (k == "--sweep") o->sweep = std::atoi(v.c_str());
+    else if (k == "--intrinsics") {
+      if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
+      o->intrinsics_set = true;
+    } else if (k == "--method") {
+      if (v != "conventional" && v != "enhanced") {
+        *error = "--method wants conventional or enhanced";
+        return false;
+      }
+      o->method = v == "enhanced" ? LocateMethod::kEnhanced : LocateMethod::kConventional;
+      o->method_set = true;
+    } else {
+      *error = "unknown option " + k;
+      return false;
+    }
+  }
+  if (o->db.empty() || o->frames.empty() || o->ahrs.empty() || o->out.empty() || !o->intrinsics_set) {
+    *error = "--db, --intrinsics, --frames, --ahrs and --out are required";
+    return false;
+  }
+  if (o->sweep < 1) {
+    *error = "--sweep wants K >= 1";
+    return false;
+  }
+  if (!o->method_set && o->sweep > 1) o->method = LocateMethod::kEnhanced;
+  return true;
+}
+
+void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose) {
+  std::fprintf(out, "%d,%s", frame, pose != nullptr ? "located" : "rejected");
+  const Pose p = pose != nullptr ? *pose : Pose();
+  for (int row = 0; row < 3; ++row) {
+    std::fprintf(out, ",%.10g,%.10g,%.10g,%.10g", p.rotation(row, 0), p.rotation(row, 1), p.rotation(row, 2),
+                 p.translation(row));
+  }
+  const PoseStdDev sd = poseStdDev(p, r.result.covariance);
+  std::fprintf(out, ",%.4f,\"%s\",%u,%u,%u,%u,%zu,%.3f,%.3f,%.4g,%.4g,%.3f\n", r.result.score(), r.result.reason,
+               r.result.view, r.result.inliers, r.result.expected, r.result.runner_up, r.query_lines, r.features_ms,
+               r.locate_ms, sd.position_3d_m, sd.rotation_camera_rad.maxCoeff() * 180.0 / 3.14159265358979,
+               r.result.rms_px);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  std::string error;
+  if (!parse(argc, argv, &o, &error)) {
+    if (!error.empty()) std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
+    std::fprintf(stderr, "%s", kUsage);
+    return error.empty() ? 0 : 2;
+  }
+  io::LoadedLocateDb db;
+  std::vector<io::FrameRef> frames;
+  std::vector<io::AhrsSample> ahrs;
+  io::GreyImage first;
+  if (!io::loadLocateDb(o.db, &db, &error) || !io::listFrames(o.frames, o.first, o.last, &frames, &error) ||
+      !io::loadAhrsCsv(o.ahrs, &ahrs, &error) || frames.empty() || !io::readGrey(frames[0].path, &first, &error)) {
+    std::fprintf(stderr, "mapfix-locate: %s\n", error.empty() ? "no frames" : error.c_str());
+    return 1;
+  }
+  Intrinsics k = o.intrinsics;
+  k.width = first.width;
+  k.height = first.height;
+  io::FrameLocator locator;
+  if (!locator.init(db.db, k, io::LocateFramesOptions(), &error)) {
+    std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
+    return 1;
+  }
+  std::FILE* out = std::fopen(o.out.c_str(), "w");
+  if (out == nullptr) {
+    std::fprintf(stderr, "mapfix-locate: cannot write %s\n", o.out.c_str());
+    return 1;
+  }
+  std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,score,reason,view,inliers,expected,"
+                    "runner_up,query_lines,features_ms,locate_ms,pos_std_m,rot_std_deg,rms_px\n");
+  int located = 0, rejected = 0;
+  for (std::size_t s = 0; s < frames.size(); s += std::size_t(o.sweep)) {
+    std::vector<io::GreyImage> images(std::min(frames.size() - s, std::size_t(o.sweep)));
+    std::vector<ConstImageU8> views;
+    std::vector<RollPitchYaw> attitudes;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      const io::FrameRef& f = frames[s + i];
+      const io::AhrsSample* a = nullptr;
+      for (const io::AhrsSample& sample : ahrs) a = sample.frame == f.number ? &sample : a;
+      if (a == nullptr || !io::readGrey(f.path, &images[i], &error)) {
+        std::fprintf(stderr, "mapfix-locate: frame %d: %s\n", f.number, a == nullptr ? "no AHRS sample" : error.c_str());
+        std::fclose(out);
+        return 1;
+      }
+      views.push_back(images[i].view());
+      attitudes.push_back(a->rpy_rad);
+    }
+    io::LocateOutcome r;
+    if (!locator.locate(views, attitudes, o.method, &r, &error)) {
+      std::fprintf(stderr, "mapfix-locate: frame %d: %s\n", frames[s].number, error.c_str());
+      std::fclose(out);
+      return 1;
+    }
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      writeRow(out, frames[s + i].number, r, ok(r.result.status) ? &r.frame_poses[i] : nullptr);
+      (ok(r.result.status) ? located : rejected) += 1;
+    }
+  }
+  std::fclose(out);
+  std::printf("mapfix-locate: %zu frames: located %d, rejected %d -> %s\n", frames.size(), located, rejected, o.out.c_str());
+  return 0;
+}

@@ -1,0 +1,127 @@
+// Castle-simu with no prior pose: every frame alone, conventional hashing against facade views of
+// chateau.cao + cube.cao, gravity from a simulated AHRS (truth + noise), scored against gt.csv.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "eval.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/trajectory.hpp"
+
+namespace mapfix::locate_eval {
+
+namespace {
+
+const std::string kCastle = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-simu";
+
+bool castleDb(io::LoadedLocateDb* db, std::string* error) {
+  io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
+  io::ModelFile cube{kCastle + "/Models/cube.cao"};
+  Pose placement;
+  if (!io::loadInitPose(std::string(MAPFIX_TEST_DATA) + "/castle_simu/cube_placement.txt", &placement, error)) return false;
+  cube.model_T_file = placement.matrix();
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(UpAxis::kPosY);
+  io::SceneData scene;
+  io::LoadError le;
+  if (!io::loadModel({chateau, cube}, load, &scene, &le)) {
+    *error = le.toString();
+    return false;
+  }
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosY;
+  (void)io::parseIntrinsics("700,700,320,240", &o.intrinsics, error);
+  o.intrinsics.width = 640;
+  o.intrinsics.height = 480;
+  io::LocateDbData data;
+  if (!io::buildLocateDb(scene, o, &data, error)) return false;
+  std::printf("database: %zu views, %zu lines, %zu bases, %zu entries, %zu bytes\n", data.views.size(), data.lines.size(),
+              data.bases.size(), data.entries.size(), io::serializeLocateDb(data).size());
+  return io::bindLocateDbBytes(io::serializeLocateDb(data), db, error);
+}
+
+}  // namespace
+
+int runCastle(int argc, char** argv) {
+  std::string db_path, ahrs_out;
+  double noise_deg = 1.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--db") db_path = v;
+    else if (k == "--ahrs-out") ahrs_out = v;
+    else if (k == "--noise-deg") noise_deg = std::atof(v.c_str());
+  }
+  std::string error;
+  io::LoadedLocateDb db;
+  const bool loaded = db_path.empty() ? castleDb(&db, &error) : io::loadLocateDb(db_path, &db, &error);
+  std::vector<io::TrajectoryRow> truth;
+  if (!loaded || !io::readTrajectoryCsv(std::string(MAPFIX_TEST_DATA) + "/castle_simu/gt.csv", &truth, &error)) {
+    std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
+    return 1;
+  }
+  Intrinsics k;
+  (void)io::parseIntrinsics("700,700,320,240", &k, &error);
+  k.width = 640;
+  k.height = 480;
+  io::FrameLocator locator;
+  if (!locator.init(db.db, k, io::LocateFramesOptions(), &error)) {
+    std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
+    return 1;
+  }
+  std::mt19937_64 rng(7);
+  std::FILE* ahrs_file = ahrs_out.empty() ? nullptr : std::fopen(ahrs_out.c_str(), "w");
+  if (ahrs_file != nullptr) std::fprintf(ahrs_file, "frame,roll_deg,pitch_deg,yaw_deg\n");
+  int located = 0, good = 0, wrong = 0;
+  std::vector<double> ms, pos_err, rot_err;
+  for (const io::TrajectoryRow& row : truth) {
+    char path[512];
+    std::snprintf(path, sizeof path, "%s/Images/Image_%04d.pgm", kCastle.c_str(), int(row.frame));
+    io::GreyImage image;
+    if (!io::readGrey(path, &image, &error)) {
+      std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
+      return 1;
+    }
+    const RollPitchYaw ahrs = simulatedAhrs(row.camera_T_model, UpAxis::kPosY, noise_deg, 0.7, &rng);
+    if (ahrs_file != nullptr) {
+      const double d = 180.0 / 3.14159265358979;
+      std::fprintf(ahrs_file, "%d,%.6f,%.6f,%.6f\n", int(row.frame), ahrs.roll_rad * d, ahrs.pitch_rad * d, ahrs.yaw_rad * d);
+    }
+    io::LocateOutcome out;
+    if (!locator.locate({image.view()}, {ahrs}, LocateMethod::kConventional, &out, &error)) {
+      std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
+      return 1;
+    }
+    ms.push_back(out.locate_ms);
+    const bool is_located = ok(out.result.status);
+    double e_pos = 0, e_rot = 0;
+    if (is_located) {
+      ++located;
+      e_pos = positionError(out.frame_poses[0], row.camera_T_model);
+      e_rot = rotationErrorRad(out.frame_poses[0], row.camera_T_model) * 180.0 / 3.14159265358979;
+      const bool within = e_pos <= 0.02 && e_rot <= 2.0;
+      (within ? good : wrong) += 1;
+      pos_err.push_back(e_pos);
+      rot_err.push_back(e_rot);
+    }
+    std::printf("frame %2d %-8s lines %3zu view %3u inliers %2u/%2u runner %2u hyp %4u  err %.4f m %.3f deg  %.2f ms  %s\n",
+                int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view, out.result.inliers,
+                out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot, out.locate_ms,
+                out.result.reason);
+  }
+  if (ahrs_file != nullptr) std::fclose(ahrs_file);
+  std::sort(ms.begin(), ms.end());
+  std::sort(pos_err.begin(), pos_err.end());
+  std::printf("castle-simu: %zu frames, located %d (within 2 cm / 2 deg: %d, wrong: %d), median locate %.2f ms, max %.2f ms, "
+              "median position error %.4f m\n",
+              truth.size(), located, good, wrong, ms[ms.size() / 2], ms.back(),
+              pos_err.empty() ? 0.0 : pos_err[pos_err.size() / 2]);
+  return 0;
+}
+
+}  // namespace mapfix::locate_eval

@@ -1,0 +1,26 @@
+// mapfix-locate-eval castle|rooms|block [options]: see docs/LOCALIZATION.md.
+#include <cstdio>
+#include <string>
+
+#include "eval.hpp"
+
+namespace mapfix::locate_eval {
+
+RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_deg, double yaw_offset_rad,
+                           std::mt19937_64* rng) {
+  std::normal_distribution<double> noise(0.0, noise_deg * 3.14159265358979 / 180.0);
+  RollPitchYaw a = ahrsFromCameraRModel(camera_T_model.rotation, up);
+  a.roll_rad += noise(*rng);
+  a.pitch_rad += noise(*rng);
+  a.yaw_rad += yaw_offset_rad + noise(*rng);
+  return a;
+}
+
+}  // namespace mapfix::locate_eval
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "";
+  if (what == "castle") return mapfix::locate_eval::runCastle(argc - 1, argv + 1);
+  std::fprintf(stderr, "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n");
+  return 2;
+}

@@ -1,0 +1,76 @@
+#pragma once
+// Geometric hashing of Vertical Line Features (seed 7.1, 7.2.1.3, 7.3.3): the parts database build
+// and query share, so both quantize identically.
+//
+// Fixed point: canonical coordinates are Q16.16 in an int32 (1/65536 canonical units, saturated at
+// +-32767); table bins are integer divisions of them, so an x86 build and an ARM board put a point
+// in the same bin even when their floating point differs in the last bit.
+//
+// Conventional (seed 7.2.1.3): a basis is two lines a (left) and b (right); the homography maps a's
+// top/bottom to (-0.5, 0.5)/(-0.5, -0.5) and b's to (0.5, 0.5)/(0.5, -0.5). Every other line's end
+// points are hashed into a 2D table keyed also by the Left/Right classes of a, b and the point's
+// line, so a Left feature only ever meets Left features.
+//
+// Enhanced (seed 7.3.3): in a 360-degree panorama a line and its duplicate one turn later form the
+// basis; the lines in between are hashed by their midpoints' canonical x into `enhanced_bins`
+// bins of 1 / enhanced_bins units (0.04 for 25). The series of bin counts (one per class, Left
+// then Right, so 2 x bins values) is compared by normalized cross-correlation.
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "mapfix/base/span.hpp"
+#include "mapfix/locate/locate_types.hpp"
+
+namespace mapfix {
+
+using Fixed = std::int32_t;  // Q16.16
+constexpr int kFixedShift = 16;
+constexpr Fixed kFixedOne = Fixed(1) << kFixedShift;
+Fixed toFixed(double value);  // rounded, saturated to +-32767 units; NaN -> saturated high
+inline double fromFixed(Fixed value) { return double(value) / double(kFixedOne); }
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// View coordinates of a ray in a level (NED) frame; kPerspective needs ray.x() > 0 (checked by
+// inFront()).
+Eigen::Vector2d viewCoordinates(ViewKind kind, const Eigen::Vector3d& ray_level);
+bool inFront(ViewKind kind, const Eigen::Vector3d& ray_level);
+
+// A line as hashing sees it.
+struct HashLine {
+  Eigen::Vector2d top = Eigen::Vector2d::Zero();
+  Eigen::Vector2d bottom = Eigen::Vector2d::Zero();
+  VlfSide side = VlfSide::kLeft;
+  double length() const { return (bottom - top).norm(); }
+  Eigen::Vector2d mid() const { return 0.5 * (top + bottom); }
+};
+HashLine hashLine(const DbLine& line);
+HashLine hashLine(const QueryLine& line);
+
+// The homography mapping the four basis points onto the canonical square (see above); false when
+// three of them are collinear.
+bool basisHomography(const HashLine& a, const HashLine& b, Eigen::Matrix3d* canonical_H_view);
+// Canonical coordinates of a view point in Q16.16; false when it maps to infinity.
+bool toCanonical(const Eigen::Matrix3d& canonical_H_view, const Eigen::Vector2d& p_view, Fixed* x, Fixed* y);
+
+// Bases both sides take: a left of b, both at least min_basis_length long, at least
+// min_basis_separation apart (horizontally). basisScore ranks them: longer and wider first.
+bool isBasisPair(const HashConfig& config, const HashLine& a, const HashLine& b);
+double basisScore(const HashLine& a, const HashLine& b);
+
+// Conventional table: the number of keys, and the key of a hashed point (-1 outside the table).
+std::uint32_t conventionalKeyCount(const HashConfig& config);
+std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, VlfSide point, Fixed x, Fixed y);
+// Bins per axis and the bin of one Q16.16 coordinate (-1 outside).
+std::int32_t conventionalBinsPerAxis(const HashConfig& config);
+std::int32_t conventionalBin(const HashConfig& config, Fixed c);
+
+// Enhanced series of basis line `basis` in a panorama whose lines are sorted by azimuth: writes
+// 2 * config.enhanced_bins counts (saturated at 255) to `out`.
+void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
+// Normalized cross-correlation of two count series; 0 when either is constant.
+double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
+
+}  // namespace mapfix

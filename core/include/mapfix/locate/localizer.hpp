@@ -1,0 +1,153 @@
+#pragma once
+// Absolute localization with no prior pose (seed chapter 7): a query of Vertical Line Features (one
+// frame, or a yaw sweep merged by azimuth into a panorama) against a bound database.
+//
+//   conventional  seed 7.2.2: bases from pairs of long, spread query lines; every other end point
+//                 votes for the (view, basis) entries of its 2D bin; the best-voted bases are
+//                 hypotheses.
+//   enhanced      seed 7.3.3: each query line and its duplicate are a basis; its 1D series is
+//                 compared with every panorama line's by NCC; pairs that are the maximum of their
+//                 row and column (>= min_ncc, optionally runner_up_ratio above the second) are
+//                 candidate matches; views are ranked by their number of candidates and RANSAC
+//                 draws pairs of candidates.
+//
+// Either way a hypothesis is two line correspondences -> a 4-DoF gravity-aligned pose
+// (level_pose.hpp) -> viewpoint consistency: the view's model lines projected under it must land
+// on query lines of the same class -> linear refit on the consistent end points -> P2P resection
+// (core/resection) in the frame with most matches: pose and covariance. The best hypothesis is
+// refused when too few lines agree, when the resection does not fit, or when a hypothesis with a
+// different pose scores nearly as well (two near-identical facades): a wrong confident pose is
+// worse for an autopilot than none.
+//
+// init() carves every buffer from the arena; locate() allocates nothing.
+#include <cstddef>
+#include <cstdint>
+
+#include "mapfix/base/arena.hpp"
+#include "mapfix/base/span.hpp"
+#include "mapfix/base/status.hpp"
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/level_pose.hpp"
+#include "mapfix/locate/locate_db.hpp"
+#include "mapfix/resection/p2p.hpp"
+
+namespace mapfix {
+
+enum class LocateMethod : std::uint8_t { kConventional, kEnhanced };
+
+struct LocalizerConfig {
+  std::uint32_t max_query_lines = 256;
+  std::uint32_t max_candidates = 4096;
+  // Conventional voting.
+  std::uint32_t max_query_bases = 48;
+  std::uint32_t candidates_per_basis = 4;
+  double min_vote_fraction = 0.3;  // of the support points (the seed's 70 % is for clean facades)
+  std::uint32_t min_votes = 4;
+  std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
+  // Enhanced matching.
+  double min_ncc = 0.8;
+  double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
+  std::uint32_t views_to_verify = 4;
+  std::uint32_t ransac_iterations = 200;
+  // Viewpoint consistency, in view units (perspective: normalized; panorama: radians).
+  double match_tolerance = 0.012;
+  double end_tolerance = 0.03;   // an end point is a control point only this close to its model corner
+  double min_overlap = 0.5;      // vertical overlap / shorter line
+  // Acceptance.
+  std::uint32_t min_inliers = 5;
+  double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
+  double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
+  double distinct_position_m = 0.5;
+  double distinct_yaw_rad = 0.17;
+  double max_rms_px = 2.5;
+  double control_sigma_px = 1.0;
+};
+
+struct LocateQuery {
+  ViewKind kind = ViewKind::kPerspective;
+  Span<const QueryLine> lines;    // perspective: one frame; panorama: sorted by azimuth
+  Span<const QueryFrame> frames;  // frame 0 for a single frame
+  Camera camera;                  // all frames share it; its width/height bound the field of view
+};
+
+struct LineMatch {
+  std::uint32_t query = 0;  // index into LocateQuery::lines
+  std::uint32_t line = 0;   // index into LocateDb::lines
+  float score = 0.0f;       // NCC (enhanced) or votes (conventional)
+};
+
+struct LocateResult {
+  Status status = Status::kNotFound;  // kOk: located
+  const char* reason = "not run";
+  LevelPose level_pose;
+  Pose camera_T_model;  // of frame `reference_frame`, P2P-refined
+  Matrix6d covariance = Matrix6d::Zero();
+  std::uint32_t reference_frame = 0;
+  std::uint32_t view = 0;
+  std::uint32_t inliers = 0;       // consistent lines of the best hypothesis
+  std::uint32_t expected = 0;      // model lines of its view expected in the query
+  std::uint32_t runner_up = 0;     // inliers of the best hypothesis with a distinct pose
+  std::uint32_t hypotheses = 0;
+  double rms_px = 0.0;
+  Span<const LineMatch> candidates;  // what hashing proposed (for the truth tables)
+  Span<const LineMatch> inlier_matches;
+  double score() const { return expected > 0 ? double(inliers) / double(expected) : 0.0; }
+  // The pose of any frame of the query (sweeps: every frame), from the level pose.
+  Pose framePose(const LocateQuery& query, std::uint32_t frame, const Eigen::Matrix3d& level_R_model) const;
+};
+
+class Localizer {
+ public:
+  static std::size_t arenaBytes(const LocalizerConfig& config, const LocateDb& db);
+  [[nodiscard]] Status init(const LocalizerConfig& config, const LocateDb& db, Arena* arena);
+  [[nodiscard]] Status locate(const LocateQuery& query, LocateMethod method, LocateResult* result);
+  const Eigen::Matrix3d& levelRModel() const { return level_R_model_; }
+  const LocalizerConfig& config() const { return config_; }
+
+ private:
+  struct Hypothesis {
+    LevelPose pose;
+    std::uint32_t view = 0;
+    std::uint32_t inliers = 0;
+    std::uint32_t expected = 0;
+    bool valid = false;
+  };
+  struct Buffers;
+
+  void conventional(const LocateQuery& query);
+  void voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb);
+  void enhanced(const LocateQuery& query);
+  std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
+  void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
+  void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2], const std::uint32_t (&m)[2]);
+  std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, std::uint32_t* expected,
+                            bool record);
+  bool refit(const LocateQuery& query, LevelPose* pose);
+  void finish(const LocateQuery& query, LocateResult* result);
+  void addCandidate(std::uint32_t q, std::uint32_t line, float score);
+
+  LocalizerConfig config_;
+  LocateDb db_;
+  Eigen::Matrix3d level_R_model_ = Eigen::Matrix3d::Identity();
+  P2pResection p2p_;
+  Span<std::uint16_t> votes_;
+  Span<std::uint32_t> stamps_;
+  Span<std::uint32_t> touched_;
+  Span<HashLine> hash_lines_;
+  Span<std::uint8_t> query_series_;
+  Span<float> ncc_;
+  Span<LineMatch> candidates_;
+  Span<LineMatch> inliers_;
+  Span<std::int32_t> query_used_;
+  Span<BearingPoint> bearings_;
+  Span<PointObservation> observations_;
+  std::size_t candidate_count_ = 0;
+  std::size_t inlier_count_ = 0;
+  std::uint32_t stamp_ = 0;
+  Hypothesis best_, runner_;
+  std::uint32_t hypotheses_ = 0;
+  bool initialized_ = false;
+};
+
+}  // namespace mapfix

@@ -1,0 +1,264 @@
+#include "mapfix/locate/localizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mapfix/base/fixed_vector.hpp"
+
+namespace mapfix {
+
+namespace {
+
+struct BasisPick {
+  double score = 0;
+  std::uint32_t a = 0, b = 0;
+};
+
+struct VoteCandidate {
+  std::uint32_t votes = 0, basis = 0;
+};
+
+struct ViewRank {
+  std::uint32_t count = 0, view = 0, first = 0;
+};
+
+// Keeps the best `limit` items of a small fixed vector, best first (insertion).
+template <typename T, typename Better>
+void keepBest(IVector<T>* list, std::size_t limit, const T& item, Better better) {
+  if (list->size() == limit && !better(item, list->back())) return;
+  if (list->size() == limit) list->pop_back();
+  (void)list->push_back(item);
+  for (std::size_t i = list->size() - 1; i > 0 && better((*list)[i], (*list)[i - 1]); --i) std::swap((*list)[i], (*list)[i - 1]);
+}
+
+}  // namespace
+
+Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame, const Eigen::Matrix3d& level_R_model) const {
+  if (frame == reference_frame) return camera_T_model;
+  return level_pose.cameraTModel(level_R_model, query.frames[frame].camera_R_level);
+}
+
+std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) {
+  const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1), b = db.bases.size();
+  const std::size_t bins = 2 * std::size_t(db.hash.enhanced_bins);
+  return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) + q * (sizeof(HashLine) + bins + 2 * sizeof(float)) +
+         m * q * sizeof(float) + c.max_candidates * sizeof(LineMatch) + (m + q) * sizeof(LineMatch) +
+         q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
+}
+
+Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
+  initialized_ = false;
+  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535) return Status::kInvalidArgument;
+  config_ = config;
+  db_ = db;
+  level_R_model_ = mapfix::levelRModel(db.up);
+  const std::size_t q = config.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1);
+  votes_ = arena->allocate<std::uint16_t>(db.bases.size());
+  stamps_ = arena->allocate<std::uint32_t>(db.bases.size());
+  touched_ = arena->allocate<std::uint32_t>(db.bases.size());
+  hash_lines_ = arena->allocate<HashLine>(q);
+  query_series_ = arena->allocate<std::uint8_t>(q * 2 * db.hash.enhanced_bins);
+  ncc_ = arena->allocate<float>(m * q + 2 * q);
+  candidates_ = arena->allocate<LineMatch>(config.max_candidates);
+  inliers_ = arena->allocate<LineMatch>(m + q);
+  query_used_ = arena->allocate<std::int32_t>(q);
+  bearings_ = arena->allocate<BearingPoint>(2 * q);
+  observations_ = arena->allocate<PointObservation>(2 * q);
+  if (arena->failed()) return Status::kCapacityExceeded;
+  ResectionOptions options;
+  options.loss = RobustLoss::kHuber;
+  Status s = p2p_.init(2 * q, options);
+  if (!ok(s)) return s;
+  initialized_ = true;
+  return Status::kOk;
+}
+
+void Localizer::addCandidate(std::uint32_t q, std::uint32_t line, float score) {
+  for (std::size_t i = 0; i < candidate_count_; ++i) {
+    if (candidates_[i].query == q && candidates_[i].line == line) return;
+  }
+  if (candidate_count_ < candidates_.size()) candidates_[candidate_count_++] = LineMatch{q, line, score};
+}
+
+Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateResult* result) {
+  if (!initialized_ || result == nullptr) return Status::kInvalidArgument;
+  if (query.lines.size() > hash_lines_.size() || query.frames.empty()) return Status::kCapacityExceeded;
+  for (const QueryLine& l : query.lines) {
+    if (l.frame >= query.frames.size()) return Status::kInvalidArgument;
+  }
+  *result = LocateResult();
+  candidate_count_ = inlier_count_ = 0;
+  best_ = runner_ = Hypothesis();
+  hypotheses_ = 0;
+  for (std::size_t i = 0; i < query.lines.size(); ++i) hash_lines_[i] = hashLine(query.lines[i]);
+  if (method == LocateMethod::kConventional) {
+    conventional(query);
+  } else if (query.kind == ViewKind::kPanorama) {
+    enhanced(query);
+  } else {
+    result->status = Status::kUnsupported;
+    result->reason = "the enhanced method needs a 360-degree sweep";
+    return Status::kOk;
+  }
+  finish(query, result);
+  return Status::kOk;
+}
+
+void Localizer::conventional(const LocateQuery& query) {
+  FixedVector<BasisPick, 256> picks;
+  const std::size_t limit = std::min<std::size_t>(config_.max_query_bases, picks.capacity());
+  const std::size_t n = query.lines.size();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t j = 0; j < n; ++j) {
+      if (i == j || !isBasisPair(db_.hash, hash_lines_[i], hash_lines_[j])) continue;
+      keepBest(&picks, limit, BasisPick{basisScore(hash_lines_[i], hash_lines_[j]), i, j},
+               [](const BasisPick& x, const BasisPick& y) { return x.score > y.score; });
+    }
+  }
+  for (const BasisPick& p : picks) voteBasis(query, p.a, p.b);
+}
+
+void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb) {
+  Eigen::Matrix3d H;
+  if (!basisHomography(hash_lines_[qa], hash_lines_[qb], &H)) return;
+  const VlfSide sa = hash_lines_[qa].side, sb = hash_lines_[qb].side;
+  const auto r = std::int32_t(config_.vote_radius_bins);
+  const std::int32_t bins = conventionalBinsPerAxis(db_.hash);
+  std::size_t touched = 0, support = 0;
+  for (std::uint32_t k = 0; k < query.lines.size(); ++k) {
+    if (k == qa || k == qb) continue;
+    for (const Eigen::Vector2d& p : {hash_lines_[k].top, hash_lines_[k].bottom}) {
+      Fixed x = 0, y = 0;
+      if (!toCanonical(H, p, &x, &y)) continue;
+      ++support;
+      if (++stamp_ == 0) {
+        for (std::uint32_t& s : stamps_) s = 0;
+        stamp_ = 1;
+      }
+      const std::int32_t bx = conventionalBin(db_.hash, x), by = conventionalBin(db_.hash, y);
+      if (bx < 0 || by < 0) continue;
+      const std::int32_t key0 = conventionalKey(db_.hash, sa, sb, hash_lines_[k].side, x, y) - by * bins - bx;
+      for (std::int32_t yy = std::max(0, by - r); yy <= std::min(bins - 1, by + r); ++yy) {
+        for (std::int32_t xx = std::max(0, bx - r); xx <= std::min(bins - 1, bx + r); ++xx) {
+          const auto key = std::size_t(key0 + yy * bins + xx);
+          for (std::uint32_t e = db_.key_offsets[key]; e < db_.key_offsets[key + 1]; ++e) {
+            const std::uint32_t basis = db_.entries[e];
+            if (stamps_[basis] == stamp_) continue;
+            stamps_[basis] = stamp_;
+            if (votes_[basis]++ == 0) touched_[touched++] = basis;
+          }
+        }
+      }
+    }
+  }
+  const double threshold = std::max<double>(config_.min_votes, config_.min_vote_fraction * double(support));
+  FixedVector<VoteCandidate, 32> best;
+  const std::size_t limit = std::min<std::size_t>(config_.candidates_per_basis, best.capacity());
+  for (std::size_t t = 0; t < touched; ++t) {
+    const std::uint32_t basis = touched_[t];
+    if (votes_[basis] >= threshold) {
+      keepBest(&best, limit, VoteCandidate{votes_[basis], basis},
+               [](const VoteCandidate& x, const VoteCandidate& y) { return x.votes > y.votes; });
+    }
+    votes_[basis] = 0;
+  }
+  for (const VoteCandidate& c : best) {
+    const DbBasis& b = db_.bases[c.basis];
+    const std::uint32_t first = db_.views[b.view].first_line;
+    const std::uint32_t q[2] = {qa, qb}, m[2] = {first + b.a, first + b.b};
+    addCandidate(qa, m[0], float(c.votes));
+    addCandidate(qb, m[1], float(c.votes));
+    tryHypothesis(query, b.view, q, m);
+  }
+}
+
+void Localizer::enhanced(const LocateQuery& query) {
+  const std::size_t bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
+  const Span<const HashLine> lines(hash_lines_.data(), query.lines.size());
+  for (std::size_t i = 0; i < lines.size(); ++i) enhancedSeries(db_.hash, lines, i, query_series_.data() + i * bins2);
+  FixedVector<ViewRank, 16> ranks;
+  const std::size_t limit = std::min<std::size_t>(config_.views_to_verify, ranks.capacity());
+  for (std::uint32_t v = 0; v < db_.views.size(); ++v) {
+    if (db_.views[v].kind != std::uint32_t(ViewKind::kPanorama)) continue;
+    const auto first = std::uint32_t(candidate_count_);
+    const std::uint32_t count = matchView(query, v);
+    if (count >= 2) {
+      keepBest(&ranks, limit, ViewRank{count, v, first}, [](const ViewRank& x, const ViewRank& y) { return x.count > y.count; });
+    }
+  }
+  for (const ViewRank& r : ranks) ransacView(query, r.view, r.first, r.count);
+}
+
+std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view) {
+  const DbView& v = db_.views[view];
+  const std::size_t nq = query.lines.size(), bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
+  float* col_best = ncc_.data() + std::size_t(v.line_count) * nq;
+  float* col_second = col_best + nq;
+  for (std::size_t r = 0; r < nq; ++r) col_best[r] = col_second[r] = -1.0f;
+  for (std::uint32_t i = 0; i < v.line_count; ++i) {
+    const std::uint8_t* model = db_.lineSeries(view, i);
+    const std::uint32_t side = db_.lines[v.first_line + i].side;
+    for (std::size_t r = 0; r < nq; ++r) {
+      const bool same = std::uint32_t(query.lines[r].side) == side;
+      const float c = same ? float(normalizedCrossCorrelation(model, query_series_.data() + r * bins2, bins2)) : -1.0f;
+      ncc_[i * nq + r] = c;
+      if (c > col_best[r]) {
+        col_second[r] = col_best[r];
+        col_best[r] = c;
+      } else if (c > col_second[r]) {
+        col_second[r] = c;
+      }
+    }
+  }
+  std::uint32_t count = 0;
+  const auto ratio = float(config_.runner_up_ratio);
+  for (std::uint32_t i = 0; i < v.line_count; ++i) {
+    const float* row = ncc_.data() + i * nq;
+    std::size_t arg = 0;
+    float second = -1.0f;
+    for (std::size_t r = 1; r < nq; ++r) {
+      if (row[r] > row[arg]) {
+        second = row[arg];
+        arg = r;
+      } else if (row[r] > second) {
+        second = row[r];
+      }
+    }
+    const float c = nq > 0 ? row[arg] : -1.0f;
+    const bool column_max = nq > 0 && c >= col_best[arg];
+    const bool clear = c >= ratio * second && c >= ratio * col_second[arg];
+    if (c >= float(config_.min_ncc) && column_max && clear && candidate_count_ < candidates_.size()) {
+      candidates_[candidate_count_++] = LineMatch{std::uint32_t(arg), v.first_line + i, c};
+      ++count;
+    }
+  }
+  return count;
+}
+
+void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count) {
+  const std::uint64_t pairs = std::uint64_t(count) * (count - 1) / 2;
+  const bool all = pairs <= config_.ransac_iterations;
+  const std::uint64_t rounds = all ? pairs : config_.ransac_iterations;
+  std::uint64_t state = 0x9E3779B97F4A7C15ull ^ view;  // deterministic: the same query, the same answer
+  std::uint32_t a = 0, b = 1;
+  for (std::uint64_t k = 0; k < rounds; ++k) {
+    if (!all) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      a = std::uint32_t((state >> 33) % count);
+      b = std::uint32_t((state >> 13) % count);
+      if (a == b) continue;
+    }
+    const LineMatch& x = candidates_[first + a];
+    const LineMatch& y = candidates_[first + b];
+    if (x.query != y.query && x.line != y.line) {
+      const std::uint32_t q[2] = {x.query, y.query}, m[2] = {x.line, y.line};
+      tryHypothesis(query, view, q, m);
+    }
+    if (all && ++b == count) {
+      ++a;
+      b = a + 1;
+    }
+  }
+}
+
+}  // namespace mapfix

@@ -1,0 +1,212 @@
+// The verification half of the Localizer: pose hypotheses, the viewpoint-consistency test,
+// refits and the final resection (see localizer.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include "mapfix/locate/localizer.hpp"
+
+namespace mapfix {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrapPi(double a) {
+  while (a > kPi) a -= kTwoPi;
+  while (a < -kPi) a += kTwoPi;
+  return a;
+}
+
+double overlapFraction(const HashLine& a, const HashLine& b) {
+  const double top = std::max(a.top.y(), b.top.y()), bottom = std::min(a.bottom.y(), b.bottom.y());
+  const double shorter = std::min(a.bottom.y() - a.top.y(), b.bottom.y() - b.top.y());
+  return shorter > 0 ? (bottom - top) / shorter : 0.0;
+}
+
+Eigen::Vector3d vec3(const double (&p)[3]) { return Eigen::Vector3d(p[0], p[1], p[2]); }
+
+bool insideImage(const Camera& camera, const Eigen::Vector3d& p_camera) {
+  Eigen::Vector2d uv;
+  if (!camera.project(p_camera, &uv, 1e-6)) return false;
+  const Intrinsics& k = camera.intrinsics();
+  return uv.x() >= 0 && uv.y() >= 0 && uv.x() <= k.width - 1 && uv.y() <= k.height - 1;
+}
+
+bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d& level_R_model, const LocalizerConfig& c) {
+  const double d = (a.centreModel(level_R_model) - b.centreModel(level_R_model)).norm();
+  return d > c.distinct_position_m || std::abs(wrapPi(a.yaw_rad - b.yaw_rad)) > c.distinct_yaw_rad;
+}
+
+}  // namespace
+
+void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
+                              const std::uint32_t (&m)[2]) {
+  BearingPoint points[4];
+  for (int i = 0; i < 2; ++i) {
+    const QueryLine& ql = query.lines[q[i]];
+    const DbLine& ml = db_.lines[m[i]];
+    points[2 * i] = BearingPoint{ql.top_ray, vec3(ml.top_model)};
+    points[2 * i + 1] = BearingPoint{ql.bottom_ray, vec3(ml.bottom_model)};
+  }
+  Hypothesis h;
+  h.view = view;
+  if (!solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model_, &h.pose)) return;
+  ++hypotheses_;
+  h.inliers = consistency(query, view, h.pose, &h.expected, true);
+  if (h.inliers < 3) return;
+  if (refit(query, &h.pose)) h.inliers = consistency(query, view, h.pose, &h.expected, false);
+  h.valid = true;
+  if (!best_.valid) {
+    best_ = h;
+  } else if (distinctPoses(h.pose, best_.pose, level_R_model_, config_)) {
+    if (h.inliers > best_.inliers) {
+      runner_ = best_;
+      best_ = h;
+    } else if (!runner_.valid || h.inliers > runner_.inliers) {
+      runner_ = h;
+    }
+  } else if (h.inliers > best_.inliers) {
+    best_ = h;
+  }
+}
+
+std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
+                                     std::uint32_t* expected, bool record) {
+  const DbView& v = db_.views[view];
+  const std::size_t nq = query.lines.size();
+  for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
+  if (record) inlier_count_ = 0;
+  std::uint32_t count = 0;
+  *expected = 0;
+  for (std::uint32_t i = 0; i < v.line_count; ++i) {
+    const DbLine& ml = db_.lines[v.first_line + i];
+    const Eigen::Vector3d top = pose.toQuery(level_R_model_, vec3(ml.top_model));
+    const Eigen::Vector3d bottom = pose.toQuery(level_R_model_, vec3(ml.bottom_model));
+    if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
+    if (query.kind == ViewKind::kPerspective) {
+      const Eigen::Matrix3d& R = query.frames[0].camera_R_level;
+      if (!insideImage(query.camera, R * top) || !insideImage(query.camera, R * bottom)) continue;
+    }
+    HashLine m;
+    m.top = viewCoordinates(query.kind, top);
+    m.bottom = viewCoordinates(query.kind, bottom);
+    if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
+    ++*expected;
+    std::int32_t found = -1;
+    double found_dx = config_.match_tolerance;
+    for (std::size_t r = 0; r < nq; ++r) {
+      const HashLine& ql = hash_lines_[r];
+      if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
+      double dx = m.mid().x() - ql.mid().x();
+      if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
+      if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
+        found = std::int32_t(r);
+        found_dx = std::abs(dx);
+      }
+    }
+    if (found < 0) continue;
+    query_used_[std::size_t(found)] = std::int32_t(i);
+    ++count;
+    if (record && inlier_count_ < inliers_.size()) {
+      inliers_[inlier_count_++] = LineMatch{std::uint32_t(found), v.first_line + i, float(found_dx)};
+    }
+  }
+  return count;
+}
+
+bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < inlier_count_; ++k) {
+    const QueryLine& ql = query.lines[inliers_[k].query];
+    const DbLine& ml = db_.lines[inliers_[k].line];
+    const Eigen::Vector3d ends[2] = {vec3(ml.top_model), vec3(ml.bottom_model)};
+    const Eigen::Vector3d rays[2] = {ql.top_ray, ql.bottom_ray};
+    const Eigen::Vector2d views[2] = {ql.top_view, ql.bottom_view};
+    for (int e = 0; e < 2; ++e) {
+      const Eigen::Vector3d p = pose->toQuery(level_R_model_, ends[e]);
+      Eigen::Vector2d d = viewCoordinates(query.kind, p) - views[e];
+      if (query.kind == ViewKind::kPanorama) d.x() = wrapPi(d.x());
+      if (d.norm() < config_.end_tolerance && n < bearings_.size()) bearings_[n++] = BearingPoint{rays[e], ends[e]};
+    }
+  }
+  LevelPose refined;
+  if (n < 4 || !solveLevelPose(Span<const BearingPoint>(bearings_.data(), n), level_R_model_, &refined)) return false;
+  *pose = refined;
+  return true;
+}
+
+void Localizer::finish(const LocateQuery& query, LocateResult* result) {
+  result->candidates = Span<const LineMatch>(candidates_.data(), candidate_count_);
+  result->hypotheses = hypotheses_;
+  result->status = Status::kNotFound;
+  if (!best_.valid) {
+    result->reason = "no consistent hypothesis";
+    return;
+  }
+  result->view = best_.view;
+  result->level_pose = best_.pose;
+  result->inliers = consistency(query, best_.view, best_.pose, &result->expected, true);
+  result->runner_up = runner_.valid ? runner_.inliers : 0;
+  result->inlier_matches = Span<const LineMatch>(inliers_.data(), inlier_count_);
+  if (result->inliers < config_.min_inliers) {
+    result->reason = "too few consistent lines";
+    return;
+  }
+  if (result->score() < config_.min_inlier_fraction) {
+    result->reason = "too few of the view's lines found";
+    return;
+  }
+  if (runner_.valid && double(runner_.inliers) >= config_.ambiguity_ratio * double(result->inliers)) {
+    result->reason = "ambiguous: another pose fits nearly as well";
+    return;
+  }
+  // The frame with the most consistent lines carries the resection.
+  std::uint32_t best_frame = 0, best_count = 0;
+  for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
+    std::uint32_t c = 0;
+    for (std::size_t k = 0; k < inlier_count_; ++k) c += query.lines[inliers_[k].query].frame == f ? 1u : 0u;
+    if (c > best_count) {
+      best_count = c;
+      best_frame = f;
+    }
+  }
+  result->reference_frame = best_frame;
+  const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[best_frame].camera_R_level);
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < inlier_count_; ++k) {
+    const QueryLine& ql = query.lines[inliers_[k].query];
+    if (ql.frame != best_frame) continue;
+    const DbLine& ml = db_.lines[inliers_[k].line];
+    const Eigen::Vector3d ends[2] = {vec3(ml.top_model), vec3(ml.bottom_model)};
+    const Eigen::Vector2d px[2] = {ql.top_px, ql.bottom_px};
+    for (int e = 0; e < 2; ++e) {
+      Eigen::Vector2d uv;
+      if (!query.camera.project(initial.apply(ends[e]), &uv, 1e-6)) continue;
+      const double tolerance_px = config_.end_tolerance * query.camera.intrinsics().fx;
+      if ((uv - px[e]).norm() < tolerance_px && n < observations_.size()) {
+        observations_[n++] = PointObservation{ends[e], px[e], config_.control_sigma_px};
+      }
+    }
+  }
+  if (n < 4) {
+    result->reason = "too few control points for the resection";
+    return;
+  }
+  const ResectionResult r = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
+  result->rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
+  if (!r.ok()) {
+    result->reason = "the resection failed";
+    return;
+  }
+  if (result->rms_px > config_.max_rms_px) {
+    result->reason = "the resection does not fit the control points";
+    return;
+  }
+  result->camera_T_model = r.camera_T_model;
+  result->covariance = r.covariance;
+  result->level_pose = levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  result->status = Status::kOk;
+  result->reason = "located";
+}
+
+}  // namespace mapfix
