@@ -73,8 +73,8 @@ std::function<bool(const std::string&)> number(double* out, double lo, double hi
 
 const char* simUsage() {
   return "usage: mapfix-sim --out DIR [--scene campus|corridor | --model FILE.obj|.cao --up AXIS] [--trajectory gt.csv]\n"
-         "         [--frames N] [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4] [--seed N]\n"
-         "         [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
+         "         [--frames N] [--fps F] [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4]\n"
+         "         [--seed N] [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
          "         [--overlay] [--quiet]\n"
          "Writes DIR/frame_%04d.pgm, gt.csv (camera_T_model), ahrs.csv, gps.csv, model.obj, model_perturbed.obj,\n"
@@ -93,6 +93,7 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
       {"--up", [o](const std::string& v) { o->up = v; return parseUpAxis(v.c_str()).ok(); }},
       {"--trajectory", [o](const std::string& v) { o->trajectory_csv = v; return !v.empty(); }},
       {"--frames", [o, &tmp](const std::string& v) { return toInt(v, 1, 1000000, &tmp) && (o->frames = int(tmp), true); }},
+      {"--fps", number(&o->fps, 0.1, 1000)},
       {"--size", [o](const std::string& v) { return parseSize(v, &o->intrinsics); }},
       {"--intrinsics", [o, &given](const std::string& v) { return (o->intrinsics_given = parseIntrinsics(v, &given)); }},
       {"--supersample", [o, &tmp](const std::string& v) { return toInt(v, 1, 4, &tmp) && (o->supersample = int(tmp), true); }},

@@ -13,6 +13,7 @@ struct SimOptions {
   std::string up = "+z";       // the model's up axis (--up), for AHRS and GPS frames
   std::string trajectory_csv;  // empty: the scene's built-in flight
   int frames = -1;             // -1: 60 for built-in flights, every row of a trajectory file
+  double fps = 30.0;           // frame rate of the built-in flights
   Intrinsics intrinsics;       // width/height from --size
   bool intrinsics_given = false;
   int supersample = 2;

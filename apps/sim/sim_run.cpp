@@ -44,7 +44,16 @@ bool makeDir(const std::string& dir, std::string* error) {
 
 std::vector<io::TrajectoryRow> loadTrajectory(const SimOptions& o, std::string* error) {
   std::vector<io::TrajectoryRow> rows;
-  if (o.trajectory_csv.empty()) return io::builtInFlight(o.scene, o.frames > 0 ? o.frames : 60);
+  if (o.trajectory_csv.empty()) {
+    const int frames = o.frames > 0 ? o.frames : 60;
+    rows = io::builtInFlight(o.scene, frames, o.fps, o.seed);
+    if (rows.empty()) {
+      *error = "the built-in " + o.scene + " flight has room for " +
+               std::to_string(io::builtInFlightMaxFrames(o.scene, o.fps)) + " frames at this --fps, not " +
+               std::to_string(frames);
+    }
+    return rows;
+  }
   if (!io::readTrajectoryCsv(o.trajectory_csv, &rows, error)) return {};
   if (o.frames > 0 && std::size_t(o.frames) < rows.size()) rows.resize(std::size_t(o.frames));
   return rows;
@@ -99,9 +108,9 @@ std::string cameraTxt(const SimOptions& o, const io::SimScene& scene, double map
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "scene %s\nup %s\nsize %dx%d\nintrinsics %.6f,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g\n"
-                "seed %llu\nnoise %.3f\nblur %.3f\nmap_sigma_m %.4f (block), %.4f (vertex)\n",
+                "fps %.3f\nseed %llu\nnoise %.3f\nblur %.3f\nmap_sigma_m %.4f (block), %.4f (vertex)\n",
                 scene.name.c_str(), upAxisString(scene.up), k.width, k.height, k.fx, k.fy, k.cx, k.cy, k.distortion.k1,
-                k.distortion.k2, k.distortion.p1, k.distortion.p2, k.distortion.k3,
+                k.distortion.k2, k.distortion.p1, k.distortion.p2, k.distortion.k3, o.fps,
                 static_cast<unsigned long long>(o.seed), o.noise_sigma, o.blur_sigma_px, map_sigma, map_sigma / 2);
   return buf;
 }

@@ -1,25 +1,24 @@
 #include "mapfix/io/trajectory.hpp"
 
+#include <Eigen/Geometry>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
+#include <limits>
 #include <sstream>
-
-#include <Eigen/Geometry>
 
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/geometry/so3.hpp"
+#include "mapfix/sim/random.hpp"
 
 namespace mapfix::io {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-// Phase in [0, 1] of frame i of n.
-double phase(int i, int n) { return n > 1 ? double(i) / double(n - 1) : 0.0; }
 
 std::vector<std::string> splitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -42,7 +41,8 @@ bool parseNumber(const std::string& text, double* value) {
 // One data row; false with a message on a malformed one.
 bool parseRow(const std::vector<std::string>& f, TrajectoryRow* row, std::string* what) {
   if (f.size() != 13) {
-    *what = "expected 13 fields (frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz), got " + std::to_string(f.size());
+    *what = "expected 13 fields (frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz), got " +
+            std::to_string(f.size());
     return false;
   }
   double v[13];
@@ -62,7 +62,8 @@ bool parseRow(const std::vector<std::string>& f, TrajectoryRow* row, std::string
     r.row(i) << v[1 + 4 * i], v[2 + 4 * i], v[3 + 4 * i];
     t[i] = v[4 + 4 * i];
   }
-  if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) || !(r.determinant() > 0)) {
+  if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) ||
+      !(r.determinant() > 0)) {
     *what = "the rotation is not orthonormal with determinant +1 (within 1e-6)";
     return false;
   }
@@ -73,7 +74,8 @@ bool parseRow(const std::vector<std::string>& f, TrajectoryRow* row, std::string
 
 }  // namespace
 
-Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up, double roll_rad) {
+Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
+            double roll_rad) {
   const Eigen::Vector3d forward = (target - eye).normalized();
   const Eigen::Vector3d right = forward.cross(up).normalized();
   const Eigen::Vector3d down = forward.cross(right);
@@ -86,39 +88,98 @@ Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eig
   return Pose(camera_R_model, -camera_R_model * eye);
 }
 
-std::vector<TrajectoryRow> campusFlight(int frames) {
+namespace {
+
+// A smooth, seed-deterministic wobble: a sum of sinusoids whose phases come from the seed. Real
+// vehicles move smoothly, so a few low frequencies look like a pilot (or a walker) and keep the
+// per-frame motion bounded: |d/dt| <= sum of 2 pi f a.
+class Wobble {
+ public:
+  Wobble(SimRandom* random, std::initializer_list<std::pair<double, double>> amplitude_hz) {
+    for (const auto& [a, hz] : amplitude_hz) terms_.push_back({a, hz, 2 * kPi * random->uniform01()});
+  }
+  double operator()(double t_s) const {
+    double v = 0;
+    for (const Term& k : terms_) v += k.amplitude * std::sin(2 * kPi * k.hz * t_s + k.phase);
+    return v;
+  }
+  // The integral from 0 to t of the wobble (zero at t = 0).
+  double integral(double t_s) const {
+    double v = 0;
+    for (const Term& k : terms_) {
+      const double w = 2 * kPi * k.hz;
+      v += k.amplitude / w * (std::cos(k.phase) - std::cos(w * t_s + k.phase));
+    }
+    return v;
+  }
+
+ private:
+  struct Term {
+    double amplitude, hz, phase;
+  };
+  std::vector<Term> terms_;
+};
+
+// camera_T_model looking along yaw (about +z from +x) and pitch (positive up), then rolled.
+Pose lookAlong(const Eigen::Vector3d& eye, double yaw_rad, double pitch_rad, double roll_rad) {
+  const Eigen::Vector3d forward(std::cos(pitch_rad) * std::cos(yaw_rad),
+                                std::cos(pitch_rad) * std::sin(yaw_rad), std::sin(pitch_rad));
+  return lookAt(eye, eye + forward, Eigen::Vector3d::UnitZ(), roll_rad);
+}
+
+}  // namespace
+
+std::vector<TrajectoryRow> campusFlight(int frames, double fps, std::uint64_t seed) {
+  SimRandom random(seed ^ 0xF11647ull);
+  // Ground speed 5.5 +- 1.5 m/s along an orbit of 84 +- 2.5 m radius around the campus centre, so
+  // the nearest facade stays 30-60 m away; altitude 36-42 m; start azimuth from the seed.
+  const double radius0 = 84.0, azimuth0 = (-150.0 + 60.0 * random.uniform01()) * kDeg;
+  const Wobble speed(&random, {{1.5, 0.08}}), radius(&random, {{2.5, 0.05}}),
+      altitude(&random, {{3.0, 0.04}});
+  const Wobble aim_x(&random, {{3.0, 0.07}}), aim_y(&random, {{3.0, 0.06}});
+  // Unstabilized camera: roll of a few degrees (two frequencies) and a pitch wobble.
+  const Wobble roll(&random, {{3.0 * kDeg, 0.35}, {1.5 * kDeg, 0.9}}), pitch(&random, {{1.5 * kDeg, 0.5}});
   std::vector<TrajectoryRow> out;
   for (int i = 0; i < frames; ++i) {
-    const double s = phase(i, frames);
-    const double azimuth = (-140.0 + 120.0 * s) * kDeg;
-    const double radius = 66.0 + 3.0 * std::sin(2 * kPi * s);
-    const double altitude = 40.0 + 3.0 * std::sin(3 * kPi * s + 0.5);
-    const Eigen::Vector3d eye(radius * std::cos(azimuth), radius * std::sin(azimuth), altitude);
-    // Aim between the camera and the campus centre: the near buildings fill the view 45-52 m away.
-    const Eigen::Vector3d target(0.45 * eye.x() + 4.0 * std::sin(5 * kPi * s), 0.45 * eye.y() + 4.0 * std::cos(4 * kPi * s),
-                                 8.0 + 3.0 * std::sin(7 * kPi * s));
-    const double roll = (7.0 * std::sin(2 * kPi * 2.3 * s) + 2.0 * std::sin(2 * kPi * 7.1 * s + 1.0)) * kDeg;
-    out.push_back({i, lookAt(eye, target, Eigen::Vector3d::UnitZ(), roll)});
+    const double t = double(i) / fps;
+    const double azimuth = azimuth0 + (5.5 * t + speed.integral(t)) / radius0;
+    const double r = radius0 + radius(t);
+    const Eigen::Vector3d eye(r * std::cos(azimuth), r * std::sin(azimuth), 39.0 + altitude(t));
+    // Aim a quarter of the way to the centre, 8 m up: looking down about 25 degrees.
+    const Eigen::Vector3d target(0.25 * eye.x() + aim_x(t), 0.25 * eye.y() + aim_y(t), 8.0);
+    const Pose aimed = lookAt(eye, target, Eigen::Vector3d::UnitZ(), roll(t));
+    const Eigen::Matrix3d camera_R_model = frameRotX(pitch(t)) * aimed.rotation;
+    out.push_back({i, Pose(camera_R_model, -camera_R_model * eye)});
   }
   return out;
 }
 
-std::vector<TrajectoryRow> corridorWalk(int frames) {
+std::vector<TrajectoryRow> corridorWalk(int frames, double fps, std::uint64_t seed) {
+  SimRandom random(seed ^ 0xC0441D0Bull);
+  // Walking (or a slow drone): 1.0 +- 0.3 m/s along the corridor from x = 2 m, swaying 0.2 m,
+  // eye height 1.55 m with a 2 cm step bob; head yaw +-16, pitch -4 +- 2, roll +-1.5 degrees.
+  const Wobble speed(&random, {{0.3, 0.2}}), sway(&random, {{0.2, 0.15}}), bob(&random, {{0.02, 1.8}});
+  const Wobble yaw(&random, {{12.0 * kDeg, 0.1}, {4.0 * kDeg, 0.27}}), pitch(&random, {{2.0 * kDeg, 0.2}});
+  const Wobble roll(&random, {{1.5 * kDeg, 0.35}});
   std::vector<TrajectoryRow> out;
   for (int i = 0; i < frames; ++i) {
-    const double s = phase(i, frames);
-    const Eigen::Vector3d eye(2.0 + 24.0 * s, 0.25 * std::sin(2 * kPi * 1.5 * s), 1.6 + 0.03 * std::sin(2 * kPi * 12 * s));
-    const double yaw = 25.0 * kDeg * std::sin(2 * kPi * 1.2 * s);
-    const Eigen::Vector3d target = eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.08 + 0.05 * std::sin(2 * kPi * s));
-    const double roll = 2.0 * kDeg * std::sin(2 * kPi * 3.0 * s);
-    out.push_back({i, lookAt(eye, target, Eigen::Vector3d::UnitZ(), roll)});
+    const double t = double(i) / fps;
+    const Eigen::Vector3d eye(2.0 + 1.0 * t + speed.integral(t), sway(t), 1.55 + bob(t));
+    out.push_back({i, lookAlong(eye, yaw(t), -4.0 * kDeg + pitch(t), roll(t))});
   }
   return out;
 }
 
-std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames) {
-  if (scene == "campus") return campusFlight(frames);
-  if (scene == "corridor") return corridorWalk(frames);
+int builtInFlightMaxFrames(const std::string& scene, double fps) {
+  if (scene == "corridor") return int(std::floor(kCorridorWalkMaxS * fps)) + 1;
+  return scene == "campus" ? std::numeric_limits<int>::max() : 0;
+}
+
+std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames, double fps,
+                                         std::uint64_t seed) {
+  if (!(fps > 0) || frames > builtInFlightMaxFrames(scene, fps)) return {};
+  if (scene == "campus") return campusFlight(frames, fps, seed);
+  if (scene == "corridor") return corridorWalk(frames, fps, seed);
   return {};
 }
 
@@ -131,7 +192,8 @@ bool parseTrajectoryCsv(const std::string& text, const std::string& name, std::v
   while (std::getline(ss, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
+      continue;
     const std::vector<std::string> fields = splitCsv(line);
     double ignored = 0;
     if (first_content && !fields.empty() && !parseNumber(fields[0], &ignored)) {

@@ -88,7 +88,7 @@ TEST_CASE("mapfix-sim writes frames, truth, AHRS, GPS and both models") {
   std::string error;
   REQUIRE(io::readTrajectoryCsv(dir + "/gt.csv", &truth, &error));
   REQUIRE(truth.size() == 4);
-  const std::vector<io::TrajectoryRow> flight = io::campusFlight(4);
+  const std::vector<io::TrajectoryRow> flight = io::campusFlight(4, 30.0, 5);  // --seed 5, default --fps
   for (std::size_t i = 0; i < 4; ++i) {
     CHECK(positionError(truth[i].camera_T_model, flight[i].camera_T_model) < 1e-8);
     io::GreyImage frame;

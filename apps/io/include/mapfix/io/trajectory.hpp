@@ -2,11 +2,10 @@
 // Camera trajectories for the simulator: built-in flights over the built-in scenes, and the
 // gt.csv format (frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz; camera_T_model, camera x
 // right, y down, z forward) both read and written, so a written gt.csv can be replayed.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mapfix/geometry/pose.hpp"
 
@@ -19,16 +18,25 @@ struct TrajectoryRow {
 
 // camera_T_model of a camera at `eye_model` looking at `target_model`, image "up" toward
 // `up_model`, then rolled by `roll_rad` about its optical axis (positive: clockwise in the image).
-Pose lookAt(const Eigen::Vector3d& eye_model, const Eigen::Vector3d& target_model, const Eigen::Vector3d& up_model,
-            double roll_rad = 0.0);
+Pose lookAt(const Eigen::Vector3d& eye_model, const Eigen::Vector3d& target_model,
+            const Eigen::Vector3d& up_model, double roll_rad = 0.0);
 
-// Outdoor: a 120 degree arc 63-69 m from the campus centre at 37-43 m altitude, aimed at points
-// 45-52 m away among the near buildings (looking down 25-55 degrees; no building closer than
-// 22 m), with unstabilized roll (up to +-9 degrees) and pitch wobble. Indoor: a walk along the corridor at eye height with head yaw, sway and small roll.
-std::vector<TrajectoryRow> campusFlight(int frames);
-std::vector<TrajectoryRow> corridorWalk(int frames);
-// By scene name ("campus", "corridor"); empty for another name.
-std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames);
+// Built-in flights at `fps` frames per second, smooth (sums of sinusoids whose phases come from
+// `seed`) and as a real vehicle moves at 30 fps:
+// - campus: an orbit 81.5-86.5 m from the campus centre at 36-42 m altitude, 3.8-7.5 m/s, looking
+//   down about 25 degrees toward the near buildings (nearest facade 30-60 m away), with an
+//   unstabilized roll of +-4.5 degrees and a pitch wobble of +-1.5 degrees; < 1 degree per frame.
+// - corridor: a walk along the corridor from x = 2 m at 0.7-1.3 m/s, eye height 1.55 m with
+//   step bob and sway, head yaw +-16 degrees, small pitch and roll; < 1 degree per frame. It
+//   reaches the corridor's end after kCorridorWalkMaxS seconds.
+constexpr double kCorridorWalkMaxS = 22.0;
+std::vector<TrajectoryRow> campusFlight(int frames, double fps = 30.0, std::uint64_t seed = 1);
+std::vector<TrajectoryRow> corridorWalk(int frames, double fps = 30.0, std::uint64_t seed = 1);
+// How many frames a built-in flight has room for at `fps` (0 for an unknown scene).
+int builtInFlightMaxFrames(const std::string& scene, double fps);
+// By scene name ("campus", "corridor"); empty for another name, fps <= 0 or too many frames.
+std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames, double fps = 30.0,
+                                         std::uint64_t seed = 1);
 
 // Reads gt.csv rows (header line optional; '#' comments and blank lines skipped; the rotation is
 // re-orthonormalized only if it is within 1e-6 of a rotation, otherwise it is an error). On
