@@ -124,13 +124,12 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
   const VlfSide sa = hash_lines_[qa].side, sb = hash_lines_[qb].side;
   const auto r = std::int32_t(config_.vote_radius_bins);
   const std::int32_t bins = conventionalBinsPerAxis(db_.hash);
-  std::size_t touched = 0, support = 0;
+  std::size_t touched = 0;
   for (std::uint32_t k = 0; k < query.lines.size(); ++k) {
     if (k == qa || k == qb) continue;
     for (const Eigen::Vector2d& p : {hash_lines_[k].top, hash_lines_[k].bottom}) {
       Fixed x = 0, y = 0;
       if (!toCanonical(H, p, &x, &y)) continue;
-      ++support;
       if (++stamp_ == 0) {
         for (std::uint32_t& s : stamps_) s = 0;
         stamp_ = 1;
@@ -151,11 +150,14 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
       }
     }
   }
-  const double threshold = std::max<double>(config_.min_votes, config_.min_vote_fraction * double(support));
+  // Seed 7.4.1: a fraction of the votes the database basis can get (its view's other end points);
+  // clutter in the query adds points that vote for nothing, so the query side is no measure.
   FixedVector<VoteCandidate, 32> best;
   const std::size_t limit = std::min<std::size_t>(config_.candidates_per_basis, best.capacity());
   for (std::size_t t = 0; t < touched; ++t) {
     const std::uint32_t basis = touched_[t];
+    const double expected = 2.0 * (double(db_.views[db_.bases[basis].view].line_count) - 2.0);
+    const double threshold = std::max<double>(config_.min_votes, config_.min_vote_fraction * expected);
     if (votes_[basis] >= threshold) {
       keepBest(&best, limit, VoteCandidate{votes_[basis], basis},
                [](const VoteCandidate& x, const VoteCandidate& y) { return x.votes > y.votes; });

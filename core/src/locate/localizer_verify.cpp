@@ -52,9 +52,12 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   h.view = view;
   if (!solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model_, &h.pose)) return;
   ++hypotheses_;
-  h.inliers = consistency(query, view, h.pose, &h.expected, true);
-  if (h.inliers < 3) return;
-  if (refit(query, &h.pose)) h.inliers = consistency(query, view, h.pose, &h.expected, false);
+  // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
+  // at the tight tolerance, which chance alignments rarely survive.
+  if (consistency(query, view, h.pose, config_.match_tolerance, &h.expected, true) < 3 || !refit(query, &h.pose)) return;
+  (void)consistency(query, view, h.pose, config_.refined_tolerance, &h.expected, true);
+  (void)refit(query, &h.pose);
+  h.inliers = consistency(query, view, h.pose, config_.refined_tolerance, &h.expected, false);
   h.valid = true;
   if (!best_.valid) {
     best_ = h;
@@ -71,7 +74,7 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
 }
 
 std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
-                                     std::uint32_t* expected, bool record) {
+                                     double tolerance, std::uint32_t* expected, bool record) {
   const DbView& v = db_.views[view];
   const std::size_t nq = query.lines.size();
   for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
@@ -93,7 +96,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
     if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
     ++*expected;
     std::int32_t found = -1;
-    double found_dx = config_.match_tolerance;
+    double found_dx = tolerance;
     for (std::size_t r = 0; r < nq; ++r) {
       const HashLine& ql = hash_lines_[r];
       if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
@@ -145,7 +148,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   result->view = best_.view;
   result->level_pose = best_.pose;
-  result->inliers = consistency(query, best_.view, best_.pose, &result->expected, true);
+  result->inliers = consistency(query, best_.view, best_.pose, config_.refined_tolerance, &result->expected, true);
   result->runner_up = runner_.valid ? runner_.inliers : 0;
   result->inlier_matches = Span<const LineMatch>(inliers_.data(), inlier_count_);
   if (result->inliers < config_.min_inliers) {

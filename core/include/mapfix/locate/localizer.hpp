@@ -42,8 +42,8 @@ struct LocalizerConfig {
   // Conventional voting.
   std::uint32_t max_query_bases = 48;
   std::uint32_t candidates_per_basis = 4;
-  double min_vote_fraction = 0.3;  // of the support points (the seed's 70 % is for clean facades)
-  std::uint32_t min_votes = 4;
+  double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
+  std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
   // Enhanced matching.
   double min_ncc = 0.8;
@@ -51,11 +51,12 @@ struct LocalizerConfig {
   std::uint32_t views_to_verify = 4;
   std::uint32_t ransac_iterations = 200;
   // Viewpoint consistency, in view units (perspective: normalized; panorama: radians).
-  double match_tolerance = 0.012;
+  double match_tolerance = 0.012;   // the two-line pose
+  double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
   double end_tolerance = 0.03;   // an end point is a control point only this close to its model corner
   double min_overlap = 0.5;      // vertical overlap / shorter line
   // Acceptance.
-  std::uint32_t min_inliers = 5;
+  std::uint32_t min_inliers = 4;
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
@@ -121,8 +122,8 @@ class Localizer {
   std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
   void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2], const std::uint32_t (&m)[2]);
-  std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, std::uint32_t* expected,
-                            bool record);
+  std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, double tolerance,
+                            std::uint32_t* expected, bool record);
   bool refit(const LocateQuery& query, LevelPose* pose);
   void finish(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);

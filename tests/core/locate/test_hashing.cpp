@@ -1,0 +1,148 @@
+#include <cmath>
+#include <random>
+
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/level_pose.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/rotation.hpp"
+#include "mapfix_test.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+HashLine line(double x, double top, double bottom, VlfSide side = VlfSide::kLeft) {
+  HashLine h;
+  h.top = Eigen::Vector2d(x, top);
+  h.bottom = Eigen::Vector2d(x, bottom);
+  h.side = side;
+  return h;
+}
+
+Eigen::Vector2d apply(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = H * Eigen::Vector3d(p.x(), p.y(), 1.0);
+  return q.head<2>() / q.z();
+}
+
+}  // namespace
+
+TEST_CASE("Q16.16 canonical coordinates round and saturate") {
+  CHECK(toFixed(0.5) == 32768);
+  CHECK(toFixed(-0.25) == -16384);
+  CHECK(toFixed(1.0 / 65536.0 * 0.6) == 1);
+  CHECK(toFixed(1e9) == 32767 * 65536);
+  CHECK(toFixed(-1e9) == -32767 * 65536);
+  CHECK(toFixed(std::nan("")) == 32767 * 65536);
+  CHECK(fromFixed(toFixed(1.25)) == doctest::Approx(1.25));
+}
+
+TEST_CASE("the basis maps onto the canonical square and the canonical coordinates are projective invariants") {
+  const HashLine a = line(-0.3, -0.2, 0.25), b = line(0.4, -0.15, 0.3), c = line(0.1, -0.1, 0.2);
+  Eigen::Matrix3d H;
+  REQUIRE(basisHomography(a, b, &H));
+  Fixed x = 0, y = 0;
+  REQUIRE(toCanonical(H, a.top, &x, &y));
+  CHECK(x == toFixed(-0.5));
+  CHECK(y == toFixed(0.5));
+  REQUIRE(toCanonical(H, b.bottom, &x, &y));
+  CHECK(x == toFixed(0.5));
+  CHECK(y == toFixed(-0.5));
+  Fixed cx = 0, cy = 0;
+  REQUIRE(toCanonical(H, c.top, &cx, &cy));
+  // Any other view of the same plane (a homography) gives the same canonical coordinates.
+  Eigen::Matrix3d G;
+  G << 1.1, 0.2, 0.05, -0.1, 0.9, 0.02, 0.3, -0.2, 1.0;
+  HashLine a2 = a, b2 = b;
+  a2.top = apply(G, a.top);
+  a2.bottom = apply(G, a.bottom);
+  b2.top = apply(G, b.top);
+  b2.bottom = apply(G, b.bottom);
+  Eigen::Matrix3d H2;
+  REQUIRE(basisHomography(a2, b2, &H2));
+  Fixed cx2 = 0, cy2 = 0;
+  REQUIRE(toCanonical(H2, apply(G, c.top), &cx2, &cy2));
+  CHECK(std::abs(cx2 - cx) <= 2);
+  CHECK(std::abs(cy2 - cy) <= 2);
+  // Three collinear basis points have no homography.
+  CHECK_FALSE(basisHomography(a, line(-0.3, 0.3, 0.6), &H));
+}
+
+TEST_CASE("conventional keys keep Left and Right apart and refuse points outside the table") {
+  HashConfig config;
+  const Fixed x = toFixed(0.1), y = toFixed(-0.3);
+  const std::int32_t ll = conventionalKey(config, VlfSide::kLeft, VlfSide::kLeft, VlfSide::kLeft, x, y);
+  const std::int32_t lr = conventionalKey(config, VlfSide::kLeft, VlfSide::kLeft, VlfSide::kRight, x, y);
+  const std::int32_t rl = conventionalKey(config, VlfSide::kRight, VlfSide::kLeft, VlfSide::kLeft, x, y);
+  CHECK(ll >= 0);
+  CHECK(ll != lr);
+  CHECK(ll != rl);
+  CHECK(std::uint32_t(std::max({ll, lr, rl})) < conventionalKeyCount(config));
+  CHECK(conventionalKey(config, VlfSide::kLeft, VlfSide::kLeft, VlfSide::kLeft, toFixed(2.5), y) == -1);
+  CHECK(conventionalKey(config, VlfSide::kLeft, VlfSide::kLeft, VlfSide::kLeft, x, toFixed(-2.01)) == -1);
+  // Bins are integer divisions: a point a hair inside a bin edge stays in that bin.
+  CHECK(conventionalBin(config, toFixed(-2.0)) == 0);
+  CHECK(conventionalBin(config, toFixed(-2.0) - 1) == -1);
+  CHECK(conventionalBin(config, toFixed(-1.95)) == 1);
+}
+
+TEST_CASE("enhanced series: a panorama turned by any yaw gives the same series, NCC ranks them") {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> az(0.0, kTwoPi), h(-0.6, -0.1);
+  std::vector<HashLine> lines;
+  for (int i = 0; i < 14; ++i) {
+    const double a = az(rng);
+    lines.push_back(line(a, h(rng), 0.4, i % 3 == 0 ? VlfSide::kRight : VlfSide::kLeft));
+  }
+  std::vector<HashLine> turned = lines;
+  for (HashLine& l : turned) {
+    l.top.x() = std::fmod(l.top.x() + 2.0, kTwoPi);
+    l.bottom.x() = l.top.x();
+  }
+  HashConfig config;
+  std::vector<std::uint8_t> a(2 * config.enhanced_bins), b(2 * config.enhanced_bins), c(2 * config.enhanced_bins);
+  enhancedSeries(config, Span<const HashLine>(lines), 4, a.data());
+  enhancedSeries(config, Span<const HashLine>(turned), 4, b.data());
+  enhancedSeries(config, Span<const HashLine>(lines), 9, c.data());
+  int total = 0;
+  for (std::uint8_t v : a) total += v;
+  CHECK(total == 13);  // every other line lies between the basis and its duplicate
+  CHECK(a == b);
+  CHECK(normalizedCrossCorrelation(a.data(), b.data(), a.size()) == doctest::Approx(1.0));
+  CHECK(normalizedCrossCorrelation(a.data(), c.data(), a.size()) < 0.8);
+  const std::vector<std::uint8_t> flat(a.size(), 3);
+  CHECK(normalizedCrossCorrelation(a.data(), flat.data(), a.size()) == 0.0);
+}
+
+TEST_CASE("level pose: two vertical lines give the exact 4-DoF pose of a tilted camera") {
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosY);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const RollPitchYaw ahrs{0.2 * u(rng), 0.3 * u(rng), 3.0 * u(rng)};
+    const Eigen::Matrix3d camera_R_model = cameraRModel(ahrs, UpAxis::kPosY);
+    const Eigen::Vector3d centre(u(rng), 1.5 + 0.3 * u(rng), u(rng));
+    const Pose truth(camera_R_model, -(camera_R_model * centre));
+    // The AHRS frame: roll and pitch right, yaw off by an unknown offset.
+    RollPitchYaw measured = ahrs;
+    measured.yaw_rad += 0.9;
+    const Eigen::Matrix3d camera_R_level = cameraRLevel(measured);
+    BearingPoint points[4];
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d base = truth.inverse().apply(Eigen::Vector3d((i ? 0.8 : -0.7) + 0.1 * u(rng), 0.2 * u(rng), 3.0 + u(rng)));
+      const Eigen::Vector3d ends[2] = {base + Eigen::Vector3d(0, 0.6, 0), base - Eigen::Vector3d(0, 0.5, 0)};
+      for (int e = 0; e < 2; ++e) {
+        points[2 * i + e].p_model = ends[e];
+        points[2 * i + e].ray_level = (camera_R_level.transpose() * truth.apply(ends[e])).normalized();
+      }
+    }
+    LevelPose pose;
+    REQUIRE(solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model, &pose));
+    const Pose got = pose.cameraTModel(level_R_model, camera_R_level);
+    CHECK(positionError(got, truth) < 1e-9);
+    CHECK(rotationErrorRad(got, truth) < 1e-9);
+    CHECK((pose.centreModel(level_R_model) - centre).norm() < 1e-9);
+  }
+  BearingPoint few[2];
+  LevelPose pose;
+  CHECK_FALSE(solveLevelPose(Span<const BearingPoint>(few, 2), level_R_model, &pose));
+}

@@ -1,0 +1,180 @@
+// The database file (refusals) and the localizer end to end on a synthetic block of buildings,
+// with query lines taken from the model at a pose no database view has.
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/query_builder.hpp"
+#include "mapfix/model/visible_lines.hpp"
+#include "mapfix_test.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+io::SceneData blockScene() {
+  io::SimMesh mesh;
+  mesh.addBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 8, 12), 0);
+  mesh.addBox(Eigen::Vector3d(14, 1, 0), Eigen::Vector3d(20, 6, 18), 0);
+  mesh.addBox(Eigen::Vector3d(24, -2, 0), Eigen::Vector3d(31, 9, 9), 0);
+  mesh.addBox(Eigen::Vector3d(4, -4, 0), Eigen::Vector3d(7, -1, 5), 0);
+  io::SceneBuilder builder;
+  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
+  io::LoadError error;
+  for (const std::vector<std::uint32_t>& loop : mesh.polygons) (void)builder.addPolygon(loop, "", {"block", 0}, &error);
+  io::SceneOptions options;
+  options.up = Eigen::Vector3d::UnitZ();
+  return builder.finish(options);
+}
+
+Intrinsics camera640() {
+  Intrinsics k;
+  k.fx = k.fy = 500;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+struct Fixture {
+  io::SceneData scene = blockScene();
+  io::LocateDbData data;
+  std::vector<std::uint8_t> bytes;
+  Fixture() {
+    io::LocateDbBuildOptions o;
+    o.up = UpAxis::kPosZ;
+    o.intrinsics = camera640();
+    std::string error;
+    REQUIRE(io::buildLocateDb(scene, o, &data, &error));
+    bytes = io::serializeLocateDb(data);
+  }
+};
+
+std::string refusal(std::vector<std::uint8_t> bytes) {
+  io::LoadedLocateDb db;
+  std::string error;
+  return io::bindLocateDbBytes(bytes, &db, &error) ? "accepted" : error;
+}
+
+}  // namespace
+
+TEST_CASE("the database file round-trips and refuses truncated, corrupted and other-version files") {
+  Fixture f;
+  CHECK(f.data.views.size() >= 4);
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  CHECK(db.db.views.size() == f.data.views.size());
+  CHECK(db.db.lines.size() == f.data.lines.size());
+  CHECK(db.db.entries.size() == f.data.entries.size());
+  CHECK(db.db.up == UpAxis::kPosZ);
+
+  std::vector<std::uint8_t> truncated(f.bytes.begin(), f.bytes.end() - 9);
+  CHECK(refusal(truncated).find("truncated") != std::string::npos);
+  CHECK(refusal(std::vector<std::uint8_t>(f.bytes.begin(), f.bytes.begin() + 100)).find("truncated") != std::string::npos);
+  std::vector<std::uint8_t> corrupted = f.bytes;
+  corrupted[corrupted.size() / 2] ^= 0x10;
+  CHECK(refusal(corrupted).find("checksum") != std::string::npos);
+  std::vector<std::uint8_t> other = f.bytes;
+  const std::uint32_t version = kLocateDbVersion + 1;
+  std::memcpy(other.data() + 8, &version, sizeof version);
+  CHECK(refusal(other).find("another version") != std::string::npos);
+  std::vector<std::uint8_t> magic = f.bytes;
+  magic[0] = 'X';
+  CHECK(refusal(magic).find("magic") != std::string::npos);
+  std::vector<std::uint8_t> trailing = f.bytes;
+  trailing.push_back(0);
+  CHECK(refusal(trailing).find("trailing") != std::string::npos);
+}
+
+TEST_CASE("a file whose checksum is right but whose indices point outside is refused") {
+  Fixture f;
+  f.data.bases[0].a = 60000;
+  CHECK(refusal(io::serializeLocateDb(f.data)).find("basis") != std::string::npos);
+  Fixture g;
+  g.data.entries[0] = std::uint32_t(g.data.bases.size());
+  CHECK(refusal(io::serializeLocateDb(g.data)).find("out of range") != std::string::npos);
+}
+
+TEST_CASE("tiles: names and the tiles around a position") {
+  CHECK(io::locateTilePath("campus", -1, 2) == "campus_n-1_e2.mfxdb");
+  const auto tiles = io::locateTilesAround(150.0, -10.0, 100.0, 60.0);
+  CHECK(tiles.size() == 6);  // north 90..210 m -> tiles 0, 1, 2; east -70..50 m -> tiles -1, 0
+}
+
+TEST_CASE("conventional localization of an unseen view of a block, with no allocation") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  const Intrinsics k = camera640();
+  const Camera camera(k);
+  // The view with the most lines, moved by half a metre and turned by 2 degrees (pitch, roll, yaw).
+  std::size_t best = 0;
+  for (std::size_t v = 0; v < db.db.views.size(); ++v) best = db.db.views[v].line_count > db.db.views[best].line_count ? v : best;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) m(r, c) = db.db.views[best].camera_T_model[r * 4 + c];
+  }
+  const Pose view = Pose::fromMatrix(m);
+  const Eigen::Vector3d centre = view.originOfInverse() + Eigen::Vector3d(0.3, -0.3, 0.3);
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  const Pose truth(turn * view.rotation, -(turn * view.rotation * centre));
+  VisibleLinesConfig vc;
+  vc.up_model = Eigen::Vector3d::UnitZ();
+  std::vector<unsigned char> memory(VisibleLines::arenaBytes(k, vc));
+  Arena arena(memory.data(), memory.size());
+  VisibleLines visible;
+  REQUIRE(ok(visible.init(camera, vc, &arena)));
+  FixedVector<VisibleSegment, 512> segments;
+  (void)visible.compute(f.scene.view(), truth, &segments);
+  const Eigen::Matrix3d camera_R_level = cameraRLevelHeadingFree(ahrsFromCameraRModel(truth.rotation, UpAxis::kPosZ));
+  std::vector<LineFeature> features;
+  for (const VisibleSegment& s : segments) {
+    if (s.direction != EdgeDirection::kVertical || s.side == LineSide::kNone) continue;
+    LineFeature lf;
+    const bool first_top = s.uv[0].y() < s.uv[1].y();
+    lf.p0 = s.uv[first_top ? 0 : 1];
+    lf.p1 = s.uv[first_top ? 1 : 0];
+    lf.kind = s.side == LineSide::kRight ? LineFeatureKind::kRightVertical : LineFeatureKind::kLeftVertical;
+    features.push_back(lf);
+  }
+  FixedVector<QueryLine, 256> lines;
+  REQUIRE(ok(addFrameLines(Span<const LineFeature>(features), camera, camera_R_level, 0, ViewKind::kPerspective, 10.0, &lines)));
+  REQUIRE(lines.size() >= 6);
+  const QueryFrame frames[1] = {QueryFrame{camera_R_level}};
+  LocateQuery query;
+  query.kind = ViewKind::kPerspective;
+  query.lines = lines.span();
+  query.frames = Span<const QueryFrame>(frames, 1);
+  query.camera = camera;
+  LocalizerConfig config;
+  std::vector<unsigned char> locate_memory(Localizer::arenaBytes(config, db.db));
+  Arena locate_arena(locate_memory.data(), locate_memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, db.db, &locate_arena)));
+  LocateResult result;
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    const Status s = localizer.locate(query, LocateMethod::kConventional, &result);
+    allocations = scope.count();
+    REQUIRE(ok(s));
+  }
+  CHECK(allocations == 0);
+  INFO("reason: " << std::string(result.reason) << ", inliers " << result.inliers << "/" << result.expected << ", runner-up " << result.runner_up << ", hypotheses " << result.hypotheses << ", query lines " << lines.size());
+  REQUIRE(ok(result.status));
+  // Not exact: some query end points are where the image border or an occluder cuts a line, not the
+  // model corner (measured 1.5 cm, 0.02 deg at about 30 m).
+  CHECK(positionError(result.camera_T_model, truth) < 0.05);
+  CHECK(rotationErrorRad(result.camera_T_model, truth) < 0.0017);
+  CHECK(result.inliers >= 5);
+  CHECK(result.covariance.diagonal().minCoeff() > 0);
+}
