@@ -1,28 +1,30 @@
-// mapfix-bench-visible-lines: median time of VisibleLines::compute() (depth buffer of the faces,
-// 3D clipping, hidden-line sampling) for
+// mapfix-bench-visible-lines: time of VisibleLines::compute() (depth buffer of the faces, 3D
+// clipping, hidden-line sampling) for
 //   1. Castle-simu (chateau.cao + parts + placed cube.cao) at the 40 ground-truth poses, 640x480;
 //   2. a generated city block grid of 100,000 triangles (400 buildings, tessellated walls and
-//      roofs as TIN exports have them), seen obliquely from 60 m with the whole grid in view.
-// Targets (issue 3): <= 0.5 ms and <= 5 ms. One thread; each figure at depth-buffer scales
-// 0.25, 0.5 (the default) and 1.
+//      roofs as TIN exports have them), seen obliquely from 60 m with the whole grid in view,
+//      with the default configuration, with the vertex cache, and with the cache plus back-face
+//      culling (the city is closed, so culling changes no output: the bench checks that).
+// Targets (issue 3): <= 0.5 ms and <= 5 ms. One thread; thread CPU time per call (the machine is
+// shared: wall time also counts other processes' turns), at depth-buffer scales 0.25, 0.5, 1.
+//
+//   mapfix-bench-visible-lines [--runs N] [--scale S] [--dump FILE] [--json FILE]
+#include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-
+#include "mapfix/bench/report.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/obj.hpp"
 #include "mapfix/model/visible_lines.hpp"
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 mapfix::Intrinsics vga(double f) {
   mapfix::Intrinsics k;
@@ -34,34 +36,63 @@ mapfix::Intrinsics vga(double f) {
   return k;
 }
 
-struct Result {
-  double median_ms = 0;
-  std::size_t segments = 0;
+using Segments = std::vector<mapfix::VisibleSegment>;
+
+struct Timing {
+  std::vector<double> cpu_ms;   // per compute() call
+  std::vector<Segments> first;  // the segments of the first pass, per pose
 };
 
-// Median over `runs` passes over all poses, per compute() call.
-Result timeCompute(const mapfix::io::SceneData& scene, const std::vector<mapfix::Pose>& poses,
-                   const mapfix::Intrinsics& k, mapfix::VisibleLinesConfig config, int runs) {
+// Thread CPU time of `runs` passes over all poses, one sample per compute() call.
+Timing timeCompute(const mapfix::io::SceneData& scene, const std::vector<mapfix::Pose>& poses,
+                   const mapfix::Intrinsics& k, const mapfix::VisibleLinesConfig& config, int runs) {
   std::vector<unsigned char> memory(mapfix::VisibleLines::arenaBytes(k, config));
   mapfix::Arena arena(memory.data(), memory.size());
   mapfix::VisibleLines lines;
-  if (!mapfix::ok(lines.init(mapfix::Camera(k), config, &arena))) return {};
+  Timing t;
+  if (!mapfix::ok(lines.init(mapfix::Camera(k), config, &arena))) return t;
   static mapfix::FixedVector<mapfix::VisibleSegment, 65536> out;
-  std::vector<double> ms;
-  std::size_t segments = 0;
   const mapfix::SceneView view = scene.view();
   for (int r = 0; r < runs; ++r) {
     for (const mapfix::Pose& pose : poses) {
-      const auto t0 = Clock::now();
+      const double c0 = mapfix::bench::threadMs();
       const mapfix::Status s = lines.compute(view, pose, &out);
-      const auto t1 = Clock::now();
+      t.cpu_ms.push_back(mapfix::bench::threadMs() - c0);
       if (!mapfix::ok(s)) std::fprintf(stderr, "compute: %s\n", mapfix::statusString(s));
-      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      segments += out.size();
+      if (r == 0) t.first.emplace_back(out.begin(), out.end());
     }
   }
-  std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
-  return {ms[ms.size() / 2], segments / (std::size_t(runs) * poses.size())};
+  return t;
+}
+
+bool sameSegments(const std::vector<Segments>& a, const std::vector<Segments>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t p = 0; p < a.size(); ++p) {
+    if (a[p].size() != b[p].size()) return false;
+    for (std::size_t i = 0; i < a[p].size(); ++i) {
+      const mapfix::VisibleSegment &x = a[p][i], &y = b[p][i];
+      if (x.edge != y.edge || x.uv[0] != y.uv[0] || x.uv[1] != y.uv[1]) return false;
+    }
+  }
+  return true;
+}
+
+std::size_t segmentsPerPose(const std::vector<Segments>& s) {
+  std::size_t n = 0;
+  for (const Segments& p : s) n += p.size();
+  return s.empty() ? 0 : n / s.size();
+}
+
+void dumpSegments(const std::vector<Segments>& s, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    for (const mapfix::VisibleSegment& seg : s[p]) {
+      std::fprintf(f, "%zu %u %.4f %.4f %.4f %.4f\n", p, seg.edge, seg.uv[0].x(), seg.uv[0].y(),
+                   seg.uv[1].x(), seg.uv[1].y());
+    }
+  }
+  std::fclose(f);
 }
 
 bool loadCastle(mapfix::io::SceneData* scene, std::vector<mapfix::Pose>* poses) {
@@ -71,7 +102,8 @@ bool loadCastle(mapfix::io::SceneData* scene, std::vector<mapfix::Pose>* poses) 
   mapfix::io::ModelLoadOptions options;
   options.scene.up = mapfix::upVector(mapfix::UpAxis::kPosY);
   mapfix::io::LoadError error;
-  if (!mapfix::io::loadModel({{dir + "Models/chateau.cao"}, {dir + "Models/cube.cao", cube}}, options, scene, &error)) {
+  if (!mapfix::io::loadModel({{dir + "Models/chateau.cao"}, {dir + "Models/cube.cao", cube}}, options, scene,
+                             &error)) {
     std::fprintf(stderr, "%s\n", error.toString().c_str());
     return false;
   }
@@ -88,11 +120,12 @@ bool loadCastle(mapfix::io::SceneData* scene, std::vector<mapfix::Pose>* poses) 
 }
 
 // One building: a box on the ground whose walls and roof are n x n grids of triangle pairs.
-void building(std::ostringstream& obj, int* base, const Eigen::Vector3d& lo, const Eigen::Vector3d& size, int n) {
+void building(std::ostringstream& obj, int* base, const Eigen::Vector3d& lo, const Eigen::Vector3d& size,
+              int n) {
   const Eigen::Vector3d x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
   // Origin and two edge vectors per face, u x v outward.
-  const Eigen::Vector3d faces[5][3] = {{lo, x, z},     {lo + x, y, z}, {lo + x + y, -x, z},
-                                       {lo + y, -y, z}, {lo + z, x, y}};
+  const Eigen::Vector3d faces[5][3] = {
+      {lo, x, z}, {lo + x, y, z}, {lo + x + y, -x, z}, {lo + y, -y, z}, {lo + z, x, y}};
   for (const auto& f : faces) {
     for (int j = 0; j <= n; ++j) {
       for (int i = 0; i <= n; ++i) {
@@ -146,32 +179,113 @@ mapfix::Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   return mapfix::Pose(rot, -rot * eye);
 }
 
+struct Options {
+  int runs = 10;          // passes over the city's poses (Castle-simu: 2.5 times as many)
+  double only_scale = 0;  // only this depth scale (profiling)
+  std::string dump_path;  // the city's segments at depth scale 0.5, default configuration
+};
+
+bool parseArgs(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) {
+      o->runs = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--scale" && i + 1 < argc) {
+      o->only_scale = std::atof(argv[++i]);
+    } else if (a == "--dump" && i + 1 < argc) {
+      o->dump_path = argv[++i];
+    } else {
+      std::fprintf(stderr,
+                   "usage: mapfix-bench-visible-lines [--runs N] [--scale S] [--dump FILE] [--json FILE]\n");
+      return false;
+    }
+  }
+  return true;
+}
+
+struct Scenes {
+  mapfix::io::SceneData castle, city;
+  std::vector<mapfix::Pose> castle_poses, city_poses;
+};
+
+void addTiming(mapfix::bench::Report* report, const std::string& name, const std::string& group,
+               const std::string& method, const Timing& t, double target_ms) {
+  mapfix::bench::Result& r = report->add(name, group, method, "ms", mapfix::bench::summarize(t.cpu_ms));
+  if (target_ms > 0) r.target("median", "<=", target_ms);
+  const mapfix::bench::Stats st = mapfix::bench::summarize(t.cpu_ms);
+  std::printf("%-46s %-34s median %7.3f ms  p99 %7.3f ms  (%zu segments per pose)\n", group.c_str(),
+              method.c_str(), st.median, st.p99, segmentsPerPose(t.first));
+}
+
+// One depth scale: Castle-simu, then the city in its three configurations (interleaved per
+// scale, so load drifts hit all alike). false when an optimisation changed the city's output.
+bool benchScale(const Scenes& s, double scale, const Options& o, mapfix::bench::Report* report) {
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%.2f", scale);
+  const std::string method = std::string("depth scale ") + tag;
+  mapfix::VisibleLinesConfig config;
+  config.depth_scale = scale;
+  config.up_model = mapfix::upVector(mapfix::UpAxis::kPosY);
+  const Timing castle = timeCompute(s.castle, s.castle_poses, vga(700), config, (o.runs * 5 + 1) / 2);
+  addTiming(report, std::string("castle/") + tag, "visible lines, Castle-simu 640x480", method, castle,
+            scale == 0.5 ? 0.5 : 0.0);
+  config.up_model = Eigen::Vector3d::UnitZ();
+  const Timing plain = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
+  config.max_cached_vertices = s.city.vertices.size();
+  const Timing cached = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
+  config.cull_back_faces = true;
+  const Timing culled = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
+  const std::string group = "visible lines, 100k-triangle city 640x480";
+  addTiming(report, std::string("city/") + tag, group, method + ", default", plain, 0.0);
+  addTiming(report, std::string("city_cache/") + tag, group, method + ", vertex cache", cached, 0.0);
+  addTiming(report, std::string("city_cache_cull/") + tag, group,
+            method + ", vertex cache + back-face culling", culled, scale == 0.5 ? 5.0 : 0.0);
+  if (scale == 0.5 && !o.dump_path.empty()) dumpSegments(plain.first, o.dump_path);
+  const bool same = sameSegments(plain.first, cached.first) && sameSegments(plain.first, culled.first);
+  if (!same) std::printf("ERROR: the vertex cache or back-face culling changed the city's segments\n");
+  return same;
+}
+
 }  // namespace
 
-int main() {
-  mapfix::io::SceneData castle;
-  std::vector<mapfix::Pose> castle_poses;
-  if (!loadCastle(&castle, &castle_poses)) return 1;
-  mapfix::io::SceneData city;
-  if (!makeCity(&city)) return 1;
-  std::printf("Castle-simu: %zu triangles, %zu model edges; city: %zu triangles, %zu faces, %zu model edges\n",
-              castle.triangles.size(), castle.edges.size(), city.triangles.size(), city.faces.size(),
-              city.edges.size());
+int main(int argc, char** argv) {
+  mapfix::bench::Report report("visible_lines", argc, argv);
+  std::string json;
+  mapfix::bench::takeJsonFlag(&argc, argv, &json);
+  Options options;
+  if (!parseArgs(argc, argv, &options)) return 2;
+  Scenes s;
+  if (!loadCastle(&s.castle, &s.castle_poses) || !makeCity(&s.city)) return 1;
+  std::printf("%s\n", mapfix::bench::describe(report.machine()).c_str());
+  std::printf(
+      "Castle-simu: %zu triangles, %zu model edges; city: %zu triangles, %zu vertices, %zu faces, %zu "
+      "edges\n",
+      s.castle.triangles.size(), s.castle.edges.size(), s.city.triangles.size(), s.city.vertices.size(),
+      s.city.faces.size(), s.city.edges.size());
   // Oblique views from 60 m outside the grid's corner, several headings across it.
-  std::vector<mapfix::Pose> city_poses;
   for (int i = 0; i < 5; ++i) {
-    city_poses.push_back(lookAt(Eigen::Vector3d(-60, -60 + 20 * i, 60), Eigen::Vector3d(150 + 30 * i, 150, 0)));
+    s.city_poses.push_back(
+        lookAt(Eigen::Vector3d(-60, -60 + 20 * i, 60), Eigen::Vector3d(150 + 30 * i, 150, 0)));
   }
+  bool same = true;
   for (double scale : {0.25, 0.5, 1.0}) {
-    mapfix::VisibleLinesConfig config;
-    config.depth_scale = scale;
-    config.up_model = mapfix::upVector(mapfix::UpAxis::kPosY);
-    const Result c = timeCompute(castle, castle_poses, vga(700), config, 25);
-    config.up_model = Eigen::Vector3d::UnitZ();
-    const Result b = timeCompute(city, city_poses, vga(500), config, 10);
-    std::printf("depth scale %.2f: Castle-simu 640x480 median %.3f ms (%zu segments; target 0.5 ms), "
-                "100k-triangle city median %.3f ms (%zu segments; target 5 ms)\n",
-                scale, c.median_ms, c.segments, b.median_ms, b.segments);
+    if (options.only_scale <= 0 || scale == options.only_scale)
+      same = benchScale(s, scale, options, &report) && same;
   }
-  return 0;
+  report.note("thread CPU time per compute() call; Castle-simu 40 poses x " +
+              std::to_string((options.runs * 5 + 1) / 2) + ", city 5 poses x " +
+              std::to_string(options.runs) + "; targets 0.5 ms and 5 ms (issue 3)");
+  report.note(same
+                  ? "vertex cache and back-face culling: city segments identical to the default configuration"
+                  : "ERROR: vertex cache or back-face culling changed the city segments");
+  report
+      .addValue("city/identical_output", "visible lines, 100k-triangle city 640x480",
+                "cache + culling output identical to default (1 = yes)", "count", same ? 1.0 : 0.0)
+      .target("value", ">=", 1.0);
+  std::string error;
+  if (!json.empty() && !report.write(json, &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 1;
+  }
+  return same ? 0 : 1;
 }

@@ -24,7 +24,8 @@ double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x()
 std::size_t VisibleLines::arenaBytes(const Intrinsics& k, const VisibleLinesConfig& config) {
   const std::size_t n = std::size_t(bufferSize(k.width, config.depth_scale)) *
                         std::size_t(bufferSize(k.height, config.depth_scale));
-  return n * (sizeof(float) + sizeof(std::uint32_t)) + 2 * alignof(std::max_align_t);
+  return n * (sizeof(float) + sizeof(std::uint32_t)) + config.max_cached_vertices * sizeof(CachedVertex) +
+         3 * alignof(std::max_align_t);
 }
 
 Status VisibleLines::init(const Camera& camera, const VisibleLinesConfig& config, Arena* arena) {
@@ -40,6 +41,8 @@ Status VisibleLines::init(const Camera& camera, const VisibleLinesConfig& config
   Span<float> depth = arena->allocate<float>(n);
   Span<std::uint32_t> ids = arena->allocate<std::uint32_t>(n);
   if (depth.size() != n || ids.size() != n) return Status::kCapacityExceeded;
+  vertex_cache_ = arena->allocate<CachedVertex>(config.max_cached_vertices);
+  if (vertex_cache_.size() != config.max_cached_vertices) return Status::kCapacityExceeded;
   const Status s = depth_.bind(bw, bh, depth, ids);
   if (!ok(s)) return s;
   // Buffer pixel = scale * (image pixel + 0.5) - 0.5, so pixel edges map onto pixel edges.
@@ -55,18 +58,59 @@ Status VisibleLines::init(const Camera& camera, const VisibleLinesConfig& config
   return Status::kOk;
 }
 
+bool VisibleLines::frontFace(const SceneView& scene, const Triangle& t,
+                             const Eigen::Vector3d& centre_model) const {
+  if (!config_.cull_back_faces || t.face >= scene.faces.size()) return true;
+  const Face& f = scene.faces[t.face];
+  return f.normal.dot(centre_model) > f.offset;
+}
+
+// Triangles crossing the near plane are clipped; those wholly outside one side of the frustum
+// need not be. (Wholly in front of the near plane, the depth buffer's bounding-box test rejects
+// them more cheaply.)
+bool VisibleLines::outsideFrustum(const Eigen::Vector3d p[3]) const {
+  for (const ClipPlane& c : planes_) {
+    if (c.n.dot(p[0]) + c.d < 0 && c.n.dot(p[1]) + c.d < 0 && c.n.dot(p[2]) + c.d < 0) return true;
+  }
+  return false;
+}
+
 void VisibleLines::renderFaces(const SceneView& scene, const Pose& camera_T_model) {
   depth_.clear();
+  if (!vertex_cache_.empty() && scene.vertices.size() <= vertex_cache_.size()) {
+    renderCached(scene, camera_T_model);
+    return;
+  }
+  const double near_m = config_.near_m;
+  // The camera centre in the model frame: a face is a back face when it is on its inner side.
+  const Eigen::Vector3d centre_model = -(camera_T_model.rotation.transpose() * camera_T_model.translation);
   for (const Triangle& t : scene.triangles) {
+    if (!frontFace(scene, t, centre_model)) continue;
     Eigen::Vector3d p[3];
     for (int i = 0; i < 3; ++i) p[i] = camera_T_model.apply(scene.vertices[t.v[i]]);
-    // Cheap rejection of triangles wholly outside one side of the frustum.
-    bool outside = false;
-    for (int j = 0; j < 5 && !outside; ++j) {
-      const ClipPlane& c = planes_[j];
-      outside = c.n.dot(p[0]) + c.d < 0 && c.n.dot(p[1]) + c.d < 0 && c.n.dot(p[2]) + c.d < 0;
+    const bool in_front = p[0].z() >= near_m && p[1].z() >= near_m && p[2].z() >= near_m;
+    if (in_front || !outsideFrustum(p)) depth_.drawTriangle(p, t.face, buffer_projection_, near_m);
+  }
+}
+
+// The same with each vertex transformed and projected once.
+void VisibleLines::renderCached(const SceneView& scene, const Pose& camera_T_model) {
+  const double near_m = config_.near_m;
+  for (std::size_t i = 0; i < scene.vertices.size(); ++i) {
+    CachedVertex& c = vertex_cache_[i];
+    c.p_camera = camera_T_model.apply(scene.vertices[i]);
+    if (c.p_camera.z() >= near_m) c.screen = DepthBuffer::screenVertex(c.p_camera, buffer_projection_);
+  }
+  const Eigen::Vector3d centre_model = -(camera_T_model.rotation.transpose() * camera_T_model.translation);
+  for (const Triangle& t : scene.triangles) {
+    if (!frontFace(scene, t, centre_model)) continue;
+    const CachedVertex &a = vertex_cache_[t.v[0]], &b = vertex_cache_[t.v[1]], &c = vertex_cache_[t.v[2]];
+    if (a.p_camera.z() >= near_m && b.p_camera.z() >= near_m && c.p_camera.z() >= near_m) {
+      depth_.fillTriangle(a.screen, b.screen, c.screen, t.face);
+      continue;
     }
-    if (!outside) depth_.drawTriangle(p, t.face, buffer_projection_, config_.near_m);
+    const Eigen::Vector3d p[3] = {a.p_camera, b.p_camera, c.p_camera};
+    if (!outsideFrustum(p)) depth_.drawTriangle(p, t.face, buffer_projection_, near_m);
   }
 }
 
@@ -177,7 +221,8 @@ Status VisibleLines::emitPiece(const EdgeInCamera& e, double sa, double sb, Line
   return out->append(seg);
 }
 
-Status VisibleLines::compute(const SceneView& scene, const Pose& camera_T_model, IVector<VisibleSegment>* out) {
+Status VisibleLines::compute(const SceneView& scene, const Pose& camera_T_model,
+                             IVector<VisibleSegment>* out) {
   if (out == nullptr) return Status::kInvalidArgument;
   out->clear();
   if (!initialized_) return Status::kInvalidArgument;
@@ -185,7 +230,8 @@ Status VisibleLines::compute(const SceneView& scene, const Pose& camera_T_model,
   renderFaces(scene, camera_T_model);
   for (std::uint32_t i = 0; i < scene.edges.size(); ++i) {
     const ModelEdge& edge = scene.edges[i];
-    EdgeInCamera e{&edge, i, camera_T_model.apply(edge.p_model[0]), camera_T_model.apply(edge.p_model[1]), 0, 1};
+    EdgeInCamera e{&edge, i, camera_T_model.apply(edge.p_model[0]), camera_T_model.apply(edge.p_model[1]),
+                   0,     1};
     if (!clipToFrustum(&e) || !facesAllowEdge(edge, camera_T_model, e.a)) continue;
     const Status s = traceEdge(e, imageSide(e, camera_T_model), out);
     if (!ok(s)) return s;

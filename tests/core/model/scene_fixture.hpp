@@ -2,12 +2,14 @@
 // Hand-built scenes for the core model tests (core tests cannot use the apps/io loaders): boxes
 // and quads from outward counter-clockwise loops, with the line model derived the simple way
 // (quadratic edge matching, fine for a handful of faces).
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <vector>
 
 #include "mapfix/model/line_model.hpp"
 #include "mapfix/model/scene.hpp"
+#include "mapfix/model/visible_lines.hpp"
+#include "mapfix_test.hpp"
 
 namespace mapfix::test {
 
@@ -45,7 +47,8 @@ struct TestScene {
   void box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     std::uint32_t v[8];
     for (int i = 0; i < 8; ++i) {
-      v[i] = vertex(Eigen::Vector3d((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()));
+      v[i] = vertex(
+          Eigen::Vector3d((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()));
     }
     quad(v[0], v[2], v[3], v[1]);  // z = lo
     quad(v[4], v[5], v[7], v[6]);  // z = hi
@@ -101,6 +104,33 @@ struct TestScene {
     }
     LineClassConfig config;
     for (ModelEdge& e : edges) classifyEdge(&e, up, config);
+  }
+};
+
+// The 640x480 camera of the visible-line tests (f = 500 px, principal point at the centre).
+inline Camera vgaCamera() {
+  Intrinsics k;
+  k.fx = k.fy = 500;
+  k.cx = 320;
+  k.cy = 240;
+  k.width = 640;
+  k.height = 480;
+  return Camera(k);
+}
+
+// A VisibleLines on vgaCamera() with its own arena memory and output.
+template <std::size_t kCapacity>
+struct LinesFixture {
+  std::vector<unsigned char> memory;
+  Arena arena;
+  VisibleLines lines;
+  FixedVector<VisibleSegment, kCapacity> out;
+
+  LinesFixture(VisibleLinesConfig config, const Eigen::Vector3d& up) {
+    config.up_model = up;
+    memory.resize(VisibleLines::arenaBytes(vgaCamera().intrinsics(), config));
+    arena = Arena(memory.data(), memory.size());
+    REQUIRE(lines.init(vgaCamera(), config, &arena) == Status::kOk);
   }
 };
 

@@ -67,3 +67,58 @@ TEST_CASE("depth buffer: a triangle through the camera plane is cut at the near 
   c.buffer.drawTriangle(behind, 4, kProjection, 0.1);
   for (std::uint32_t id : c.ids) CHECK(id == mapfix::kNoFace);
 }
+
+namespace {
+
+// Whether a pixel centre is inside the screen triangle, by the three edge functions; `margin`
+// says how close to an edge counts as "on it" (those pixels may go either way).
+int insideReference(const Eigen::Vector2d t[3], double x, double y, double margin) {
+  const double area = (t[1] - t[0]).x() * (t[2] - t[0]).y() - (t[1] - t[0]).y() * (t[2] - t[0]).x();
+  const double sign = area > 0 ? 1.0 : -1.0;
+  double min_e = 1e300;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector2d e = t[(i + 1) % 3] - t[i];
+    const double value = sign * (e.x() * (y - t[i].y()) - e.y() * (x - t[i].x())) / e.norm();
+    min_e = std::min(min_e, value);
+  }
+  return min_e > margin ? 1 : (min_e < -margin ? 0 : -1);
+}
+
+}  // namespace
+
+TEST_CASE("depth buffer: small and large triangles cover exactly the pixel centres inside them") {
+  // Screen triangles of every size, from sub-pixel ones (the pixel-by-pixel path) to ones larger
+  // than the buffer (the scanline path), against the edge functions at each pixel centre.
+  std::uint32_t seed = 4242;
+  auto uniform = [&seed](double lo, double hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * double(seed >> 8) / double(1u << 24);
+  };
+  int small = 0, large = 0, mismatches = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Buffer b;
+    const double size = trial % 2 == 0 ? uniform(0.3, 2.5) : uniform(2.5, 90.0);
+    const Eigen::Vector2d centre(uniform(-5, 69), uniform(-5, 53));
+    Eigen::Vector2d t[3];
+    Eigen::Vector3d p[3];
+    for (int i = 0; i < 3; ++i) {
+      t[i] = centre + size * Eigen::Vector2d(uniform(-1, 1), uniform(-1, 1));
+      const double z = 2.0 + i;  // screen = 50 * X / z + (31.5, 23.5)
+      p[i] = Eigen::Vector3d((t[i].x() - 31.5) * z / 50, (t[i].y() - 23.5) * z / 50, z);
+    }
+    b.buffer.drawTriangle(p, 9, kProjection, 0.01);
+    int covered = 0;
+    for (int y = 0; y < 48; ++y) {
+      for (int x = 0; x < 64; ++x) {
+        const int expected = insideReference(t, x, y, 1e-7);
+        const bool got = b.buffer.face(x, y) == 9;
+        covered += got ? 1 : 0;
+        if (expected >= 0 && got != (expected == 1)) ++mismatches;
+      }
+    }
+    (size < 2.5 ? small : large) += covered > 0 ? 1 : 0;
+  }
+  CHECK(mismatches == 0);
+  CHECK(small > 50);  // both paths were exercised with triangles that cover something
+  CHECK(large > 150);
+}

@@ -13,29 +13,10 @@ using Vec3 = Eigen::Vector3d;
 
 const Vec3 kUp(0, -1, 0);  // camera y points down; the tests' model frame is the camera frame
 
-mapfix::Camera testCamera() {
-  mapfix::Intrinsics k;
-  k.fx = k.fy = 500;
-  k.cx = 320;
-  k.cy = 240;
-  k.width = 640;
-  k.height = 480;
-  return mapfix::Camera(k);
-}
+mapfix::Camera testCamera() { return mapfix::test::vgaCamera(); }
 
-// A VisibleLines with its own arena memory.
-struct Fixture {
-  std::vector<unsigned char> memory;
-  mapfix::Arena arena;
-  mapfix::VisibleLines lines;
-  mapfix::FixedVector<VisibleSegment, 256> out;
-
-  explicit Fixture(mapfix::VisibleLinesConfig config = {}) {
-    config.up_model = kUp;
-    memory.resize(mapfix::VisibleLines::arenaBytes(testCamera().intrinsics(), config));
-    arena = mapfix::Arena(memory.data(), memory.size());
-    REQUIRE(lines.init(testCamera(), config, &arena) == mapfix::Status::kOk);
-  }
+struct Fixture : mapfix::test::LinesFixture<256> {
+  explicit Fixture(mapfix::VisibleLinesConfig config = {}) : LinesFixture(config, kUp) {}
   void run(const mapfix::test::TestScene& scene, const mapfix::Pose& pose = mapfix::Pose::identity()) {
     REQUIRE(lines.compute(scene.view(), pose, &out) == mapfix::Status::kOk);
   }

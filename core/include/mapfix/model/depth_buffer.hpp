@@ -4,10 +4,9 @@
 // value at a pixel is a plane evaluation, and 0 stands for "nothing here" (infinitely far).
 // Triangles are clipped against the near plane in 3D before they are projected: nothing behind
 // the camera is ever projected (seed 5.6.2).
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 #include "mapfix/base/span.hpp"
 #include "mapfix/base/status.hpp"
@@ -24,6 +23,10 @@ struct BufferProjection {
 
 class DepthBuffer {
  public:
+  struct ScreenVertex {
+    double x, y, w;  // buffer pixel coordinates and 1/z
+  };
+
   // Binds the buffer to width x height pixels of storage (each span at least that long).
   [[nodiscard]] Status bind(int width, int height, Span<float> inverse_depth, Span<std::uint32_t> face_ids);
   void clear();
@@ -32,17 +35,22 @@ class DepthBuffer {
   void drawTriangle(const Eigen::Vector3d p_camera[3], std::uint32_t face, const BufferProjection& projection,
                     double near_m);
 
+  // Screen position and 1/z of a camera-frame point in front of the camera (z > 0).
+  static ScreenVertex screenVertex(const Eigen::Vector3d& p_camera, const BufferProjection& projection);
+  // A triangle already projected (all three vertices in front of the near plane).
+  void fillTriangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, std::uint32_t face);
+
   int width() const { return width_; }
   int height() const { return height_; }
   float inverseDepth(int x, int y) const { return inverse_depth_[index(x, y)]; }
   std::uint32_t face(int x, int y) const { return face_ids_[index(x, y)]; }
 
  private:
-  struct ScreenVertex {
-    double x, y, w;  // buffer pixel coordinates and 1/z
-  };
+  // Triangles whose bounding box holds at most this many pixel centres are filled pixel by pixel.
+  static constexpr int kSmallBoxPixels = 24;
   std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width_) + std::size_t(x); }
-  void fillTriangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, std::uint32_t face);
+  void fillSmall(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double sign,
+                 int x_begin, int x_end, int y_begin, int y_end, const double plane[3], std::uint32_t face);
   void fillRow(int y, int x_begin, int x_end, const double plane[3], std::uint32_t face);
 
   int width_ = 0;

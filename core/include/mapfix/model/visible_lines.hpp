@@ -8,10 +8,9 @@
 // emit each visible run. Output end points are projected with the lens distortion; their 3D
 // points are the exact points of the model edge (never back-projected). All memory comes from
 // an arena at init(); compute() never allocates.
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 #include "mapfix/base/arena.hpp"
 #include "mapfix/base/fixed_vector.hpp"
@@ -24,8 +23,8 @@
 namespace mapfix {
 
 struct VisibleLinesConfig {
-  double depth_scale = 0.5;   // depth-buffer resolution as a fraction of the image's (0, 1]
-  double near_m = 0.01;       // near clipping plane
+  double depth_scale = 0.5;    // depth-buffer resolution as a fraction of the image's (0, 1]
+  double near_m = 0.01;        // near clipping plane
   double min_length_px = 3.0;  // shorter visible pieces are dropped
   // A sample is hidden only when the buffer is nearer than the edge by more than this fraction
   // of 1/z; faces adjacent to the edge never hide it (see testSample in the source).
@@ -33,6 +32,15 @@ struct VisibleLinesConfig {
   // Open models (ViSP's .cao often omit the faces nobody sees): an edge whose faces all turn
   // their back to the camera is hidden, as ViSP's tracker does. Free segments are unaffected.
   bool require_front_face = true;
+  // Closed models (every face's outward normal known): faces that turn their back to the camera
+  // are left out of the depth buffer. In a closed surface a back face is always behind a front
+  // face, so nothing changes but the time (half the triangles of a building are back faces).
+  // Leave it off for open models: a back face seen from behind there may hide what is behind it.
+  bool cull_back_faces = false;
+  // Vertices transformed and projected once per compute() instead of once per triangle (a mesh
+  // vertex is shared by about six triangles): arena room for this many; scenes with more
+  // vertices take the per-triangle path. 0: no cache.
+  std::size_t max_cached_vertices = 0;
   // The model's up axis: orients Top/Bottom of horizontal lines in the image.
   Eigen::Vector3d up_model = Eigen::Vector3d::UnitZ();
 };
@@ -53,7 +61,8 @@ class VisibleLines {
   [[nodiscard]] Status init(const Camera& camera, const VisibleLinesConfig& config, Arena* arena);
 
   // Clears `out` and fills it; kCapacityExceeded when it filled up (what fits is kept).
-  [[nodiscard]] Status compute(const SceneView& scene, const Pose& camera_T_model, IVector<VisibleSegment>* out);
+  [[nodiscard]] Status compute(const SceneView& scene, const Pose& camera_T_model,
+                               IVector<VisibleSegment>* out);
 
   // The depth buffer of the last compute(), for drawing and tests.
   const DepthBuffer& depthBuffer() const { return depth_; }
@@ -71,12 +80,21 @@ class VisibleLines {
     double t0, t1;         // the part inside the frustum
   };
 
+  struct CachedVertex {
+    Eigen::Vector3d p_camera;
+    DepthBuffer::ScreenVertex screen;  // valid when p_camera.z() >= near_m
+  };
+
   void renderFaces(const SceneView& scene, const Pose& camera_T_model);
+  void renderCached(const SceneView& scene, const Pose& camera_T_model);
+  bool frontFace(const SceneView& scene, const Triangle& t, const Eigen::Vector3d& centre_model) const;
+  bool outsideFrustum(const Eigen::Vector3d p[3]) const;
   bool clipToFrustum(EdgeInCamera* e) const;
   bool facesAllowEdge(const ModelEdge& edge, const Pose& camera_T_model, const Eigen::Vector3d& a) const;
   bool testSample(const Eigen::Vector2d& s, double w, const ModelEdge& edge) const;
   Status traceEdge(const EdgeInCamera& e, LineSide side, IVector<VisibleSegment>* out) const;
-  Status emitPiece(const EdgeInCamera& e, double ta, double tb, LineSide side, IVector<VisibleSegment>* out) const;
+  Status emitPiece(const EdgeInCamera& e, double ta, double tb, LineSide side,
+                   IVector<VisibleSegment>* out) const;
   LineSide imageSide(const EdgeInCamera& e, const Pose& camera_T_model) const;
 
   Camera camera_;
@@ -84,6 +102,7 @@ class VisibleLines {
   DepthBuffer depth_;
   BufferProjection buffer_projection_;
   ClipPlane planes_[5];
+  Span<CachedVertex> vertex_cache_;
   bool initialized_ = false;
 };
 
