@@ -78,9 +78,10 @@ void writeRow(std::FILE* out, int frame, const TrackOutput& t, double ms) {
   }
   const double rot_std_deg = std::sqrt(std::max(0.0, t.covariance.topLeftCorner<3, 3>().trace())) * 180.0 / 3.14159265358979;
   const double pos_std_m = std::sqrt(std::max(0.0, t.covariance.bottomRightCorner<3, 3>().trace()));
-  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g\n", ms, t.inlier_lines, t.matched_segments, t.visible_lines,
-               pos_std_m, rot_std_deg, statusString(t.rejection), statusString(t.resection.status), t.resection.iterations,
-               t.mahalanobis_ratio);
+  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g,%d,%d,%.1f,%d\n", ms, t.inlier_lines, t.matched_segments,
+               t.visible_lines, pos_std_m, rot_std_deg, statusString(t.rejection), statusString(t.resection.status),
+               t.resection.iterations, t.mahalanobis_ratio, t.hypotheses_tested, t.hypotheses_accepted, t.shift_px,
+               t.from_hypothesis ? 1 : 0);
   if (std::getenv("MAPFIX_TRACK_DEBUG") != nullptr) {
     const Pose& c = t.candidate;
     std::fprintf(stderr, "candidate %d", frame);
@@ -144,7 +145,8 @@ int track(Run& run) {
     return 1;
   }
   std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms,inlier_lines,matched_segments,"
-                    "visible_lines,pos_std_m,rot_std_deg,rejection,resection,iterations,gate_ratio\n");
+                    "visible_lines,pos_std_m,rot_std_deg,rejection,resection,iterations,gate_ratio,hypotheses_tested,"
+                    "hypotheses_accepted,shift_px,from_hypothesis\n");
   std::vector<io::GreyImage> preloaded;
   if (o.preload) {
     for (const io::FrameRef& f : run.frames) {

@@ -44,7 +44,8 @@ std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
                                                          sizeof(PointObservation) + sizeof(P2lResection::PointState));
   return LineFeatureExtractor::requiredBytes(c.features, k.width, k.height) +
          VisibleLines::arenaBytes(k, c.visible) + c.max_visible * (per_visible + sizeof(P2lResection::LineState)) +
-         std::size_t(c.features.segments.max_segments) * sizeof(Segment2) + c.max_matches * per_match + 16 * slack;
+         std::size_t(c.features.segments.max_segments) * sizeof(Segment2) + c.max_matches * per_match +
+         HypothesisSearch::arenaBytes(c.hypotheses, k, c.max_visible, c.max_matches) + 16 * slack;
 }
 
 Status Tracker::init(const TrackerConfig& config, const Camera& camera, const SceneView& scene, Arena& arena) {
@@ -60,6 +61,10 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
   if (ok(s)) s = p2l_.init(arena, max_points, config.max_visible, config.resection);
   if (ok(s)) s = p2p_.init(max_points, config.resection);
   if (ok(s)) s = ekf_.configure(config.ekf);
+  if (ok(s)) {
+    s = hypotheses_.init(config.hypotheses, config.match, config.min_point_sigma_px, camera, config.max_visible,
+                         config.max_matches, arena);
+  }
   if (!ok(s)) return s;
   visible_.bind(arena.allocate<VisibleSegment>(config.max_visible));
   model_2d_.bind(arena.allocate<Segment2>(config.max_visible));
@@ -77,6 +82,7 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
 
 Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance) {
   if (!initialized_) return Status::kInvalidArgument;
+  frames_since_tracked_ = 0;
   return ekf_.init(t_us, camera_T_model, covariance);
 }
 
@@ -86,8 +92,8 @@ Status Tracker::predict(const TrackInput& input) {
 }
 
 // The prediction's uncertainty in pixels at the scene: rotation moves every point by f * angle,
-// position by f * distance / depth; the search covers search_sigmas of it.
-double Tracker::searchDistancePx(const Pose& predicted) const {
+// position by f * distance / depth.
+double Tracker::predictedSigmaPx(const Pose& predicted) const {
   double depth_sum = 0.0;
   int n = 0;
   for (const VisibleSegment& v : visible_) {
@@ -95,9 +101,13 @@ double Tracker::searchDistancePx(const Pose& predicted) const {
     ++n;
   }
   const double depth = n > 0 ? std::max(depth_sum / n, 1e-3) : 1.0;
-  const double f = camera_.intrinsics().fx;
-  const double sigma_px = f * (ekf_.attitudeStdRad() + ekf_.positionStdM() / depth);
-  return std::min(config_.max_search_px, std::max(config_.pass_distance_px[0], config_.search_sigmas * sigma_px));
+  return camera_.intrinsics().fx * (ekf_.attitudeStdRad() + ekf_.positionStdM() / depth);
+}
+
+// The first matching distance covers search_sigmas of the prediction's pixel uncertainty.
+double Tracker::searchDistancePx(const Pose& predicted) const {
+  const double px = config_.search_sigmas * predictedSigmaPx(predicted);
+  return std::min(config_.max_search_px, std::max(config_.pass_distance_px[0], px));
 }
 
 void Tracker::projectModel(const Pose& camera_T_model) {
@@ -224,6 +234,39 @@ Status Tracker::attempt(const Pose& predicted, double first_distance_px, Candida
   return acceptable(*candidate, out);
 }
 
+// The prediction is poor: look for 2H+2V hypotheses, refine the best one as a prediction would be
+// refined, and keep it when the plain attempt was refused or when it explains more model lines.
+void Tracker::searchHypotheses(const Pose& predicted, Candidate* candidate, TrackOutput* out) {
+  HypothesisInput in;
+  in.visible = visible_.span();
+  in.image = features_.segments();
+  in.image_2d = image_2d_.span();
+  in.predicted = predicted;
+  in.max_shift_px = config_.search_sigmas * predictedSigmaPx(predicted);
+  projectModel(predicted);
+  in.model_2d = model_2d_.span();
+  HypothesisResult h;
+  const Status hs = hypotheses_.search(in, ekf_, &h);
+  out->hypotheses_tested = h.tested;
+  out->hypotheses_accepted = h.accepted;
+  out->shift_px = h.shift_px;
+  if (!ok(hs)) {
+    projectModel(ok(out->rejection) ? candidate->camera_T_model : predicted);
+    return;
+  }
+  Candidate refined;
+  TrackOutput trial = *out;
+  const Status rs = attempt(h.camera_T_model, config_.pass_distance_px[1], &refined, &trial);
+  if (ok(rs) && (!ok(out->rejection) || refined.lines > candidate->lines)) {
+    *candidate = refined;
+    *out = trial;
+    out->rejection = Status::kOk;
+    out->from_hypothesis = true;
+    return;
+  }
+  projectModel(ok(out->rejection) ? candidate->camera_T_model : predicted);
+}
+
 Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   *out = TrackOutput();
   const Intrinsics& k = camera_.intrinsics();
@@ -257,6 +300,9 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (!ok(out->rejection) && search_px > config_.pass_distance_px[1]) {
     out->rejection = attempt(predicted, config_.pass_distance_px[1], &candidate, out);
   }
+  if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0)) {
+    searchHypotheses(predicted, &candidate, out);
+  }
   out->candidate = candidate.camera_T_model;
 
   // Only accepted poses reach the filter: a weak pose that happens to fall inside a wide gate is
@@ -266,8 +312,10 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     if (!ok(s)) return s;
     out->status = TrackStatus::kTracked;
     out->inlier_lines = candidate.lines;
+    frames_since_tracked_ = 0;
   } else {
     out->status = ekf_.isLost() ? TrackStatus::kLost : TrackStatus::kPredicted;
+    ++frames_since_tracked_;
   }
   if (input.level_R_camera_ahrs != nullptr) (void)ekf_.updateAttitude(*input.level_R_camera_ahrs);
   out->camera_T_model = ekf_.cameraTModel();

@@ -88,6 +88,10 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("hypothesis.max_hypotheses", kInteger, 1, 0, 100000, hypotheses.max_hypotheses, "L2L tests per frame"),
     MAPFIX_KEY("hypothesis.shift_bin_px", kReal, 1, 0.5, 100, hypotheses.shift_bin_px, "column histogram bin"),
     MAPFIX_KEY("hypothesis.max_shift_frac", kReal, 1, 0, 1, hypotheses.max_shift_frac, "largest horizontal shift searched, fraction of the width"),
+    MAPFIX_KEY("hypothesis.pair_tolerance_frac", kReal, 1, 0, 2, hypotheses.pair_tolerance_frac, "paired verticals' column disagreement after the shift, fraction of the width"),
+    MAPFIX_KEY("hypothesis.max_relative_position_std", kReal, 1, 0, 10, hypotheses.max_relative_position_std, "L2L covariance tolerance: camera-centre std dev over the distance"),
+    MAPFIX_KEY("hypothesis.max_rotation_std_deg", kReal, kDeg, 0, 180, hypotheses.max_rotation_std_rad, "L2L covariance tolerance: rotation std dev"),
+    MAPFIX_KEY("hypothesis.score_distance_px", kReal, 1, 0.1, 1000, hypotheses.score_distance_px, "model lines matched this near count for a hypothesis"),
     MAPFIX_KEY("hypothesis.seed", kU32, 1, 0, 4294967295.0, hypotheses.seed, "deterministic generator seed"),
     // EKF (core/fuse, docs/FUSION.md).
     MAPFIX_KEY("ekf.accel_noise_mps2", kReal, 1, 0, 1e4, ekf.accel_noise_mps2, "constant-velocity process noise, m/s^2/sqrt(Hz)"),

@@ -29,35 +29,13 @@
 #include "mapfix/model/visible_lines.hpp"
 #include "mapfix/resection/p2l.hpp"
 #include "mapfix/resection/p2p.hpp"
+#include "mapfix/track/hypothesis_search.hpp"
 #include "mapfix/track/line_matcher.hpp"
 
 namespace mapfix {
 
 enum class TrackStatus : std::uint8_t { kInit, kTracked, kPredicted, kLost };
 const char* trackStatusName(TrackStatus status);
-
-// The seed's hypothesis search (section 6.1 step 2, 6.4), run when the prediction is poor (after
-// predicted frames, or when the first attempt was refused): two horizontal and two vertical image
-// lines against two of each from the projected model, paired in image order, tested with the L2L
-// resection, the best accepted hypothesis refined as usual.
-struct HypothesisConfig {
-  bool enabled = true;
-  // Seed Table 6.1, as fractions of the image width (a quarter each in the seed). The length and
-  // separation floors are relaxed by this factor, down to the floor fractions, when too few
-  // lines pass (a small object, such as mbt/cube, never shows a line a quarter of the image long).
-  double min_length_frac = 0.25;
-  double min_separation_frac = 0.25;
-  double relax_factor = 0.5;
-  double min_length_floor_frac = 0.04;
-  double min_separation_floor_frac = 0.04;
-  double line_angle_rad = 0.2618;  // 15 degrees from the image vertical / horizontal
-  int max_lines_per_set = 12;      // the longest lines of each of the four sets
-  int max_hypotheses = 48;         // L2L tests per frame (the time budget)
-  // Horizontal shift search (seed 6.4): column histograms of vertical lines, weighted by length.
-  double shift_bin_px = 4.0;
-  double max_shift_frac = 0.25;    // of the image width
-  std::uint32_t seed = 12345;      // of the deterministic generator that samples the sets
-};
 
 struct TrackerConfig {
   LineFeatureConfig features;
@@ -77,7 +55,7 @@ struct TrackerConfig {
   bool refine_with_p2p = true;
   std::size_t max_visible = 1024;       // visible model segments
   std::size_t max_matches = 1024;       // matched image segments
-  HypothesisConfig hypotheses;
+  HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
   // The start pose's uncertainty the programs give start() (rotation, and position relative to
   // the distance to the model origin).
   double start_rotation_std_rad = 0.01;
@@ -112,6 +90,12 @@ struct TrackOutput {
   ResectionSummary resection;  // of the last P2L pass
   Pose candidate;              // the resections' pose, accepted or not (diagnostics, overlays)
   PoseStdDev std_dev;          // of the candidate pose (P2L)
+  // Hypothesis search (run only when the prediction was poor): L2L tests, accepted ones, the
+  // vertical lines' column shift, and whether the reported pose came from a hypothesis.
+  int hypotheses_tested = 0;
+  int hypotheses_accepted = 0;
+  double shift_px = 0.0;
+  bool from_hypothesis = false;
 };
 
 class Tracker {
@@ -137,6 +121,7 @@ class Tracker {
     int lines = 0;
   };
   [[nodiscard]] Status predict(const TrackInput& input);
+  double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
   Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
@@ -144,6 +129,7 @@ class Tracker {
   void refineWithP2p(Candidate* candidate);
   Status attempt(const Pose& predicted, double first_distance_px, Candidate* candidate, TrackOutput* out);
   Status acceptable(const Candidate& candidate, TrackOutput* out) const;
+  void searchHypotheses(const Pose& predicted, Candidate* candidate, TrackOutput* out);
 
   TrackerConfig config_;
   Camera camera_;
@@ -153,6 +139,8 @@ class Tracker {
   P2lResection p2l_;
   P2pResection p2p_;
   PoseEkf ekf_;
+  HypothesisSearch hypotheses_;
+  int frames_since_tracked_ = 0;
   ExternalVector<VisibleSegment> visible_;
   ExternalVector<Segment2> model_2d_;
   ExternalVector<Segment2> image_2d_;
