@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "mapfix/io/scene_data.hpp"
 
@@ -24,15 +25,53 @@ EdgeKey keyOf(const std::vector<std::uint32_t>& weld, std::uint32_t a, std::uint
   return std::minmax(weld[a], weld[b]);
 }
 
-std::map<EdgeKey, std::vector<EdgeUse>> collectEdgeUses(const SceneData& s, const std::vector<std::uint32_t>& weld) {
+// A loop as a ring of welded-distinct vertices.
+std::vector<std::uint32_t> loopRing(const SceneData& s, const FaceLoop& loop,
+                                    const std::vector<std::uint32_t>& weld) {
+  std::vector<std::uint32_t> ring;
+  for (std::uint32_t k = 0; k < loop.count; ++k) {
+    const std::uint32_t v = s.loop_indices[loop.first + k];
+    if (ring.empty() || weld[ring.back()] != weld[v]) ring.push_back(v);
+  }
+  while (ring.size() > 1 && weld[ring.front()] == weld[ring.back()]) ring.pop_back();
+  return ring;
+}
+
+// Corners: (welded) vertices where some face's outline turns by more than the tolerance. A vertex
+// on a straight run in every loop through it (a grid split, a tessellation's boundary vertex,
+// or one that survey noise or rounding moved a hair off the line) is not a corner, so the faces
+// along a run see one edge between the same two corners. Corners are decided over all loops, so
+// two faces along a run always split it at the same vertices.
+std::vector<bool> cornerVertices(const SceneData& s, const std::vector<std::uint32_t>& weld,
+                                 double sin_tolerance) {
+  std::vector<bool> corner(s.vertices.size(), false);
+  for (const FaceLoop& loop : s.loops) {
+    const std::vector<std::uint32_t> ring = loopRing(s, loop, weld);
+    const std::size_t n = ring.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d d0 = s.vertices[ring[k]] - s.vertices[ring[(k + n - 1) % n]];
+      const Eigen::Vector3d d1 = s.vertices[ring[(k + 1) % n]] - s.vertices[ring[k]];
+      const bool straight = d0.dot(d1) > 0 && d0.cross(d1).norm() <= sin_tolerance * d0.norm() * d1.norm();
+      if (!straight || n <= 3) corner[weld[ring[k]]] = true;
+    }
+  }
+  return corner;
+}
+
+std::map<EdgeKey, std::vector<EdgeUse>> collectEdgeUses(const SceneData& s,
+                                                        const std::vector<std::uint32_t>& weld,
+                                                        double sin_tolerance) {
+  const std::vector<bool> corner = cornerVertices(s, weld, sin_tolerance);
   std::map<EdgeKey, std::vector<EdgeUse>> uses;
   for (std::uint32_t f = 0; f < s.faces.size(); ++f) {
     const Face& face = s.faces[f];
     for (std::uint32_t l = face.first_loop; l < face.first_loop + face.loop_count; ++l) {
-      const FaceLoop& loop = s.loops[l];
-      for (std::uint32_t k = 0; k < loop.count; ++k) {
-        const std::uint32_t a = s.loop_indices[loop.first + k];
-        const std::uint32_t b = s.loop_indices[loop.first + (k + 1) % loop.count];
+      std::vector<std::uint32_t> corners;
+      for (std::uint32_t v : loopRing(s, s.loops[l], weld)) {
+        if (corner[weld[v]]) corners.push_back(v);
+      }
+      for (std::size_t k = 0; k < corners.size() && corners.size() >= 2; ++k) {
+        const std::uint32_t a = corners[k], b = corners[(k + 1) % corners.size()];
         if (weld[a] == weld[b]) continue;
         // Loops run counter-clockwise about the normal (holes clockwise), so the face is on the
         // left of a -> b: normal x direction points into it.
@@ -93,11 +132,13 @@ std::vector<std::uint32_t> weldVertices(const std::vector<Eigen::Vector3d>& vert
   return canonical;
 }
 
-void buildLineModel(const std::vector<std::uint32_t>& segment_pairs, const SceneOptions& options, SceneData* scene) {
+void buildLineModel(const std::vector<std::uint32_t>& segment_pairs, const SceneOptions& options,
+                    SceneData* scene) {
   SceneData& s = *scene;
   s.edges.clear();
   const std::vector<std::uint32_t> weld = weldVertices(s.vertices);
-  const std::map<EdgeKey, std::vector<EdgeUse>> uses = collectEdgeUses(s, weld);
+  const std::map<EdgeKey, std::vector<EdgeUse>> uses =
+      collectEdgeUses(s, weld, std::sin(options.coplanar_tolerance_rad));
   const double cos_tolerance = std::cos(options.coplanar_tolerance_rad);
   for (const auto& entry : uses) {
     ModelEdge e;

@@ -6,7 +6,6 @@
 
 #include <Eigen/Geometry>
 
-#include "mapfix/sim/random.hpp"
 
 namespace mapfix::io {
 namespace {
@@ -217,26 +216,6 @@ std::vector<MeshCheck> checkMeshPerGroup(const SimMesh& mesh) {
   const std::vector<std::uint32_t> pos = positionIds(mesh.vertices);
   std::vector<MeshCheck> out;
   for (const auto& ids : per_group) out.push_back(checkTriangles(mesh, ids, pos));
-  return out;
-}
-
-SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double vertex_sigma_m, std::uint64_t seed) {
-  SimRandom random(seed);
-  auto gaussian3 = [&random](double sigma) -> Eigen::Vector3d {
-    const double x = random.gaussian(), y = random.gaussian(), z = random.gaussian();
-    return Eigen::Vector3d(x, y, z) * sigma;
-  };
-  std::vector<Eigen::Vector3d> block(model.group_names.size());
-  for (Eigen::Vector3d& b : block) b = gaussian3(block_sigma_m);
-  const std::vector<std::uint32_t> pos = positionIds(model.vertices);
-  std::vector<Eigen::Vector3d> jitter;
-  for (std::uint32_t id : pos) {
-    while (jitter.size() <= id) jitter.push_back(gaussian3(vertex_sigma_m));
-  }
-  SimMesh out = model;
-  for (std::size_t i = 0; i < out.vertices.size(); ++i) {
-    out.vertices[i] += block[model.vertex_group[i]] + jitter[pos[i]];
-  }
   return out;
 }
 

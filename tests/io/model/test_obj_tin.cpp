@@ -1,5 +1,8 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <sstream>
 
 #include "mapfix/io/obj.hpp"
 #include "mapfix/io/tin.hpp"
@@ -15,7 +18,8 @@ bool parseObj(const std::string& text, SceneData* scene, LoadError* error, bool 
   mapfix::io::SceneBuilder builder;
   mapfix::io::ObjOptions options;
   options.merge_coplanar = merge;
-  if (!mapfix::io::parseObj(text, "test.obj", Eigen::Matrix4d::Identity(), options, &builder, error)) return false;
+  if (!mapfix::io::parseObj(text, "test.obj", Eigen::Matrix4d::Identity(), options, &builder, error))
+    return false;
   *scene = builder.finish(mapfix::io::SceneOptions());
   return true;
 }
@@ -180,4 +184,89 @@ TEST_CASE("TIN: the angle tolerance decides whether a slight fold is one plane")
   const mapfix::io::TinResult r = mapfix::io::tinToPolygons(v, with_sliver, {});
   CHECK(r.polygons.size() == 1);
   CHECK(r.degenerate_triangles == 1);
+}
+
+namespace {
+
+// A tessellated box as a survey delivers it: every vertex off by Gaussian noise (a fixed LCG and
+// Box-Muller, so the text is the same everywhere), printed with 9 significant digits.
+std::string noisyBoxObj(double sx, double sy, double sz, int n, double sigma_m, std::uint32_t seed) {
+  std::istringstream in(mapfix::test::tessellatedBoxObj(sx, sy, sz, n));
+  std::ostringstream out;
+  out.precision(9);
+  std::uint64_t state = seed;
+  auto uniform = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return (double(state >> 11) + 0.5) / 9007199254740992.0;
+  };
+  // One offset per distinct position, so the faces stay connected along the box edges.
+  std::map<std::array<double, 3>, Eigen::Vector3d> offset;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) {
+      out << line << "\n";
+      continue;
+    }
+    std::istringstream ls(line.substr(2));
+    std::array<double, 3> p{};
+    ls >> p[0] >> p[1] >> p[2];
+    auto it = offset.find(p);
+    if (it == offset.end()) {
+      Eigen::Vector3d d;
+      for (int k = 0; k < 3; ++k)
+        d[k] = sigma_m * std::sqrt(-2 * std::log(uniform())) * std::cos(6.283185307179586 * uniform());
+      it = offset.emplace(p, d).first;
+    }
+    out << "v " << p[0] + it->second.x() << " " << p[1] + it->second.y() << " " << p[2] + it->second.z()
+        << "\n";
+  }
+  return out.str();
+}
+
+// Model edges that are not on one of the box's 12 edges: folds inside a face.
+int foldEdges(const SceneData& scene, double sx, double sy, double sz, double slack_m) {
+  auto onBoxEdge = [&](const Eigen::Vector3d& p) {
+    int on_faces = 0;
+    const double size[3] = {sx, sy, sz};
+    for (int k = 0; k < 3; ++k) on_faces += std::abs(p[k]) < slack_m || std::abs(p[k] - size[k]) < slack_m;
+    return on_faces >= 2;
+  };
+  int folds = 0;
+  for (const mapfix::ModelEdge& e : scene.edges)
+    folds += !(onBoxEdge(e.p_model[0]) && onBoxEdge(e.p_model[1]));
+  return folds;
+}
+
+}  // namespace
+
+SceneData noisyBoxScene(const std::string& obj, double coplanar_tolerance_deg) {
+  mapfix::io::SceneBuilder builder;
+  LoadError error;
+  REQUIRE(mapfix::io::parseObj(obj, "noisy.obj", Eigen::Matrix4d::Identity(), mapfix::io::ObjOptions{},
+                               &builder, &error));
+  mapfix::io::SceneOptions options;
+  options.coplanar_tolerance_rad = coplanar_tolerance_deg * 3.14159265358979 / 180;
+  return builder.finish(options);
+}
+
+TEST_CASE("TIN noise: a noisy tessellated box has no fold edges inside its faces at a 5 degree tolerance") {
+  // A 10 x 12 x 8 m block tessellated at about 1.3 m with 1 cm of survey noise: its triangles'
+  // normals scatter by about a degree, as a TIN facade's do, so the TIN regions (1 degree) split
+  // each side into many faces that meet at small folds.
+  for (std::uint32_t seed : {7u, 8u, 9u}) {
+    INFO("seed " << seed);
+    const std::string obj = noisyBoxObj(10, 12, 8, 8, 0.01, seed);
+    const SceneData scene = noisyBoxScene(obj, 5.0);
+    CHECK(scene.faces.size() > 6);
+    CHECK(foldEdges(scene, 10, 12, 8, 0.05) == 0);
+    // Every box edge is still there: at least its 12 edges, each between two sides that meet at
+    // about 90 degrees.
+    CHECK(scene.edges.size() >= 12);
+    for (const mapfix::ModelEdge& e : scene.edges) {
+      REQUIRE(e.faceCount() == 2);
+      CHECK(std::abs(e.normal[0].dot(e.normal[1])) < 0.1);
+    }
+    // The 1-degree tolerance of exact CAD models takes the noise for folds.
+    CHECK(foldEdges(noisyBoxScene(obj, 1.0), 10, 12, 8, 0.05) > 50);
+  }
 }

@@ -2,7 +2,9 @@
 #include <set>
 #include <sstream>
 
+#include "mapfix/io/obj.hpp"
 #include "mapfix/io/obj_writer.hpp"
+#include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix_test.hpp"
 
@@ -104,36 +106,93 @@ TEST_CASE("corridor: one closed inside surface with doors, furniture as separate
   CHECK(up + down == flat);
 }
 
-TEST_CASE("perturbed map: block offsets and vertex noise of the requested sigma, still closed") {
+// Largest distance of a polygon's vertices from the plane through its first three corners that
+// span it best (Newell normal through the centroid).
+double worstNonPlanarity(const SimMesh& m) {
+  double worst = 0;
+  for (const auto& loop : m.polygons) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      n += m.vertices[loop[i]].cross(m.vertices[loop[(i + 1) % loop.size()]]);
+      c += m.vertices[loop[i]];
+    }
+    n.normalize();
+    c /= double(loop.size());
+    for (std::uint32_t v : loop) worst = std::max(worst, std::abs(n.dot(m.vertices[v] - c)));
+  }
+  return worst;
+}
+
+// The line model the tracker gets from the written OBJ (mapfix-track reads model_perturbed.obj).
+SceneData lineModelOf(const SimMesh& m) {
+  SceneBuilder builder;
+  LoadError error;
+  REQUIRE(parseObj(formatObj(m, "test"), "test.obj", Eigen::Matrix4d::Identity(), ObjOptions{}, &builder,
+                   &error));
+  return builder.finish(SceneOptions{});
+}
+
+TEST_CASE("perturbed map: planes shifted and tilted by the vertex sigma, faces stay planar and closed") {
   const SimScene s = buildCorridorScene(1);
   const SimMesh p = perturbMesh(s.tracker_model, 0.0, 0.04, 99);
   REQUIRE(p.vertices.size() == s.tracker_model.vertices.size());
   CHECK(checkMesh(p).closed);
+  CHECK(worstNonPlanarity(p) < 1e-9);
+  // Vertices move by about the plane sigma (corners meet three planes, edges two).
   double sum2 = 0;
-  for (std::size_t i = 0; i < p.vertices.size(); ++i) sum2 += (p.vertices[i] - s.tracker_model.vertices[i]).squaredNorm();
-  const double per_axis = std::sqrt(sum2 / (3.0 * double(p.vertices.size())));
-  CHECK(per_axis == doctest::Approx(0.04).epsilon(0.15));
+  for (std::size_t i = 0; i < p.vertices.size(); ++i)
+    sum2 += (p.vertices[i] - s.tracker_model.vertices[i]).squaredNorm();
+  const double rms_m = std::sqrt(sum2 / double(p.vertices.size()));
+  CHECK(rms_m > 0.04);
+  CHECK(rms_m < 0.12);
   // Same seed, same map; another seed, another map.
   CHECK(perturbMesh(s.tracker_model, 0.0, 0.04, 99).vertices == p.vertices);
   CHECK(perturbMesh(s.tracker_model, 0.0, 0.04, 98).vertices != p.vertices);
+}
 
+TEST_CASE("perturbed map: each building moves and turns rigidly by the block sigma") {
   const SimScene campus = buildCampusScene(1);
   const SimMesh blocks = perturbMesh(campus.tracker_model, 0.3, 0.0, 5);
-  // Without vertex noise every building moves rigidly: all its vertices share one offset.
-  std::vector<Eigen::Vector3d> offset(campus.tracker_model.group_names.size(), Eigen::Vector3d::Constant(1e9));
-  double spread = 0, size2 = 0;
-  for (std::size_t i = 0; i < blocks.vertices.size(); ++i) {
-    const Eigen::Vector3d d = blocks.vertices[i] - campus.tracker_model.vertices[i];
-    Eigen::Vector3d& o = offset[campus.tracker_model.vertex_group[i]];
-    if (o.x() == 1e9) {
-      o = d;
-      size2 += d.squaredNorm();
+  const SimMesh& m = campus.tracker_model;
+  double worst_rigid = 0, sum2 = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    sum2 += (blocks.vertices[i] - m.vertices[i]).squaredNorm();
+    for (std::size_t j = i + 1; j < m.vertices.size(); ++j) {
+      if (m.vertex_group[i] != m.vertex_group[j]) continue;
+      const double before = (m.vertices[i] - m.vertices[j]).norm(),
+                   after = (blocks.vertices[i] - blocks.vertices[j]).norm();
+      worst_rigid = std::max(worst_rigid, std::abs(after - before));
     }
-    spread = std::max(spread, (d - o).norm());
   }
-  CHECK(spread < 1e-9);
-  CHECK(size2 > 0);
+  CHECK(worst_rigid < 1e-9);
+  const double rms_m = std::sqrt(sum2 / double(m.vertices.size()));
+  CHECK(rms_m > 0.15);  // about sqrt(3) x 0.3 m of offset plus the turn
+  CHECK(rms_m < 1.2);
+  // Not a pure shift: the vertices of one building do not all move by one offset.
+  double spread = 0;
+  for (std::size_t i = 1; i < m.vertices.size(); ++i) {
+    if (m.vertex_group[i] != m.vertex_group[0]) continue;
+    spread = std::max(spread,
+                      ((blocks.vertices[i] - m.vertices[i]) - (blocks.vertices[0] - m.vertices[0])).norm());
+  }
+  CHECK(spread > 0.01);
   checkAllGroupsClosed(blocks);
+}
+
+TEST_CASE("perturbed map: the same line model as the exact map (no fold edges inside walls)") {
+  for (const char* name : {"campus", "corridor"}) {
+    INFO(name);
+    SimScene s;
+    REQUIRE(buildSceneByName(name, 1, &s));
+    const SceneData exact = lineModelOf(s.tracker_model);
+    const double sigma = s.map_sigma_m;  // as mapfix-sim does it: block sigma, vertex sigma half of it
+    const SimMesh perturbed = perturbMesh(s.tracker_model, sigma, sigma / 2, 7);
+    CHECK(worstNonPlanarity(perturbed) < 1e-9);
+    const SceneData noisy = lineModelOf(perturbed);
+    CHECK(noisy.faces.size() == exact.faces.size());
+    CHECK(noisy.edges.size() == exact.edges.size());
+    CHECK(exact.edges.size() > 20);
+  }
 }
 
 TEST_CASE("OBJ writer: vertices, groups and polygon faces that read back") {
