@@ -2,6 +2,7 @@
 
 #include "lm_solver.hpp"
 #include "mapfix/resection/projection.hpp"
+#include "point_checks.hpp"
 
 namespace mapfix {
 
@@ -13,7 +14,8 @@ namespace {
 template <int N>
 class P2pProblem {
  public:
-  P2pProblem(const Intrinsics& k, Span<const PointObservation> points, const Pose& pose, const ResectionOptions& o)
+  P2pProblem(const Intrinsics& k, Span<const PointObservation> points, const Pose& pose,
+             const ResectionOptions& o)
       : base_(k), points_(points), o_(o), pose_(pose), intrinsics_(intrinsicsVector(k)) {}
 
   bool linearize() {
@@ -33,9 +35,7 @@ class P2pProblem {
     pose_ = candidate_;
     intrinsics_ = candidate_intrinsics_;
   }
-  double stateScale() const {
-    return pose_.translation.norm() + (N == 12 ? intrinsics_.norm() : 0.0);
-  }
+  double stateScale() const { return pose_.translation.norm() + (N == 12 ? intrinsics_.norm() : 0.0); }
   const Pose& pose() const { return pose_; }
   const MatN<N>& information() const { return ne_.h; }
   double weightedSquares() const { return ne_.weighted_sq; }
@@ -50,8 +50,8 @@ class P2pProblem {
     for (const PointObservation& ob : points_) {
       Eigen::Vector2d r;
       Matrix26d j_pose, j_k;
-      if (!reprojectionResidual(k, pose, ob.p_model, ob.uv_px, o_.min_depth_m, &r, kJacobians ? &j_pose : nullptr,
-                                (kJacobians && N == 12) ? &j_k : nullptr)) {
+      if (!reprojectionResidual(k, pose, ob.p_model, ob.uv_px, o_.min_depth_m, &r,
+                                kJacobians ? &j_pose : nullptr, (kJacobians && N == 12) ? &j_k : nullptr)) {
         return false;
       }
       const double inv_sigma = 1.0 / ob.sigma_px;
@@ -76,23 +76,6 @@ class P2pProblem {
   DenseNormal<N> ne_;
 };
 
-// Collinear (and, for the interior orientation, coplanar) model points are degenerate.
-Degeneracy pointSpread(Span<const PointObservation> points, bool need_depth) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const PointObservation& ob : points) mean += ob.p_model;
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const PointObservation& ob : points) scatter.noalias() += (ob.p_model - mean) * (ob.p_model - mean).transpose();
-  return classifySpread(scatter, need_depth);
-}
-
-bool validPoints(Span<const PointObservation> points) {
-  for (const PointObservation& ob : points) {
-    if (!ob.p_model.allFinite() || !ob.uv_px.allFinite() || !validSigma(ob.sigma_px)) return false;
-  }
-  return true;
-}
-
 template <int N>
 ResectionResult solveP2p(const Intrinsics& k, Span<const PointObservation> points, const Pose& initial,
                          const ResectionOptions& o, Intrinsics* estimated, MatN<N>* full_covariance) {
@@ -106,8 +89,8 @@ ResectionResult solveP2p(const Intrinsics& k, Span<const PointObservation> point
   if (!iterate<N>(problem, stage, o, &r)) return r;
   r.camera_T_model = problem.pose();
   if (estimated != nullptr) *estimated = problem.intrinsics();
-  completeResult<N>(problem.information(), problem.weightedSquares(), static_cast<int>(2 * points.size()), N, o,
-                    &r, full_covariance);
+  completeResult<N>(problem.information(), problem.weightedSquares(), static_cast<int>(2 * points.size()), N,
+                    o, &r, full_covariance);
   return r;
 }
 
@@ -124,7 +107,9 @@ Status P2pResection::init(std::size_t max_points, const ResectionOptions& option
 ResectionResult P2pResection::solve(const Camera& camera, Span<const PointObservation> points,
                                     const Pose& initial) const {
   const Status s = checkInputs(initialized_, points.size(), max_points_, 3, initial);
-  if (!ok(s)) return refused(initial, s, s == Status::kDegenerate ? Degeneracy::kTooFewObservations : Degeneracy::kNone);
+  if (!ok(s))
+    return refused(initial, s,
+                   s == Status::kDegenerate ? Degeneracy::kTooFewObservations : Degeneracy::kNone);
   return solveP2p<6>(camera.intrinsics(), points, initial, options_, nullptr, nullptr);
 }
 
@@ -132,7 +117,9 @@ ResectionResult P2pResection::solveWithIntrinsics(const Intrinsics& initial_intr
                                                   Span<const PointObservation> points, const Pose& initial,
                                                   IntrinsicsEstimate* estimate) const {
   const Status s = checkInputs(initialized_, points.size(), max_points_, 7, initial);
-  if (!ok(s)) return refused(initial, s, s == Status::kDegenerate ? Degeneracy::kTooFewObservations : Degeneracy::kNone);
+  if (!ok(s))
+    return refused(initial, s,
+                   s == Status::kDegenerate ? Degeneracy::kTooFewObservations : Degeneracy::kNone);
   MatN<12> covariance = MatN<12>::Zero();
   Intrinsics k = initial_intrinsics;
   ResectionResult r = solveP2p<12>(initial_intrinsics, points, initial, options_, &k, &covariance);
