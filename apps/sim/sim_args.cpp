@@ -76,7 +76,7 @@ const char* simUsage() {
          "         [--frames N] [--fps F] [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4]\n"
          "         [--seed N] [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
-         "         [--overlay] [--quiet]\n"
+         "         [--overlay] [--overlay-map exact|perturbed] [--quiet]\n"
          "Writes DIR/frame_%04d.pgm, gt.csv (camera_T_model), ahrs.csv, gps.csv, model.obj, model_perturbed.obj,\n"
          "camera.txt; with --overlay also overlay_%04d.png (visible model lines in red). See docs/SIMULATOR.md.\n";
 }
@@ -108,6 +108,10 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
       {"--gps-sigma", number(&o->gps_sigma_m, 0, 10000)},
       {"--out", [o](const std::string& v) { o->out_dir = v; return !v.empty(); }},
       {"--format", [o](const std::string& v) { o->format = v; return v == "pgm" || v == "png"; }},
+      {"--overlay-map", [o](const std::string& v) {
+         o->overlay_perturbed = v == "perturbed";
+         return v == "exact" || v == "perturbed";
+       }},
   };
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];

@@ -30,6 +30,7 @@ struct SimOptions {
   std::string format = "pgm";  // frame files: pgm (default) or png
   bool quiet = false;
   bool overlay = false;  // also write overlay_%04d.png: visible model lines over the frame
+  bool overlay_perturbed = false;  // --overlay-map perturbed: draw model_perturbed.obj's lines
 };
 
 // Parses argv; false with a one-line message in *error. *help is set by --help.

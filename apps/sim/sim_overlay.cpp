@@ -20,18 +20,19 @@ struct LineOverlay::State {
 LineOverlay::LineOverlay() : state_(new State) {}
 LineOverlay::~LineOverlay() = default;
 
-bool LineOverlay::init(const io::SimScene& scene, const Intrinsics& intrinsics, std::string* error) {
+bool LineOverlay::init(const io::SimMesh& model, UpAxis up, const Intrinsics& intrinsics,
+                       std::string* error) {
   io::SceneBuilder builder;
-  for (const Eigen::Vector3d& v : scene.tracker_model.vertices) (void)builder.addVertex(v);
+  for (const Eigen::Vector3d& v : model.vertices) (void)builder.addVertex(v);
   io::LoadError load_error;
-  for (const std::vector<std::uint32_t>& loop : scene.tracker_model.polygons) {
-    if (!builder.addPolygon(loop, "", io::SourceRef{"built-in " + scene.name, 0}, &load_error)) {
+  for (const std::vector<std::uint32_t>& loop : model.polygons) {
+    if (!builder.addPolygon(loop, "", io::SourceRef{"simulated model", 0}, &load_error)) {
       *error = load_error.toString();
       return false;
     }
   }
   io::SceneOptions options;
-  options.up = upVector(scene.up);
+  options.up = upVector(up);
   state_->scene = builder.finish(options);
   VisibleLinesConfig config;
   config.up_model = options.up;

@@ -15,8 +15,9 @@ class LineOverlay {
  public:
   LineOverlay();
   ~LineOverlay();
-  // False with a message when the model has no usable polygons or the camera is invalid.
-  bool init(const io::SimScene& scene, const Intrinsics& intrinsics, std::string* error);
+  // `model` is the map whose lines are drawn (the scene's tracker model, or its perturbed copy);
+  // false with a message when it has no usable polygons or the camera is invalid.
+  bool init(const io::SimMesh& model, UpAxis up, const Intrinsics& intrinsics, std::string* error);
   // The frame in grey with the visible model lines in red; returns the number of segments drawn.
   int draw(const io::GreyImage& frame, const Pose& camera_T_model, io::Image* out);
 

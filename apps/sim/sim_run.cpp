@@ -115,9 +115,12 @@ std::string cameraTxt(const SimOptions& o, const io::SimScene& scene, double map
   return buf;
 }
 
-bool writeModels(const SimOptions& o, const io::SimScene& scene, std::string* error) {
-  const double sigma = o.map_sigma_m >= 0 ? o.map_sigma_m : scene.map_sigma_m;
-  const io::SimMesh perturbed = io::perturbMesh(scene.tracker_model, sigma, sigma / 2, o.seed ^ 0x3A9ull);
+double mapSigma(const SimOptions& o, const io::SimScene& scene) {
+  return o.map_sigma_m >= 0 ? o.map_sigma_m : scene.map_sigma_m;
+}
+
+bool writeModels(const SimOptions& o, const io::SimScene& scene, const io::SimMesh& perturbed, std::string* error) {
+  const double sigma = mapSigma(o, scene);
   const std::string up = std::string("up axis ") + upAxisString(scene.up) + ", metres";
   char note[160];
   std::snprintf(note, sizeof note, "perturbed: block sigma %.3f m, vertex sigma %.3f m, seed %llu", sigma, sigma / 2,
@@ -208,10 +211,13 @@ bool runSimulation(const SimOptions& o, std::string* error) {
   }
   const std::vector<io::TrajectoryRow> rows = loadTrajectory(o, error);
   if (rows.empty()) return false;
+  const double sigma = mapSigma(o, scene);
+  const io::SimMesh perturbed = io::perturbMesh(scene.tracker_model, sigma, sigma / 2, o.seed ^ 0x3A9ull);
   FrameRenderer renderer;
-  if (!makeDir(o.out_dir, error) || !renderer.init(o, error) || !writeModels(o, scene, error)) return false;
+  if (!makeDir(o.out_dir, error) || !renderer.init(o, error) || !writeModels(o, scene, perturbed, error)) return false;
   LineOverlay overlay;
-  if (o.overlay && !overlay.init(scene, o.intrinsics, error)) return false;
+  const io::SimMesh& drawn = o.overlay_perturbed ? perturbed : scene.tracker_model;
+  if (o.overlay && !overlay.init(drawn, scene.up, o.intrinsics, error)) return false;
   const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
   SimRandom random(o.seed);
   for (std::size_t i = 0; i < rows.size(); ++i) {

@@ -177,6 +177,11 @@ TEST_CASE("mapfix-sim --overlay draws the visible model lines where the rendered
   MESSAGE("overlay pixels on a frame edge: " << on_edge << " of " << red);
   CHECK(red > 300);
   CHECK(on_edge > 0.9 * red);
+  // --overlay-map perturbed draws model_perturbed.obj's lines: the same frame, other red pixels.
+  REQUIRE(runSim("--scene campus --frames 3 --size 320x240 --noise 0 --blur 0 --exposure-jitter 0 --overlay "
+                 "--overlay-map perturbed --quiet --out " + dir + "/p", &err) == 0);
+  CHECK(slurp(dir + "/p/frame_0001.pgm") == slurp(dir + "/frame_0001.pgm"));
+  CHECK(slurp(dir + "/p/overlay_0001.png") != slurp(dir + "/overlay_0001.png"));
 }
 
 TEST_CASE("mapfix-sim refuses bad arguments with a message") {
@@ -192,6 +197,10 @@ TEST_CASE("mapfix-sim refuses bad arguments with a message") {
   CHECK(err.find("--noise needs a value") != std::string::npos);
   CHECK(runSim("--bogus 1", &err) == 2);
   CHECK(err.find("unknown option '--bogus'") != std::string::npos);
+  CHECK(runSim("--overlay-map wrong --out /tmp/x", &err) == 2);
+  CHECK(runSim("--fps 0 --out /tmp/x", &err) == 2);
+  CHECK(runSim("--scene corridor --frames 100000 --quiet --out " + tempDir(), &err) == 1);
+  CHECK(err.find("the built-in corridor flight has room for 661 frames at this --fps, not 100000") != std::string::npos);
   CHECK(runSim("--trajectory /nonexistent.csv --out /tmp/x", &err) == 1);
   CHECK(err.find("/nonexistent.csv: cannot open") != std::string::npos);
 }

@@ -70,9 +70,13 @@ SimScene buildCorridorScene(std::uint64_t seed);
 // "campus" or "corridor"; false for any other name.
 bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* scene);
 
-// The map as surveyed: every block moved by a 3D offset of standard deviation block_sigma_m and
-// every vertex position by vertex_sigma_m on top (vertices at one position move together, so the
-// mesh stays closed). Same seed, same map.
+// The map as surveyed, with the errors real maps have and flat faces kept flat: every block
+// (group: a building; the corridor is one) moved rigidly by a 3D offset of block_sigma_m and
+// turned about its centroid by block_sigma_m / (2 radius) per axis; then every connected plane of
+// a block (coplanar polygons sharing edges) shifted along its normal by vertex_sigma_m and tilted
+// by vertex_sigma_m / (2 radius); each vertex moves to the nearest point where its planes meet.
+// Faces stay planar and the mesh closed, so the line model has the same edges as the exact one.
+// Same seed, same map.
 SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double vertex_sigma_m, std::uint64_t seed);
 
 // Mesh sanity for tests and the program: every edge used by exactly two triangles in opposite
