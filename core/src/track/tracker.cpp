@@ -83,6 +83,7 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
 Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance) {
   if (!initialized_) return Status::kInvalidArgument;
   frames_since_tracked_ = 0;
+  last_tracked_ = camera_T_model;
   return ekf_.init(t_us, camera_T_model, covariance);
 }
 
@@ -300,6 +301,14 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (!ok(out->rejection) && search_px > config_.pass_distance_px[1]) {
     out->rejection = attempt(predicted, config_.pass_distance_px[1], &candidate, out);
   }
+  // After predicted frames the constant-velocity extrapolation drifts away from a camera that
+  // stopped or turned back (a hand-held camera): try again from the last tracked pose.
+  if (!ok(out->rejection) && frames_since_tracked_ > 0 && config_.retry_from_last_tracked) {
+    out->rejection = attempt(last_tracked_, search_px, &candidate, out);
+    if (!ok(out->rejection) && search_px > config_.pass_distance_px[1]) {
+      out->rejection = attempt(last_tracked_, config_.pass_distance_px[1], &candidate, out);
+    }
+  }
   if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0)) {
     searchHypotheses(predicted, &candidate, out);
   }
@@ -308,8 +317,11 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   // Only accepted poses reach the filter: a weak pose that happens to fall inside a wide gate is
   // as likely to be a wrong match as a right one (seen on mbt/cube with 3-4 matched segments).
   if (ok(out->rejection)) {
-    s = ekf_.updatePose(candidate.camera_T_model, resectionToEkfCovariance(candidate.camera_T_model, candidate.p2l.covariance));
+    const Matrix6d cov = resectionToEkfCovariance(candidate.camera_T_model, candidate.p2l.covariance);
+    // Once lost, the filter's velocity is meaningless: start it again at the recovered pose.
+    s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
     if (!ok(s)) return s;
+    last_tracked_ = candidate.camera_T_model;
     out->status = TrackStatus::kTracked;
     out->inlier_lines = candidate.lines;
     frames_since_tracked_ = 0;

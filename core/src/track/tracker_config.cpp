@@ -69,6 +69,7 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("pass.search_sigmas", kReal, 1, 0, 100, search_sigmas, "first distance = this many predicted pixel sigmas"),
     MAPFIX_KEY("p2l.min_point_sigma_px", kReal, 1, 0.01, 100, min_point_sigma_px, "floor on an end point's sigma"),
     MAPFIX_KEY("p2p.enabled", kBool, 1, 0, 1, refine_with_p2p, "finish with the point-to-point resection (seed step 5)"),
+    MAPFIX_KEY("retry.from_last_tracked", kBool, 1, 0, 1, retry_from_last_tracked, "after predicted frames, also search from the last tracked pose"),
     MAPFIX_KEY("resection.loss", kLoss, 1, 0, 2, resection.loss, "robust loss of the resections"),
     MAPFIX_KEY("resection.robust_threshold", kReal, 1, 0.1, 100, resection.robust_threshold, "in sigmas of each observation"),
     MAPFIX_KEY("resection.max_iterations", kInteger, 1, 1, 10000, resection.max_iterations, "Gauss-Newton / LM iterations per solve"),

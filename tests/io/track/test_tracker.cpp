@@ -85,7 +85,7 @@ struct Renderer {
 
 // A tracker on the two-box scene, sized and initialized as a program would.
 struct TrackerFixture {
-  TrackerFixture() : scene(twoBoxes()), camera(testCamera()) {
+  explicit TrackerFixture(const TrackerConfig& c = TrackerConfig()) : scene(twoBoxes()), camera(testCamera()), config(c) {
     memory.resize(Tracker::arenaBytes(config, camera.intrinsics()));
     arena = Arena(memory.data(), memory.size());
     REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));

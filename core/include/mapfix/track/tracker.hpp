@@ -49,10 +49,11 @@ struct TrackerConfig {
   double max_search_px = 40.0;
   double search_sigmas = 3.0;           // search distance = this many predicted pixel sigmas
   double min_point_sigma_px = 0.5;      // floor on the end points' sigma (model error, blur)
-  int min_lines = 4;                    // distinct model lines a pose needs
-  double max_relative_position_std = 0.02;  // camera-centre std dev / distance to the scene
+  int min_lines = 5;                    // distinct model lines a pose needs (4 barely fix 6 dof: mbt/cube)
+  double max_relative_position_std = 0.03;  // camera-centre std dev / distance to the scene
   double max_rotation_std_rad = 0.035;      // 2 degrees
   bool refine_with_p2p = true;
+  bool retry_from_last_tracked = true;  // after predicted frames, also search from the last tracked pose
   std::size_t max_visible = 1024;       // visible model segments
   std::size_t max_matches = 1024;       // matched image segments
   HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
@@ -141,6 +142,7 @@ class Tracker {
   PoseEkf ekf_;
   HypothesisSearch hypotheses_;
   int frames_since_tracked_ = 0;
+  Pose last_tracked_;
   ExternalVector<VisibleSegment> visible_;
   ExternalVector<Segment2> model_2d_;
   ExternalVector<Segment2> image_2d_;
