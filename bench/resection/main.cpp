@@ -239,16 +239,22 @@ void benchP2p(int problems, std::mt19937& rng, mapfix::bench::Report* report) {
   const mapfix::Camera camera(camera700());
   mapfix::P2pResection p2p;
   mapfix::P2pResectionF p2p_float;
-  std::vector<unsigned char> memory(mapfix::P2pResectionF::arenaBytes(kPoints));
+  mapfix::ScalarP2pResection<double> p2p_scalar_double;
+  std::vector<unsigned char> memory(mapfix::P2pResectionF::arenaBytes(kPoints) +
+                                    mapfix::ScalarP2pResection<double>::arenaBytes(kPoints));
   mapfix::Arena arena(memory.data(), memory.size());
-  if (!mapfix::ok(p2p.init(kPoints)) || !mapfix::ok(p2p_float.init(arena, kPoints))) return;
+  if (!mapfix::ok(p2p.init(kPoints)) || !mapfix::ok(p2p_float.init(arena, kPoints)) ||
+      !mapfix::ok(p2p_scalar_double.init(arena, kPoints))) {
+    return;
+  }
   const cv::Mat k = (cv::Mat_<double>(3, 3) << 700, 0, 320, 0, 700, 240, 0, 0, 1);
   const cv::Mat no_distortion;
   std::vector<Method> m = {{"p2p/mapfix", "mapfix P2P (double), from the start", {}},
                            {"p2p/mapfix_float", "mapfix P2P (float), from the start", {}},
                            {"p2p/opencv_refine_lm", "cv::solvePnPRefineLM, from the start", {}},
                            {"p2p/opencv_iterative", "cv::solvePnP ITERATIVE (no start)", {}},
-                           {"p2p/opencv_sqpnp", "cv::solvePnP SQPNP (no start)", {}}};
+                           {"p2p/opencv_sqpnp", "cv::solvePnP SQPNP (no start)", {}},
+                           {"p2p/mapfix_scalar_double", "mapfix P2P (float's code in double)", {}}};
   for (int i = 0; i < problems; ++i) {
     const P2pProblem p = makeP2p(rng, camera);
     const mapfix::Span<const mapfix::PointObservation> obs(p.obs.data(), p.obs.size());
@@ -262,6 +268,12 @@ void benchP2p(int problems, std::mt19937& rng, mapfix::bench::Report* report) {
       const mapfix::ResectionResult r = p2p_float.solve(camera, obs, p.start);
       *out = r.camera_T_model;
       m[1].samples.iterations += r.summary.iterations;
+      return r.summary.status;
+    });
+    m[5].samples.run(p.truth, [&](mapfix::Pose* out) {
+      const mapfix::ResectionResult r = p2p_scalar_double.solve(camera, obs, p.start);
+      *out = r.camera_T_model;
+      m[5].samples.iterations += r.summary.iterations;
       return r.summary.status;
     });
     cv::Mat rvec, tvec;

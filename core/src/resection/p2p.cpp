@@ -1,6 +1,7 @@
 #include "mapfix/resection/p2p.hpp"
 
 #include "lm_solver.hpp"
+#include "mapfix/resection/p2p_float.hpp"
 #include "mapfix/resection/projection.hpp"
 #include "point_checks.hpp"
 
@@ -18,9 +19,17 @@ class P2pProblem {
              const ResectionOptions& o)
       : base_(k), points_(points), o_(o), pose_(pose), intrinsics_(intrinsicsVector(k)) {}
 
+  // Gauss-Newton steps are nearly always accepted, so a candidate is evaluated with its Jacobians
+  // at once and the linearization after acceptStep() reuses them (unless the stage's loss changed
+  // in between): one pass over the points per step instead of two.
   bool linearize() {
+    if (candidate_linearized_ && candidate_loss_ == o_.loss && candidate_threshold_ == o_.robust_threshold) {
+      candidate_linearized_ = false;
+      return true;
+    }
+    candidate_linearized_ = false;
     ne_.clear();
-    return evaluate<true>(pose_, intrinsics_, &ne_.cost);
+    return evaluate<true>(pose_, intrinsics_, &ne_, nullptr);
   }
   double cost() const { return ne_.cost; }
   bool solveStep(double lambda, VecN<N>* delta) const { return ne_.solve(lambda, delta); }
@@ -28,12 +37,17 @@ class P2pProblem {
     candidate_ = retract(pose_, delta.template head<6>());
     candidate_intrinsics_ = intrinsics_;
     if constexpr (N == 12) candidate_intrinsics_ += delta.template tail<6>();
-    double c = 0.0;
-    return evaluate<false>(candidate_, candidate_intrinsics_, &c) ? c : kInfiniteCost;
+    candidate_ne_.clear();
+    candidate_loss_ = o_.loss;
+    candidate_threshold_ = o_.robust_threshold;
+    return evaluate<true>(candidate_, candidate_intrinsics_, &candidate_ne_, nullptr) ? candidate_ne_.cost
+                                                                                      : kInfiniteCost;
   }
   void acceptStep() {
     pose_ = candidate_;
     intrinsics_ = candidate_intrinsics_;
+    ne_ = candidate_ne_;
+    candidate_linearized_ = true;
   }
   double stateScale() const { return pose_.translation.norm() + (N == 12 ? intrinsics_.norm() : 0.0); }
   const Pose& pose() const { return pose_; }
@@ -42,30 +56,37 @@ class P2pProblem {
   Intrinsics intrinsics() const { return withIntrinsicsVector(base_, intrinsics_); }
 
  private:
-  // Robust cost at (pose, intrinsics); with kJacobians also the normal equations into ne_.
+  // With kJacobians the normal equations (and their robust cost) into *ne, else the robust cost
+  // into *cost, at (pose, intrinsics).
   template <bool kJacobians>
-  bool evaluate(const Pose& pose, const Vector6dIntrinsics& iv, double* cost) {
+  bool evaluate(const Pose& pose, const Vector6dIntrinsics& iv, DenseNormal<N>* ne, double* cost) {
     const Intrinsics k = N == 12 ? withIntrinsicsVector(base_, iv) : base_;
     if (!(k.fx > 0.0) || !(k.fy > 0.0)) return false;
+    // Pose only without distortion (the common case): the pinhole residual, same values, a
+    // third cheaper than the general projection with its distortion Jacobians.
+    const bool pinhole = N == 6 && k.distortion.isZero();
     for (const PointObservation& ob : points_) {
       Eigen::Vector2d r;
       Matrix26d j_pose, j_k;
-      if (!reprojectionResidual(k, pose, ob.p_model, ob.uv_px, o_.min_depth_m, &r,
-                                kJacobians ? &j_pose : nullptr, (kJacobians && N == 12) ? &j_k : nullptr)) {
-        return false;
-      }
+      const bool in_front = pinhole ? pinholeResidual<double>(
+                                          k.fx, k.fy, k.cx, k.cy, pose.rotation, pose.translation, ob.p_model,
+                                          ob.uv_px, o_.min_depth_m, &r, kJacobians ? &j_pose : nullptr)
+                                    : reprojectionResidual(k, pose, ob.p_model, ob.uv_px, o_.min_depth_m, &r,
+                                                           kJacobians ? &j_pose : nullptr,
+                                                           (kJacobians && N == 12) ? &j_k : nullptr);
+      if (!in_front) return false;
       const double inv_sigma = 1.0 / ob.sigma_px;
       r *= inv_sigma;
       if constexpr (kJacobians) {
         Eigen::Matrix<double, 2, N> j;
         j.template leftCols<6>() = inv_sigma * j_pose;
         if constexpr (N == 12) j.template rightCols<6>() = inv_sigma * j_k;
-        ne_.add(j, r, o_.loss, o_.robust_threshold);
+        ne->add(j, r, o_.loss, o_.robust_threshold);
       } else {
         *cost += robustLoss(o_.loss, o_.robust_threshold, r.squaredNorm());
       }
     }
-    return std::isfinite(kJacobians ? ne_.cost : *cost);
+    return std::isfinite(kJacobians ? ne->cost : *cost);
   }
 
   Intrinsics base_;
@@ -73,7 +94,10 @@ class P2pProblem {
   const ResectionOptions& o_;
   Pose pose_, candidate_;
   Vector6dIntrinsics intrinsics_, candidate_intrinsics_;
-  DenseNormal<N> ne_;
+  DenseNormal<N> ne_, candidate_ne_;
+  bool candidate_linearized_ = false;
+  RobustLoss candidate_loss_ = RobustLoss::kNone;
+  double candidate_threshold_ = 0.0;
 };
 
 template <int N>

@@ -41,19 +41,21 @@ class ScalarP2pProblem {
         r_(centred.rotation.cast<Scalar>()),
         t_(centred.translation.cast<Scalar>()) {}
 
+  // As P2pProblem (p2p.cpp): a candidate is linearized at once, and reused after acceptStep()
+  // unless the stage's loss changed in between.
   bool linearize() {
-    h_.setZero();
-    g_.setZero();
-    weighted_sq_ = 0.0;
-    return evaluate<true>(r_, t_, &cost_);
+    const bool reuse =
+        candidate_linearized_ && candidate_loss_ == o_.loss && candidate_threshold_ == o_.robust_threshold;
+    candidate_linearized_ = false;
+    return reuse || evaluate(r_, t_, &ne_);
   }
-  double cost() const { return cost_; }
+  double cost() const { return ne_.cost; }
   bool solveStep(double lambda, VecN<6>* delta) const {
-    M6 a = h_;
+    M6 a = ne_.h;
     a.diagonal() *= Scalar(1.0 + lambda);
     const Eigen::LDLT<M6> ldlt(a);
     if (ldlt.info() != Eigen::Success) return false;
-    *delta = -ldlt.solve(g_).template cast<double>();
+    *delta = -ldlt.solve(ne_.g).template cast<double>();
     return delta->allFinite();
   }
   double tryStep(const VecN<6>& delta) {
@@ -61,12 +63,15 @@ class ScalarP2pProblem {
     const M3 dr = expSO3(delta.tail<3>()).cast<Scalar>();
     candidate_r_ = dr * r_;
     candidate_t_ = dr * t_ + delta.head<3>().cast<Scalar>();
-    double c = 0.0;
-    return evaluate<false>(candidate_r_, candidate_t_, &c) ? c : kInfiniteCost;
+    candidate_loss_ = o_.loss;
+    candidate_threshold_ = o_.robust_threshold;
+    return evaluate(candidate_r_, candidate_t_, &candidate_ne_) ? candidate_ne_.cost : kInfiniteCost;
   }
   void acceptStep() {
     r_ = candidate_r_;
     t_ = candidate_t_;
+    ne_ = candidate_ne_;
+    candidate_linearized_ = true;
   }
   double stateScale() const { return double(t_.norm()); }
   // The pose of the centred model, re-orthonormalized (Scalar products drift off SO(3)).
@@ -74,33 +79,39 @@ class ScalarP2pProblem {
     const Eigen::Quaterniond q(r_.template cast<double>());
     return Pose(q.normalized().toRotationMatrix(), t_.template cast<double>());
   }
-  MatN<6> information() const { return h_.template cast<double>(); }
-  double weightedSquares() const { return weighted_sq_; }
+  MatN<6> information() const { return ne_.h.template cast<double>(); }
+  double weightedSquares() const { return ne_.weighted_sq; }
 
  private:
-  template <bool kJacobians>
-  bool evaluate(const M3& r, const V3& t, double* cost) {
-    *cost = 0.0;
+  // The Scalar normal equations at (r, t), their robust cost and IRLS-weighted squares in double.
+  struct Normal {
+    M6 h;
+    V6 g;
+    double cost, weighted_sq;
+  };
+
+  bool evaluate(const M3& r, const V3& t, Normal* ne) const {
+    ne->h.setZero();
+    ne->g.setZero();
+    ne->cost = ne->weighted_sq = 0.0;
     const Scalar min_depth = Scalar(o_.min_depth_m);
     for (const ScalarPointObservation<Scalar>& ob : points_) {
       Eigen::Matrix<Scalar, 2, 1> res;
       Eigen::Matrix<Scalar, 2, 6> j;
       if (!pinholeResidual<Scalar>(fx_, fy_, cx_, cy_, r, t, ob.p_centred, ob.uv_undistorted_px, min_depth,
-                                   &res, kJacobians ? &j : nullptr)) {
+                                   &res, &j)) {
         return false;
       }
       res = ob.sqrt_information * res;
+      j = ob.sqrt_information * j;
       const double s = double(res.squaredNorm());
-      *cost += robustLoss(o_.loss, o_.robust_threshold, s);
-      if constexpr (kJacobians) {
-        const double w = robustWeight(o_.loss, o_.robust_threshold, s);
-        j = ob.sqrt_information * j;
-        weighted_sq_ += w * s;
-        h_.noalias() += Scalar(w) * j.transpose() * j;
-        g_.noalias() += Scalar(w) * j.transpose() * res;
-      }
+      const double w = robustWeight(o_.loss, o_.robust_threshold, s);
+      ne->cost += robustLoss(o_.loss, o_.robust_threshold, s);
+      ne->weighted_sq += w * s;
+      ne->h.noalias() += Scalar(w) * j.transpose() * j;
+      ne->g.noalias() += Scalar(w) * j.transpose() * res;
     }
-    return std::isfinite(*cost);
+    return std::isfinite(ne->cost);
   }
 
   Scalar fx_, fy_, cx_, cy_;
@@ -108,9 +119,10 @@ class ScalarP2pProblem {
   const ResectionOptions& o_;
   M3 r_, candidate_r_;
   V3 t_, candidate_t_;
-  M6 h_;
-  V6 g_;
-  double cost_ = 0.0, weighted_sq_ = 0.0;
+  Normal ne_{}, candidate_ne_{};
+  bool candidate_linearized_ = false;
+  RobustLoss candidate_loss_ = RobustLoss::kNone;
+  double candidate_threshold_ = 0.0;
 };
 
 // Double to Scalar once per solve: centroid, undistortion, lens Jacobian. False when a pixel
