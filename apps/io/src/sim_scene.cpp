@@ -1,50 +1,12 @@
 #include "mapfix/io/sim_scene.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <map>
-#include <tuple>
 
-#include <Eigen/Geometry>
-
+#include "mapfix/io/scene_data.hpp"
 
 namespace mapfix::io {
-namespace {
-
-Eigen::Vector3d newellNormal(const std::vector<Eigen::Vector3d>& v, const std::vector<std::uint32_t>& loop) {
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < loop.size(); ++i) n += v[loop[i]].cross(v[loop[(i + 1) % loop.size()]]);
-  return n;
-}
-
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-}
-
-bool insideTriangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                    const Eigen::Vector2d& c) {
-  return cross2(a, b, p) >= 0 && cross2(b, c, p) >= 0 && cross2(c, a, p) >= 0;
-}
-
-// Ear clipping of a simple polygon given counter-clockwise in 2D; appends index triples.
-void earClip(const std::vector<Eigen::Vector2d>& p, std::vector<int> idx, std::vector<int>* out) {
-  std::size_t guard = 0;
-  while (idx.size() > 3 && guard++ < 4 * p.size() * p.size()) {
-    const std::size_t n = idx.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const int a = idx[(i + n - 1) % n], b = idx[i], c = idx[(i + 1) % n];
-      if (cross2(p[a], p[b], p[c]) <= 0) continue;  // reflex or flat corner
-      bool blocked = false;
-      for (int k : idx) blocked = blocked || (k != a && k != b && k != c && insideTriangle(p[k], p[a], p[b], p[c]));
-      if (blocked) continue;
-      out->insert(out->end(), {a, b, c});
-      idx.erase(idx.begin() + std::ptrdiff_t(i));
-      break;
-    }
-  }
-  if (idx.size() == 3) out->insert(out->end(), {idx[0], idx[1], idx[2]});
-}
-
-}  // namespace
 
 MeshView SimMesh::view() const {
   return MeshView{Span<const Eigen::Vector3d>(vertices), Span<const Triangle>(triangles)};
@@ -63,22 +25,15 @@ std::uint32_t SimMesh::addVertex(const Eigen::Vector3d& p_model) {
 }
 
 bool SimMesh::addPolygon(const std::vector<std::uint32_t>& loop, std::uint16_t material) {
-  const Eigen::Vector3d n = newellNormal(vertices, loop);
-  if (loop.size() < 3 || !(n.norm() > 1e-12)) return false;
-  // Project onto the plane with a right-handed in-plane basis, so the loop stays counter-clockwise.
-  const Eigen::Vector3d w = n.normalized();
-  const Eigen::Vector3d u = w.unitOrthogonal(), v = w.cross(u);
-  std::vector<Eigen::Vector2d> p;
-  std::vector<int> idx;
-  for (std::uint32_t i : loop) {
-    p.emplace_back(vertices[i].dot(u), vertices[i].dot(v));
-    idx.push_back(int(p.size() - 1));
-  }
-  std::vector<int> tri;
-  earClip(p, idx, &tri);
+  const Eigen::Vector3d n = loop.size() >= 3 ? loopAreaVector(vertices, loop) : Eigen::Vector3d::Zero();
+  if (!(n.norm() > 1e-12)) return false;
+  // The model loader's ear clipping, so the simulator's triangles are the ones a loaded copy of
+  // this model gets.
+  std::vector<std::uint32_t> tri;
+  triangulatePolygon(vertices, loop, n.normalized(), &tri);
   const std::uint32_t face = std::uint32_t(polygons.size());
   for (std::size_t t = 0; t + 2 < tri.size(); t += 3) {
-    triangles.push_back(Triangle{{loop[std::size_t(tri[t])], loop[std::size_t(tri[t + 1])], loop[std::size_t(tri[t + 2])]}, face});
+    triangles.push_back(Triangle{{tri[t], tri[t + 1], tri[t + 2]}, face});
     triangle_material.push_back(material);
   }
   polygons.push_back(loop);
@@ -86,8 +41,8 @@ bool SimMesh::addPolygon(const std::vector<std::uint32_t>& loop, std::uint16_t m
   return true;
 }
 
-void SimMesh::addOrientedBox(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
-                             std::uint16_t material) {
+void SimMesh::addOrientedBox(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
+                             const Eigen::Vector3d& half, std::uint16_t material) {
   std::uint32_t c[8];
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d s((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
@@ -95,7 +50,8 @@ void SimMesh::addOrientedBox(const Eigen::Vector3d& centre, const Eigen::Matrix3
   }
   // Corner i has bit 0 = +x, bit 1 = +y, bit 2 = +z; each loop is counter-clockwise from outside
   // for a right-handed `axes`.
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) (void)addPolygon({c[f[0]], c[f[1]], c[f[2]], c[f[3]]}, material);
 }
 
@@ -103,8 +59,8 @@ void SimMesh::addBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::
   addOrientedBox((lo + hi) / 2, Eigen::Matrix3d::Identity(), (hi - lo) / 2, material);
 }
 
-void SimMesh::addPrism(const std::vector<Eigen::Vector2d>& footprint, double z0, double z1, std::uint16_t wall,
-                       std::uint16_t roof) {
+void SimMesh::addPrism(const std::vector<Eigen::Vector2d>& footprint, double z0, double z1,
+                       std::uint16_t wall, std::uint16_t roof) {
   const std::size_t n = footprint.size();
   std::vector<std::uint32_t> bottom(n), top(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -130,7 +86,8 @@ void SimMesh::append(const SimMesh& other) {
     t.face += p0;
     triangles.push_back(t);
   }
-  triangle_material.insert(triangle_material.end(), other.triangle_material.begin(), other.triangle_material.end());
+  triangle_material.insert(triangle_material.end(), other.triangle_material.begin(),
+                           other.triangle_material.end());
   for (std::vector<std::uint32_t> loop : other.polygons) {
     for (std::uint32_t& v : loop) v += v0;
     polygons.push_back(loop);
@@ -142,7 +99,8 @@ MaterialView SimScene::materialView() const {
   return MaterialView{Span<const std::uint16_t>(rendered.triangle_material), Span<const Material>(materials)};
 }
 
-std::uint16_t SimScene::addMaterial(std::uint8_t albedo, TextureKind texture, double scale_m, std::uint8_t contrast) {
+std::uint16_t SimScene::addMaterial(std::uint8_t albedo, TextureKind texture, double scale_m,
+                                    std::uint8_t contrast) {
   Material m;
   m.albedo = albedo;
   m.texture = texture;
@@ -166,17 +124,6 @@ bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* sce
 
 namespace {
 
-using PositionKey = std::tuple<double, double, double>;
-PositionKey keyOf(const Eigen::Vector3d& p) { return PositionKey(p.x(), p.y(), p.z()); }
-
-// One id per distinct position (exact coordinates), so duplicated corners count as one vertex.
-std::vector<std::uint32_t> positionIds(const std::vector<Eigen::Vector3d>& vertices) {
-  std::map<PositionKey, std::uint32_t> ids;
-  std::vector<std::uint32_t> out;
-  for (const Eigen::Vector3d& p : vertices) out.push_back(ids.emplace(keyOf(p), std::uint32_t(ids.size())).first->second);
-  return out;
-}
-
 MeshCheck checkTriangles(const SimMesh& mesh, const std::vector<std::uint32_t>& triangle_ids,
                          const std::vector<std::uint32_t>& pos) {
   MeshCheck c;
@@ -185,15 +132,19 @@ MeshCheck checkTriangles(const SimMesh& mesh, const std::vector<std::uint32_t>& 
   for (std::uint32_t ti : triangle_ids) {
     const Triangle& t = mesh.triangles[ti];
     const Eigen::Vector3d& a = mesh.vertices[t.v[0]];
-    c.finite = c.finite && a.allFinite() && mesh.vertices[t.v[1]].allFinite() && mesh.vertices[t.v[2]].allFinite();
-    if (!((mesh.vertices[t.v[1]] - a).cross(mesh.vertices[t.v[2]] - a).norm() > 1e-12)) ++c.degenerate_triangles;
+    c.finite =
+        c.finite && a.allFinite() && mesh.vertices[t.v[1]].allFinite() && mesh.vertices[t.v[2]].allFinite();
+    if (!((mesh.vertices[t.v[1]] - a).cross(mesh.vertices[t.v[2]] - a).norm() > 1e-12))
+      ++c.degenerate_triangles;
     for (int k = 0; k < 3; ++k) ++directed[{pos[t.v[k]], pos[t.v[(k + 1) % 3]]}];
   }
   for (const auto& [edge, count] : directed) {
     const auto back = directed.find({edge.second, edge.first});
     const int reverse = back == directed.end() ? 0 : back->second;
-    if (count > 1 || reverse > 1) ++c.nonmanifold_edges;
-    else if (reverse == 0) ++c.boundary_edges;
+    if (count > 1 || reverse > 1)
+      ++c.nonmanifold_edges;
+    else if (reverse == 0)
+      ++c.boundary_edges;
   }
   c.closed = c.finite && c.boundary_edges == 0 && c.nonmanifold_edges == 0 && c.degenerate_triangles == 0 &&
              !triangle_ids.empty();
@@ -205,7 +156,7 @@ MeshCheck checkTriangles(const SimMesh& mesh, const std::vector<std::uint32_t>& 
 MeshCheck checkMesh(const SimMesh& mesh) {
   std::vector<std::uint32_t> all(mesh.triangles.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = std::uint32_t(i);
-  return checkTriangles(mesh, all, positionIds(mesh.vertices));
+  return checkTriangles(mesh, all, weldVertices(mesh.vertices));
 }
 
 std::vector<MeshCheck> checkMeshPerGroup(const SimMesh& mesh) {
@@ -213,7 +164,7 @@ std::vector<MeshCheck> checkMeshPerGroup(const SimMesh& mesh) {
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     per_group[mesh.polygon_group[mesh.triangles[i].face]].push_back(std::uint32_t(i));
   }
-  const std::vector<std::uint32_t> pos = positionIds(mesh.vertices);
+  const std::vector<std::uint32_t> pos = weldVertices(mesh.vertices);
   std::vector<MeshCheck> out;
   for (const auto& ids : per_group) out.push_back(checkTriangles(mesh, ids, pos));
   return out;

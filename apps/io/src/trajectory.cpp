@@ -1,17 +1,14 @@
 #include "mapfix/io/trajectory.hpp"
 
 #include <Eigen/Geometry>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <initializer_list>
 #include <limits>
-#include <sstream>
 
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/geometry/so3.hpp"
+#include "mapfix/io/eval.hpp"
 #include "mapfix/sim/random.hpp"
 
 namespace mapfix::io {
@@ -19,58 +16,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) out.push_back(field);
-  return out;
-}
-
-bool parseNumber(const std::string& text, double* value) {
-  const char* begin = text.c_str();
-  while (*begin == ' ' || *begin == '\t') ++begin;
-  char* end = nullptr;
-  errno = 0;
-  *value = std::strtod(begin, &end);
-  while (end != nullptr && (*end == ' ' || *end == '\t' || *end == '\r')) ++end;
-  return end != begin && end != nullptr && *end == '\0' && errno == 0 && std::isfinite(*value);
-}
-
-// One data row; false with a message on a malformed one.
-bool parseRow(const std::vector<std::string>& f, TrajectoryRow* row, std::string* what) {
-  if (f.size() != 13) {
-    *what = "expected 13 fields (frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz), got " +
-            std::to_string(f.size());
-    return false;
-  }
-  double v[13];
-  for (int i = 0; i < 13; ++i) {
-    if (!parseNumber(f[std::size_t(i)], &v[i])) {
-      *what = "field " + std::to_string(i + 1) + " is not a finite number: '" + f[std::size_t(i)] + "'";
-      return false;
-    }
-  }
-  if (v[0] != std::floor(v[0])) {
-    *what = "frame is not an integer";
-    return false;
-  }
-  Eigen::Matrix3d r;
-  Eigen::Vector3d t;
-  for (int i = 0; i < 3; ++i) {
-    r.row(i) << v[1 + 4 * i], v[2 + 4 * i], v[3 + 4 * i];
-    t[i] = v[4 + 4 * i];
-  }
-  if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6) ||
-      !(r.determinant() > 0)) {
-    *what = "the rotation is not orthonormal with determinant +1 (within 1e-6)";
-    return false;
-  }
-  row->frame = std::int64_t(v[0]);
-  row->camera_T_model = Pose(orthonormalize(r), t);
-  return true;
-}
 
 }  // namespace
 
@@ -183,48 +128,32 @@ std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames, d
   return {};
 }
 
-bool parseTrajectoryCsv(const std::string& text, const std::string& name, std::vector<TrajectoryRow>* rows,
-                        std::string* error) {
-  std::stringstream ss(text);
-  std::string line;
-  int line_no = 0;
-  bool first_content = true;
-  while (std::getline(ss, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
-      continue;
-    const std::vector<std::string> fields = splitCsv(line);
-    double ignored = 0;
-    if (first_content && !fields.empty() && !parseNumber(fields[0], &ignored)) {
-      first_content = false;  // header
-      continue;
-    }
-    first_content = false;
-    TrajectoryRow row;
-    std::string what;
-    if (!parseRow(fields, &row, &what)) {
-      *error = name + ":" + std::to_string(line_no) + ": " + what;
-      return false;
-    }
-    rows->push_back(row);
-  }
-  if (rows->empty()) {
+namespace {
+
+bool fromTruth(const std::vector<TruthRow>& truth, const std::string& name, std::vector<TrajectoryRow>* rows,
+               std::string* error) {
+  if (truth.empty()) {
     *error = name + ": no poses";
     return false;
+  }
+  for (const TruthRow& t : truth) {
+    rows->push_back({t.frame, Pose(orthonormalize(t.camera_T_model.rotation), t.camera_T_model.translation)});
   }
   return true;
 }
 
+}  // namespace
+
+// gt.csv is mapfix-eval's ground-truth format: one reader serves both.
+bool parseTrajectoryCsv(const std::string& text, const std::string& name, std::vector<TrajectoryRow>* rows,
+                        std::string* error) {
+  std::vector<TruthRow> truth;
+  return parseTruthCsv(text, name, &truth, error) && fromTruth(truth, name, rows, error);
+}
+
 bool readTrajectoryCsv(const std::string& path, std::vector<TrajectoryRow>* rows, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open";
-    return false;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parseTrajectoryCsv(buffer.str(), path, rows, error);
+  std::vector<TruthRow> truth;
+  return readTruthCsv(path, &truth, error) && fromTruth(truth, path, rows, error);
 }
 
 std::string formatTrajectoryCsv(const std::vector<TrajectoryRow>& rows) {

@@ -140,22 +140,24 @@ TEST_CASE("gt.csv: written rows read back; bad rows name file and line") {
     CHECK(positionError(back[i].camera_T_model, f[i].camera_T_model) < 1e-9);
     CHECK(rotationErrorRad(back[i].camera_T_model, f[i].camera_T_model) < 1e-9);
   }
+  // The reader is mapfix-eval's: header required, columns by name, messages with file and line.
+  const std::string header = "frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz\n";
   std::vector<TrajectoryRow> rows;
-  CHECK_FALSE(parseTrajectoryCsv("frame,r11\n0,1,0,0,0,0,1,0,0,0,0,1\n", "a.csv", &rows, &error));
-  CHECK(error == "a.csv:2: expected 13 fields (frame,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz), got 12");
-  rows.clear();
-  CHECK_FALSE(parseTrajectoryCsv("# c\n\n0,1,0,0,0,0,1,0,0,0,0,1,nan\n", "b.csv", &rows, &error));
-  CHECK(error == "b.csv:3: field 13 is not a finite number: 'nan'");
-  rows.clear();
-  CHECK_FALSE(parseTrajectoryCsv("0,2,0,0,0,0,1,0,0,0,0,1,0\n", "c.csv", &rows, &error));
-  CHECK(error == "c.csv:1: the rotation is not orthonormal with determinant +1 (within 1e-6)");
-  rows.clear();
-  CHECK(parseTrajectoryCsv("7,1,0,0,1,0,1,0,2,0,0,1,3\r\n", "d.csv", &rows, &error));
+  CHECK_FALSE(parseTrajectoryCsv("frame,r11\n0,1\n", "a.csv", &rows, &error));
+  CHECK(error.rfind("a.csv:1: header has no column 'r12'", 0) == 0);
+  CHECK_FALSE(
+      parseTrajectoryCsv("# c\n\n" + header + "0,1,0,0,0,0,1,0,0,0,0,1,nan\n", "b.csv", &rows, &error));
+  CHECK(error == "b.csv:4: ground truth pose is empty or not finite");
+  CHECK_FALSE(parseTrajectoryCsv(header + "0,2,0,0,0,0,1,0,0,0,0,1,0\n", "c.csv", &rows, &error));
+  CHECK(error.rfind("c.csv:2: r11..r33 is not a rotation", 0) == 0);
+  CHECK_FALSE(parseTrajectoryCsv(header, "e.csv", &rows, &error));
+  CHECK(error == "e.csv: no poses");
+  CHECK(parseTrajectoryCsv(header + "7,1,0,0,1,0,1,0,2,0,0,1,3\r\n", "d.csv", &rows, &error));
   REQUIRE(rows.size() == 1);
   CHECK(rows[0].frame == 7);
   CHECK(rows[0].camera_T_model.translation == Eigen::Vector3d(1, 2, 3));
   CHECK_FALSE(readTrajectoryCsv("/nonexistent/gt.csv", &rows, &error));
-  CHECK(error == "/nonexistent/gt.csv: cannot open");
+  CHECK(error.rfind("/nonexistent/gt.csv: cannot open", 0) == 0);
 }
 
 }  // namespace

@@ -38,9 +38,9 @@ int builtInFlightMaxFrames(const std::string& scene, double fps);
 std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames, double fps = 30.0,
                                          std::uint64_t seed = 1);
 
-// Reads gt.csv rows (header line optional; '#' comments and blank lines skipped; the rotation is
-// re-orthonormalized only if it is within 1e-6 of a rotation, otherwise it is an error). On
-// failure returns false with "FILE:LINE: what is wrong" in *error.
+// Reads gt.csv rows with mapfix-eval's ground-truth reader (eval.hpp: header line required,
+// columns by name, '#' comments and blank lines skipped, rotations within 1e-3 of orthonormal,
+// re-orthonormalized here). On failure returns false with "FILE:LINE: what is wrong" in *error.
 bool readTrajectoryCsv(const std::string& path, std::vector<TrajectoryRow>* rows, std::string* error);
 bool parseTrajectoryCsv(const std::string& text, const std::string& name, std::vector<TrajectoryRow>* rows,
                         std::string* error);
