@@ -14,5 +14,6 @@ RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_d
                            std::mt19937_64* rng);
 
 int runCastle(int argc, char** argv);
+int runRooms(int argc, char** argv);
 
 }  // namespace mapfix::locate_eval

@@ -21,6 +21,8 @@ RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_d
 int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "";
   if (what == "castle") return mapfix::locate_eval::runCastle(argc - 1, argv + 1);
-  std::fprintf(stderr, "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n");
+  if (what == "rooms") return mapfix::locate_eval::runRooms(argc - 1, argv + 1);
+  std::fprintf(stderr, "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n"
+                       "       mapfix-locate-eval rooms [--sweeps N]\n");
   return 2;
 }

@@ -126,7 +126,8 @@ std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, Vlf
 }
 
 void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
-  const std::uint32_t bins = config.enhanced_bins;
+  const std::uint32_t bins = config.enhanced_bins;  // <= 1024, checked where the database is bound
+  std::uint8_t counts[2048] = {};
   for (std::uint32_t i = 0; i < 2 * bins; ++i) out[i] = 0;
   HashLine duplicate = lines[basis];  // the same line one turn later in the concatenated panorama
   duplicate.top.x() += kTwoPi;
@@ -134,8 +135,9 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
   Eigen::Matrix3d H;
   if (!basisHomography(lines[basis], duplicate, &H)) return;
   const double base_az = lines[basis].mid().x();
+  if (lines[basis].length() < config.min_series_length) return;  // an all-zero series never matches (NCC 0)
   for (std::size_t j = 0; j < lines.size(); ++j) {
-    if (j == basis) continue;
+    if (j == basis || lines[j].length() < config.min_series_length) continue;
     Eigen::Vector2d m = lines[j].mid();
     if (m.x() <= base_az) m.x() += kTwoPi;  // between the basis and its duplicate
     Fixed x = 0, y = 0;
@@ -143,8 +145,17 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
     const std::int64_t from_left = std::int64_t(x) + kFixedOne / 2;  // [0, 1) in Q16.16
     if (from_left < 0 || from_left >= kFixedOne) continue;
     const auto bin = std::uint32_t(std::min<std::int64_t>(bins - 1, from_left * bins / kFixedOne));
-    std::uint8_t& count = out[std::uint32_t(lines[j].side) * bins + bin];
-    if (count < 255) ++count;
+    std::uint8_t& count = counts[std::uint32_t(lines[j].side) * bins + bin];
+    if (count < 63) ++count;
+  }
+  // Soft binning (1, 2, 1): a line a hair across a bin edge still correlates with its match, so
+  // a query some distance from the grid point does not lose every shifted line.
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    const std::uint8_t* c = counts + side * bins;
+    for (std::uint32_t i = 0; i < bins; ++i) {
+      const int left = i > 0 ? c[i - 1] : 0, right = i + 1 < bins ? c[i + 1] : 0;
+      out[side * bins + i] = std::uint8_t(left + 2 * c[i] + right);
+    }
   }
 }
 

@@ -39,6 +39,10 @@ bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d
 
 }  // namespace
 
+double Localizer::scaled(const LocateQuery& query, double tolerance) const {
+  return query.kind == ViewKind::kPanorama ? tolerance * config_.sweep_tolerance_scale : tolerance;
+}
+
 void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
                               const std::uint32_t (&m)[2]) {
   BearingPoint points[4];
@@ -54,10 +58,10 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   ++hypotheses_;
   // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
   // at the tight tolerance, which chance alignments rarely survive.
-  if (consistency(query, view, h.pose, config_.match_tolerance, &h.expected, true) < 3 || !refit(query, &h.pose)) return;
-  (void)consistency(query, view, h.pose, config_.refined_tolerance, &h.expected, true);
+  if (consistency(query, view, h.pose, scaled(query, config_.match_tolerance), &h.expected, true) < 3 || !refit(query, &h.pose)) return;
+  (void)consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, true);
   (void)refit(query, &h.pose);
-  h.inliers = consistency(query, view, h.pose, config_.refined_tolerance, &h.expected, false);
+  h.inliers = consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, false);
   h.valid = true;
   if (!best_.valid) {
     best_ = h;
@@ -129,7 +133,7 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
       const Eigen::Vector3d p = pose->toQuery(level_R_model_, ends[e]);
       Eigen::Vector2d d = viewCoordinates(query.kind, p) - views[e];
       if (query.kind == ViewKind::kPanorama) d.x() = wrapPi(d.x());
-      if (d.norm() < config_.end_tolerance && n < bearings_.size()) bearings_[n++] = BearingPoint{rays[e], ends[e]};
+      if (d.norm() < scaled(query, config_.end_tolerance) && n < bearings_.size()) bearings_[n++] = BearingPoint{rays[e], ends[e]};
     }
   }
   LevelPose refined;
@@ -148,10 +152,11 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   result->view = best_.view;
   result->level_pose = best_.pose;
-  result->inliers = consistency(query, best_.view, best_.pose, config_.refined_tolerance, &result->expected, true);
+  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance), &result->expected, true);
   result->runner_up = runner_.valid ? runner_.inliers : 0;
   result->inlier_matches = Span<const LineMatch>(inliers_.data(), inlier_count_);
-  if (result->inliers < config_.min_inliers) {
+  const std::uint32_t min_inliers = query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
+  if (result->inliers < min_inliers) {
     result->reason = "too few consistent lines";
     return;
   }

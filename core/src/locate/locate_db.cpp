@@ -138,6 +138,7 @@ LocateDbHeader makeLocateDbHeader(const LocateDbCounts& c, const HashConfig& has
   h.conventional_bin = hash.conventional_bin;
   h.enhanced_bins = hash.enhanced_bins;
   h.max_bases_per_view = hash.max_bases_per_view;
+  h.min_series_length = hash.min_series_length;
   return h;
 }
 
@@ -160,6 +161,7 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   out.hash.conventional_bin = h.conventional_bin;
   out.hash.enhanced_bins = h.enhanced_bins;
   out.hash.max_bases_per_view = h.max_bases_per_view;
+  out.hash.min_series_length = h.min_series_length;
   if (!hashConfigValid(out.hash)) return fail(reason, "bad hashing parameters in the header");
   if (h.key_count != conventionalKeyCount(out.hash)) return fail(reason, "key count does not match the table size");
   if (h.series_count > 0 && h.series_length != 2 * h.enhanced_bins) return fail(reason, "series length does not match the bins");

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -105,7 +106,18 @@ TEST_CASE("enhanced series: a panorama turned by any yaw gives the same series, 
   enhancedSeries(config, Span<const HashLine>(lines), 9, c.data());
   int total = 0;
   for (std::uint8_t v : a) total += v;
-  CHECK(total == 13);  // every other line lies between the basis and its duplicate
+  // Every other line lies between the basis and its duplicate; (1, 2, 1) smoothing makes each
+  // count 4 (3 in an end bin).
+  CHECK(total >= 3 * 13);
+  CHECK(total <= 4 * 13);
+  // Short lines neither fill series nor make them.
+  std::vector<HashLine> with_short = lines;
+  with_short.push_back(line(1.0, 0.3, 0.4));
+  std::vector<std::uint8_t> d(2 * config.enhanced_bins);
+  enhancedSeries(config, Span<const HashLine>(with_short), 4, d.data());
+  CHECK(d == a);
+  enhancedSeries(config, Span<const HashLine>(with_short), with_short.size() - 1, d.data());
+  CHECK(std::count(d.begin(), d.end(), 0) == std::ptrdiff_t(d.size()));
   CHECK(a == b);
   CHECK(normalizedCrossCorrelation(a.data(), b.data(), a.size()) == doctest::Approx(1.0));
   CHECK(normalizedCrossCorrelation(a.data(), c.data(), a.size()) < 0.8);

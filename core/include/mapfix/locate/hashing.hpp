@@ -68,7 +68,7 @@ std::int32_t conventionalBinsPerAxis(const HashConfig& config);
 std::int32_t conventionalBin(const HashConfig& config, Fixed c);
 
 // Enhanced series of basis line `basis` in a panorama whose lines are sorted by azimuth: writes
-// 2 * config.enhanced_bins counts (saturated at 255) to `out`.
+// 2 * config.enhanced_bins values to `out`: counts (saturated at 63) smoothed by (1, 2, 1).
 void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
 // Normalized cross-correlation of two count series; 0 when either is constant.
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);

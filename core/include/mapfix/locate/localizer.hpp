@@ -55,8 +55,12 @@ struct LocalizerConfig {
   double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
   double end_tolerance = 0.03;   // an end point is a control point only this close to its model corner
   double min_overlap = 0.5;      // vertical overlap / shorter line
+  // Sweeps: each frame's AHRS yaw difference and tilt errors move its lines by ~1 deg in azimuth,
+  // which one 4-DoF pose for the whole sweep cannot absorb; the tolerances widen by this factor.
+  double sweep_tolerance_scale = 3.0;
   // Acceptance.
   std::uint32_t min_inliers = 4;
+  std::uint32_t min_inliers_sweep = 12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
@@ -125,6 +129,7 @@ class Localizer {
   std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, double tolerance,
                             std::uint32_t* expected, bool record);
   bool refit(const LocateQuery& query, LevelPose* pose);
+  double scaled(const LocateQuery& query, double tolerance) const;
   void finish(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 

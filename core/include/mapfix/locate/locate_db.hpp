@@ -43,7 +43,8 @@ struct LocateDbHeader {
   // the two horizontal level axes (north, east); size 0 = one file for the whole model.
   std::int32_t tile_north, tile_east;
   double tile_size_m;
-  double reserved[9];
+  double min_series_length;  // HashConfig::min_series_length
+  double reserved[8];
 };
 static_assert(sizeof(LocateDbHeader) == 192, "the header is a file record");
 

@@ -83,6 +83,9 @@ struct HashConfig {
   double conventional_bin = 0.05;
   // Enhanced 1D table (seed 7.3.3): 25 bins of 0.04 canonical units between a line and its duplicate.
   std::uint32_t enhanced_bins = 25;
+  // Only lines at least this long make and fill enhanced series (seed Table 7.9: half the
+  // panorama height; here in tan(elevation) units, 0.3 ~ 17 degrees of elevation).
+  double min_series_length = 0.3;
   // Bases kept per view, best first (length x separation): bounds the database size.
   std::uint32_t max_bases_per_view = 300;
 };

@@ -1,0 +1,360 @@
+// Seed Tables 7.10 / 7.11 on generated rooms: six rooms with openings and pillars (the model),
+// furniture, pictures and lamps (clutter, rendered only), a map off by 3 cm; per room three
+// 8-frame yaw sweeps rendered by the core rasterizer; conventional vs enhanced hashing of the
+// same sweep panoramas against a database of panoramic grid views.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eval.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/sim/rasterizer.hpp"
+
+namespace mapfix::locate_eval {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979 / 180.0;
+constexpr int kRooms = 6;
+
+struct Room {
+  Eigen::Vector3d lo, hi;  // interior
+  std::vector<Eigen::Vector4d> pillars;  // x0, y0, x1, y1
+};
+
+// A quad whose normal faces `inside` (interior surfaces are seen from the room).
+void addQuad(io::SimMesh* mesh, const Eigen::Vector3d (&p)[4], const Eigen::Vector3d& inside, std::uint16_t material) {
+  std::vector<std::uint32_t> loop;
+  for (const Eigen::Vector3d& v : p) loop.push_back(mesh->addVertex(v));
+  const Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
+  if (n.dot(inside - p[0]) < 0) std::reverse(loop.begin(), loop.end());
+  (void)mesh->addPolygon(loop, material);
+}
+
+// Wall from a to b (floor level) up to height h, with openings [s0, s1] along it (fractions).
+void addWall(io::SimMesh* mesh, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double h,
+             std::vector<Eigen::Vector2d> openings, const Eigen::Vector3d& inside, std::uint16_t material) {
+  std::sort(openings.begin(), openings.end(), [](const Eigen::Vector2d& x, const Eigen::Vector2d& y) { return x[0] < y[0]; });
+  double from = 0.0;
+  openings.emplace_back(1.0, 1.0);
+  const Eigen::Vector3d up(0, 0, h);
+  for (const Eigen::Vector2d& o : openings) {
+    if (o[0] > from + 1e-6) {
+      const Eigen::Vector3d p0 = a + from * (b - a), p1 = a + o[0] * (b - a);
+      const Eigen::Vector3d quad[4] = {p0, p1, p1 + up, p0 + up};
+      addQuad(mesh, quad, inside, material);
+    }
+    from = o[1];
+  }
+}
+
+Room addRoom(io::SimScene* scene, int k, std::mt19937_64* rng, const std::uint16_t (&m)[6]) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Room r;
+  const double w = 5.0 + 4.0 * u(*rng), d = 4.0 + 3.0 * u(*rng), h = 2.6 + 0.6 * u(*rng);
+  r.lo = Eigen::Vector3d(25.0 * k, 0, 0);
+  r.hi = r.lo + Eigen::Vector3d(w, d, h);
+  const Eigen::Vector3d c = 0.5 * (r.lo + r.hi);
+  io::SimMesh& model = scene->tracker_model;
+  model.beginGroup("room" + std::to_string(k));
+  const Eigen::Vector3d corner[4] = {{r.lo.x(), r.lo.y(), 0}, {r.hi.x(), r.lo.y(), 0}, {r.hi.x(), r.hi.y(), 0}, {r.lo.x(), r.hi.y(), 0}};
+  const int opening_count = 1 + int(u(*rng) * 2.0);
+  std::vector<std::vector<Eigen::Vector2d>> openings(4);
+  for (int i = 0; i < opening_count; ++i) {
+    const int wall = int(u(*rng) * 4.0) % 4;
+    const double s = 0.15 + 0.55 * u(*rng);
+    if (openings[wall].empty()) openings[wall].emplace_back(s, s + 0.12 + 0.1 * u(*rng));
+  }
+  for (int i = 0; i < 4; ++i) addWall(&model, corner[i], corner[(i + 1) % 4], h, openings[i], c, m[0]);
+  const Eigen::Vector3d floor_quad[4] = {corner[0], corner[1], corner[2], corner[3]};
+  addQuad(&model, floor_quad, c, m[1]);
+  const Eigen::Vector3d up(0, 0, h);
+  const Eigen::Vector3d ceiling[4] = {corner[0] + up, corner[1] + up, corner[2] + up, corner[3] + up};
+  addQuad(&model, ceiling, c, m[2]);
+  const int pillar_count = 1 + int(u(*rng) * 3.0);
+  for (int i = 0; i < pillar_count; ++i) {
+    const double s = 0.3 + 0.3 * u(*rng);
+    const double x = r.lo.x() + 0.8 + (w - 1.6 - s) * u(*rng), y = r.lo.y() + 0.8 + (d - 1.6 - s) * u(*rng);
+    model.beginGroup("pillar");
+    model.addBox(Eigen::Vector3d(x, y, 0), Eigen::Vector3d(x + s, y + s, h), m[3]);
+    r.pillars.emplace_back(x, y, x + s, y + s);
+  }
+  return r;
+}
+
+void addClutter(io::SimScene* scene, const Room& r, std::mt19937_64* rng, std::uint16_t furniture, std::uint16_t picture) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  io::SimMesh& mesh = scene->rendered;
+  for (int i = 0; i < 3; ++i) {  // furniture against the walls
+    const double x = r.lo.x() + 0.2 + (r.hi.x() - r.lo.x() - 1.5) * u(*rng);
+    const double tall = 0.5 + 0.8 * u(*rng);
+    const bool south = u(*rng) < 0.5;
+    const double y0 = south ? r.lo.y() + 0.05 : r.hi.y() - 0.65;
+    mesh.beginGroup("furniture");
+    mesh.addBox(Eigen::Vector3d(x, y0, 0), Eigen::Vector3d(x + 0.6 + 0.6 * u(*rng), y0 + 0.6, tall), furniture);
+  }
+  for (int i = 0; i < 2; ++i) {  // pictures on the east/west walls
+    const double y = r.lo.y() + 0.5 + (r.hi.y() - r.lo.y() - 1.5) * u(*rng);
+    const double x = i == 0 ? r.lo.x() + 0.01 : r.hi.x() - 0.03;
+    mesh.beginGroup("picture");
+    mesh.addBox(Eigen::Vector3d(x, y, 1.2), Eigen::Vector3d(x + 0.02, y + 0.5 + 0.4 * u(*rng), 1.7 + 0.3 * u(*rng)), picture);
+  }
+}
+
+bool insidePillar(const Room& r, const Eigen::Vector3d& p, double margin) {
+  for (const Eigen::Vector4d& q : r.pillars) {
+    if (p.x() > q[0] - margin && p.x() < q[2] + margin && p.y() > q[1] - margin && p.y() < q[3] + margin) return true;
+  }
+  return false;
+}
+
+io::SceneData sceneData(const io::SimMesh& mesh) {
+  io::SceneBuilder builder;
+  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
+  io::LoadError error;
+  for (const std::vector<std::uint32_t>& loop : mesh.polygons) (void)builder.addPolygon(loop, "", {"rooms", 0}, &error);
+  io::SceneOptions options;
+  options.up = Eigen::Vector3d::UnitZ();
+  return builder.finish(options);
+}
+
+struct Sweep {
+  int room = 0;
+  std::vector<Pose> truth;
+  std::vector<RollPitchYaw> ahrs;
+  std::vector<io::GreyImage> images;
+};
+
+// Truth-side consistency: the db line under the true level pose lands on the query line.
+bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  if (std::uint32_t(q.side) != l.side) return false;
+  HashLine m;
+  m.top = viewCoordinates(ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+  m.bottom = viewCoordinates(ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
+  double dx = std::remainder(m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x()), kTwoPi);
+  const double top = std::max(m.top.y(), q.top_view.y()), bottom = std::min(m.bottom.y(), q.bottom_view.y());
+  const double shorter = std::min(m.bottom.y() - m.top.y(), q.bottom_view.y() - q.top_view.y());
+  return std::abs(dx) < 0.03 && shorter > 0 && (bottom - top) >= 0.5 * shorter;
+}
+
+struct MethodStats {
+  int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0, false_found = 0;
+  std::vector<double> pos_err, rot_err, ms;
+  int table[kRooms][kRooms + 2] = {};  // per query room: true matches, correctly identified, candidates per db room
+};
+
+void printTable(const char* name, const MethodStats& s) {
+  std::printf("\n%s: truth table (rows: query room; gt = true matches available, ok = correctly identified, then "
+              "candidate matches per database room)\n      gt   ok |", name);
+  for (int j = 0; j < kRooms; ++j) std::printf("  R%d ", j + 1);
+  std::printf("\n");
+  for (int i = 0; i < kRooms; ++i) {
+    std::printf("R%d  %4d %4d |", i + 1, s.table[i][0], s.table[i][1]);
+    for (int j = 0; j < kRooms; ++j) std::printf(" %4d", s.table[i][2 + j]);
+    std::printf("\n");
+  }
+  std::vector<double> p = s.pos_err, r = s.rot_err, t = s.ms;
+  std::sort(p.begin(), p.end());
+  std::sort(r.begin(), r.end());
+  std::sort(t.begin(), t.end());
+  std::printf("%s: correct place %d/%d, located %d, confident wrong %d, true matches found %d/%d (%.0f %%), false "
+              "matches %d; pose error median %.3f m / %.2f deg (max %.3f m / %.2f deg); locate per sweep median %.2f "
+              "ms, max %.2f ms\n",
+              name, s.place_ok, s.queries, s.located, s.confident_wrong, s.true_found, s.true_total,
+              s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found, p.empty() ? 0 : p[p.size() / 2],
+              r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(), r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2],
+              t.empty() ? 0 : t.back());
+}
+
+}  // namespace
+
+int runRooms(int argc, char** argv) {
+  int sweeps_per_room = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
+  }
+  std::mt19937_64 rng(2026);
+  io::SimScene scene;
+  scene.name = "rooms";
+  scene.up = UpAxis::kPosZ;
+  const std::uint16_t m[6] = {scene.addMaterial(190), scene.addMaterial(120, TextureKind::kTiles, 0.5, 25),
+                              scene.addMaterial(230), scene.addMaterial(140), scene.addMaterial(90, TextureKind::kNoise, 0.2, 30),
+                              scene.addMaterial(60, TextureKind::kStripes, 0.05, 40)};
+  std::vector<Room> rooms;
+  for (int k = 0; k < kRooms; ++k) rooms.push_back(addRoom(&scene, k, &rng, m));
+  scene.rendered = scene.tracker_model;
+  for (const Room& r : rooms) addClutter(&scene, r, &rng, m[4], m[5]);
+  scene.lighting.to_light_model = Eigen::Vector3d(0.3, -0.5, 0.8);
+  // The map as surveyed: blocks off by 3 cm, vertices by 1 cm more.
+  const io::SceneData map = sceneData(io::perturbMesh(scene.tracker_model, 0.03, 0.01, 5));
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosZ;
+  o.intrinsics.fx = o.intrinsics.fy = 400;
+  o.intrinsics.cx = 319.5;
+  o.intrinsics.cy = 239.5;
+  o.intrinsics.width = 640;
+  o.intrinsics.height = 480;
+  o.facade = false;
+  o.grid = true;
+  std::vector<int> view_room;
+  for (int k = 0; k < kRooms; ++k) {
+    const Room& r = rooms[std::size_t(k)];
+    for (double fx : {0.2, 0.4, 0.6, 0.8}) {
+      for (double fy : {0.2, 0.4, 0.6, 0.8}) {
+        const Eigen::Vector3d p(r.lo.x() + fx * (r.hi.x() - r.lo.x()), r.lo.y() + fy * (r.hi.y() - r.lo.y()), 1.5);
+        if (insidePillar(r, p, 0.3)) continue;
+        o.grid_positions.push_back(p);
+        view_room.push_back(k);
+      }
+    }
+  }
+  o.min_view_lines = 3;
+  io::LocateDbData data;
+  std::string error;
+  const auto b0 = std::chrono::steady_clock::now();
+  if (!io::buildLocateDb(map, o, &data, &error)) {
+    std::fprintf(stderr, "rooms: %s\n", error.c_str());
+    return 1;
+  }
+  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+  const std::vector<std::uint8_t> bytes = io::serializeLocateDb(data);
+  std::printf("rooms: database %zu panoramas, %zu lines, %zu bases, %zu entries, %zu bytes (%.2f s to build)\n",
+              data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(), bytes.size(), build_s);
+  if (data.views.size() != o.grid_positions.size()) {
+    std::printf("rooms: some grid views were dropped; room attribution would be wrong\n");
+    return 1;
+  }
+  io::LoadedLocateDb db;
+  if (!io::bindLocateDbBytes(bytes, &db, &error)) return 1;
+  // Render the sweeps.
+  RasterConfig rc;
+  rc.intrinsics = o.intrinsics;
+  rc.supersample = 2;
+  std::vector<unsigned char> raster_memory(Rasterizer::arenaBytes(rc));
+  Arena raster_arena(raster_memory.data(), raster_memory.size());
+  Rasterizer raster;
+  if (!ok(raster.init(rc, raster_arena))) return 1;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Sweep> sweeps;
+  for (int k = 0; k < kRooms; ++k) {
+    const Room& r = rooms[std::size_t(k)];
+    for (int s = 0; s < sweeps_per_room; ++s) {
+      Eigen::Vector3d c;
+      do {
+        c = Eigen::Vector3d(r.lo.x() + 1.0 + (r.hi.x() - r.lo.x() - 2.0) * u(rng), r.lo.y() + 1.0 + (r.hi.y() - r.lo.y() - 2.0) * u(rng),
+                            1.4 + 0.2 * u(rng));
+      } while (insidePillar(r, c, 0.5));
+      Sweep sw;
+      sw.room = k;
+      const double yaw0 = kTwoPi * u(rng), offset = kTwoPi * u(rng);
+      for (int f = 0; f < 8; ++f) {
+        const RollPitchYaw truth_rpy{2.0 * kDeg * n(rng), 4.0 * kDeg * n(rng), yaw0 + f * 45.0 * kDeg + 2.0 * kDeg * n(rng)};
+        const Eigen::Matrix3d R = cameraRModel(truth_rpy, UpAxis::kPosZ);
+        sw.truth.push_back(Pose(R, -(R * c)));
+        sw.ahrs.push_back(RollPitchYaw{truth_rpy.roll_rad + kDeg * n(rng), truth_rpy.pitch_rad + kDeg * n(rng),
+                                       truth_rpy.yaw_rad + offset + 0.3 * kDeg * n(rng)});
+        io::GreyImage image;
+        image.width = 640;
+        image.height = 480;
+        image.pixels.assign(640 * 480, 0);
+        if (!ok(raster.render(scene.rendered.view(), scene.materialView(), sw.truth.back(), scene.lighting, image.view()))) return 1;
+        if (std::getenv("MAPFIX_LOCATE_DUMP") != nullptr) {  // frames for a look: /tmp/rooms_<room>_<sweep>_<frame>.png
+          io::Image png;
+          png.width = 640;
+          png.height = 480;
+          png.channels = 1;
+          png.maxval = 255;
+          png.samples.assign(image.pixels.begin(), image.pixels.end());
+          std::string ignored;
+          (void)io::writeImage("/tmp/rooms_" + std::to_string(k) + "_" + std::to_string(s) + "_" + std::to_string(f) + ".png", png, &ignored);
+        }
+        sw.images.push_back(std::move(image));
+      }
+      sweeps.push_back(std::move(sw));
+    }
+  }
+  io::FrameLocator locator;
+  if (!locator.init(db.db, o.intrinsics, io::LocateFramesOptions(), &error)) {
+    std::fprintf(stderr, "rooms: %s\n", error.c_str());
+    return 1;
+  }
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
+  MethodStats stats[2];
+  const char* names[2] = {"conventional", "enhanced"};
+  for (const Sweep& sw : sweeps) {
+    std::vector<ConstImageU8> views;
+    for (const io::GreyImage& g : sw.images) views.push_back(g.view());
+    for (int method = 0; method < 2; ++method) {
+      io::LocateOutcome out;
+      if (!locator.locate(views, sw.ahrs, method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, &out, &error)) {
+        std::fprintf(stderr, "rooms: %s\n", error.c_str());
+        return 1;
+      }
+      const LocateQuery& q = locator.query();
+      const LevelPose truth = levelPoseFrom(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
+      MethodStats& s = stats[method];
+      ++s.queries;
+      s.ms.push_back(out.locate_ms);
+      // True matches available: query lines with a consistent line in some view of the true room.
+      int available = 0;
+      for (std::size_t r = 0; r < q.lines.size(); ++r) {
+        bool any = false;
+        for (std::size_t v = 0; v < db.db.views.size() && !any; ++v) {
+          if (view_room[v] != sw.room) continue;
+          for (const DbLine& l : db.db.viewLines(std::uint32_t(v))) any = any || trueMatch(q.lines[r], l, truth, level_R_model);
+        }
+        available += any ? 1 : 0;
+      }
+      std::vector<std::uint32_t> correct_queries;
+      int false_count = 0;
+      for (const LineMatch& c : out.result.candidates) {
+        const std::uint32_t view = std::uint32_t(std::upper_bound(db.db.views.begin(), db.db.views.end(), c.line,
+                                                                  [](std::uint32_t line, const DbView& v) { return line < v.first_line; }) -
+                                                 db.db.views.begin()) - 1;
+        const int room = view_room[view];
+        ++s.table[sw.room][2 + room];
+        const bool is_true = room == sw.room && trueMatch(q.lines[c.query], db.db.lines[c.line], truth, level_R_model);
+        if (is_true && std::find(correct_queries.begin(), correct_queries.end(), c.query) == correct_queries.end()) correct_queries.push_back(c.query);
+        false_count += is_true ? 0 : 1;
+      }
+      if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
+        std::printf("%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room %d) "
+                    "inliers %u/%u runner %u: %s\n", names[method], sw.room + 1, q.lines.size(), available,
+                    out.result.candidates.size(), out.result.hypotheses, out.result.view, view_room[out.result.view] + 1,
+                    out.result.inliers, out.result.expected, out.result.runner_up, out.result.reason);
+      }
+      s.table[sw.room][0] += available;
+      s.table[sw.room][1] += int(correct_queries.size());
+      s.true_total += available;
+      s.true_found += int(correct_queries.size());
+      s.false_found += false_count;
+      const bool has_view = out.result.hypotheses > 0 && out.result.inliers > 0;
+      if (has_view && view_room[out.result.view] == sw.room) ++s.place_ok;
+      if (ok(out.result.status)) {
+        ++s.located;
+        double worst_pos = 0, worst_rot = 0;
+        for (std::size_t f = 0; f < sw.truth.size(); ++f) {
+          worst_pos = std::max(worst_pos, positionError(out.frame_poses[f], sw.truth[f]));
+          worst_rot = std::max(worst_rot, rotationErrorRad(out.frame_poses[f], sw.truth[f]) / kDeg);
+        }
+        s.pos_err.push_back(worst_pos);
+        s.rot_err.push_back(worst_rot);
+        if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
+      }
+    }
+  }
+  for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
+  return 0;
+}
+
+}  // namespace mapfix::locate_eval
