@@ -15,7 +15,8 @@ namespace mapfix::node {
 struct FrameSlot {
   std::vector<std::uint8_t> pixels;  // width x height, allocated at init
   ImageU8 luma;
-  std::int64_t t_capture_ns = 0;
+  std::int64_t t_capture_ns = 0;  // CLOCK_MONOTONIC: pose time_usec and latency
+  std::int64_t t_frame_ns = 0;    // the time the frame shows: t_capture_ns, or nominal in a replay at camera.fps 0
   std::uint64_t sequence = 0;
   bool has_truth = false;
   Pose camera_T_model_truth;  // simulator only

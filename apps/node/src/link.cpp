@@ -55,10 +55,12 @@ void Link::handle(const mav::Frame& f, std::int64_t now_ns, AutopilotState* auto
   } else if (mav::unpack(f, &att)) {
     autopilot->has_attitude = true;
     autopilot->roll = att.roll, autopilot->pitch = att.pitch, autopilot->yaw = att.yaw;
+    autopilot->quaternion_newer = false;
     autopilot->t_attitude_ns = now_ns;
   } else if (mav::unpack(f, &aq)) {
     autopilot->has_attitude = true;
     for (int i = 0; i < 4; ++i) autopilot->q[i] = aq.q[i];
+    autopilot->quaternion_newer = true;
     autopilot->t_attitude_ns = now_ns;
   }
 }

@@ -38,9 +38,19 @@ void copyLuma(ConstImageU8 src, ImageU8 dst) {
 }  // namespace
 
 Node::Node(const NodeConfig& config, std::unique_ptr<hal::CameraSource> camera, std::unique_ptr<PoseSource> poses,
-           std::atomic<bool>* stop)
-    : cfg_(config), camera_(std::move(camera)), poses_(std::move(poses)), stop_(stop), link_(config.sysid, config.compid) {
-  makeOutputFrames(cfg_.mount_rpy_deg, cfg_.lever_arm_m, cfg_.model_up, &frames_);
+           const OutputFrames& frames, std::atomic<bool>* stop)
+    : cfg_(config),
+      camera_(std::move(camera)),
+      poses_(std::move(poses)),
+      stop_(stop),
+      link_(config.sysid, config.compid),
+      frames_(frames) {}
+
+NodeCounters Node::counters() const {
+  NodeCounters c;
+  c.frames_in = frames_in_.load(), c.dropped = dropped_.load(), c.camera_errors = camera_errors_.load();
+  c.processed = processed_, c.poses = poses_made_, c.poses_out = poses_out_, c.no_pose = no_pose_, c.reset_counter = reset_counter_;
+  return c;
 }
 
 Node::~Node() {
@@ -61,38 +71,57 @@ bool Node::openCamera() {
   return false;
 }
 
+Node::Capture Node::captureOne() {
+  if (!camera_->isOpen() && !openCamera()) return Capture::kEnd;
+  (void)gpio_->trigger();
+  hal::CameraFrame frame;
+  const int r = camera_->acquire(200, &frame);
+  if (r == 0) return Capture::kNothing;
+  if (r == -EPIPE) return Capture::kEnd;  // end of a file sequence or flight
+  if (r < 0) {
+    ++camera_errors_;
+    std::fprintf(stderr, "mapfix-node: camera: %s; reopening\n", std::strerror(-r));
+    camera_->close();
+    ++camera_reopens_;
+    return Capture::kNothing;
+  }
+  FrameSlot* slot = ring_.beginWrite();
+  while (slot == nullptr && !cfg_.drop_when_full && !stop_->load()) {
+    usleep(200);  // replays and benchmarks: wait for the processing thread instead of dropping
+    slot = ring_.beginWrite();
+  }
+  Capture result = Capture::kNothing;
+  if (slot == nullptr || frame.luma.width != slot->luma.width || frame.luma.height != slot->luma.height) {
+    ++dropped_;
+  } else {
+    copyLuma(frame.luma, slot->luma);
+    slot->t_capture_ns = frame.t_capture_ns;
+    // A replay at camera.fps 0 runs faster than it was recorded: the tracker's motion model needs
+    // the recording's frame times, the latency figures need the real ones.
+    slot->t_frame_ns = cfg_.capture.fps > 0 ? frame.t_capture_ns
+                                            : t_start_ns_ + std::int64_t(double(frame.sequence) * 1e9 / cfg_.nominal_fps);
+    slot->sequence = frame.sequence;
+    auto* sim = dynamic_cast<hal::SimCameraSource*>(camera_.get());
+    slot->has_truth = sim != nullptr && sim->hasTruth();
+    if (slot->has_truth) slot->camera_T_model_truth = sim->groundTruth(frame.slot);
+    ring_.commitWrite();
+    ++frames_in_;
+    result = Capture::kFrame;
+  }
+  (void)camera_->release(frame);
+  return result;
+}
+
 void Node::captureLoop() {
   pinTo(cfg_.capture_cpu, "capture");
-  while (!stop_->load() && !(cfg_.frames && frames_in_.load() >= cfg_.frames)) {
-    if (!camera_->isOpen() && !openCamera()) break;
-    (void)gpio_->trigger();
-    hal::CameraFrame frame;
-    const int r = camera_->acquire(200, &frame);
-    if (r == 0) continue;
-    if (r == -EPIPE) break;  // end of a file sequence or flight
-    if (r < 0) {
-      ++camera_errors_;
-      std::fprintf(stderr, "mapfix-node: camera: %s; reopening\n", std::strerror(-r));
-      camera_->close();
-      ++camera_reopens_;
-      continue;
-    }
-    FrameSlot* slot = ring_.beginWrite();
-    if (slot == nullptr || frame.luma.width != slot->luma.width || frame.luma.height != slot->luma.height) {
-      ++dropped_;
-    } else {
-      copyLuma(frame.luma, slot->luma);
-      slot->t_capture_ns = frame.t_capture_ns;
-      slot->sequence = frame.sequence;
-      auto* sim = dynamic_cast<hal::SimCameraSource*>(camera_.get());
-      slot->has_truth = sim != nullptr && sim->hasTruth();
-      if (slot->has_truth) slot->camera_T_model_truth = sim->groundTruth(frame.slot);
-      ring_.commitWrite();
-      ++frames_in_;
+  while (captureWanted()) {
+    const Capture c = captureOne();
+    if (c == Capture::kEnd) break;
+    if (c == Capture::kFrame) {
       const std::uint64_t one = 1;
       (void)!::write(wake_fd_, &one, sizeof(one));
+      if (probe_) probe_->captured(frames_in_.load());
     }
-    (void)camera_->release(frame);
   }
   capture_done_.store(true);
 }
@@ -107,13 +136,16 @@ void Node::setState(const char* what, int severity) {
 void Node::publish(const FrameSlot& slot, std::int64_t now_ns) {
   PoseEstimate est;
   const int r = poses_->process(slot, autopilot_, &est);
+  bool produced = false;
   if (r == 1) {
     if (est.relocalized) ++reset_counter_;
     const auto t_us = std::uint64_t(slot.t_capture_ns / 1000);
     const int w = cfg_.output == OutputMessage::kOdometry
                       ? link_.send(toOdometry(est, frames_, t_us, cfg_.odometry_frame, reset_counter_))
                       : link_.send(toVisionPosition(est, frames_, t_us, reset_counter_));
+    produced = true;
     if (w == 0) ++poses_out_;
+    ++poses_made_;
   } else {
     ++no_pose_;
   }
@@ -122,11 +154,13 @@ void Node::publish(const FrameSlot& slot, std::int64_t now_ns) {
   if (gt_ && slot.has_truth) {
     const Eigen::Matrix3d& R = slot.camera_T_model_truth.rotation;
     const Eigen::Vector3d& t = slot.camera_T_model_truth.translation;
-    std::fprintf(gt_, "%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+    std::fprintf(gt_, "%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
                  static_cast<unsigned long long>(slot.sequence), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1),  // NOLINT
-                 R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z());
+                 R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z(),
+                 static_cast<long long>(slot.t_capture_ns / 1000));  // NOLINT: the pose messages' time_usec
   }
   (void)now_ns;
+  if (probe_) probe_->processed(processed_, produced ? &est : nullptr);
 }
 
 void Node::periodic(std::int64_t now_ns) {
@@ -140,6 +174,15 @@ void Node::periodic(std::int64_t now_ns) {
     link_up_ = up;
     setState(up ? "mapfix: autopilot link up" : "mapfix: autopilot link lost", up ? mav::kSeverityInfo : mav::kSeverityWarning);
   }
+  // The pose source's state as STATUSTEXT when it changes, at most once a second (a tracker that
+  // alternates between tracked and predicted frames must not flood the link).
+  if (const char* ps = poses_->state(); ps != pose_state_ && now_ns >= next_pose_state_ns_) {
+    pose_state_ = ps;
+    next_pose_state_ns_ = now_ns + kSecondNs;
+    std::snprintf(pose_text_, sizeof(pose_text_), "mapfix: %s", ps);
+    std::fprintf(stderr, "mapfix-node: %s\n", pose_text_);
+    (void)link_.sendStatusText(mav::kSeverityInfo, pose_text_);
+  }
   if (now_ns >= next_health_ns_) {
     printHealth(now_ns, false);
     next_health_ns_ += std::int64_t(double(kSecondNs) / cfg_.health_hz);
@@ -150,13 +193,14 @@ void Node::printHealth(std::int64_t now_ns, bool final) {
   const LinkStats& ls = link_.stats();
   const mav::ParserStats& ps = link_.parserStats();
   std::printf(
-      "%s t=%.1fs frames_in=%llu dropped=%llu processed=%llu poses_out=%llu no_pose=%llu pose_source=\"%s\" "
+      "%s t=%.1fs frames_in=%llu dropped=%llu processed=%llu poses=%llu poses_out=%llu no_pose=%llu pose_source=\"%s\" pose_state=\"%s\" "
       "camera_errors=%llu link=%s tx=%llu tx_err=%llu rx=%llu crc_err=%u timesync=%llu "
       "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f\n",
       final ? "final" : "health", double(now_ns - t_start_ns_) / 1e9,
       static_cast<unsigned long long>(frames_in_.load()), static_cast<unsigned long long>(dropped_.load()),  // NOLINT
-      static_cast<unsigned long long>(processed_), static_cast<unsigned long long>(poses_out_),             // NOLINT
-      static_cast<unsigned long long>(no_pose_), poses_->name(),                                            // NOLINT
+      static_cast<unsigned long long>(processed_), static_cast<unsigned long long>(poses_made_),
+      static_cast<unsigned long long>(poses_out_),             // NOLINT
+      static_cast<unsigned long long>(no_pose_), poses_->name(), poses_->state(),                                           // NOLINT
       static_cast<unsigned long long>(camera_errors_.load()),                                              // NOLINT
       !link_.isOpen() ? "none" : link_up_ ? "up" : "waiting", static_cast<unsigned long long>(ls.tx_frames),  // NOLINT
       static_cast<unsigned long long>(ls.tx_errors), static_cast<unsigned long long>(ls.rx_frames),         // NOLINT
@@ -165,10 +209,23 @@ void Node::printHealth(std::int64_t now_ns, bool final) {
   std::fflush(stdout);
 }
 
+void Node::serviceLink(std::int64_t now, int wait_ms) {
+  if (!cfg_.uart.empty() && !link_.isOpen() && now >= link_retry_ns_) {
+    const int r = link_.open(cfg_.uart, cfg_.baud);
+    if (r < 0) {
+      std::fprintf(stderr, "mapfix-node: uart %s: %s\n", cfg_.uart.c_str(), std::strerror(-r));
+      link_retry_ns_ = now + std::int64_t(link_backoff_.nextDelayMs()) * 1000000;
+    } else {
+      link_backoff_.reset();
+      (void)link_.sendStatusText(mav::kSeverityInfo, state_);  // the state so far, for a fresh link
+    }
+  }
+  if (link_.service(wait_ms, wake_fd_, now, &autopilot_) == -EPIPE) link_.close();
+  periodic(hal::monotonicNs());
+}
+
 void Node::processLoop() {
   pinTo(cfg_.process_cpu, "process");
-  hal::Backoff link_backoff;
-  std::int64_t link_retry_ns = 0;
   for (;;) {
     const std::int64_t now = hal::monotonicNs();
     if (FrameSlot* slot = ring_.beginRead()) {
@@ -177,21 +234,24 @@ void Node::processLoop() {
     } else if (capture_done_.load()) {
       break;  // drained
     }
-    if (!cfg_.uart.empty() && !link_.isOpen() && now >= link_retry_ns) {
-      const int r = link_.open(cfg_.uart, cfg_.baud);
-      if (r < 0) {
-        std::fprintf(stderr, "mapfix-node: uart %s: %s\n", cfg_.uart.c_str(), std::strerror(-r));
-        link_retry_ns = now + std::int64_t(link_backoff.nextDelayMs()) * 1000000;
-      } else {
-        link_backoff.reset();
-        (void)link_.sendStatusText(mav::kSeverityInfo, state_);  // the state so far, for a fresh link
-      }
-    }
     // With no frame to process, wait for the next one (wake_fd_) or link data, whichever first;
     // 20 ms at most, so heartbeat and health stay on time.
-    const int wait_ms = ring_.beginRead() ? 0 : 20;
-    if (link_.service(wait_ms, wake_fd_, now, &autopilot_) == -EPIPE) link_.close();
-    periodic(hal::monotonicNs());
+    serviceLink(now, ring_.beginRead() ? 0 : 20);
+  }
+}
+
+void Node::singleThreadLoop() {
+  pinTo(cfg_.process_cpu, "node");
+  while (captureWanted()) {
+    const Capture c = captureOne();
+    if (c == Capture::kEnd) break;
+    const std::int64_t now = hal::monotonicNs();
+    if (FrameSlot* slot = ring_.beginRead()) {
+      if (probe_) probe_->captured(frames_in_.load());
+      publish(*slot, now);
+      ring_.commitRead();
+    }
+    serviceLink(now, 0);
   }
 }
 
@@ -208,7 +268,7 @@ int Node::run() {
   if (!cfg_.gt_out.empty()) {
     gt_ = std::fopen(cfg_.gt_out.c_str(), "w");
     if (!gt_) return std::fprintf(stderr, "mapfix-node: cannot write %s\n", cfg_.gt_out.c_str()), 1;
-    std::fprintf(gt_, "frame,r11,r12,r13,r21,r22,r23,r31,r32,r33,tx,ty,tz\n");
+    std::fprintf(gt_, "frame,r11,r12,r13,r21,r22,r23,r31,r32,r33,tx,ty,tz,t_us\n");
   }
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) return std::fprintf(stderr, "mapfix-node: eventfd: %s\n", std::strerror(errno)), 1;
@@ -221,9 +281,13 @@ int Node::run() {
   char state[50];
   std::snprintf(state, sizeof(state), "mapfix: running, %s", poses_->name());
   setState(state, mav::kSeverityInfo);
-  std::thread capture([this] { captureLoop(); });
-  processLoop();
-  capture.join();
+  if (cfg_.threads == 1) {
+    singleThreadLoop();
+  } else {
+    std::thread capture([this] { captureLoop(); });
+    processLoop();
+    capture.join();
+  }
   (void)link_.sendStatusText(mav::kSeverityNotice, "mapfix: node stopping");
   printHealth(hal::monotonicNs(), true);
   camera_->close();

@@ -7,16 +7,20 @@
 #include <sstream>
 
 #include "json.hpp"
+#include "mapfix/geometry/level_frame.hpp"
 
 namespace mapfix::node {
 
 const char* usage() {
   return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
-         "                   [--uart DEVICE] [--baud N] [--frames N] [--gt-out FILE]\n"
+         "                   [--uart DEVICE|none] [--baud N] [--frames N] [--gt-out FILE]\n"
+         "                   [--pose-source tracker|none] [--init-pose FILE] [--fps HZ] [--threads 1|2]\n"
          "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
 }
 
 namespace {
+bool validate(const NodeConfig& cfg, std::string* error);
+
 // Every key a section may have: a typo in a config file is an error, not a silent default.
 bool checkKeys(const Json& section, const std::set<std::string>& known, const std::string& where,
                std::string* error) {
@@ -46,14 +50,16 @@ void numbers(const Json& s, const char* key, double* v, std::size_t n) {
 }
 
 bool readCamera(const Json& c, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(c, {"source", "width", "height", "format", "fps", "buffers", "intrinsics", "loop"}, "camera", error))
+  if (!checkKeys(c, {"source", "width", "height", "format", "fps", "buffers", "intrinsics", "loop", "preload", "nominal_fps"}, "camera", error))
     return false;
   text(c, "source", &cfg->camera);
   integer(c, "width", &cfg->capture.width);
   integer(c, "height", &cfg->capture.height);
   integer(c, "buffers", &cfg->capture.buffers);
   number(c, "fps", &cfg->capture.fps);
+  number(c, "nominal_fps", &cfg->nominal_fps);
   if (const Json* l = c.find("loop")) cfg->capture.loop = l->boolean;
+  if (const Json* p = c.find("preload")) cfg->capture.preload = p->boolean;
   std::string format;
   text(c, "format", &format);
   if (!format.empty()) {
@@ -82,8 +88,30 @@ bool readOutput(const Json& o, NodeConfig* cfg, std::string* error) {
   return true;
 }
 
+bool readSim(const Json& s, SimOptions* sim, std::string* error) {
+  if (!checkKeys(s, {"scene", "seed", "frames", "supersample", "noise_sigma", "blur_sigma_px", "map_sigma_m", "model",
+                      "trajectory"}, "sim",
+                 error))
+    return false;
+  text(s, "scene", &sim->scene), integer(s, "seed", &sim->seed), integer(s, "frames", &sim->frames);
+  integer(s, "supersample", &sim->supersample), number(s, "noise_sigma", &sim->noise_sigma);
+  number(s, "blur_sigma_px", &sim->blur_sigma_px), number(s, "map_sigma_m", &sim->map_sigma_m);
+  text(s, "model", &sim->model_file), text(s, "trajectory", &sim->trajectory_file);
+  return true;
+}
+
+bool readPoseSource(const Json& t, NodeConfig* cfg, std::string* error) {
+  if (!checkKeys(t, {"source", "init_pose"}, "pose", error)) return false;
+  text(t, "source", &cfg->pose_source), text(t, "init_pose", &cfg->init_pose_file);
+  return true;
+}
+
 bool readSections(const Json& root, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(root, {"camera", "mounting", "model", "output", "mavlink", "gpio", "threads"}, "", error)) return false;
+  if (!checkKeys(root, {"camera", "mounting", "model", "pose", "sim", "output", "mavlink", "gpio", "threads"}, "",
+                 error))
+    return false;
+  if (const Json* t = root.find("pose"); t && !readPoseSource(*t, cfg, error)) return false;
+  if (const Json* s = root.find("sim"); s && !readSim(*s, &cfg->sim, error)) return false;
   if (const Json* c = root.find("camera"); c && !readCamera(*c, cfg, error)) return false;
   if (const Json* m = root.find("mounting")) {
     if (!checkKeys(*m, {"rpy_deg", "lever_arm_m"}, "mounting", error)) return false;
@@ -112,10 +140,22 @@ bool readSections(const Json& root, NodeConfig* cfg, std::string* error) {
     integer(*g, "strobe_line", &cfg->strobe_line), integer(*g, "pulse_us", &cfg->pulse_us);
   }
   if (const Json* t = root.find("threads")) {
-    if (!checkKeys(*t, {"capture_cpu", "process_cpu", "ring_slots"}, "threads", error)) return false;
+    if (!checkKeys(*t, {"capture_cpu", "process_cpu", "ring_slots", "count", "drop_when_full"}, "threads", error))
+      return false;
     integer(*t, "capture_cpu", &cfg->capture_cpu), integer(*t, "process_cpu", &cfg->process_cpu);
-    integer(*t, "ring_slots", &cfg->ring_slots);
+    integer(*t, "ring_slots", &cfg->ring_slots), integer(*t, "count", &cfg->threads);
+    if (const Json* d = t->find("drop_when_full")) cfg->drop_when_full = d->boolean;
   }
+  return validate(*cfg, error);
+}
+
+bool validate(const NodeConfig& cfg, std::string* error) {
+  if (!parseUpAxis(cfg.model_up.c_str()).ok()) return *error = "model.up '" + cfg.model_up + "' (+x -x +y -y +z -z)", false;
+  if (cfg.pose_source != "tracker" && cfg.pose_source != "none")
+    return *error = "pose source '" + cfg.pose_source + "' (tracker or none)", false;
+  if (cfg.threads != 1 && cfg.threads != 2) return *error = "threads " + std::to_string(cfg.threads) + " (1 or 2)", false;
+  if (!(cfg.nominal_fps > 0)) return *error = "camera.nominal_fps must be positive", false;
+  if (cfg.ring_slots < 1) return *error = "threads.ring_slots must be at least 1", false;
   return true;
 }
 
@@ -155,13 +195,17 @@ bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error
     std::uint64_t n = 0;
     if (a == "--config") continue;
     if (a == "--camera") cfg->camera = v;
-    else if (a == "--uart") cfg->uart = v;
+    else if (a == "--uart") cfg->uart = std::strcmp(v, "none") == 0 ? "" : v;
+    else if (a == "--pose-source") cfg->pose_source = v;
+    else if (a == "--init-pose") cfg->init_pose_file = v;
+    else if (a == "--threads" && parseUnsigned(v, &n)) cfg->threads = int(n);
+    else if (a == "--fps") cfg->capture.fps = std::strtod(v, nullptr);
     else if (a == "--gt-out") cfg->gt_out = v;
     else if (a == "--baud" && parseUnsigned(v, &n)) cfg->baud = static_cast<std::uint32_t>(n);
     else if (a == "--frames" && parseUnsigned(v, &n)) cfg->frames = n;
     else return *error = "bad option or value: " + a + " " + v, false;
   }
-  return true;
+  return validate(*cfg, error);
 }
 
 }  // namespace mapfix::node

@@ -8,6 +8,7 @@
 
 #include "mapfix/hal/camera.hpp"
 #include "mapfix/hal/gpio.hpp"
+#include "sim_renderer.hpp"
 
 namespace mapfix::node {
 
@@ -17,6 +18,7 @@ struct NodeConfig {
   // camera
   std::string camera = "sim";  // sim | v4l2:/dev/videoN | libcamera:ID | files:PATTERN
   hal::CameraConfig capture;
+  double nominal_fps = 30.0;  // frame times of a replay at camera.fps 0 (sequence / nominal_fps)
   double fx = 700, fy = 700, cx = 320, cy = 240;  // pinhole intrinsics, pixels
   double dist[5] = {0, 0, 0, 0, 0};               // k1 k2 p1 p2 k3
   // camera-to-body mounting: body_R_camera from roll/pitch/yaw (deg, ZYX) and the lever arm
@@ -25,13 +27,19 @@ struct NodeConfig {
   double lever_arm_m[3] = {0, 0, 0};
   // model
   std::string model_file, database_file;
-  std::string model_up = "-z";  // the model's up axis (+y for ViSP's .cao scenes)
+  std::string model_up = "+z";  // the model's up axis: +x -x +y -y +z -z (+y for ViSP's .cao scenes)
   double origin_lat_deg = 0, origin_lon_deg = 0, origin_alt_m = 0;
+  // pose source: "tracker" or "none"; the tracker's initial pose (4x4 or ViSP .pos of
+  // camera_T_model) until the localizer lands; empty with the simulator: the flight's first pose
+  std::string pose_source = "tracker";
+  std::string init_pose_file;
+  // simulator camera (camera "sim")
+  SimOptions sim;
   // output
   OutputMessage output = OutputMessage::kOdometry;
   std::uint8_t odometry_frame = 1;  // MAV_FRAME_LOCAL_NED (1) or LOCAL_FRD (20)
   // link
-  std::string uart;  // empty: no autopilot link
+  std::string uart;  // empty (or "none" on the command line): no autopilot link
   std::uint32_t baud = 921600;
   std::uint8_t sysid = 1, compid = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
   double heartbeat_hz = 1.0;
@@ -43,6 +51,8 @@ struct NodeConfig {
   // threads and buffers
   int capture_cpu = 0, process_cpu = 1;
   int ring_slots = 4;
+  int threads = 2;              // 2: capture and processing threads; 1: both in one loop (benchmarks)
+  bool drop_when_full = true;   // false: capture waits for a free slot (replays, benchmarks)
   // run control
   std::uint64_t frames = 0;  // 0 = until a signal
   std::string gt_out;

@@ -1,7 +1,7 @@
 #pragma once
-// Where poses come from: the tracker and the localizer (core/track, core/locate) once they land.
-// Until then the node runs with NoPoseSource and says so in its health line; it never invents
-// poses (in particular not from the simulator's ground truth).
+// Where poses come from: the tracker (TrackerPoseSource, tracker_source.hpp) and, once it lands,
+// the localizer (core/locate, issue 7). NoPoseSource runs the node without poses and says so in
+// its health line; no source ever invents poses (in particular not from the simulator's truth).
 #include <cstdint>
 
 #include "frame_ring.hpp"
@@ -14,6 +14,7 @@ struct AutopilotState {
   bool has_attitude = false;
   float roll = 0, pitch = 0, yaw = 0;  // rad, ATTITUDE
   float q[4] = {1, 0, 0, 0};           // ATTITUDE_QUATERNION (w x y z)
+  bool quaternion_newer = false;       // the last attitude came as ATTITUDE_QUATERNION
   std::int64_t t_attitude_ns = 0;
 };
 
@@ -28,6 +29,8 @@ class PoseSource {
  public:
   virtual ~PoseSource() = default;
   virtual const char* name() const = 0;
+  // A short state the node reports (health, STATUSTEXT on change); a string literal.
+  virtual const char* state() const { return "running"; }
   // 1 with *out filled, 0 no pose for this frame, -errno.
   virtual int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) = 0;
 };

@@ -188,21 +188,59 @@ int FilesCamera::open(const CameraConfig& config) {
     if (r != -ENOENT) break;
   }
   if (r < 0) return r;
-  slots_.init(width_, height_, config.buffers);
   next_ = first_;
   sequence_ = 0;
+  if (config.preload) {
+    if (const int p = preloadAll(); p < 0) return p;
+    slots_.start();  // pacing starts after the decoding
+  } else {
+    slots_.init(width_, height_, config.buffers);
+  }
   open_ = true;
+  return 0;
+}
+
+int FilesCamera::preloadAll() {
+  const std::size_t frame_bytes = std::size_t(width_) * std::size_t(height_);
+  for (std::uint64_t i = first_;; ++i) {
+    if (formatFrameName(pattern_.c_str(), i, name_, sizeof(name_)) < 0) return -EINVAL;
+    if (::access(name_, R_OK) != 0) break;
+    if (preload_.size() + frame_bytes > kMaxPreloadBytes) return -ENOMEM;
+    preload_.resize(preload_.size() + frame_bytes);
+    ImageU8 dst(preload_.data() + preload_.size() - frame_bytes, width_, height_);
+    if (const int r = load(name_, dst); r < 0) return r;
+  }
+  preloaded_ = preload_.size() / frame_bytes;
   return 0;
 }
 
 void FilesCamera::close() {
   open_ = false;
   slots_.clear();
+  preload_.clear();
+  preload_.shrink_to_fit();
+  preloaded_ = 0;
+}
+
+int FilesCamera::acquirePreloaded(CameraFrame* out) {
+  std::uint64_t k = next_ - first_;
+  if (k >= preloaded_) {
+    if (!config_.loop) return -EPIPE;
+    next_ = first_;
+    k = 0;
+  }
+  out->luma = ConstImageU8(preload_.data() + k * std::size_t(width_) * std::size_t(height_), width_, height_);
+  out->t_capture_ns = monotonicNs();
+  out->sequence = sequence_++;
+  out->slot = -1;  // nothing to give back
+  ++next_;
+  return 1;
 }
 
 int FilesCamera::acquire(int timeout_ms, CameraFrame* out) {
   if (!open_) return -EBADF;
   if (!slots_.pace(sequence_, config_.fps, timeout_ms)) return 0;
+  if (config_.preload) return acquirePreloaded(out);
   if (formatFrameName(pattern_.c_str(), next_, name_, sizeof(name_)) < 0) return -EINVAL;
   const int slot = slots_.take();
   if (slot < 0) return -EBUSY;
@@ -224,6 +262,6 @@ int FilesCamera::acquire(int timeout_ms, CameraFrame* out) {
   return 1;
 }
 
-int FilesCamera::release(const CameraFrame& frame) { return slots_.give(frame.slot); }
+int FilesCamera::release(const CameraFrame& frame) { return config_.preload ? 0 : slots_.give(frame.slot); }
 
 }  // namespace mapfix::hal

@@ -27,6 +27,7 @@ struct CameraConfig {
   int buffers = 4;
   double fps = 30.0;        // files / simulator pacing (0 = as fast as frames are asked for)
   bool loop = false;        // files: start again at the end instead of -EPIPE
+  bool preload = false;     // files: decode every frame at open(); acquire() then only hands out views
 };
 
 class CameraSource {

@@ -2,7 +2,9 @@
 // Image sequences as a camera: a printf-style pattern with one integer (img_%04d.pgm), read in
 // order from index 0 (or 1 when there is no 0), paced at config.fps. PGM (P5, 8-bit) is read
 // here; other formats (PNG) through an ImageFileDecoder the app provides, so hal never depends on
-// apps/. Buffers: config.buffers slots of the first image's size, allocated at open().
+// apps/. Buffers: config.buffers slots of the first image's size, allocated at open(). With
+// config.preload every frame is decoded at open() (a replay or benchmark without disk I/O per
+// frame; at most kMaxPreloadBytes) and acquire() hands out views of those images without a copy.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,10 +49,14 @@ class FilesCamera final : public CameraSource {
   int height() const override { return height_; }
   PixelFormat format() const override { return PixelFormat::kGrey; }
   std::uint64_t firstIndex() const { return first_; }
+  std::uint64_t preloadedFrames() const { return preloaded_; }
+  static constexpr std::size_t kMaxPreloadBytes = std::size_t(1) << 31;
 
  private:
   int sizeOf(const char* path, int* w, int* h);
   int load(const char* path, ImageU8 dst);
+  int preloadAll();
+  int acquirePreloaded(CameraFrame* out);
 
   std::string pattern_;
   ImageFileDecoder* decoder_;
@@ -59,6 +65,8 @@ class FilesCamera final : public CameraSource {
   int width_ = 0, height_ = 0;
   std::uint64_t first_ = 0, next_ = 0, sequence_ = 0;
   SlotPool slots_;
+  std::vector<std::uint8_t> preload_;
+  std::uint64_t preloaded_ = 0;
   char name_[4096] = {};
 };
 

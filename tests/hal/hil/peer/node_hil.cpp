@@ -1,10 +1,18 @@
 // Hardware-in-the-loop test of mapfix-node: this program plays the autopilot on a pseudo-terminal.
 //   mapfix_node_hil NODE_PROGRAM [FRAMES]
-// Runs `NODE --camera sim --uart PTS --frames FRAMES`, sends the autopilot's HEARTBEAT and TIMESYNC
-// requests at 1 Hz, and checks what comes back: every frame passes its CRC, HEARTBEAT at 1 Hz from
-// an onboard controller, TIMESYNC answered (ts1 echoed), STATUSTEXT on the state changes, and no
-// pose messages while the node has no pose source (it must not invent poses). Then a SIGTERM run
-// must shut down cleanly. Prints the figures; exit status 0 only when every check holds.
+// Runs `NODE --camera sim --uart PTS --frames FRAMES --gt-out FILE` (the embedded default: the
+// corridor scene and flight rendered by the rasterizer, the tracker started from the flight's first
+// pose), sends the autopilot's HEARTBEAT and TIMESYNC requests at 1 Hz, and checks what comes back:
+// every frame passes its CRC, HEARTBEAT at 1 Hz from an onboard controller, TIMESYNC answered (ts1
+// echoed), STATUSTEXT on the state changes, an ODOMETRY for (nearly) every frame that agrees with
+// the simulator's truth (matched by time_usec = the gt file's t_us) within the tracker's accuracy,
+// and the capture-to-receive latency (time_usec is CLOCK_MONOTONIC, the clock this program reads).
+// Then a SIGTERM run with --pose-source none must send no pose (nothing invented) and shut down
+// cleanly. Prints the figures; exit status 0 only when every check holds.
+//
+// No ATTITUDE is sent: this emulator does not know which flight time a frame was drawn at until
+// the frame's pose arrives, and a wrong attitude would mislead the prediction. The attitude path is
+// tested in tests/hal/hil/unit/test_node_pipeline.cpp with the true attitude.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -13,17 +21,32 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "mapfix/hal/clock.hpp"
 #include "mapfix/hal/mavlink.hpp"
 #include "mapfix/hal/mavlink_messages.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/so3.hpp"
 
 using namespace mapfix;
+
+// The tracker's accuracy on the Castle-simu run: mapfix-track on the same rendered frames (offline,
+// 40 frames) has max 2.1 mm and 0.21 degrees; the node's run has real (jittered) frame times and
+// the turn-arounds of the forward-and-back flight, so the bound is 5x / 2.5x that (docs/HAL.md).
+constexpr double kMaxPositionErrorM = 0.010;
+constexpr double kMaxRotationErrorDeg = 0.5;
 
 namespace {
 int failures = 0;
@@ -57,7 +80,13 @@ Child spawn(const std::vector<std::string>& args) {
   return c;
 }
 
+struct ReceivedPose {
+  mav::Odometry odometry;
+  std::int64_t received_ns = 0;
+};
+
 struct Observed {
+  std::vector<ReceivedPose> poses_rx;
   std::vector<std::int64_t> heartbeat_ns;
   int heartbeat_bad_type = 0, timesync_replies = 0, timesync_bad = 0, statustext = 0, poses = 0, frames = 0;
   std::vector<std::string> texts;
@@ -96,9 +125,6 @@ int runAutopilot(int master, Child child, double timeout_s, double kill_after_s,
       ts.tc1 = 0;
       ts.ts1 = pending_ts1 = now;
       sendMessage(master, ts, seq++);
-      mav::Attitude att;
-      att.roll = 0.01f;
-      sendMessage(master, att, seq++);
       next_tx += 1000000000;
     }
     if (kill_after_s > 0 && !killed && t > kill_after_s) {
@@ -115,7 +141,11 @@ int runAutopilot(int master, Child child, double timeout_s, double kill_after_s,
         mav::Heartbeat hb;
         mav::Timesync ts;
         mav::StatusText st;
-        if (mav::unpack(f, &hb)) {
+        mav::Odometry od;
+        if (mav::unpack(f, &od)) {
+          ++obs->poses;
+          obs->poses_rx.push_back({od, hal::monotonicNs()});
+        } else if (mav::unpack(f, &hb)) {
           obs->heartbeat_ns.push_back(hal::monotonicNs());
           if (hb.type != mav::kMavTypeOnboardController || hb.autopilot != mav::kMavAutopilotInvalid ||
               f.compid != mav::kCompIdVisualInertialOdometry)
@@ -126,7 +156,7 @@ int runAutopilot(int master, Child child, double timeout_s, double kill_after_s,
         } else if (mav::unpack(f, &st)) {
           ++obs->statustext;
           obs->texts.push_back(std::string(st.text, strnlen(st.text, sizeof(st.text))));
-        } else if (f.msgid == mav::Odometry::kId || f.msgid == mav::VisionPositionEstimate::kId) {
+        } else if (f.msgid == mav::VisionPositionEstimate::kId) {
           ++obs->poses;
         }
       });
@@ -152,6 +182,72 @@ std::string finalLine(const std::string& out) {
   return p == std::string::npos ? "" : out.substr(p, out.find('\n', p) - p);
 }
 
+// --gt-out rows by t_us: camera_T_model of the frame captured then.
+struct Truth {
+  Eigen::Matrix3d camera_R_model;
+  Eigen::Vector3d camera_t_model;
+};
+std::map<std::int64_t, Truth> readTruth(const std::string& path) {
+  std::map<std::int64_t, Truth> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    long long frame = 0, t_us = 0;
+    Truth t;
+    ss >> frame;
+    for (int i = 0; i < 9; ++i) ss >> t.camera_R_model(i / 3, i % 3);
+    ss >> t.camera_t_model.x() >> t.camera_t_model.y() >> t.camera_t_model.z() >> t_us;
+    if (ss) rows[t_us] = t;
+  }
+  return rows;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+struct PoseCheck {
+  int matched = 0, unmatched = 0, bad_fields = 0;
+  double max_position_m = 0, max_rotation_deg = 0;
+  std::vector<double> position_m, latency_ms;
+};
+
+// The body pose the node should send for a truth row, computed here independently of the node's
+// code: NED = the model's level frame, levelRModel(up); the default mounting is the
+// forward-looking camera on the FRD body with no lever arm.
+PoseCheck comparePoses(const std::vector<ReceivedPose>& poses, const std::map<std::int64_t, Truth>& truth, UpAxis up) {
+  PoseCheck pc;
+  const Eigen::Matrix3d ned_R_model = levelRModel(up);
+  for (const ReceivedPose& p : poses) {
+    const mav::Odometry& od = p.odometry;
+    pc.latency_ms.push_back(double(p.received_ns - std::int64_t(od.time_usec) * 1000) / 1e6);
+    pc.bad_fields += od.frame_id != mav::kMavFrameLocalNed || od.child_frame_id != mav::kMavFrameBodyFrd ||
+                     od.quality < 1 || od.quality > 100 || !(od.pose_covariance[0] > 0) || !(od.pose_covariance[20] > 0);
+    const auto it = truth.find(std::int64_t(od.time_usec));
+    if (it == truth.end()) {
+      ++pc.unmatched;
+      continue;
+    }
+    ++pc.matched;
+    const Truth& t = it->second;
+    const Eigen::Vector3d ned = ned_R_model * (-t.camera_R_model.transpose() * t.camera_t_model);
+    const Eigen::Matrix3d ned_R_body = ned_R_model * t.camera_R_model.transpose() * cameraRFrd();
+    const Eigen::Matrix3d got =
+        Eigen::Quaterniond(double(od.q[0]), double(od.q[1]), double(od.q[2]), double(od.q[3])).normalized().toRotationMatrix();
+    const double e_pos = (Eigen::Vector3d(double(od.x), double(od.y), double(od.z)) - ned).norm();
+    const double e_rot = logSO3(got * ned_R_body.transpose()).norm() * 180.0 / M_PI;
+    pc.position_m.push_back(e_pos);
+    pc.max_position_m = std::max(pc.max_position_m, e_pos);
+    pc.max_rotation_deg = std::max(pc.max_rotation_deg, e_rot);
+  }
+  return pc;
+}
+
 int openPty(char* name) {
   int master = -1, slave = -1;
   if (::openpty(&master, &slave, name, nullptr, nullptr) != 0) std::exit(2);
@@ -163,21 +259,17 @@ int openPty(char* name) {
   ::fcntl(master, F_SETFL, O_NONBLOCK);
   return master;
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  if (argc < 2) return std::fprintf(stderr, "usage: mapfix_node_hil NODE_PROGRAM [FRAMES]\n"), 2;
-  const std::string node = argv[1];
-  const int frames = argc > 2 ? std::atoi(argv[2]) : 300;
-  char name[128];
-  int master = openPty(name);
-  Observed obs;
-  mav::Parser parser;
-  const std::int64_t t0 = hal::monotonicNs();
-  const int rc = runAutopilot(master, spawn({node, "--camera", "sim", "--uart", name, "--frames", std::to_string(frames)}),
-                              frames / 30.0 + 20, 0, &obs, &parser);
-  const double run_s = double(hal::monotonicNs() - t0) / 1e9;
-  ::close(master);
+std::string tempPath(const char* stem) {
+  std::string path = std::string("/tmp/") + stem + "_XXXXXX";
+  const int fd = ::mkstemp(&path[0]);
+  if (fd < 0) std::exit(2);
+  ::close(fd);
+  return path;
+}
+
+// The link checks every run makes: exit, frame counts, CRC, HEARTBEAT at 1 Hz, TIMESYNC, STATUSTEXT.
+void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frames, double run_s) {
   const std::string fin = finalLine(obs.stdout_text);
   std::printf("run: %d frames requested, %.2f s, exit %d\n%s\n", frames, run_s, rc, fin.c_str());
   check(rc == 0, "node exits 0 after --frames");
@@ -196,23 +288,97 @@ int main(int argc, char** argv) {
   check(obs.heartbeat_ns.size() >= std::size_t(run_s) - 1 && min_gap > 0.9 && max_gap < 1.1, "HEARTBEAT at 1 Hz");
   std::printf("timesync replies: %d (bad %d)\n", obs.timesync_replies, obs.timesync_bad);
   check(obs.timesync_replies >= int(run_s) - 2 && obs.timesync_bad == 0, "TIMESYNC answered, ts1 echoed, tc1 set");
-  bool link_up = false, stopping = false;
+  bool link_up = false, stopping = false, tracking = false;
   for (const std::string& t : obs.texts) {
     std::printf("statustext: %s\n", t.c_str());
     link_up |= t.find("link up") != std::string::npos;
     stopping |= t.find("stopping") != std::string::npos;
+    tracking |= t.find("tracker: tracking") != std::string::npos;
   }
-  check(link_up && stopping, "STATUSTEXT on state changes (link up, stopping)");
-  check(obs.poses == 0 && fin.find("pose_source=\"no pose source\"") != std::string::npos,
-        "no pose source: no ODOMETRY / VISION_POSITION_ESTIMATE invented");
+  check(link_up && stopping && tracking, "STATUSTEXT on state changes (link up, tracker: tracking, stopping)");
+}
 
-  // Clean shutdown on SIGTERM of an endless run.
-  master = openPty(name);
+// One simulator run with --gt-out; returns the pose comparison. `extra` selects the scene.
+PoseCheck simRun(const std::string& node, int frames, const std::vector<std::string>& extra, UpAxis up,
+                 int* poses_received) {
+  char name[128];
+  const int master = openPty(name);
+  Observed obs;
+  mav::Parser parser;
+  const std::string gt_path = tempPath("mapfix_node_hil_gt");
+  std::vector<std::string> args = {node, "--camera", "sim", "--uart", name, "--frames", std::to_string(frames),
+                                   "--gt-out", gt_path};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const std::int64_t t0 = hal::monotonicNs();
+  const int rc = runAutopilot(master, spawn(args), frames / 30.0 + 40, 0, &obs, &parser);
+  const double run_s = double(hal::monotonicNs() - t0) / 1e9;
+  ::close(master);
+  checkLink(obs, parser, rc, frames, run_s);
+  const std::map<std::int64_t, Truth> truth = readTruth(gt_path);
+  ::unlink(gt_path.c_str());
+  const PoseCheck pc = comparePoses(obs.poses_rx, truth, up);
+  std::printf("poses: %d ODOMETRY for %d frames (%zu truth rows), matched %d, unmatched %d, bad fields %d\n",
+              obs.poses, frames, truth.size(), pc.matched, pc.unmatched, pc.bad_fields);
+  std::printf("pose error vs truth: position median %.4f m, max %.4f m; rotation max %.3f deg\n",
+              quantile(pc.position_m, 0.5), pc.max_position_m, pc.max_rotation_deg);
+  std::printf("latency capture -> received by the autopilot: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu poses)\n",
+              quantile(pc.latency_ms, 0.5), quantile(pc.latency_ms, 0.99), quantile(pc.latency_ms, 1.0),
+              pc.latency_ms.size());
+  check(truth.size() == std::size_t(frames), "--gt-out: one truth row per frame");
+  check(pc.unmatched == 0 && pc.bad_fields == 0,
+        "every pose has its frame's time_usec, LOCAL_NED / BODY_FRD, quality, covariance");
+  *poses_received = obs.poses;
+  return pc;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return std::fprintf(stderr, "usage: mapfix_node_hil NODE_PROGRAM [FRAMES]\n"), 2;
+  const std::string node = argv[1];
+  const int frames = argc > 2 ? std::atoi(argv[2]) : 300;
+  int poses = 0;
+
+  // 1. The embedded default: the corridor scene and flight. The tracker does not track this flight
+  //    yet (/work/briefs/notes/node.md): the run checks the link, the truth file and the pose
+  //    messages' fields, and prints the accuracy without asserting it.
+  std::printf("== embedded default (corridor scene, built-in flight)\n");
+  // 60 frames: rendering the corridor with its clutter is the slow part, and this run asserts no
+  // accuracy. The flight is still the 300-frame one (sim.frames), so the speed is the real one.
+  const int corridor_frames = std::min(frames, 60);
+  (void)simRun(node, corridor_frames, {}, UpAxis::kPosZ, &poses);
+  std::printf("corridor: %d of %d frames tracked (not asserted)\n", poses, corridor_frames);
+
+  // 2. The flight the tracker tracks: Castle-simu's model rendered along its trajectory (forward
+  //    and back), the tracker started from the first pose. Poses are asserted against the truth.
+  const std::string castle = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-simu/Models/chateau.cao";
+  if (::access(castle.c_str(), R_OK) != 0) {
+    check(false, "ViSP data (scripts/deps.sh data) for the Castle-simu run: " + castle);
+  } else {
+    std::printf("== Castle-simu model along its trajectory (forward and back)\n");
+    const std::string cfg = tempPath("mapfix_node_hil_cfg");
+    std::ofstream(cfg) << "{ \"model\": { \"up\": \"+y\" }, \"sim\": { \"model\": \"" << castle
+                       << "\", \"trajectory\": \"" << MAPFIX_CASTLE_GT << "\", \"frames\": " << frames << " } }\n";
+    const PoseCheck pc = simRun(node, frames, {"--config", cfg}, UpAxis::kPosY, &poses);
+    ::unlink(cfg.c_str());
+    check(poses >= frames * 95 / 100, "an ODOMETRY for at least 95 % of the frames");
+    char what[160];
+    std::snprintf(what, sizeof(what), "poses agree with the truth (position < %.3f m, rotation < %.2f deg)",
+                  kMaxPositionErrorM, kMaxRotationErrorDeg);
+    check(pc.matched > 0 && pc.max_position_m < kMaxPositionErrorM && pc.max_rotation_deg < kMaxRotationErrorDeg, what);
+  }
+
+  // 3. Clean shutdown on SIGTERM of an endless run, and no pose without a pose source.
+  char name[128];
+  const int master = openPty(name);
   Observed obs2;
   mav::Parser parser2;
-  const int rc2 = runAutopilot(master, spawn({node, "--camera", "sim", "--uart", name}), 15, 1.5, &obs2, &parser2);
+  const int rc2 = runAutopilot(master, spawn({node, "--camera", "sim", "--uart", name, "--pose-source", "none"}), 15, 1.5,
+                               &obs2, &parser2);
   ::close(master);
-  check(rc2 == 0 && !finalLine(obs2.stdout_text).empty(), "SIGTERM: clean shutdown, exit 0, final health line");
+  const std::string fin2 = finalLine(obs2.stdout_text);
+  check(rc2 == 0 && !fin2.empty(), "SIGTERM: clean shutdown, exit 0, final health line");
+  check(obs2.poses == 0 && fin2.find("pose_source=\"no pose source\"") != std::string::npos,
+        "no pose source: no ODOMETRY / VISION_POSITION_ESTIMATE invented");
   std::printf("%s\n", failures ? "HIL FAILED" : "HIL OK");
   return failures ? 1 : 0;
 }

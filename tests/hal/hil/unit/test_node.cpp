@@ -46,6 +46,15 @@ TEST_CASE("the documented example configuration loads, and every value lands") {
   CHECK(cfg.gpio_chip == "gpiochip0");
   CHECK(cfg.strobe_line == 27);
   CHECK(cfg.ring_slots == 4);
+  CHECK(cfg.pose_source == "tracker");
+  CHECK(cfg.init_pose_file == "/opt/mapfix/site/start.pos");
+  CHECK(cfg.sim.scene == "corridor");
+  CHECK(cfg.sim.frames == 300);
+  CHECK(cfg.sim.blur_sigma_px == 0.5);
+  CHECK(cfg.threads == 2);
+  CHECK(cfg.drop_when_full);
+  CHECK(!cfg.capture.preload);
+  CHECK(cfg.nominal_fps == 30.0);
 }
 
 TEST_CASE("configuration errors name the problem") {
@@ -86,12 +95,24 @@ TEST_CASE("command line: config first, options override it, bad values refused")
   char* missing[] = {&a0[0], &c1[0]};
   CHECK(!parseCommandLine(2, missing, &cfg, &error, &help));
   CHECK(error.find("missing value") != std::string::npos);
+  std::string d1 = "--uart", d2 = "none", d3 = "--threads", d4 = "1", d5 = "--pose-source", d6 = "none";
+  char* bench[] = {&a0[0], &d1[0], &d2[0], &d3[0], &d4[0], &d5[0], &d6[0]};
+  NodeConfig b;
+  REQUIRE_MESSAGE(parseCommandLine(7, bench, &b, &error, &help), error);
+  CHECK(b.uart.empty());
+  CHECK(b.threads == 1);
+  CHECK(b.pose_source == "none");
+  std::string e1 = "--threads", e2 = "3";
+  char* three[] = {&a0[0], &e1[0], &e2[0]};
+  CHECK(!parseCommandLine(3, three, &b, &error, &help));
+  std::string f1 = "--pose-source", f2 = "magic";
+  char* magic[] = {&a0[0], &f1[0], &f2[0]};
+  CHECK(!parseCommandLine(3, magic, &b, &error, &help));
 }
 
 TEST_CASE("pose output: the body pose in NED from camera_T_model through the mounting") {
   const double rpy[3] = {0, 0, 0}, lever[3] = {0.2, 0, 0};
-  OutputFrames frames;
-  REQUIRE(makeOutputFrames(rpy, lever, "-z", &frames));
+  OutputFrames frames = makeOutputFrames(rpy, lever, UpAxis::kNegZ);
   // Body at (1, 2, -3) in a NED-like model, heading east (yaw 90 deg).
   const Eigen::Matrix3d model_R_body = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Pose model_T_body(model_R_body, Eigen::Vector3d(1, 2, -3));
@@ -116,10 +137,17 @@ TEST_CASE("pose output: the body pose in NED from camera_T_model through the mou
   // The camera looks along body x: the optical axis (camera z) is the body's forward axis.
   const Eigen::Vector3d forward = frames.body_T_camera.rotation * Eigen::Vector3d::UnitZ();
   CHECK(forward.x() == doctest::Approx(1.0));
-  // ENU model: model +x (east) is NED +y.
-  REQUIRE(makeOutputFrames(rpy, lever, "+z", &frames));
-  CHECK((frames.ned_R_model * Eigen::Vector3d::UnitX()).y() == doctest::Approx(1.0));
-  CHECK(!makeOutputFrames(rpy, lever, "+y", &frames));
+  // z-up model: its level frame (geometry/level_frame.hpp) has north = +x, east = -y.
+  frames = makeOutputFrames(rpy, lever, UpAxis::kPosZ);
+  CHECK((frames.ned_R_model * Eigen::Vector3d::UnitX()).x() == doctest::Approx(1.0));
+  CHECK((frames.ned_R_model * Eigen::Vector3d::UnitY()).y() == doctest::Approx(-1.0));
+  CHECK((frames.ned_R_model * Eigen::Vector3d::UnitZ()).z() == doctest::Approx(-1.0));
+  // A positive pitch raises the nose (ZYX), so a -30 degree mount points the camera 30 degrees
+  // below the body's horizon (FRD: +z is down).
+  const double tilt[3] = {0, -30, 0};
+  const Eigen::Vector3d axis = makeOutputFrames(tilt, lever, UpAxis::kNegZ).body_T_camera.rotation * Eigen::Vector3d::UnitZ();
+  CHECK(axis.x() == doctest::Approx(std::cos(M_PI / 6)));
+  CHECK(axis.z() == doctest::Approx(std::sin(M_PI / 6)));
 }
 
 TEST_CASE("frame ring: FIFO, full at capacity, no allocation after init") {

@@ -1,0 +1,86 @@
+#include "node_setup.hpp"
+
+#include <cstring>
+
+#include "mapfix/hal/sim_camera.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+#include "tracker_source.hpp"
+
+namespace mapfix::node {
+
+Intrinsics configuredIntrinsics(const NodeConfig& cfg) {
+  Intrinsics k;
+  k.fx = cfg.fx, k.fy = cfg.fy, k.cx = cfg.cx, k.cy = cfg.cy;
+  k.distortion.k1 = cfg.dist[0], k.distortion.k2 = cfg.dist[1], k.distortion.p1 = cfg.dist[2];
+  k.distortion.p2 = cfg.dist[3], k.distortion.k3 = cfg.dist[4];
+  k.width = cfg.capture.width, k.height = cfg.capture.height;
+  return k;
+}
+
+namespace {
+// A built-in scene states its own up axis; a model file's is model.up.
+UpAxis modelUp(const NodeConfig& cfg, const NodeParts& parts) {
+  if (parts.renderer && cfg.model_file.empty()) return parts.renderer->scene().up;
+  return parseUpAxis(cfg.model_up.c_str()).value();
+}
+
+// The tracker's model: model.file when given; else, with the simulator, sim.model (the rendered
+// file, exact) or the built-in scene's tracker model as surveyed (perturbed by sim.map_sigma_m,
+// the scene's default when negative).
+bool trackerModel(const NodeConfig& cfg, const NodeParts& parts, UpAxis up, io::SceneData* scene, std::string* error) {
+  const std::string& file = !cfg.model_file.empty() ? cfg.model_file : cfg.camera == "sim" ? cfg.sim.model_file : "";
+  if (!file.empty()) {
+    io::ModelLoadOptions options;
+    options.scene.up = upVector(up);
+    io::LoadError le;
+    if (!io::loadModel({io::ModelFile{file, Eigen::Matrix4d::Identity()}}, options, scene, &le))
+      return *error = "model.file: " + le.toString(), false;
+    return true;
+  }
+  if (!parts.renderer) return *error = "the tracker needs model.file (or use --pose-source none)", false;
+  const io::SimScene& s = parts.renderer->scene();
+  const double sigma = cfg.sim.map_sigma_m >= 0 ? cfg.sim.map_sigma_m : s.map_sigma_m;
+  const io::SimMesh mesh = sigma > 0 ? io::perturbMesh(s.tracker_model, sigma, sigma / 2, cfg.sim.seed ^ 0x3A9ull)
+                                     : s.tracker_model;
+  return sceneDataFromSimMesh(mesh, s.up, "built-in " + s.name, scene, error);
+}
+
+bool initialPose(const NodeConfig& cfg, const NodeParts& parts, Pose* pose, std::string* error) {
+  if (!cfg.init_pose_file.empty()) return io::loadInitPose(cfg.init_pose_file, pose, error);
+  // Stand-in for the localizer (issue 7): the simulator's first pose of the flight.
+  if (parts.renderer) return *pose = parts.renderer->flight().front().camera_T_model, true;
+  return *error = "the tracker needs pose.init_pose (the localizer has not landed)", false;
+}
+
+
+bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
+  const UpAxis up = modelUp(cfg, *parts);
+  io::SceneData scene;
+  Pose start;
+  if (!trackerModel(cfg, *parts, up, &scene, error) || !initialPose(cfg, *parts, &start, error)) return false;
+  auto source = std::make_unique<TrackerPoseSource>();
+  if (!source->init(std::move(scene), configuredIntrinsics(cfg), up, parts->frames, error)) return false;
+  source->restart(start);
+  parts->poses = std::move(source);
+  return true;
+}
+}  // namespace
+
+bool makeNodeParts(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
+  if (cfg.camera == "sim") {
+    parts->renderer = std::make_unique<SceneRenderer>();
+    if (!parts->renderer->init(cfg.sim, configuredIntrinsics(cfg), parseUpAxis(cfg.model_up.c_str()).value(), error))
+      return false;
+    parts->camera = std::make_unique<hal::SimCameraSource>(parts->renderer.get());
+  } else if (const int r = hal::makeCameraSource(cfg.camera, &parts->camera); r < 0) {
+    return *error = "--camera " + cfg.camera + ": " + std::strerror(-r), false;
+  } else if (!cfg.gt_out.empty()) {
+    return *error = "--gt-out needs the simulator camera (--camera sim): only it knows the truth", false;
+  }
+  parts->frames = makeOutputFrames(cfg.mount_rpy_deg, cfg.lever_arm_m, modelUp(cfg, *parts));
+  if (cfg.pose_source == "none") return parts->poses = std::make_unique<NoPoseSource>(), true;
+  return makeTracker(cfg, parts, error);
+}
+
+}  // namespace mapfix::node

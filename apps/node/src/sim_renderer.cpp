@@ -1,0 +1,84 @@
+#include "sim_renderer.hpp"
+
+#include <errno.h>
+
+#include <algorithm>
+
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/sim/post_effects.hpp"
+
+namespace mapfix::node {
+
+// A model file as a scene: its faces are what the camera sees and what the tracker is given, in
+// one lightly textured material so blur and noise have something to act on (as mapfix-sim --model).
+bool SceneRenderer::loadModelScene(UpAxis up, std::string* error) {
+  io::ModelLoadOptions options;
+  options.scene.up = upVector(up);
+  io::SceneData data;
+  io::LoadError le;
+  if (!io::loadModel({io::ModelFile{options_.model_file, Eigen::Matrix4d::Identity()}}, options, &data, &le))
+    return *error = "sim.model: " + le.toString(), false;
+  scene_.name = options_.model_file;
+  scene_.up = up;
+  scene_.map_sigma_m = 0;  // the tracker gets the same file (model.file), exact
+  const std::uint16_t material = scene_.addMaterial(190, TextureKind::kNoise, 0.05, 12);
+  io::SimMesh& m = scene_.tracker_model;
+  m.beginGroup(options_.model_file);
+  for (const Eigen::Vector3d& v : data.vertices) m.addVertex(v);
+  for (const Triangle& t : data.triangles) (void)m.addPolygon({t.v[0], t.v[1], t.v[2]}, material);
+  if (m.triangles.empty()) return *error = "sim.model " + options_.model_file + ": no faces to render", false;
+  scene_.rendered = m;
+  return true;
+}
+
+bool SceneRenderer::loadFlight(std::string* error) {
+  if (options_.trajectory_file.empty()) {
+    flight_ = io::builtInFlight(options_.scene, options_.frames);
+    if (flight_.empty()) return *error = "sim.frames: the built-in flight is empty", false;
+    return true;
+  }
+  std::vector<io::TrajectoryRow> rows;
+  if (!io::readTrajectoryCsv(options_.trajectory_file, &rows, error)) return false;
+  // Forward, back, forward, ...: the turn-arounds are the only change of direction.
+  const std::size_t n = rows.size(), period = n > 1 ? 2 * n - 2 : 1;
+  for (std::size_t k = 0; k < std::size_t(std::max(options_.frames, 1)); ++k) {
+    const std::size_t i = k % period;
+    flight_.push_back({std::int64_t(k), rows[i < n ? i : period - i].camera_T_model});
+  }
+  return true;
+}
+
+bool SceneRenderer::init(const SimOptions& options, const Intrinsics& intrinsics, UpAxis model_up, std::string* error) {
+  options_ = options;
+  intrinsics_ = intrinsics;
+  if (!options.model_file.empty()) {
+    if (!loadModelScene(model_up, error)) return false;
+  } else if (!io::buildSceneByName(options.scene, options.seed, &scene_)) {
+    return *error = "sim.scene '" + options.scene + "' (campus or corridor)", false;
+  }
+  if (!loadFlight(error)) return false;
+  RasterConfig config;
+  config.intrinsics = intrinsics;
+  config.supersample = options.supersample;
+  memory_.assign(Rasterizer::arenaBytes(config), 0);
+  arena_ = Arena(memory_.data(), memory_.size());
+  if (!ok(raster_.init(config, arena_))) {
+    *error = "the simulator cannot render this camera (intrinsics, size or supersample)";
+    return false;
+  }
+  return true;
+}
+
+int SceneRenderer::render(std::uint64_t index, double, ImageU8 out, Pose* camera_T_model) {
+  if (index >= flight_.size()) return -EPIPE;
+  const Pose& pose = flight_[std::size_t(index)].camera_T_model;
+  if (!ok(raster_.render(scene_.rendered.view(), scene_.materialView(), pose, scene_.lighting, out))) return -EINVAL;
+  // The noise seed follows the frame, so a frame's pixels do not depend on which frames ran before.
+  const std::uint64_t noise_seed = options_.seed * 0x9E3779B97F4A7C15ull + index;
+  if (!ok(applyBlur(out, options_.blur_sigma_px)) || !ok(addGaussianNoise(out, options_.noise_sigma, noise_seed)))
+    return -EINVAL;
+  *camera_T_model = pose;
+  return 0;
+}
+
+}  // namespace mapfix::node

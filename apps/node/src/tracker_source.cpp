@@ -1,0 +1,89 @@
+#include "tracker_source.hpp"
+
+#include <errno.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace mapfix::node {
+
+bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string& name, io::SceneData* out,
+                          std::string* error) {
+  io::SceneBuilder builder;
+  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
+  io::LoadError load_error;
+  for (const std::vector<std::uint32_t>& loop : mesh.polygons) {
+    if (!builder.addPolygon(loop, "", io::SourceRef{name, 0}, &load_error)) {
+      *error = load_error.toString();
+      return false;
+    }
+  }
+  io::SceneOptions options;
+  options.up = upVector(up);
+  *out = builder.finish(options);
+  return true;
+}
+
+bool TrackerPoseSource::init(io::SceneData scene, const Intrinsics& intrinsics, UpAxis up, const OutputFrames& frames,
+                             std::string* error) {
+  scene_ = std::move(scene);
+  if (scene_.edges.empty()) return *error = "the model has no edges to track", false;
+  intrinsics_ = intrinsics;
+  frames_ = frames;
+  TrackerConfig config;  // mapfix-track's defaults (docs/TRACKER.md)
+  config.visible.up_model = upVector(up);
+  config.ekf.level_R_model = levelRModel(up);
+  memory_.assign(Tracker::arenaBytes(config, intrinsics), 0);
+  arena_ = Arena(memory_.data(), memory_.size());
+  tracker_ = std::make_unique<Tracker>();
+  if (const Status s = tracker_->init(config, Camera(intrinsics), scene_.view(), arena_); !ok(s))
+    return *error = std::string("tracker init: ") + statusString(s), false;
+  return true;
+}
+
+bool TrackerPoseSource::attitude(const AutopilotState& a, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const {
+  if (!a.has_attitude || double(t_ns - a.t_attitude_ns) > max_attitude_age_ms * 1e6) return false;
+  *level_R_camera = levelRCameraFromAutopilot(a, frames_);
+  return true;
+}
+
+int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) {
+  const std::int64_t t_us = frame.t_frame_ns / 1000;  // the time the frame shows (replays: nominal)
+  if (pending_start_) {
+    // 0.6 degrees and 1 % of the distance, as mapfix-track starts from its initial pose.
+    const double d2 = std::pow(std::max(start_pose_.translation.norm(), 0.1), 2);
+    Matrix6d cov0 = Matrix6d::Zero();
+    cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * d2, 1e-4 * d2, 1e-4 * d2;
+    if (!ok(tracker_->start(t_us - 1, start_pose_, cov0))) return state_ = "tracker: initial pose refused", -EINVAL;
+    relocalized_ = started_once_;
+    started_once_ = true;
+    pending_start_ = false;
+  }
+  if (!tracker_->started()) return 0;
+  if (frame.luma.width != intrinsics_.width || frame.luma.height != intrinsics_.height)
+    return state_ = "tracker: frame size is not the intrinsics' size", -EINVAL;
+  TrackInput input;
+  input.image = frame.luma;
+  input.t_us = t_us;
+  Eigen::Matrix3d level_R_camera;
+  if (attitude(autopilot, frame.t_capture_ns, &level_R_camera)) {  // both on the node's clock
+    input.level_R_camera_ahrs = &level_R_camera;
+    ++attitude_frames_;
+  }
+  if (const Status s = tracker_->track(input, &last_); !ok(s)) return state_ = "tracker: frame refused", -EINVAL;
+  switch (last_.status) {
+    case TrackStatus::kTracked: state_ = "tracker: tracking"; break;
+    case TrackStatus::kPredicted: state_ = "tracker: predicting (no accepted pose)"; break;
+    case TrackStatus::kLost: state_ = "tracker: lost, waiting to relocalize"; break;
+    case TrackStatus::kInit: state_ = "tracker: waiting for an initial pose"; break;
+  }
+  if (last_.status != TrackStatus::kTracked) return 0;
+  out->camera_T_model = last_.camera_T_model;
+  outputCovariance(last_.covariance, last_.camera_T_model, frames_, out->covariance);
+  out->quality = qualityFromCovariance(last_.covariance);
+  out->relocalized = relocalized_;
+  relocalized_ = false;
+  return 1;
+}
+
+}  // namespace mapfix::node

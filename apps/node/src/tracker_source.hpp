@@ -1,0 +1,63 @@
+#pragma once
+// The tracker as the node's pose source: core/track's Tracker on every frame, started from an
+// initial pose (the localizer, issue 7, will provide it; until then the configuration's
+// tracker.init_pose, or for the simulator the flight's first pose stands in for it), with the
+// autopilot's attitude in its prediction. Only accepted (`tracked`) poses go out: a prediction
+// is not a measurement, and the autopilot's own filter predicts better than we can.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/scene_data.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix/track/tracker.hpp"
+#include "pose_output.hpp"
+#include "pose_source.hpp"
+
+namespace mapfix::node {
+
+// The tracker model of a built-in scene as the tracker's SceneData (polygons -> faces -> line
+// model), optionally perturbed like a surveyed map. False with *error on a degenerate polygon.
+bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string& name, io::SceneData* out,
+                          std::string* error);
+
+class TrackerPoseSource final : public PoseSource {
+ public:
+  // Takes the model; sizes the tracker's arena. False with *error.
+  bool init(io::SceneData scene, const Intrinsics& intrinsics, UpAxis up, const OutputFrames& frames,
+            std::string* error);
+  // (Re)starts from a pose at the next frame; every start after the first is a re-localization
+  // (the ODOMETRY reset_counter increments on the first pose after it).
+  void restart(const Pose& camera_T_model) {
+    start_pose_ = camera_T_model;
+    pending_start_ = true;
+  }
+  const char* name() const override { return "tracker"; }
+  const char* state() const override { return state_; }
+  int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) override;
+
+  // Autopilot attitude older than this is not used (ms).
+  double max_attitude_age_ms = 100.0;
+  const TrackOutput& last() const { return last_; }
+  std::uint64_t attitudeFramesUsed() const { return attitude_frames_; }
+
+ private:
+  bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;
+
+  io::SceneData scene_;
+  std::vector<unsigned char> memory_;
+  Arena arena_;
+  std::unique_ptr<Tracker> tracker_;  // large (fixed-capacity members): on the heap, once
+  Intrinsics intrinsics_;
+  OutputFrames frames_;
+  Pose start_pose_;
+  bool pending_start_ = false, started_once_ = false, relocalized_ = false;
+  TrackOutput last_;
+  std::uint64_t attitude_frames_ = 0;
+  const char* state_ = "tracker: waiting for an initial pose";
+};
+
+}  // namespace mapfix::node
