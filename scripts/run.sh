@@ -6,7 +6,7 @@
 #  3. an indoor corridor walk made by mapfix-sim (1 m/s at 30 fps, clutter, noise, blur, a map
 #     off by 3 cm), tracked on the perturbed map from the first true pose, scored by mapfix-eval,
 #  4. an outdoor campus flight (30-60 m from the buildings, 5 m/s, unstabilized roll, a map off by
-#     25 cm), the same way; both flights are also tracked on their exact maps for reference.
+#     20 cm), the same way; both flights are also tracked on their exact maps for reference.
 # Prints accuracy and per-frame latency, then one summary table; results and plots land in
 # build/release/main-job/. Installs missing Debian packages first. About 15 s of CPU after the
 # build (the two flights are rendered in about 9 s of it); MAPFIX_FRAMES=N changes the flights' length.
@@ -85,6 +85,6 @@ summary() {
 echo "=== summary ($(($(date +%s) - start_s)) s after the build; poses CSV, JSON summaries and SVG plots in $out/)"
 summary castle "exact (ViSP model)"
 summary corridor "perturbed, 3 cm"
-summary campus "perturbed, 25 cm"
+summary campus "perturbed, 20 cm"
 summary corridor_exact_map "exact (reference)"
 summary campus_exact_map "exact (reference)"

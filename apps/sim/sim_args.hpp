@@ -22,7 +22,7 @@ struct SimOptions {
   double blur_sigma_px = 0.6;
   double exposure = 1.0;
   double exposure_jitter = 0.08;  // per-frame gain in exposure * [1 - j, 1 + j]
-  double map_sigma_m = -1;        // -1: the scene's default (0.25 outdoor, 0.03 indoor)
+  double map_sigma_m = -1;        // -1: the scene's default (0.2 outdoor, 0.03 indoor)
   double ahrs_noise_deg = 1.0;
   double ahrs_yaw_offset_deg = 3.0;
   double gps_sigma_m = -1;  // -1: 1.5 m outdoor, 8 m indoor (horizontal; vertical 1.7x)

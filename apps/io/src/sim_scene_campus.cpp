@@ -123,7 +123,7 @@ SimScene buildCampusScene(std::uint64_t seed) {
   SimScene s;
   s.name = "campus";
   s.up = UpAxis::kPosZ;
-  s.map_sigma_m = 0.25;
+  s.map_sigma_m = 0.2;  // the issue-6 outdoor target: a map off by sigma 0.2 m
   s.lighting.to_light_model = Eigen::Vector3d(0.45, -0.35, 0.82);
   s.lighting.ambient = 0.42;
   s.lighting.diffuse = 0.58;
