@@ -108,7 +108,7 @@ std::string cameraTxt(const SimOptions& o, const io::SimScene& scene, double map
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "scene %s\nup %s\nsize %dx%d\nintrinsics %.6f,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g\n"
-                "fps %.3f\nseed %llu\nnoise %.3f\nblur %.3f\nmap_sigma_m %.4f (block), %.4f (vertex)\n",
+                "fps %.3f\nseed %llu\nnoise %.3f\nblur %.3f\nmap_sigma_m %.4f (block), %.4f (plane)\n",
                 scene.name.c_str(), upAxisString(scene.up), k.width, k.height, k.fx, k.fy, k.cx, k.cy, k.distortion.k1,
                 k.distortion.k2, k.distortion.p1, k.distortion.p2, k.distortion.k3, o.fps,
                 static_cast<unsigned long long>(o.seed), o.noise_sigma, o.blur_sigma_px, map_sigma, map_sigma / 2);
@@ -123,7 +123,7 @@ bool writeModels(const SimOptions& o, const io::SimScene& scene, const io::SimMe
   const double sigma = mapSigma(o, scene);
   const std::string up = std::string("up axis ") + upAxisString(scene.up) + ", metres";
   char note[160];
-  std::snprintf(note, sizeof note, "perturbed: block sigma %.3f m, vertex sigma %.3f m, seed %llu", sigma, sigma / 2,
+  std::snprintf(note, sizeof note, "perturbed: block sigma %.3f m, plane sigma %.3f m, seed %llu", sigma, sigma / 2,
                 static_cast<unsigned long long>(o.seed));
   return io::writeObj(o.out_dir + "/model.obj", scene.tracker_model, "mapfix-sim " + scene.name + " tracker model\n" + up,
                       error) &&

@@ -125,10 +125,10 @@ PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) 
   return s;
 }
 
-// Each plane moved with its block, then shifted along its normal by vertex_sigma and tilted
-// about its centroid by vertex_sigma / (2 radius) about a random in-plane axis (its rim moves by
+// Each plane moved with its block, then shifted along its normal by plane_sigma and tilted
+// about its centroid by plane_sigma / (2 radius) about a random in-plane axis (its rim moves by
 // about half the offset again).
-void perturbPlanes(const SimMesh& moved, const std::vector<Pose>& block, double vertex_sigma_m,
+void perturbPlanes(const SimMesh& moved, const std::vector<Pose>& block, double plane_sigma_m,
                    SimRandom* random, PlaneSet* set) {
   std::vector<std::vector<Eigen::Vector3d>> points(set->planes.size());
   for (std::size_t p = 0; p < moved.polygons.size(); ++p) {
@@ -137,10 +137,10 @@ void perturbPlanes(const SimMesh& moved, const std::vector<Pose>& block, double 
   for (std::size_t i = 0; i < set->planes.size(); ++i) {
     const Extent e = extentOf(points[i]);
     const Eigen::Vector3d n_moved = block[set->plane_block[i]].rotation * set->planes[i].n;
-    Eigen::Vector3d tilt = gaussian3(random, vertex_sigma_m / (2 * e.radius_m));
+    Eigen::Vector3d tilt = gaussian3(random, plane_sigma_m / (2 * e.radius_m));
     tilt -= n_moved * n_moved.dot(tilt);
     const Eigen::Vector3d n = expSO3(tilt) * n_moved;
-    set->planes[i] = Plane{n, n.dot(e.centre) + vertex_sigma_m * random->gaussian()};
+    set->planes[i] = Plane{n, n.dot(e.centre) + plane_sigma_m * random->gaussian()};
   }
 }
 
@@ -166,7 +166,7 @@ Eigen::Vector3d meet(const Eigen::Vector3d& p, const std::vector<const Plane*>& 
 
 }  // namespace
 
-SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double vertex_sigma_m, std::uint64_t seed) {
+SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double plane_sigma_m, std::uint64_t seed) {
   SimRandom random(seed);
   const std::vector<Pose> block = blockErrors(model, block_sigma_m, &random);
   SimMesh out = model;
@@ -174,7 +174,7 @@ SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double vertex_si
     out.vertices[i] = block[model.vertex_group[i]].apply(model.vertices[i]);
   const std::vector<std::uint32_t> weld = weldVertices(model.vertices);
   PlaneSet set = planesOf(model, weld);
-  perturbPlanes(out, block, vertex_sigma_m, &random, &set);
+  perturbPlanes(out, block, plane_sigma_m, &random, &set);
   // The planes through each distinct position of a block (vertices at one position move as one,
   // so the mesh stays closed).
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<const Plane*>> through;

@@ -132,7 +132,7 @@ SceneData lineModelOf(const SimMesh& m) {
   return builder.finish(SceneOptions{});
 }
 
-TEST_CASE("perturbed map: planes shifted and tilted by the vertex sigma, faces stay planar and closed") {
+TEST_CASE("perturbed map: planes shifted and tilted by the plane sigma, faces stay planar and closed") {
   const SimScene s = buildCorridorScene(1);
   const SimMesh p = perturbMesh(s.tracker_model, 0.0, 0.04, 99);
   REQUIRE(p.vertices.size() == s.tracker_model.vertices.size());
@@ -185,7 +185,7 @@ TEST_CASE("perturbed map: the same line model as the exact map (no fold edges in
     SimScene s;
     REQUIRE(buildSceneByName(name, 1, &s));
     const SceneData exact = lineModelOf(s.tracker_model);
-    const double sigma = s.map_sigma_m;  // as mapfix-sim does it: block sigma, vertex sigma half of it
+    const double sigma = s.map_sigma_m;  // as mapfix-sim does it: block sigma, plane sigma half of it
     const SimMesh perturbed = perturbMesh(s.tracker_model, sigma, sigma / 2, 7);
     CHECK(worstNonPlanarity(perturbed) < 1e-9);
     const SceneData noisy = lineModelOf(perturbed);

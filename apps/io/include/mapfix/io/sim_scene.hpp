@@ -53,7 +53,7 @@ struct SimScene {
   Lighting lighting;
   SimMesh tracker_model;
   SimMesh rendered;
-  double map_sigma_m = 0.25;  // default map error for this kind of scene (outdoor 10-40 cm, indoor 2-5 cm)
+  double map_sigma_m = 0.25;  // block sigma of the perturbed map: default map error for this kind of scene (outdoor 10-40 cm, indoor 2-5 cm)
 
   MaterialView materialView() const;
   std::uint16_t addMaterial(std::uint8_t albedo, TextureKind texture = TextureKind::kNone, double scale_m = 1.0,
@@ -73,11 +73,11 @@ bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* sce
 // The map as surveyed, with the errors real maps have and flat faces kept flat: every block
 // (group: a building; the corridor is one) moved rigidly by a 3D offset of block_sigma_m and
 // turned about its centroid by block_sigma_m / (2 radius) per axis; then every connected plane of
-// a block (coplanar polygons sharing edges) shifted along its normal by vertex_sigma_m and tilted
-// by vertex_sigma_m / (2 radius); each vertex moves to the nearest point where its planes meet.
+// a block (coplanar polygons sharing edges) shifted along its normal by plane_sigma_m and tilted
+// by plane_sigma_m / (2 radius); each vertex moves to the nearest point where its planes meet.
 // Faces stay planar and the mesh closed, so the line model has the same edges as the exact one.
 // Same seed, same map.
-SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double vertex_sigma_m, std::uint64_t seed);
+SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double plane_sigma_m, std::uint64_t seed);
 
 // Mesh sanity for tests and the program: every edge used by exactly two triangles in opposite
 // directions (vertices at one position counted as one), no degenerate triangle, finite vertices.
