@@ -17,7 +17,8 @@ using namespace mapfix;
 
 const char* kUsage =
     "usage: mapfix-locate --db DB --intrinsics fx,fy,cx,cy[,...] --frames PATTERN [--first N] [--last N]\n"
-    "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] --out FILE.csv\n"
+    "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
+    "                     [--min-lines N] --out FILE.csv\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
     "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n";
 
@@ -25,6 +26,7 @@ struct Options {
   std::string db, frames, ahrs, out;
   Intrinsics intrinsics;
   int first = 1, last = -1, sweep = 1;
+  io::LocateFramesOptions locate;
   bool intrinsics_set = false, method_set = false;
   LocateMethod method = LocateMethod::kConventional;
 };
@@ -45,6 +47,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--first") o->first = std::atoi(v.c_str());
     else if (k == "--last") o->last = std::atoi(v.c_str());
     else if (k == "--sweep") o->sweep = std::atoi(v.c_str());
+    else if (k == "--verify-radius") o->locate.localizer.verify_radius_m = std::atof(v.c_str());
+    else if (k == "--min-lines") o->locate.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
     else if (k == "--intrinsics") {
       if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
       o->intrinsics_set = true;
@@ -109,7 +113,7 @@ int main(int argc, char** argv) {
   k.width = first.width;
   k.height = first.height;
   io::FrameLocator locator;
-  if (!locator.init(db.db, k, io::LocateFramesOptions(), &error)) {
+  if (!locator.init(db.db, k, o.locate, &error)) {
     std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
     return 1;
   }

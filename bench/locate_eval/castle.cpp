@@ -51,11 +51,18 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
 int runCastle(int argc, char** argv) {
   std::string db_path, ahrs_out;
   double noise_deg = 1.0;
+  io::LocateFramesOptions options;
+  // Castle-simu's facade views hold 5-8 lines each: verify against the views within 1 m of a
+  // hypothesis, and ask for 5 agreeing lines (4 let two wrong poses through).
+  options.localizer.verify_radius_m = 1.0;
+  options.localizer.min_inliers = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--db") db_path = v;
     else if (k == "--ahrs-out") ahrs_out = v;
     else if (k == "--noise-deg") noise_deg = std::atof(v.c_str());
+    else if (k == "--verify-radius") options.localizer.verify_radius_m = std::atof(v.c_str());
+    else if (k == "--min-lines") options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
   }
   std::string error;
   io::LoadedLocateDb db;
@@ -70,7 +77,7 @@ int runCastle(int argc, char** argv) {
   k.width = 640;
   k.height = 480;
   io::FrameLocator locator;
-  if (!locator.init(db.db, k, io::LocateFramesOptions(), &error)) {
+  if (!locator.init(db.db, k, options, &error)) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }

@@ -9,6 +9,12 @@ namespace mapfix {
 
 namespace {
 
+std::size_t maxEdge(const LocateDb& db) {
+  std::uint32_t e = 0;
+  for (const DbLine& l : db.lines) e = std::max(e, l.edge);
+  return e;
+}
+
 struct BasisPick {
   double score = 0;
   std::uint32_t a = 0, b = 0;
@@ -42,7 +48,8 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
   const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1), b = db.bases.size();
   const std::size_t bins = 2 * std::size_t(db.hash.enhanced_bins);
   return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) + q * (sizeof(HashLine) + bins + 2 * sizeof(float)) +
-         m * q * sizeof(float) + c.max_candidates * sizeof(LineMatch) + (m + q) * sizeof(LineMatch) +
+         m * q * sizeof(float) + c.max_candidates * sizeof(LineMatch) + (db.lines.size() + q) * sizeof(LineMatch) +
+         2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * sizeof(Eigen::Vector3d) +
          q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
 }
 
@@ -60,7 +67,15 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   query_series_ = arena->allocate<std::uint8_t>(q * 2 * db.hash.enhanced_bins);
   ncc_ = arena->allocate<float>(m * q + 2 * q);
   candidates_ = arena->allocate<LineMatch>(config.max_candidates);
-  inliers_ = arena->allocate<LineMatch>(m + q);
+  inliers_ = arena->allocate<LineMatch>(db.lines.size() + q);
+  edge_stamps_ = arena->allocate<std::uint32_t>(2 * (maxEdge(db) + 1));
+  view_centres_ = arena->allocate<Eigen::Vector3d>(db.views.size());
+  for (std::size_t v = 0; v < view_centres_.size(); ++v) {
+    const double* p = db.views[v].camera_T_model;
+    Eigen::Matrix3d R;
+    R << p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10];
+    view_centres_[v] = -(R.transpose() * Eigen::Vector3d(p[3], p[7], p[11]));
+  }
   query_used_ = arena->allocate<std::int32_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);
   observations_ = arena->allocate<PointObservation>(2 * q);

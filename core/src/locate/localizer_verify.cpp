@@ -32,7 +32,8 @@ bool insideImage(const Camera& camera, const Eigen::Vector3d& p_camera) {
   return uv.x() >= 0 && uv.y() >= 0 && uv.x() <= k.width - 1 && uv.y() <= k.height - 1;
 }
 
-bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d& level_R_model, const LocalizerConfig& c) {
+bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d& level_R_model,
+                   const LocalizerConfig& c) {
   const double d = (a.centreModel(level_R_model) - b.centreModel(level_R_model)).norm();
   return d > c.distinct_position_m || std::abs(wrapPi(a.yaw_rad - b.yaw_rad)) > c.distinct_yaw_rad;
 }
@@ -58,7 +59,9 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   ++hypotheses_;
   // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
   // at the tight tolerance, which chance alignments rarely survive.
-  if (consistency(query, view, h.pose, scaled(query, config_.match_tolerance), &h.expected, true) < 3 || !refit(query, &h.pose)) return;
+  if (consistency(query, view, h.pose, scaled(query, config_.match_tolerance), &h.expected, true) < 3 ||
+      !refit(query, &h.pose))
+    return;
   (void)consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, true);
   (void)refit(query, &h.pose);
   h.inliers = consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, false);
@@ -79,43 +82,59 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
 
 std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                                      double tolerance, std::uint32_t* expected, bool record) {
-  const DbView& v = db_.views[view];
   const std::size_t nq = query.lines.size();
   for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
   if (record) inlier_count_ = 0;
+  if (++edge_stamp_ == 0) {
+    for (std::uint32_t& s : edge_stamps_) s = 0;
+    edge_stamp_ = 1;
+  }
+  const Eigen::Vector3d centre = pose.centreModel(level_R_model_);
   std::uint32_t count = 0;
   *expected = 0;
-  for (std::uint32_t i = 0; i < v.line_count; ++i) {
-    const DbLine& ml = db_.lines[v.first_line + i];
-    const Eigen::Vector3d top = pose.toQuery(level_R_model_, vec3(ml.top_model));
-    const Eigen::Vector3d bottom = pose.toQuery(level_R_model_, vec3(ml.bottom_model));
-    if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
-    if (query.kind == ViewKind::kPerspective) {
-      const Eigen::Matrix3d& R = query.frames[0].camera_R_level;
-      if (!insideImage(query.camera, R * top) || !insideImage(query.camera, R * bottom)) continue;
-    }
-    HashLine m;
-    m.top = viewCoordinates(query.kind, top);
-    m.bottom = viewCoordinates(query.kind, bottom);
-    if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
-    ++*expected;
-    std::int32_t found = -1;
-    double found_dx = tolerance;
-    for (std::size_t r = 0; r < nq; ++r) {
-      const HashLine& ql = hash_lines_[r];
-      if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
-      double dx = m.mid().x() - ql.mid().x();
-      if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
-      if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
-        found = std::int32_t(r);
-        found_dx = std::abs(dx);
+  // The hypothesis view's lines, then (verify_radius_m > 0) those of the views around the
+  // hypothesis, each model edge once: more lines to agree for a right pose than one view has.
+  for (std::uint32_t k = 0; k < db_.views.size(); ++k) {
+    const std::uint32_t w = k == 0 ? view : (k == view ? 0 : k);
+    if (w != view &&
+        !(config_.verify_radius_m > 0 && (view_centres_[w] - centre).norm() < config_.verify_radius_m))
+      continue;
+    const DbView& v = db_.views[w];
+    for (std::uint32_t i = 0; i < v.line_count; ++i) {
+      const DbLine& ml = db_.lines[v.first_line + i];
+      std::uint32_t& stamp = edge_stamps_[std::size_t(ml.edge) * 2 + (ml.side & 1u)];
+      if (stamp == edge_stamp_) continue;
+      stamp = edge_stamp_;
+      const Eigen::Vector3d top = pose.toQuery(level_R_model_, vec3(ml.top_model));
+      const Eigen::Vector3d bottom = pose.toQuery(level_R_model_, vec3(ml.bottom_model));
+      if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
+      if (query.kind == ViewKind::kPerspective) {
+        const Eigen::Matrix3d& R = query.frames[0].camera_R_level;
+        if (!insideImage(query.camera, R * top) || !insideImage(query.camera, R * bottom)) continue;
       }
-    }
-    if (found < 0) continue;
-    query_used_[std::size_t(found)] = std::int32_t(i);
-    ++count;
-    if (record && inlier_count_ < inliers_.size()) {
-      inliers_[inlier_count_++] = LineMatch{std::uint32_t(found), v.first_line + i, float(found_dx)};
+      HashLine m;
+      m.top = viewCoordinates(query.kind, top);
+      m.bottom = viewCoordinates(query.kind, bottom);
+      if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
+      ++*expected;
+      std::int32_t found = -1;
+      double found_dx = tolerance;
+      for (std::size_t r = 0; r < nq; ++r) {
+        const HashLine& ql = hash_lines_[r];
+        if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
+        double dx = m.mid().x() - ql.mid().x();
+        if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
+        if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
+          found = std::int32_t(r);
+          found_dx = std::abs(dx);
+        }
+      }
+      if (found < 0) continue;
+      query_used_[std::size_t(found)] = std::int32_t(i);
+      ++count;
+      if (record && inlier_count_ < inliers_.size()) {
+        inliers_[inlier_count_++] = LineMatch{std::uint32_t(found), v.first_line + i, float(found_dx)};
+      }
     }
   }
   return count;
@@ -133,11 +152,13 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
       const Eigen::Vector3d p = pose->toQuery(level_R_model_, ends[e]);
       Eigen::Vector2d d = viewCoordinates(query.kind, p) - views[e];
       if (query.kind == ViewKind::kPanorama) d.x() = wrapPi(d.x());
-      if (d.norm() < scaled(query, config_.end_tolerance) && n < bearings_.size()) bearings_[n++] = BearingPoint{rays[e], ends[e]};
+      if (d.norm() < scaled(query, config_.end_tolerance) && n < bearings_.size())
+        bearings_[n++] = BearingPoint{rays[e], ends[e]};
     }
   }
   LevelPose refined;
-  if (n < 4 || !solveLevelPose(Span<const BearingPoint>(bearings_.data(), n), level_R_model_, &refined)) return false;
+  if (n < 4 || !solveLevelPose(Span<const BearingPoint>(bearings_.data(), n), level_R_model_, &refined))
+    return false;
   *pose = refined;
   return true;
 }
@@ -152,10 +173,12 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   result->view = best_.view;
   result->level_pose = best_.pose;
-  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance), &result->expected, true);
+  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
+                                &result->expected, true);
   result->runner_up = runner_.valid ? runner_.inliers : 0;
   result->inlier_matches = Span<const LineMatch>(inliers_.data(), inlier_count_);
-  const std::uint32_t min_inliers = query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
+  const std::uint32_t min_inliers =
+      query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
   if (result->inliers < min_inliers) {
     result->reason = "too few consistent lines";
     return;
@@ -200,7 +223,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "too few control points for the resection";
     return;
   }
-  const ResectionResult r = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
+  const ResectionResult r =
+      p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
   result->rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
   if (!r.ok()) {
     result->reason = "the resection failed";
@@ -212,7 +236,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   result->camera_T_model = r.camera_T_model;
   result->covariance = r.covariance;
-  result->level_pose = levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  result->level_pose =
+      levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
   result->status = Status::kOk;
   result->reason = "located";
 }

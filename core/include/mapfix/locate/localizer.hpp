@@ -65,6 +65,9 @@ struct LocalizerConfig {
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
+  // Verification also uses the lines of database views whose camera is this close to the
+  // hypothesis (0: only the hypothesis's own view).
+  double verify_radius_m = 0.0;
   double max_rms_px = 2.5;
   double control_sigma_px = 1.0;
 };
@@ -144,9 +147,12 @@ class Localizer {
   Span<std::uint8_t> query_series_;
   Span<float> ncc_;
   Span<LineMatch> candidates_;
-  Span<LineMatch> inliers_;
+  Span<LineMatch> inliers_;  // sized for every line of the database
   Span<std::int32_t> query_used_;
   Span<BearingPoint> bearings_;
+  Span<Eigen::Vector3d> view_centres_;
+  Span<std::uint32_t> edge_stamps_;
+  std::uint32_t edge_stamp_ = 0;
   Span<PointObservation> observations_;
   std::size_t candidate_count_ = 0;
   std::size_t inlier_count_ = 0;
