@@ -176,6 +176,48 @@ TEST_CASE("files camera: a sequence from index 1, zero allocations per frame, en
   CHECK(cam->release(a) == -EINVAL);  // twice
 }
 
+TEST_CASE("files camera, preloaded: every frame decoded at open, views without copies or allocation") {
+  TempDir dir;
+  char name[256];
+  for (int i = 1; i <= 4; ++i) {
+    const auto px = pattern(32, 16, i);
+    REQUIRE(formatFrameName((dir.path + "/g_%02d.pgm").c_str(), std::uint64_t(i), name, sizeof(name)) == 0);
+    REQUIRE(writePgm(name, ConstImageU8(px.data(), 32, 16)) == 0);
+  }
+  FilesCamera cam(dir.path + "/g_%02d.pgm");
+  CameraConfig cfg;
+  cfg.fps = 0;
+  cfg.preload = true;
+  REQUIRE(cam.open(cfg) == 0);
+  CHECK(cam.preloadedFrames() == 4);
+  // The files may go away: nothing is read from the disk after open().
+  (void)!std::system(("rm -f '" + dir.path + "'/g_*.pgm").c_str());
+  int good = 0;
+  std::size_t allocs = 0;
+  const std::uint8_t* first_view = nullptr;
+  std::uint8_t expected[4];
+  for (int k = 0; k < 4; ++k) expected[k] = pattern(32, 16, k + 1)[3 * 32 + 5];
+  CameraFrame f;
+  {
+    test::AllocationScope scope;
+    for (int k = 0; k < 4; ++k) {
+      if (cam.acquire(10, &f) != 1) break;
+      if (k == 0) first_view = f.luma.data;
+      good += f.luma.at(5, 3) == expected[k] && f.sequence == std::uint64_t(k);
+      (void)cam.release(f);
+    }
+    allocs = scope.count();
+  }
+  CHECK(good == 4);
+  CHECK(allocs == 0);
+  CHECK(cam.acquire(10, &f) == -EPIPE);
+  cfg.loop = true;
+  REQUIRE(cam.open(cfg) == -ENOENT);  // the files are gone: a reopen reads them again
+  cam.close();
+  CHECK(cam.preloadedFrames() == 0);
+  CHECK(first_view != nullptr);
+}
+
 TEST_CASE("files camera paces at the configured rate") {
   TempDir dir;
   const auto px = pattern(8, 8, 0);
