@@ -8,6 +8,7 @@
 //   mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...] [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR]
 //                         [--json FILE]
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -21,6 +22,9 @@
 #ifdef MAPFIX_BENCH_HAVE_VISP
 #include "visp_run.hpp"
 #endif
+#ifdef MAPFIX_BENCH_HAVE_NODE
+#include "node_runner.hpp"
+#endif
 
 namespace mapfix::bench {
 namespace {
@@ -29,7 +33,11 @@ struct Options {
   std::vector<std::string> sequences{"castle", "cube"};
   int reps = 3;
   bool visp = true;
+  bool node = true;
+  double paced_hz = 30.0;
   SequenceOptions load;
+  std::string name;  // of the report, when not "pipeline"
+  bool check = false;  // exit 3 unless every sequence tracked a frame with no heap allocation in track()
 };
 
 struct TrackerRun {
@@ -42,14 +50,16 @@ struct TrackerRun {
 
 std::int64_t frameTimeUs(const Sequence& s, std::size_t i) { return std::int64_t(double(s.numbers[i]) * 1e6 / s.fps); }
 
-// As mapfix-track sets the tracker up: the model's up axis, one arena, 0.6 deg / 1 % start sigmas.
+// As mapfix-track sets the tracker up: the model's up axis, one arena, the configured start sigmas.
 bool initTracker(const Sequence& s, TrackerRun* run) {
   run->config.visible.up_model = upVector(s.up);
   run->config.ekf.level_R_model = levelRModel(s.up);
   run->memory.resize(Tracker::arenaBytes(run->config, s.intrinsics));
   run->arena = Arena(run->memory.data(), run->memory.size());
   const double dist = std::max(s.init_pose.translation.norm(), 0.1);
-  run->cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * dist * dist, 1e-4 * dist * dist, 1e-4 * dist * dist;
+  const double rot_var = std::pow(run->config.start_rotation_std_rad, 2);
+  const double pos_var = std::pow(run->config.start_relative_position_std * dist, 2);
+  run->cov0.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
   const Status st = run->tracker->init(run->config, Camera(s.intrinsics), s.scene.view(), run->arena);
   if (!ok(st)) std::fprintf(stderr, "mapfix-bench-pipeline: %s: tracker init: %s\n", s.name.c_str(), statusString(st));
   return ok(st);
@@ -126,30 +136,6 @@ bool stagePass(const Sequence& s, TrackerRun* run, Report* report) {
   return true;
 }
 
-#ifdef MAPFIX_BENCH_HAVE_VISP
-struct Visp {
-  VispDataset dataset;
-  VispTracker tracker;
-  vpHomogeneousMatrix init;
-  std::vector<vpImage<unsigned char>> frames;
-};
-
-bool loadVisp(const Sequence& s, const std::string& root, Visp* v, std::string* error) {
-  if (!vispDataset(s.visp_name, root, &v->dataset) || !readVispInitPose(v->dataset, &v->init)) {
-    *error = "no ViSP data set for " + s.name;
-    return false;
-  }
-  if (!v->tracker.load(v->dataset, "edge", error)) return false;
-  for (const io::GreyImage& g : s.frames) {
-    v->frames.emplace_back(unsigned(g.height), unsigned(g.width));
-    std::copy(g.pixels.begin(), g.pixels.end(), v->frames.back().bitmap);
-  }
-  return true;
-}
-#else
-struct Visp {};
-#endif
-
 struct Samples {
   std::vector<double> cpu, wall;
   void add(double c, double w) {
@@ -157,6 +143,54 @@ struct Samples {
     wall.push_back(w);
   }
 };
+
+// ViSP's edge tracker on the sequence's frames, or nothing (a build without ViSP, a sequence ViSP
+// has no set-up for, --no-visp): then every call is a no-op.
+class Anchor {
+ public:
+  bool load(const Sequence& s, const std::string& root, std::string* error);
+  bool start();
+  void track(std::size_t frame, Samples* out);
+  bool active() const { return active_; }
+
+ private:
+  bool active_ = false;
+#ifdef MAPFIX_BENCH_HAVE_VISP
+  VispDataset dataset_;
+  VispTracker tracker_;
+  vpHomogeneousMatrix init_;
+  std::vector<vpImage<unsigned char>> frames_;
+#endif
+};
+
+#ifdef MAPFIX_BENCH_HAVE_VISP
+bool Anchor::load(const Sequence& s, const std::string& root, std::string* error) {
+  if (!vispDataset(s.visp_name, root, &dataset_) || !readVispInitPose(dataset_, &init_)) {
+    *error = "no ViSP data set for " + s.name;
+    return false;
+  }
+  if (!tracker_.load(dataset_, "edge", error)) return false;
+  for (const io::GreyImage& g : s.frames) {
+    frames_.emplace_back(unsigned(g.height), unsigned(g.width));
+    std::copy(g.pixels.begin(), g.pixels.end(), frames_.back().bitmap);
+  }
+  active_ = true;
+  return true;
+}
+bool Anchor::start() { return !active_ || tracker_.start(frames_[0], init_); }
+void Anchor::track(std::size_t frame, Samples* out) {
+  if (!active_) return;
+  const double c0 = threadMs(), w0 = wallMs();
+  if (tracker_.track(frames_[frame]) >= 0.0) out->add(threadMs() - c0, wallMs() - w0);
+}
+#else
+bool Anchor::load(const Sequence&, const std::string&, std::string* error) {
+  *error = "this build has no ViSP";
+  return false;
+}
+bool Anchor::start() { return true; }
+void Anchor::track(std::size_t, Samples*) {}
+#endif
 
 void reportEndToEnd(const Sequence& s, const Samples& ours, const Samples& visp, Report* report) {
   const std::string group = "end to end per frame, " + s.name + " (same run, interleaved frame by frame)";
@@ -176,28 +210,17 @@ void reportEndToEnd(const Sequence& s, const Samples& ours, const Samples& visp,
 // (b): reps passes over the sequence, ours then ViSP's edge tracker on each frame.
 bool endToEnd(const Sequence& s, const Options& o, TrackerRun* run, Report* report) {
   Samples ours, visp_samples;
-  Visp visp;
-  bool with_visp = false;
-#ifdef MAPFIX_BENCH_HAVE_VISP
+  Anchor visp;
   std::string error;
-  with_visp = o.visp && !s.visp_name.empty() && loadVisp(s, o.load.visp_root, &visp, &error);
-  if (o.visp && !s.visp_name.empty() && !with_visp) std::fprintf(stderr, "ViSP: %s\n", error.c_str());
-#endif
+  if (o.visp && !s.visp_name.empty() && !visp.load(s, o.load.visp_root, &error))
+    std::fprintf(stderr, "mapfix-bench-pipeline: no ViSP anchor: %s\n", error.c_str());
   for (int rep = 0; rep < o.reps; ++rep) {
-    if (!restart(s, run)) return false;
-#ifdef MAPFIX_BENCH_HAVE_VISP
-    if (with_visp) visp.tracker.start(visp.frames[0], visp.init);
-#endif
+    if (!restart(s, run) || !visp.start()) return false;
     for (std::size_t i = 0; i < s.frames.size(); ++i) {
       FrameCost c;
       if (!trackFrame(s, i, run, &c)) return false;
       ours.add(c.cpu_ms, c.wall_ms);
-#ifdef MAPFIX_BENCH_HAVE_VISP
-      if (!with_visp) continue;
-      const double c0 = threadMs(), w0 = wallMs();
-      const bool good = visp.tracker.track(visp.frames[i]) >= 0.0;
-      if (good) visp_samples.add(threadMs() - c0, wallMs() - w0);
-#endif
+      visp.track(i, &visp_samples);
     }
   }
   reportEndToEnd(s, ours, visp_samples, report);
@@ -209,11 +232,75 @@ bool endToEnd(const Sequence& s, const Options& o, TrackerRun* run, Report* repo
   return true;
 }
 
+#ifdef MAPFIX_BENCH_HAVE_NODE
+void reportNode(const Sequence& s, const NodeRun (&runs)[2][2], Report* report) {
+  const std::string group = "end to end, " + s.name + ": mapfix-node pipeline (tracker, no link), 1 vs 2 threads";
+  for (int t = 0; t < 2; ++t) {
+    const NodeRun& fast = runs[t][0];
+    const NodeRun& paced = runs[t][1];
+    const std::string key = s.name + "/node_" + std::to_string(fast.threads) + "t";
+    const std::string what = std::to_string(fast.threads) + (fast.threads == 1 ? " thread" : " threads");
+    Result& fps = report->addValue(key + "_fps", group, what + ": throughput, frames back to back", "fps", fast.fps);
+    if (t == 1) fps.ratioTo(s.name + "/node_1t_fps").target("value", ">=", 200.0);
+    Result& cpu_fps = report->addValue(key + "_cpu_fps", group, what + ": throughput by the processing thread's CPU time",
+                                       "fps", fast.cpu_fps);
+    if (t == 1) cpu_fps.target("value", ">=", 200.0);
+    Stats lat;
+    lat.n = std::size_t(paced.frames);
+    lat.median = paced.latency_p50_ms, lat.p99 = paced.latency_p99_ms, lat.max = paced.latency_max_ms;
+    char hz[32];
+    std::snprintf(hz, sizeof hz, "%.0f Hz", paced.paced_hz);
+    report->add(key + "_latency", group, what + ": frame in to pose out, camera at " + hz, "ms", lat);
+    report->addValue(key + "_allocations", group,
+                     what + ": heap allocations after " + std::to_string(NodeRun::kWarmupFrames) + " frames (whole process)",
+                     "count", double(fast.steady_allocations + paced.steady_allocations))
+        .target("value", "<=", 0.0);
+  }
+}
+
+// (d): threads 1 and 2, each unpaced (throughput) and paced (latency).
+bool nodeRuns(const Sequence& s, const Options& o, Report* report) {
+  NodeRun runs[2][2];
+  for (int t = 0; t < 2; ++t)
+    for (int p = 0; p < 2; ++p) {
+      std::string error;
+      if (!runNode(s, t + 1, p == 0 ? 0.0 : o.paced_hz, &runs[t][p], &error)) {
+        std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
+        return false;
+      }
+    }
+  reportNode(s, runs, report);
+  std::printf("%s: node 1 thread %.0f fps, 2 threads %.0f fps (%.0f by processing CPU time); at %.0f Hz frame-in to pose-out p50 %.2f p99 %.2f max "
+              "%.2f ms (2 threads); steady-state allocations %zu\n",
+              s.name.c_str(), runs[0][0].fps, runs[1][0].fps, runs[1][0].cpu_fps, o.paced_hz, runs[1][1].latency_p50_ms,
+              runs[1][1].latency_p99_ms, runs[1][1].latency_max_ms, runs[1][0].steady_allocations);
+  return true;
+}
+#endif
+
+// --check: every sequence tracked something, and track() never allocated.
+bool functional(const Options& o, const Report& report) {
+  bool good = true;
+  for (const std::string& spec : o.sequences) {
+    const std::string name = spec.substr(0, spec.find('='));
+    const Result* allocs = report.find(name + "/allocations_total");
+    const Result* tracked = report.find(name + "/tracked");
+    const bool fine = allocs && tracked && allocs->value == 0.0 && tracked->value > 0.0;
+    std::printf("check %s: %s\n", name.c_str(), fine ? "ok" : "FAILED (no frame tracked, or track() allocated)");
+    good = good && fine;
+  }
+  return good;
+}
+
 bool parse(int argc, char** argv, Options* o) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k == "--no-visp") {
-      o->visp = false;
+    if (k == "--check") {
+      o->check = true;
+      continue;
+    }
+    if (k == "--no-visp" || k == "--no-node") {
+      (k == "--no-visp" ? o->visp : o->node) = false;
       continue;
     }
     if (i + 1 >= argc) return false;
@@ -228,6 +315,7 @@ bool parse(int argc, char** argv, Options* o) {
     } else if (k == "--reps") o->reps = std::max(1, std::atoi(v.c_str()));
     else if (k == "--max-frames") o->load.max_frames = std::atoi(v.c_str());
     else if (k == "--data") o->load.visp_root = v;
+    else if (k == "--name") o->name = v;
     else if (k == "--source") o->load.source_root = v;
     else return false;
   }
@@ -237,7 +325,8 @@ bool parse(int argc, char** argv, Options* o) {
 int usage() {
   std::fprintf(stderr,
                "usage: mapfix-bench-pipeline [--sequences castle,cube,NAME=SIMDIR,...]\n"
-               "       [--reps N] [--max-frames N] [--no-visp] [--data DIR] [--source DIR] [--json FILE]\n");
+               "       [--reps N] [--max-frames N] [--no-visp] [--no-node] [--paced-hz HZ]\n"
+               "       [--data DIR] [--source DIR] [--name REPORT] [--check] [--json FILE]\n");
   return 2;
 }
 
@@ -253,6 +342,7 @@ int main(int argc, char** argv) {
   o.load.visp_root = MAPFIX_VISP_DATA;
   o.load.source_root = MAPFIX_SOURCE_DIR;
   if (!parse(argc, argv, &o)) return usage();
+  if (!o.name.empty()) report.setBench(o.name);
   std::printf("%s\n", describe(report.machine()).c_str());
   for (const std::string& spec : o.sequences) {
     Sequence s;
@@ -264,6 +354,9 @@ int main(int argc, char** argv) {
     if (!initTracker(s, &run) || !stagePass(s, &run, &report) || !endToEnd(s, o, &run, &report)) {
       return 1;
     }
+#ifdef MAPFIX_BENCH_HAVE_NODE
+    if (o.node && !nodeRuns(s, o, &report)) return 1;
+#endif
   }
   report.addValue("peak_rss", "process", "peak resident set size (preloaded frames, ViSP, everything)", "MiB",
                   peakRssMiB());
@@ -272,5 +365,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
     return 1;
   }
-  return 0;
+  return o.check && !functional(o, report) ? 3 : 0;
 }

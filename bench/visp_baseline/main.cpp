@@ -62,9 +62,13 @@ bool runOne(const VispDataset& d, const std::string& mode, const Options& o, std
   for (int f = d.first; f <= d.last; ++f) {
     try {
       vpImageIo::read(image, mapfix::bench::vispFramePath(d, f));
-      if (f == d.first) tracker.start(image, cMo);
     } catch (const vpException& e) {
       *error = mapfix::bench::vispFramePath(d, f) + ": " + e.getMessage();
+      if (out) std::fclose(out);
+      return false;
+    }
+    if (f == d.first && !tracker.start(image, cMo)) {
+      *error = d.name + ": ViSP refused the initial pose";
       if (out) std::fclose(out);
       return false;
     }

@@ -95,8 +95,14 @@ bool VispTracker::load(const VispDataset& d, const std::string& mode, std::strin
   return true;
 }
 
-void VispTracker::start(const vpImage<unsigned char>& image, const vpHomogeneousMatrix& camera_T_model) {
-  tracker_->initFromPose(image, camera_T_model);
+bool VispTracker::start(const vpImage<unsigned char>& image, const vpHomogeneousMatrix& camera_T_model) {
+  try {
+    tracker_->initFromPose(image, camera_T_model);
+  } catch (const vpException& e) {
+    std::fprintf(stderr, "ViSP initFromPose: %s\n", e.getMessage());
+    return false;
+  }
+  return true;
 }
 
 double VispTracker::track(const vpImage<unsigned char>& image) {

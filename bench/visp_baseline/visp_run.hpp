@@ -32,7 +32,8 @@ class VispTracker {
  public:
   // mode "edge" or "edge+klt"; false with a message.
   bool load(const VispDataset& d, const std::string& mode, std::string* error);
-  void start(const vpImage<unsigned char>& image, const vpHomogeneousMatrix& camera_T_model);
+  // False (with ViSP's message on stderr) when ViSP refuses the pose.
+  bool start(const vpImage<unsigned char>& image, const vpHomogeneousMatrix& camera_T_model);
   // One vpMbGenericTracker::track(); its wall time in ms, or a negative value when ViSP threw.
   double track(const vpImage<unsigned char>& image);
   vpHomogeneousMatrix pose() const;

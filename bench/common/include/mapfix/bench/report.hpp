@@ -60,6 +60,7 @@ class Report {
   Result& addValue(const std::string& name, const std::string& group, const std::string& method,
                    const std::string& unit, double value);
   void note(const std::string& line) { notes_.push_back(line); }
+  void setBench(const std::string& bench) { bench_ = bench; }  // e.g. a cross build's run under qemu
   const Machine& machine() const { return machine_; }
   const Result* find(const std::string& name) const;
   // Ratio of `r` to its ratio_to (0 when absent or the anchor is 0).
