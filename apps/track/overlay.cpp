@@ -66,9 +66,11 @@ bool writeOverlay(const std::string& path, ConstImageU8 image, const Tracker& tr
   // The model first, so that the segments drawn over it show which of its lines were found.
   const Rgb model = result.status == TrackStatus::kTracked ? Rgb{255, 40, 40} : Rgb{255, 220, 0};
   for (const Segment2& s : tracker.projectedModel()) canvas.line(s.a, s.b, model);
-  const Span<const LineSegment> segments = tracker.features().segments();
+  const Span<const LineSegment> segments = tracker.segments();  // extracted, then guided
   std::vector<bool> matched(segments.size(), false);
-  for (const LineMatch& m : tracker.matches()) matched[m.image] = true;
+  for (const LineMatch& m : tracker.matches()) {
+    if (m.image < segments.size()) matched[m.image] = true;
+  }
   for (std::size_t i = 0; i < segments.size(); ++i) {
     canvas.line(segments[i].p0, segments[i].p1, matched[i] ? Rgb{40, 230, 40} : Rgb{60, 120, 255});
   }

@@ -39,12 +39,13 @@ Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& re
 
 std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
   const std::size_t slack = 64;  // alignment padding per carve
-  const std::size_t per_visible = sizeof(VisibleSegment) + sizeof(Segment2) + sizeof(Line3) + sizeof(std::int32_t);
+  const std::size_t per_visible =
+      sizeof(VisibleSegment) + sizeof(Segment2) + sizeof(Line3) + sizeof(std::int32_t) + sizeof(LineSegment) + 1;
   const std::size_t per_match = sizeof(LineMatch) + 2 * (sizeof(LinePointObservation) + sizeof(LinePointEstimate) +
                                                          sizeof(PointObservation) + sizeof(P2lResection::PointState));
   return LineFeatureExtractor::requiredBytes(c.features, k.width, k.height) +
          VisibleLines::arenaBytes(k, c.visible) + c.max_visible * (per_visible + sizeof(P2lResection::LineState)) +
-         std::size_t(c.features.segments.max_segments) * sizeof(Segment2) + c.max_matches * per_match +
+         std::size_t(c.features.segments.max_segments) * (sizeof(Segment2) + sizeof(LineSegment)) + c.max_matches * per_match +
          HypothesisSearch::arenaBytes(c.hypotheses, k, c.max_visible, c.max_matches) + 16 * slack;
 }
 
@@ -69,6 +70,8 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
   visible_.bind(arena.allocate<VisibleSegment>(config.max_visible));
   model_2d_.bind(arena.allocate<Segment2>(config.max_visible));
   image_2d_.bind(arena.allocate<Segment2>(std::size_t(config.features.segments.max_segments)));
+  segments_.bind(arena.allocate<LineSegment>(std::size_t(config.features.segments.max_segments) + config.max_visible));
+  model_matched_ = arena.allocate<std::uint8_t>(config.max_visible);
   matches_.bind(arena.allocate<LineMatch>(config.max_matches));
   lines_.bind(arena.allocate<Line3>(config.max_visible));
   points_.bind(arena.allocate<LinePointObservation>(max_points));
@@ -131,7 +134,7 @@ Status Tracker::buildObservations(int* distinct_lines) {
   lines_.clear();
   points_.clear();
   std::fill(line_of_model_.begin(), line_of_model_.begin() + visible_.size(), -1);
-  const Span<const LineSegment> segments = features_.segments();
+  const Span<const LineSegment> segments = segments_.span();
   for (const LineMatch& m : matches_) {
     std::int32_t& line = line_of_model_[m.model];
     if (line < 0) {
@@ -163,6 +166,7 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   Status s = matchLines(model_2d_.span(), image_2d_.span(), match, matches_);
   if (s == Status::kCapacityExceeded) s = Status::kOk;  // a full list still holds the best matches
   if (!ok(s)) return s;
+  if (config_.guided_search && distance_px <= config_.guided_max_distance_px) guidedSearch(distance_px);
   int lines = 0;
   s = buildObservations(&lines);
   if (!ok(s)) return s;
@@ -184,6 +188,87 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   candidate->p2l = r;
   candidate->lines = lines;
   return Status::kOk;
+}
+
+// The strongest gradient along the normal of each sample of `model` within distance_px, fitted
+// with a line (two rounds: all hits, then those within 1.5 px of the first fit).
+bool Tracker::guidedSegment(const Segment2& model, double distance_px, LineSegment* out) const {
+  const Eigen::Vector2d d = model.b - model.a;
+  const double length = d.norm();
+  if (length < config_.match.min_model_length_px) return false;
+  const Eigen::Vector2d u = d / length, n(-u.y(), u.x());
+  const ImageView<const std::int16_t> mag = features_.edges().magnitude();
+  constexpr int kMaxSamples = 64;  // long lines are sampled more sparsely
+  const int samples = std::min(kMaxSamples, int(length / config_.guided_step_px)), reach = int(std::ceil(distance_px));
+  const int threshold = int(config_.guided_min_magnitude * 16.0);  // magnitude() is in Q4
+  Eigen::Vector2d hits[kMaxSamples];
+  int count = 0;
+  for (int i = 1; i < samples; ++i) {
+    const Eigen::Vector2d p = model.a + u * (length * i / samples);
+    // Magnitudes at whole steps along the normal (0 outside the image), the peak refined by a
+    // parabola through it and its neighbours: a step edge between two pixels gives two equal
+    // maxima, and taking either would bias every line by half a pixel.
+    const auto sample = [&](int k) {
+      const Eigen::Vector2d q = p + n * double(k);
+      const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
+      return (x < 0 || y < 0 || x >= mag.width || y >= mag.height) ? 0 : int(mag.at(x, y));
+    };
+    int best = threshold, best_k = 0;
+    bool found = false;
+    for (int k = -reach; k <= reach; ++k) {
+      const int m = sample(k);
+      if (m <= best) continue;
+      best = m;
+      best_k = k;
+      found = true;
+    }
+    if (!found) continue;
+    const double lo = sample(best_k - 1), hi = sample(best_k + 1), curvature = lo - 2.0 * best + hi;
+    const double offset = curvature < 0 ? std::clamp(0.5 * (lo - hi) / curvature, -0.5, 0.5) : 0.0;
+    hits[count++] = p + n * (best_k + offset);
+  }
+  if (samples < 4 || count < config_.guided_min_support * (samples - 1)) return false;
+  // Refit the offsets along n: the line is model.a + s u + c n, c the mean offset of the inliers.
+  double c = 0.0;
+  for (int i = 0; i < count; ++i) c += n.dot(hits[i] - model.a);
+  c /= count;
+  double sum = 0.0, sq = 0.0;
+  int kept = 0;
+  for (int i = 0; i < count; ++i) {
+    const double off = n.dot(hits[i] - model.a);
+    if (std::abs(off - c) > 1.5) continue;
+    sum += off;
+    sq += off * off;
+    ++kept;
+  }
+  if (kept < config_.guided_min_support * (samples - 1)) return false;
+  const double mean = sum / kept;
+  out->p0 = model.a + n * mean;
+  out->p1 = model.b + n * mean;
+  out->direction = u;
+  out->centroid = 0.5 * (out->p0 + out->p1);
+  out->sigma_px = std::sqrt(std::max(sq / kept - mean * mean, 0.0) + 1.0 / 12.0);  // pixel rounding
+  out->support = kept;
+  return true;
+}
+
+// Adds a match for each projected model segment that no extracted segment matched and that the
+// guided search finds; their segments go after the extracted ones in segments_.
+void Tracker::guidedSearch(double distance_px) {
+  if (!segments_.resize(features_.segments().size())) return;
+  std::fill(model_matched_.begin(), model_matched_.begin() + visible_.size(), std::uint8_t(0));
+  for (const LineMatch& m : matches_) model_matched_[m.model] = 1;
+  for (std::uint32_t i = 0; i < model_2d_.size(); ++i) {
+    LineSegment seg;
+    if (model_matched_[i] != 0 || segments_.full() || matches_.full() || !guidedSegment(model_2d_[i], distance_px, &seg)) {
+      continue;
+    }
+    LineMatch m;
+    m.model = i;
+    m.image = std::uint32_t(segments_.size());
+    (void)segments_.push_back(seg);
+    (void)matches_.push_back(m);
+  }
 }
 
 // Seed step 5: the image points against the model points the P2L put on the lines.
@@ -288,7 +373,11 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (ok(out->stage_status)) out->stage_status = fs;
   if (fs == Status::kInvalidArgument) return fs;
   image_2d_.clear();
-  for (const LineSegment& seg : features_.segments()) (void)image_2d_.push_back(Segment2{seg.p0, seg.p1});
+  segments_.clear();
+  for (const LineSegment& seg : features_.segments()) {
+    (void)image_2d_.push_back(Segment2{seg.p0, seg.p1});
+    (void)segments_.push_back(seg);
+  }
   out->visible_lines = int(visible_.size());
   out->image_segments = int(image_2d_.size());
 

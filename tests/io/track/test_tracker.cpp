@@ -185,3 +185,43 @@ TEST_CASE("a tracker without a start pose reports init and touches nothing") {
   in.image = ConstImageU8(blank.data(), 320, 240);  // another size than init() was given
   CHECK(tracker.track(in, &out) != Status::kOk);
 }
+
+namespace {
+// Frame 5 of the arc at a sixth of its contrast (Canny's hysteresis finds no seed on the box
+// edges any more), tracked from 1 cm and 0.2 degrees off its true pose.
+TrackOutput lowContrastFrame(bool guided, double* position_error_m, std::size_t* allocations) {
+  TrackerConfig config;
+  config.guided_search = guided;
+  config.hypotheses.enabled = false;
+  TrackerFixture fx(config);
+  Renderer renderer(fx.scene);
+  std::vector<std::uint8_t> image = renderer.render(truthAt(5));
+  for (std::uint8_t& p : image) p = std::uint8_t(128 + (int(p) - 128) / 6);
+  const Pose start = Pose(expSO3(Eigen::Vector3d(0.002, -0.003, 0.001)), Eigen::Vector3d(0.008, -0.005, 0.004)) * truthAt(5);
+  REQUIRE(ok(fx.tracker.start(0, start, startCovariance())));
+  TrackInput in;
+  in.image = ConstImageU8(image.data(), 640, 480);
+  in.t_us = 1;
+  TrackOutput out;
+  {
+    test::AllocationScope scope;
+    REQUIRE(ok(fx.tracker.track(in, &out)));
+    *allocations = scope.count();
+  }
+  *position_error_m = positionError(out.candidate, truthAt(5));  // the resection's, before fusion
+  return out;
+}
+}  // namespace
+
+TEST_CASE("the guided edge search finds low-contrast model lines that Canny misses") {
+  double plain_m = 0, guided_m = 0;
+  std::size_t plain_alloc = 0, guided_alloc = 0;
+  const TrackOutput plain = lowContrastFrame(false, &plain_m, &plain_alloc);
+  const TrackOutput guided = lowContrastFrame(true, &guided_m, &guided_alloc);
+  CHECK(plain.image_segments == 0);
+  CHECK(plain.status != TrackStatus::kTracked);
+  CHECK(guided.status == TrackStatus::kTracked);
+  CHECK(guided.inlier_lines >= 8);
+  CHECK(guided_m < 0.02);  // the tolerance of the full-contrast tracking test above, at 7 m
+  CHECK(guided_alloc == 0);
+}

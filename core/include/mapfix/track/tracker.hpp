@@ -56,6 +56,14 @@ struct TrackerConfig {
   bool retry_from_last_tracked = true;  // after predicted frames, also search from the last tracked pose
   std::size_t max_visible = 1024;       // visible model segments
   std::size_t max_matches = 1024;       // matched image segments
+  // Model-guided edge search (ViSP's moving edges, beyond the seed): on the fine passes, a
+  // visible model line no extracted segment matched is looked for along its normal in the
+  // gradient magnitude, so low-contrast edges Canny's hysteresis dropped still count.
+  bool guided_search = false;  // off by default: see docs/TRACKER.md (mbt/cube better, Castle-simu 38/40)
+  double guided_step_px = 5.0;          // sample spacing along the projected line
+  double guided_min_magnitude = 20.0;   // L1 Sobel magnitude a sample's maximum must reach
+  double guided_min_support = 0.6;      // share of the samples that must find an edge
+  double guided_max_distance_px = 4.0;  // only on passes at most this fine
   HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
   // The start pose's uncertainty the programs give start() (rotation, and position relative to
   // the distance to the model origin).
@@ -113,6 +121,8 @@ class Tracker {
   Span<const VisibleSegment> visibleSegments() const { return visible_.span(); }
   Span<const Segment2> projectedModel() const { return model_2d_.span(); }  // at the final pose
   Span<const LineMatch> matches() const { return matches_.span(); }
+  // Extracted segments followed by the guided search's (what matches() index).
+  Span<const LineSegment> segments() const { return segments_.span(); }
   const PoseEkf& ekf() const { return ekf_; }
 
  private:
@@ -127,6 +137,8 @@ class Tracker {
   void projectModel(const Pose& camera_T_model);
   Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
   Status buildObservations(int* distinct_lines);
+  void guidedSearch(double distance_px);
+  bool guidedSegment(const Segment2& model, double distance_px, LineSegment* out) const;
   void refineWithP2p(Candidate* candidate);
   Status attempt(const Pose& predicted, double first_distance_px, Candidate* candidate, TrackOutput* out);
   Status acceptable(const Candidate& candidate, TrackOutput* out) const;
@@ -146,6 +158,8 @@ class Tracker {
   ExternalVector<VisibleSegment> visible_;
   ExternalVector<Segment2> model_2d_;
   ExternalVector<Segment2> image_2d_;
+  ExternalVector<LineSegment> segments_;
+  Span<std::uint8_t> model_matched_;
   ExternalVector<LineMatch> matches_;
   ExternalVector<Line3> lines_;
   ExternalVector<LinePointObservation> points_;
