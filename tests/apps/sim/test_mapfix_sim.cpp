@@ -108,6 +108,13 @@ TEST_CASE("mapfix-sim writes frames, truth, AHRS, GPS and both models") {
     double dyaw = ahrs[i][3] - a.yaw_rad * deg - 3.0;  // the default yaw offset
     dyaw = std::remainder(dyaw, 360.0);
     CHECK(std::abs(dyaw) < 6.0);
+    // The error is a slow bias plus 0.1 degree of jitter: from one frame to the next it changes
+    // by far less than the 1 degree sigma.
+    if (i > 0) {
+      const RollPitchYaw b = ahrsFromCameraRModel(truth[i - 1].camera_T_model.rotation, UpAxis::kPosZ);
+      CHECK(std::abs((ahrs[i][1] - a.roll_rad * deg) - (ahrs[i - 1][1] - b.roll_rad * deg)) < 0.6);
+      CHECK(std::abs((ahrs[i][2] - a.pitch_rad * deg) - (ahrs[i - 1][2] - b.pitch_rad * deg)) < 0.6);
+    }
   }
   const auto gps = readCsv(dir + "/gps.csv");
   REQUIRE(gps.size() == 4);
