@@ -122,6 +122,9 @@ def bench_sections(reports):
             lines += ["Could not read its report: %s" % rep["error"], ""]
             continue
         lines += ["`%s`" % rep.get("command", "?"), ""]
+        if "qemu" in rep["bench"]:
+            lines += ["Run under qemu-aarch64 (user-mode emulation of the aarch64 cross build, no ViSP, no node): a "
+                      "**functional check** (it tracks, it allocates nothing in track()); its times mean nothing.", ""]
         methods = {r["name"]: r.get("method", r["name"]) for r in rep["results"]}
         groups = []
         for r in rep["results"]:
@@ -229,6 +232,21 @@ METHOD = """## How the numbers are taken
 """
 
 
+LIMITS = """## Limits of these measurements
+
+- The stage breakdown times each stage once on the tracker's inputs, outside `track()` (no timing
+  hook in core/track); the end-to-end rows are `track()` itself.
+- The node's 2-thread wall-clock throughput depends on two free cores: both threads are pinned
+  (cores 0 and 1), so on this shared machine, with a load average near 10 on 2 cores, a pinned thread
+  waits for its core and the 2-thread run can be slower than the 1-thread one. The processing
+  thread's CPU-time rate is the figure that carries to an idle board.
+- ViSP's edge+KLT mode is timed in `visp_baseline` only (all frames, every call), not interleaved
+  with ours; the same-run ratio is against the edge tracker, as issue 9's target asks.
+- In the node runs the tracker's filter sees the bench camera's capture times (frames back to back in
+  the throughput runs), not the 30 Hz of the tracker-only rows, so its predictions differ a little.
+"""
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--results", required=True)
@@ -249,6 +267,7 @@ def main():
     lines += METHOD.splitlines() + [""]
     lines += a72_section(reports)
     lines += bench_sections(reports)
+    lines += LIMITS.splitlines() + [""]
     for path in args.extra:
         with open(path) as f:
             lines += f.read().splitlines() + [""]
