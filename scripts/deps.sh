@@ -12,6 +12,9 @@ declare -A groups=(
   [fuzz]="clang libclang-rt-14-dev"
   [bench]="libopencv-dev libopencv-contrib-dev libvisp-dev"
   [node]="nodejs npm"
+  # arm64 libraries for the aarch64-full cross build of hal/ and apps/ (Debian multiarch; with the
+  # cross group's compiler). The arm64 architecture is added to dpkg first when it is missing.
+  [multiarch]="libgpiod-dev:arm64 libcamera-dev:arm64 libpng-dev:arm64 zlib1g-dev:arm64"
 )
 
 wanted=()
@@ -34,5 +37,13 @@ echo "deps.sh: installing ${missing[*]}"
 sudo_cmd=()
 [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
 export DEBIAN_FRONTEND=noninteractive
+for p in "${missing[@]}"; do
+  arch=${p##*:}
+  [[ "$p" == *:* ]] || continue
+  if [[ "$arch" != "$(dpkg --print-architecture)" ]] && ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+    echo "deps.sh: dpkg --add-architecture $arch"
+    "${sudo_cmd[@]}" dpkg --add-architecture "$arch"
+  fi
+done
 "${sudo_cmd[@]}" apt-get update -q
 "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,5 +1,7 @@
-# Cross build for aarch64-linux-gnu with Debian's g++-aarch64-linux-gnu and multiarch packages
-# (dpkg --add-architecture arm64; apt-get install libgpiod-dev:ARCH libcamera-dev:ARCH).
+# Cross build for aarch64-linux-gnu with Debian's g++-aarch64-linux-gnu and multiarch packages:
+# `scripts/deps.sh cross multiarch` (dpkg --add-architecture arm64; libgpiod-dev:arm64,
+# libcamera-dev:arm64, libpng-dev:arm64, zlib1g-dev:arm64). Preset `aarch64-full` builds hal/ and
+# apps/ with it; `aarch64` builds core only.
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
@@ -14,7 +16,11 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
 set(CMAKE_IGNORE_PATH /usr/lib/x86_64-linux-gnu /lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu/cmake)
+set(CMAKE_LIBRARY_PATH /usr/lib/aarch64-linux-gnu /lib/aarch64-linux-gnu)
+# pkg-config (the host program) reads only the arm64 .pc files: LIBDIR replaces its default search
+# path, and a PKG_CONFIG_PATH from the caller's environment must not add the host's.
 set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig)
+set(ENV{PKG_CONFIG_PATH} "")
 set(ENV{PKG_CONFIG_SYSROOT_DIR} /)
 
 # ctest runs the cross-built tests through user-mode QEMU.

@@ -32,3 +32,4 @@ if(TARGET mapfix_node_lib)
   add_test(NAME hal.node COMMAND mapfix_test_hal_node --no-version)
   set_tests_properties(hal.node PROPERTIES LABELS hal TIMEOUT 60)
 endif()
+
