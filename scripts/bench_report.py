@@ -223,7 +223,7 @@ METHOD = """## How the numbers are taken
   reused); peak RSS by `getrusage`. (d) *Node*: apps/node's `Node` with the tracker as its pose
   source and no autopilot link, fed by a camera that hands out the preloaded frames; 1 thread
   (capture and processing in one loop) and 2 threads (pinned to cores 0 and 1, SPSC ring, no
-  drops); unpaced for throughput, paced at 30 Hz for latency (capture time stamp to pose out, the
+  drops); unpaced for throughput, paced at 30 Hz for latency (dropping frames that find the ring full, the node default; capture time stamp to pose out, the
   node's own histogram); heap allocations of the whole process after the first 5 frames.
 - **line_features**: our complete extraction against `cv::Canny` alone (same thresholds), FLD and
   LSD, one thread, medians of interleaved runs; **visp_baseline**: every `vpMbGenericTracker::track()`

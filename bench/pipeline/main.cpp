@@ -251,6 +251,8 @@ void reportNode(const Sequence& s, const NodeRun (&runs)[2][2], Report* report) 
     char hz[32];
     std::snprintf(hz, sizeof hz, "%.0f Hz", paced.paced_hz);
     report->add(key + "_latency", group, what + ": frame in to pose out, camera at " + hz, "ms", lat);
+    report->addValue(key + "_dropped", group, what + ": frames dropped at " + hz + " (ring full)", "count",
+                     double(paced.dropped));
     report->addValue(key + "_allocations", group,
                      what + ": heap allocations after " + std::to_string(NodeRun::kWarmupFrames) + " frames (whole process)",
                      "count", double(fast.steady_allocations + paced.steady_allocations))

@@ -77,7 +77,7 @@ class Probe final : public node::NodeProbe {
   std::size_t warm_allocations_ = 0, end_allocations_ = 0;
 };
 
-node::NodeConfig benchConfig(const Sequence& s, int threads) {
+node::NodeConfig benchConfig(const Sequence& s, int threads, double paced_hz) {
   node::NodeConfig cfg;
   cfg.camera = "preloaded";
   cfg.capture.width = s.intrinsics.width;
@@ -88,7 +88,9 @@ node::NodeConfig benchConfig(const Sequence& s, int threads) {
   cfg.pose_source = "tracker";
   cfg.uart.clear();
   cfg.threads = threads;
-  cfg.drop_when_full = false;  // every frame is processed: throughput, not freshness
+  // Unpaced, every frame is processed (throughput); paced like a camera, the node's default: a
+  // frame that finds the ring full is dropped, so latency does not grow without bound.
+  cfg.drop_when_full = paced_hz > 0;
   cfg.health_hz = 0.2;         // one health line per 5 s at most
   return cfg;
 }
@@ -96,7 +98,7 @@ node::NodeConfig benchConfig(const Sequence& s, int threads) {
 }  // namespace
 
 bool runNode(const Sequence& s, int threads, double paced_hz, NodeRun* out, std::string* error) {
-  const node::NodeConfig cfg = benchConfig(s, threads);
+  const node::NodeConfig cfg = benchConfig(s, threads, paced_hz);
   const node::OutputFrames frames = node::makeOutputFrames(cfg.mount_rpy_deg, cfg.lever_arm_m, s.up);
   auto poses = std::make_unique<node::TrackerPoseSource>();
   if (!poses->init(s.scene, s.intrinsics, s.up, frames, error)) return false;
@@ -118,6 +120,7 @@ bool runNode(const Sequence& s, int threads, double paced_hz, NodeRun* out, std:
   out->paced_hz = paced_hz;
   out->frames = c.processed;
   out->poses_out = c.poses_out;
+  out->dropped = c.dropped;
   const double span_s = double(probe.last_done_ns_ - probe.first_capture_ns_) * 1e-9;
   out->fps = span_s > 0 ? double(c.processed) / span_s : 0.0;
   const double cpu_ms = probe.last_cpu_ms_ - probe.first_cpu_ms_;

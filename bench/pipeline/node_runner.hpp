@@ -4,8 +4,9 @@
 // threads (capture, processing; pinned to cores 0 and 1) and with one. Two runs per thread count:
 //  - throughput: the camera delivers as fast as the ring takes frames (no drops), fps over the
 //    sequence, and the heap allocations of the whole process after the first few frames;
-//  - latency: the camera paced at `paced_hz` like a real one, frame in (capture time stamp) to pose
-//    out (the node's capture-to-done histogram), p50 / p99 / max.
+//  - latency: the camera paced at `paced_hz` like a real one, dropping frames that find the ring full
+//    (the node's default), frame in (capture time stamp) to pose out (the node's capture-to-done
+//    histogram), p50 / p99 / max.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -19,6 +20,7 @@ struct NodeRun {
   double paced_hz = 0;        // 0: unpaced (throughput)
   std::uint64_t frames = 0;   // processed
   std::uint64_t poses_out = 0;
+  std::uint64_t dropped = 0;  // paced runs: frames that found the ring full (the node's default policy)
   double fps = 0;             // processed frames over the time from the first capture to the last done
   // Frames per second of the processing thread's own CPU time (frames 2..n): the rate the pipeline
   // would reach with that core to itself, whatever else the machine runs.
