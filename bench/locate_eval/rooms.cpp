@@ -317,7 +317,7 @@ int runRooms(int argc, char** argv) {
       }
       std::vector<std::uint32_t> correct_queries;
       int false_count = 0;
-      for (const LineMatch& c : out.result.candidates) {
+      for (const LineCorrespondence& c : out.result.candidates) {
         const std::uint32_t view = std::uint32_t(std::upper_bound(db.db.views.begin(), db.db.views.end(), c.line,
                                                                   [](std::uint32_t line, const DbView& v) { return line < v.first_line; }) -
                                                  db.db.views.begin()) - 1;

@@ -48,7 +48,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
   const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1), b = db.bases.size();
   const std::size_t bins = 2 * std::size_t(db.hash.enhanced_bins);
   return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) + q * (sizeof(HashLine) + bins + 2 * sizeof(float)) +
-         m * q * sizeof(float) + c.max_candidates * sizeof(LineMatch) + (db.lines.size() + q) * sizeof(LineMatch) +
+         m * q * sizeof(float) + c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
          2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * sizeof(Eigen::Vector3d) +
          q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
 }
@@ -66,8 +66,8 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   hash_lines_ = arena->allocate<HashLine>(q);
   query_series_ = arena->allocate<std::uint8_t>(q * 2 * db.hash.enhanced_bins);
   ncc_ = arena->allocate<float>(m * q + 2 * q);
-  candidates_ = arena->allocate<LineMatch>(config.max_candidates);
-  inliers_ = arena->allocate<LineMatch>(db.lines.size() + q);
+  candidates_ = arena->allocate<LineCorrespondence>(config.max_candidates);
+  inliers_ = arena->allocate<LineCorrespondence>(db.lines.size() + q);
   edge_stamps_ = arena->allocate<std::uint32_t>(2 * (maxEdge(db) + 1));
   view_centres_ = arena->allocate<Eigen::Vector3d>(db.views.size());
   for (std::size_t v = 0; v < view_centres_.size(); ++v) {
@@ -92,7 +92,7 @@ void Localizer::addCandidate(std::uint32_t q, std::uint32_t line, float score) {
   for (std::size_t i = 0; i < candidate_count_; ++i) {
     if (candidates_[i].query == q && candidates_[i].line == line) return;
   }
-  if (candidate_count_ < candidates_.size()) candidates_[candidate_count_++] = LineMatch{q, line, score};
+  if (candidate_count_ < candidates_.size()) candidates_[candidate_count_++] = LineCorrespondence{q, line, score};
 }
 
 Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateResult* result) {
@@ -245,7 +245,7 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
     const bool column_max = nq > 0 && c >= col_best[arg];
     const bool clear = c >= ratio * second && c >= ratio * col_second[arg];
     if (c >= float(config_.min_ncc) && column_max && clear && candidate_count_ < candidates_.size()) {
-      candidates_[candidate_count_++] = LineMatch{std::uint32_t(arg), v.first_line + i, c};
+      candidates_[candidate_count_++] = LineCorrespondence{std::uint32_t(arg), v.first_line + i, c};
       ++count;
     }
   }
@@ -265,8 +265,8 @@ void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::ui
       b = std::uint32_t((state >> 13) % count);
       if (a == b) continue;
     }
-    const LineMatch& x = candidates_[first + a];
-    const LineMatch& y = candidates_[first + b];
+    const LineCorrespondence& x = candidates_[first + a];
+    const LineCorrespondence& y = candidates_[first + b];
     if (x.query != y.query && x.line != y.line) {
       const std::uint32_t q[2] = {x.query, y.query}, m[2] = {x.line, y.line};
       tryHypothesis(query, view, q, m);

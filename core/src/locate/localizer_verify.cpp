@@ -133,7 +133,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       query_used_[std::size_t(found)] = std::int32_t(i);
       ++count;
       if (record && inlier_count_ < inliers_.size()) {
-        inliers_[inlier_count_++] = LineMatch{std::uint32_t(found), v.first_line + i, float(found_dx)};
+        inliers_[inlier_count_++] = LineCorrespondence{std::uint32_t(found), v.first_line + i, float(found_dx)};
       }
     }
   }
@@ -164,7 +164,7 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
 }
 
 void Localizer::finish(const LocateQuery& query, LocateResult* result) {
-  result->candidates = Span<const LineMatch>(candidates_.data(), candidate_count_);
+  result->candidates = Span<const LineCorrespondence>(candidates_.data(), candidate_count_);
   result->hypotheses = hypotheses_;
   result->status = Status::kNotFound;
   if (!best_.valid) {
@@ -176,7 +176,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
                                 &result->expected, true);
   result->runner_up = runner_.valid ? runner_.inliers : 0;
-  result->inlier_matches = Span<const LineMatch>(inliers_.data(), inlier_count_);
+  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
   const std::uint32_t min_inliers =
       query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
   if (result->inliers < min_inliers) {

@@ -79,7 +79,7 @@ struct LocateQuery {
   Camera camera;                  // all frames share it; its width/height bound the field of view
 };
 
-struct LineMatch {
+struct LineCorrespondence {
   std::uint32_t query = 0;  // index into LocateQuery::lines
   std::uint32_t line = 0;   // index into LocateDb::lines
   float score = 0.0f;       // NCC (enhanced) or votes (conventional)
@@ -98,8 +98,8 @@ struct LocateResult {
   std::uint32_t runner_up = 0;     // inliers of the best hypothesis with a distinct pose
   std::uint32_t hypotheses = 0;
   double rms_px = 0.0;
-  Span<const LineMatch> candidates;  // what hashing proposed (for the truth tables)
-  Span<const LineMatch> inlier_matches;
+  Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
+  Span<const LineCorrespondence> inlier_matches;
   double score() const { return expected > 0 ? double(inliers) / double(expected) : 0.0; }
   // The pose of any frame of the query (sweeps: every frame), from the level pose.
   Pose framePose(const LocateQuery& query, std::uint32_t frame, const Eigen::Matrix3d& level_R_model) const;
@@ -146,8 +146,8 @@ class Localizer {
   Span<HashLine> hash_lines_;
   Span<std::uint8_t> query_series_;
   Span<float> ncc_;
-  Span<LineMatch> candidates_;
-  Span<LineMatch> inliers_;  // sized for every line of the database
+  Span<LineCorrespondence> candidates_;
+  Span<LineCorrespondence> inliers_;  // sized for every line of the database
   Span<std::int32_t> query_used_;
   Span<BearingPoint> bearings_;
   Span<Eigen::Vector3d> view_centres_;
