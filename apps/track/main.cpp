@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "alloc_count.hpp"
+#include "auto_start.hpp"
 #include "config_file.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -53,6 +54,7 @@ bool prepare(Run* run, std::string* error) {
   }
   if (!io::listFrames(o.frames, o.first, o.last, &run->frames, error)) return false;
   if (!o.ahrs.empty() && !io::loadAhrsCsv(o.ahrs, &run->ahrs, error)) return false;
+  if (o.init_auto) return true;  // the localizer gives the first pose
   return io::loadInitPose(o.init_pose, &run->init_pose, error);
 }
 
@@ -90,49 +92,163 @@ void writeRow(std::FILE* out, int frame, const TrackOutput& t, double ms) {
   }
 }
 
-void progress(std::size_t done, std::size_t total, const TrackOutput& t) {
+void progress(std::size_t done, std::size_t total, TrackStatus status) {
   const int width = 30;
   const int filled = int(double(done) / double(total) * width);
   std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu %-9s", filled, "##############################", width - filled, "", done,
-               total, trackStatusName(t.status));
+               total, trackStatusName(status));
   if (done == total) std::fprintf(stderr, "\n");
 }
 
-int track(Run& run) {
-  const TrackOptions& o = run.options;
-  std::string error;
-  io::GreyImage first;
-  if (!io::readGrey(run.frames.front().path, &first, &error)) {
-    std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
-    return 1;
-  }
-  Intrinsics k = o.intrinsics;
-  k.width = first.width;
-  k.height = first.height;
-  const Camera camera(k);
+// The tracker and what feeds it, set up once before the first frame.
+struct Session {
+  Intrinsics k;
   TrackerConfig config;
-  if (!o.config.empty() && !loadTrackerConfig(o.config, &config, &error)) {
-    std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
-    return 1;
-  }
-  config.visible.up_model = upVector(o.up);
-  config.ekf.level_R_model = levelRModel(o.up);
-  std::vector<std::uint8_t> arena_memory(Tracker::arenaBytes(config, k));
-  Arena arena(arena_memory.data(), arena_memory.size());
-  auto tracker = std::make_unique<Tracker>();
-  Status s = tracker->init(config, camera, run.scene.view(), arena);
-  if (!ok(s)) {
-    std::fprintf(stderr, "mapfix-track: tracker init: %s\n", statusString(s));
-    return 1;
-  }
+  std::vector<std::uint8_t> arena_memory;
+  std::unique_ptr<Tracker> tracker = std::make_unique<Tracker>();
+  std::unique_ptr<AutoStart> auto_start;  // --init auto
+  std::int64_t period_us = 0;
+  std::vector<io::GreyImage> preloaded;
+  std::vector<double> times;
+  std::vector<TrackStatus> statuses;
+  std::size_t allocations = 0;
+  int starts = 0;  // (re)starts by the localizer
+};
+
+bool fail(const std::string& what) {
+  std::fprintf(stderr, "\nmapfix-track: %s\n", what.c_str());
+  return false;
+}
+
+// The start pose's uncertainty from the config (rotation, then position relative to the distance).
+Matrix6d startCovariance(const TrackerConfig& config, const Pose& pose) {
   Matrix6d cov0 = Matrix6d::Zero();
-  const double dist = std::max(run.init_pose.translation.norm(), 0.1);
+  const double dist = std::max(pose.translation.norm(), 0.1);
   const double rot_var = config.start_rotation_std_rad * config.start_rotation_std_rad;
   const double pos_var = std::pow(config.start_relative_position_std * dist, 2);
   cov0.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
-  const auto period_us = std::int64_t(1e6 / o.fps);
-  if (!ok(tracker->start(std::int64_t(run.frames.front().number) * period_us, run.init_pose, cov0))) {
-    std::fprintf(stderr, "mapfix-track: the initial pose is not usable\n");
+  return cov0;
+}
+
+bool setUp(const Run& run, Session* s, std::string* error) {
+  const TrackOptions& o = run.options;
+  io::GreyImage first;
+  if (!io::readGrey(run.frames.front().path, &first, error)) return false;
+  s->k = o.intrinsics;
+  s->k.width = first.width;
+  s->k.height = first.height;
+  if (!o.config.empty() && !loadTrackerConfig(o.config, &s->config, error)) return false;
+  s->config.visible.up_model = upVector(o.up);
+  s->config.ekf.level_R_model = levelRModel(o.up);
+  s->arena_memory.resize(Tracker::arenaBytes(s->config, s->k));
+  Arena arena(s->arena_memory.data(), s->arena_memory.size());
+  const Status st = s->tracker->init(s->config, Camera(s->k), run.scene.view(), arena);
+  if (!ok(st)) {
+    *error = std::string("tracker init: ") + statusString(st);
+    return false;
+  }
+  s->period_us = std::int64_t(1e6 / o.fps);
+  if (o.init_auto) {
+    s->auto_start = std::make_unique<AutoStart>();
+    return s->auto_start->init(o.db, s->k, error);
+  }
+  if (!ok(s->tracker->start(std::int64_t(run.frames.front().number) * s->period_us, run.init_pose,
+                            startCovariance(s->config, run.init_pose)))) {
+    *error = "the initial pose is not usable";
+    return false;
+  }
+  return true;
+}
+
+bool preload(const Run& run, Session* s, std::string* error) {
+  if (!run.options.preload) return true;
+  for (const io::FrameRef& f : run.frames) {
+    s->preloaded.emplace_back();
+    if (!io::readGrey(f.path, &s->preloaded.back(), error)) return false;
+  }
+  return true;
+}
+
+const RollPitchYaw* ahrsFor(const Run& run, int frame) {
+  for (const io::AhrsSample& a : run.ahrs) {
+    if (a.frame == frame) return &a.rpy_rad;
+  }
+  return nullptr;
+}
+
+// --init auto: before the first pose and after `lost`, ask the localizer; a located frame
+// (re)starts the tracker there. A rejected frame is not an error: the next one is tried.
+bool maybeLocate(const Run& run, const io::FrameRef& f, ConstImageU8 image, Session* s) {
+  if (!s->auto_start) return true;
+  const bool lost = !s->statuses.empty() && s->statuses.back() == TrackStatus::kLost;
+  if (s->tracker->started() && !lost) return true;
+  const RollPitchYaw* rpy = ahrsFor(run, f.number);
+  if (rpy == nullptr) return true;  // no gravity for this frame: cannot locate it
+  Pose pose;
+  Matrix6d cov;
+  std::string error;
+  if (!s->auto_start->locate(image, *rpy, &pose, &cov, &error)) return error.empty() || fail(error);
+  if (!ok(s->tracker->start(std::int64_t(f.number) * s->period_us, pose, cov))) return true;
+  ++s->starts;
+  return true;
+}
+
+bool trackFrame(const Run& run, std::size_t i, Session* s, io::GreyImage* scratch, std::FILE* out) {
+  const TrackOptions& o = run.options;
+  const io::FrameRef& f = run.frames[i];
+  std::string error;
+  if (!o.preload && !io::readGrey(f.path, scratch, &error)) return fail(error);
+  const io::GreyImage& g = o.preload ? s->preloaded[i] : *scratch;
+  if (g.width != s->k.width || g.height != s->k.height) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s: %dx%d, the sequence is %dx%d", f.path.c_str(), g.width, g.height, s->k.width,
+                  s->k.height);
+    return fail(buf);
+  }
+  TrackInput input;
+  input.image = ConstImageU8(g.pixels.data(), g.width, g.height);
+  input.t_us = std::int64_t(f.number) * s->period_us;
+  if (!maybeLocate(run, f, input.image, s)) return false;
+  TrackOutput result;
+  double ms = 0.0;
+  if (s->tracker->started()) {  // else not located yet: the row says `init`
+    Eigen::Matrix3d level_R_camera;
+    if (const RollPitchYaw* rpy = ahrsFor(run, f.number)) {
+      level_R_camera = cameraRLevel(*rpy).transpose();
+      input.level_R_camera_ahrs = &level_R_camera;
+    }
+    const std::size_t alloc_before = heapAllocations();
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status st = s->tracker->track(input, &result);
+    ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    s->allocations += heapAllocations() - alloc_before;
+    if (!ok(st)) return fail("frame " + std::to_string(f.number) + ": " + statusString(st));
+    s->times.push_back(ms);
+  }
+  s->statuses.push_back(result.status);
+  writeRow(out, f.number, result, ms);
+  if (o.overlay_dir.empty()) return true;
+  char name[64];
+  std::snprintf(name, sizeof name, "/overlay_%04d.png", f.number);
+  return writeOverlay(o.overlay_dir + name, input.image, *s->tracker, result, &error) || fail("--overlay: " + error);
+}
+
+void printSummary(const Run& run, const Session& s) {
+  std::printf("mapfix-track: %zu frames: %s; track_ms median %.3f p99 %.3f; heap allocations while tracking: %zu -> %s\n",
+              run.frames.size(), statusCounts(s.statuses).c_str(), percentile(s.times, 0.5), percentile(s.times, 0.99),
+              s.allocations, run.options.out.c_str());
+  if (s.auto_start) {
+    std::printf("mapfix-track: --init auto: %d frames sent to the localizer, %d located, %d (re)starts\n",
+                s.auto_start->attempts(), s.auto_start->located(), s.starts);
+  }
+}
+
+int track(const Run& run) {
+  const TrackOptions& o = run.options;
+  Session s;
+  std::string error;
+  if (!setUp(run, &s, &error) || !preload(run, &s, &error)) {
+    std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
     return 1;
   }
   if (!o.overlay_dir.empty() && ::mkdir(o.overlay_dir.c_str(), 0755) != 0 && errno != EEXIST) {
@@ -147,74 +263,17 @@ int track(Run& run) {
   std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms,inlier_lines,matched_segments,"
                     "visible_lines,pos_std_m,rot_std_deg,rejection,resection,iterations,gate_ratio,hypotheses_tested,"
                     "hypotheses_accepted,shift_px,from_hypothesis\n");
-  std::vector<io::GreyImage> preloaded;
-  if (o.preload) {
-    for (const io::FrameRef& f : run.frames) {
-      preloaded.emplace_back();
-      if (!io::readGrey(f.path, &preloaded.back(), &error)) {
-        std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
-        return 1;
-      }
-    }
-  }
   const bool tty = !o.quiet && isatty(2);
-  std::vector<double> times;
-  std::vector<TrackStatus> statuses;
-  std::size_t allocations = 0;
-  io::GreyImage image;
+  io::GreyImage scratch;
   for (std::size_t i = 0; i < run.frames.size(); ++i) {
-    const io::FrameRef& f = run.frames[i];
-    if (!o.preload && !io::readGrey(f.path, &image, &error)) {
-      std::fprintf(stderr, "\nmapfix-track: %s\n", error.c_str());
+    if (!trackFrame(run, i, &s, &scratch, out)) {
       std::fclose(out);
       return 1;
     }
-    const io::GreyImage& g = o.preload ? preloaded[i] : image;
-    if (g.width != k.width || g.height != k.height) {
-      std::fprintf(stderr, "\nmapfix-track: %s: %dx%d, the sequence is %dx%d\n", f.path.c_str(), g.width, g.height,
-                   k.width, k.height);
-      std::fclose(out);
-      return 1;
-    }
-    TrackInput input;
-    input.image = ConstImageU8(g.pixels.data(), g.width, g.height);
-    input.t_us = std::int64_t(f.number) * period_us;
-    Eigen::Matrix3d level_R_camera;
-    for (const io::AhrsSample& a : run.ahrs) {
-      if (a.frame == f.number) {
-        level_R_camera = cameraRLevel(a.rpy_rad).transpose();
-        input.level_R_camera_ahrs = &level_R_camera;
-      }
-    }
-    TrackOutput result;
-    const std::size_t alloc_before = heapAllocations();
-    const auto t0 = std::chrono::steady_clock::now();
-    s = tracker->track(input, &result);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    allocations += heapAllocations() - alloc_before;
-    if (!ok(s)) {
-      std::fprintf(stderr, "\nmapfix-track: frame %d: %s\n", f.number, statusString(s));
-      std::fclose(out);
-      return 1;
-    }
-    times.push_back(ms);
-    statuses.push_back(result.status);
-    writeRow(out, f.number, result, ms);
-    if (!o.overlay_dir.empty()) {
-      char name[64];
-      std::snprintf(name, sizeof name, "/overlay_%04d.png", f.number);
-      if (!writeOverlay(o.overlay_dir + name, input.image, *tracker, result, &error)) {
-        std::fprintf(stderr, "\nmapfix-track: --overlay: %s\n", error.c_str());
-        std::fclose(out);
-        return 1;
-      }
-    }
-    if (tty) progress(i + 1, run.frames.size(), result);
+    if (tty) progress(i + 1, run.frames.size(), s.statuses.back());
   }
   std::fclose(out);
-  std::printf("mapfix-track: %zu frames: %s; track_ms median %.3f p99 %.3f; heap allocations while tracking: %zu -> %s\n",
-              run.frames.size(), statusCounts(statuses).c_str(), percentile(times, 0.5), percentile(times, 0.99),
-              allocations, o.out.c_str());
+  printSummary(run, s);
   return 0;
 }
 

@@ -17,6 +17,8 @@ struct TrackOptions {
   int first = 0;
   int last = -1;
   std::string init_pose;
+  bool init_auto = false;  // --init auto: the localizer starts (and restarts) the tracker
+  std::string db;          // --db: the localizer's database (mapfix-db)
   UpAxis up = UpAxis::kPosZ;
   std::string ahrs;
   bool preload = false;
