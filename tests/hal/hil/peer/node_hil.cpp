@@ -269,7 +269,9 @@ std::string tempPath(const char* stem) {
 }
 
 // The link checks every run makes: exit, frame counts, CRC, HEARTBEAT at 1 Hz, TIMESYNC, STATUSTEXT.
-void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frames, double run_s) {
+// expect_tracking: the run's flight is one the tracker tracks, so "tracker: tracking" must be among
+// the state changes; otherwise (the corridor default, not tracked yet) any tracker state will do.
+void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frames, double run_s, bool expect_tracking) {
   const std::string fin = finalLine(obs.stdout_text);
   std::printf("run: %d frames requested, %.2f s, exit %d\n%s\n", frames, run_s, rc, fin.c_str());
   check(rc == 0, "node exits 0 after --frames");
@@ -288,19 +290,22 @@ void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frame
   check(obs.heartbeat_ns.size() >= std::size_t(run_s) - 1 && min_gap > 0.9 && max_gap < 1.1, "HEARTBEAT at 1 Hz");
   std::printf("timesync replies: %d (bad %d)\n", obs.timesync_replies, obs.timesync_bad);
   check(obs.timesync_replies >= int(run_s) - 2 && obs.timesync_bad == 0, "TIMESYNC answered, ts1 echoed, tc1 set");
-  bool link_up = false, stopping = false, tracking = false;
+  bool link_up = false, stopping = false, tracking = false, tracker_state = false;
   for (const std::string& t : obs.texts) {
     std::printf("statustext: %s\n", t.c_str());
     link_up |= t.find("link up") != std::string::npos;
     stopping |= t.find("stopping") != std::string::npos;
     tracking |= t.find("tracker: tracking") != std::string::npos;
+    tracker_state |= t.find("tracker: ") != std::string::npos;
   }
-  check(link_up && stopping && tracking, "STATUSTEXT on state changes (link up, tracker: tracking, stopping)");
+  check(link_up && stopping && tracker_state && (tracking || !expect_tracking),
+        expect_tracking ? "STATUSTEXT on state changes (link up, tracker: tracking, stopping)"
+                        : "STATUSTEXT on state changes (link up, a tracker state, stopping)");
 }
 
 // One simulator run with --gt-out; returns the pose comparison. `extra` selects the scene.
 PoseCheck simRun(const std::string& node, int frames, const std::vector<std::string>& extra, UpAxis up,
-                 int* poses_received) {
+                 bool expect_tracking, int* poses_received) {
   char name[128];
   const int master = openPty(name);
   Observed obs;
@@ -313,7 +318,7 @@ PoseCheck simRun(const std::string& node, int frames, const std::vector<std::str
   const int rc = runAutopilot(master, spawn(args), frames / 30.0 + 40, 0, &obs, &parser);
   const double run_s = double(hal::monotonicNs() - t0) / 1e9;
   ::close(master);
-  checkLink(obs, parser, rc, frames, run_s);
+  checkLink(obs, parser, rc, frames, run_s, expect_tracking);
   const std::map<std::int64_t, Truth> truth = readTruth(gt_path);
   ::unlink(gt_path.c_str());
   const PoseCheck pc = comparePoses(obs.poses_rx, truth, up);
@@ -345,7 +350,7 @@ int main(int argc, char** argv) {
   // 60 frames: rendering the corridor with its clutter is the slow part, and this run asserts no
   // accuracy. The flight is still the 300-frame one (sim.frames), so the speed is the real one.
   const int corridor_frames = std::min(frames, 60);
-  (void)simRun(node, corridor_frames, {}, UpAxis::kPosZ, &poses);
+  (void)simRun(node, corridor_frames, {}, UpAxis::kPosZ, false, &poses);
   std::printf("corridor: %d of %d frames tracked (not asserted)\n", poses, corridor_frames);
 
   // 2. The flight the tracker tracks: Castle-simu's model rendered along its trajectory (forward
@@ -358,7 +363,7 @@ int main(int argc, char** argv) {
     const std::string cfg = tempPath("mapfix_node_hil_cfg");
     std::ofstream(cfg) << "{ \"model\": { \"up\": \"+y\" }, \"sim\": { \"model\": \"" << castle
                        << "\", \"trajectory\": \"" << MAPFIX_CASTLE_GT << "\", \"frames\": " << frames << " } }\n";
-    const PoseCheck pc = simRun(node, frames, {"--config", cfg}, UpAxis::kPosY, &poses);
+    const PoseCheck pc = simRun(node, frames, {"--config", cfg}, UpAxis::kPosY, true, &poses);
     ::unlink(cfg.c_str());
     check(poses >= frames * 95 / 100, "an ODOMETRY for at least 95 % of the frames");
     char what[160];
