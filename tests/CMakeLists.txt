@@ -3,7 +3,10 @@
 # run under qemu. Adding a test file never needs an edit here.
 find_package(doctest REQUIRED)
 
-add_library(mapfix_test_support STATIC support/doctest_main.cpp support/alloc_counter.cpp)
+# OBJECT, not STATIC: the allocation counter's __wrap_malloc must be in every test program whatever
+# the test itself references, or a core archive that calls malloc (Eigen's unused aligned-malloc
+# helpers in a Debug build) fails to link against the --wrap below.
+add_library(mapfix_test_support OBJECT support/doctest_main.cpp support/alloc_counter.cpp)
 target_include_directories(mapfix_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(mapfix_test_support PUBLIC doctest::doctest PRIVATE mapfix_warnings)
 # Count every malloc family call made from statically linked code (core and the tests), on top of
