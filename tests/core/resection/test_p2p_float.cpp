@@ -72,7 +72,7 @@ TEST_CASE("float P2P: the pinhole residual's Jacobian equals finite differences"
     for (int i = 0; i < 6; ++i) {
       mapfix::Vector6d d = mapfix::Vector6d::Zero();
       d[i] = 1e-6;
-      Eigen::Vector2d plus, minus;
+      Eigen::Vector2d plus = Eigen::Vector2d::Zero(), minus = Eigen::Vector2d::Zero();  // armhf g++ warns otherwise
       const mapfix::Pose a = mapfix::retract(pose, d), b = mapfix::retract(pose, -d);
       REQUIRE(mapfix::pinholeResidual<double>(700, 700, 320, 240, a.rotation, a.translation, p.cast<double>(),
                                               obs.cast<double>(), 1e-6, &plus, nullptr));
