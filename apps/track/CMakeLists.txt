@@ -1,2 +1,2 @@
-add_executable(mapfix-track main.cpp track_cli.cpp overlay.cpp alloc_count.cpp config_file.cpp auto_start.cpp)
+add_executable(mapfix-track main.cpp track_cli.cpp overlay.cpp alloc_count.cpp config_file.cpp)
 target_link_libraries(mapfix-track PRIVATE mapfix_io mapfix::core mapfix_warnings)

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "alloc_count.hpp"
-#include "auto_start.hpp"
 #include "config_file.hpp"
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
@@ -106,7 +106,7 @@ struct Session {
   TrackerConfig config;
   std::vector<std::uint8_t> arena_memory;
   std::unique_ptr<Tracker> tracker = std::make_unique<Tracker>();
-  std::unique_ptr<AutoStart> auto_start;  // --init auto
+  std::unique_ptr<io::AutoStart> auto_start;  // --init auto
   std::int64_t period_us = 0;
   std::vector<io::GreyImage> preloaded;
   std::vector<double> times;
@@ -149,7 +149,7 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   }
   s->period_us = std::int64_t(1e6 / o.fps);
   if (o.init_auto) {
-    s->auto_start = std::make_unique<AutoStart>();
+    s->auto_start = std::make_unique<io::AutoStart>();
     return s->auto_start->init(o.db, s->k, error);
   }
   if (!ok(s->tracker->start(std::int64_t(run.frames.front().number) * s->period_us, run.init_pose,

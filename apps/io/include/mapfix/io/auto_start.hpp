@@ -1,7 +1,8 @@
 #pragma once
-// --init auto: the absolute localizer (docs/LOCALIZATION.md) gives the tracker its first pose, and
-// a new one whenever the tracker reports `lost`. One frame at a time, with that frame's AHRS roll
-// and pitch as gravity (the localizer's vertical lines need it), so --ahrs is required.
+// mapfix-track --init auto and mapfix-node: the absolute localizer (docs/LOCALIZATION.md) gives
+// the tracker its first pose, and a new one whenever the tracker reports `lost`. One frame at a
+// time, with that frame's AHRS roll and pitch as gravity (the localizer's vertical lines need it),
+// so an AHRS is required.
 #include <string>
 #include <vector>
 
@@ -10,7 +11,7 @@
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 
-namespace mapfix::apps {
+namespace mapfix::io {
 
 class AutoStart {
  public:
@@ -25,12 +26,12 @@ class AutoStart {
   int located() const { return located_; }
 
  private:
-  io::LoadedLocateDb db_;
-  io::FrameLocator locator_;
+  LoadedLocateDb db_;
+  FrameLocator locator_;
   std::vector<ConstImageU8> frames_;
   std::vector<RollPitchYaw> ahrs_;
-  io::LocateOutcome outcome_;
+  LocateOutcome outcome_;
   int attempts_ = 0, located_ = 0;
 };
 
-}  // namespace mapfix::apps
+}  // namespace mapfix::io

@@ -1,14 +1,14 @@
-#include "auto_start.hpp"
+#include "mapfix/io/auto_start.hpp"
 
 #include "mapfix/track/tracker.hpp"
 
-namespace mapfix::apps {
+namespace mapfix::io {
 
 bool AutoStart::init(const std::string& db_path, const Intrinsics& intrinsics, std::string* error) {
-  if (!io::loadLocateDb(db_path, &db_, error)) return false;
+  if (!loadLocateDb(db_path, &db_, error)) return false;
   frames_.reserve(1);
   ahrs_.reserve(1);
-  return locator_.init(db_.db, intrinsics, io::LocateFramesOptions(), error);
+  return locator_.init(db_.db, intrinsics, LocateFramesOptions(), error);
 }
 
 bool AutoStart::locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model, Matrix6d* covariance,
@@ -26,4 +26,4 @@ bool AutoStart::locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camer
   return true;
 }
 
-}  // namespace mapfix::apps
+}  // namespace mapfix::io
