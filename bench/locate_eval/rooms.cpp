@@ -27,12 +27,13 @@ constexpr double kDeg = 3.14159265358979 / 180.0;
 constexpr int kRooms = 6;
 
 struct Room {
-  Eigen::Vector3d lo, hi;  // interior
+  Eigen::Vector3d lo, hi;                // interior
   std::vector<Eigen::Vector4d> pillars;  // x0, y0, x1, y1
 };
 
 // A quad whose normal faces `inside` (interior surfaces are seen from the room).
-void addQuad(io::SimMesh* mesh, const Eigen::Vector3d (&p)[4], const Eigen::Vector3d& inside, std::uint16_t material) {
+void addQuad(io::SimMesh* mesh, const Eigen::Vector3d (&p)[4], const Eigen::Vector3d& inside,
+             std::uint16_t material) {
   std::vector<std::uint32_t> loop;
   for (const Eigen::Vector3d& v : p) loop.push_back(mesh->addVertex(v));
   const Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
@@ -43,7 +44,8 @@ void addQuad(io::SimMesh* mesh, const Eigen::Vector3d (&p)[4], const Eigen::Vect
 // Wall from a to b (floor level) up to height h, with openings [s0, s1] along it (fractions).
 void addWall(io::SimMesh* mesh, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double h,
              std::vector<Eigen::Vector2d> openings, const Eigen::Vector3d& inside, std::uint16_t material) {
-  std::sort(openings.begin(), openings.end(), [](const Eigen::Vector2d& x, const Eigen::Vector2d& y) { return x[0] < y[0]; });
+  std::sort(openings.begin(), openings.end(),
+            [](const Eigen::Vector2d& x, const Eigen::Vector2d& y) { return x[0] < y[0]; });
   double from = 0.0;
   openings.emplace_back(1.0, 1.0);
   const Eigen::Vector3d up(0, 0, h);
@@ -66,7 +68,8 @@ Room addRoom(io::SimScene* scene, int k, std::mt19937_64* rng, const std::uint16
   const Eigen::Vector3d c = 0.5 * (r.lo + r.hi);
   io::SimMesh& model = scene->tracker_model;
   model.beginGroup("room" + std::to_string(k));
-  const Eigen::Vector3d corner[4] = {{r.lo.x(), r.lo.y(), 0}, {r.hi.x(), r.lo.y(), 0}, {r.hi.x(), r.hi.y(), 0}, {r.lo.x(), r.hi.y(), 0}};
+  const Eigen::Vector3d corner[4] = {
+      {r.lo.x(), r.lo.y(), 0}, {r.hi.x(), r.lo.y(), 0}, {r.hi.x(), r.hi.y(), 0}, {r.lo.x(), r.hi.y(), 0}};
   const int opening_count = 1 + int(u(*rng) * 2.0);
   std::vector<std::vector<Eigen::Vector2d>> openings(4);
   for (int i = 0; i < opening_count; ++i) {
@@ -91,7 +94,8 @@ Room addRoom(io::SimScene* scene, int k, std::mt19937_64* rng, const std::uint16
   return r;
 }
 
-void addClutter(io::SimScene* scene, const Room& r, std::mt19937_64* rng, std::uint16_t furniture, std::uint16_t picture) {
+void addClutter(io::SimScene* scene, const Room& r, std::mt19937_64* rng, std::uint16_t furniture,
+                std::uint16_t picture) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   io::SimMesh& mesh = scene->rendered;
   for (int i = 0; i < 3; ++i) {  // furniture against the walls
@@ -100,19 +104,22 @@ void addClutter(io::SimScene* scene, const Room& r, std::mt19937_64* rng, std::u
     const bool south = u(*rng) < 0.5;
     const double y0 = south ? r.lo.y() + 0.05 : r.hi.y() - 0.65;
     mesh.beginGroup("furniture");
-    mesh.addBox(Eigen::Vector3d(x, y0, 0), Eigen::Vector3d(x + 0.6 + 0.6 * u(*rng), y0 + 0.6, tall), furniture);
+    mesh.addBox(Eigen::Vector3d(x, y0, 0), Eigen::Vector3d(x + 0.6 + 0.6 * u(*rng), y0 + 0.6, tall),
+                furniture);
   }
   for (int i = 0; i < 2; ++i) {  // pictures on the east/west walls
     const double y = r.lo.y() + 0.5 + (r.hi.y() - r.lo.y() - 1.5) * u(*rng);
     const double x = i == 0 ? r.lo.x() + 0.01 : r.hi.x() - 0.03;
     mesh.beginGroup("picture");
-    mesh.addBox(Eigen::Vector3d(x, y, 1.2), Eigen::Vector3d(x + 0.02, y + 0.5 + 0.4 * u(*rng), 1.7 + 0.3 * u(*rng)), picture);
+    mesh.addBox(Eigen::Vector3d(x, y, 1.2),
+                Eigen::Vector3d(x + 0.02, y + 0.5 + 0.4 * u(*rng), 1.7 + 0.3 * u(*rng)), picture);
   }
 }
 
 bool insidePillar(const Room& r, const Eigen::Vector3d& p, double margin) {
   for (const Eigen::Vector4d& q : r.pillars) {
-    if (p.x() > q[0] - margin && p.x() < q[2] + margin && p.y() > q[1] - margin && p.y() < q[3] + margin) return true;
+    if (p.x() > q[0] - margin && p.x() < q[2] + margin && p.y() > q[1] - margin && p.y() < q[3] + margin)
+      return true;
   }
   return false;
 }
@@ -121,7 +128,8 @@ io::SceneData sceneData(const io::SimMesh& mesh) {
   io::SceneBuilder builder;
   for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
   io::LoadError error;
-  for (const std::vector<std::uint32_t>& loop : mesh.polygons) (void)builder.addPolygon(loop, "", {"rooms", 0}, &error);
+  for (const std::vector<std::uint32_t>& loop : mesh.polygons)
+    (void)builder.addPolygon(loop, "", {"rooms", 0}, &error);
   io::SceneOptions options;
   options.up = Eigen::Vector3d::UnitZ();
   return builder.finish(options);
@@ -135,26 +143,84 @@ struct Sweep {
 };
 
 // Truth-side consistency: the db line under the true level pose lands on the query line.
-bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
+               const Eigen::Matrix3d& level_R_model) {
   if (std::uint32_t(q.side) != l.side) return false;
   HashLine m;
-  m.top = viewCoordinates(ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
-  m.bottom = viewCoordinates(ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
+  m.top = viewCoordinates(
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+  m.bottom = viewCoordinates(
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
   double dx = std::remainder(m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x()), kTwoPi);
   const double top = std::max(m.top.y(), q.top_view.y()), bottom = std::min(m.bottom.y(), q.bottom_view.y());
   const double shorter = std::min(m.bottom.y() - m.top.y(), q.bottom_view.y() - q.top_view.y());
   return std::abs(dx) < 0.03 && shorter > 0 && (bottom - top) >= 0.5 * shorter;
 }
 
+void debugLines(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
+                const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  const Eigen::Vector3d c = truth.centreModel(level_R_model);
+  std::printf("room %d sweep: %zu lines, truth centre %.2f %.2f %.2f\n", room + 1, q.lines.size(), c.x(),
+              c.y(), c.z());
+  for (std::size_t r = 0; r < q.lines.size(); ++r) {
+    const QueryLine& ql = q.lines[r];
+    double best = 9;
+    int best_side = -1;
+    double bt = 0, bb = 0;
+    for (std::size_t v = 0; v < db.views.size(); ++v) {
+      if (view_room[v] != room) continue;
+      for (const DbLine& l : db.viewLines(std::uint32_t(v))) {
+        const Eigen::Vector2d top = viewCoordinates(
+            ViewKind::kPanorama,
+            truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+        const Eigen::Vector2d bot = viewCoordinates(
+            ViewKind::kPanorama,
+            truth.toQuery(level_R_model,
+                          Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
+        const double d = std::abs(
+            std::remainder(0.5 * (top.x() + bot.x()) - 0.5 * (ql.top_view.x() + ql.bottom_view.x()), kTwoPi));
+        if (d < best) {
+          best = d;
+          best_side = int(l.side);
+          bt = l.top_model[2];
+          bb = l.bottom_model[2];
+        }
+      }
+    }
+    std::printf(
+        "  q%zu az %.3f el [%.2f %.2f] side %d frame %u | nearest db az diff %.3f side %d el [%.2f %.2f]\n",
+        r, 0.5 * (ql.top_view.x() + ql.bottom_view.x()), ql.top_view.y(), ql.bottom_view.y(), int(ql.side),
+        ql.frame, best, best_side, bt, bb);
+  }
+}
+
+// The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.
+// (levelPoseFrom() on the AHRS frame would rotate the centre about the model origin by the AHRS
+// tilt error: 1 degree at 125 m is 2 m.)
+LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
+                         const Eigen::Matrix3d& camera_R_level) {
+  LevelPose pose = levelPoseFrom(truth, level_R_model, camera_R_level);
+  const Eigen::Vector3d centre = -(truth.rotation.transpose() * truth.translation);
+  pose.t =
+      Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
+  return pose;
+}
+
 struct MethodStats {
-  int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0, false_found = 0;
+  int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
+      false_found = 0;
   std::vector<double> pos_err, rot_err, ms;
-  int table[kRooms][kRooms + 2] = {};  // per query room: true matches, correctly identified, candidates per db room
+  int table[kRooms][kRooms + 2] =
+      {};  // per query room: true matches, correctly identified, candidates per db room
 };
 
 void printTable(const char* name, const MethodStats& s) {
-  std::printf("\n%s: truth table (rows: query room; gt = true matches available, ok = correctly identified, then "
-              "candidate matches per database room)\n      gt   ok |", name);
+  std::printf(
+      "\n%s: truth table (rows: query room; gt = true matches available, ok = correctly identified, then "
+      "candidate matches per database room)\n      gt   ok |",
+      name);
   for (int j = 0; j < kRooms; ++j) std::printf("  R%d ", j + 1);
   std::printf("\n");
   for (int i = 0; i < kRooms; ++i) {
@@ -166,28 +232,34 @@ void printTable(const char* name, const MethodStats& s) {
   std::sort(p.begin(), p.end());
   std::sort(r.begin(), r.end());
   std::sort(t.begin(), t.end());
-  std::printf("%s: correct place %d/%d, located %d, confident wrong %d, true matches found %d/%d (%.0f %%), false "
-              "matches %d; pose error median %.3f m / %.2f deg (max %.3f m / %.2f deg); locate per sweep median %.2f "
-              "ms, max %.2f ms\n",
-              name, s.place_ok, s.queries, s.located, s.confident_wrong, s.true_found, s.true_total,
-              s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found, p.empty() ? 0 : p[p.size() / 2],
-              r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(), r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2],
-              t.empty() ? 0 : t.back());
+  std::printf(
+      "%s: correct place %d/%d, located %d, confident wrong %d, true matches found %d/%d (%.0f %%), false "
+      "matches %d; pose error median %.3f m / %.2f deg (max %.3f m / %.2f deg); locate per sweep median %.2f "
+      "ms, max %.2f ms\n",
+      name, s.place_ok, s.queries, s.located, s.confident_wrong, s.true_found, s.true_total,
+      s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found,
+      p.empty() ? 0 : p[p.size() / 2], r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(),
+      r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2], t.empty() ? 0 : t.back());
 }
 
 }  // namespace
 
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
+  double spacing = 1.5;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
   }
   std::mt19937_64 rng(2026);
   io::SimScene scene;
   scene.name = "rooms";
   scene.up = UpAxis::kPosZ;
-  const std::uint16_t m[6] = {scene.addMaterial(190), scene.addMaterial(120, TextureKind::kTiles, 0.5, 25),
-                              scene.addMaterial(230), scene.addMaterial(140), scene.addMaterial(90, TextureKind::kNoise, 0.2, 30),
+  const std::uint16_t m[6] = {scene.addMaterial(190),
+                              scene.addMaterial(120, TextureKind::kTiles, 0.5, 25),
+                              scene.addMaterial(230),
+                              scene.addMaterial(140),
+                              scene.addMaterial(90, TextureKind::kNoise, 0.2, 30),
                               scene.addMaterial(60, TextureKind::kStripes, 0.05, 40)};
   std::vector<Room> rooms;
   for (int k = 0; k < kRooms; ++k) rooms.push_back(addRoom(&scene, k, &rng, m));
@@ -208,9 +280,15 @@ int runRooms(int argc, char** argv) {
   std::vector<int> view_room;
   for (int k = 0; k < kRooms; ++k) {
     const Room& r = rooms[std::size_t(k)];
-    for (double fx : {0.2, 0.4, 0.6, 0.8}) {
-      for (double fy : {0.2, 0.4, 0.6, 0.8}) {
-        const Eigen::Vector3d p(r.lo.x() + fx * (r.hi.x() - r.lo.x()), r.lo.y() + fy * (r.hi.y() - r.lo.y()), 1.5);
+    // The seed's "equally spaced grid" (7.3.2) at `spacing` m, centred in the room, 0.5 m from the walls.
+    const Eigen::Vector3d extent = r.hi - r.lo;
+    const int nx = std::max(1, int((extent.x() - 1.0) / spacing) + 1),
+              ny = std::max(1, int((extent.y() - 1.0) / spacing) + 1);
+    const double x0 = r.lo.x() + 0.5 * (extent.x() - (nx - 1) * spacing),
+                 y0 = r.lo.y() + 0.5 * (extent.y() - (ny - 1) * spacing);
+    for (int ix = 0; ix < nx; ++ix) {
+      for (int iy = 0; iy < ny; ++iy) {
+        const Eigen::Vector3d p(x0 + ix * spacing, y0 + iy * spacing, 1.5);
         if (insidePillar(r, p, 0.3)) continue;
         o.grid_positions.push_back(p);
         view_room.push_back(k);
@@ -227,8 +305,9 @@ int runRooms(int argc, char** argv) {
   }
   const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
   const std::vector<std::uint8_t> bytes = io::serializeLocateDb(data);
-  std::printf("rooms: database %zu panoramas, %zu lines, %zu bases, %zu entries, %zu bytes (%.2f s to build)\n",
-              data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(), bytes.size(), build_s);
+  std::printf(
+      "rooms: database %zu panoramas, %zu lines, %zu bases, %zu entries, %zu bytes (%.2f s to build)\n",
+      data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(), bytes.size(), build_s);
   if (data.views.size() != o.grid_positions.size()) {
     std::printf("rooms: some grid views were dropped; room attribution would be wrong\n");
     return 1;
@@ -251,24 +330,29 @@ int runRooms(int argc, char** argv) {
     for (int s = 0; s < sweeps_per_room; ++s) {
       Eigen::Vector3d c;
       do {
-        c = Eigen::Vector3d(r.lo.x() + 1.0 + (r.hi.x() - r.lo.x() - 2.0) * u(rng), r.lo.y() + 1.0 + (r.hi.y() - r.lo.y() - 2.0) * u(rng),
-                            1.4 + 0.2 * u(rng));
+        c = Eigen::Vector3d(r.lo.x() + 1.0 + (r.hi.x() - r.lo.x() - 2.0) * u(rng),
+                            r.lo.y() + 1.0 + (r.hi.y() - r.lo.y() - 2.0) * u(rng), 1.4 + 0.2 * u(rng));
       } while (insidePillar(r, c, 0.5));
       Sweep sw;
       sw.room = k;
       const double yaw0 = kTwoPi * u(rng), offset = kTwoPi * u(rng);
       for (int f = 0; f < 8; ++f) {
-        const RollPitchYaw truth_rpy{2.0 * kDeg * n(rng), 4.0 * kDeg * n(rng), yaw0 + f * 45.0 * kDeg + 2.0 * kDeg * n(rng)};
+        const RollPitchYaw truth_rpy{2.0 * kDeg * n(rng), 4.0 * kDeg * n(rng),
+                                     yaw0 + f * 45.0 * kDeg + 2.0 * kDeg * n(rng)};
         const Eigen::Matrix3d R = cameraRModel(truth_rpy, UpAxis::kPosZ);
         sw.truth.push_back(Pose(R, -(R * c)));
-        sw.ahrs.push_back(RollPitchYaw{truth_rpy.roll_rad + kDeg * n(rng), truth_rpy.pitch_rad + kDeg * n(rng),
+        sw.ahrs.push_back(RollPitchYaw{truth_rpy.roll_rad + kDeg * n(rng),
+                                       truth_rpy.pitch_rad + kDeg * n(rng),
                                        truth_rpy.yaw_rad + offset + 0.3 * kDeg * n(rng)});
         io::GreyImage image;
         image.width = 640;
         image.height = 480;
         image.pixels.assign(640 * 480, 0);
-        if (!ok(raster.render(scene.rendered.view(), scene.materialView(), sw.truth.back(), scene.lighting, image.view()))) return 1;
-        if (std::getenv("MAPFIX_LOCATE_DUMP") != nullptr) {  // frames for a look: /tmp/rooms_<room>_<sweep>_<frame>.png
+        if (!ok(raster.render(scene.rendered.view(), scene.materialView(), sw.truth.back(), scene.lighting,
+                              image.view())))
+          return 1;
+        if (std::getenv("MAPFIX_LOCATE_DUMP") !=
+            nullptr) {  // frames for a look: /tmp/rooms_<room>_<sweep>_<frame>.png
           io::Image png;
           png.width = 640;
           png.height = 480;
@@ -276,7 +360,9 @@ int runRooms(int argc, char** argv) {
           png.maxval = 255;
           png.samples.assign(image.pixels.begin(), image.pixels.end());
           std::string ignored;
-          (void)io::writeImage("/tmp/rooms_" + std::to_string(k) + "_" + std::to_string(s) + "_" + std::to_string(f) + ".png", png, &ignored);
+          (void)io::writeImage(
+              "/tmp/rooms_" + std::to_string(k) + "_" + std::to_string(s) + "_" + std::to_string(f) + ".png",
+              png, &ignored);
         }
         sw.images.push_back(std::move(image));
       }
@@ -296,12 +382,13 @@ int runRooms(int argc, char** argv) {
     for (const io::GreyImage& g : sw.images) views.push_back(g.view());
     for (int method = 0; method < 2; ++method) {
       io::LocateOutcome out;
-      if (!locator.locate(views, sw.ahrs, method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, &out, &error)) {
+      if (!locator.locate(views, sw.ahrs, method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced,
+                          &out, &error)) {
         std::fprintf(stderr, "rooms: %s\n", error.c_str());
         return 1;
       }
       const LocateQuery& q = locator.query();
-      const LevelPose truth = levelPoseFrom(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
+      const LevelPose truth = truthLevelPose(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
       MethodStats& s = stats[method];
       ++s.queries;
       s.ms.push_back(out.locate_ms);
@@ -311,28 +398,40 @@ int runRooms(int argc, char** argv) {
         bool any = false;
         for (std::size_t v = 0; v < db.db.views.size() && !any; ++v) {
           if (view_room[v] != sw.room) continue;
-          for (const DbLine& l : db.db.viewLines(std::uint32_t(v))) any = any || trueMatch(q.lines[r], l, truth, level_R_model);
+          for (const DbLine& l : db.db.viewLines(std::uint32_t(v)))
+            any = any || trueMatch(q.lines[r], l, truth, level_R_model);
         }
         available += any ? 1 : 0;
       }
       std::vector<std::uint32_t> correct_queries;
       int false_count = 0;
       for (const LineCorrespondence& c : out.result.candidates) {
-        const std::uint32_t view = std::uint32_t(std::upper_bound(db.db.views.begin(), db.db.views.end(), c.line,
-                                                                  [](std::uint32_t line, const DbView& v) { return line < v.first_line; }) -
-                                                 db.db.views.begin()) - 1;
+        const std::uint32_t view =
+            std::uint32_t(
+                std::upper_bound(db.db.views.begin(), db.db.views.end(), c.line,
+                                 [](std::uint32_t line, const DbView& v) { return line < v.first_line; }) -
+                db.db.views.begin()) -
+            1;
         const int room = view_room[view];
         ++s.table[sw.room][2 + room];
-        const bool is_true = room == sw.room && trueMatch(q.lines[c.query], db.db.lines[c.line], truth, level_R_model);
-        if (is_true && std::find(correct_queries.begin(), correct_queries.end(), c.query) == correct_queries.end()) correct_queries.push_back(c.query);
+        const bool is_true =
+            room == sw.room && trueMatch(q.lines[c.query], db.db.lines[c.line], truth, level_R_model);
+        if (is_true &&
+            std::find(correct_queries.begin(), correct_queries.end(), c.query) == correct_queries.end())
+          correct_queries.push_back(c.query);
         false_count += is_true ? 0 : 1;
       }
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
-        std::printf("%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room %d) "
-                    "inliers %u/%u runner %u: %s\n", names[method], sw.room + 1, q.lines.size(), available,
-                    out.result.candidates.size(), out.result.hypotheses, out.result.view, view_room[out.result.view] + 1,
-                    out.result.inliers, out.result.expected, out.result.runner_up, out.result.reason);
+        std::printf(
+            "%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room "
+            "%d) "
+            "inliers %u/%u runner %u: %s\n",
+            names[method], sw.room + 1, q.lines.size(), available, out.result.candidates.size(),
+            out.result.hypotheses, out.result.view, view_room[out.result.view] + 1, out.result.inliers,
+            out.result.expected, out.result.runner_up, out.result.reason);
       }
+      if (std::getenv("MAPFIX_LOCATE_DEBUG2") != nullptr && method == 0)
+        debugLines(q, db.db, view_room, sw.room, truth, level_R_model);
       s.table[sw.room][0] += available;
       s.table[sw.room][1] += int(correct_queries.size());
       s.true_total += available;
