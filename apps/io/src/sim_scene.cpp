@@ -75,6 +75,16 @@ void SimMesh::addPrism(const std::vector<Eigen::Vector2d>& footprint, double z0,
   (void)addPolygon(std::vector<std::uint32_t>(bottom.rbegin(), bottom.rend()), roof);
 }
 
+void SimMesh::groupVerticesByPolygons() {
+  std::vector<bool> seen(vertices.size(), false);
+  for (std::size_t p = 0; p < polygons.size(); ++p) {
+    for (std::uint32_t v : polygons[p]) {
+      if (!seen[v]) vertex_group[v] = polygon_group[p];
+      seen[v] = true;
+    }
+  }
+}
+
 void SimMesh::append(const SimMesh& other) {
   const std::uint32_t v0 = std::uint32_t(vertices.size()), p0 = std::uint32_t(polygons.size());
   const std::uint32_t g0 = std::uint32_t(group_names.size());
@@ -109,6 +119,16 @@ std::uint16_t SimScene::addMaterial(std::uint8_t albedo, TextureKind texture, do
   m.seed = std::uint32_t(0x9E3779B9u * (materials.size() + 1));
   materials.push_back(m);
   return std::uint16_t(materials.size() - 1);
+}
+
+SimScene emptySimScene(const std::string& name, double map_sigma_m, const Eigen::Vector3d& to_light_model,
+                       double ambient, double diffuse, std::uint8_t sky) {
+  SimScene s;
+  s.name = name;
+  s.up = UpAxis::kPosZ;
+  s.map_sigma_m = map_sigma_m;
+  s.lighting = Lighting{to_light_model, ambient, diffuse, sky};
+  return s;
 }
 
 bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* scene) {

@@ -120,14 +120,8 @@ void addClutter(SimScene* s, const std::vector<Building>& buildings, std::uint64
 }  // namespace
 
 SimScene buildCampusScene(std::uint64_t seed) {
-  SimScene s;
-  s.name = "campus";
-  s.up = UpAxis::kPosZ;
-  s.map_sigma_m = 0.2;  // the issue-6 outdoor target: a map off by sigma 0.2 m
-  s.lighting.to_light_model = Eigen::Vector3d(0.45, -0.35, 0.82);
-  s.lighting.ambient = 0.42;
-  s.lighting.diffuse = 0.58;
-  s.lighting.sky = 225;
+  // Map error: the issue-6 outdoor target, a map off by sigma 0.2 m.
+  SimScene s = emptySimScene("campus", 0.2, Eigen::Vector3d(0.45, -0.35, 0.82), 0.42, 0.58, 225);
   const std::vector<Building> buildings = campusBuildings();
   const std::uint8_t facade_albedo[] = {200, 170, 215, 185, 160, 205};
   const std::uint16_t roof = s.addMaterial(105, TextureKind::kNoise, 1.0, 25);

@@ -65,35 +65,41 @@ class CellGrid {
   }
 
   // Faces between air and solid cells, counter-clockwise seen from the air (normal into the air).
-  void emit(SimMesh* mesh, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall) {
+  // Each face goes to the survey block of the air box it bounds: blockOf(box, axis, dir).
+  template <class BlockOf>
+  void emit(SimMesh* mesh, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall, const BlockOf& blockOf) {
     int c[3];
     for (c[0] = 0; c[0] + 1 < int(split_[0].size()); ++c[0])
       for (c[1] = 0; c[1] + 1 < int(split_[1].size()); ++c[1])
         for (c[2] = 0; c[2] + 1 < int(split_[2].size()); ++c[2]) {
-          if (!air(c)) continue;
+          const int box = boxOf(c);
+          if (box < 0) continue;
           for (int a = 0; a < 3; ++a) {
             for (int dir = -1; dir <= 1; dir += 2) {
               int n[3] = {c[0], c[1], c[2]};
               n[a] += dir;
-              if (air(n)) continue;
+              if (boxOf(n) >= 0) continue;
               const std::uint16_t m = a != 2 ? wall : (dir < 0 ? floor : ceiling);
               emitFace(mesh, c, a, dir, m);
+              mesh->polygon_group.back() = blockOf(box, a, dir);
             }
           }
         }
   }
 
  private:
-  bool air(const int* c) const {
+  // The first air box that holds cell c, -1 for a solid cell.
+  int boxOf(const int* c) const {
     for (int a = 0; a < 3; ++a) {
-      if (c[a] < 0 || c[a] + 1 >= int(split_[a].size())) return false;
+      if (c[a] < 0 || c[a] + 1 >= int(split_[a].size())) return -1;
     }
     const Eigen::Vector3d centre((split_[0][c[0]] + split_[0][c[0] + 1]) / 2, (split_[1][c[1]] + split_[1][c[1] + 1]) / 2,
                                  (split_[2][c[2]] + split_[2][c[2] + 1]) / 2);
-    for (const AirBox& b : boxes_) {
-      if ((centre.array() > b.lo.array()).all() && (centre.array() < b.hi.array()).all()) return true;
+    for (std::size_t i = 0; i < boxes_.size(); ++i) {
+      const AirBox& b = boxes_[i];
+      if ((centre.array() > b.lo.array()).all() && (centre.array() < b.hi.array()).all()) return int(i);
     }
-    return false;
+    return -1;
   }
 
   std::uint32_t vertex(SimMesh* mesh, int i, int j, int k) {
@@ -197,19 +203,24 @@ void addCorridorClutter(SimScene* s, std::uint64_t seed) {
 }  // namespace
 
 SimScene buildCorridorScene(std::uint64_t seed) {
-  SimScene s;
-  s.name = "corridor";
-  s.up = UpAxis::kPosZ;
-  s.map_sigma_m = 0.03;
-  s.lighting.to_light_model = Eigen::Vector3d(0.25, 0.35, 1.0);
-  s.lighting.ambient = 0.55;
-  s.lighting.diffuse = 0.45;
-  s.lighting.sky = 20;
+  SimScene s = emptySimScene("corridor", 0.03, Eigen::Vector3d(0.25, 0.35, 1.0), 0.55, 0.45, 20);
   const std::uint16_t floor = s.addMaterial(165, TextureKind::kTiles, 0.6, 40);
   const std::uint16_t ceiling = s.addMaterial(235, TextureKind::kNone);
   const std::uint16_t wall = s.addMaterial(205, TextureKind::kNoise, 0.3, 10);
-  s.tracker_model.beginGroup("corridor");
-  CellGrid(airBoxes()).emit(&s.tracker_model, floor, ceiling, wall);
+  // Survey blocks: each corridor surface on its own (a wall, the floor, the ceiling are measured
+  // separately), each room with its door reveal as one (measured from inside the room).
+  const char* corridor_faces[3][2] = {{"corridor_end_south", "corridor_end_north"},
+                                      {"corridor_wall_east", "corridor_wall_west"},
+                                      {"corridor_floor", "corridor_ceiling"}};
+  for (const auto& pair : corridor_faces) {
+    for (const char* name : pair) s.tracker_model.beginGroup(name);
+  }
+  const std::uint32_t first_room = std::uint32_t(s.tracker_model.group_names.size());
+  for (std::size_t i = 0; i < doors().size(); ++i) s.tracker_model.beginGroup("room_" + std::to_string(i));
+  CellGrid(airBoxes()).emit(&s.tracker_model, floor, ceiling, wall, [&](int box, int axis, int dir) {
+    return box == 0 ? std::uint32_t(2 * axis + (dir > 0 ? 1 : 0)) : first_room + std::uint32_t(box - 1) / 2;
+  });
+  s.tracker_model.groupVerticesByPolygons();
   s.rendered = s.tracker_model;
   addRoomFurniture(&s, doors(), seed);
   addCorridorClutter(&s, seed);

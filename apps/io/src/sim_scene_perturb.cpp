@@ -38,15 +38,28 @@ Extent extentOf(const std::vector<Eigen::Vector3d>& points) {
   return e;
 }
 
+// The vertices of each block: those of its polygons, each once (a vertex where a room meets the
+// corridor's floor belongs to both).
+std::vector<std::vector<Eigen::Vector3d>> blockPoints(const SimMesh& model) {
+  std::vector<std::vector<std::uint32_t>> ids(model.group_names.size());
+  for (std::size_t p = 0; p < model.polygons.size(); ++p)
+    ids[model.polygon_group[p]].insert(ids[model.polygon_group[p]].end(), model.polygons[p].begin(),
+                                       model.polygons[p].end());
+  std::vector<std::vector<Eigen::Vector3d>> points(ids.size());
+  for (std::size_t g = 0; g < ids.size(); ++g) {
+    std::sort(ids[g].begin(), ids[g].end());
+    ids[g].erase(std::unique(ids[g].begin(), ids[g].end()), ids[g].end());
+    for (std::uint32_t v : ids[g]) points[g].push_back(model.vertices[v]);
+  }
+  return points;
+}
+
 // Each block moved by a Gaussian offset of block_sigma and turned about its centroid by a
 // rotation vector of block_sigma / (2 radius) per axis (a building 20 m across turns by about
 // 0.4 degrees for a 25 cm map error: its far corners move by about the offset).
 std::vector<Pose> blockErrors(const SimMesh& model, double block_sigma_m, SimRandom* random) {
-  std::vector<std::vector<Eigen::Vector3d>> points(model.group_names.size());
-  for (std::size_t i = 0; i < model.vertices.size(); ++i)
-    points[model.vertex_group[i]].push_back(model.vertices[i]);
   std::vector<Pose> out;
-  for (const auto& p : points) {
+  for (const auto& p : blockPoints(model)) {
     const Extent e = extentOf(p);
     const Eigen::Vector3d offset = gaussian3(random, block_sigma_m);
     const Eigen::Matrix3d turn = expSO3(gaussian3(random, block_sigma_m / (2 * e.radius_m)));
@@ -75,9 +88,10 @@ Plane planeOf(const std::vector<Eigen::Vector3d>& v, const std::vector<std::uint
   return Plane{n, n.dot(c / double(loop.size()))};
 }
 
-// The surveyed planes: connected coplanar polygons of one block are one plane (a wall split into
-// cells stays one wall); coplanar polygons that do not touch are surveyed apart (the two wings'
-// facades of a T-shaped building).
+// The surveyed planes: connected coplanar polygons are one plane (a wall split into cells stays
+// one wall; the floor that runs from the corridor through the doors into the rooms is one
+// floor); coplanar polygons that do not touch are surveyed apart (the two wings' facades of a
+// T-shaped building). A plane belongs to the block that has most of its area.
 struct PlaneSet {
   std::vector<Plane> planes;
   std::vector<std::uint32_t> plane_block;
@@ -89,38 +103,52 @@ std::uint32_t findRoot(std::vector<std::uint32_t>* parent, std::uint32_t i) {
   return i;
 }
 
-PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) {
-  using Key = std::tuple<std::uint32_t, long long, long long, long long, long long>;
-  auto q = [](double x) { return static_cast<long long>(std::llround(x * 1e6)); };  // 1 um, 1e-6
-  std::vector<Plane> plane(model.polygons.size());
-  std::vector<Key> key(model.polygons.size());
+// Union of the polygons that share an edge and lie on one plane (to 1 um, 1e-6).
+std::vector<std::uint32_t> coplanarRoots(const SimMesh& model, const std::vector<std::uint32_t>& weld,
+                                         const std::vector<Plane>& plane) {
+  using Key = std::tuple<std::int64_t, std::int64_t, std::int64_t, std::int64_t>;
+  auto q = [](double x) { return static_cast<std::int64_t>(std::llround(x * 1e6)); };
+  auto key = [&](std::uint32_t p) {
+    return Key(q(plane[p].n.x()), q(plane[p].n.y()), q(plane[p].n.z()), q(plane[p].d));
+  };
   std::vector<std::uint32_t> parent(model.polygons.size());
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> edge_polygons;
   for (std::uint32_t p = 0; p < model.polygons.size(); ++p) {
     const auto& loop = model.polygons[p];
-    plane[p] = planeOf(model.vertices, loop);
-    key[p] =
-        Key(model.polygon_group[p], q(plane[p].n.x()), q(plane[p].n.y()), q(plane[p].n.z()), q(plane[p].d));
     parent[p] = p;
-    for (std::size_t k = 0; k < loop.size(); ++k) {
+    for (std::size_t k = 0; k < loop.size(); ++k)
       edge_polygons[std::minmax(weld[loop[k]], weld[loop[(k + 1) % loop.size()]])].push_back(p);
-    }
   }
   for (const auto& [edge, polygons] : edge_polygons) {
     for (std::size_t i = 1; i < polygons.size(); ++i) {
-      if (key[polygons[i]] == key[polygons[0]])
+      if (key(polygons[i]) == key(polygons[0]))
         parent[findRoot(&parent, polygons[i])] = findRoot(&parent, polygons[0]);
     }
   }
+  for (std::uint32_t p = 0; p < model.polygons.size(); ++p) parent[p] = findRoot(&parent, p);
+  return parent;
+}
+
+PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) {
+  std::vector<Plane> plane(model.polygons.size());
+  for (std::uint32_t p = 0; p < model.polygons.size(); ++p) plane[p] = planeOf(model.vertices, model.polygons[p]);
+  const std::vector<std::uint32_t> root = coplanarRoots(model, weld, plane);
   PlaneSet s;
   std::map<std::uint32_t, std::uint32_t> ids;
+  std::vector<std::map<std::uint32_t, double>> block_area;
   for (std::uint32_t p = 0; p < model.polygons.size(); ++p) {
-    const auto it = ids.emplace(findRoot(&parent, p), std::uint32_t(s.planes.size())).first;
+    const auto it = ids.emplace(root[p], std::uint32_t(s.planes.size())).first;
     if (it->second == s.planes.size()) {
       s.planes.push_back(plane[p]);
-      s.plane_block.push_back(model.polygon_group[p]);
+      block_area.emplace_back();
     }
     s.polygon_plane.push_back(it->second);
+    block_area[it->second][model.polygon_group[p]] += loopAreaVector(model.vertices, model.polygons[p]).norm();
+  }
+  for (const auto& areas : block_area) {
+    const auto most = std::max_element(areas.begin(), areas.end(),
+                                       [](const auto& x, const auto& y) { return x.second < y.second; });
+    s.plane_block.push_back(most->first);
   }
   return s;
 }
@@ -128,19 +156,20 @@ PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) 
 // Each plane moved with its block, then shifted along its normal by plane_sigma and tilted
 // about its centroid by plane_sigma / (2 radius) about a random in-plane axis (its rim moves by
 // about half the offset again).
-void perturbPlanes(const SimMesh& moved, const std::vector<Pose>& block, double plane_sigma_m,
-                   SimRandom* random, PlaneSet* set) {
+void perturbPlanes(const SimMesh& model, const std::vector<Pose>& block, double plane_sigma_m, SimRandom* random,
+                   PlaneSet* set) {
   std::vector<std::vector<Eigen::Vector3d>> points(set->planes.size());
-  for (std::size_t p = 0; p < moved.polygons.size(); ++p) {
-    for (std::uint32_t v : moved.polygons[p]) points[set->polygon_plane[p]].push_back(moved.vertices[v]);
+  for (std::size_t p = 0; p < model.polygons.size(); ++p) {
+    for (std::uint32_t v : model.polygons[p]) points[set->polygon_plane[p]].push_back(model.vertices[v]);
   }
   for (std::size_t i = 0; i < set->planes.size(); ++i) {
+    const Pose& moved = block[set->plane_block[i]];
     const Extent e = extentOf(points[i]);
-    const Eigen::Vector3d n_moved = block[set->plane_block[i]].rotation * set->planes[i].n;
+    const Eigen::Vector3d n_moved = moved.rotation * set->planes[i].n;
     Eigen::Vector3d tilt = gaussian3(random, plane_sigma_m / (2 * e.radius_m));
     tilt -= n_moved * n_moved.dot(tilt);
     const Eigen::Vector3d n = expSO3(tilt) * n_moved;
-    set->planes[i] = Plane{n, n.dot(e.centre) + plane_sigma_m * random->gaussian()};
+    set->planes[i] = Plane{n, n.dot(moved.apply(e.centre)) + plane_sigma_m * random->gaussian()};
   }
 }
 
@@ -169,24 +198,26 @@ Eigen::Vector3d meet(const Eigen::Vector3d& p, const std::vector<const Plane*>& 
 SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double plane_sigma_m, std::uint64_t seed) {
   SimRandom random(seed);
   const std::vector<Pose> block = blockErrors(model, block_sigma_m, &random);
-  SimMesh out = model;
-  for (std::size_t i = 0; i < out.vertices.size(); ++i)
-    out.vertices[i] = block[model.vertex_group[i]].apply(model.vertices[i]);
   const std::vector<std::uint32_t> weld = weldVertices(model.vertices);
   PlaneSet set = planesOf(model, weld);
-  perturbPlanes(out, block, plane_sigma_m, &random, &set);
-  // The planes through each distinct position of a block (vertices at one position move as one,
-  // so the mesh stays closed).
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<const Plane*>> through;
+  perturbPlanes(model, block, plane_sigma_m, &random, &set);
+  // The planes through each distinct position, whatever block they belong to: vertices at one
+  // position move as one, so the mesh stays closed where a room meets the corridor.
+  std::map<std::uint32_t, std::vector<const Plane*>> through;
   for (std::size_t p = 0; p < model.polygons.size(); ++p) {
     for (std::uint32_t v : model.polygons[p]) {
-      auto& list = through[{model.vertex_group[v], weld[v]}];
+      auto& list = through[weld[v]];
       const Plane* plane = &set.planes[set.polygon_plane[p]];
       if (std::find(list.begin(), list.end(), plane) == list.end()) list.push_back(plane);
     }
   }
+  SimMesh out = model;
   for (std::size_t i = 0; i < out.vertices.size(); ++i) {
-    const auto it = through.find({model.vertex_group[i], weld[i]});
+    // Start from where the block of the position's first vertex puts it (a vertex on fewer than
+    // three planes keeps that position along them).
+    const std::uint32_t first = weld[i];
+    out.vertices[i] = block[model.vertex_group[first]].apply(model.vertices[first]);
+    const auto it = through.find(weld[i]);
     if (it != through.end()) out.vertices[i] = meet(out.vertices[i], it->second);
   }
   return out;

@@ -2,6 +2,8 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "mapfix/io/obj.hpp"
 #include "mapfix/io/obj_writer.hpp"
 #include "mapfix/io/scene_data.hpp"
@@ -11,10 +13,11 @@
 namespace mapfix::io {
 namespace {
 
-void checkAllGroupsClosed(const SimMesh& mesh) {
+// Every group from first_group on is a closed solid of its own.
+void checkAllGroupsClosed(const SimMesh& mesh, std::size_t first_group = 0) {
   const std::vector<MeshCheck> checks = checkMeshPerGroup(mesh);
   REQUIRE(checks.size() == mesh.group_names.size());
-  for (std::size_t g = 0; g < checks.size(); ++g) {
+  for (std::size_t g = first_group; g < checks.size(); ++g) {
     INFO("group " << mesh.group_names[g]);
     CHECK(checks[g].closed);
     CHECK(checks[g].boundary_edges == 0);
@@ -69,11 +72,17 @@ TEST_CASE("campus: closed buildings 10-45 m tall, clutter only in the rendered m
 
 TEST_CASE("corridor: one closed inside surface with doors, furniture as separate closed clutter") {
   const SimScene s = buildCorridorScene(3);
-  REQUIRE(s.tracker_model.group_names.size() == 1);
+  // Survey blocks: six corridor surfaces and nine rooms, all of one closed surface.
+  REQUIRE(s.tracker_model.group_names.size() == 15);
+  CHECK(s.tracker_model.group_names[4] == "corridor_floor");
+  CHECK(s.tracker_model.group_names[14] == "room_8");
+  std::vector<int> polygons_per_block(15, 0);
+  for (std::uint32_t g : s.tracker_model.polygon_group) ++polygons_per_block[g];
+  for (int n : polygons_per_block) CHECK(n > 0);
   const MeshCheck c = checkMesh(s.tracker_model);
   CHECK(c.closed);
   CHECK(c.boundary_edges == 0);
-  checkAllGroupsClosed(s.rendered);
+  checkAllGroupsClosed(s.rendered, s.tracker_model.group_names.size());
   checkMaterialsValid(s);
   double lo_z = 1e9, hi_z = -1e9, lo_x = 1e9, hi_x = -1e9;
   for (const Eigen::Vector3d& v : s.tracker_model.vertices) {
@@ -177,6 +186,42 @@ TEST_CASE("perturbed map: each building moves and turns rigidly by the block sig
   }
   CHECK(spread > 0.01);
   checkAllGroupsClosed(blocks);
+}
+
+// RMS distance left after the best rigid motion of `from` onto `to` (Umeyama, no scale).
+double rigidResidualRms(const SimMesh& from, const SimMesh& to) {
+  Eigen::Matrix3Xd a(3, from.vertices.size()), b(3, to.vertices.size());
+  for (std::size_t i = 0; i < from.vertices.size(); ++i) {
+    a.col(Eigen::Index(i)) = from.vertices[i];
+    b.col(Eigen::Index(i)) = to.vertices[i];
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(a, b, false);
+  const Eigen::Matrix3Xd moved = (t.topLeftCorner<3, 3>() * a).colwise() + t.topRightCorner<3, 1>();
+  return std::sqrt((moved - b).colwise().squaredNorm().mean());
+}
+
+TEST_CASE("perturbed map: the corridor's rooms and surfaces are surveyed apart, not one rigid block") {
+  const SimScene s = buildCorridorScene(1);
+  const SimMesh p = perturbMesh(s.tracker_model, 0.03, 0.0, 11);
+  CHECK(checkMesh(p).closed);
+  CHECK(worstNonPlanarity(p) < 1e-9);
+  // One block would move rigidly (residual 0): the blocks' 3 cm errors are independent, so about
+  // that much is left after the best rigid fit of the whole map.
+  const double residual_m = rigidResidualRms(s.tracker_model, p);
+  CHECK(residual_m > 0.01);
+  CHECK(residual_m < 0.08);
+  // The corridor's two long walls are off independently: its width is wrong by some centimetres.
+  double west = 0, east = 0;
+  int n_west = 0, n_east = 0;
+  for (std::size_t i = 0; i < p.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = s.tracker_model.vertices[i];
+    if (v.x() < 0.5 || v.x() > 29.5 || v.z() < 0.5 || v.z() > 2.2) continue;
+    if (v.y() == 1.0) west += p.vertices[i].y() - v.y(), ++n_west;
+    if (v.y() == -1.0) east += p.vertices[i].y() - v.y(), ++n_east;
+  }
+  REQUIRE(n_west > 0);
+  REQUIRE(n_east > 0);
+  CHECK(std::abs(west / n_west - east / n_east) > 0.002);
 }
 
 TEST_CASE("perturbed map: the same line model as the exact map (no fold edges inside walls)") {

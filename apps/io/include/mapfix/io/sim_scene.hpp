@@ -42,6 +42,9 @@ struct SimMesh {
   // Extruded simple footprint (counter-clockwise seen from above, z-up), walls, roof and floor.
   void addPrism(const std::vector<Eigen::Vector2d>& footprint, double z0, double z1, std::uint16_t wall,
                 std::uint16_t roof);
+  // Each vertex's block = that of the first polygon through it (for meshes whose blocks share
+  // vertices, as the corridor's rooms and corridor surfaces do).
+  void groupVerticesByPolygons();
   // Appends another mesh (its groups become new groups of this one).
   void append(const SimMesh& other);
 };
@@ -60,21 +63,27 @@ struct SimScene {
                             std::uint8_t contrast = 30);
 };
 
+// A z-up scene with no meshes or materials yet: its name, default map error and light.
+SimScene emptySimScene(const std::string& name, double map_sigma_m, const Eigen::Vector3d& to_light_model,
+                       double ambient, double diffuse, std::uint8_t sky);
+
 // Outdoor campus: six buildings 12-45 m tall (boxes, L-, T- and U-shapes) on a 400 m ground
 // slab; clutter: windows on every facade, trees, parked cars. `seed` places trees and cars.
 SimScene buildCampusScene(std::uint64_t seed);
 // Indoor corridor 30 m x 2 m x 2.7 m with doors into rooms on both sides (the model is the inside
-// surface of corridor, door reveals and rooms); clutter: door leaves, furniture, pictures, ceiling
+// surface of corridor, door reveals and rooms, in survey blocks: each corridor surface, each room
+// with its door reveal); clutter: door leaves, furniture, pictures, ceiling
 // lights, tiled floor.
 SimScene buildCorridorScene(std::uint64_t seed);
 // "campus" or "corridor"; false for any other name.
 bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* scene);
 
 // The map as surveyed, with the errors real maps have and flat faces kept flat: every block
-// (group: a building; the corridor is one) moved rigidly by a 3D offset of block_sigma_m and
-// turned about its centroid by block_sigma_m / (2 radius) per axis; then every connected plane of
-// a block (coplanar polygons sharing edges) shifted along its normal by plane_sigma_m and tilted
-// by plane_sigma_m / (2 radius); each vertex moves to the nearest point where its planes meet.
+// (group: a building; a room, a corridor wall) moved rigidly by a 3D offset of block_sigma_m and
+// turned about its centroid by block_sigma_m / (2 radius) per axis; then every connected plane
+// (coplanar polygons sharing edges; it moves with the block that has most of its area) shifted
+// along its normal by plane_sigma_m and tilted by plane_sigma_m / (2 radius); each vertex moves
+// to the nearest point where its planes meet (blocks that share vertices stay joined).
 // Faces stay planar and the mesh closed, so the line model has the same edges as the exact one.
 // Same seed, same map.
 SimMesh perturbMesh(const SimMesh& model, double block_sigma_m, double plane_sigma_m, std::uint64_t seed);
