@@ -79,16 +79,16 @@ MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const st
   }
 }
 
-// Non-maximum suppression of one row, written with int16 masks (0 / -1) instead of branches so it
-// vectorizes (8 pixels per SSE2 / NEON register): the sector from the tan(22.5 deg) test (0.41421
-// in Q16 through a high-half multiply), the two neighbours across the edge, and the code byte.
-// Ties: on the axis sectors the later neighbour may equal m, as in cv::Canny.
-MAPFIX_SIMD_CLONES void suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
-                  const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
-                  const std::int16_t* __restrict gy, int width, std::int16_t low, std::int16_t high,
-                  std::uint8_t* __restrict e) {
+// Non-maximum suppression of pixels [x0, x1) of one row, written with int16 masks (0 / -1) instead
+// of branches so it vectorizes (8 pixels per SSE2 / NEON register): the sector from the tan(22.5 deg)
+// test (0.41421 in Q16 through a high-half multiply), the two neighbours across the edge, and the
+// code byte. Ties: on the axis sectors the later neighbour may equal m, as in cv::Canny.
+MAPFIX_INLINE void suppressSpan(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
+                                const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
+                                const std::int16_t* __restrict gy, int x0, int x1, std::int16_t low,
+                                std::int16_t high, std::uint8_t* __restrict e) {
   using I16 = std::int16_t;
-  for (int x = 0; x < width; ++x) {
+  for (int x = x0; x < x1; ++x) {
     const I16 m = m0[x], g = gx[x], h = gy[x];
     const I16 ax = I16(g < 0 ? -g : g), ay = I16(h < 0 ? -h : h);
     const I16 t22 = I16((int(ax) * kTan22Q16) >> 16);
@@ -105,6 +105,30 @@ MAPFIX_SIMD_CLONES void suppressPass(const std::int16_t* __restrict mu, const st
     const I16 kind = I16(edge_code::kWeak + (m > high));                       // kWeak or kEdge
     e[x] = std::uint8_t(is_max & (kind | (sector << edge_code::kSectorShift)));
   }
+}
+
+// Most of a frame is flat: a chunk of pixels none of which is above the low threshold cannot hold a
+// maximum, so it gets zero codes without the sector and neighbour work (the same codes the full
+// test gives it). Returns whether the row has a strong (kEdge) pixel.
+constexpr int kChunk = 32;
+MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
+                                     const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
+                                     const std::int16_t* __restrict gy, int width, std::int16_t low,
+                                     std::int16_t high, std::uint8_t* __restrict e) {
+  std::int16_t row_max = 0;
+  int x = 0;
+  for (; x + kChunk <= width; x += kChunk) {
+    std::int16_t chunk_max = 0;
+    for (int i = 0; i < kChunk; ++i) chunk_max = m0[x + i] > chunk_max ? m0[x + i] : chunk_max;
+    row_max = chunk_max > row_max ? chunk_max : row_max;
+    if (chunk_max > low)
+      suppressSpan(mu, m0, md, gx, gy, x, x + kChunk, low, high, e);
+    else
+      std::memset(e + x, 0, kChunk);
+  }
+  suppressSpan(mu, m0, md, gx, gy, x, width, low, high, e);
+  for (; x < width; ++x) row_max = m0[x] > row_max ? m0[x] : row_max;
+  return row_max > high;
 }
 
 template <int K>
@@ -131,13 +155,50 @@ MAPFIX_SIMD_CLONES void gradientRow1(ConstImageU8 image, int y, std::int16_t* co
                                      std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
   gradientRowK<1>(image, y, col_s, col_d, gx, gy, mag);
 }
-MAPFIX_SIMD_CLONES void gradientRow2(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
-                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
-  gradientRowK<2>(image, y, col_s, col_d, gx, gy, mag);
-}
 MAPFIX_SIMD_CLONES void gradientRow3(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
                                      std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
   gradientRowK<3>(image, y, col_s, col_d, gx, gy, mag);
+}
+
+// The default radius (blur [1 2 1]) in factored form: both of its vertical kernels share the factor
+// [1 2 1] ([1 4 6 4 1] = [1 2 1] * [1 2 1], [-1 -2 0 2 1] = [1 2 1] * [-1 0 1]), so with u_r the [1 2 1]
+// sum of rows r - 1, r, r + 1 (replicated), col_s = u_{y-1} + 2 u_y + u_{y+1} and col_d = u_{y+1} -
+// u_{y-1}. Each row's u is made once (from three image rows) and reused by the next two output rows:
+// fewer operations per pixel than five taps twice, and the same integers (every sum fits int16).
+MAPFIX_INLINE void binomialRow(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b,
+                               const std::uint8_t* __restrict c, int width, std::int16_t* __restrict u) {
+  for (int x = 0; x < width; ++x) u[x] = std::int16_t(a[x] + 2 * b[x] + c[x]);
+}
+
+MAPFIX_SIMD_CLONES void binomialRowClone(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+                                         int width, std::int16_t* u) {
+  binomialRow(a, b, c, width, u);
+}
+
+// u_next = the [1 2 1] of rows (a, b, c); then the column sums of the output row from u_prev, u_mid and
+// u_next, padded by 2 like verticalPass<2>'s, and the horizontal pass.
+MAPFIX_SIMD_CLONES void gradientRow2Factored(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+                                             const std::int16_t* __restrict u_prev,
+                                             const std::int16_t* __restrict u_mid, std::int16_t* __restrict u_next,
+                                             int width, std::int16_t* __restrict col_s,
+                                             std::int16_t* __restrict col_d, std::int16_t* gx, std::int16_t* gy,
+                                             std::int16_t* mag) {
+  binomialRow(a, b, c, width, u_next);
+  for (int x = 0; x < width; ++x) {
+    col_s[x + 2] = std::int16_t(u_prev[x] + 2 * u_mid[x] + u_next[x]);
+    col_d[x + 2] = std::int16_t(u_next[x] - u_prev[x]);
+  }
+  for (int k = 0; k < 2; ++k) {
+    col_s[k] = col_s[2];
+    col_d[k] = col_d[2];
+    col_s[2 + width + k] = col_s[2 + width - 1];
+    col_d[2 + width + k] = col_d[2 + width - 1];
+  }
+  horizontalPass<2>(col_s, col_d, width, gx, gy, mag);
+}
+
+const std::uint8_t* clampedRow(ConstImageU8 image, int r) {
+  return image.row(r < 0 ? 0 : (r >= image.height ? image.height - 1 : r));  // replicated border
 }
 
 }  // namespace
@@ -146,7 +207,7 @@ std::size_t EdgeDetector::requiredBytes(int width, int height) {
   if (width <= 0 || height <= 0) return 0;
   const std::size_t padded = std::size_t(width + 2) * std::size_t(height + 2);
   const std::size_t row = std::size_t(width) + 2 * kMaxHalfWidth;
-  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 4 + 16 * 8;
+  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 7 + 16 * 11;
 }
 
 Status EdgeDetector::init(const CannyConfig& config, int width, int height, Arena& arena) {
@@ -165,9 +226,10 @@ Status EdgeDetector::init(const CannyConfig& config, int width, int height, Aren
     gx_[i] = arena.allocate<std::int16_t>(std::size_t(width));
     gy_[i] = arena.allocate<std::int16_t>(std::size_t(width));
   }
+  for (Span<std::int16_t>& u : u_) u = arena.allocate<std::int16_t>(std::size_t(width));
   stack_ = arena.allocate<std::uint32_t>(padded);
   if (edges.empty() || mag.empty() || col_s_.empty() || col_d_.empty() || gx_[1].empty() || gy_[1].empty() ||
-      stack_.empty())
+      u_[2].empty() || stack_.empty())
     return Status::kCapacityExceeded;
   edges_ = ImageView<std::uint8_t>(edges.data(), pw, ph);
   mag_ = ImageView<std::int16_t>(mag.data(), pw, ph);
@@ -183,7 +245,13 @@ void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
   std::int16_t* mag = mag_.row(y + 1) + 1;
   switch (config_.blur_radius) {
     case 0: gradientRow1(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
-    case 1: gradientRow2(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    case 1: {  // u_r lives in slot (r + 1) % 3; detect() made u_{-1} and u_0
+      std::int16_t* u_next = u_[(y + 2) % 3].data();
+      gradientRow2Factored(clampedRow(image, y), clampedRow(image, y + 1), clampedRow(image, y + 2),
+                           u_[y % 3].data(), u_[(y + 1) % 3].data(), u_next, image.width, col_s_.data(),
+                           col_d_.data(), gx, gy, mag);
+      break;
+    }
     default: gradientRow3(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
   }
 }
@@ -193,19 +261,25 @@ void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
 void EdgeDetector::suppressRow(int y) {
   const std::int16_t* m0 = mag_.row(y + 1) + 1;
   std::uint8_t* e = edges_.row(y + 1) + 1;
-  suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
-               std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), e);
+  const bool any_strong =
+      suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
+                   std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), e);
+  if (!any_strong) return;  // no magnitude above the high threshold: no kEdge code in the row
   const std::uint32_t base = static_cast<std::uint32_t>((y + 1) * edges_.stride + 1);
   int x = 0;
-  for (; x + 8 <= width_; x += 8) {  // eight codes per word; kEdge has bit 1 set, kWeak not
-    std::uint64_t strong = loadCodes(e + x) & kBit1PerByte;
-    while (strong != 0) {
-      stack_[stack_top_++] = base + static_cast<std::uint32_t>(x + firstByte(strong));
-      strong &= strong - 1;
-    }
+  for (; x + 32 <= width_; x += 32) {  // eight codes per word; kEdge has bit 1 set, kWeak not
+    const std::uint64_t any =
+        (loadCodes(e + x) | loadCodes(e + x + 8) | loadCodes(e + x + 16) | loadCodes(e + x + 24)) & kBit1PerByte;
+    if (any == 0) continue;  // four words at once: strong pixels are sparse even in a busy row
+    for (int w = x; w < x + 32; w += 8) pushStrong(loadCodes(e + w) & kBit1PerByte, base + std::uint32_t(w));
   }
+  for (; x + 8 <= width_; x += 8) pushStrong(loadCodes(e + x) & kBit1PerByte, base + std::uint32_t(x));
   for (; x < width_; ++x)
     if ((e[x] & edge_code::kMask) == edge_code::kEdge) stack_[stack_top_++] = base + static_cast<std::uint32_t>(x);
+}
+
+void EdgeDetector::pushStrong(std::uint64_t strong, std::uint32_t first) {
+  for (; strong != 0; strong &= strong - 1) stack_[stack_top_++] = first + static_cast<std::uint32_t>(firstByte(strong));
 }
 
 // Grows strong pixels into 8-connected weak ones. Every pixel is pushed at most once (it turns
@@ -233,6 +307,10 @@ Status EdgeDetector::detect(ConstImageU8 image) {
   if (!initialized()) return Status::kInvalidArgument;
   if (!image.valid() || image.width != width_ || image.height != height_) return Status::kInvalidArgument;
   stack_top_ = 0;
+  if (config_.blur_radius == 1)
+    for (int r = -1; r <= 0; ++r)
+      binomialRowClone(clampedRow(image, r - 1), clampedRow(image, r), clampedRow(image, r + 1), width_,
+                       u_[r + 1].data());
   for (int y = 0; y < height_; ++y) {
     gradientRow(image, y);
     if (y >= 1) suppressRow(y - 1);

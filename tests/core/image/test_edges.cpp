@@ -92,6 +92,41 @@ TEST_CASE("a vertical step edge gives one straight column of edge pixels with a 
   CHECK(subpixelOffsetQ8(d.detector.magnitude(), 15, 10, EdgeSector::kHorizontal) == 128);  // x = 15.5
 }
 
+// subpixelOffsetQ8 divides in double; its truncation must equal the integer division it replaced for
+// every magnitude triple a real frame can give (0..32640 in Q4): the extremes, then random triples.
+TEST_CASE("sub-pixel offset: the double division truncates exactly as integer division") {
+  auto integerOffset = [](int a, int m, int b) {
+    const int curvature = a - 2 * m + b;
+    if (curvature >= 0) return 0;
+    const int off = 128 * (a - b) / curvature;
+    return off < -128 ? -128 : (off > 128 ? 128 : off);
+  };
+  std::int16_t mag[3];
+  const ImageView<const std::int16_t> view(mag, 3, 1);
+  auto doubleOffset = [&](int a, int m, int b) {
+    mag[0] = std::int16_t(a);
+    mag[1] = std::int16_t(m);
+    mag[2] = std::int16_t(b);
+    return subpixelOffsetQ8(view, 1, 0, EdgeSector::kHorizontal);
+  };
+  const int extremes[] = {0, 1, 2, 127, 128, 129, 255, 256, 16319, 16320, 16321, 32639, 32640};
+  int mismatches = 0;
+  for (int a : extremes)
+    for (int m : extremes)
+      for (int b : extremes) mismatches += integerOffset(a, m, b) != doubleOffset(a, m, b);
+  std::uint32_t state = 12345u;
+  auto next = [&state]() { return int((state = state * 1664525u + 1013904223u) >> 8) % 32641; };
+  int inside = 0;  // triples whose offset is strictly inside (-128, 128): the division decides them
+  for (int i = 0; i < 2000000; ++i) {
+    const int m = next(), a = next() % (m + 1), b = next() % (m + 1);  // m is the maximum
+    const int expected = integerOffset(a, m, b);
+    inside += expected > -128 && expected < 128;
+    mismatches += expected != doubleOffset(a, m, b);
+  }
+  CHECK(mismatches == 0);
+  CHECK(inside > 1000000);
+}
+
 TEST_CASE("hysteresis keeps weak pixels connected to strong ones and drops isolated weak ones") {
   GreyImage img(40, 20, 100);
   for (int y = 0; y < 20; ++y)

@@ -77,6 +77,7 @@ class EdgeDetector {
  private:
   void gradientRow(ConstImageU8 image, int y);
   void suppressRow(int y);
+  void pushStrong(std::uint64_t strong, std::uint32_t first);  // kEdge bits of 8 codes from offset `first`
   void hysteresis(std::size_t top);
 
   CannyConfig config_;
@@ -88,6 +89,7 @@ class EdgeDetector {
   Span<std::int16_t> col_d_;        // vertical derivative sums, padded
   Span<std::int16_t> gx_[2];        // gradients of the last two rows (NMS needs the middle one)
   Span<std::int16_t> gy_[2];
+  Span<std::int16_t> u_[3];         // blur radius 1: [1 2 1] column sums of three rows, rolling
   Span<std::uint32_t> stack_;       // hysteresis stack: offsets into edges_, each pushed once
   std::size_t stack_top_ = 0;
   std::size_t edge_count_ = 0;
@@ -109,7 +111,10 @@ inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int 
   const int a = magnitude.at(x - dx, y - dy), m = magnitude.at(x, y), b = magnitude.at(x + dx, y + dy);
   const int curvature = a - 2 * m + b;  // < 0 at a maximum
   if (curvature >= 0) return 0;
-  const int off = 128 * (a - b) / curvature;  // truncates towards zero on every target
+  // The integer quotient, truncated towards zero, through a double division: |numerator| < 2^24, so
+  // the correctly rounded double quotient never crosses an integer the exact one does not reach, and
+  // the truncation equals C++'s integer division on every target; it pipelines where idiv does not.
+  const int off = static_cast<int>(double(128 * (a - b)) / double(curvature));
   return off < -128 ? -128 : (off > 128 ? 128 : off);
 }
 
