@@ -208,6 +208,61 @@ LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model
   return pose;
 }
 
+// MAPFIX_LOCATE_DEBUG3: the NCC of each query line's series with its true match in the grid view
+// nearest to the truth, and that line's best NCC over the whole view.
+void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
+                 const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  const Eigen::Vector3d c = truth.centreModel(level_R_model);
+  std::uint32_t nearest = 0;
+  double best_d = 1e9;
+  std::vector<Eigen::Vector3d> centres;
+  for (std::uint32_t v = 0; v < db.views.size(); ++v) {
+    const double* m = db.views[v].camera_T_model;
+    Eigen::Matrix3d R;
+    R << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
+    const Eigen::Vector3d cv = -(R.transpose() * Eigen::Vector3d(m[3], m[7], m[11]));
+    if (view_room[v] == room && (cv - c).norm() < best_d) {
+      best_d = (cv - c).norm();
+      nearest = v;
+    }
+  }
+  const std::size_t bins2 = 2 * std::size_t(db.hash.enhanced_bins);
+  std::vector<HashLine> h;
+  for (const QueryLine& l : q.lines) h.push_back(hashLine(l));
+  std::vector<std::uint8_t> series(h.size() * bins2);
+  for (std::size_t i = 0; i < h.size(); ++i)
+    enhancedSeries(db.hash, Span<const HashLine>(h), i, series.data() + i * bins2);
+  const DbView& view = db.views[nearest];
+  int seen = 0;
+  for (std::uint32_t i = 0; i < view.line_count; ++i) {
+    bool any = false;
+    for (std::size_t r = 0; r < q.lines.size() && !any; ++r) {
+      any = trueMatch(q.lines[r], db.lines[view.first_line + i], truth, level_R_model);
+    }
+    seen += any ? 1 : 0;
+  }
+  std::printf("room %d: nearest view %u at %.2f m, %u lines, %d of them in the query (%zu query lines)\n",
+              room + 1, nearest, best_d, view.line_count, seen, q.lines.size());
+  for (std::size_t r = 0; r < q.lines.size(); ++r) {
+    if (h[r].length() < db.hash.min_series_length) continue;
+    for (std::uint32_t i = 0; i < view.line_count; ++i) {
+      if (!trueMatch(q.lines[r], db.lines[view.first_line + i], truth, level_R_model)) continue;
+      const double ncc =
+          normalizedCrossCorrelation(db.lineSeries(nearest, i), series.data() + r * bins2, bins2);
+      double row_best = -1;
+      for (std::size_t k = 0; k < q.lines.size(); ++k) {
+        row_best = std::max(row_best, normalizedCrossCorrelation(db.lineSeries(nearest, i),
+                                                                 series.data() + k * bins2, bins2));
+      }
+      std::printf("  q%zu - l%u: ncc %.2f (row best %.2f)\n   q:", r, i, ncc, row_best);
+      for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", series[r * bins2 + b]);
+      std::printf("\n   l:");
+      for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", db.lineSeries(nearest, i)[b]);
+      std::printf("\n");
+    }
+  }
+}
+
 struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
@@ -429,6 +484,9 @@ int runRooms(int argc, char** argv) {
             names[method], sw.room + 1, q.lines.size(), available, out.result.candidates.size(),
             out.result.hypotheses, out.result.view, view_room[out.result.view] + 1, out.result.inliers,
             out.result.expected, out.result.runner_up, out.result.reason);
+      }
+      if (std::getenv("MAPFIX_LOCATE_DEBUG3") != nullptr && method == 0) {
+        debugSeries(q, db.db, view_room, sw.room, truth, level_R_model);
       }
       if (std::getenv("MAPFIX_LOCATE_DEBUG2") != nullptr && method == 0)
         debugLines(q, db.db, view_room, sw.room, truth, level_R_model);
