@@ -1,0 +1,109 @@
+#pragma once
+// What the end-to-end localization tests share: the programs next to the test executable, a
+// temporary directory, running a command, Castle-simu's AHRS and pose rows.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix_test.hpp"
+
+namespace mapfix::test {
+
+inline std::string exe(const std::string& name) {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string self(buf, std::size_t(n > 0 ? n : 0));
+  return self.substr(0, self.rfind('/')) + "/" + name;
+}
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char pattern[] = "/tmp/mapfix_locate_XXXXXX";
+    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+// Runs `command` with stderr folded into *output; the exit code, or -1.
+inline int run(const std::string& command, std::string* output) {
+  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) *output += buf;
+  const int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+inline const std::string& castleDir() {
+  static const std::string dir = vispData("mbt-depth/Castle-simu");
+  return dir;
+}
+
+// The models and placement both programs take for Castle-simu.
+inline std::string castleModelArgs() {
+  return " --model " + castleDir() + "/Models/chateau.cao --model " + castleDir() +
+         "/Models/cube.cao --place " + testData("castle_simu/cube_placement.txt") +
+         " --up +y --intrinsics 700,700,320,240";
+}
+
+// An AHRS file (the tracker issue's CSV) for the first `frames` rows of the truth: exact roll and
+// pitch, yaw off by 40 degrees (the localizer uses no yaw of a single frame).
+inline void writeCastleAhrs(const std::vector<io::TrajectoryRow>& truth, std::size_t frames,
+                            const std::string& path) {
+  std::ofstream ahrs(path);
+  ahrs << "frame,roll_deg,pitch_deg,yaw_deg\n";
+  constexpr double kDeg = 57.29577951308232;
+  for (std::size_t i = 0; i < frames && i < truth.size(); ++i) {
+    const RollPitchYaw a = ahrsFromCameraRModel(truth[i].camera_T_model.rotation, UpAxis::kPosY);
+    ahrs << truth[i].frame << "," << a.roll_rad * kDeg << "," << a.pitch_rad * kDeg << ","
+         << a.yaw_rad * kDeg + 40.0 << "\n";
+  }
+}
+
+// One CSV row of mapfix-locate or mapfix-track: frame, status, then the 3x4 camera_T_model.
+struct PoseRow {
+  int frame = 0;
+  std::string status;
+  Pose camera_T_model;
+  bool has_pose = false;
+};
+
+inline std::vector<PoseRow> readPoseRows(const std::string& csv) {
+  std::vector<PoseRow> rows;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    PoseRow row;
+    std::getline(ss, cell, ',');
+    row.frame = std::atoi(cell.c_str());
+    std::getline(ss, row.status, ',');
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    int read = 0;
+    for (; read < 12 && std::getline(ss, cell, ','); ++read) {
+      if (cell.empty()) break;
+      m(read / 4, read % 4) = std::atof(cell.c_str());
+    }
+    row.has_pose = read == 12;
+    if (row.has_pose) row.camera_T_model = Pose::fromMatrix(m);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace mapfix::test
