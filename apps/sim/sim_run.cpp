@@ -59,29 +59,15 @@ std::vector<io::TrajectoryRow> loadTrajectory(const SimOptions& o, std::string* 
   return rows;
 }
 
-// AHRS: ZYX Euler of the camera FRD frame in the level frame plus an error of --ahrs-noise-deg per
-// angle and a constant yaw offset. As in a real AHRS the error is mostly a slowly wandering bias
-// (first-order Gauss-Markov, 5 s correlation time, 99 % of the variance) and little frame-to-frame
-// jitter (0.1 of the sigma): white noise of a degree per frame would be a broken sensor.
+// AHRS: io::SimAhrs (a slowly wandering bias plus a little jitter, and a constant yaw offset).
 std::string ahrsCsv(const std::vector<io::TrajectoryRow>& rows, const io::SimScene& scene, const SimOptions& o) {
-  SimRandom random(o.seed ^ 0xA4A5ull);
-  const double a = std::exp(-1.0 / (5.0 * o.fps)), bias_sigma = o.ahrs_noise_deg * std::sqrt(0.99);
-  const double white_sigma = 0.1 * o.ahrs_noise_deg;
-  double bias[3];
-  for (double& b : bias) b = bias_sigma * random.gaussian();
+  io::SimAhrs ahrs(o.seed ^ 0xA4A5ull, o.fps, o.ahrs_noise_deg, o.ahrs_yaw_offset_deg);
   std::string out = "frame,roll_deg,pitch_deg,yaw_deg\n";
   char buf[128];
   for (const io::TrajectoryRow& r : rows) {
-    const RollPitchYaw t = ahrsFromCameraRModel(r.camera_T_model.rotation, scene.up);
-    double e[3];
-    for (int k = 0; k < 3; ++k) {
-      bias[k] = a * bias[k] + std::sqrt(1 - a * a) * bias_sigma * random.gaussian();
-      e[k] = bias[k] + white_sigma * random.gaussian();
-    }
-    double yaw = t.yaw_rad / kDeg + o.ahrs_yaw_offset_deg + e[2];
-    yaw = yaw > 180 ? yaw - 360 : (yaw <= -180 ? yaw + 360 : yaw);
-    std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f\n", static_cast<long long>(r.frame), t.roll_rad / kDeg + e[0],
-                  t.pitch_rad / kDeg + e[1], yaw);
+    const RollPitchYaw m = ahrs.next(r.camera_T_model.rotation, scene.up);
+    std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f\n", static_cast<long long>(r.frame), m.roll_rad / kDeg,
+                  m.pitch_rad / kDeg, m.yaw_rad / kDeg);
     out += buf;
   }
   return out;

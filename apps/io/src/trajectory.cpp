@@ -173,4 +173,29 @@ std::string formatTrajectoryCsv(const std::vector<TrajectoryRow>& rows) {
   return out;
 }
 
+SimAhrs::SimAhrs(std::uint64_t seed, double fps, double sigma_deg, double yaw_offset_deg)
+    : random_(seed),
+      a_(std::exp(-1.0 / (5.0 * fps))),
+      bias_sigma_deg_(sigma_deg * std::sqrt(0.99)),
+      white_sigma_deg_(0.1 * sigma_deg),
+      yaw_offset_deg_(yaw_offset_deg) {
+  for (double& b : bias_deg_) b = bias_sigma_deg_ * random_.gaussian();
+}
+
+RollPitchYaw SimAhrs::next(const Eigen::Matrix3d& camera_R_model, UpAxis up) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  double e[3];
+  for (int k = 0; k < 3; ++k) {
+    bias_deg_[k] = a_ * bias_deg_[k] + std::sqrt(1 - a_ * a_) * bias_sigma_deg_ * random_.gaussian();
+    e[k] = bias_deg_[k] + white_sigma_deg_ * random_.gaussian();
+  }
+  RollPitchYaw r = ahrsFromCameraRModel(camera_R_model, up);
+  r.roll_rad += e[0] * kDeg;
+  r.pitch_rad += e[1] * kDeg;
+  double yaw_deg = r.yaw_rad / kDeg + yaw_offset_deg_ + e[2];
+  yaw_deg = yaw_deg > 180 ? yaw_deg - 360 : (yaw_deg <= -180 ? yaw_deg + 360 : yaw_deg);
+  r.yaw_rad = yaw_deg * kDeg;
+  return r;
+}
+
 }  // namespace mapfix::io

@@ -192,10 +192,11 @@ void Node::periodic(std::int64_t now_ns) {
 void Node::printHealth(std::int64_t now_ns, bool final) {
   const LinkStats& ls = link_.stats();
   const mav::ParserStats& ps = link_.parserStats();
+  const PoseSourceStats st = poses_->stats();
   std::printf(
       "%s t=%.1fs frames_in=%llu dropped=%llu processed=%llu poses=%llu poses_out=%llu no_pose=%llu pose_source=\"%s\" pose_state=\"%s\" "
       "camera_errors=%llu link=%s tx=%llu tx_err=%llu rx=%llu crc_err=%u timesync=%llu "
-      "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f\n",
+      "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f locate=%llu/%llu starts=%llu locate_ms_max=%.1f reset_counter=%u\n",
       final ? "final" : "health", double(now_ns - t_start_ns_) / 1e9,
       static_cast<unsigned long long>(frames_in_.load()), static_cast<unsigned long long>(dropped_.load()),  // NOLINT
       static_cast<unsigned long long>(processed_), static_cast<unsigned long long>(poses_made_),
@@ -205,7 +206,9 @@ void Node::printHealth(std::int64_t now_ns, bool final) {
       !link_.isOpen() ? "none" : link_up_ ? "up" : "waiting", static_cast<unsigned long long>(ls.tx_frames),  // NOLINT
       static_cast<unsigned long long>(ls.tx_errors), static_cast<unsigned long long>(ls.rx_frames),         // NOLINT
       ps.crc_errors, static_cast<unsigned long long>(ls.timesync_replies), latency_.quantileMs(0.5),        // NOLINT
-      latency_.quantileMs(0.99), latency_.maxMs());
+      latency_.quantileMs(0.99), latency_.maxMs(), static_cast<unsigned long long>(st.located),  // NOLINT
+      static_cast<unsigned long long>(st.locate_attempts), static_cast<unsigned long long>(st.starts),  // NOLINT
+      st.locate_ms_max, unsigned(reset_counter_));
   std::fflush(stdout);
 }
 

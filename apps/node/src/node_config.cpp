@@ -14,7 +14,8 @@ namespace mapfix::node {
 const char* usage() {
   return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
          "                   [--uart DEVICE|none] [--baud N] [--frames N] [--gt-out FILE]\n"
-         "                   [--pose-source tracker|none] [--init-pose FILE] [--fps HZ] [--threads 1|2]\n"
+         "                   [--pose-source tracker|none] [--init pose|auto] [--init-pose FILE] [--db FILE]\n"
+         "                   [--fps HZ] [--threads 1|2]\n"
          "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
 }
 
@@ -101,8 +102,9 @@ bool readSim(const Json& s, SimOptions* sim, std::string* error) {
 }
 
 bool readPoseSource(const Json& t, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(t, {"source", "init_pose"}, "pose", error)) return false;
-  text(t, "source", &cfg->pose_source), text(t, "init_pose", &cfg->init_pose_file);
+  if (!checkKeys(t, {"source", "init", "init_pose", "db"}, "pose", error)) return false;
+  text(t, "source", &cfg->pose_source), text(t, "init", &cfg->pose_init), text(t, "init_pose", &cfg->init_pose_file);
+  text(t, "db", &cfg->database_file);
   return true;
 }
 
@@ -153,6 +155,10 @@ bool validate(const NodeConfig& cfg, std::string* error) {
   if (!parseUpAxis(cfg.model_up.c_str()).ok()) return *error = "model.up '" + cfg.model_up + "' (+x -x +y -y +z -z)", false;
   if (cfg.pose_source != "tracker" && cfg.pose_source != "none")
     return *error = "pose source '" + cfg.pose_source + "' (tracker or none)", false;
+  if (cfg.pose_init != "pose" && cfg.pose_init != "auto")
+    return *error = "pose.init '" + cfg.pose_init + "' (pose or auto)", false;
+  if (cfg.pose_init == "auto" && cfg.pose_source == "tracker" && cfg.database_file.empty())
+    return *error = "pose.init auto needs the localizer's database (pose.db, --db)", false;
   if (cfg.threads != 1 && cfg.threads != 2) return *error = "threads " + std::to_string(cfg.threads) + " (1 or 2)", false;
   if (!(cfg.nominal_fps > 0)) return *error = "camera.nominal_fps must be positive", false;
   if (cfg.ring_slots < 1) return *error = "threads.ring_slots must be at least 1", false;
@@ -198,6 +204,8 @@ bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error
     else if (a == "--uart") cfg->uart = std::strcmp(v, "none") == 0 ? "" : v;
     else if (a == "--pose-source") cfg->pose_source = v;
     else if (a == "--init-pose") cfg->init_pose_file = v;
+    else if (a == "--init") cfg->pose_init = v;
+    else if (a == "--db") cfg->database_file = v;
     else if (a == "--threads" && parseUnsigned(v, &n)) cfg->threads = int(n);
     else if (a == "--fps") cfg->capture.fps = std::strtod(v, nullptr);
     else if (a == "--gt-out") cfg->gt_out = v;

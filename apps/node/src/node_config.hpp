@@ -29,9 +29,12 @@ struct NodeConfig {
   std::string model_file, database_file;
   std::string model_up = "+z";  // the model's up axis: +x -x +y -y +z -z (+y for ViSP's .cao scenes)
   double origin_lat_deg = 0, origin_lon_deg = 0, origin_alt_m = 0;
-  // pose source: "tracker" or "none"; the tracker's initial pose (4x4 or ViSP .pos of
-  // camera_T_model) until the localizer lands; empty with the simulator: the flight's first pose
+  // pose source: "tracker" or "none". pose.init "pose": the tracker starts from init_pose (4x4 or
+  // ViSP .pos of camera_T_model; empty with the simulator: the flight's first pose) and stays
+  // lost once lost; "auto": the localizer (database_file, pose.db or model.database) finds the
+  // first pose and a new one whenever the tracker is lost.
   std::string pose_source = "tracker";
+  std::string pose_init = "pose";
   std::string init_pose_file;
   // simulator camera (camera "sim")
   SimOptions sim;

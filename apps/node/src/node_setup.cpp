@@ -48,20 +48,36 @@ bool trackerModel(const NodeConfig& cfg, const NodeParts& parts, UpAxis up, io::
 
 bool initialPose(const NodeConfig& cfg, const NodeParts& parts, Pose* pose, std::string* error) {
   if (!cfg.init_pose_file.empty()) return io::loadInitPose(cfg.init_pose_file, pose, error);
-  // Stand-in for the localizer (issue 7): the simulator's first pose of the flight.
+  // With the simulator and no localizer: the flight's first pose.
   if (parts.renderer) return *pose = parts.renderer->flight().front().camera_T_model, true;
-  return *error = "the tracker needs pose.init_pose (the localizer has not landed)", false;
+  return *error = "the tracker needs pose.init_pose, or pose.init auto with pose.db", false;
 }
 
+// pose.init auto: the localizer on pose.db, with the simulator's AHRS when the camera is the
+// simulator (mapfix-sim's AHRS error: 1 degree of slow bias, a 3-degree yaw offset).
+bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPoseSource* source, std::string* error) {
+  auto auto_start = std::make_unique<io::AutoStart>();
+  if (!auto_start->init(cfg.database_file, configuredIntrinsics(cfg), error))
+    return *error = "pose.db " + cfg.database_file + ": " + *error, false;
+  std::unique_ptr<io::SimAhrs> ahrs;
+  if (parts.renderer) ahrs = std::make_unique<io::SimAhrs>(cfg.sim.seed ^ 0xA4A5ull, cfg.nominal_fps, 1.0, 3.0);
+  source->setAutoStart(std::move(auto_start), std::move(ahrs));
+  return true;
+}
 
 bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
   const UpAxis up = modelUp(cfg, *parts);
   io::SceneData scene;
-  Pose start;
-  if (!trackerModel(cfg, *parts, up, &scene, error) || !initialPose(cfg, *parts, &start, error)) return false;
+  if (!trackerModel(cfg, *parts, up, &scene, error)) return false;
   auto source = std::make_unique<TrackerPoseSource>();
   if (!source->init(std::move(scene), configuredIntrinsics(cfg), up, parts->frames, error)) return false;
-  source->restart(start);
+  if (cfg.pose_init == "auto") {
+    if (!startByLocalizer(cfg, *parts, source.get(), error)) return false;
+  } else {
+    Pose start;
+    if (!initialPose(cfg, *parts, &start, error)) return false;
+    source->restart(start);
+  }
   parts->poses = std::move(source);
   return true;
 }

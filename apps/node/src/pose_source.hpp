@@ -25,12 +25,19 @@ struct PoseEstimate {
   bool relocalized = false;   // a jump: the ODOMETRY reset_counter increments
 };
 
+// The localizer's share of the work (pose.init auto), for the health line.
+struct PoseSourceStats {
+  std::uint64_t locate_attempts = 0, located = 0, starts = 0;
+  double locate_ms_max = 0.0;
+};
+
 class PoseSource {
  public:
   virtual ~PoseSource() = default;
   virtual const char* name() const = 0;
   // A short state the node reports (health, STATUSTEXT on change); a string literal.
   virtual const char* state() const { return "running"; }
+  virtual PoseSourceStats stats() const { return PoseSourceStats(); }
   // 1 with *out filled, 0 no pose for this frame, -errno.
   virtual int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) = 0;
 };

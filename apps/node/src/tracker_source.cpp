@@ -3,6 +3,7 @@
 #include <errno.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace mapfix::node {
@@ -29,6 +30,7 @@ bool TrackerPoseSource::init(io::SceneData scene, const Intrinsics& intrinsics, 
   scene_ = std::move(scene);
   if (scene_.edges.empty()) return *error = "the model has no edges to track", false;
   intrinsics_ = intrinsics;
+  up_ = up;
   frames_ = frames;
   TrackerConfig config;  // mapfix-track's defaults (docs/TRACKER.md)
   config.visible.up_model = upVector(up);
@@ -47,17 +49,66 @@ bool TrackerPoseSource::attitude(const AutopilotState& a, std::int64_t t_ns, Eig
   return true;
 }
 
+bool TrackerPoseSource::startPending(std::int64_t t_us) {
+  if (!pending_start_) return true;
+  // 0.6 degrees and 1 % of the distance, as mapfix-track starts from its initial pose.
+  const double d2 = std::pow(std::max(start_pose_.translation.norm(), 0.1), 2);
+  Matrix6d cov0 = Matrix6d::Zero();
+  cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * d2, 1e-4 * d2, 1e-4 * d2;
+  if (!ok(tracker_->start(t_us - 1, start_pose_, cov0))) return state_ = "tracker: initial pose refused", false;
+  relocalized_ = started_once_;
+  started_once_ = true;
+  pending_start_ = false;
+  ++stats_.starts;
+  return true;
+}
+
+// Roll and pitch for the localizer: the autopilot's attitude when fresh, else the simulator's AHRS
+// (stepped once per frame, so its slow bias wanders at the frame rate).
+bool TrackerPoseSource::gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs) {
+  Eigen::Matrix3d level_R_camera;
+  if (attitude(autopilot, frame.t_capture_ns, &level_R_camera))
+    return *ahrs = ahrsFromCameraRLevel(level_R_camera.transpose()), true;
+  if (!sim_ahrs_ || !frame.has_truth) return false;
+  return *ahrs = sim_rpy_, true;
+}
+
+// One localizer attempt on this frame; 1 when it (re)started the tracker, 0 not located, -errno.
+int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us) {
+  RollPitchYaw ahrs;
+  if (!gravity(frame, autopilot, &ahrs)) return 0;
+  ++stats_.locate_attempts;
+  Pose pose;
+  Matrix6d cov;
+  std::string error;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool located = auto_start_->locate(frame.luma, ahrs, &pose, &cov, &error);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  stats_.locate_ms_max = std::max(stats_.locate_ms_max, ms);
+  if (!error.empty()) return state_ = "tracker: localizer failed", -EINVAL;
+  if (!located) return 0;
+  ++stats_.located;
+  if (!ok(tracker_->start(t_us - 1, pose, cov))) return 0;  // a covariance the filter refuses: try the next frame
+  relocalized_ = started_once_;
+  started_once_ = true;
+  ++stats_.starts;
+  return 1;
+}
+
 int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) {
   const std::int64_t t_us = frame.t_frame_ns / 1000;  // the time the frame shows (replays: nominal)
-  if (pending_start_) {
-    // 0.6 degrees and 1 % of the distance, as mapfix-track starts from its initial pose.
-    const double d2 = std::pow(std::max(start_pose_.translation.norm(), 0.1), 2);
-    Matrix6d cov0 = Matrix6d::Zero();
-    cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * d2, 1e-4 * d2, 1e-4 * d2;
-    if (!ok(tracker_->start(t_us - 1, start_pose_, cov0))) return state_ = "tracker: initial pose refused", -EINVAL;
-    relocalized_ = started_once_;
-    started_once_ = true;
-    pending_start_ = false;
+  if (sim_ahrs_ && frame.has_truth && frame.sequence != sim_rpy_sequence_) {
+    sim_rpy_ = sim_ahrs_->next(frame.camera_T_model_truth.rotation, up_);
+    sim_rpy_sequence_ = frame.sequence;
+  }
+  if (!startPending(t_us)) return -EINVAL;
+  if (auto_start_ && (!tracker_->started() || last_.status == TrackStatus::kLost)) {
+    const int r = locate(frame, autopilot, t_us);
+    if (r < 0) return r;
+    if (r == 0) {
+      state_ = started_once_ ? "tracker: lost, relocalizing" : "tracker: locating (no pose yet)";
+      return 0;
+    }
   }
   if (!tracker_->started()) return 0;
   if (frame.luma.width != intrinsics_.width || frame.luma.height != intrinsics_.height)
@@ -74,7 +125,9 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
   switch (last_.status) {
     case TrackStatus::kTracked: state_ = "tracker: tracking"; break;
     case TrackStatus::kPredicted: state_ = "tracker: predicting (no accepted pose)"; break;
-    case TrackStatus::kLost: state_ = "tracker: lost, waiting to relocalize"; break;
+    case TrackStatus::kLost:
+      state_ = auto_start_ ? "tracker: lost, relocalizing" : "tracker: lost (no localizer: pose.init pose)";
+      break;
     case TrackStatus::kInit: state_ = "tracker: waiting for an initial pose"; break;
   }
   if (last_.status != TrackStatus::kTracked) return 0;

@@ -1,9 +1,10 @@
 #pragma once
 // The tracker as the node's pose source: core/track's Tracker on every frame, started from an
-// initial pose (the localizer, issue 7, will provide it; until then the configuration's
-// tracker.init_pose, or for the simulator the flight's first pose stands in for it), with the
-// autopilot's attitude in its prediction. Only accepted (`tracked`) poses go out: a prediction
-// is not a measurement, and the autopilot's own filter predicts better than we can.
+// initial pose (pose.init pose: the configuration's pose.init_pose, or for the simulator the
+// flight's first pose) or by the localizer (pose.init auto: io::AutoStart finds the first pose
+// and a new one whenever the tracker is lost), with the autopilot's attitude in its prediction.
+// Only accepted (`tracked`) poses go out: a prediction is not a measurement, and the autopilot's
+// own filter predicts better than we can; until a pose is located nothing goes out.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -11,8 +12,10 @@
 
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
+#include "mapfix/io/trajectory.hpp"
 #include "mapfix/track/tracker.hpp"
 #include "pose_output.hpp"
 #include "pose_source.hpp"
@@ -35,6 +38,16 @@ class TrackerPoseSource final : public PoseSource {
     start_pose_ = camera_T_model;
     pending_start_ = true;
   }
+  // pose.init auto: the localizer starts the tracker and restarts it after `lost`, one attempt
+  // per frame on the processing thread (a slow attempt makes the capture thread drop frames,
+  // counted by the node). Gravity comes from the autopilot's attitude, else from sim_ahrs (the
+  // simulator camera's AHRS on the frame's true pose); a frame with neither is not located.
+  void setAutoStart(std::unique_ptr<io::AutoStart> auto_start, std::unique_ptr<io::SimAhrs> sim_ahrs) {
+    auto_start_ = std::move(auto_start);
+    sim_ahrs_ = std::move(sim_ahrs);
+    state_ = "tracker: locating (no pose yet)";
+  }
+  PoseSourceStats stats() const override { return stats_; }
   const char* name() const override { return "tracker"; }
   const char* state() const override { return state_; }
   int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) override;
@@ -46,13 +59,22 @@ class TrackerPoseSource final : public PoseSource {
 
  private:
   bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;
+  bool startPending(std::int64_t t_us);
+  bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
+  int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
 
   io::SceneData scene_;
   std::vector<unsigned char> memory_;
   Arena arena_;
   std::unique_ptr<Tracker> tracker_;  // large (fixed-capacity members): on the heap, once
   Intrinsics intrinsics_;
+  UpAxis up_ = UpAxis::kPosZ;
   OutputFrames frames_;
+  std::unique_ptr<io::AutoStart> auto_start_;
+  std::unique_ptr<io::SimAhrs> sim_ahrs_;
+  RollPitchYaw sim_rpy_;
+  std::uint64_t sim_rpy_sequence_ = ~std::uint64_t(0);
+  PoseSourceStats stats_;
   Pose start_pose_;
   bool pending_start_ = false, started_once_ = false, relocalized_ = false;
   TrackOutput last_;

@@ -48,6 +48,8 @@ TEST_CASE("the documented example configuration loads, and every value lands") {
   CHECK(cfg.ring_slots == 4);
   CHECK(cfg.pose_source == "tracker");
   CHECK(cfg.init_pose_file == "/opt/mapfix/site/start.pos");
+  CHECK(cfg.pose_init == "auto");
+  CHECK(cfg.database_file == "/opt/mapfix/site/building.mfxdb");
   CHECK(cfg.sim.scene == "corridor");
   CHECK(cfg.sim.frames == 300);
   CHECK(cfg.sim.blur_sigma_px == 0.5);

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
+#include "mapfix/sim/random.hpp"
 
 namespace mapfix::io {
 
@@ -37,6 +39,23 @@ int builtInFlightMaxFrames(const std::string& scene, double fps);
 // By scene name ("campus", "corridor"); empty for another name, fps <= 0 or too many frames.
 std::vector<TrajectoryRow> builtInFlight(const std::string& scene, int frames, double fps = 30.0,
                                          std::uint64_t seed = 1);
+
+// The simulated AHRS (mapfix-sim's ahrs.csv, the node's simulator camera): ZYX Euler angles of the
+// camera's forward-right-down frame in the model's level frame, plus an error of sigma_deg per
+// angle that is, as in a real AHRS, mostly a slowly wandering bias (first-order Gauss-Markov,
+// 5 s correlation time, 99 % of the variance) with 0.1 sigma of frame-to-frame jitter (white noise
+// of a degree per frame would be a broken sensor), and a constant yaw offset. One call per frame,
+// in order; no allocation.
+class SimAhrs {
+ public:
+  SimAhrs(std::uint64_t seed, double fps, double sigma_deg, double yaw_offset_deg);
+  RollPitchYaw next(const Eigen::Matrix3d& camera_R_model, UpAxis up);
+
+ private:
+  SimRandom random_;
+  double a_, bias_sigma_deg_, white_sigma_deg_, yaw_offset_deg_;
+  double bias_deg_[3];
+};
 
 // Reads gt.csv rows with mapfix-eval's ground-truth reader (eval.hpp: header line required,
 // columns by name, '#' comments and blank lines skipped, rotations within 1e-3 of orthonormal,

@@ -1,0 +1,184 @@
+// mapfix-node's pose.init auto: the localizer starts the tracker with no initial pose and
+// restarts it after a loss (frames blanked), on ViSP's Castle-simu frames (the scene the
+// localizer locates today, docs/LOCALIZATION.md), with roll and pitch from the autopilot's
+// attitude; no ODOMETRY before the start or while lost; no heap allocation while tracking.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/so3.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix_test.hpp"
+#include "node_setup.hpp"
+#include "tracker_source.hpp"
+
+using namespace mapfix;
+using namespace mapfix::node;
+
+namespace {
+const std::string kCastle = test::vispData("mbt-depth/Castle-simu");
+
+// The localizer's database of Castle-simu (chateau + cube where the data set has it), as
+// mapfix-db --model chateau.cao --model cube.cao --place cube_placement.txt --up +y writes it.
+bool writeCastleDb(const std::string& path, std::string* error) {
+  io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
+  io::ModelFile cube{kCastle + "/Models/cube.cao"};
+  Pose placement;
+  if (!io::loadInitPose(std::string(MAPFIX_CASTLE_GT).replace(std::string(MAPFIX_CASTLE_GT).rfind('/'),
+                                                               std::string::npos, "/cube_placement.txt"),
+                        &placement, error))
+    return false;
+  cube.model_T_file = placement.matrix();
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(UpAxis::kPosY);
+  io::SceneData scene;
+  io::LoadError le;
+  if (!io::loadModel({chateau, cube}, load, &scene, &le)) return *error = le.toString(), false;
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosY;
+  if (!io::parseIntrinsics("700,700,320,240", &o.intrinsics, error)) return false;
+  o.intrinsics.width = 640, o.intrinsics.height = 480;
+  io::LocateDbData data;
+  return io::buildLocateDb(scene, o, &data, error) && io::writeLocateDb(path, data, error);
+}
+
+// The autopilot's body attitude for a camera attitude (the node's default mounting).
+AutopilotState autopilotAttitude(const RollPitchYaw& camera_in_level, const OutputFrames& frames, std::int64_t t_ns) {
+  const Eigen::Matrix3d ned_R_camera = cameraRLevel(camera_in_level).transpose();
+  const Eigen::Matrix3d ned_R_body = ned_R_camera * frames.body_T_camera.rotation.transpose();
+  const RollPitchYaw rpy = rollPitchYawFromRotation(ned_R_body.transpose());
+  AutopilotState ap;
+  ap.has_attitude = true;
+  ap.roll = float(rpy.roll_rad), ap.pitch = float(rpy.pitch_rad), ap.yaw = float(rpy.yaw_rad);
+  ap.t_attitude_ns = t_ns - 5000000;
+  return ap;
+}
+
+struct Run {
+  int poses_before_start = 0, poses_while_blank = 0, relocalized_poses = 0, first_pose = -1;
+  int lost_at = -1, restarted_at = -1, bad_quality = 0;
+  double max_centre_m = 0, max_rot_deg = 0;
+  std::size_t tracking_allocs = 0, tracking_frames = 0;
+};
+}  // namespace
+
+TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it after a forced loss") {
+  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
+    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
+    return;
+  }
+  char db_path[] = "/tmp/mapfix_node_auto_XXXXXX";
+  const int fd = ::mkstemp(db_path);
+  REQUIRE(fd >= 0);
+  ::close(fd);
+  std::string error;
+  REQUIRE_MESSAGE(writeCastleDb(db_path, &error), error);
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
+  std::vector<io::GreyImage> images(truth.size());
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    char path[64];
+    std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", int(truth[i].frame));
+    REQUIRE_MESSAGE(io::readGrey(kCastle + path, &images[i], &error), error);
+  }
+  NodeConfig cfg;
+  cfg.model_up = "+y";
+  cfg.sim.model_file = kCastle + "/Models/chateau.cao";  // the tracker's model (cube.cao is clutter to it)
+  cfg.sim.trajectory_file = MAPFIX_CASTLE_GT;
+  cfg.pose_init = "auto";
+  cfg.database_file = db_path;
+  NodeParts parts;
+  REQUIRE_MESSAGE(makeNodeParts(cfg, &parts, &error), error);
+  ::unlink(db_path);
+  auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+  REQUIRE(source != nullptr);
+  CHECK(std::string(source->state()) == "tracker: locating (no pose yet)");
+
+  // The data set's 40 frames forward, back and forward again; frames 60-99 blanked (lens cap,
+  // a dark tunnel), which the tracker must report as lost before the localizer takes over again.
+  const int n = 160, blank_first = 60, blank_last = 99;
+  std::vector<std::uint8_t> blank(640 * 480, 90);
+  io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);  // an autopilot's attitude: 0.5 degrees of slow error, any heading
+  Run run;
+  for (int k = 0; k < n; ++k) {
+    const int cycle = k % 78, index = cycle < 40 ? cycle : 78 - cycle;  // 0..39..1
+    const bool blanked = k >= blank_first && k <= blank_last;
+    FrameSlot slot;
+    slot.luma = ImageU8(blanked ? blank.data() : const_cast<std::uint8_t*>(images[std::size_t(index)].pixels.data()),
+                        640, 480);
+    slot.sequence = std::uint64_t(k);
+    slot.t_capture_ns = slot.t_frame_ns = 1000000000 + std::int64_t(k) * 33333333;
+    const Pose& true_pose = truth[std::size_t(index)].camera_T_model;
+    const AutopilotState ap =
+        autopilotAttitude(ahrs.next(true_pose.rotation, UpAxis::kPosY), parts.frames, slot.t_capture_ns);
+    const bool was_tracking = std::string(source->state()) == "tracker: tracking";
+    PoseEstimate est;
+    const std::size_t before = test::threadAllocationCount();
+    const int r = source->process(slot, ap, &est);
+    const std::size_t allocs = test::threadAllocationCount() - before;
+    REQUIRE(r >= 0);
+    if (was_tracking && std::string(source->state()) == "tracker: tracking" && k > run.first_pose + 5) {
+      run.tracking_allocs += allocs;
+      ++run.tracking_frames;
+    }
+    if (blanked && run.lost_at < 0 && source->last().status == TrackStatus::kLost) run.lost_at = k;
+    if (r != 1) continue;
+    if (run.first_pose < 0) run.first_pose = k;
+    run.poses_while_blank += blanked;
+    if (est.relocalized) {
+      ++run.relocalized_poses;
+      if (run.restarted_at < 0) run.restarted_at = k;
+    }
+    run.bad_quality += est.quality < 1 || est.quality > 100;
+    if (blanked) continue;
+    run.max_centre_m = std::max(run.max_centre_m, (est.camera_T_model.originOfInverse() - true_pose.originOfInverse()).norm());
+    run.max_rot_deg = std::max(run.max_rot_deg, logSO3(est.camera_T_model.rotation * true_pose.rotation.transpose()).norm() * 180 / M_PI);
+  }
+  const PoseSourceStats st = source->stats();
+  MESSAGE("first pose at frame " << run.first_pose << ", lost at " << run.lost_at << ", restarted at " << run.restarted_at
+                                 << "; localizer " << st.located << "/" << st.locate_attempts << " located, " << st.starts
+                                 << " starts, max " << st.locate_ms_max << " ms; max error " << run.max_centre_m << " m, "
+                                 << run.max_rot_deg << " deg; " << run.tracking_allocs << " allocations in "
+                                 << run.tracking_frames << " tracking frames");
+  CHECK(run.first_pose >= 0);
+  CHECK(run.first_pose < 20);
+  CHECK(run.relocalized_poses == 1);  // the first start is not a reset; the restart is, once
+  CHECK(run.lost_at >= blank_first);
+  CHECK(run.poses_while_blank == 0);
+  CHECK(run.restarted_at > blank_last);
+  CHECK(run.restarted_at < blank_last + 30);
+  CHECK(st.starts == 2);
+  CHECK(run.bad_quality == 0);
+  CHECK(run.max_centre_m < 0.02);
+  CHECK(run.max_rot_deg < 1.0);
+  CHECK(run.tracking_frames > 40);
+  CHECK(run.tracking_allocs == 0);
+}
+
+TEST_CASE("pose.init auto: configuration keys and errors") {
+  NodeConfig cfg;
+  std::string error;
+  const char* no_db[] = {"mapfix-node", "--init", "auto"};
+  bool help = false;
+  CHECK_FALSE(parseCommandLine(3, const_cast<char**>(no_db), &cfg, &error, &help));
+  CHECK(error.find("pose.db") != std::string::npos);
+  NodeConfig bad;
+  const char* typo[] = {"mapfix-node", "--init", "automatic", "--db", "x.mfxdb"};
+  CHECK_FALSE(parseCommandLine(5, const_cast<char**>(typo), &bad, &error, &help));
+  CHECK(error.find("pose.init") != std::string::npos);
+  NodeConfig missing;
+  missing.pose_init = "auto";
+  missing.database_file = "/nonexistent/castle.mfxdb";
+  NodeParts parts;
+  CHECK_FALSE(makeNodeParts(missing, &parts, &error));
+  CHECK(error.find("pose.db /nonexistent/castle.mfxdb") != std::string::npos);
+}
