@@ -67,7 +67,7 @@ struct Run {
   int poses_before_start = 0, poses_while_blank = 0, relocalized_poses = 0, first_pose = -1;
   int lost_at = -1, restarted_at = -1, bad_quality = 0;
   double max_centre_m = 0, max_rot_deg = 0;
-  std::size_t tracking_allocs = 0, tracking_frames = 0;
+  std::size_t tracking_allocs = 0, tracking_frames = 0, other_allocs = 0;
 };
 }  // namespace
 
@@ -129,6 +129,8 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
     if (was_tracking && std::string(source->state()) == "tracker: tracking" && k > run.first_pose + 5) {
       run.tracking_allocs += allocs;
       ++run.tracking_frames;
+    } else if (k > 0) {
+      run.other_allocs += allocs;  // locating, the start, predicted frames: reported, not asserted
     }
     if (blanked && run.lost_at < 0 && source->last().status == TrackStatus::kLost) run.lost_at = k;
     if (r != 1) continue;
@@ -148,7 +150,8 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
                                  << "; localizer " << st.located << "/" << st.locate_attempts << " located, " << st.starts
                                  << " starts, max " << st.locate_ms_max << " ms; max error " << run.max_centre_m << " m, "
                                  << run.max_rot_deg << " deg; " << run.tracking_allocs << " allocations in "
-                                 << run.tracking_frames << " tracking frames");
+                                 << run.tracking_frames << " tracking frames, " << run.other_allocs
+                                 << " in the other frames after the first");
   CHECK(run.first_pose >= 0);
   CHECK(run.first_pose < 20);
   CHECK(run.relocalized_poses == 1);  // the first start is not a reset; the restart is, once
