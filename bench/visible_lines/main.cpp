@@ -3,8 +3,9 @@
 //   1. Castle-simu (chateau.cao + parts + placed cube.cao) at the 40 ground-truth poses, 640x480;
 //   2. a generated city block grid of 100,000 triangles (400 buildings, tessellated walls and
 //      roofs as TIN exports have them), seen obliquely from 60 m with the whole grid in view,
-//      with the default configuration, with the vertex cache, and with the cache plus back-face
-//      culling (the city is closed, so culling changes no output: the bench checks that).
+//      with the default configuration (vertex cache), without the vertex cache, and with
+//      back-face culling (the city is closed, so culling changes no output: the bench checks that
+//      all three give the same segments to the bit).
 // Targets (issue 3): <= 0.5 ms and <= 5 ms. One thread; thread CPU time per call (the machine is
 // shared: wall time also counts other processes' turns), at depth-buffer scales 0.25, 0.5, 1.
 //
@@ -71,7 +72,9 @@ bool sameSegments(const std::vector<Segments>& a, const std::vector<Segments>& b
     if (a[p].size() != b[p].size()) return false;
     for (std::size_t i = 0; i < a[p].size(); ++i) {
       const mapfix::VisibleSegment &x = a[p][i], &y = b[p][i];
-      if (x.edge != y.edge || x.uv[0] != y.uv[0] || x.uv[1] != y.uv[1]) return false;
+      if (x.edge != y.edge || x.uv[0] != y.uv[0] || x.uv[1] != y.uv[1] || x.p_model[0] != y.p_model[0] ||
+          x.p_model[1] != y.p_model[1] || x.side != y.side)
+        return false;
     }
   }
   return true;
@@ -88,8 +91,10 @@ void dumpSegments(const std::vector<Segments>& s, const std::string& path) {
   if (f == nullptr) return;
   for (std::size_t p = 0; p < s.size(); ++p) {
     for (const mapfix::VisibleSegment& seg : s[p]) {
-      std::fprintf(f, "%zu %u %.4f %.4f %.4f %.4f\n", p, seg.edge, seg.uv[0].x(), seg.uv[0].y(),
-                   seg.uv[1].x(), seg.uv[1].y());
+      // %a: the exact doubles, so two builds' dumps compare to the bit
+      std::fprintf(f, "%zu %u %a %a %a %a %a %a %a %a %a %a %d\n", p, seg.edge, seg.uv[0].x(), seg.uv[0].y(),
+                   seg.uv[1].x(), seg.uv[1].y(), seg.p_model[0].x(), seg.p_model[0].y(), seg.p_model[0].z(),
+                   seg.p_model[1].x(), seg.p_model[1].y(), seg.p_model[1].z(), int(seg.side));
     }
   }
   std::fclose(f);
@@ -230,17 +235,21 @@ bool benchScale(const Scenes& s, double scale, const Options& o, mapfix::bench::
   addTiming(report, std::string("castle/") + tag, "visible lines, Castle-simu 640x480", method, castle,
             scale == 0.5 ? 0.5 : 0.0);
   config.up_model = Eigen::Vector3d::UnitZ();
-  const Timing plain = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
-  config.max_cached_vertices = s.city.vertices.size();
+  // The default configuration (its vertex cache holds the city's 72,000 vertices), the per-triangle
+  // path without the cache, and the default with back-face culling (opt-in: closed models only).
   const Timing cached = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
+  mapfix::VisibleLinesConfig uncached = config;
+  uncached.max_cached_vertices = 0;
+  const Timing plain = timeCompute(s.city, s.city_poses, vga(500), uncached, o.runs);
   config.cull_back_faces = true;
   const Timing culled = timeCompute(s.city, s.city_poses, vga(500), config, o.runs);
   const std::string group = "visible lines, 100k-triangle city 640x480";
-  addTiming(report, std::string("city/") + tag, group, method + ", default", plain, 0.0);
-  addTiming(report, std::string("city_cache/") + tag, group, method + ", vertex cache", cached, 0.0);
-  addTiming(report, std::string("city_cache_cull/") + tag, group,
-            method + ", vertex cache + back-face culling", culled, scale == 0.5 ? 5.0 : 0.0);
-  if (scale == 0.5 && !o.dump_path.empty()) dumpSegments(plain.first, o.dump_path);
+  addTiming(report, std::string("city/") + tag, group, method + ", default (vertex cache)", cached,
+            scale == 0.5 ? 5.0 : 0.0);
+  addTiming(report, std::string("city_nocache/") + tag, group, method + ", no vertex cache", plain, 0.0);
+  addTiming(report, std::string("city_cache_cull/") + tag, group, method + ", default + back-face culling",
+            culled, 0.0);
+  if (scale == 0.5 && !o.dump_path.empty()) dumpSegments(cached.first, o.dump_path);
   const bool same = sameSegments(plain.first, cached.first) && sameSegments(plain.first, culled.first);
   if (!same) std::printf("ERROR: the vertex cache or back-face culling changed the city's segments\n");
   return same;
@@ -276,11 +285,11 @@ int main(int argc, char** argv) {
               std::to_string((options.runs * 5 + 1) / 2) + ", city 5 poses x " +
               std::to_string(options.runs) + "; targets 0.5 ms and 5 ms (issue 3)");
   report.note(same
-                  ? "vertex cache and back-face culling: city segments identical to the default configuration"
+                  ? "default (vertex cache), no cache and back-face culling: city segments identical to the bit"
                   : "ERROR: vertex cache or back-face culling changed the city segments");
   report
       .addValue("city/identical_output", "visible lines, 100k-triangle city 640x480",
-                "cache + culling output identical to default (1 = yes)", "count", same ? 1.0 : 0.0)
+                "cache, no cache, culling: identical output (1 = yes)", "count", same ? 1.0 : 0.0)
       .target("value", ">=", 1.0);
   std::string error;
   if (!json.empty() && !report.write(json, &error)) {

@@ -76,6 +76,15 @@ int ceilNonNegative(double v) {
   return i + (double(i) < v ? 1 : 0);
 }
 
+// 1/z as the plane w = plane[0] x + plane[1] y + plane[2] through the three vertices.
+void depthPlane(const DepthBuffer::ScreenVertex& a, const DepthBuffer::ScreenVertex& b,
+                const DepthBuffer::ScreenVertex& c, double area, double plane[3]) {
+  const double inv = 1.0 / area;
+  plane[0] = ((b.w - a.w) * (c.y - a.y) - (c.w - a.w) * (b.y - a.y)) * inv;
+  plane[1] = ((c.w - a.w) * (b.x - a.x) - (b.w - a.w) * (c.x - a.x)) * inv;
+  plane[2] = a.w - plane[0] * a.x - plane[1] * a.y;
+}
+
 // x of the line through p and q at row y (p.y != q.y).
 double edgeX(const DepthBuffer::ScreenVertex& p, double dx_dy, double y) { return p.x + (y - p.y) * dx_dy; }
 
@@ -95,17 +104,13 @@ void DepthBuffer::fillTriangle(const ScreenVertex& a, const ScreenVertex& b, con
   if (y_begin > y_end || ceilNonNegative(x_lo) > floorNonNegative(x_hi)) return;
   const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
   if (!(std::abs(area) > 1e-12)) return;  // degenerate or seen edge-on: covers no pixel centre
-  // 1/z as the plane w = plane[0] x + plane[1] y + plane[2] through the three vertices.
-  const double inv = 1.0 / area;
-  double plane[3];
-  plane[0] = ((b.w - a.w) * (c.y - a.y) - (c.w - a.w) * (b.y - a.y)) * inv;
-  plane[1] = ((c.w - a.w) * (b.x - a.x) - (b.w - a.w) * (c.x - a.x)) * inv;
-  plane[2] = a.w - plane[0] * a.x - plane[1] * a.y;
   const int x_begin = ceilNonNegative(x_lo), x_end = floorNonNegative(x_hi);
   if ((x_end - x_begin + 1) * (y_end - y_begin + 1) <= kSmallBoxPixels) {
-    fillSmall(a, b, c, area > 0 ? 1.0 : -1.0, x_begin, x_end, y_begin, y_end, plane, face);
+    fillSmall(a, b, c, area, x_begin, x_end, y_begin, y_end, face);
     return;
   }
+  double plane[3];
+  depthPlane(a, b, c, area, plane);
   // Scanlines: vertices sorted by y; each row spans from the long edge (top to bottom) to the
   // short edge above or below the middle vertex.
   const ScreenVertex* v[3] = {&a, &b, &c};
@@ -126,33 +131,46 @@ void DepthBuffer::fillTriangle(const ScreenVertex& a, const ScreenVertex& b, con
 }
 
 // Small triangles (most of a large model's, a few buffer pixels each): the three edge functions
-// at each pixel centre of the bounding box, with no division and no per-row setup.
-void DepthBuffer::fillSmall(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double sign,
-                            int x_begin, int x_end, int y_begin, int y_end, const double plane[3],
-                            std::uint32_t face) {
+// at each pixel centre of the bounding box, with no per-row setup; then the depth plane (a division)
+// only when a centre is inside, since many of a large model's triangles fall between the centres.
+// Both passes are branch-free: whether a centre is inside, or nearer, is a coin toss per pixel.
+void DepthBuffer::fillSmall(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double area,
+                            int x_begin, int x_end, int y_begin, int y_end, std::uint32_t face) {
   const ScreenVertex* v[3] = {&a, &b, &c};
+  const double sign = area > 0 ? 1.0 : -1.0;
   double ex[3], ey[3];
   for (int i = 0; i < 3; ++i) {
     ex[i] = (v[(i + 1) % 3]->x - v[i]->x) * sign;
     ey[i] = (v[(i + 1) % 3]->y - v[i]->y) * sign;
   }
+  bool inside[kSmallBoxPixels];
+  bool any = false;
+  int k = 0;
+  for (int y = y_begin; y <= y_end; ++y) {
+    double row[3];
+    for (int i = 0; i < 3; ++i) row[i] = ex[i] * (y - v[i]->y);
+    for (int x = x_begin; x <= x_end; ++x) {
+      // e_i = (q - p) x (pixel - p) >= 0 on the inner side of edge i (written as !(e < 0): a NaN
+      // counts as inside, as it always did).
+      const bool in = !(row[0] - ey[0] * (x - a.x) < 0) & !(row[1] - ey[1] * (x - b.x) < 0) &
+                      !(row[2] - ey[2] * (x - c.x) < 0);
+      inside[k++] = in;
+      any |= in;
+    }
+  }
+  if (!any) return;
+  double plane[3];
+  depthPlane(a, b, c, area, plane);
+  k = 0;
   for (int y = y_begin; y <= y_end; ++y) {
     float* depth = inverse_depth_ + index(0, y);
     std::uint32_t* ids = face_ids_ + index(0, y);
-    double row[3];
-    for (int i = 0; i < 3; ++i) row[i] = ex[i] * (y - v[i]->y);
-    const double w_row = plane[1] * y + plane[2];
     for (int x = x_begin; x <= x_end; ++x) {
-      // e_i = (q - p) x (pixel - p) >= 0 on the inner side of edge i.
-      if (row[0] - ey[0] * (x - a.x) < 0 || row[1] - ey[1] * (x - b.x) < 0 ||
-          row[2] - ey[2] * (x - c.x) < 0) {
-        continue;
-      }
-      const float w = float(plane[0] * x + w_row);
-      if (w > depth[x]) {
-        depth[x] = w;
-        ids[x] = face;
-      }
+      const float w = float(plane[0] * x + (plane[1] * y + plane[2]));
+      const float old = depth[x];
+      const std::uint32_t nearer = 0u - std::uint32_t(inside[k++] & (w > old));  // all ones where w wins
+      depth[x] = nearer != 0 ? w : old;
+      ids[x] = (face & nearer) | (ids[x] & ~nearer);
     }
   }
 }

@@ -97,19 +97,20 @@ void VisibleLines::renderFaces(const SceneView& scene, const Pose& camera_T_mode
 void VisibleLines::renderCached(const SceneView& scene, const Pose& camera_T_model) {
   const double near_m = config_.near_m;
   for (std::size_t i = 0; i < scene.vertices.size(); ++i) {
-    CachedVertex& c = vertex_cache_[i];
-    c.p_camera = camera_T_model.apply(scene.vertices[i]);
-    if (c.p_camera.z() >= near_m) c.screen = DepthBuffer::screenVertex(c.p_camera, buffer_projection_);
+    const Eigen::Vector3d p = camera_T_model.apply(scene.vertices[i]);
+    vertex_cache_[i] = p.z() >= near_m ? DepthBuffer::screenVertex(p, buffer_projection_)
+                                       : CachedVertex{0.0, 0.0, -1.0};
   }
   const Eigen::Vector3d centre_model = -(camera_T_model.rotation.transpose() * camera_T_model.translation);
   for (const Triangle& t : scene.triangles) {
     if (!frontFace(scene, t, centre_model)) continue;
     const CachedVertex &a = vertex_cache_[t.v[0]], &b = vertex_cache_[t.v[1]], &c = vertex_cache_[t.v[2]];
-    if (a.p_camera.z() >= near_m && b.p_camera.z() >= near_m && c.p_camera.z() >= near_m) {
-      depth_.fillTriangle(a.screen, b.screen, c.screen, t.face);
+    if (a.w >= 0.0 && b.w >= 0.0 && c.w >= 0.0) {
+      depth_.fillTriangle(a, b, c, t.face);
       continue;
     }
-    const Eigen::Vector3d p[3] = {a.p_camera, b.p_camera, c.p_camera};
+    Eigen::Vector3d p[3];
+    for (int i = 0; i < 3; ++i) p[i] = camera_T_model.apply(scene.vertices[t.v[i]]);
     if (!outsideFrustum(p)) depth_.drawTriangle(p, t.face, buffer_projection_, near_m);
   }
 }

@@ -99,6 +99,7 @@ TEST_CASE("visible lines: the vertex cache and back-face culling leave a closed 
   const mapfix::test::TestScene s = city();
   REQUIRE(s.triangles.size() == 9 * 6 * 32);
   mapfix::VisibleLinesConfig plain_config;
+  plain_config.max_cached_vertices = 0;  // the per-triangle path
   mapfix::VisibleLinesConfig cached_config;
   cached_config.max_cached_vertices = s.vertices.size();
   mapfix::VisibleLinesConfig culled_config = cached_config;
@@ -136,7 +137,9 @@ TEST_CASE("visible lines: a scene larger than the vertex cache takes the per-tri
   const mapfix::test::TestScene s = city();
   mapfix::VisibleLinesConfig small_cache;
   small_cache.max_cached_vertices = s.vertices.size() - 1;
-  Lines plain(mapfix::VisibleLinesConfig{}), cached(small_cache);
+  mapfix::VisibleLinesConfig no_cache;
+  no_cache.max_cached_vertices = 0;
+  Lines plain(no_cache), cached(small_cache);
   const mapfix::Pose pose = poses()[0];
   REQUIRE(plain.lines.compute(s.view(), pose, &plain.out) == mapfix::Status::kOk);
   REQUIRE(cached.lines.compute(s.view(), pose, &cached.out) == mapfix::Status::kOk);

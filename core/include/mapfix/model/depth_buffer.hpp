@@ -49,8 +49,8 @@ class DepthBuffer {
   // Triangles whose bounding box holds at most this many pixel centres are filled pixel by pixel.
   static constexpr int kSmallBoxPixels = 24;
   std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width_) + std::size_t(x); }
-  void fillSmall(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double sign,
-                 int x_begin, int x_end, int y_begin, int y_end, const double plane[3], std::uint32_t face);
+  void fillSmall(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double area, int x_begin,
+                 int x_end, int y_begin, int y_end, std::uint32_t face);
   void fillRow(int y, int x_begin, int x_end, const double plane[3], std::uint32_t face);
 
   int width_ = 0;

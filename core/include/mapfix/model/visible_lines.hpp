@@ -38,9 +38,10 @@ struct VisibleLinesConfig {
   // Leave it off for open models: a back face seen from behind there may hide what is behind it.
   bool cull_back_faces = false;
   // Vertices transformed and projected once per compute() instead of once per triangle (a mesh
-  // vertex is shared by about six triangles): arena room for this many; scenes with more
-  // vertices take the per-triangle path. 0: no cache.
-  std::size_t max_cached_vertices = 0;
+  // vertex is shared by about six triangles): arena room for this many (24 bytes each: 3 MiB for
+  // the default, enough for a 100k-triangle model); scenes with more vertices take the
+  // per-triangle path, whose output is the same to the bit. 0: no cache.
+  std::size_t max_cached_vertices = std::size_t(1) << 17;
   // The model's up axis: orients Top/Bottom of horizontal lines in the image.
   Eigen::Vector3d up_model = Eigen::Vector3d::UnitZ();
 };
@@ -80,10 +81,9 @@ class VisibleLines {
     double t0, t1;         // the part inside the frustum
   };
 
-  struct CachedVertex {
-    Eigen::Vector3d p_camera;
-    DepthBuffer::ScreenVertex screen;  // valid when p_camera.z() >= near_m
-  };
+  // The projected vertex when it is in front of the near plane; screen.w < 0 marks one that is not
+  // (a triangle using it is transformed again on the clipping path, with the same arithmetic).
+  using CachedVertex = DepthBuffer::ScreenVertex;
 
   void renderFaces(const SceneView& scene, const Pose& camera_T_model);
   void renderCached(const SceneView& scene, const Pose& camera_T_model);
