@@ -4,7 +4,8 @@
 #  1. the geometry self-checks,
 #  2. mapfix-track on ViSP's Castle-simu from its frame-1 ground truth, scored by mapfix-eval,
 #  3. an indoor corridor walk made by mapfix-sim (1 m/s at 30 fps, clutter, noise, blur, a map
-#     off by 3 cm), tracked on the perturbed map from the first true pose, scored by mapfix-eval,
+#     off by 3 cm per room and per wall), tracked on the perturbed map from the first true pose,
+#     scored by mapfix-eval,
 #  4. an outdoor campus flight (30-60 m from the buildings, 5 m/s, unstabilized roll, a map off by
 #     20 cm), the same way; both flights are also tracked on their exact maps for reference.
 # Prints accuracy and per-frame latency, then one summary table; results and plots land in
