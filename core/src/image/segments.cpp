@@ -27,6 +27,25 @@ Eigen::Vector2d subpixelPoint(const EdgeDetector& detector, std::uint32_t p) {
   return Eigen::Vector2d(double(xq) / 256.0, double(yq) / 256.0);
 }
 
+// The first interior chain point of range (i0, i1) farthest from the chord i0 -> i1 = (dx, dy), and
+// its squared cross product (-1 when the range has no interior point). |cross| fits int32 (sides
+// below 8192), so a max-reduction the compiler vectorizes finds the distance and a second scan the
+// first point at it: the point the scalar first-maximum search picked.
+std::uint32_t farthestFromChord(Span<const std::uint32_t> chain, std::uint32_t i0, std::uint32_t i1, int dx, int dy,
+                                std::int64_t* worst) {
+  const int px = unpackX(chain[i0]), py = unpackY(chain[i0]);
+  auto absCross = [&](std::uint32_t p) {
+    const int c = dx * (unpackY(p) - py) - dy * (unpackX(p) - px);
+    return c < 0 ? -c : c;
+  };
+  int best = -1;
+  for (std::uint32_t i = i0 + 1; i < i1; ++i) best = std::max(best, absCross(chain[i]));
+  *worst = best < 0 ? -1 : std::int64_t(best) * best;
+  std::uint32_t k = i0 + 1;
+  while (k < i1 && absCross(chain[k]) != best) ++k;
+  return k < i1 ? k : i0;
+}
+
 // Whether any code byte of the row has `bit` set: one OR over the row, which the compiler turns into
 // 16 or 32 bytes per instruction, before the word-at-a-time scan for the seeds themselves.
 bool anyCodeBit(const std::uint8_t* row, int width, std::uint8_t bit) {
@@ -136,13 +155,15 @@ Status SegmentExtractor::splitChain(const EdgeDetector& detector, Span<const std
     const std::int64_t len2 = dx * dx + dy * dy;
     std::int64_t worst = -1;
     std::uint32_t k = r.i0;
-    for (std::uint32_t i = r.i0 + 1; i < r.i1; ++i) {
-      const std::int64_t rx = unpackX(chain[i]) - px, ry = unpackY(chain[i]) - py;
-      const std::int64_t c = dx * ry - dy * rx;
-      const std::int64_t metric = len2 > 0 ? c * c : rx * rx + ry * ry;  // a closed loop: farthest point
-      if (metric > worst) {
-        worst = metric;
-        k = i;
+    if (len2 > 0) {
+      k = farthestFromChord(chain, r.i0, r.i1, int(dx), int(dy), &worst);
+    } else {
+      for (std::uint32_t i = r.i0 + 1; i < r.i1; ++i) {  // a closed loop: the farthest point
+        const std::int64_t rx = unpackX(chain[i]) - px, ry = unpackY(chain[i]) - py;
+        if (rx * rx + ry * ry > worst) {
+          worst = rx * rx + ry * ry;
+          k = i;
+        }
       }
     }
     const std::int64_t limit = split_tol_q8sq_ * (len2 > 0 ? len2 : 1);
