@@ -24,7 +24,8 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
   io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
   io::ModelFile cube{kCastle + "/Models/cube.cao"};
   Pose placement;
-  if (!io::loadInitPose(std::string(MAPFIX_TEST_DATA) + "/castle_simu/cube_placement.txt", &placement, error)) return false;
+  if (!io::loadInitPose(std::string(MAPFIX_TEST_DATA) + "/castle_simu/cube_placement.txt", &placement, error))
+    return false;
   cube.model_T_file = placement.matrix();
   io::ModelLoadOptions load;
   load.scene.up = upVector(UpAxis::kPosY);
@@ -41,8 +42,8 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
   o.intrinsics.height = 480;
   io::LocateDbData data;
   if (!io::buildLocateDb(scene, o, &data, error)) return false;
-  std::printf("database: %zu views, %zu lines, %zu bases, %zu entries, %zu bytes\n", data.views.size(), data.lines.size(),
-              data.bases.size(), data.entries.size(), io::serializeLocateDb(data).size());
+  std::printf("database: %zu views, %zu lines, %zu bases, %zu entries, %zu bytes\n", data.views.size(),
+              data.lines.size(), data.bases.size(), data.entries.size(), io::serializeLocateDb(data).size());
   return io::bindLocateDbBytes(io::serializeLocateDb(data), db, error);
 }
 
@@ -58,17 +59,23 @@ int runCastle(int argc, char** argv) {
   options.localizer.min_inliers = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--db") db_path = v;
-    else if (k == "--ahrs-out") ahrs_out = v;
-    else if (k == "--noise-deg") noise_deg = std::atof(v.c_str());
-    else if (k == "--verify-radius") options.localizer.verify_radius_m = std::atof(v.c_str());
-    else if (k == "--min-lines") options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
+    if (k == "--db")
+      db_path = v;
+    else if (k == "--ahrs-out")
+      ahrs_out = v;
+    else if (k == "--noise-deg")
+      noise_deg = std::atof(v.c_str());
+    else if (k == "--verify-radius")
+      options.localizer.verify_radius_m = std::atof(v.c_str());
+    else if (k == "--min-lines")
+      options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
   }
   std::string error;
   io::LoadedLocateDb db;
   const bool loaded = db_path.empty() ? castleDb(&db, &error) : io::loadLocateDb(db_path, &db, &error);
   std::vector<io::TrajectoryRow> truth;
-  if (!loaded || !io::readTrajectoryCsv(std::string(MAPFIX_TEST_DATA) + "/castle_simu/gt.csv", &truth, &error)) {
+  if (!loaded ||
+      !io::readTrajectoryCsv(std::string(MAPFIX_TEST_DATA) + "/castle_simu/gt.csv", &truth, &error)) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }
@@ -97,7 +104,8 @@ int runCastle(int argc, char** argv) {
     const RollPitchYaw ahrs = simulatedAhrs(row.camera_T_model, UpAxis::kPosY, noise_deg, 0.7, &rng);
     if (ahrs_file != nullptr) {
       const double d = 180.0 / 3.14159265358979;
-      std::fprintf(ahrs_file, "%d,%.6f,%.6f,%.6f\n", int(row.frame), ahrs.roll_rad * d, ahrs.pitch_rad * d, ahrs.yaw_rad * d);
+      std::fprintf(ahrs_file, "%d,%.6f,%.6f,%.6f\n", int(row.frame), ahrs.roll_rad * d, ahrs.pitch_rad * d,
+                   ahrs.yaw_rad * d);
     }
     io::LocateOutcome out;
     if (!locator.locate({image.view()}, {ahrs}, LocateMethod::kConventional, &out, &error)) {
@@ -116,18 +124,22 @@ int runCastle(int argc, char** argv) {
       pos_err.push_back(e_pos);
       rot_err.push_back(e_rot);
     }
-    std::printf("frame %2d %-8s lines %3zu view %3u inliers %2u/%2u runner %2u hyp %4u  err %.4f m %.3f deg  %.2f ms  %s\n",
-                int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view, out.result.inliers,
-                out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot, out.locate_ms,
-                out.result.reason);
+    std::printf(
+        "frame %2d %-8s lines %3zu view %3u inliers %2u/%2u runner %2u hyp %4u  err %.4f m %.3f deg  %.2f ms "
+        " %s\n",
+        int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view,
+        out.result.inliers, out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot,
+        out.locate_ms, out.result.reason);
   }
   if (ahrs_file != nullptr) std::fclose(ahrs_file);
   std::sort(ms.begin(), ms.end());
   std::sort(pos_err.begin(), pos_err.end());
-  std::printf("castle-simu: %zu frames, located %d (within 2 cm / 2 deg: %d, wrong: %d), median locate %.2f ms, max %.2f ms, "
-              "median position error %.4f m\n",
-              truth.size(), located, good, wrong, ms[ms.size() / 2], ms.back(),
-              pos_err.empty() ? 0.0 : pos_err[pos_err.size() / 2]);
+  std::printf(
+      "castle-simu: %zu frames, located %d (within 2 cm / 2 deg: %d, wrong: %d), median locate %.2f ms, max "
+      "%.2f ms, "
+      "median position error %.4f m\n",
+      truth.size(), located, good, wrong, ms[ms.size() / 2], ms.back(),
+      pos_err.empty() ? 0.0 : pos_err[pos_err.size() / 2]);
   return 0;
 }
 

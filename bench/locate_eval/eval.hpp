@@ -5,6 +5,11 @@
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
+#include "mapfix/io/scene_data.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/level_pose.hpp"
+#include "mapfix/locate/locate_db.hpp"
 
 namespace mapfix::locate_eval {
 
@@ -13,7 +18,20 @@ namespace mapfix::locate_eval {
 RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_deg, double yaw_offset_rad,
                            std::mt19937_64* rng);
 
+// The localizer's model of a generated scene (z up): every polygon of `mesh`, one block `name`.
+io::SceneData sceneData(const io::SimMesh& mesh, const char* name);
+// The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.
+LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
+                         const Eigen::Matrix3d& camera_R_level);
+// A panorama query line's true match: the database line under the true level pose lands on it
+// (same class, midpoint azimuths within 0.03 rad, heights overlapping by half the shorter).
+bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
+               const Eigen::Matrix3d& level_R_model);
+// The database view a line belongs to.
+std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
+
 int runCastle(int argc, char** argv);
 int runRooms(int argc, char** argv);
+int runBlock(int argc, char** argv);
 
 }  // namespace mapfix::locate_eval

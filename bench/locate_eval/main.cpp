@@ -22,7 +22,10 @@ int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "";
   if (what == "castle") return mapfix::locate_eval::runCastle(argc - 1, argv + 1);
   if (what == "rooms") return mapfix::locate_eval::runRooms(argc - 1, argv + 1);
-  std::fprintf(stderr, "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n"
-                       "       mapfix-locate-eval rooms [--sweeps N]\n");
+  if (what == "block") return mapfix::locate_eval::runBlock(argc - 1, argv + 1);
+  std::fprintf(stderr,
+               "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n"
+               "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M]\n"
+               "       mapfix-locate-eval block [--frames N] [--sweeps N]\n");
   return 2;
 }

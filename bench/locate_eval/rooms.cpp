@@ -124,40 +124,12 @@ bool insidePillar(const Room& r, const Eigen::Vector3d& p, double margin) {
   return false;
 }
 
-io::SceneData sceneData(const io::SimMesh& mesh) {
-  io::SceneBuilder builder;
-  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
-  io::LoadError error;
-  for (const std::vector<std::uint32_t>& loop : mesh.polygons)
-    (void)builder.addPolygon(loop, "", {"rooms", 0}, &error);
-  io::SceneOptions options;
-  options.up = Eigen::Vector3d::UnitZ();
-  return builder.finish(options);
-}
-
 struct Sweep {
   int room = 0;
   std::vector<Pose> truth;
   std::vector<RollPitchYaw> ahrs;
   std::vector<io::GreyImage> images;
 };
-
-// Truth-side consistency: the db line under the true level pose lands on the query line.
-bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
-               const Eigen::Matrix3d& level_R_model) {
-  if (std::uint32_t(q.side) != l.side) return false;
-  HashLine m;
-  m.top = viewCoordinates(
-      ViewKind::kPanorama,
-      truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
-  m.bottom = viewCoordinates(
-      ViewKind::kPanorama,
-      truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
-  double dx = std::remainder(m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x()), kTwoPi);
-  const double top = std::max(m.top.y(), q.top_view.y()), bottom = std::min(m.bottom.y(), q.bottom_view.y());
-  const double shorter = std::min(m.bottom.y() - m.top.y(), q.bottom_view.y() - q.top_view.y());
-  return std::abs(dx) < 0.03 && shorter > 0 && (bottom - top) >= 0.5 * shorter;
-}
 
 void debugLines(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
                 const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
@@ -194,18 +166,6 @@ void debugLines(const LocateQuery& q, const LocateDb& db, const std::vector<int>
         r, 0.5 * (ql.top_view.x() + ql.bottom_view.x()), ql.top_view.y(), ql.bottom_view.y(), int(ql.side),
         ql.frame, best, best_side, bt, bb);
   }
-}
-
-// The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.
-// (levelPoseFrom() on the AHRS frame would rotate the centre about the model origin by the AHRS
-// tilt error: 1 degree at 125 m is 2 m.)
-LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
-                         const Eigen::Matrix3d& camera_R_level) {
-  LevelPose pose = levelPoseFrom(truth, level_R_model, camera_R_level);
-  const Eigen::Vector3d centre = -(truth.rotation.transpose() * truth.translation);
-  pose.t =
-      Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
-  return pose;
 }
 
 // MAPFIX_LOCATE_DEBUG3: the NCC of each query line's series with its true match in the grid view
@@ -322,7 +282,7 @@ int runRooms(int argc, char** argv) {
   for (const Room& r : rooms) addClutter(&scene, r, &rng, m[4], m[5]);
   scene.lighting.to_light_model = Eigen::Vector3d(0.3, -0.5, 0.8);
   // The map as surveyed: blocks off by 3 cm, vertices by 1 cm more.
-  const io::SceneData map = sceneData(io::perturbMesh(scene.tracker_model, 0.03, 0.01, 5));
+  const io::SceneData map = sceneData(io::perturbMesh(scene.tracker_model, 0.03, 0.01, 5), "rooms");
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosZ;
   o.intrinsics.fx = o.intrinsics.fy = 400;
@@ -461,12 +421,7 @@ int runRooms(int argc, char** argv) {
       std::vector<std::uint32_t> correct_queries;
       int false_count = 0;
       for (const LineCorrespondence& c : out.result.candidates) {
-        const std::uint32_t view =
-            std::uint32_t(
-                std::upper_bound(db.db.views.begin(), db.db.views.end(), c.line,
-                                 [](std::uint32_t line, const DbView& v) { return line < v.first_line; }) -
-                db.db.views.begin()) -
-            1;
+        const std::uint32_t view = viewOfLine(db.db, c.line);
         const int room = view_room[view];
         ++s.table[sw.room][2 + room];
         const bool is_true =

@@ -1,0 +1,391 @@
+// The outdoor case of issue 7: a street block of six buildings whose facades carry pilasters (the
+// vertical lines), two of them identical twins, the map off by 0.2 m per block; single frames
+// (conventional hashing against facade views) and 8-frame yaw sweeps (both methods against
+// panoramic grid views in the street), rendered by the core rasterizer. A located query is
+// right within 0.5 m / 2 deg; anything else located is a confident wrong pose. The twins must be
+// refused as ambiguous or told apart by what else is in view.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eval.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix/sim/rasterizer.hpp"
+
+namespace mapfix::locate_eval {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979 / 180.0;
+
+struct Building {
+  const char* name;
+  double x0, x1, height;
+  bool north_side;                // its facade faces the street from the north (y = 0), else from y = -28
+  std::vector<double> pilasters;  // along the facade, from x0
+};
+
+// North side: B1 and its twin B3 (the same 20 m facade), B2 between; south side: B4-B6.
+const std::vector<Building>& buildings() {
+  static const std::vector<Building> b = {
+      {"B1", 0, 20, 15, true, {2, 5, 11, 14, 18}},  {"B2", 26, 36, 9, true, {1.5, 4, 8.5}},
+      {"B3", 42, 62, 15, true, {2, 5, 11, 14, 18}}, {"B4", 0, 15, 12, false, {1.5, 4, 9, 12.5}},
+      {"B5", 22, 44, 18, false, {2, 6, 8, 14, 20}}, {"B6", 50, 60, 7, false, {3, 7}}};
+  return b;
+}
+
+constexpr double kNorthFacadeY = 0.0, kSouthFacadeY = -28.0, kDepth = 12.0;
+
+Eigen::Vector3d lo(const Building& b) {
+  return {b.x0, b.north_side ? kNorthFacadeY : kSouthFacadeY - kDepth, 0.0};
+}
+Eigen::Vector3d hi(const Building& b) {
+  return {b.x1, b.north_side ? kNorthFacadeY + kDepth : kSouthFacadeY, b.height};
+}
+
+void addBuildings(io::SimMesh* mesh, std::uint16_t wall, std::uint16_t pilaster) {
+  for (const Building& b : buildings()) {
+    mesh->beginGroup(b.name);
+    mesh->addBox(lo(b), hi(b), wall);
+    for (double x : b.pilasters) {  // 0.6 m wide, 0.4 m out of the facade, full height
+      const double y0 = b.north_side ? kNorthFacadeY - 0.4 : kSouthFacadeY;
+      mesh->addBox(Eigen::Vector3d(b.x0 + x - 0.3, y0, 0),
+                   Eigen::Vector3d(b.x0 + x + 0.3, y0 + 0.4, b.height), pilaster);
+    }
+  }
+}
+
+// Rendered only: a textured street and dark windows between the pilasters (clutter).
+void addClutter(io::SimMesh* mesh, std::uint16_t ground, std::uint16_t window) {
+  mesh->beginGroup("street");
+  mesh->addBox(Eigen::Vector3d(-40, -70, -0.2), Eigen::Vector3d(100, 40, 0.0), ground);
+  for (const Building& b : buildings()) {
+    mesh->beginGroup("windows");
+    const double y = b.north_side ? kNorthFacadeY - 0.05 : kSouthFacadeY;
+    for (double z = 2.0; z + 1.5 < b.height; z += 3.5) {
+      for (double x = b.x0 + 0.8; x + 1.2 < b.x1; x += 2.6)
+        mesh->addBox({x, y, z}, {x + 1.0, y + 0.05, z + 1.4}, window);
+    }
+  }
+}
+
+// The building a ray from `eye` along `dir` hits first (-1: none): the slab test on the boxes.
+int buildingHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& dir) {
+  int best = -1;
+  double best_t = 1e9;
+  for (std::size_t k = 0; k < buildings().size(); ++k) {
+    const Eigen::Vector3d a = lo(buildings()[k]), b = hi(buildings()[k]);
+    double t0 = 0, t1 = 1e9;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(dir[i]) < 1e-12) {
+        if (eye[i] < a[i] || eye[i] > b[i]) t0 = 2e9;
+        continue;
+      }
+      double u = (a[i] - eye[i]) / dir[i], v = (b[i] - eye[i]) / dir[i];
+      if (u > v) std::swap(u, v);
+      t0 = std::max(t0, u);
+      t1 = std::min(t1, v);
+    }
+    if (t0 <= t1 && t0 < best_t) {
+      best_t = t0;
+      best = int(k);
+    }
+  }
+  return best;
+}
+
+Eigen::Vector3d centreOf(const Pose& camera_T_model) {
+  return -(camera_T_model.rotation.transpose() * camera_T_model.translation);
+}
+
+Eigen::Vector3d axisOf(const Pose& camera_T_model) { return camera_T_model.rotation.row(2).transpose(); }
+
+Pose viewPose(const DbView& v) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < 12; ++i) m(i / 4, i % 4) = v.camera_T_model[i];
+  return Pose::fromMatrix(m);
+}
+
+struct Query {
+  std::vector<Pose> truth;
+  std::vector<RollPitchYaw> ahrs;
+  std::vector<io::GreyImage> images;
+  int building = -1;  // single frames: what the optical axis hits
+};
+
+struct Stats {
+  int queries = 0, place_ok = 0, located = 0, right = 0, wrong = 0, ambiguous = 0;
+  int true_found = 0, true_total = 0, false_found = 0;
+  std::vector<double> pos_err, rot_err, ms;
+  void print(const char* name) const;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+void Stats::print(const char* name) const {
+  std::printf(
+      "%s: correct place %d/%d, located %d (within 0.5 m / 2 deg: %d, confident wrong: %d), refused as "
+      "ambiguous %d",
+      name, place_ok, queries, located, right, wrong, ambiguous);
+  if (true_total > 0) {
+    std::printf(", true matches found %d/%d (%.0f %%), false matches %d", true_found, true_total,
+                100.0 * true_found / true_total, false_found);
+  }
+  std::printf("; pose error median %.3f m / %.2f deg; locate median %.2f ms, max %.2f ms\n", median(pos_err),
+              median(rot_err), median(ms), ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
+}
+
+struct Renderer {
+  RasterConfig config;
+  std::vector<unsigned char> memory;
+  Rasterizer raster;
+  bool init(const Intrinsics& k) {
+    config.intrinsics = k;
+    config.supersample = 2;
+    memory.resize(Rasterizer::arenaBytes(config));
+    Arena arena(memory.data(), memory.size());
+    return ok(raster.init(config, arena));
+  }
+};
+
+bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
+  for (const Pose& p : q->truth) {
+    io::GreyImage image;
+    image.width = r->config.intrinsics.width;
+    image.height = r->config.intrinsics.height;
+    image.pixels.assign(std::size_t(image.width) * std::size_t(image.height), 0);
+    if (!ok(r->raster.render(scene.rendered.view(), scene.materialView(), p, scene.lighting, image.view())))
+      return false;
+    if (std::getenv("MAPFIX_LOCATE_DUMP") != nullptr) {  // /tmp/block_<n>.png for a look
+      static int dumped = 0;
+      io::Image png;
+      png.width = image.width;
+      png.height = image.height;
+      png.channels = 1;
+      png.maxval = 255;
+      png.samples.assign(image.pixels.begin(), image.pixels.end());
+      std::string ignored;
+      (void)io::writeImage("/tmp/block_" + std::to_string(dumped++) + ".png", png, &ignored);
+    }
+    q->images.push_back(std::move(image));
+  }
+  return true;
+}
+
+// Scores a located (or refused) query against its truth.
+void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
+  ++s->queries;
+  s->ms.push_back(out.locate_ms);
+  if (std::string(out.result.reason).rfind("ambiguous", 0) == 0) ++s->ambiguous;
+  if (!ok(out.result.status)) return;
+  ++s->located;
+  double worst_pos = 0, worst_rot = 0;
+  for (std::size_t f = 0; f < q.truth.size(); ++f) {
+    worst_pos = std::max(worst_pos, positionError(out.frame_poses[f], q.truth[f]));
+    worst_rot = std::max(worst_rot, rotationErrorRad(out.frame_poses[f], q.truth[f]) / kDeg);
+  }
+  s->pos_err.push_back(worst_pos);
+  s->rot_err.push_back(worst_rot);
+  if (worst_pos <= 0.5 && worst_rot <= 2.0) {
+    ++s->right;
+  } else {
+    ++s->wrong;
+  }
+}
+
+Intrinsics blockIntrinsics() {
+  Intrinsics k;
+  k.fx = k.fy = 400;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+}  // namespace
+
+int runBlock(int argc, char** argv) {
+  int singles = 24, sweeps = 12;
+  double map_error_m = 0.2;
+  bool clutter = true;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--frames") singles = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--map-error") map_error_m = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--clutter") clutter = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--sweeps") sweeps = std::atoi(argv[i + 1]);
+  }
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  io::SimScene scene;
+  scene.name = "block";
+  scene.up = UpAxis::kPosZ;
+  const std::uint16_t wall = scene.addMaterial(170, TextureKind::kNoise, 0.3, 12),
+                      pilaster = scene.addMaterial(115);
+  const std::uint16_t ground = scene.addMaterial(100, TextureKind::kTiles, 1.0, 20),
+                      window = scene.addMaterial(45);
+  addBuildings(&scene.tracker_model, wall, pilaster);
+  scene.rendered = scene.tracker_model;
+  if (clutter) addClutter(&scene.rendered, ground, window);
+  scene.lighting.to_light_model = Eigen::Vector3d(0.45, -0.25, 0.85);  // both sides of the street lit
+  const io::SceneData map =
+      sceneData(io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, 11), "block");
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosZ;
+  o.intrinsics = blockIntrinsics();
+  o.facade = true;
+  o.grid = true;
+  o.grid_spacing_m = 1e9;  // no automatic grid: the street positions below
+  // Pilaster sides 3-6 m apart are one facade group per direction, not one each.
+  o.group_gap_m = 7.0;
+  for (double x = -2; x <= 62; x += 6) {
+    for (double y : {-22.0, -14.0, -6.0}) o.grid_positions.emplace_back(x, y, 7.0);
+  }
+  io::LocateDbData data;
+  std::string error;
+  if (!io::buildLocateDb(map, o, &data, &error)) {
+    std::fprintf(stderr, "block: %s\n", error.c_str());
+    return 1;
+  }
+  const std::vector<std::uint8_t> bytes = io::serializeLocateDb(data);
+  io::LoadedLocateDb db;
+  if (!io::bindLocateDbBytes(bytes, &db, &error)) return 1;
+  std::size_t panoramas = 0;
+  for (const DbView& v : db.db.views) panoramas += v.kind == std::uint32_t(ViewKind::kPanorama) ? 1 : 0;
+  std::printf(
+      "block: database %zu facade views + %zu panoramas, %zu lines, %zu bases, %zu entries, %zu bytes\n",
+      db.db.views.size() - panoramas, panoramas, data.lines.size(), data.bases.size(), data.entries.size(),
+      bytes.size());
+  Renderer renderer;
+  if (!renderer.init(o.intrinsics)) return 1;
+  io::LocateFramesOptions options;
+  // The map is off by 0.2 m: at 10-25 m that is 0.01-0.02 view units, so the consistency test
+  // takes that much (defaults: 0.012 / 0.004, for maps good to a few cm).
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--match-tolerance")
+      options.localizer.match_tolerance = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--refined-tolerance")
+      options.localizer.refined_tolerance = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--min-fraction")
+      options.localizer.min_inlier_fraction = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--verify-radius") options.localizer.verify_radius_m = std::atof(argv[i + 1]);
+  }
+  io::FrameLocator locator;
+  if (!locator.init(db.db, o.intrinsics, options, &error)) {
+    std::fprintf(stderr, "block: %s\n", error.c_str());
+    return 1;
+  }
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
+  // Single frames looking at a facade from the street.
+  Stats single;
+  for (int i = 0; i < singles; ++i) {
+    const bool north = i % 2 == 0;
+    // A drone 14-20 m from the facade at 5-10 m, aiming at mid-height: whole pilasters in view
+    // (a Vertical Line Feature needs its top and bottom corners).
+    const Eigen::Vector3d eye(-2 + 64 * u(rng), north ? -20 + 6 * u(rng) : -14 + 6 * u(rng), 5 + 5 * u(rng));
+    Eigen::Vector3d target(eye.x() + 12 * (u(rng) - 0.5), north ? kNorthFacadeY : kSouthFacadeY, 5.0);
+    for (const Building& b : buildings()) {  // aim at the middle of the facade there
+      if (b.north_side == north && target.x() >= b.x0 && target.x() <= b.x1)
+        target.z() = 0.5 * b.height + u(rng) - 0.5;
+    }
+    Query q;
+    q.truth.push_back(io::lookAt(eye, target, Eigen::Vector3d::UnitZ(), 3 * kDeg * n(rng)));
+    q.ahrs.push_back(simulatedAhrs(q.truth[0], UpAxis::kPosZ, 1.0, 2 * kTwoPi * u(rng), &rng));
+    q.building = buildingHit(eye, axisOf(q.truth[0]));
+    if (!renderQuery(&renderer, scene, &q)) return 1;
+    io::LocateOutcome out;
+    if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
+    score(out, q, &single);
+    if (out.result.hypotheses > 0 && out.result.inliers > 0) {
+      const Pose v = viewPose(db.db.views[out.result.view]);
+      if (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0) ++single.place_ok;
+    }
+    if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
+      std::printf("single %d: looks at %s, %zu lines, view %u, inliers %u/%u runner %u: %s\n", i,
+                  q.building >= 0 ? buildings()[std::size_t(q.building)].name : "-", out.query_lines,
+                  out.result.view, out.result.inliers, out.result.expected, out.result.runner_up,
+                  out.result.reason);
+    }
+  }
+  single.print("single frames, conventional");
+  // Sweeps from street positions; the place is right when the retrieved panorama is within 7 m.
+  Stats sweep[2];
+  for (int i = 0; i < sweeps; ++i) {
+    const Eigen::Vector3d eye(-2 + 64 * u(rng), -22 + 16 * u(rng), 5 + 5 * u(rng));
+    Query q;
+    const double yaw0 = kTwoPi * u(rng), offset = kTwoPi * u(rng);
+    for (int f = 0; f < 8; ++f) {
+      const double yaw = yaw0 + f * 45 * kDeg;
+      const Eigen::Vector3d dir(std::cos(yaw), std::sin(yaw), std::tan((-4 + 3 * n(rng)) * kDeg));
+      q.truth.push_back(io::lookAt(eye, eye + dir, Eigen::Vector3d::UnitZ(), 2 * kDeg * n(rng)));
+      RollPitchYaw a = simulatedAhrs(q.truth.back(), UpAxis::kPosZ, 0.0, offset, &rng);
+      a.roll_rad += kDeg * n(rng);
+      a.pitch_rad += kDeg * n(rng);
+      a.yaw_rad += 0.3 * kDeg * n(rng);
+      q.ahrs.push_back(a);
+    }
+    if (!renderQuery(&renderer, scene, &q)) return 1;
+    std::vector<ConstImageU8> views;
+    for (const io::GreyImage& g : q.images) views.push_back(g.view());
+    for (int method = 0; method < 2; ++method) {
+      io::LocateOutcome out;
+      if (!locator.locate(views, q.ahrs, method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced,
+                          &out, &error)) {
+        return 1;
+      }
+      Stats& s = sweep[method];
+      score(out, q, &s);
+      const LocateQuery& lq = locator.query();
+      const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
+      // True matches available: query lines with a consistent line in a panorama within 7 m.
+      std::vector<char> near(db.db.views.size(), 0);
+      for (std::size_t v = 0; v < db.db.views.size(); ++v) {
+        near[v] = db.db.views[v].kind == std::uint32_t(ViewKind::kPanorama) &&
+                  (centreOf(viewPose(db.db.views[v])) - eye).norm() < 7.0;
+      }
+      for (std::size_t r = 0; r < lq.lines.size(); ++r) {
+        bool any = false;
+        for (std::size_t v = 0; v < db.db.views.size() && !any; ++v) {
+          if (!near[v]) continue;
+          for (const DbLine& l : db.db.viewLines(std::uint32_t(v)))
+            any = any || trueMatch(lq.lines[r], l, truth, level_R_model);
+        }
+        s.true_total += any ? 1 : 0;
+      }
+      std::vector<std::uint32_t> found;
+      for (const LineCorrespondence& c : out.result.candidates) {
+        const bool is_true = near[viewOfLine(db.db, c.line)] &&
+                             trueMatch(lq.lines[c.query], db.db.lines[c.line], truth, level_R_model);
+        if (is_true && std::find(found.begin(), found.end(), c.query) == found.end())
+          found.push_back(c.query);
+        s.false_found += is_true ? 0 : 1;
+      }
+      s.true_found += int(found.size());
+      if (out.result.hypotheses > 0 && out.result.inliers > 0 && near[out.result.view]) ++s.place_ok;
+      if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
+        std::printf(
+            "sweep %d %s: %zu lines, %zu candidates, view %u (near %d), inliers %u/%u runner %u: %s\n", i,
+            method == 0 ? "conventional" : "enhanced", out.query_lines, out.result.candidates.size(),
+            out.result.view, int(near[out.result.view]), out.result.inliers, out.result.expected,
+            out.result.runner_up, out.result.reason);
+      }
+    }
+  }
+  sweep[0].print("sweeps, conventional");
+  sweep[1].print("sweeps, enhanced");
+  return 0;
+}
+
+}  // namespace mapfix::locate_eval

@@ -1,0 +1,56 @@
+// Truth-side helpers of the evaluation: the scene as the localizer's model, and what a query
+// line truly matches.
+#include <algorithm>
+#include <cmath>
+
+#include "eval.hpp"
+
+namespace mapfix::locate_eval {
+
+io::SceneData sceneData(const io::SimMesh& mesh, const char* name) {
+  io::SceneBuilder builder;
+  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
+  io::LoadError error;
+  for (const std::vector<std::uint32_t>& loop : mesh.polygons)
+    (void)builder.addPolygon(loop, "", {name, 0}, &error);
+  io::SceneOptions options;
+  options.up = Eigen::Vector3d::UnitZ();
+  return builder.finish(options);
+}
+
+// Truth-side consistency: the db line under the true level pose lands on the query line.
+bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
+               const Eigen::Matrix3d& level_R_model) {
+  if (std::uint32_t(q.side) != l.side) return false;
+  HashLine m;
+  m.top = viewCoordinates(
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+  m.bottom = viewCoordinates(
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
+  double dx = std::remainder(m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x()), kTwoPi);
+  const double top = std::max(m.top.y(), q.top_view.y()), bottom = std::min(m.bottom.y(), q.bottom_view.y());
+  const double shorter = std::min(m.bottom.y() - m.top.y(), q.bottom_view.y() - q.top_view.y());
+  return std::abs(dx) < 0.03 && shorter > 0 && (bottom - top) >= 0.5 * shorter;
+}
+
+// The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.
+// (levelPoseFrom() on the AHRS frame would rotate the centre about the model origin by the AHRS
+// tilt error: 1 degree at 125 m is 2 m.)
+LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
+                         const Eigen::Matrix3d& camera_R_level) {
+  LevelPose pose = levelPoseFrom(truth, level_R_model, camera_R_level);
+  const Eigen::Vector3d centre = -(truth.rotation.transpose() * truth.translation);
+  pose.t =
+      Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
+  return pose;
+}
+
+std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line) {
+  const auto it = std::upper_bound(db.views.begin(), db.views.end(), line,
+                                   [](std::uint32_t l, const DbView& v) { return l < v.first_line; });
+  return std::uint32_t(it - db.views.begin()) - 1;
+}
+
+}  // namespace mapfix::locate_eval
