@@ -1,9 +1,10 @@
 // mapfix-db: the localization database of a model (docs/LOCALIZATION.md).
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "mapfix/io/locate_db.hpp"
@@ -15,9 +16,15 @@ namespace {
 using namespace mapfix;
 
 const char* kUsage =
-    "usage: mapfix-db --model FILE [--place 4x4FILE] [--model FILE ...] --up AXIS --intrinsics fx,fy,cx,cy[,...]\n"
-    "                 [--size WxH] [--views facade|grid|facade,grid] [--grid-spacing M] [--grid-height M]\n"
-    "                 [--tile-size M [--tile N,E]] [--threads N] [--quiet] --out DB\n"
+    "usage: mapfix-db --model FILE [--place 4x4FILE] [--model FILE ...] --up AXIS --intrinsics "
+    "fx,fy,cx,cy[,...]\n"
+    "                 [--size WxH] [--views facade|grid|sphere|facade,grid,...] [--grid-spacing M] "
+    "[--grid-height M]\n"
+    "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]] [--threads N] "
+    "[--quiet]\n"
+    "                 --out DB\n"
+    "  --views sphere: rings of views around every object at most --sphere-extent M (30) across, every\n"
+    "  --sphere-step DEG (30) of azimuth at 0, 30 and 60 degrees of elevation.\n"
     "  --tile-size M alone writes every tile as DB_n<N>_e<E>.mfxdb; with --tile only that one to DB.\n";
 
 struct Options {
@@ -44,8 +51,10 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       o->models.push_back(io::ModelFile{v, Eigen::Matrix4d::Identity()});
     } else if (k == "--place") {
       Pose placement;
-      if (o->models.empty()) *error = "--place must follow the --model it places";
-      else if (io::loadInitPose(v, &placement, error)) o->models.back().model_T_file = placement.matrix();
+      if (o->models.empty())
+        *error = "--place must follow the --model it places";
+      else if (io::loadInitPose(v, &placement, error))
+        o->models.back().model_T_file = placement.matrix();
       if (!error->empty()) return false;
     } else if (k == "--up") {
       const Result<UpAxis> up = parseUpAxis(v.c_str());
@@ -66,10 +75,11 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     } else if (k == "--views") {
       o->build.facade = v.find("facade") != std::string::npos;
       o->build.grid = v.find("grid") != std::string::npos;
-      if (v.find("sphere") != std::string::npos) {
-        *error = "--views sphere is not implemented yet (facade and grid are)";
-        return false;
-      }
+      o->build.sphere = v.find("sphere") != std::string::npos;
+    } else if (k == "--sphere-extent") {
+      o->build.sphere_max_extent_m = std::atof(v.c_str());
+    } else if (k == "--sphere-step") {
+      o->build.sphere_azimuth_step_deg = std::atof(v.c_str());
     } else if (k == "--grid-spacing") {
       o->build.grid_spacing_m = std::atof(v.c_str());
     } else if (k == "--grid-height") {
@@ -103,7 +113,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   return true;
 }
 
-bool buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path, bool quiet) {
+bool buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path,
+              bool quiet) {
   const bool tty = !quiet && isatty(2);
   build.progress = [tty, &path](std::size_t done, std::size_t total) {
     if (tty) std::fprintf(stderr, "\rmapfix-db: %s: view %zu/%zu", path.c_str(), done, total);
@@ -117,8 +128,8 @@ bool buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const 
   }
   if (tty) std::fprintf(stderr, "\n");
   const std::size_t bytes = io::serializeLocateDb(data).size();
-  std::printf("mapfix-db: %s: %zu views, %zu lines, %zu bases, %zu entries, %zu series, %.2f MB\n", path.c_str(),
-              data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(),
+  std::printf("mapfix-db: %s: %zu views, %zu lines, %zu bases, %zu entries, %zu series, %.2f MB\n",
+              path.c_str(), data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(),
               data.series.size() / (2 * data.hash.enhanced_bins), double(bytes) / 1e6);
   return true;
 }
@@ -152,7 +163,8 @@ int main(int argc, char** argv) {
   const double size = o.build.tile_size_m;
   int failures = 0;
   for (auto n = std::int32_t(std::floor(lo.x() / size)); n <= std::int32_t(std::floor(hi.x() / size)); ++n) {
-    for (auto e = std::int32_t(std::floor(lo.y() / size)); e <= std::int32_t(std::floor(hi.y() / size)); ++e) {
+    for (auto e = std::int32_t(std::floor(lo.y() / size)); e <= std::int32_t(std::floor(hi.y() / size));
+         ++e) {
       io::LocateDbBuildOptions tile = o.build;
       tile.tile_north = n;
       tile.tile_east = e;

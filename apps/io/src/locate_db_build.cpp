@@ -1,4 +1,4 @@
-// Database build: viewpoints from the model (facade views, panoramic grid), the visible Vertical
+// Database build: viewpoints from the model (facade views, panoramic grid, view sphere), the visible Vertical
 // Line Features of each view from the model directly, and the hash tables (docs/LOCALIZATION.md).
 #include <algorithm>
 #include <atomic>
@@ -29,7 +29,7 @@ struct ViewSpec {
 struct ViewBuild {
   ViewSpec spec;
   std::vector<DbLine> lines;
-  std::vector<DbBasis> bases;  // view = 0, filled on merge
+  std::vector<DbBasis> bases;                                  // view = 0, filled on merge
   std::vector<std::pair<std::uint32_t, std::uint32_t>> keyed;  // (key, local basis)
   std::vector<std::uint8_t> series;
 };
@@ -100,8 +100,8 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t i) {
 }
 
 // Camera distance from the target so every vertex of the group fits fill * the field of view.
-double fitDistance(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& target, const Pose& look,
-                   const Intrinsics& k, double fill) {
+double fitDistance(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& target,
+                   const Pose& look, const Intrinsics& k, double fill) {
   const double tan_x = fill * 0.5 * k.width / k.fx, tan_y = fill * 0.5 * k.height / k.fy;
   double dist = 0.05;
   for (const Eigen::Vector3d& p : points) {
@@ -111,9 +111,9 @@ double fitDistance(const std::vector<Eigen::Vector3d>& points, const Eigen::Vect
   return dist;
 }
 
-void addGroupViews(const SceneData& scene, const std::vector<std::uint32_t>& faces, const std::vector<FaceInfo>& info,
-                   const Eigen::Vector3d& outward, std::uint32_t group, const LocateDbBuildOptions& o,
-                   std::vector<ViewSpec>* views) {
+void addGroupViews(const SceneData& scene, const std::vector<std::uint32_t>& faces,
+                   const std::vector<FaceInfo>& info, const Eigen::Vector3d& outward, std::uint32_t group,
+                   const LocateDbBuildOptions& o, std::vector<ViewSpec>* views) {
   const Eigen::Vector3d up = upVector(o.up);
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   double area = 0;
@@ -122,7 +122,8 @@ void addGroupViews(const SceneData& scene, const std::vector<std::uint32_t>& fac
     target += info[f].area * info[f].centroid;
     area += info[f].area;
     for (const Triangle& t : scene.triangles) {
-      if (t.face == f) points.insert(points.end(), {scene.vertices[t.v[0]], scene.vertices[t.v[1]], scene.vertices[t.v[2]]});
+      if (t.face == f)
+        points.insert(points.end(), {scene.vertices[t.v[0]], scene.vertices[t.v[1]], scene.vertices[t.v[2]]});
     }
   }
   target /= area;
@@ -159,10 +160,12 @@ void facadeViews(const SceneData& scene, const LocateDbBuildOptions& o, std::vec
     std::iota(parent.begin(), parent.end(), 0u);
     for (std::uint32_t i = 0; i < members.size(); ++i) {
       for (std::uint32_t j = i + 1; j < members.size(); ++j) {
-        if (boxesNear(info[members[i]], info[members[j]], o.group_gap_m)) parent[findRoot(parent, i)] = findRoot(parent, j);
+        if (boxesNear(info[members[i]], info[members[j]], o.group_gap_m))
+          parent[findRoot(parent, i)] = findRoot(parent, j);
       }
     }
-    const Eigen::Vector3d outward = level_R_model.transpose() * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
+    const Eigen::Vector3d outward =
+        level_R_model.transpose() * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
     for (std::uint32_t root = 0; root < members.size(); ++root) {
       if (findRoot(parent, root) != root) continue;
       std::vector<std::uint32_t> faces;
@@ -197,7 +200,60 @@ void gridViews(const SceneData& scene, const LocateDbBuildOptions& o, std::vecto
   }
 }
 
-DbLine makeLine(const Eigen::Vector2d (&view)[2], const Eigen::Vector3d (&p_model)[2], VlfSide side, std::uint32_t edge) {
+// The model's objects: vertices joined by triangles (union-find), each object's vertices.
+std::vector<std::vector<Eigen::Vector3d>> objects(const SceneData& scene) {
+  std::vector<std::uint32_t> parent(scene.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (const Triangle& t : scene.triangles) {
+    for (int i = 1; i < 3; ++i) parent[findRoot(parent, t.v[i])] = findRoot(parent, t.v[0]);
+  }
+  std::vector<std::int32_t> index(scene.vertices.size(), -1);
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  for (const Triangle& t : scene.triangles) {
+    for (std::uint32_t v : t.v) {
+      const std::uint32_t root = findRoot(parent, v);
+      if (index[root] < 0) {
+        index[root] = std::int32_t(out.size());
+        out.emplace_back();
+      }
+      out[std::size_t(index[root])].push_back(scene.vertices[v]);
+    }
+  }
+  return out;
+}
+
+// View sphere: around every object at most sphere_max_extent_m across, perspective cameras on
+// rings (sphere_elevations_deg x every sphere_azimuth_step_deg) look at its bounding-box centre
+// from where all of its vertices fill fill_fraction of the view.
+void sphereViews(const SceneData& scene, const LocateDbBuildOptions& o, std::vector<ViewSpec>* views) {
+  const Eigen::Vector3d up = upVector(o.up);
+  const Eigen::Matrix3d level_R_model = levelRModel(o.up);
+  const double step = std::max(1.0, o.sphere_azimuth_step_deg);
+  std::uint32_t group = 0;
+  for (const std::vector<Eigen::Vector3d>& points : objects(scene)) {
+    Eigen::Vector3d lo = points.front(), hi = points.front();
+    for (const Eigen::Vector3d& p : points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    if ((hi - lo).maxCoeff() > o.sphere_max_extent_m) continue;
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    for (double el : o.sphere_elevations_deg) {
+      for (double az = 0.0; az < 360.0 - 1e-9; az += step) {
+        const Eigen::Vector3d h =
+            level_R_model.transpose() * Eigen::Vector3d(std::cos(az * kDeg), std::sin(az * kDeg), 0.0);
+        const Eigen::Vector3d w = std::cos(el * kDeg) * h + std::sin(el * kDeg) * up;
+        const double dist =
+            fitDistance(points, centre, lookAt(centre + w, centre, up), o.intrinsics, o.fill_fraction);
+        views->push_back(ViewSpec{ViewKind::kPerspective, lookAt(centre + dist * w, centre, up), group});
+      }
+    }
+    ++group;
+  }
+}
+
+DbLine makeLine(const Eigen::Vector2d (&view)[2], const Eigen::Vector3d (&p_model)[2], VlfSide side,
+                std::uint32_t edge) {
   const int t = view[0].y() <= view[1].y() ? 0 : 1;
   DbLine l{};
   for (int k = 0; k < 2; ++k) {
@@ -266,7 +322,8 @@ class ViewRenderer {
 
 void ViewRenderer::perspectiveLines(const ViewSpec& v, std::vector<DbLine>* lines) {
   (void)perspective_.lines.compute(scene_.view(), v.camera_T_model, &out_);
-  const Eigen::Matrix3d camera_R_level = cameraRLevelHeadingFree(ahrsFromCameraRModel(v.camera_T_model.rotation, o_.up));
+  const Eigen::Matrix3d camera_R_level =
+      cameraRLevelHeadingFree(ahrsFromCameraRModel(v.camera_T_model.rotation, o_.up));
   for (const VisibleSegment& s : out_) {
     VlfSide sides[2];
     const int n = verticalSides(s, sides);
@@ -299,7 +356,8 @@ void ViewRenderer::panoramaLines(const ViewSpec& v, std::vector<DbLine>* lines) 
   auto addPiece = [&](const VisibleSegment& s, VlfSide side) {
     const bool first_top = s.p_model[0].dot(up) >= s.p_model[1].dot(up);
     Piece p{s.p_model[first_top ? 0 : 1], s.p_model[first_top ? 1 : 0], side};
-    auto it = std::find_if(pieces.begin(), pieces.end(), [&](const auto& q) { return q.first == s.edge && q.second.side == side; });
+    auto it = std::find_if(pieces.begin(), pieces.end(),
+                           [&](const auto& q) { return q.first == s.edge && q.second.side == side; });
     if (it == pieces.end()) {
       pieces.push_back({s.edge, p});
       return;
@@ -319,11 +377,14 @@ void ViewRenderer::panoramaLines(const ViewSpec& v, std::vector<DbLine>* lines) 
   for (const auto& [edge, p] : pieces) {
     const Eigen::Vector3d p_model[2] = {p.top, p.bottom};
     Eigen::Vector2d view[2];
-    for (int k = 0; k < 2; ++k) view[k] = viewCoordinates(ViewKind::kPanorama, level_R_model * (p_model[k] - centre));
+    for (int k = 0; k < 2; ++k)
+      view[k] = viewCoordinates(ViewKind::kPanorama, level_R_model * (p_model[k] - centre));
     view[1].x() = view[0].x() + std::remainder(view[1].x() - view[0].x(), kTwoPi);
-    if (std::abs(view[1].y() - view[0].y()) >= o_.min_line_length) lines->push_back(makeLine(view, p_model, p.side, edge));
+    if (std::abs(view[1].y() - view[0].y()) >= o_.min_line_length)
+      lines->push_back(makeLine(view, p_model, p.side, edge));
   }
-  std::sort(lines->begin(), lines->end(), [](const DbLine& a, const DbLine& b) { return a.top_view[0] < b.top_view[0]; });
+  std::sort(lines->begin(), lines->end(),
+            [](const DbLine& a, const DbLine& b) { return a.top_view[0] < b.top_view[0]; });
 }
 
 void hashView(const HashConfig& hash, ViewBuild* b) {
@@ -336,7 +397,8 @@ void hashView(const HashConfig& hash, ViewBuild* b) {
   std::vector<Pick> picks;
   for (std::size_t i = 0; i < h.size(); ++i) {
     for (std::size_t j = 0; j < h.size(); ++j) {
-      if (i != j && isBasisPair(hash, h[i], h[j])) picks.push_back(Pick{basisScore(h[i], h[j]), std::uint16_t(i), std::uint16_t(j)});
+      if (i != j && isBasisPair(hash, h[i], h[j]))
+        picks.push_back(Pick{basisScore(h[i], h[j]), std::uint16_t(i), std::uint16_t(j)});
     }
   }
   std::sort(picks.begin(), picks.end(), [](const Pick& x, const Pick& y) { return x.score > y.score; });
@@ -358,13 +420,15 @@ void hashView(const HashConfig& hash, ViewBuild* b) {
   }
   if (b->spec.kind != ViewKind::kPanorama) return;
   b->series.assign(h.size() * 2 * hash.enhanced_bins, 0);
-  for (std::size_t i = 0; i < h.size(); ++i) enhancedSeries(hash, Span<const HashLine>(h), i, b->series.data() + i * 2 * hash.enhanced_bins);
+  for (std::size_t i = 0; i < h.size(); ++i)
+    enhancedSeries(hash, Span<const HashLine>(h), i, b->series.data() + i * 2 * hash.enhanced_bins);
 }
 
 bool inTile(const ViewSpec& v, const LocateDbBuildOptions& o) {
   if (o.tile_size_m <= 0) return true;
   const Eigen::Vector3d c = levelRModel(o.up) * v.camera_T_model.originOfInverse();
-  const double n0 = o.tile_north * o.tile_size_m - o.tile_margin_m, e0 = o.tile_east * o.tile_size_m - o.tile_margin_m;
+  const double n0 = o.tile_north * o.tile_size_m - o.tile_margin_m,
+               e0 = o.tile_east * o.tile_size_m - o.tile_margin_m;
   const double size = o.tile_size_m + 2 * o.tile_margin_m;
   return c.x() >= n0 && c.x() < n0 + size && c.y() >= e0 && c.y() < e0 + size;
 }
@@ -406,7 +470,8 @@ void mergeViews(std::vector<ViewBuild>& built, const LocateDbBuildOptions& o, Lo
 
 }  // namespace
 
-bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out, std::string* error) {
+bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out,
+                   std::string* error) {
   if (!o.intrinsics.isValid()) {
     *error = "the database camera needs fx, fy, cx, cy and an image size";
     return false;
@@ -414,6 +479,7 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   std::vector<ViewSpec> specs, all;
   if (o.facade) facadeViews(scene, o, &all);
   if (o.grid) gridViews(scene, o, &all);
+  if (o.sphere) sphereViews(scene, o, &all);
   for (const ViewSpec& v : all) {
     if (inTile(v, o)) specs.push_back(v);
   }
@@ -424,8 +490,10 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
     ViewRenderer renderer(scene, o);
     for (std::size_t i = next++; i < specs.size(); i = next++) {
       built[i].spec = specs[i];
-      if (specs[i].kind == ViewKind::kPanorama) renderer.panoramaLines(specs[i], &built[i].lines);
-      else renderer.perspectiveLines(specs[i], &built[i].lines);
+      if (specs[i].kind == ViewKind::kPanorama)
+        renderer.panoramaLines(specs[i], &built[i].lines);
+      else
+        renderer.perspectiveLines(specs[i], &built[i].lines);
       if (built[i].lines.size() > 65535) built[i].lines.resize(65535);
       hashView(o.hash, &built[i]);
       const std::size_t d = ++done;
@@ -447,7 +515,8 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   out->tile_size_m = o.tile_size_m;
   mergeViews(built, o, out);
   if (out->views.empty()) {
-    *error = "no view of the model shows enough vertical lines (" + std::to_string(specs.size()) + " viewpoints tried)";
+    *error = "no view of the model shows enough vertical lines (" + std::to_string(specs.size()) +
+             " viewpoints tried)";
     return false;
   }
   return true;

@@ -36,6 +36,13 @@ struct LocateDbBuildOptions {
   double grid_spacing_m = 2.0;
   double grid_height_m = 1.5;
   std::vector<Eigen::Vector3d> grid_positions;
+  // View sphere around compact objects (connected parts of the model at most sphere_max_extent_m
+  // across): rings of cameras at these elevations, every sphere_azimuth_step_deg, looking at the
+  // object's centre from where it fills fill_fraction of the view.
+  bool sphere = false;
+  double sphere_max_extent_m = 30.0;
+  double sphere_azimuth_step_deg = 30.0;
+  std::vector<double> sphere_elevations_deg = {0.0, 30.0, 60.0};
   std::uint32_t min_view_lines = 4;  // views seeing fewer lines are dropped
   double min_line_length = 0.03;     // view units
   // Tile (north, east index of tile_size_m squares of the level frame); size 0: no tiling.
