@@ -120,16 +120,6 @@ bool fail(const std::string& what) {
   return false;
 }
 
-// The start pose's uncertainty from the config (rotation, then position relative to the distance).
-Matrix6d startCovariance(const TrackerConfig& config, const Pose& pose) {
-  Matrix6d cov0 = Matrix6d::Zero();
-  const double dist = std::max(pose.translation.norm(), 0.1);
-  const double rot_var = config.start_rotation_std_rad * config.start_rotation_std_rad;
-  const double pos_var = std::pow(config.start_relative_position_std * dist, 2);
-  cov0.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
-  return cov0;
-}
-
 bool setUp(const Run& run, Session* s, std::string* error) {
   const TrackOptions& o = run.options;
   io::GreyImage first;

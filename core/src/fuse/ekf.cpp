@@ -41,7 +41,9 @@ Status PoseEkf::configure(const EkfConfig& c) {
       positive(c.attitude_increment_std_rad) && std::isfinite(c.yaw_offset_drift_radps) &&
       positive(c.init_velocity_std_mps) && positive(c.init_rate_std_radps) && positive(c.ahrs_tilt_std_rad) &&
       positive(c.ahrs_yaw_std_rad) && c.gate_probability > 0.0 && c.gate_probability < 1.0 &&
-      positive(c.lost_position_std_m) && positive(c.lost_attitude_std_rad) && c.level_R_model.allFinite();
+      positive(c.lost_position_std_m) && positive(c.lost_attitude_std_rad) && c.level_R_model.allFinite() &&
+      std::isfinite(c.velocity_decay_s) && c.velocity_decay_s >= 0.0 && std::isfinite(c.ahrs_correlation_s) &&
+      c.ahrs_correlation_s >= 0.0;
   if (!valid) return Status::kInvalidArgument;
   config_ = c;
   for (std::int32_t dof = 1; dof <= 6; ++dof) gate_[dof] = chiSquareQuantile(c.gate_probability, dof);
@@ -68,6 +70,7 @@ Status PoseEkf::init(std::int64_t t_us, const Pose& camera_T_model, const Matrix
   p_(ekf::kYawOffset, ekf::kYawOffset) = 1.0;  // replaced when the first AHRS sample arrives
   have_yaw_offset_ = false;
   have_previous_ahrs_ = false;
+  last_attitude_t_us_ = t_us;
   pose_aid_ = attitude_aid_ = gps_aid_ = AidStatus();
   initialized_ = true;
   return Status::kOk;
@@ -92,10 +95,17 @@ Status PoseEkf::advance(std::int64_t t_us, double* dt_s) const {
   return Status::kOk;
 }
 
+// p <- p + v tau (1 - a), v <- a v with a = exp(-dt / tau) (the exact integral of a decaying
+// velocity); tau = 0 is the constant-velocity limit a = 1, p <- p + v dt.
 void PoseEkf::predictTranslation(double dt_s) {
-  state_.p_model += state_.v_model * dt_s;
+  const double tau = config_.velocity_decay_s;
+  const double a = tau > 0.0 ? std::exp(-dt_s / tau) : 1.0;
+  const double reach = tau > 0.0 ? tau * (1.0 - a) : dt_s;
+  state_.p_model += state_.v_model * reach;
+  state_.v_model *= a;
   EkfMatrix f = EkfMatrix::Identity();
-  f.block<3, 3>(ekf::kPos, ekf::kVel) = dt_s * Eigen::Matrix3d::Identity();
+  f.block<3, 3>(ekf::kPos, ekf::kVel) = reach * Eigen::Matrix3d::Identity();
+  f.block<3, 3>(ekf::kVel, ekf::kVel) = a * Eigen::Matrix3d::Identity();
   p_ = f * p_ * f.transpose();
   addPairNoise(p_, ekf::kPos, ekf::kVel, config_.accel_noise_mps2 * config_.accel_noise_mps2, dt_s);
   p_(ekf::kYawOffset, ekf::kYawOffset) +=

@@ -1,5 +1,6 @@
 // The aid-source updates of PoseEkf: validate, build residual + Jacobian + noise, fuse.
 #include <Eigen/Cholesky>
+#include <algorithm>
 
 #include "mapfix/fuse/aid_sources.hpp"
 #include "mapfix/fuse/ekf.hpp"
@@ -46,9 +47,15 @@ void PoseEkf::initYawOffset(const Eigen::Matrix3d& level_R_camera_ahrs) {
 
 Status PoseEkf::updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs) {
   if (!initialized_ || !level_R_camera_ahrs.allFinite()) return Status::kInvalidArgument;
+  // A correlated error: samples closer than its correlation time repeat each other's information.
+  const double since_s = double(t_us_ - last_attitude_t_us_) * 1e-6;
+  const double scale = have_yaw_offset_ && config_.ahrs_correlation_s > 0.0
+                           ? std::max(1.0, config_.ahrs_correlation_s / std::max(since_s, 1e-3))
+                           : 1.0;
+  last_attitude_t_us_ = t_us_;
   Eigen::Matrix3d noise = Eigen::Matrix3d::Zero();
-  noise(0, 0) = noise(1, 1) = config_.ahrs_tilt_std_rad * config_.ahrs_tilt_std_rad;
-  noise(2, 2) = config_.ahrs_yaw_std_rad * config_.ahrs_yaw_std_rad;
+  noise(0, 0) = noise(1, 1) = scale * config_.ahrs_tilt_std_rad * config_.ahrs_tilt_std_rad;
+  noise(2, 2) = scale * config_.ahrs_yaw_std_rad * config_.ahrs_yaw_std_rad;
   if (!have_yaw_offset_) {
     initYawOffset(level_R_camera_ahrs);
     noise(2, 2) = kUnusedVariance;  // this sample's yaw is spent on the offset: fuse its tilt only

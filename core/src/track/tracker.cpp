@@ -28,6 +28,18 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
   return o;
 }
 
+// The filter as the tracker needs it: an AHRS error that is a bias wandering over seconds (the
+// simulator's: 5 s Gauss-Markov), not white noise per frame; and an increment between two AHRS
+// samples as noisy as two samples' jitter (0.1 deg each) plus the bias wander: 0.2 deg. With the
+// EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
+// (campus exact map with --ahrs: 54 tracked, rmse 106 mm; with 0.2 deg 60 tracked, 27 mm).
+EkfConfig TrackerConfig::defaultEkfConfig() {
+  EkfConfig c;
+  c.ahrs_correlation_s = 5.0;
+  c.attitude_increment_std_rad = 0.2 * 3.14159265358979323846 / 180.0;
+  return c;
+}
+
 Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& resection_covariance) {
   // e_rot = dw and e_trans = exp(dw) t + dt - t ~ dt - [t]x dw, to first order.
   Matrix6d j = Matrix6d::Zero();
@@ -35,6 +47,24 @@ Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& re
   j.block<3, 3>(3, 0) = Eigen::Matrix3d::Identity();
   j.block<3, 3>(3, 3) = -skew(camera_T_model.translation);
   return j * resection_covariance * j.transpose();
+}
+
+Matrix6d ekfToResectionCovariance(const Pose& camera_T_model, const Matrix6d& ekf_covariance) {
+  // The inverse of the map above: dt = e_trans + [t]x e_rot, dw = e_rot.
+  Matrix6d j = Matrix6d::Zero();
+  j.block<3, 3>(0, 0) = skew(camera_T_model.translation);
+  j.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
+  j.block<3, 3>(3, 0) = Eigen::Matrix3d::Identity();
+  return j * ekf_covariance * j.transpose();
+}
+
+Matrix6d startCovariance(const TrackerConfig& config, const Pose& camera_T_model) {
+  const double dist = std::max(camera_T_model.translation.norm(), 0.1);
+  const double rot_var = config.start_rotation_std_rad * config.start_rotation_std_rad;
+  const double pos_var = std::pow(config.start_relative_position_std * dist, 2) + config.map_sigma_m * config.map_sigma_m;
+  Matrix6d cov = Matrix6d::Zero();
+  cov.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
+  return cov;
 }
 
 std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
@@ -129,8 +159,11 @@ void Tracker::projectModel(const Pose& camera_T_model) {
 
 // P2L observations from the current matches: the model line of each matched visible segment,
 // and both end points of each matched image segment with the sigma of a least-squares line's
-// end point, 2 sigma / sqrt(n) (variance sigma^2 (1/n + 3/n) at half the length from the centre).
-Status Tracker::buildObservations(int* distinct_lines) {
+// end point, 2 sigma / sqrt(n) (variance sigma^2 (1/n + 3/n) at half the length from the centre),
+// plus the map error seen at the line's depth. Both end points carry the same map error, so each
+// gets twice its variance: two independent points then weigh as much as one shared offset.
+Status Tracker::buildObservations(const Pose& camera_T_model, int* distinct_lines, double* map_inflation) {
+  double fit_var_sum = 0.0, var_sum = 0.0;
   lines_.clear();
   points_.clear();
   std::fill(line_of_model_.begin(), line_of_model_.begin() + visible_.size(), -1);
@@ -145,8 +178,14 @@ Status Tracker::buildObservations(int* distinct_lines) {
       if (!lines_.push_back(*l3)) return Status::kCapacityExceeded;
     }
     const LineSegment& seg = segments[m.image];
-    const double sigma =
+    const double fit_sigma =
         std::max(config_.min_point_sigma_px, 2.0 * seg.sigma_px / std::sqrt(double(std::max(seg.support, 1))));
+    const VisibleSegment& v = visible_[m.model];
+    const double depth = std::max(camera_T_model.apply(0.5 * (v.p_model[0] + v.p_model[1])).z(), config_.visible.near_m);
+    const double map_px = camera_.intrinsics().fx * config_.map_sigma_m / depth;
+    const double sigma = std::sqrt(fit_sigma * fit_sigma + 2.0 * map_px * map_px);
+    fit_var_sum += fit_sigma * fit_sigma;
+    var_sum += sigma * sigma;
     for (const Eigen::Vector2d& uv : {seg.p0, seg.p1}) {
       LinePointObservation o;
       o.uv_px = uv;
@@ -156,6 +195,7 @@ Status Tracker::buildObservations(int* distinct_lines) {
     }
   }
   *distinct_lines = int(lines_.size());
+  *map_inflation = fit_var_sum > 0.0 ? var_sum / fit_var_sum : 1.0;
   return Status::kOk;
 }
 
@@ -168,7 +208,8 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   if (!ok(s)) return s;
   if (config_.guided_search && distance_px <= config_.guided_max_distance_px) guidedSearch(distance_px);
   int lines = 0;
-  s = buildObservations(&lines);
+  double inflation = 1.0;
+  s = buildObservations(candidate->camera_T_model, &lines, &inflation);
   if (!ok(s)) return s;
   if (lines < config_.min_lines) return Status::kNotFound;
   if (!estimates_.resize(points_.size())) return Status::kCapacityExceeded;
@@ -187,6 +228,7 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   candidate->camera_T_model = r.camera_T_model;
   candidate->p2l = r;
   candidate->lines = lines;
+  candidate->map_inflation = inflation;
   return Status::kOk;
 }
 
@@ -286,11 +328,27 @@ void Tracker::refineWithP2p(Candidate* candidate) {
   if (r.ok()) candidate->camera_T_model = r.camera_T_model;
 }
 
+// The P2L covariance as the filter should see it. The resection scales its covariance by the a
+// posteriori variance factor; with a map error and few lines the pose absorbs most of the map's
+// share of the residual, so a factor below 1 says nothing: keep the a priori sigmas then (on an
+// exact map the factor is right, and the wider search a larger covariance opens finds clutter:
+// corridor 56 instead of 59 tracked). On top, a rigid map offset of sigma shifts the fitted pose
+// by sigma (the lines of one building move together).
+Matrix6d Tracker::measurementCovariance(const Candidate& c) const {
+  const double s0 = c.p2l.summary.sigma0_sq;
+  const double scale = config_.map_sigma_m > 0.0 && s0 > 0.0 && s0 < 1.0 ? 1.0 / s0 : 1.0;
+  Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, scale * c.p2l.covariance);
+  cov.bottomRightCorner<3, 3>().diagonal().array() += config_.map_sigma_m * config_.map_sigma_m;
+  return cov;
+}
+
 Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
   if (c.lines < config_.min_lines || !c.camera_T_model.isFinite()) return Status::kNotFound;
-  const PoseStdDev& sd = c.p2l.std_dev;
-  out->std_dev = sd;
-  const Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, c.p2l.covariance);
+  const Matrix6d cov = measurementCovariance(c);
+  out->std_dev = poseStdDev(c.camera_T_model, ekfToResectionCovariance(c.camera_T_model, cov));
+  // Well determined is a question of the lines' geometry: test the share the image noise alone
+  // leaves (with a map error the full covariance is mostly the map's, which the gate weighs).
+  const PoseStdDev sd = poseStdDev(c.camera_T_model, c.p2l.covariance / c.map_inflation);
   out->mahalanobis_ratio = ekf_.poseTestRatio(c.camera_T_model, cov);
   if (!ekf_.insideGate(c.camera_T_model, cov)) return Status::kDiverged;
   const double distance = std::max(c.camera_T_model.translation.norm(), 1e-3);
@@ -406,7 +464,10 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   // Only accepted poses reach the filter: a weak pose that happens to fall inside a wide gate is
   // as likely to be a wrong match as a right one (seen on mbt/cube with 3-4 matched segments).
   if (ok(out->rejection)) {
-    const Matrix6d cov = resectionToEkfCovariance(candidate.camera_T_model, candidate.p2l.covariance);
+    // The full error model, map included: fusing the image-only share (the map's error is a bias
+    // of the track, shared by consecutive poses) let the filter follow each frame's jump between
+    // the map's near-equal minima (campus 5.9 m instead of 0.96 m rmse).
+    const Matrix6d cov = measurementCovariance(candidate);
     // Once lost, the filter's velocity is meaningless: start it again at the recovered pose.
     s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
     if (!ok(s)) return s;
@@ -421,6 +482,9 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (input.level_R_camera_ahrs != nullptr) (void)ekf_.updateAttitude(*input.level_R_camera_ahrs);
   out->camera_T_model = ekf_.cameraTModel();
   out->covariance = ekf_.poseCovariance();
+  // The filter fuses every frame's pose as independent, but consecutive poses share the map's
+  // error, so its covariance shrinks below that error; the reported one keeps it.
+  out->covariance.bottomRightCorner<3, 3>().diagonal().array() += config_.map_sigma_m * config_.map_sigma_m;
   return Status::kOk;
 }
 

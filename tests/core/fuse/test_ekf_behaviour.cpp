@@ -186,3 +186,57 @@ TEST_CASE("AHRS angles through level_frame.hpp: a yaw offset is a left Rz in the
   CHECK(mapfix::rotationErrorRad(filter.cameraTModel(), mapfix::Pose(expected, Eigen::Vector3d::Zero())) <
         1e-9);
 }
+
+TEST_CASE("velocity decay: a long prediction slows to a stop instead of running away") {
+  mapfix::EkfConfig c = growthConfig();
+  c.velocity_decay_s = 0.5;
+  mapfix::PoseEkf decaying, constant;
+  startAtOrigin(decaying, c);
+  startAtOrigin(constant, growthConfig());
+  // Both see the camera move along its x axis at 0.2 m/s: ten poses 0.1 s apart.
+  const mapfix::Pose p0 = decaying.cameraTModel();
+  for (int k = 1; k <= 10; ++k) {
+    const mapfix::Pose moved(p0.rotation, p0.translation - p0.rotation * Eigen::Vector3d(0.02 * k, 0, 0));
+    for (mapfix::PoseEkf* f : {&decaying, &constant}) {
+      REQUIRE(f->predict(1000 + k * 100000) == Status::kOk);
+      REQUIRE(f->updatePose(moved, isotropicPoseCov(0.002, 0.001)) == Status::kOk);
+      REQUIRE(f->poseAid().fused);
+    }
+  }
+  const double v_decaying = decaying.state().v_model.norm(), v_constant = constant.state().v_model.norm();
+  CHECK(v_decaying > 0.1);
+  CHECK(v_constant > 0.1);
+  const Eigen::Vector3d c_decaying = decaying.state().p_model, c_constant = constant.state().p_model;
+  REQUIRE(decaying.predict(1001000 + 5000000) == Status::kOk);  // 5 s = 10 time constants
+  REQUIRE(constant.predict(1001000 + 5000000) == Status::kOk);
+  // exp(-10) of the velocity is left, and the distance covered is tau * v (1 - exp(-10)).
+  CHECK(decaying.state().v_model.norm() < 1e-4 * v_decaying + 1e-12);
+  CHECK((decaying.state().p_model - c_decaying).norm() == doctest::Approx(0.5 * v_decaying).epsilon(1e-3));
+  CHECK((constant.state().p_model - c_constant).norm() == doctest::Approx(5.0 * v_constant).epsilon(1e-9));
+}
+
+TEST_CASE("AHRS correlation time: samples within it weigh as one, so a biased AHRS is not averaged away") {
+  mapfix::EkfConfig white = growthConfig(), correlated = growthConfig();
+  correlated.ahrs_correlation_s = 5.0;
+  double gain[2] = {0, 0};  // attitude information the AHRS samples added
+  const mapfix::EkfConfig* configs[2] = {&white, &correlated};
+  for (int i = 0; i < 2; ++i) {
+    mapfix::PoseEkf filter;
+    mapfix::EkfConfig c = *configs[i];
+    c.angular_accel_noise_radps2 = 0.0;  // the attitude changes by the AHRS alone
+    c.init_rate_std_radps = 1e-9;
+    startAtOrigin(filter, c);
+    const Eigen::Matrix3d ahrs = c.level_R_model * filter.state().model_R_camera;
+    const double info0 = 1.0 / filter.covariance().block<3, 3>(mapfix::ekf::kAtt, mapfix::ekf::kAtt).trace();
+    for (int k = 1; k <= 30; ++k) {  // one second at 30 Hz
+      REQUIRE(filter.predict(1000 + k * 33333) == Status::kOk);
+      REQUIRE(filter.updateAttitude(ahrs) == Status::kOk);
+    }
+    gain[i] = 1.0 / filter.covariance().block<3, 3>(mapfix::ekf::kAtt, mapfix::ekf::kAtt).trace() - info0;
+  }
+  // White: 30 samples add 30 samples' information; over a 5 s correlation time the 29 after the
+  // first add 29 * (1 / 150) of it: about 1.2 samples in all.
+  MESSAGE("attitude information gain white ", gain[0], " correlated ", gain[1]);
+  CHECK(gain[1] > 0.0);
+  CHECK(gain[0] > 10.0 * gain[1]);
+}

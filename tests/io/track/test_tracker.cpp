@@ -1,5 +1,6 @@
 // The tracker end to end on rendered frames of a small scene with known truth.
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -26,10 +27,12 @@ void addBox(io::SceneBuilder* b, const Eigen::Vector3d& lo, const Eigen::Vector3
   }
 }
 
-io::SceneData twoBoxes() {
+// The boxes optionally moved as a survey would have them wrong (each box by its own offset).
+io::SceneData twoBoxes(const Eigen::Vector3d& off0 = Eigen::Vector3d::Zero(),
+                       const Eigen::Vector3d& off1 = Eigen::Vector3d::Zero()) {
   io::SceneBuilder b;
-  addBox(&b, {-1.5, -1.0, 0.0}, {0.0, 1.0, 2.5});
-  addBox(&b, {0.8, -0.5, 0.0}, {2.0, 0.7, 1.4});
+  addBox(&b, Eigen::Vector3d(-1.5, -1.0, 0.0) + off0, Eigen::Vector3d(0.0, 1.0, 2.5) + off0);
+  addBox(&b, Eigen::Vector3d(0.8, -0.5, 0.0) + off1, Eigen::Vector3d(2.0, 0.7, 1.4) + off1);
   io::SceneOptions options;
   options.up = Eigen::Vector3d::UnitZ();
   return b.finish(options);
@@ -85,7 +88,8 @@ struct Renderer {
 
 // A tracker on the two-box scene, sized and initialized as a program would.
 struct TrackerFixture {
-  explicit TrackerFixture(const TrackerConfig& c = TrackerConfig()) : scene(twoBoxes()), camera(testCamera()), config(c) {
+  explicit TrackerFixture(const TrackerConfig& c = TrackerConfig(), io::SceneData s = twoBoxes())
+      : scene(std::move(s)), camera(testCamera()), config(c) {
     memory.resize(Tracker::arenaBytes(config, camera.intrinsics()));
     arena = Arena(memory.data(), memory.size());
     REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));
@@ -224,4 +228,58 @@ TEST_CASE("the guided edge search finds low-contrast model lines that Canny miss
   CHECK(guided.inlier_lines >= 8);
   CHECK(guided_m < 0.02);  // the tolerance of the full-contrast tracking test above, at 7 m
   CHECK(guided_alloc == 0);
+}
+
+namespace {
+struct MapErrorRun {
+  int tracked = 0;
+  int inconsistent = 0;        // tracked frames whose error is outside their covariance (6-dof NEES)
+  double worst_tracked_m = 0;  // largest position error of a tracked frame
+};
+
+// Frames rendered from the exact boxes, tracked on a map whose boxes are 3-4 cm off (2-3 px at
+// 7 m), from the true start pose; each tracked pose's error is tested against its covariance.
+MapErrorRun trackOnWrongMap(double map_sigma_m) {
+  TrackerConfig config;
+  config.map_sigma_m = map_sigma_m;
+  TrackerFixture fx(config, twoBoxes({0.04, -0.03, 0.02}, {-0.03, 0.04, -0.03}));
+  const io::SceneData exact = twoBoxes();
+  Renderer renderer(exact);
+  Matrix6d start = startCovariance();
+  start.bottomRightCorner<3, 3>().diagonal().array() += map_sigma_m * map_sigma_m;
+  REQUIRE(ok(fx.tracker.start(0, truthAt(0), start)));
+  MapErrorRun run;
+  const double gate = 22.46;  // chi-square, 6 dof, 0.999
+  for (int f = 0; f < 12; ++f) {
+    const std::vector<std::uint8_t> image = renderer.render(truthAt(f));
+    TrackInput in;
+    in.image = ConstImageU8(image.data(), 640, 480);
+    in.t_us = std::int64_t(f) * 33333;
+    TrackOutput out;
+    REQUIRE(ok(fx.tracker.track(in, &out)));
+    if (out.status != TrackStatus::kTracked) continue;
+    const Pose truth = truthAt(f);
+    Vector6d e;
+    e.head<3>() = logSO3(out.camera_T_model.rotation * truth.rotation.transpose());
+    e.tail<3>() = out.camera_T_model.translation - truth.translation;
+    ++run.tracked;
+    run.inconsistent += e.dot(out.covariance.ldlt().solve(e)) > gate ? 1 : 0;
+    run.worst_tracked_m = std::max(run.worst_tracked_m, positionError(out.camera_T_model, truth));
+  }
+  return run;
+}
+}  // namespace
+
+TEST_CASE("on a map that is off by centimetres, a tracked pose's covariance covers its error") {
+  // Without the map error term the covariance is that of the image noise alone (millimetres), and
+  // a pose that the wrong map pulled centimetres away is reported as tracked with it.
+  const MapErrorRun blind = trackOnWrongMap(0.0);
+  CHECK(blind.inconsistent > blind.tracked / 2);
+  const MapErrorRun honest = trackOnWrongMap(0.04);
+  CHECK(honest.tracked >= 10);
+  CHECK(honest.inconsistent == 0);
+  // The larger measurement covariance makes the filter lean on its motion model, which costs
+  // accuracy while the velocity settles (worst 23 cm here against 10 cm blind); it stays a
+  // tracked pose and inside its covariance, never a confident wrong one.
+  CHECK(honest.worst_tracked_m < 0.05 * 7.0);
 }

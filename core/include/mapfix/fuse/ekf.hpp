@@ -25,12 +25,22 @@ struct EkfConfig {
   double angular_accel_noise_radps2 = 1.0;    // angular acceleration, rad/s^2/sqrt(Hz)
   double attitude_increment_std_rad = 0.002;  // per predictWithAttitude() step (AHRS relative noise)
   double yaw_offset_drift_radps = 1e-4;       // random walk of the AHRS yaw offset, rad/sqrt(s)
+  // Velocity decay: the velocity relaxes to zero with this time constant (a first-order
+  // Gauss-Markov velocity), so a long prediction does not run away from a vehicle that hovers or
+  // stops; 0 keeps the plain constant-velocity model.
+  double velocity_decay_s = 0.0;
   // Initial uncertainty of the parts a pose measurement does not give.
   double init_velocity_std_mps = 1.0;
   double init_rate_std_radps = 0.5;
   // AHRS attitude noise (the ZYX angles of the camera's forward-right-down frame).
   double ahrs_tilt_std_rad = 0.0175;  // ~1 degree
   double ahrs_yaw_std_rad = 0.035;    // relative yaw noise; the constant offset is a state
+  // Correlation time of the AHRS attitude error. A real AHRS error is a slowly wandering bias, not
+  // white noise: fusing it every frame as independent would average it away in the filter's eyes
+  // and make it trust a 1-degree bias to a fraction of a degree. Each update's noise variance is
+  // scaled by correlation / (time since the last update), so one correlation time of samples
+  // carries the information of one sample. 0: white noise (no scaling).
+  double ahrs_correlation_s = 0.0;
   Eigen::Matrix3d level_R_model = Eigen::Matrix3d::Identity();  // levelRModel(up), level_frame.hpp
   // Mahalanobis gate: a measurement is rejected when its squared Mahalanobis distance exceeds the
   // chi-square quantile of this probability (degrees of freedom = measurement dimension).
@@ -129,6 +139,7 @@ class PoseEkf {
   bool have_yaw_offset_ = false;
   bool have_previous_ahrs_ = false;
   std::int64_t t_us_ = 0;
+  std::int64_t last_attitude_t_us_ = 0;
   EkfState state_;
   EkfMatrix p_ = EkfMatrix::Zero();
   Eigen::Matrix3d previous_level_R_camera_ = Eigen::Matrix3d::Identity();

@@ -40,7 +40,7 @@ const char* trackStatusName(TrackStatus status);
 struct TrackerConfig {
   LineFeatureConfig features;
   VisibleLinesConfig visible;
-  EkfConfig ekf;
+  EkfConfig ekf = defaultEkfConfig();
   ResectionOptions resection = defaultResectionOptions();
   LineMatchConfig match;
   // Matching passes: the first distance grows with the prediction's pixel uncertainty (up to
@@ -49,6 +49,12 @@ struct TrackerConfig {
   double max_search_px = 40.0;
   double search_sigmas = 3.0;           // search distance = this many predicted pixel sigmas
   double min_point_sigma_px = 0.5;      // floor on the end points' sigma (model error, blur)
+  // Model (map) error: the standard deviation per axis of a model vertex against the world, m.
+  // It adds f * sigma / depth to every line's pixel sigma (both end points share it), a rigid
+  // map offset to the pose measurement's translation, and it widens the start covariance; 0 for
+  // an exact CAD model. Without it a survey map that is off by decimetres gives poses whose
+  // covariance is 10-20 times too small: the gate then refuses the right poses and accepts wrong ones.
+  double map_sigma_m = 0.0;
   int min_lines = 5;                    // distinct model lines a pose needs (4 barely fix 6 dof: mbt/cube)
   double max_relative_position_std = 0.03;  // camera-centre std dev / distance to the scene
   double max_rotation_std_rad = 0.035;      // 2 degrees
@@ -71,6 +77,7 @@ struct TrackerConfig {
   double start_relative_position_std = 0.01;
 
   static ResectionOptions defaultResectionOptions();
+  static EkfConfig defaultEkfConfig();
 };
 
 struct TrackInput {
@@ -130,13 +137,17 @@ class Tracker {
     Pose camera_T_model;
     ResectionResult p2l;
     int lines = 0;
+    // Mean end-point variance with the map error over that without it: the P2L covariance over
+    // this is what the image alone determines (the geometry test), see acceptable().
+    double map_inflation = 1.0;
   };
   [[nodiscard]] Status predict(const TrackInput& input);
   double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
   Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
-  Status buildObservations(int* distinct_lines);
+  Status buildObservations(const Pose& camera_T_model, int* distinct_lines, double* map_inflation);
+  Matrix6d measurementCovariance(const Candidate& candidate) const;
   void guidedSearch(double distance_px);
   bool guidedSegment(const Segment2& model, double distance_px, LineSegment* out) const;
   void refineWithP2p(Candidate* candidate);
@@ -169,8 +180,14 @@ class Tracker {
   bool initialized_ = false;
 };
 
+// The start covariance of a pose given by hand or by a ground truth file: rotation and position
+// (relative to the distance to the model origin) from the config, plus the map error (a map off
+// by sigma moves the pose that fits it by about sigma).
+Matrix6d startCovariance(const TrackerConfig& config, const Pose& camera_T_model);
+
 // The resections' pose covariance (delta = (dt, dw) in the camera frame, resection/types.hpp) in
 // the EKF's pose-measurement parametrisation ([e_rot, e_trans], fuse/aid_sources.hpp).
 Matrix6d resectionToEkfCovariance(const Pose& camera_T_model, const Matrix6d& resection_covariance);
+Matrix6d ekfToResectionCovariance(const Pose& camera_T_model, const Matrix6d& ekf_covariance);
 
 }  // namespace mapfix
