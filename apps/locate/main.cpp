@@ -18,7 +18,9 @@ using namespace mapfix;
 const char* kUsage =
     "usage: mapfix-locate --db DB --intrinsics fx,fy,cx,cy[,...] --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
-    "                     [--min-lines N] --out FILE.csv\n"
+    "                     [--min-lines N] [--time-budget MS] --out FILE.csv\n"
+    "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
+    "  ('time budget spent'); 0 (default) = no budget.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
     "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n";
 
@@ -49,6 +51,7 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--sweep") o->sweep = std::atoi(v.c_str());
     else if (k == "--verify-radius") o->locate.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines") o->locate.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
+    else if (k == "--time-budget") o->locate.localizer.time_budget_ms = std::atof(v.c_str());
     else if (k == "--intrinsics") {
       if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
       o->intrinsics_set = true;

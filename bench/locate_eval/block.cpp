@@ -281,6 +281,7 @@ int runBlock(int argc, char** argv) {
     if (std::string(argv[i]) == "--min-fraction")
       options.localizer.min_inlier_fraction = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--verify-radius") options.localizer.verify_radius_m = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--time-budget") options.localizer.time_budget_ms = std::atof(argv[i + 1]);
   }
   io::FrameLocator locator;
   if (!locator.init(db.db, o.intrinsics, options, &error)) {

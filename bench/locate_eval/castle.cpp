@@ -69,6 +69,8 @@ int runCastle(int argc, char** argv) {
       options.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines")
       options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
+    else if (k == "--time-budget")
+      options.localizer.time_budget_ms = std::atof(v.c_str());
   }
   std::string error;
   io::LoadedLocateDb db;

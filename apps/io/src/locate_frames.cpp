@@ -7,6 +7,16 @@
 
 namespace mapfix::io {
 
+namespace {
+
+std::int64_t steadyMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
 struct FrameLocator::State {
   LocateFramesOptions options;
   LocateDb db;
@@ -27,7 +37,8 @@ FrameLocator::~FrameLocator() = default;
 const LocateQuery& FrameLocator::query() const { return state_->query; }
 const Localizer& FrameLocator::localizer() const { return state_->localizer; }
 
-bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFramesOptions& options, std::string* error) {
+bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFramesOptions& options,
+                        std::string* error) {
   State& s = *state_;
   s.options = options;
   s.db = db;
@@ -44,7 +55,9 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: line features cannot be set up for this image size";
     return false;
   }
-  const Status st = s.localizer.init(options.localizer, db, &s.arena);
+  LocalizerConfig config = options.localizer;
+  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
+  const Status st = s.localizer.init(config, db, &s.arena);
   if (!ok(st)) {
     *error = std::string("locate: localizer: ") + statusString(st);
     return false;
@@ -59,7 +72,8 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
                           LocateMethod method, LocateOutcome* out, std::string* error) {
   State& s = *state_;
   if (images.empty() || images.size() != ahrs.size() || images.size() > s.options.max_frames) {
-    *error = "locate: want one AHRS sample per frame, 1 to " + std::to_string(s.options.max_frames) + " frames";
+    *error =
+        "locate: want one AHRS sample per frame, 1 to " + std::to_string(s.options.max_frames) + " frames";
     return false;
   }
   *out = LocateOutcome();

@@ -34,28 +34,33 @@ void keepBest(IVector<T>* list, std::size_t limit, const T& item, Better better)
   if (list->size() == limit && !better(item, list->back())) return;
   if (list->size() == limit) list->pop_back();
   (void)list->push_back(item);
-  for (std::size_t i = list->size() - 1; i > 0 && better((*list)[i], (*list)[i - 1]); --i) std::swap((*list)[i], (*list)[i - 1]);
+  for (std::size_t i = list->size() - 1; i > 0 && better((*list)[i], (*list)[i - 1]); --i)
+    std::swap((*list)[i], (*list)[i - 1]);
 }
 
 }  // namespace
 
-Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame, const Eigen::Matrix3d& level_R_model) const {
+Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
+                             const Eigen::Matrix3d& level_R_model) const {
   if (frame == reference_frame) return camera_T_model;
   return level_pose.cameraTModel(level_R_model, query.frames[frame].camera_R_level);
 }
 
 std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) {
-  const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1), b = db.bases.size();
+  const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1),
+                    b = db.bases.size();
   const std::size_t bins = 2 * std::size_t(db.hash.enhanced_bins);
-  return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) + q * (sizeof(HashLine) + bins + 2 * sizeof(float)) +
-         m * q * sizeof(float) + c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
+  return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) +
+         q * (sizeof(HashLine) + bins + 2 * sizeof(float)) + m * q * sizeof(float) +
+         c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
          2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * sizeof(Eigen::Vector3d) +
          q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
   initialized_ = false;
-  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535) return Status::kInvalidArgument;
+  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535)
+    return Status::kInvalidArgument;
   config_ = config;
   db_ = db;
   level_R_model_ = mapfix::levelRModel(db.up);
@@ -92,7 +97,8 @@ void Localizer::addCandidate(std::uint32_t q, std::uint32_t line, float score) {
   for (std::size_t i = 0; i < candidate_count_; ++i) {
     if (candidates_[i].query == q && candidates_[i].line == line) return;
   }
-  if (candidate_count_ < candidates_.size()) candidates_[candidate_count_++] = LineCorrespondence{q, line, score};
+  if (candidate_count_ < candidates_.size())
+    candidates_[candidate_count_++] = LineCorrespondence{q, line, score};
 }
 
 Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateResult* result) {
@@ -105,6 +111,8 @@ Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateRe
   candidate_count_ = inlier_count_ = 0;
   best_ = runner_ = Hypothesis();
   hypotheses_ = 0;
+  out_of_time_ = false;
+  start_us_ = config_.clock_us != nullptr ? config_.clock_us() : 0;
   for (std::size_t i = 0; i < query.lines.size(); ++i) hash_lines_[i] = hashLine(query.lines[i]);
   if (method == LocateMethod::kConventional) {
     conventional(query);
@@ -130,7 +138,17 @@ void Localizer::conventional(const LocateQuery& query) {
                [](const BasisPick& x, const BasisPick& y) { return x.score > y.score; });
     }
   }
-  for (const BasisPick& p : picks) voteBasis(query, p.a, p.b);
+  for (const BasisPick& p : picks) {
+    if (overBudget()) return;
+    voteBasis(query, p.a, p.b);
+  }
+}
+
+bool Localizer::overBudget() {
+  if (out_of_time_) return true;
+  if (config_.time_budget_ms <= 0.0 || config_.clock_us == nullptr) return false;
+  out_of_time_ = double(config_.clock_us() - start_us_) > 1000.0 * config_.time_budget_ms;
+  return out_of_time_;
 }
 
 void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb) {
@@ -180,6 +198,7 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
     votes_[basis] = 0;
   }
   for (const VoteCandidate& c : best) {
+    if (overBudget()) return;
     const DbBasis& b = db_.bases[c.basis];
     const std::uint32_t first = db_.views[b.view].first_line;
     const std::uint32_t q[2] = {qa, qb}, m[2] = {first + b.a, first + b.b};
@@ -192,18 +211,24 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
 void Localizer::enhanced(const LocateQuery& query) {
   const std::size_t bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
   const Span<const HashLine> lines(hash_lines_.data(), query.lines.size());
-  for (std::size_t i = 0; i < lines.size(); ++i) enhancedSeries(db_.hash, lines, i, query_series_.data() + i * bins2);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    enhancedSeries(db_.hash, lines, i, query_series_.data() + i * bins2);
   FixedVector<ViewRank, 16> ranks;
   const std::size_t limit = std::min<std::size_t>(config_.views_to_verify, ranks.capacity());
   for (std::uint32_t v = 0; v < db_.views.size(); ++v) {
+    if (overBudget()) return;
     if (db_.views[v].kind != std::uint32_t(ViewKind::kPanorama)) continue;
     const auto first = std::uint32_t(candidate_count_);
     const std::uint32_t count = matchView(query, v);
     if (count >= 2) {
-      keepBest(&ranks, limit, ViewRank{count, v, first}, [](const ViewRank& x, const ViewRank& y) { return x.count > y.count; });
+      keepBest(&ranks, limit, ViewRank{count, v, first},
+               [](const ViewRank& x, const ViewRank& y) { return x.count > y.count; });
     }
   }
-  for (const ViewRank& r : ranks) ransacView(query, r.view, r.first, r.count);
+  for (const ViewRank& r : ranks) {
+    if (overBudget()) return;
+    ransacView(query, r.view, r.first, r.count);
+  }
 }
 
 std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view) {
@@ -217,7 +242,8 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
     const std::uint32_t side = db_.lines[v.first_line + i].side;
     for (std::size_t r = 0; r < nq; ++r) {
       const bool same = std::uint32_t(query.lines[r].side) == side;
-      const float c = same ? float(normalizedCrossCorrelation(model, query_series_.data() + r * bins2, bins2)) : -1.0f;
+      const float c =
+          same ? float(normalizedCrossCorrelation(model, query_series_.data() + r * bins2, bins2)) : -1.0f;
       ncc_[i * nq + r] = c;
       if (c > col_best[r]) {
         col_second[r] = col_best[r];
@@ -252,13 +278,15 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
   return count;
 }
 
-void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count) {
+void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first,
+                           std::uint32_t count) {
   const std::uint64_t pairs = std::uint64_t(count) * (count - 1) / 2;
   const bool all = pairs <= config_.ransac_iterations;
   const std::uint64_t rounds = all ? pairs : config_.ransac_iterations;
   std::uint64_t state = 0x9E3779B97F4A7C15ull ^ view;  // deterministic: the same query, the same answer
   std::uint32_t a = 0, b = 1;
   for (std::uint64_t k = 0; k < rounds; ++k) {
+    if ((k & 15u) == 0 && overBudget()) return;
     if (!all) {
       state = state * 6364136223846793005ull + 1442695040888963407ull;
       a = std::uint32_t((state >> 33) % count);

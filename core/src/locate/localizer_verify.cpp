@@ -133,7 +133,8 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       query_used_[std::size_t(found)] = std::int32_t(i);
       ++count;
       if (record && inlier_count_ < inliers_.size()) {
-        inliers_[inlier_count_++] = LineCorrespondence{std::uint32_t(found), v.first_line + i, float(found_dx)};
+        inliers_[inlier_count_++] =
+            LineCorrespondence{std::uint32_t(found), v.first_line + i, float(found_dx)};
       }
     }
   }
@@ -167,6 +168,11 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->candidates = Span<const LineCorrespondence>(candidates_.data(), candidate_count_);
   result->hypotheses = hypotheses_;
   result->status = Status::kNotFound;
+  result->out_of_time = out_of_time_;
+  if (out_of_time_) {
+    result->reason = "time budget spent";
+    return;
+  }
   if (!best_.valid) {
     result->reason = "no consistent hypothesis";
     return;

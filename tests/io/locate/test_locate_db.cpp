@@ -57,6 +57,11 @@ struct Fixture {
   }
 };
 
+std::int64_t fakeClockUs() {
+  static std::int64_t now_us = 0;
+  return now_us += 1000;
+}
+
 std::string refusal(std::vector<std::uint8_t> bytes) {
   io::LoadedLocateDb db;
   std::string error;
@@ -177,4 +182,22 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
   CHECK(rotationErrorRad(result.camera_T_model, truth) < 0.0017);
   CHECK(result.inliers >= 5);
   CHECK(result.covariance.diagonal().minCoeff() > 0);
+  CHECK_FALSE(result.out_of_time);
+
+  // The time budget, with a clock that advances 1 ms whenever it is read: 3 ms run out before the
+  // hypotheses are all tried and the frame is refused; a budget the work fits in changes nothing.
+  const std::uint32_t all_hypotheses = result.hypotheses;
+  config.clock_us = fakeClockUs;
+  for (const double budget_ms : {3.0, 100000.0}) {
+    config.time_budget_ms = budget_ms;
+    Arena budget_arena(locate_memory.data(), locate_memory.size());
+    REQUIRE(ok(localizer.init(config, db.db, &budget_arena)));
+    LocateResult timed;
+    REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &timed)));
+    const bool short_budget = budget_ms < 10.0;
+    CHECK(timed.out_of_time == short_budget);
+    CHECK(ok(timed.status) == !short_budget);
+    CHECK((std::string(timed.reason) == "time budget spent") == short_budget);
+    CHECK((timed.hypotheses < all_hypotheses) == short_budget);
+  }
 }

@@ -51,16 +51,17 @@ struct LocalizerConfig {
   std::uint32_t views_to_verify = 4;
   std::uint32_t ransac_iterations = 200;
   // Viewpoint consistency, in view units (perspective: normalized; panorama: radians).
-  double match_tolerance = 0.012;   // the two-line pose
+  double match_tolerance = 0.012;    // the two-line pose
   double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
-  double end_tolerance = 0.03;   // an end point is a control point only this close to its model corner
-  double min_overlap = 0.5;      // vertical overlap / shorter line
+  double end_tolerance = 0.03;       // an end point is a control point only this close to its model corner
+  double min_overlap = 0.5;          // vertical overlap / shorter line
   // Sweeps: each frame's AHRS yaw difference and tilt errors move its lines by ~1 deg in azimuth,
   // which one 4-DoF pose for the whole sweep cannot absorb; the tolerances widen by this factor.
   double sweep_tolerance_scale = 3.0;
   // Acceptance.
   std::uint32_t min_inliers = 4;
-  std::uint32_t min_inliers_sweep = 12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
+  std::uint32_t min_inliers_sweep =
+      12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
@@ -70,6 +71,12 @@ struct LocalizerConfig {
   double verify_radius_m = 0.0;
   double max_rms_px = 2.5;
   double control_sigma_px = 1.0;
+  // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
+  // Voting and verification stop when the budget is spent and the query is refused ("time budget
+  // spent"): a pose found before the competing hypotheses were tried could be the wrong one of two
+  // near-identical facades.
+  double time_budget_ms = 0.0;
+  std::int64_t (*clock_us)() = nullptr;
 };
 
 struct LocateQuery {
@@ -93,10 +100,11 @@ struct LocateResult {
   Matrix6d covariance = Matrix6d::Zero();
   std::uint32_t reference_frame = 0;
   std::uint32_t view = 0;
-  std::uint32_t inliers = 0;       // consistent lines of the best hypothesis
-  std::uint32_t expected = 0;      // model lines of its view expected in the query
-  std::uint32_t runner_up = 0;     // inliers of the best hypothesis with a distinct pose
+  std::uint32_t inliers = 0;    // consistent lines of the best hypothesis
+  std::uint32_t expected = 0;   // model lines of its view expected in the query
+  std::uint32_t runner_up = 0;  // inliers of the best hypothesis with a distinct pose
   std::uint32_t hypotheses = 0;
+  bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
@@ -128,10 +136,12 @@ class Localizer {
   void enhanced(const LocateQuery& query);
   std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
-  void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2], const std::uint32_t (&m)[2]);
-  std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, double tolerance,
-                            std::uint32_t* expected, bool record);
+  void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
+                     const std::uint32_t (&m)[2]);
+  std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
+                            double tolerance, std::uint32_t* expected, bool record);
   bool refit(const LocateQuery& query, LevelPose* pose);
+  bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
   void finish(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
@@ -159,6 +169,8 @@ class Localizer {
   std::uint32_t stamp_ = 0;
   Hypothesis best_, runner_;
   std::uint32_t hypotheses_ = 0;
+  std::int64_t start_us_ = 0;
+  bool out_of_time_ = false;
   bool initialized_ = false;
 };
 
