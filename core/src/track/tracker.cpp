@@ -30,13 +30,14 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
 
 // The filter as the tracker needs it: an AHRS error that is a bias wandering over seconds (the
 // simulator's: 5 s Gauss-Markov), not white noise per frame; and an increment between two AHRS
-// samples as noisy as two samples' jitter (0.1 deg each) plus the bias wander: 0.2 deg. With the
-// EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
-// (campus exact map with --ahrs: 54 tracked, rmse 106 mm; with 0.2 deg 60 tracked, 27 mm).
+// samples as noisy as two samples' jitter, sqrt(2) 0.1 deg, plus the bias wander: 0.15 deg. With
+// the EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
+// (campus exact map with --ahrs: 54 tracked, rmse 106 mm; 0.15 deg: 60, 27 mm; 0.2 deg cost
+// the corridor 1 frame and 14 -> 19 mm).
 EkfConfig TrackerConfig::defaultEkfConfig() {
   EkfConfig c;
   c.ahrs_correlation_s = 5.0;
-  c.attitude_increment_std_rad = 0.2 * 3.14159265358979323846 / 180.0;
+  c.attitude_increment_std_rad = 0.15 * 3.14159265358979323846 / 180.0;
   return c;
 }
 
@@ -334,17 +335,19 @@ void Tracker::refineWithP2p(Candidate* candidate) {
 // exact map the factor is right, and the wider search a larger covariance opens finds clutter:
 // corridor 56 instead of 59 tracked). On top, a rigid map offset of sigma shifts the fitted pose
 // by sigma (the lines of one building move together).
-Matrix6d Tracker::measurementCovariance(const Candidate& c) const {
+Matrix6d Tracker::measurementCovariance(const Candidate& c, double map_share) const {
   const double s0 = c.p2l.summary.sigma0_sq;
   const double scale = config_.map_sigma_m > 0.0 && s0 > 0.0 && s0 < 1.0 ? 1.0 / s0 : 1.0;
-  Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, scale * c.p2l.covariance);
-  cov.bottomRightCorner<3, 3>().diagonal().array() += config_.map_sigma_m * config_.map_sigma_m;
+  // The P2L covariance is proportional to the end points' variance: image share 1 / inflation.
+  const double share = (1.0 + map_share * (c.map_inflation - 1.0)) / c.map_inflation;
+  Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, scale * share * c.p2l.covariance);
+  cov.bottomRightCorner<3, 3>().diagonal().array() += map_share * config_.map_sigma_m * config_.map_sigma_m;
   return cov;
 }
 
 Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
   if (c.lines < config_.min_lines || !c.camera_T_model.isFinite()) return Status::kNotFound;
-  const Matrix6d cov = measurementCovariance(c);
+  const Matrix6d cov = measurementCovariance(c, 1.0);
   out->std_dev = poseStdDev(c.camera_T_model, ekfToResectionCovariance(c.camera_T_model, cov));
   // Well determined is a question of the lines' geometry: test the share the image noise alone
   // leaves (with a map error the full covariance is mostly the map's, which the gate weighs).
@@ -464,10 +467,8 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   // Only accepted poses reach the filter: a weak pose that happens to fall inside a wide gate is
   // as likely to be a wrong match as a right one (seen on mbt/cube with 3-4 matched segments).
   if (ok(out->rejection)) {
-    // The full error model, map included: fusing the image-only share (the map's error is a bias
-    // of the track, shared by consecutive poses) let the filter follow each frame's jump between
-    // the map's near-equal minima (campus 5.9 m instead of 0.96 m rmse).
-    const Matrix6d cov = measurementCovariance(candidate);
+    // Part of the map error only (TrackerConfig::map_fuse_share says why).
+    const Matrix6d cov = measurementCovariance(candidate, config_.map_fuse_share);
     // Once lost, the filter's velocity is meaningless: start it again at the recovered pose.
     s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
     if (!ok(s)) return s;

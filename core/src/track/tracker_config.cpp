@@ -69,6 +69,7 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("pass.search_sigmas", kReal, 1, 0, 100, search_sigmas, "first distance = this many predicted pixel sigmas"),
     MAPFIX_KEY("p2l.min_point_sigma_px", kReal, 1, 0.01, 100, min_point_sigma_px, "floor on an end point's sigma"),
     MAPFIX_KEY("map.sigma_m", kReal, 1, 0, 100, map_sigma_m, "model vertex error per axis (0: exact CAD model)"),
+    MAPFIX_KEY("map.fuse_share", kReal, 1, 0, 1, map_fuse_share, "share of the map error the filter's measurement noise carries"),
     MAPFIX_KEY("p2p.enabled", kBool, 1, 0, 1, refine_with_p2p, "finish with the point-to-point resection (seed step 5)"),
     MAPFIX_KEY("guided.enabled", kBool, 1, 0, 1, guided_search, "look for unmatched model lines along their normals in the gradient"),
     MAPFIX_KEY("guided.step_px", kReal, 1, 1, 100, guided_step_px, "sample spacing along the projected line"),

@@ -55,6 +55,11 @@ struct TrackerConfig {
   // an exact CAD model. Without it a survey map that is off by decimetres gives poses whose
   // covariance is 10-20 times too small: the gate then refuses the right poses and accepts wrong ones.
   double map_sigma_m = 0.0;
+  // Share of the map error's variance in the filter's measurement noise. Consecutive poses share
+  // the map's error (a bias of the track, not noise that fusing frames averages away): all of it
+  // makes the filter lag behind the motion (corridor 0.41 m rmse), none lets it follow every jump
+  // between the map's near-equal minima (campus 5.9 m); half: corridor 0.27 m, campus 0.93 m.
+  double map_fuse_share = 0.5;
   int min_lines = 5;                    // distinct model lines a pose needs (4 barely fix 6 dof: mbt/cube)
   double max_relative_position_std = 0.03;  // camera-centre std dev / distance to the scene
   double max_rotation_std_rad = 0.035;      // 2 degrees
@@ -147,7 +152,7 @@ class Tracker {
   void projectModel(const Pose& camera_T_model);
   Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
   Status buildObservations(const Pose& camera_T_model, int* distinct_lines, double* map_inflation);
-  Matrix6d measurementCovariance(const Candidate& candidate) const;
+  Matrix6d measurementCovariance(const Candidate& candidate, double map_share) const;
   void guidedSearch(double distance_px);
   bool guidedSegment(const Segment2& model, double distance_px, LineSegment* out) const;
   void refineWithP2p(Candidate* candidate);
