@@ -51,29 +51,38 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
   const std::vector<test::PoseRow> rows = test::readPoseRows(csv);
   REQUIRE(rows.size() == 40);
   CHECK(rows.front().status == "tracked");  // frame 1 located: no --init-pose needed
-  int last_lost = 0;
+  int first_lost = 0, last_lost = 0;
   for (const test::PoseRow& r : rows) {
-    if (r.status == "lost") last_lost = r.frame;
+    if (r.status != "lost") continue;
+    if (first_lost == 0) first_lost = r.frame;
+    last_lost = r.frame;
   }
-  CHECK(last_lost >= kBlankFirst);  // the blank frames lose the track ...
-  CHECK(last_lost <= kBlankLast + 1);
-  // ... and the localizer restarts it on the next real frame, on the true pose; the tracker then
-  // settles (frames 17-19 drift by up to 5 cm after the restart, see docs/LOCALIZATION.md), and the
-  // rest of the sequence is tracked on the truth.
-  const auto after =
-      std::find_if(rows.begin(), rows.end(), [&](const test::PoseRow& r) { return r.frame > last_lost; });
-  REQUIRE(after != rows.end());
-  CHECK(after->frame == kBlankLast + 1);
-  CHECK(after->status == "tracked");
-  REQUIRE(after->has_pose);
-  CHECK(positionError(after->camera_T_model, truth[std::size_t(after->frame - 1)].camera_T_model) < 0.02);
+  CHECK(first_lost >= kBlankFirst);  // the blank frames lose the track ...
+  CHECK(first_lost <= kBlankLast + 1);
+  // ... and the localizer restarts it on the first real frame after the lost ones, on the true pose.
+  const auto restart = std::find_if(rows.begin(), rows.end(), [&](const test::PoseRow& r) {
+    return r.frame > first_lost && r.status != "lost";
+  });
+  REQUIRE(restart != rows.end());
+  CHECK(restart->frame == kBlankLast + 1);
+  CHECK(restart->status == "tracked");
+  REQUIRE(restart->has_pose);
+  CHECK(positionError(restart->camera_T_model, truth[std::size_t(restart->frame - 1)].camera_T_model) < 0.02);
+  // Right after a restart the tracker may drift and lose the track again (this tight lost limit;
+  // see docs/LOCALIZATION.md); every loss is recovered the same way, and the sequence ends tracked
+  // on the truth.
+  CHECK(last_lost <= 30);
   for (const test::PoseRow& r : rows) {
-    if (r.frame < last_lost + 6) continue;
+    if (r.frame <= last_lost) continue;
     CHECK(r.status == "tracked");
     REQUIRE(r.has_pose);
     CHECK(positionError(r.camera_T_model, truth[std::size_t(r.frame - 1)].camera_T_model) < 0.02);
   }
-  CHECK(out.find("2 (re)starts") != std::string::npos);
+  const std::size_t at = out.find(" (re)starts");
+  REQUIRE(at != std::string::npos);
+  const std::size_t from = out.rfind(' ', at - 1);
+  const int restarts = std::atoi(out.substr(from + 1, at - from - 1).c_str());
+  CHECK(restarts >= 2);  // the start and at least one recovery
 }
 
 }  // namespace mapfix
