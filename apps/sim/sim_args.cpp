@@ -72,7 +72,7 @@ std::function<bool(const std::string&)> number(double* out, double lo, double hi
 }  // namespace
 
 const char* simUsage() {
-  return "usage: mapfix-sim --out DIR [--scene campus|corridor | --model FILE.obj|.cao --up AXIS] [--trajectory gt.csv]\n"
+  return "usage: mapfix-sim --out DIR [--scene campus|corridor | --model FILE.obj|.cao [--place 4x4] ... --up AXIS] [--trajectory gt.csv]\n"
          "         [--frames N] [--fps F] [--size WxH] [--intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]] [--supersample 1-4]\n"
          "         [--seed N] [--noise SIGMA] [--blur SIGMA_PX] [--exposure GAIN] [--exposure-jitter F]\n"
          "         [--map-sigma M] [--ahrs-noise-deg D] [--ahrs-yaw-offset-deg D] [--gps-sigma M] [--format pgm|png]\n"
@@ -89,7 +89,14 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
   Intrinsics given;
   const std::map<std::string, std::function<bool(const std::string&)>> with_value = {
       {"--scene", [o](const std::string& v) { o->scene = v; return v == "campus" || v == "corridor"; }},
-      {"--model", [o](const std::string& v) { o->model_path = v; return !v.empty(); }},
+      {"--model", [o](const std::string& v) {
+         o->model_paths.push_back(v), o->model_places.emplace_back();
+         return !v.empty();
+       }},
+      {"--place", [o](const std::string& v) {
+         if (o->model_places.empty() || !o->model_places.back().empty()) return false;  // one per --model
+         return o->model_places.back() = v, !v.empty();
+       }},
       {"--up", [o](const std::string& v) { o->up = v; return parseUpAxis(v.c_str()).ok(); }},
       {"--trajectory", [o](const std::string& v) { o->trajectory_csv = v; return !v.empty(); }},
       {"--frames", [o, &tmp](const std::string& v) { return toInt(v, 1, 1000000, &tmp) && (o->frames = int(tmp), true); }},
@@ -138,7 +145,7 @@ bool parseSimArgs(int argc, const char* const* argv, SimOptions* o, bool* help, 
       return false;
     }
   }
-  if (!o->model_path.empty() && o->trajectory_csv.empty()) {
+  if (!o->model_paths.empty() && o->trajectory_csv.empty()) {
     *error = "--model needs --trajectory (the built-in flights belong to the built-in scenes)";
     return false;
   }

@@ -2,6 +2,7 @@
 // mapfix-sim's command line.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "mapfix/geometry/camera.hpp"
 
@@ -9,7 +10,9 @@ namespace mapfix::sim_app {
 
 struct SimOptions {
   std::string scene = "campus";
-  std::string model_path;      // .obj or .cao: render this model (no clutter) instead of a scene
+  // --model (repeatable) .obj or .cao: render these models (no clutter) instead of a scene;
+  // --place FILE after a --model: its 4x4 model_T_file (as mapfix-track --place); empty: identity.
+  std::vector<std::string> model_paths, model_places;
   std::string up = "+z";       // the model's up axis (--up), for AHRS and GPS frames
   std::string trajectory_csv;  // empty: the scene's built-in flight
   int frames = -1;             // -1: 60 for built-in flights, every row of a trajectory file

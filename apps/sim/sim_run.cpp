@@ -15,6 +15,7 @@
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/obj_writer.hpp"
 #include "mapfix/io/sim_scene.hpp"
+#include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix/sim/post_effects.hpp"
 #include "mapfix/sim/random.hpp"
@@ -169,38 +170,24 @@ class FrameRenderer {
   io::GreyImage frame_;
 };
 
-// A model file as a scene: its triangles are the tracker model and all that is rendered (no
-// clutter), in one material with a light texture so blur and noise have something to act on.
+// The --model files (each with its --place) as a scene (io::modelSimScene).
 bool loadModelScene(const SimOptions& o, io::SimScene* scene, std::string* error) {
-  io::ModelLoadOptions options;
-  scene->up = parseUpAxis(o.up.c_str()).value();
-  options.scene.up = upVector(scene->up);
-  io::SceneData data;
-  io::LoadError load_error;
-  if (!io::loadModel({io::ModelFile{o.model_path, Eigen::Matrix4d::Identity()}}, options, &data, &load_error)) {
-    *error = load_error.toString();
-    return false;
+  std::vector<io::ModelFile> files;
+  for (std::size_t i = 0; i < o.model_paths.size(); ++i) {
+    files.push_back(io::ModelFile{o.model_paths[i], Eigen::Matrix4d::Identity()});
+    Pose placement;
+    if (o.model_places[i].empty()) continue;
+    if (!io::loadInitPose(o.model_places[i], &placement, error)) return *error = "--place " + *error, false;
+    files.back().model_T_file = placement.matrix();
   }
-  scene->name = "model";
-  scene->map_sigma_m = 0.05;
-  const std::uint16_t material = scene->addMaterial(190, TextureKind::kNoise, 0.05, 12);
-  io::SimMesh& m = scene->tracker_model;
-  m.beginGroup(o.model_path);
-  for (const Eigen::Vector3d& v : data.vertices) m.addVertex(v);
-  for (const Triangle& t : data.triangles) (void)m.addPolygon({t.v[0], t.v[1], t.v[2]}, material);
-  if (m.triangles.empty()) {
-    *error = o.model_path + ": no faces to render";
-    return false;
-  }
-  scene->rendered = m;
-  return true;
+  return io::modelSimScene(files, parseUpAxis(o.up.c_str()).value(), scene, error);
 }
 
 }  // namespace
 
 bool runSimulation(const SimOptions& o, std::string* error) {
   io::SimScene scene;
-  if (!o.model_path.empty()) {
+  if (!o.model_paths.empty()) {
     if (!loadModelScene(o, &scene, error)) return false;
   } else if (!io::buildSceneByName(o.scene, o.seed, &scene)) {
     *error = "unknown scene '" + o.scene + "' (campus, corridor)";

@@ -44,6 +44,14 @@ void integer(const Json& s, const char* key, Int* v) {
 void text(const Json& s, const char* key, std::string* v) {
   if (const Json* j = s.find(key); j && j->isString()) *v = j->string;
 }
+// A string or a list of strings.
+void texts(const Json& s, const char* key, std::vector<std::string>* v) {
+  const Json* j = s.find(key);
+  if (j == nullptr) return;
+  v->clear();
+  if (j->isString() && !j->string.empty()) v->push_back(j->string);
+  for (const Json& e : j->array) v->push_back(e.string);
+}
 void numbers(const Json& s, const char* key, double* v, std::size_t n) {
   if (const Json* j = s.find(key); j && j->isArray()) {
     for (std::size_t i = 0; i < n && i < j->array.size(); ++i) v[i] = j->array[i].number;
@@ -90,14 +98,18 @@ bool readOutput(const Json& o, NodeConfig* cfg, std::string* error) {
 }
 
 bool readSim(const Json& s, SimOptions* sim, std::string* error) {
-  if (!checkKeys(s, {"scene", "seed", "frames", "supersample", "noise_sigma", "blur_sigma_px", "map_sigma_m", "model",
+  if (!checkKeys(s, {"scene", "seed", "frames", "supersample", "noise_sigma", "blur_sigma_px", "map_sigma_m", "model", "place", "blank_frames",
                       "trajectory"}, "sim",
                  error))
     return false;
   text(s, "scene", &sim->scene), integer(s, "seed", &sim->seed), integer(s, "frames", &sim->frames);
   integer(s, "supersample", &sim->supersample), number(s, "noise_sigma", &sim->noise_sigma);
   number(s, "blur_sigma_px", &sim->blur_sigma_px), number(s, "map_sigma_m", &sim->map_sigma_m);
-  text(s, "model", &sim->model_file), text(s, "trajectory", &sim->trajectory_file);
+  texts(s, "model", &sim->model_files), texts(s, "place", &sim->model_places), text(s, "trajectory", &sim->trajectory_file);
+  if (const Json* b = s.find("blank_frames"); b && b->isArray() && b->array.size() == 2) {
+    sim->blank_first = std::uint64_t(b->array[0].number), sim->blank_last = std::uint64_t(b->array[1].number);
+  }
+  if (sim->model_places.size() > sim->model_files.size()) return *error = "sim.place: more placements than sim.model files", false;
   return true;
 }
 

@@ -21,7 +21,7 @@ Intrinsics configuredIntrinsics(const NodeConfig& cfg) {
 namespace {
 // A built-in scene states its own up axis; a model file's is model.up.
 UpAxis modelUp(const NodeConfig& cfg, const NodeParts& parts) {
-  if (parts.renderer && cfg.model_file.empty()) return parts.renderer->scene().up;
+  if (parts.renderer && cfg.model_file.empty() && cfg.sim.model_files.empty()) return parts.renderer->scene().up;
   return parseUpAxis(cfg.model_up.c_str()).value();
 }
 
@@ -29,13 +29,17 @@ UpAxis modelUp(const NodeConfig& cfg, const NodeParts& parts) {
 // file, exact) or the built-in scene's tracker model as surveyed (perturbed by sim.map_sigma_m,
 // the scene's default when negative).
 bool trackerModel(const NodeConfig& cfg, const NodeParts& parts, UpAxis up, io::SceneData* scene, std::string* error) {
-  const std::string& file = !cfg.model_file.empty() ? cfg.model_file : cfg.camera == "sim" ? cfg.sim.model_file : "";
-  if (!file.empty()) {
+  std::vector<io::ModelFile> files;
+  if (!cfg.model_file.empty()) {
+    files.push_back(io::ModelFile{cfg.model_file, Eigen::Matrix4d::Identity()});
+  } else if (cfg.camera == "sim" && !simModelFiles(cfg.sim, &files, error)) {
+    return false;
+  }
+  if (!files.empty()) {
     io::ModelLoadOptions options;
     options.scene.up = upVector(up);
     io::LoadError le;
-    if (!io::loadModel({io::ModelFile{file, Eigen::Matrix4d::Identity()}}, options, scene, &le))
-      return *error = "model.file: " + le.toString(), false;
+    if (!io::loadModel(files, options, scene, &le)) return *error = "model: " + le.toString(), false;
     return true;
   }
   if (!parts.renderer) return *error = "the tracker needs model.file (or use --pose-source none)", false;

@@ -3,31 +3,33 @@
 #include <errno.h>
 
 #include <algorithm>
+#include <cstring>
 
 #include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
 #include "mapfix/sim/post_effects.hpp"
 
 namespace mapfix::node {
 
 // A model file as a scene: its faces are what the camera sees and what the tracker is given, in
 // one lightly textured material so blur and noise have something to act on (as mapfix-sim --model).
+bool simModelFiles(const SimOptions& options, std::vector<io::ModelFile>* files, std::string* error) {
+  files->clear();
+  for (std::size_t i = 0; i < options.model_files.size(); ++i) {
+    files->push_back(io::ModelFile{options.model_files[i], Eigen::Matrix4d::Identity()});
+    Pose placement;
+    if (i >= options.model_places.size() || options.model_places[i].empty()) continue;
+    if (!io::loadInitPose(options.model_places[i], &placement, error)) return *error = "sim.place: " + *error, false;
+    files->back().model_T_file = placement.matrix();
+  }
+  return true;
+}
+
 bool SceneRenderer::loadModelScene(UpAxis up, std::string* error) {
-  io::ModelLoadOptions options;
-  options.scene.up = upVector(up);
-  io::SceneData data;
-  io::LoadError le;
-  if (!io::loadModel({io::ModelFile{options_.model_file, Eigen::Matrix4d::Identity()}}, options, &data, &le))
-    return *error = "sim.model: " + le.toString(), false;
-  scene_.name = options_.model_file;
-  scene_.up = up;
+  std::vector<io::ModelFile> files;
+  if (!simModelFiles(options_, &files, error)) return false;
+  if (!io::modelSimScene(files, up, &scene_, error)) return *error = "sim.model: " + *error, false;
   scene_.map_sigma_m = 0;  // the tracker gets the same file (model.file), exact
-  const std::uint16_t material = scene_.addMaterial(190, TextureKind::kNoise, 0.05, 12);
-  io::SimMesh& m = scene_.tracker_model;
-  m.beginGroup(options_.model_file);
-  for (const Eigen::Vector3d& v : data.vertices) m.addVertex(v);
-  for (const Triangle& t : data.triangles) (void)m.addPolygon({t.v[0], t.v[1], t.v[2]}, material);
-  if (m.triangles.empty()) return *error = "sim.model " + options_.model_file + ": no faces to render", false;
-  scene_.rendered = m;
   return true;
 }
 
@@ -51,7 +53,7 @@ bool SceneRenderer::loadFlight(std::string* error) {
 bool SceneRenderer::init(const SimOptions& options, const Intrinsics& intrinsics, UpAxis model_up, std::string* error) {
   options_ = options;
   intrinsics_ = intrinsics;
-  if (!options.model_file.empty()) {
+  if (!options.model_files.empty()) {
     if (!loadModelScene(model_up, error)) return false;
   } else if (!io::buildSceneByName(options.scene, options.seed, &scene_)) {
     return *error = "sim.scene '" + options.scene + "' (campus or corridor)", false;
@@ -72,6 +74,11 @@ bool SceneRenderer::init(const SimOptions& options, const Intrinsics& intrinsics
 int SceneRenderer::render(std::uint64_t index, double, ImageU8 out, Pose* camera_T_model) {
   if (index >= flight_.size()) return -EPIPE;
   const Pose& pose = flight_[std::size_t(index)].camera_T_model;
+  if (index >= options_.blank_first && index <= options_.blank_last) {  // a covered lens: nothing to see
+    for (int y = 0; y < out.height; ++y) std::memset(out.row(y), 90, std::size_t(out.width));
+    *camera_T_model = pose;
+    return 0;
+  }
   if (!ok(raster_.render(scene_.rendered.view(), scene_.materialView(), pose, scene_.lighting, out))) return -EINVAL;
   // The noise seed follows the frame, so a frame's pixels do not depend on which frames ran before.
   const std::uint64_t noise_seed = options_.seed * 0x9E3779B97F4A7C15ull + index;

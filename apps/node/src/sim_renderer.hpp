@@ -24,9 +24,17 @@ struct SimOptions {
   double noise_sigma = 2.0;        // grey levels
   double blur_sigma_px = 0.5;
   double map_sigma_m = -1;  // tracker model error (block sigma; vertex sigma half); < 0: the scene's default
-  std::string model_file;       // .cao / .obj instead of the built-in scene (up axis: model.up)
+  // sim.model: .cao / .obj files instead of the built-in scene (up axis: model.up), a string or a
+  // list; sim.place: their placements (4x4 model_T_file files, as mapfix-track --place), "" = none.
+  std::vector<std::string> model_files, model_places;
   std::string trajectory_file;  // gt.csv (mapfix-sim's format) instead of the built-in flight
+  // sim.blank_frames [first, last]: those frames come out uniform grey (a covered lens, a dark
+  // tunnel), so the tracker loses its pose: recovery tests. Default: none.
+  std::uint64_t blank_first = ~std::uint64_t(0), blank_last = 0;
 };
+
+// sim.model with sim.place as the model loader's files; false with *error for a bad placement.
+bool simModelFiles(const SimOptions& options, std::vector<io::ModelFile>* files, std::string* error);
 
 class SceneRenderer final : public hal::FrameRenderer {
  public:

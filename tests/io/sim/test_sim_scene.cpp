@@ -287,3 +287,37 @@ TEST_CASE("OBJ writer: vertices, groups and polygon faces that read back") {
 
 }  // namespace
 }  // namespace mapfix::io
+
+namespace mapfix::io {
+TEST_CASE("model files as a scene: placed, merged, lit from the sky whatever the up axis") {
+  const std::string path = "/tmp/mapfix_test_model_scene.obj";
+  SimMesh box;
+  box.addBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 2, 3), 0);
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    REQUIRE(f != nullptr);
+    const std::string text = formatObj(box, "box");
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+  shift(0, 3) = 10;
+  SimScene z_up, y_up;
+  std::string error;
+  REQUIRE_MESSAGE(modelSimScene({ModelFile{path}, ModelFile{path, shift}}, UpAxis::kPosZ, &z_up, &error), error);
+  REQUIRE_MESSAGE(modelSimScene({ModelFile{path}}, UpAxis::kPosY, &y_up, &error), error);
+  std::remove(path.c_str());
+  CHECK(z_up.tracker_model.triangles.size() == 24);  // two boxes of 12 triangles
+  CHECK(z_up.rendered.triangles.size() == 24);
+  double max_x = 0;
+  for (const Eigen::Vector3d& v : z_up.tracker_model.vertices) max_x = std::max(max_x, v.x());
+  CHECK(max_x == doctest::Approx(11.0));
+  // The sun is as high above the horizon for a +y model as for a +z one.
+  const double elevation_z = z_up.lighting.to_light_model.normalized().z();
+  CHECK(elevation_z > 0.5);
+  CHECK(y_up.lighting.to_light_model.normalized().y() == doctest::Approx(elevation_z));
+  SimScene missing;
+  CHECK_FALSE(modelSimScene({ModelFile{"/nonexistent.obj"}}, UpAxis::kPosZ, &missing, &error));
+  CHECK(error.find("nonexistent") != std::string::npos);
+}
+}  // namespace mapfix::io

@@ -40,7 +40,7 @@ bool castleConfig(NodeConfig* cfg) {
   const std::string castle = test::vispData("mbt-depth/Castle-simu/Models/chateau.cao");
   if (::access(castle.c_str(), R_OK) != 0) return false;
   cfg->model_up = "+y";
-  cfg->sim.model_file = castle;
+  cfg->sim.model_files = {castle};
   cfg->sim.trajectory_file = MAPFIX_CASTLE_GT;
   cfg->sim.frames = 300;
   return true;

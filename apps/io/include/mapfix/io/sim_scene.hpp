@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/model_loader.hpp"
 #include "mapfix/model/mesh.hpp"
 #include "mapfix/sim/rasterizer.hpp"
 
@@ -75,6 +76,10 @@ SimScene buildCampusScene(std::uint64_t seed);
 // with its door reveal); clutter: door leaves, furniture, pictures, ceiling
 // lights, tiled floor.
 SimScene buildCorridorScene(std::uint64_t seed);
+// Model files (.cao / .obj, each with its placement) as a scene: the model is the tracker model
+// and all that is rendered (no clutter), lit as the built-in scenes are whatever `up` is; default
+// map error 5 cm. False with *error (file and line) when a file does not load or has no faces.
+bool modelSimScene(const std::vector<ModelFile>& files, UpAxis up, SimScene* scene, std::string* error);
 // "campus" or "corridor"; false for any other name.
 bool buildSceneByName(const std::string& name, std::uint64_t seed, SimScene* scene);
 
