@@ -271,8 +271,11 @@ int runBlock(int argc, char** argv) {
   Renderer renderer;
   if (!renderer.init(o.intrinsics)) return 1;
   io::LocateFramesOptions options;
-  // The map is off by 0.2 m: at 10-25 m that is 0.01-0.02 view units, so the consistency test
-  // takes that much (defaults: 0.012 / 0.004, for maps good to a few cm).
+  // Repeated pilasters and windows let a wrong pose explain half a view's lines: verify against
+  // the lines of every database view within 15 m of a hypothesis (--verify-radius 0 gave one
+  // confident wrong pose of 24 single frames). The map is off by 0.2 m, 0.01-0.02 view units at
+  // 10-25 m: --match-tolerance / --refined-tolerance try wider consistency tolerances.
+  options.localizer.verify_radius_m = 15.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--match-tolerance")
       options.localizer.match_tolerance = std::atof(argv[i + 1]);
