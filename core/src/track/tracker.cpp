@@ -118,6 +118,8 @@ Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matri
   if (!initialized_) return Status::kInvalidArgument;
   frames_since_tracked_ = 0;
   last_tracked_ = camera_T_model;
+  map_covariance_.setZero();
+  map_covariance_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.map_sigma_m * config_.map_sigma_m);
   return ekf_.init(t_us, camera_T_model, covariance);
 }
 
@@ -473,6 +475,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
     if (!ok(s)) return s;
     last_tracked_ = candidate.camera_T_model;
+    map_covariance_ = measurementCovariance(candidate, 1.0) - measurementCovariance(candidate, 0.0);
     out->status = TrackStatus::kTracked;
     out->inlier_lines = candidate.lines;
     frames_since_tracked_ = 0;
@@ -484,8 +487,9 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   out->camera_T_model = ekf_.cameraTModel();
   out->covariance = ekf_.poseCovariance();
   // The filter fuses every frame's pose as independent, but consecutive poses share the map's
-  // error, so its covariance shrinks below that error; the reported one keeps it.
-  out->covariance.bottomRightCorner<3, 3>().diagonal().array() += config_.map_sigma_m * config_.map_sigma_m;
+  // error, so its covariance shrinks below that error; the reported one keeps it (the map's share
+  // of the last accepted pose's covariance).
+  out->covariance += map_covariance_;
   return Status::kOk;
 }
 

@@ -171,6 +171,7 @@ class Tracker {
   HypothesisSearch hypotheses_;
   int frames_since_tracked_ = 0;
   Pose last_tracked_;
+  Matrix6d map_covariance_ = Matrix6d::Zero();  // the map's share of the last accepted pose's covariance
   ExternalVector<VisibleSegment> visible_;
   ExternalVector<Segment2> model_2d_;
   ExternalVector<Segment2> image_2d_;
