@@ -245,6 +245,11 @@ void reportNode(const Sequence& s, const NodeRun (&runs)[2][2], Report* report) 
     Result& cpu_fps = report->addValue(key + "_cpu_fps", group, what + ": throughput by the processing thread's CPU time",
                                        "fps", fast.cpu_fps);
     if (t == 1) cpu_fps.target("value", ">=", 200.0);
+    const std::string span = what + ", frames back to back: processing thread's time ";
+    report->addValue(key + "_running", group, span + "running", "%", fast.running_pct);
+    report->addValue(key + "_waiting_for_cpu", group, span + "runnable, waiting for a core (other processes)", "%",
+                     fast.waiting_for_cpu_pct);
+    report->addValue(key + "_asleep", group, span + "asleep (waiting for a frame)", "%", fast.asleep_pct);
     Stats lat;
     lat.n = std::size_t(paced.frames);
     lat.median = paced.latency_p50_ms, lat.p99 = paced.latency_p99_ms, lat.max = paced.latency_max_ms;
@@ -276,6 +281,9 @@ bool nodeRuns(const Sequence& s, const Options& o, Report* report) {
               "%.2f ms (2 threads); steady-state allocations %zu\n",
               s.name.c_str(), runs[0][0].fps, runs[1][0].fps, runs[1][0].cpu_fps, o.paced_hz, runs[1][1].latency_p50_ms,
               runs[1][1].latency_p99_ms, runs[1][1].latency_max_ms, runs[1][0].steady_allocations);
+  for (const NodeRun (&r)[2] : runs)
+    std::printf("%s: %d thread(s) back to back, processing thread: running %.0f %%, waiting for a core %.0f %%, asleep %.0f %%\n",
+                s.name.c_str(), r[0].threads, r[0].running_pct, r[0].waiting_for_cpu_pct, r[0].asleep_pct);
   return true;
 }
 #endif

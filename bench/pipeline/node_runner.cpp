@@ -1,9 +1,13 @@
 #include "node_runner.hpp"
 
+#include <fcntl.h>
 #include <time.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -58,24 +62,63 @@ class PreloadedCamera final : public hal::CameraSource {
   bool open_ = false;
 };
 
-// Time stamps of the first capture and of each processed frame; allocation count after warm-up.
-// Runs on the node's threads: records into storage sized before the run.
+// The calling thread's scheduler statistics: ns on a CPU and ns runnable on a run queue (Linux
+// /proc/thread-self/schedstat; zeros where it does not exist). open/read: no heap allocation.
+struct SchedStat {
+  std::int64_t run_ns = 0, wait_ns = 0;
+};
+SchedStat threadSchedStat() {
+  SchedStat s;
+  const int fd = ::open("/proc/thread-self/schedstat", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return s;
+  char text[128];
+  const ssize_t n = ::read(fd, text, sizeof text - 1);
+  ::close(fd);
+  if (n <= 0) return s;
+  text[n] = '\0';
+  long long run = 0, wait = 0;
+  if (std::sscanf(text, "%lld %lld", &run, &wait) == 2) s = {run, wait};
+  return s;
+}
+
+// Time stamps of the first capture and of each processed frame; allocation count after warm-up;
+// the processing thread's scheduler statistics at its first and last frame. Runs on the node's
+// threads: records into storage sized before the run.
 class Probe final : public node::NodeProbe {
  public:
+  explicit Probe(std::uint64_t frames) : frames_(frames) {}
   void captured(std::uint64_t n) override {
     if (n == 1) first_capture_ns_ = wallNs();
   }
   void processed(std::uint64_t n, const node::PoseEstimate*) override {
     last_done_ns_ = wallNs();
-    if (n == 1) first_cpu_ms_ = threadMs();
+    if (n == 1) {
+      first_done_ns_ = last_done_ns_;
+      first_cpu_ms_ = threadMs();
+      first_sched_ = threadSchedStat();
+    }
     last_cpu_ms_ = threadMs();
+    if (n == frames_) last_sched_ = threadSchedStat();  // the last frame of an unpaced run
     if (n == NodeRun::kWarmupFrames) warm_allocations_ = apps::heapAllocations();
     end_allocations_ = apps::heapAllocations();
   }
-  std::int64_t first_capture_ns_ = 0, last_done_ns_ = 0;
+  std::uint64_t frames_;
+  std::int64_t first_capture_ns_ = 0, first_done_ns_ = 0, last_done_ns_ = 0;
   double first_cpu_ms_ = 0, last_cpu_ms_ = 0;  // of the processing thread
+  SchedStat first_sched_, last_sched_;
   std::size_t warm_allocations_ = 0, end_allocations_ = 0;
 };
+
+// Shares of the processing thread's span from its first to its last frame (frames 2..n).
+void splitWallTime(const Probe& p, NodeRun* out) {
+  const double span = double(p.last_done_ns_ - p.first_done_ns_);
+  if (!(span > 0) || p.last_sched_.run_ns == 0) return;
+  const double run = double(p.last_sched_.run_ns - p.first_sched_.run_ns);
+  const double wait = double(p.last_sched_.wait_ns - p.first_sched_.wait_ns);
+  out->running_pct = 100.0 * run / span;
+  out->waiting_for_cpu_pct = 100.0 * wait / span;
+  out->asleep_pct = std::max(0.0, 100.0 - out->running_pct - out->waiting_for_cpu_pct);
+}
 
 node::NodeConfig benchConfig(const Sequence& s, int threads, double paced_hz) {
   node::NodeConfig cfg;
@@ -108,7 +151,7 @@ bool runNode(const Sequence& s, int threads, double paced_hz, NodeRun* out, std:
   auto node_ptr = std::make_unique<node::Node>(cfg, std::make_unique<PreloadedCamera>(s, paced_hz), std::move(poses),
                                                frames, &stop);
   node::Node& n = *node_ptr;
-  Probe probe;
+  Probe probe(s.frames.size());
   n.setProbe(&probe);
   if (n.run() != 0) {
     *error = s.name + ": mapfix-node pipeline failed";
@@ -129,6 +172,7 @@ bool runNode(const Sequence& s, int threads, double paced_hz, NodeRun* out, std:
   out->latency_p99_ms = n.latency().quantileMs(0.99);
   out->latency_max_ms = n.latency().maxMs();
   out->steady_allocations = probe.end_allocations_ - probe.warm_allocations_;
+  splitWallTime(probe, out);
   return true;
 }
 

@@ -25,6 +25,10 @@ struct NodeRun {
   // Frames per second of the processing thread's own CPU time (frames 2..n): the rate the pipeline
   // would reach with that core to itself, whatever else the machine runs.
   double cpu_fps = 0;
+  // Where the processing thread's wall time went between its first and last frame (the kernel's
+  // /proc/thread-self/schedstat): running, runnable but waiting for a core that another process
+  // held, and asleep (waiting for a frame from the capture thread). Shares of that span, in %.
+  double running_pct = 0, waiting_for_cpu_pct = 0, asleep_pct = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;
   std::size_t steady_allocations = 0;  // operator new calls after the first kWarmupFrames processed frames
   static constexpr std::uint64_t kWarmupFrames = 5;
