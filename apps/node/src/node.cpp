@@ -175,8 +175,9 @@ void Node::periodic(std::int64_t now_ns) {
     setState(up ? "mapfix: autopilot link up" : "mapfix: autopilot link lost", up ? mav::kSeverityInfo : mav::kSeverityWarning);
   }
   // The pose source's state as STATUSTEXT when it changes, at most once a second (a tracker that
-  // alternates between tracked and predicted frames must not flood the link).
-  if (const char* ps = poses_->state(); ps != pose_state_ && now_ns >= next_pose_state_ns_) {
+  // alternates between tracked and predicted frames must not flood the link), except news that
+  // cannot wait (lost, locating).
+  if (const char* ps = poses_->state(); ps != pose_state_ && (now_ns >= next_pose_state_ns_ || poses_->stateUrgent())) {
     pose_state_ = ps;
     next_pose_state_ns_ = now_ns + kSecondNs;
     std::snprintf(pose_text_, sizeof(pose_text_), "mapfix: %s", ps);

@@ -37,6 +37,9 @@ class PoseSource {
   virtual const char* name() const = 0;
   // A short state the node reports (health, STATUSTEXT on change); a string literal.
   virtual const char* state() const { return "running"; }
+  // The state is news the autopilot's operator must get now (lost, locating), not one of the
+  // tracked / predicted changes the node reports at most once a second.
+  virtual bool stateUrgent() const { return false; }
   virtual PoseSourceStats stats() const { return PoseSourceStats(); }
   // 1 with *out filled, 0 no pose for this frame, -errno.
   virtual int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) = 0;

@@ -106,7 +106,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     const int r = locate(frame, autopilot, t_us);
     if (r < 0) return r;
     if (r == 0) {
-      state_ = started_once_ ? "tracker: lost, relocalizing" : "tracker: locating (no pose yet)";
+      state_ = started_once_ ? kRelocalizing : kLocating;
       return 0;
     }
   }
@@ -126,9 +126,9 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     case TrackStatus::kTracked: state_ = "tracker: tracking"; break;
     case TrackStatus::kPredicted: state_ = "tracker: predicting (no accepted pose)"; break;
     case TrackStatus::kLost:
-      state_ = auto_start_ ? "tracker: lost, relocalizing" : "tracker: lost (no localizer: pose.init pose)";
+      state_ = auto_start_ ? kRelocalizing : "tracker: lost (no localizer: pose.init pose)";
       break;
-    case TrackStatus::kInit: state_ = "tracker: waiting for an initial pose"; break;
+    case TrackStatus::kInit: state_ = kWaiting; break;
   }
   if (last_.status != TrackStatus::kTracked) return 0;
   out->camera_T_model = last_.camera_T_model;

@@ -45,9 +45,10 @@ class TrackerPoseSource final : public PoseSource {
   void setAutoStart(std::unique_ptr<io::AutoStart> auto_start, std::unique_ptr<io::SimAhrs> sim_ahrs) {
     auto_start_ = std::move(auto_start);
     sim_ahrs_ = std::move(sim_ahrs);
-    state_ = "tracker: locating (no pose yet)";
+    state_ = kLocating;
   }
   PoseSourceStats stats() const override { return stats_; }
+  bool stateUrgent() const override { return !tracker_ || !tracker_->started() || last_.status == TrackStatus::kLost; }
   const char* name() const override { return "tracker"; }
   const char* state() const override { return state_; }
   int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) override;
@@ -79,7 +80,11 @@ class TrackerPoseSource final : public PoseSource {
   bool pending_start_ = false, started_once_ = false, relocalized_ = false;
   TrackOutput last_;
   std::uint64_t attitude_frames_ = 0;
-  const char* state_ = "tracker: waiting for an initial pose";
+  // States set in more than one place are one pointer: the node compares state() by address.
+  static constexpr const char* kLocating = "tracker: locating (no pose yet)";
+  static constexpr const char* kRelocalizing = "tracker: lost, relocalizing";
+  static constexpr const char* kWaiting = "tracker: waiting for an initial pose";
+  const char* state_ = kWaiting;
 };
 
 }  // namespace mapfix::node
