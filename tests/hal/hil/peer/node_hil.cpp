@@ -305,7 +305,7 @@ void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frame
 
 // One simulator run with --gt-out; returns the pose comparison. `extra` selects the scene.
 PoseCheck simRun(const std::string& node, int frames, const std::vector<std::string>& extra, UpAxis up,
-                 bool expect_tracking, int* poses_received) {
+                 bool expect_tracking, int* poses_received, Observed* observed = nullptr) {
   char name[128];
   const int master = openPty(name);
   Observed obs;
@@ -333,6 +333,7 @@ PoseCheck simRun(const std::string& node, int frames, const std::vector<std::str
   check(pc.unmatched == 0 && pc.bad_fields == 0,
         "every pose has its frame's time_usec, LOCAL_NED / BODY_FRD, quality, covariance");
   *poses_received = obs.poses;
+  if (observed != nullptr) *observed = obs;
   return pc;
 }
 }  // namespace
@@ -372,7 +373,53 @@ int main(int argc, char** argv) {
     check(pc.matched > 0 && pc.max_position_m < kMaxPositionErrorM && pc.max_rotation_deg < kMaxRotationErrorDeg, what);
   }
 
-  // 3. Clean shutdown on SIGTERM of an endless run, and no pose without a pose source.
+  // 3. pose.init auto: no initial pose; the localizer (database made by mapfix-db, which sits next
+  //    to mapfix-node in a build) starts the tracker, frames 60-99 are grey (a covered lens), the
+  //    tracker is lost and the localizer restarts it; Castle-simu as the data set has it (chateau
+  //    and the placed cube). Asserted: the STATUSTEXT story, reset_counter 0 then 1 on the wire,
+  //    no ODOMETRY for the covered frames, poses within the localizer's start criterion (2 cm, 2 deg).
+  const std::string dir = node.substr(0, node.rfind('/') + 1), models = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-simu/Models/";
+  const std::string gt = MAPFIX_CASTLE_GT, place = gt.substr(0, gt.rfind('/')) + "/cube_placement.txt";
+  if (::access((dir + "mapfix-db").c_str(), X_OK) != 0 || ::access(castle.c_str(), R_OK) != 0) {
+    std::printf("== pose.init auto: skipped (needs %smapfix-db and ViSP data)\n", dir.c_str());
+  } else {
+    std::printf("== pose.init auto: the localizer starts and restarts the tracker (Castle-simu, frames 60-99 covered)\n");
+    const std::string db = tempPath("mapfix_node_hil_db"), cfg = tempPath("mapfix_node_hil_cfg");
+    const std::string build_db = dir + "mapfix-db --model " + models + "chateau.cao --model " + models + "cube.cao --place " +
+                                 place + " --up +y --intrinsics 700,700,320,240 --size 640x480 --out " + db + " >/dev/null";
+    check(std::system(build_db.c_str()) == 0, "mapfix-db builds the Castle-simu database");
+    std::ofstream(cfg) << "{ \"model\": { \"up\": \"+y\" }, \"pose\": { \"init\": \"auto\", \"db\": \"" << db
+                       << "\" }, \"sim\": { \"model\": [\"" << models << "chateau.cao\", \"" << models << "cube.cao\"], "
+                       << "\"place\": [\"\", \"" << place << "\"], \"trajectory\": \"" << gt
+                       << "\", \"frames\": 160, \"blank_frames\": [60, 99] }, "
+                       // The simulator camera renders Castle-simu below 30 fps on a loaded machine and
+                       // catches up on the grey frames back to back, which would overflow the ring:
+                       // the capture thread waits instead (a simulator artifact, not the localizer's).
+                       << "\"threads\": { \"drop_when_full\": false } }\n";
+    Observed obs;
+    const PoseCheck pc = simRun(node, 160, {"--config", cfg}, UpAxis::kPosY, true, &poses, &obs);
+    ::unlink(cfg.c_str());
+    ::unlink(db.c_str());
+    bool locating = false, relocalizing = false;
+    for (const std::string& t : obs.texts) {
+      locating |= t.find("tracker: locating (no pose yet)") != std::string::npos;
+      relocalizing |= t.find("tracker: lost, relocalizing") != std::string::npos;
+    }
+    check(locating && relocalizing, "STATUSTEXT: locating (no pose yet), then lost, relocalizing");
+    int resets = 0, first_reset = -1, last_reset = -1;
+    for (const ReceivedPose& r : obs.poses_rx) {
+      if (first_reset < 0) first_reset = r.odometry.reset_counter;
+      resets += last_reset >= 0 && r.odometry.reset_counter != last_reset;
+      last_reset = r.odometry.reset_counter;
+    }
+    std::printf("pose.init auto: %d ODOMETRY, reset_counter %d -> %d (%d changes)\n", poses, first_reset, last_reset, resets);
+    check(first_reset == 0 && last_reset == 1 && resets == 1, "ODOMETRY reset_counter 0, then 1 after the restart");
+    check(poses >= 60 && poses <= 160 - 40, "ODOMETRY before and after the covered lens, none while covered");
+    check(pc.matched > 0 && pc.max_position_m < 0.02 && pc.max_rotation_deg < 2.0,
+          "auto-started poses agree with the truth (position < 0.02 m, rotation < 2 deg)");
+  }
+
+  // 4. Clean shutdown on SIGTERM of an endless run, and no pose without a pose source.
   char name[128];
   const int master = openPty(name);
   Observed obs2;
