@@ -224,7 +224,10 @@ METHOD = """## How the numbers are taken
   source and no autopilot link, fed by a camera that hands out the preloaded frames; 1 thread
   (capture and processing in one loop) and 2 threads (pinned to cores 0 and 1, SPSC ring, no
   drops); unpaced for throughput, paced at 30 Hz for latency (dropping frames that find the ring full, the node default; capture time stamp to pose out, the
-  node's own histogram); heap allocations of the whole process after the first 5 frames.
+  node's own histogram); heap allocations of the whole process after the first 5 frames. Where the
+  processing thread's wall time went in the throughput runs (first to last frame) comes from the
+  kernel's `/proc/thread-self/schedstat`: running, runnable but waiting for a core that another
+  process held, and asleep (waiting for the capture thread's next frame: the hand-off).
 - **line_features**: our complete extraction against `cv::Canny` alone (same thresholds), FLD and
   LSD, one thread, medians of interleaved runs; **visp_baseline**: every `vpMbGenericTracker::track()`
   call on Castle-simu and mbt/cube, edge and edge+KLT, frames read from disk outside the timing;
@@ -238,8 +241,10 @@ LIMITS = """## Limits of these measurements
   hook in core/track); the end-to-end rows are `track()` itself.
 - The node's 2-thread wall-clock throughput depends on two free cores: both threads are pinned
   (cores 0 and 1), so on this shared machine, with a load average near 10 on 2 cores, a pinned thread
-  waits for its core and the 2-thread run can be slower than the 1-thread one. The processing
-  thread's CPU-time rate is the figure that carries to an idle board.
+  waits for its core and the 2-thread run can be slower than the 1-thread one. The rows "waiting
+  for a core" measure it: the share of the processing thread's wall time it was runnable while
+  another process held its core. On an idle board that share is ~0 and the wall rate approaches the
+  processing thread's CPU-time rate, minus the "asleep" share (the hand-off between the threads).
 - ViSP's edge+KLT mode is timed in `visp_baseline` only (all frames, every call), not interleaved
   with ours; the same-run ratio is against the edge tracker, as issue 9's target asks.
 - In the node runs the tracker's filter sees the bench camera's capture times (frames back to back in

@@ -93,7 +93,8 @@ TEST_CASE("a vertical step edge gives one straight column of edge pixels with a 
 }
 
 // subpixelOffsetQ8 divides in double; its truncation must equal the integer division it replaced for
-// every magnitude triple a real frame can give (0..32640 in Q4): the extremes, then random triples.
+// every magnitude triple a real frame can give (0..32640 in Q4): the extremes, then 400k random
+// triples (kept small for the qemu and sanitizer runs; 2 million also passed).
 TEST_CASE("sub-pixel offset: the double division truncates exactly as integer division") {
   auto integerOffset = [](int a, int m, int b) {
     const int curvature = a - 2 * m + b;
@@ -117,14 +118,14 @@ TEST_CASE("sub-pixel offset: the double division truncates exactly as integer di
   std::uint32_t state = 12345u;
   auto next = [&state]() { return int((state = state * 1664525u + 1013904223u) >> 8) % 32641; };
   int inside = 0;  // triples whose offset is strictly inside (-128, 128): the division decides them
-  for (int i = 0; i < 2000000; ++i) {
+  for (int i = 0; i < 400000; ++i) {
     const int m = next(), a = next() % (m + 1), b = next() % (m + 1);  // m is the maximum
     const int expected = integerOffset(a, m, b);
     inside += expected > -128 && expected < 128;
     mismatches += expected != doubleOffset(a, m, b);
   }
   CHECK(mismatches == 0);
-  CHECK(inside > 1000000);
+  CHECK(inside > 200000);
 }
 
 TEST_CASE("hysteresis keeps weak pixels connected to strong ones and drops isolated weak ones") {
