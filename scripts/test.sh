@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The README's test command: native release tests, the asan build's tests, and the aarch64 cross
-# build (core, hal, apps) with its core and hal codec tests under qemu-aarch64;
-# the armhf preset builds the core. Installs missing Debian packages first.
+# The README's test command: native release tests, the asan build's tests, the aarch64 cross
+# build (core, hal, apps) with its core and hal tests under qemu-aarch64, the aarch64 firmware
+# build, and the armhf preset's core build. Installs missing Debian packages first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${MAPFIX_JOBS:-$(nproc)}
@@ -22,13 +22,26 @@ run_preset() {
 start=$SECONDS
 run_preset release
 run_preset asan
-# aarch64: core, hal, apps and the pipeline bench cross-built against Debian's arm64 multiarch
-# packages. Under qemu only what does not link libcamera runs: every binary that links it spins at
-# start-up there (docs/HAL.md), so hal's camera/uart/node tests are left to a board.
+# aarch64-full: core, hal, apps and tests cross-built against Debian's arm64 multiarch packages,
+# without the libcamera backend (every binary that links libcamera spins at start-up under
+# qemu-user, docs/HAL.md), and run under qemu-aarch64. aarch64-board builds the firmware
+# (mapfix-node) with libcamera, V4L2 and libgpiod, as a board runs it.
 run_preset aarch64-full build-only
 echo "=== [aarch64-full] ctest under qemu-aarch64: core, hal.mavlink, hal.gpio"
 ctest --test-dir build/aarch64-full -L core -j "$jobs"
 ctest --test-dir build/aarch64-full -R '^hal\.(mavlink|gpio)$' -j "$jobs"
+# A few test cases stay native-only: qemu-user answers VIDIOC_QUERYCAP on /dev/null with ENOSYS (a
+# kernel says ENOTTY) and does not translate the termios speed bits (cfgetospeed reads 0); the
+# whole node at 30 fps and the localizer restarts take over 15 min emulated.
+echo "=== [aarch64-full] hal camera, uart and node tests under qemu-aarch64"
+qemu_run() { qemu-aarch64 -L /usr/aarch64-linux-gnu "$@"; }
+qemu_run build/aarch64-full/bin/mapfix_test_hal_node --no-version \
+  --test-case-exclude='node steady state*,pose.init auto: the localizer*,pose.init auto: the node*'
+qemu_run build/aarch64-full/bin/mapfix_test_hal_camera --no-version \
+  --test-case-exclude='V4L2: missing device and non-video files are clear errors'
+qemu_run build/aarch64-full/bin/mapfix_test_hal_uart --no-version \
+  --test-case-exclude='the baud rate reaches the line settings'
+run_preset aarch64-board build-only
 run_preset armhf build-only
 scripts/consumer.sh
 if [[ -x scripts/fuzz.sh ]]; then

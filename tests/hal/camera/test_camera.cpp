@@ -226,9 +226,11 @@ TEST_CASE("files camera paces at the configured rate") {
   FilesCamera cam(dir.path + "/p%d.pgm");
   CameraConfig cfg;
   cfg.fps = 50;
+  // The frames are due from the stream start inside open(), so the clock starts before it: a slow
+  // open (qemu, a loaded machine) must not count as frames delivered early.
+  const std::int64_t t0 = monotonicNs();
   REQUIRE(cam.open(cfg) == 0);
   CHECK(cam.firstIndex() == 0);
-  const std::int64_t t0 = monotonicNs();
   CameraFrame f;
   for (int i = 0; i < 4; ++i) {
     REQUIRE(cam.acquire(1000, &f) == 1);

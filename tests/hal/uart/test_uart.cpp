@@ -68,6 +68,17 @@ TEST_CASE("open errors are -errno, never an exit") {
   CHECK(u.read(b, sizeof(b), 0) == -EBADF);
 }
 
+// A test case of its own: qemu-user does not translate the termios speed bits (cfgetospeed reads 0
+// there), so scripts/test.sh leaves only this one out of the qemu run.
+TEST_CASE("the baud rate reaches the line settings") {
+  Pty pty;
+  hal::Uart u;
+  REQUIRE(u.open(pty.name, 921600) == 0);
+  termios t{};
+  REQUIRE(::tcgetattr(u.fd(), &t) == 0);
+  CHECK(cfgetospeed(&t) == B921600);
+}
+
 TEST_CASE("raw mode and MAVLink frames across a pseudo-terminal, both directions, partial reads") {
   Pty pty;
   hal::Uart u;
@@ -77,7 +88,6 @@ TEST_CASE("raw mode and MAVLink frames across a pseudo-terminal, both directions
   CHECK((t.c_lflag & ICANON) == 0);
   CHECK((t.c_lflag & ECHO) == 0);
   CHECK((t.c_oflag & OPOST) == 0);
-  CHECK(cfgetospeed(&t) == B921600);
 
   // autopilot -> node: 40 frames (includes 0x0A / 0x0D / 0x00 bytes raw mode must pass untouched)
   const auto sent = odometryFrames(40);
