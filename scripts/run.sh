@@ -45,27 +45,34 @@ castle=/usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu
 
 # A built-in mapfix-sim flight, tracked from the first true pose on its perturbed map (the main
 # figure) and, for reference, on the exact map (what the tracker does when the map is right).
+# On the perturbed map the tracker is told the map's accuracy, as a user knows how good the survey
+# is (docs/TRACKER.md, map.sigma_m: the per-axis error of a model vertex): corridor 5 cm (the sim's
+# 3 cm per room and wall plus 1.5 cm per plane: 3.4 cm per axis measured), campus 25 cm (0.2 m per
+# building plus 0.1 m per plane: 25 cm per axis). The exact-map runs keep the defaults.
 intrinsics=600,600,319.5,239.5
 track_flight() {
-  local scene=$1 model=$2 name=$3 dir="$out/$1"
+  local scene=$1 model=$2 name=$3 config=${4:-} dir="$out/$1"
+  local config_args=()
+  [[ -n "$config" ]] && config_args=(--config "$config")
   "$bin/mapfix-track" --model "$dir/$model" --intrinsics "$intrinsics" \
     --frames "$dir/frame_%04d.pgm" --first 0 --init-pose "$dir/init_pose.txt" \
-    --up +z --preload --quiet --out "$out/$name.csv"
+    --up +z --preload --quiet "${config_args[@]}" --out "$out/$name.csv"
   "$bin/mapfix-eval" --poses "$out/$name.csv" --truth "$dir/gt.csv" --up +z \
     --plot "$out/$name.svg" --json "$out/$name.json"
 }
 flight() {
-  local scene=$1 dir="$out/$1"
+  local scene=$1 map_sigma_m=$2 dir="$out/$1"
   echo "=== simulated $scene flight (mapfix-sim, $frames frames at 30 fps), tracked on the perturbed map"
   "$bin/mapfix-sim" --scene "$scene" --frames "$frames" --fps 30 --size 640x480 --intrinsics "$intrinsics" \
     --supersample 2 --quiet --out "$dir"
   first_pose "$dir/gt.csv" >"$dir/init_pose.txt"
-  track_flight "$scene" model_perturbed.obj "$scene"
+  printf 'map.sigma_m = %s\n' "$map_sigma_m" >"$dir/tracker.cfg"
+  track_flight "$scene" model_perturbed.obj "$scene" "$dir/tracker.cfg"
   echo "--- the same frames tracked on the exact map"
   track_flight "$scene" model.obj "${scene}_exact_map"
 }
-flight corridor
-flight campus
+flight corridor 0.05
+flight campus 0.25
 
 # One line per data set from mapfix-eval's JSON summaries.
 summary() {
@@ -85,7 +92,7 @@ summary() {
 }
 echo "=== summary ($(($(date +%s) - start_s)) s after the build; poses CSV, JSON summaries and SVG plots in $out/)"
 summary castle "exact (ViSP model)"
-summary corridor "perturbed, 3 cm"
-summary campus "perturbed, 20 cm"
+summary corridor "3 cm, map.sigma 5 cm"
+summary campus "20 cm, map.sigma 25"
 summary corridor_exact_map "exact (reference)"
 summary campus_exact_map "exact (reference)"
