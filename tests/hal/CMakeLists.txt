@@ -17,6 +17,10 @@ if(TARGET mapfix-node)
   target_link_libraries(mapfix_node_hil PRIVATE mapfix::hal mapfix_warnings)
   target_compile_definitions(mapfix_node_hil PRIVATE MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}"
     MAPFIX_CASTLE_GT="${PROJECT_SOURCE_DIR}/tests/data/castle_simu/gt.csv")
+  # The pose.init auto run builds its localizer database with mapfix-db next to mapfix-node.
+  if(TARGET mapfix-db)
+    add_dependencies(mapfix_node_hil mapfix-db)
+  endif()
   add_test(NAME hal.node_hil COMMAND mapfix_node_hil $<TARGET_FILE:mapfix-node> 300)
   set_tests_properties(hal.node_hil PROPERTIES LABELS "hal;timing" TIMEOUT 180)
 endif()
@@ -30,6 +34,7 @@ if(TARGET mapfix_node_lib)
     MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}" MAPFIX_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     MAPFIX_CASTLE_GT="${PROJECT_SOURCE_DIR}/tests/data/castle_simu/gt.csv")
   add_test(NAME hal.node COMMAND mapfix_test_hal_node --no-version)
-  set_tests_properties(hal.node PROPERTIES LABELS hal TIMEOUT 60)
+  # 12-24 s natively; the Debug ASan build runs the localizer restarts several times slower.
+  set_tests_properties(hal.node PROPERTIES LABELS hal TIMEOUT 300)
 endif()
 
