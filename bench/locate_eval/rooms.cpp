@@ -226,6 +226,7 @@ void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int
 struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
+  int place_by_candidates = 0;  // the seed's criterion: the panorama with the most candidates is in the room
   std::vector<double> pos_err, rot_err, ms;
   int table[kRooms][kRooms + 2] =
       {};  // per query room: true matches, correctly identified, candidates per db room
@@ -248,11 +249,13 @@ void printTable(const char* name, const MethodStats& s) {
   std::sort(r.begin(), r.end());
   std::sort(t.begin(), t.end());
   std::printf(
-      "%s: correct place %d/%d, located %d, confident wrong %d, true matches found %d/%d (%.0f %%), false "
-      "matches %d; pose error median %.3f m / %.2f deg (max %.3f m / %.2f deg); locate per sweep median %.2f "
-      "ms, max %.2f ms\n",
-      name, s.place_ok, s.queries, s.located, s.confident_wrong, s.true_found, s.true_total,
-      s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found,
+      "%s: correct place %d/%d (panorama with the most candidates: %d/%d), located %d, confident wrong %d, "
+      "true "
+      "matches found %d/%d (%.0f %%), false matches %d; pose error median %.3f m / %.2f deg (max %.3f m / "
+      "%.2f "
+      "deg); locate per sweep median %.2f ms, max %.2f ms\n",
+      name, s.place_ok, s.queries, s.place_by_candidates, s.queries, s.located, s.confident_wrong,
+      s.true_found, s.true_total, s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found,
       p.empty() ? 0 : p[p.size() / 2], r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(),
       r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2], t.empty() ? 0 : t.back());
 }
@@ -419,9 +422,11 @@ int runRooms(int argc, char** argv) {
         available += any ? 1 : 0;
       }
       std::vector<std::uint32_t> correct_queries;
+      std::vector<int> per_view(db.db.views.size(), 0);
       int false_count = 0;
       for (const LineCorrespondence& c : out.result.candidates) {
         const std::uint32_t view = viewOfLine(db.db, c.line);
+        ++per_view[view];
         const int room = view_room[view];
         ++s.table[sw.room][2 + room];
         const bool is_true =
@@ -431,6 +436,8 @@ int runRooms(int argc, char** argv) {
           correct_queries.push_back(c.query);
         false_count += is_true ? 0 : 1;
       }
+      const auto most = std::max_element(per_view.begin(), per_view.end());
+      if (*most > 0 && view_room[std::size_t(most - per_view.begin())] == sw.room) ++s.place_by_candidates;
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
         std::printf(
             "%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room "
