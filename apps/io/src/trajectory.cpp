@@ -183,7 +183,6 @@ SimAhrs::SimAhrs(std::uint64_t seed, double fps, double sigma_deg, double yaw_of
 }
 
 RollPitchYaw SimAhrs::next(const Eigen::Matrix3d& camera_R_model, UpAxis up) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
   double e[3];
   for (int k = 0; k < 3; ++k) {
     bias_deg_[k] = a_ * bias_deg_[k] + std::sqrt(1 - a_ * a_) * bias_sigma_deg_ * random_.gaussian();
