@@ -41,6 +41,12 @@ qemu_run build/aarch64-full/bin/mapfix_test_hal_camera --no-version \
   --test-case-exclude='V4L2: missing device and non-video files are clear errors'
 qemu_run build/aarch64-full/bin/mapfix_test_hal_uart --no-version \
   --test-case-exclude='the baud rate reaches the line settings'
+# The pipeline benchmark cross-built and run under qemu as a functional check (Castle-simu tracked,
+# zero allocations in track()); emulated times mean nothing, so none are compared.
+echo "=== [aarch64-full] mapfix-bench-pipeline --check under qemu-aarch64"
+cmake --preset aarch64-full -DMAPFIX_BUILD_BENCH=ON >/dev/null
+cmake --build --preset aarch64-full --target mapfix-bench-pipeline -j "$jobs"
+qemu_run build/aarch64-full/bin/mapfix-bench-pipeline --sequences castle --max-frames 5 --reps 1 --no-node --check
 run_preset aarch64-board build-only
 run_preset armhf build-only
 scripts/consumer.sh

@@ -54,6 +54,21 @@ foreach(_layer ${_layers})
   endforeach()
 endforeach()
 
+# Test areas that run the command-line programs (found next to the test in <build>/bin) build them
+# first, so `cmake --build --target <test>` alone gives a runnable test.
+foreach(_pair "io_track:mapfix-track" "apps_locate:mapfix-db,mapfix-locate,mapfix-track"
+              "apps_sim:mapfix-sim" "apps_eval:mapfix-eval")
+  string(REPLACE ":" ";" _pair "${_pair}")
+  list(GET _pair 0 _test)
+  list(GET _pair 1 _programs)
+  string(REPLACE "," ";" _programs "${_programs}")
+  foreach(_program ${_programs})
+    if(TARGET mapfix_test_${_test} AND TARGET ${_program})
+      add_dependencies(mapfix_test_${_test} ${_program})
+    endif()
+  endforeach()
+endforeach()
+
 # Extra per-layer test wiring (fuzz corpora replay, pseudo-terminal tests, node interop) lives
 # beside the tests it drives.
 foreach(_layer ${_layers})
