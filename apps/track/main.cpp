@@ -80,10 +80,10 @@ void writeRow(std::FILE* out, int frame, const TrackOutput& t, double ms) {
   }
   const double rot_std_deg = std::sqrt(std::max(0.0, t.covariance.topLeftCorner<3, 3>().trace())) * 180.0 / 3.14159265358979;
   const double pos_std_m = std::sqrt(std::max(0.0, t.covariance.bottomRightCorner<3, 3>().trace()));
-  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g,%d,%d,%.1f,%d\n", ms, t.inlier_lines, t.matched_segments,
+  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g,%d,%d,%.1f,%d,%d\n", ms, t.inlier_lines, t.matched_segments,
                t.visible_lines, pos_std_m, rot_std_deg, statusString(t.rejection), statusString(t.resection.status),
                t.resection.iterations, t.mahalanobis_ratio, t.hypotheses_tested, t.hypotheses_accepted, t.shift_px,
-               t.from_hypothesis ? 1 : 0);
+               t.from_hypothesis ? 1 : 0, t.texture_points);
   if (std::getenv("MAPFIX_TRACK_DEBUG") != nullptr) {
     const Pose& c = t.candidate;
     std::fprintf(stderr, "candidate %d", frame);
@@ -262,7 +262,7 @@ int track(const Run& run) {
   }
   std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms,inlier_lines,matched_segments,"
                     "visible_lines,pos_std_m,rot_std_deg,rejection,resection,iterations,gate_ratio,hypotheses_tested,"
-                    "hypotheses_accepted,shift_px,from_hypothesis\n");
+                    "hypotheses_accepted,shift_px,from_hypothesis,texture_points\n");
   const bool tty = !o.quiet && isatty(2);
   io::GreyImage scratch;
   for (std::size_t i = 0; i < run.frames.size(); ++i) {

@@ -21,10 +21,11 @@ constexpr double kMinTInformation = 1e-18;
 class P2lProblem {
  public:
   P2lProblem(const Intrinsics& k, Span<const LinePointObservation> obs, Span<const LineState> lines,
-             Span<PointState> points, const Pose& pose, const ResectionOptions& o)
-      : k_(k), obs_(obs), lines_(lines), points_(points), o_(o), pose_(pose) {}
+             Span<PointState> points, Span<const PointObservation> fixed, const Pose& pose, const ResectionOptions& o)
+      : k_(k), obs_(obs), lines_(lines), points_(points), fixed_(fixed), o_(o), pose_(pose) {}
 
   bool linearize();
+  double addPoseBlock(const Eigen::Vector2d& r, const Matrix26d& jp);
   double cost() const { return cost_; }
   bool solveStep(double lambda, Vector6d* delta);
   double tryStep(const Vector6d& delta);
@@ -62,12 +63,24 @@ class P2lProblem {
   Span<const LinePointObservation> obs_;
   Span<const LineState> lines_;
   Span<PointState> points_;
+  Span<const PointObservation> fixed_;  // known model points (texture points), pose unknowns only
   const ResectionOptions& o_;
   Pose pose_, candidate_;
   Matrix6d hpp_;
   Vector6d gp_;
   double cost_ = 0.0, weighted_sq_ = 0.0, lambda_ = 0.0;
 };
+
+// One whitened residual pair into the pose block and the cost; returns its robust weight.
+double P2lProblem::addPoseBlock(const Eigen::Vector2d& r, const Matrix26d& jp) {
+  const double s = r.squaredNorm();
+  const double w = robustWeight(o_.loss, o_.robust_threshold, s);
+  cost_ += robustLoss(o_.loss, o_.robust_threshold, s);
+  weighted_sq_ += w * s;
+  hpp_.noalias() += w * jp.transpose() * jp;
+  gp_.noalias() += w * jp.transpose() * r;
+  return w;
+}
 
 bool P2lProblem::linearize() {
   hpp_.setZero();
@@ -86,15 +99,16 @@ bool P2lProblem::linearize() {
     r *= inv_sigma;
     jp *= inv_sigma;
     jt *= inv_sigma;
-    const double s = r.squaredNorm();
-    const double w = robustWeight(o_.loss, o_.robust_threshold, s);
-    cost_ += robustLoss(o_.loss, o_.robust_threshold, s);
-    weighted_sq_ += w * s;
-    hpp_.noalias() += w * jp.transpose() * jp;
-    gp_.noalias() += w * jp.transpose() * r;
+    const double w = addPoseBlock(r, jp);
     Eigen::Map<Vector6d>(p.b) = w * jp.transpose() * jt;
     p.c = w * jt.squaredNorm();
     p.gt = w * jt.dot(r);
+  }
+  for (const PointObservation& ob : fixed_) {
+    Eigen::Vector2d r;
+    Matrix26d jp;
+    if (!reprojectionResidual(k_, pose_, ob.p_model, ob.uv_px, o_.min_depth_m, &r, &jp)) return false;
+    (void)addPoseBlock(r / ob.sigma_px, jp / ob.sigma_px);
   }
   return std::isfinite(cost_);
 }
@@ -137,6 +151,11 @@ double P2lProblem::tryStep(const Vector6d& delta) {
     }
     r /= obs_[i].sigma_px;
     cost += robustLoss(o_.loss, o_.robust_threshold, r.squaredNorm());
+  }
+  for (const PointObservation& ob : fixed_) {
+    Eigen::Vector2d r;
+    if (!reprojectionResidual(k_, candidate_, ob.p_model, ob.uv_px, o_.min_depth_m, &r, nullptr)) return kInfiniteCost;
+    cost += robustLoss(o_.loss, o_.robust_threshold, (r / ob.sigma_px).squaredNorm());
   }
   return std::isfinite(cost) ? cost : kInfiniteCost;
 }
@@ -197,13 +216,18 @@ Status checkP2lInputs(Span<const Line3> lines, Span<const LinePointObservation> 
 
 ResectionResult P2lResection::solve(const Camera& camera, Span<const Line3> lines,
                                     Span<const LinePointObservation> points, const Pose& initial,
-                                    Span<LinePointEstimate> estimates) {
+                                    Span<LinePointEstimate> estimates, Span<const PointObservation> fixed_points) {
   Status s = checkInputs(initialized_, points.size(), points_.size(), 6, initial);
   if (ok(s) && lines.size() > lines_.size()) s = Status::kCapacityExceeded;
   if (!ok(s)) return refused(initial, s, s == Status::kDegenerate ? Degeneracy::kTooFewObservations : Degeneracy::kNone);
   Degeneracy why = Degeneracy::kNone;
   s = checkP2lInputs(lines, points, &why);
   if (!ok(s)) return refused(initial, s, why);
+  for (const PointObservation& ob : fixed_points) {
+    if (!ob.p_model.allFinite() || !ob.uv_px.allFinite() || !validSigma(ob.sigma_px)) {
+      return refused(initial, Status::kInvalidArgument);
+    }
+  }
   for (std::size_t i = 0; i < lines.size(); ++i) {
     Eigen::Map<Eigen::Vector3d>(lines_[i].p0) = lines[i].point(0.0);
     Eigen::Map<Eigen::Vector3d>(lines_[i].d) = lines[i].direction();
@@ -211,15 +235,15 @@ ResectionResult P2lResection::solve(const Camera& camera, Span<const Line3> line
   Span<PointState> state(points_.data(), points.size());
   for (std::size_t i = 0; i < points.size(); ++i) state[i].t = initialT(camera, initial, lines_[points[i].line], points[i].uv_px, options_.min_depth_m);
   ResectionOptions stage;
-  P2lProblem problem(camera.intrinsics(), points, Span<const LineState>(lines_.data(), lines.size()), state, initial,
-                     stage);
+  P2lProblem problem(camera.intrinsics(), points, Span<const LineState>(lines_.data(), lines.size()), state,
+                     fixed_points, initial, stage);
   ResectionResult r;
   r.camera_T_model = initial;
   if (!iterate<6>(problem, stage, options_, &r)) return r;
   r.camera_T_model = problem.pose();
   const Matrix6d info = problem.information();
   const int n = static_cast<int>(points.size());
-  completeResult<6>(info, problem.weightedSquares(), 2 * n, 6 + n, options_, &r);
+  completeResult<6>(info, problem.weightedSquares(), 2 * (n + static_cast<int>(fixed_points.size())), 6 + n, options_, &r);
   if (estimates.size() >= points.size()) {
     const double s0 = r.summary.sigma0_sq;
     const bool have_cov = r.ok() || r.summary.status == Status::kNotConverged;

@@ -46,7 +46,8 @@ std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
   return LineFeatureExtractor::requiredBytes(c.features, k.width, k.height) +
          VisibleLines::arenaBytes(k, c.visible) + c.max_visible * (per_visible + sizeof(P2lResection::LineState)) +
          std::size_t(c.features.segments.max_segments) * (sizeof(Segment2) + sizeof(LineSegment)) + c.max_matches * per_match +
-         HypothesisSearch::arenaBytes(c.hypotheses, k, c.max_visible, c.max_matches) + 16 * slack;
+         HypothesisSearch::arenaBytes(c.hypotheses, k, c.max_visible, c.max_matches) + textureArenaBytes(c, k) +
+         16 * slack;
 }
 
 Status Tracker::init(const TrackerConfig& config, const Camera& camera, const SceneView& scene, Arena& arena) {
@@ -60,7 +61,8 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
   Status s = features_.init(config.features, k.width, k.height, arena);
   if (ok(s)) s = visible_lines_.init(camera, config.visible, &arena);
   if (ok(s)) s = p2l_.init(arena, max_points, config.max_visible, config.resection);
-  if (ok(s)) s = p2p_.init(max_points, config.resection);
+  if (ok(s)) s = p2p_.init(max_points + std::size_t(config.texture.max_points), config.resection);
+  if (ok(s)) s = initTexture(arena);
   if (ok(s)) s = ekf_.configure(config.ekf);
   if (ok(s)) {
     s = hypotheses_.init(config.hypotheses, config.match, config.min_point_sigma_px, camera, config.max_visible,
@@ -87,6 +89,7 @@ Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matri
   if (!initialized_) return Status::kInvalidArgument;
   frames_since_tracked_ = 0;
   last_tracked_ = camera_T_model;
+  texture_.reset();
   return ekf_.init(t_us, camera_T_model, covariance);
 }
 
@@ -170,10 +173,10 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   int lines = 0;
   s = buildObservations(&lines);
   if (!ok(s)) return s;
-  if (lines < config_.min_lines) return Status::kNotFound;
+  if (!enoughLines(lines)) return Status::kNotFound;
   if (!estimates_.resize(points_.size())) return Status::kCapacityExceeded;
   ResectionResult r = p2l_.solve(camera_, lines_.span(), points_.span(), candidate->camera_T_model,
-                                 estimates_.span());
+                                 estimates_.span(), textureObservations());
   out->resection = r.summary;
   // An iteration limit on a coarse pass still moved the pose the right way (robust weights can
   // cycle between near-equal solutions); the finer passes and the acceptance test decide.
@@ -281,13 +284,14 @@ void Tracker::refineWithP2p(Candidate* candidate) {
     o.sigma_px = points_[i].sigma_px;
     (void)p2p_points_.push_back(o);
   }
+  for (const PointObservation& o : textureObservations()) (void)p2p_points_.push_back(o);
   const ResectionResult r = p2p_.solve(camera_, p2p_points_.span(), candidate->camera_T_model);
   // P2P treats the P2L's points as exact, so its covariance is optimistic: keep the P2L's.
   if (r.ok()) candidate->camera_T_model = r.camera_T_model;
 }
 
 Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
-  if (c.lines < config_.min_lines || !c.camera_T_model.isFinite()) return Status::kNotFound;
+  if (!enoughLines(c.lines) || !c.camera_T_model.isFinite()) return Status::kNotFound;
   const PoseStdDev& sd = c.p2l.std_dev;
   out->std_dev = sd;
   const Matrix6d cov = resectionToEkfCovariance(c.camera_T_model, c.p2l.covariance);
@@ -380,6 +384,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   }
   out->visible_lines = int(visible_.size());
   out->image_segments = int(image_2d_.size());
+  trackTexture(input, predicted, out);
 
   // The first attempt searches as far as the prediction's uncertainty asks; when its pose is
   // refused (a wrong match pulled it into another minimum), a second one starts again from the
@@ -418,6 +423,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     out->status = ekf_.isLost() ? TrackStatus::kLost : TrackStatus::kPredicted;
     ++frames_since_tracked_;
   }
+  finishTexture(out->status == TrackStatus::kTracked ? &candidate.camera_T_model : nullptr, out);
   if (input.level_R_camera_ahrs != nullptr) (void)ekf_.updateAttitude(*input.level_R_camera_ahrs);
   out->camera_T_model = ekf_.cameraTModel();
   out->covariance = ekf_.poseCovariance();

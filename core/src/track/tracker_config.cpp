@@ -82,6 +82,25 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("accept.min_lines", kInteger, 1, 3, 1000, min_lines, "distinct model lines a pose needs"),
     MAPFIX_KEY("accept.max_relative_position_std", kReal, 1, 0, 10, max_relative_position_std, "camera-centre std dev over the distance"),
     MAPFIX_KEY("accept.max_rotation_std_deg", kReal, kDeg, 0, 180, max_rotation_std_rad, "largest rotation std dev"),
+    // Texture points on the model faces (texture_points.hpp, image/klt.hpp).
+    MAPFIX_KEY("klt.enabled", kBool, 1, 0, 1, texture.enabled, "track KLT texture points on the model faces and refine with them"),
+    MAPFIX_KEY("klt.max_points", kInteger, 1, 1, 100000, texture.max_points, "capacity; a selection tops up to this many"),
+    MAPFIX_KEY("klt.min_points", kInteger, 1, 0, 100000, texture.min_points, "select again when fewer survive, <= max_points"),
+    MAPFIX_KEY("klt.min_distance_px", kReal, 1, 1, 1000, texture.min_distance_px, "selection grid cell (one new point per cell)"),
+    MAPFIX_KEY("klt.edge_margin_px", kReal, 1, 0, 1000, texture.edge_margin_px, "distance kept from the projected face borders"),
+    MAPFIX_KEY("klt.quality", kReal, 1, 0, 1, texture.quality, "corner score floor, share of the selection's best"),
+    MAPFIX_KEY("klt.min_score", kReal, 1, 0, 1e6, texture.min_score, "corner score floor (Shi-Tomasi, grey^2 per pixel)"),
+    MAPFIX_KEY("klt.max_face_angle_deg", kReal, kDeg, 0, 89, texture.max_face_angle_rad, "no points on faces seen more obliquely"),
+    MAPFIX_KEY("klt.sigma_px", kReal, 1, 0.01, 100, texture.sigma_px, "image sigma of a texture point in the resections"),
+    MAPFIX_KEY("klt.max_residual_px", kReal, 1, 0.1, 1000, texture.max_residual_px, "points this far from their projection at an accepted pose are dropped"),
+    MAPFIX_KEY("klt.min_pose_points", kInteger, 1, 0, 100000, texture_min_pose_points, "with this many points a pose needs only 3 lines"),
+    MAPFIX_KEY("klt.levels", kInteger, 1, 1, 6, texture.klt.levels, "pyramid levels (1: the image only)"),
+    MAPFIX_KEY("klt.window_radius", kInteger, 1, 1, 10, texture.klt.window_radius, "LK window (2 r + 1)^2 pixels"),
+    MAPFIX_KEY("klt.max_iterations", kInteger, 1, 1, 100, texture.klt.max_iterations, "LK steps per level"),
+    MAPFIX_KEY("klt.epsilon_px", kReal, 1, 1e-4, 10, texture.klt.epsilon_px, "LK stops below this step"),
+    MAPFIX_KEY("klt.min_eigen", kReal, 1, 0, 1e6, texture.klt.min_eigen, "flat windows refused: smallest eigenvalue per pixel, grey^2"),
+    MAPFIX_KEY("klt.max_fb_error_px", kReal, 1, 0, 100, texture.klt.max_fb_error_px, "forward-backward disagreement that drops a point"),
+    MAPFIX_KEY("klt.max_window_residual", kReal, 1, 0, 255, texture.klt.max_residual, "mean absolute grey difference that drops a point"),
     // Hypothesis search (seed 6.1 step 2, 6.4).
     MAPFIX_KEY("hypothesis.enabled", kBool, 1, 0, 1, hypotheses.enabled, "search 2H+2V hypotheses when the prediction is poor"),
     MAPFIX_KEY("hypothesis.min_length_frac", kReal, 1, 0, 2, hypotheses.min_length_frac, "line length floor, fraction of the image width"),
@@ -172,6 +191,7 @@ Status validateTrackerConfig(const TrackerConfig& c, const char** which) {
   else if (c.pass_distance_px[0] > c.max_search_px) bad = "pass.max_search_px";
   else if (c.hypotheses.min_length_floor_frac > c.hypotheses.min_length_frac) bad = "hypothesis.min_length_floor_frac";
   else if (c.hypotheses.min_separation_floor_frac > c.hypotheses.min_separation_frac) bad = "hypothesis.min_separation_floor_frac";
+  else if (c.texture.min_points > c.texture.max_points) bad = "klt.min_points";
   if (which != nullptr) *which = bad;
   return bad == nullptr ? Status::kOk : Status::kInvalidArgument;
 }

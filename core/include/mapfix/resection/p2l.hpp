@@ -12,6 +12,7 @@
 #include "mapfix/base/span.hpp"
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/line3.hpp"
+#include "mapfix/resection/p2p.hpp"
 #include "mapfix/resection/types.hpp"
 
 namespace mapfix {
@@ -38,9 +39,12 @@ class P2lResection {
 
   // Needs >= 3 non-parallel lines and more residuals than unknowns (2 n > 6 + n, n >= 7) for a
   // redundant estimate; n = 6 points on 3 lines is the exactly determined minimum the seed cites.
-  // estimates (optional, size >= points.size()) receives the model points.
+  // estimates (optional, size >= points.size()) receives the model points. fixed_points (optional):
+  // image points of known model points (the tracker's texture points), joined with the line
+  // points in the same robust Gauss-Newton solve and covariance (a joint P2L + P2P resection).
   ResectionResult solve(const Camera& camera, Span<const Line3> lines, Span<const LinePointObservation> points,
-                        const Pose& initial, Span<LinePointEstimate> estimates = Span<LinePointEstimate>());
+                        const Pose& initial, Span<LinePointEstimate> estimates = Span<LinePointEstimate>(),
+                        Span<const PointObservation> fixed_points = Span<const PointObservation>());
 
   struct PointState {  // public for the arena's trivially-destructible check only
     double t, t_candidate, c, gt;

@@ -31,6 +31,7 @@
 #include "mapfix/resection/p2p.hpp"
 #include "mapfix/track/hypothesis_search.hpp"
 #include "mapfix/track/line_matcher.hpp"
+#include "mapfix/track/texture_points.hpp"
 
 namespace mapfix {
 
@@ -64,6 +65,10 @@ struct TrackerConfig {
   double guided_min_magnitude = 20.0;   // L1 Sobel magnitude a sample's maximum must reach
   double guided_min_support = 0.6;      // share of the samples that must find an edge
   double guided_max_distance_px = 4.0;  // only on passes at most this fine
+  // Texture points on the model faces (KLT, texture_points.hpp), joined with the line points in
+  // every refinement. A pose with at least texture_min_pose_points of them needs only 3 lines.
+  TexturePointsConfig texture;
+  int texture_min_pose_points = 20;
   HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
   // The start pose's uncertainty the programs give start() (rotation, and position relative to
   // the distance to the model origin).
@@ -105,6 +110,8 @@ struct TrackOutput {
   int hypotheses_accepted = 0;
   double shift_px = 0.0;
   bool from_hypothesis = false;
+  int texture_points = 0;  // texture points followed into this frame (the refinement's P2P observations)
+  int texture_added = 0;   // selected on this frame
 };
 
 class Tracker {
@@ -124,6 +131,7 @@ class Tracker {
   // Extracted segments followed by the guided search's (what matches() index).
   Span<const LineSegment> segments() const { return segments_.span(); }
   const PoseEkf& ekf() const { return ekf_; }
+  Span<const TexturePoint> texturePoints() const { return texture_.points(); }
 
  private:
   struct Candidate {
@@ -143,6 +151,13 @@ class Tracker {
   Status attempt(const Pose& predicted, double first_distance_px, Candidate* candidate, TrackOutput* out);
   Status acceptable(const Candidate& candidate, TrackOutput* out) const;
   void searchHypotheses(const Pose& predicted, Candidate* candidate, TrackOutput* out);
+  // tracker_texture.cpp
+  static std::size_t textureArenaBytes(const TrackerConfig& config, const Intrinsics& intrinsics);
+  [[nodiscard]] Status initTexture(Arena& arena);
+  bool enoughLines(int lines) const;
+  Span<const PointObservation> textureObservations() const;
+  void trackTexture(const TrackInput& input, const Pose& predicted, TrackOutput* out);
+  void finishTexture(const Pose* accepted, TrackOutput* out);
 
   TrackerConfig config_;
   Camera camera_;
@@ -153,6 +168,8 @@ class Tracker {
   P2pResection p2p_;
   PoseEkf ekf_;
   HypothesisSearch hypotheses_;
+  TexturePoints texture_;
+  ExternalVector<VisibleSegment> select_visible_;  // the visible-line pass at an accepted pose (selection)
   int frames_since_tracked_ = 0;
   Pose last_tracked_;
   ExternalVector<VisibleSegment> visible_;

@@ -1,0 +1,181 @@
+// Texture points (KLT on the model faces) on rendered frames of a small textured cube, the
+// situation of ViSP's mbt/cube: 8.4 cm at half a metre, nine visible edges.
+#include <cmath>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/geometry/so3.hpp"
+#include "mapfix/io/scene_data.hpp"
+#include "mapfix/sim/rasterizer.hpp"
+#include "mapfix/track/tracker.hpp"
+#include "mapfix_test.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+constexpr double kSide = 0.084;
+constexpr int kW = 640, kH = 480;
+
+io::SceneData texturedCube() {
+  io::SceneBuilder b;
+  std::uint32_t v[8];
+  for (int i = 0; i < 8; ++i) v[i] = b.addVertex({(i & 1) * kSide, ((i >> 1) & 1) * kSide, ((i >> 2) & 1) * kSide});
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : faces) {
+    io::LoadError e;
+    REQUIRE(b.addPolygon({v[f[0]], v[f[1]], v[f[2]], v[f[3]]}, "cube", io::SourceRef{"test", 0}, &e));
+  }
+  io::SceneOptions options;
+  options.up = Eigen::Vector3d::UnitZ();
+  return b.finish(options);
+}
+
+Intrinsics cubeCamera() {
+  Intrinsics k;
+  k.fx = k.fy = 550;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = kW;
+  k.height = kH;
+  return k;
+}
+
+// Half a metre from the cube's centre, turning around it by 0.6 degree a frame, looking at it.
+Pose orbitPose(int frame) {
+  const Eigen::Vector3d target(kSide / 2, kSide / 2, kSide / 2);
+  const double a = 0.4 + 0.0105 * frame, e = 0.55 + 0.003 * frame;
+  const Eigen::Vector3d centre = target + 0.5 * Eigen::Vector3d(std::cos(a) * std::cos(e), std::sin(a) * std::cos(e), std::sin(e));
+  const Eigen::Vector3d z = (target - centre).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Matrix3d model_R_camera;
+  model_R_camera << x, z.cross(x), z;
+  return Pose(model_R_camera, centre).inverse();
+}
+
+struct CubeRenderer {
+  explicit CubeRenderer(const io::SceneData& s) : scene(s) {
+    config.intrinsics = cubeCamera();
+    config.supersample = 2;
+    memory.resize(Rasterizer::arenaBytes(config));
+    Arena arena(memory.data(), memory.size());
+    REQUIRE(ok(raster.init(config, arena)));
+    Material m;
+    m.albedo = 150;
+    m.texture = TextureKind::kNoise;
+    m.contrast = 90;
+    m.scale_m = 0.003;
+    m.seed = 7;
+    materials.push_back(m);
+    material_index.assign(scene.triangles.size(), 0);
+  }
+  std::vector<std::uint8_t> render(const Pose& camera_T_model) {
+    std::vector<std::uint8_t> image(std::size_t(kW) * kH);
+    MaterialView mv{Span<const std::uint16_t>(material_index.data(), material_index.size()),
+                    Span<const Material>(materials.data(), materials.size())};
+    Lighting light;
+    light.sky = 120;
+    REQUIRE(ok(raster.render(scene.view().mesh(), mv, camera_T_model, light, ImageU8(image.data(), kW, kH))));
+    return image;
+  }
+  const io::SceneData& scene;
+  RasterConfig config;
+  std::vector<std::uint8_t> memory;
+  Rasterizer raster;
+  std::vector<std::uint16_t> material_index;
+  std::vector<Material> materials;
+};
+
+Matrix6d startCovariance() {
+  Matrix6d c = Matrix6d::Zero();
+  c.diagonal() << 1e-4, 1e-4, 1e-4, 2.5e-5, 2.5e-5, 2.5e-5;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("texture points are lifted onto their faces and reproject exactly at the selection pose") {
+  const io::SceneData scene = texturedCube();
+  CubeRenderer renderer(scene);
+  const Camera camera(cubeCamera());
+  TexturePointsConfig config;
+  config.enabled = true;
+  VisibleLinesConfig visible_config;
+  std::vector<std::uint8_t> memory(TexturePoints::arenaBytes(config, camera.intrinsics(), visible_config) +
+                                   VisibleLines::arenaBytes(camera.intrinsics(), visible_config));
+  Arena arena(memory.data(), memory.size());
+  TexturePoints texture;
+  VisibleLines visible;
+  REQUIRE(ok(texture.init(config, camera, visible_config, arena)));
+  REQUIRE(ok(visible.init(camera, visible_config, &arena)));
+  std::vector<VisibleSegment> segments(256);
+  ExternalVector<VisibleSegment> out;
+  out.bind(Span<VisibleSegment>(segments.data(), segments.size()));
+
+  const Pose pose = orbitPose(0);
+  const std::vector<std::uint8_t> image = renderer.render(pose);
+  REQUIRE(ok(visible.compute(scene.view(), pose, &out)));
+  texture.track(ConstImageU8(image.data(), kW, kH), pose, true, visible, scene.view());  // first frame: nothing
+  CHECK(texture.points().size() == 0);
+  const int added = texture.select(pose, visible, scene.view());
+  CHECK(added >= 40);
+  CHECK(added == int(texture.points().size()));
+  for (const TexturePoint& p : texture.points()) {
+    Eigen::Vector2d uv;
+    REQUIRE(camera.project(pose.apply(p.p_model), &uv));
+    CHECK((uv - p.uv).norm() < 1e-9);
+    const Face& f = scene.faces[p.face];
+    CHECK(std::abs(f.normal.dot(p.p_model) - f.offset) < 1e-12);
+    // Inside the cube's face, away from its edges (edge_margin_px = 6 is about 5 mm here).
+    for (int axis = 0; axis < 3; ++axis) {
+      if (std::abs(f.normal[axis]) > 0.5) continue;
+      CHECK(p.p_model[axis] > 0.002);
+      CHECK(p.p_model[axis] < kSide - 0.002);
+    }
+  }
+  // A second selection adds points only in cells no live point holds.
+  CHECK(texture.select(pose, visible, scene.view()) <= int(texture.points().size()) / 4);
+}
+
+TEST_CASE("the tracker with texture points follows a textured cube, without allocating per frame") {
+  const io::SceneData scene = texturedCube();
+  CubeRenderer renderer(scene);
+  const Camera camera(cubeCamera());
+  TrackerConfig config;
+  config.texture.enabled = true;
+  std::vector<std::uint8_t> memory(Tracker::arenaBytes(config, camera.intrinsics()));
+  Arena arena(memory.data(), memory.size());
+  Tracker tracker;
+  REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));
+  const Pose start = Pose(expSO3(Eigen::Vector3d(0.002, -0.002, 0.001)), Eigen::Vector3d(0.002, -0.001, 0.002)) * orbitPose(0);
+  REQUIRE(ok(tracker.start(0, start, startCovariance())));
+  int tracked = 0, with_points = 0;
+  double worst_pos_m = 0, worst_rot_deg = 0;
+  std::size_t allocations_after_first = 0;
+  for (int f = 0; f < 25; ++f) {
+    const std::vector<std::uint8_t> image = renderer.render(orbitPose(f));
+    TrackInput in;
+    in.image = ConstImageU8(image.data(), kW, kH);
+    in.t_us = std::int64_t(f) * 33333;
+    TrackOutput out;
+    std::size_t allocations = 0;
+    {
+      test::AllocationScope scope;
+      REQUIRE(ok(tracker.track(in, &out)));
+      allocations = scope.count();
+    }
+    if (f > 0) allocations_after_first += allocations;
+    tracked += out.status == TrackStatus::kTracked ? 1 : 0;
+    with_points += out.texture_points >= 30 ? 1 : 0;
+    if (f > 2) {
+      worst_pos_m = std::max(worst_pos_m, positionError(out.camera_T_model, orbitPose(f)));
+      worst_rot_deg = std::max(worst_rot_deg, rotationErrorRad(out.camera_T_model, orbitPose(f)) * 180 / 3.14159265);
+    }
+  }
+  MESSAGE("textured cube: worst " << worst_pos_m * 1000 << " mm, " << worst_rot_deg << " deg");
+  CHECK(tracked == 25);
+  CHECK(with_points >= 23);  // every frame after the first selection
+  CHECK(worst_pos_m < 0.003);  // the start is 3 mm off; the points are lifted at the first pose
+  CHECK(worst_rot_deg < 0.3);
+  CHECK(allocations_after_first == 0);
+}
