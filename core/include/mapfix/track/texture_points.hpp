@@ -37,7 +37,7 @@ struct TexturePointsConfig {
   double edge_margin_px = 6.0;      // points keep this far from the projected face borders
   double quality = 0.02;            // corner score at least this share of the selection's best
   double min_score = 30.0;          // and at least this (Shi-Tomasi, grey^2 per pixel)
-  double max_face_angle_rad = 1.22;  // faces seen more obliquely than this (70 deg) get none
+  double max_face_angle_rad = 1.2217304763960306;  // 70 deg: faces seen more obliquely get none
   double sigma_px = 1.0;            // image sigma of a tracked point in the resections
   double max_residual_px = 3.0;     // at an accepted pose, points farther from their projection go
   KltConfig klt;
