@@ -29,11 +29,21 @@ void downsample(ConstImageU8 src, ImageU8 dst) {
     const std::uint8_t* r1 = src.row(std::min(2 * y, h - 1));
     const std::uint8_t* r2 = src.row(std::min(2 * y + 1, h - 1));
     std::uint8_t* out = dst.row(y);
-    for (int x = 0; x < dst.width; ++x) {
+    const auto col = [&](int c) { return int(r0[c]) + 2 * int(r1[c]) + int(r2[c]); };
+    const auto clamped = [&](int x) {
       const int xm = std::max(2 * x - 1, 0), xc = std::min(2 * x, w - 1), xp = std::min(2 * x + 1, w - 1);
-      const auto col = [&](int c) { return int(r0[c]) + 2 * int(r1[c]) + int(r2[c]); };
-      out[x] = std::uint8_t((col(xm) + 2 * col(xc) + col(xp) + 8) >> 4);
+      return std::uint8_t((col(xm) + 2 * col(xc) + col(xp) + 8) >> 4);
+    };
+    // Columns 2x - 1 .. 2x + 1 are inside for 1 <= x <= (w - 2) / 2: no clamping there.
+    const int inner_end = std::min(dst.width, (w - 2) / 2 + 1);
+    out[0] = clamped(0);
+    int left = inner_end > 1 ? col(1) : 0;
+    for (int x = 1; x < inner_end; ++x) {
+      const int right = col(2 * x + 1);
+      out[x] = std::uint8_t((left + 2 * col(2 * x) + right + 8) >> 4);
+      left = right;
     }
+    for (int x = std::max(inner_end, 1); x < dst.width; ++x) out[x] = clamped(x);
   }
 }
 

@@ -124,3 +124,34 @@ TEST_CASE("Shi-Tomasi scores a corner above an edge and a flat patch") {
   CHECK(edge < 1e-3f);
   CHECK(flat == 0.0f);
 }
+
+TEST_CASE("pyramid levels are the [1 2 1] blur of the level below at every other pixel, borders clamped") {
+  std::uint32_t state = 12345u;
+  for (const int w : {1, 2, 3, 5, 16, 33}) {
+    for (const int h : {1, 2, 5, 20}) {
+      test::GreyImage img(w, h, 0);
+      for (std::uint8_t& p : img.pixels) p = std::uint8_t((state = state * 1664525u + 1013904223u) >> 24);
+      std::vector<std::uint8_t> memory(ImagePyramid::requiredBytes(w, h, 3));
+      Arena arena(memory.data(), memory.size());
+      ImagePyramid pyramid;
+      REQUIRE(ok(pyramid.init(w, h, 3, arena)));
+      pyramid.build(img.view());
+      int wrong = 0;
+      for (int l = 1; l < 3; ++l) {
+        const ConstImageU8 s = pyramid.level(l - 1), d = pyramid.level(l);
+        CHECK(d.width == (s.width + 1) / 2);
+        const auto at = [&](int x, int y) { return int(s.at(std::clamp(x, 0, s.width - 1), std::clamp(y, 0, s.height - 1))); };
+        for (int y = 0; y < d.height; ++y) {
+          for (int x = 0; x < d.width; ++x) {
+            int sum = 0;
+            for (int j = -1; j <= 1; ++j) {
+              for (int i = -1; i <= 1; ++i) sum += (2 - std::abs(i)) * (2 - std::abs(j)) * at(2 * x + i, 2 * y + j);
+            }
+            wrong += d.at(x, y) == std::uint8_t((sum + 8) >> 4) ? 0 : 1;
+          }
+        }
+      }
+      CHECK(wrong == 0);
+    }
+  }
+}
