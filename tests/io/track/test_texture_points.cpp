@@ -115,9 +115,15 @@ TEST_CASE("texture points are lifted onto their faces and reproject exactly at t
   const Pose pose = orbitPose(0);
   const std::vector<std::uint8_t> image = renderer.render(pose);
   REQUIRE(ok(visible.compute(scene.view(), pose, &out)));
-  texture.track(ConstImageU8(image.data(), kW, kH), pose, true, visible, scene.view());  // first frame: nothing
-  CHECK(texture.points().size() == 0);
-  const int added = texture.select(pose, visible, scene.view());
+  std::size_t allocations = 0;
+  int added = 0;
+  {
+    test::AllocationScope scope;
+    texture.track(ConstImageU8(image.data(), kW, kH), pose, true, visible, scene.view());  // first frame: nothing
+    added = texture.select(pose, visible, scene.view());
+    allocations = scope.count();
+  }
+  CHECK(allocations == 0);
   CHECK(added >= 40);
   CHECK(added == int(texture.points().size()));
   for (const TexturePoint& p : texture.points()) {
@@ -135,6 +141,29 @@ TEST_CASE("texture points are lifted onto their faces and reproject exactly at t
   }
   // A second selection adds points only in cells no live point holds.
   CHECK(texture.select(pose, visible, scene.view()) <= int(texture.points().size()) / 4);
+  // The next frame: every point is followed (the true pose as the prediction) and fits it.
+  const Pose next = orbitPose(1);
+  const std::vector<std::uint8_t> image1 = renderer.render(next);
+  REQUIRE(ok(visible.compute(scene.view(), next, &out)));
+  const std::size_t before = texture.points().size();
+  int dropped = 0;
+  {
+    test::AllocationScope scope;
+    texture.track(ConstImageU8(image1.data(), kW, kH), next, true, visible, scene.view());
+    dropped = texture.prune(next);
+    allocations = scope.count();
+  }
+  CHECK(allocations == 0);
+  CHECK(dropped == 0);
+  CHECK(texture.points().size() >= before * 9 / 10);
+  double worst_px = 0;
+  for (const TexturePoint& p : texture.points()) {
+    Eigen::Vector2d uv;
+    REQUIRE(camera.project(next.apply(p.p_model), &uv));
+    worst_px = std::max(worst_px, (uv - p.uv).norm());
+  }
+  MESSAGE("texture points after one frame: " << texture.points().size() << " of " << before << ", worst " << worst_px << " px");
+  CHECK(worst_px < 0.5);
 }
 
 TEST_CASE("the tracker with texture points follows a textured cube, without allocating per frame") {
