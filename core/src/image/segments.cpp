@@ -27,6 +27,33 @@ Eigen::Vector2d subpixelPoint(const EdgeDetector& detector, std::uint32_t p) {
   return Eigen::Vector2d(double(xq) / 256.0, double(yq) / 256.0);
 }
 
+// The first interior chain point of range (i0, i1) farthest from the chord i0 -> i1 = (dx, dy), and
+// its squared cross product (-1 when the range has no interior point). |cross| fits int32 (sides
+// below 8192), so a max-reduction the compiler vectorizes finds the distance and a second scan the
+// first point at it: the point the scalar first-maximum search picked.
+std::uint32_t farthestFromChord(Span<const std::uint32_t> chain, std::uint32_t i0, std::uint32_t i1, int dx, int dy,
+                                std::int64_t* worst) {
+  const int px = unpackX(chain[i0]), py = unpackY(chain[i0]);
+  auto absCross = [&](std::uint32_t p) {
+    const int c = dx * (unpackY(p) - py) - dy * (unpackX(p) - px);
+    return c < 0 ? -c : c;
+  };
+  int best = -1;
+  for (std::uint32_t i = i0 + 1; i < i1; ++i) best = std::max(best, absCross(chain[i]));
+  *worst = best < 0 ? -1 : std::int64_t(best) * best;
+  std::uint32_t k = i0 + 1;
+  while (k < i1 && absCross(chain[k]) != best) ++k;
+  return k < i1 ? k : i0;
+}
+
+// Whether any code byte of the row has `bit` set: one OR over the row, which the compiler turns into
+// 16 or 32 bytes per instruction, before the word-at-a-time scan for the seeds themselves.
+bool anyCodeBit(const std::uint8_t* row, int width, std::uint8_t bit) {
+  std::uint8_t acc = 0;
+  for (int x = 0; x < width; ++x) acc = std::uint8_t(acc | row[x]);
+  return (acc & bit) != 0;
+}
+
 }  // namespace
 
 double LineFit::normalDistance(const Eigen::Vector2d& p) const { return std::abs(cross2(direction, p - centroid)); }
@@ -128,13 +155,15 @@ Status SegmentExtractor::splitChain(const EdgeDetector& detector, Span<const std
     const std::int64_t len2 = dx * dx + dy * dy;
     std::int64_t worst = -1;
     std::uint32_t k = r.i0;
-    for (std::uint32_t i = r.i0 + 1; i < r.i1; ++i) {
-      const std::int64_t rx = unpackX(chain[i]) - px, ry = unpackY(chain[i]) - py;
-      const std::int64_t c = dx * ry - dy * rx;
-      const std::int64_t metric = len2 > 0 ? c * c : rx * rx + ry * ry;  // a closed loop: farthest point
-      if (metric > worst) {
-        worst = metric;
-        k = i;
+    if (len2 > 0) {
+      k = farthestFromChord(chain, r.i0, r.i1, int(dx), int(dy), &worst);
+    } else {
+      for (std::uint32_t i = r.i0 + 1; i < r.i1; ++i) {  // a closed loop: the farthest point
+        const std::int64_t rx = unpackX(chain[i]) - px, ry = unpackY(chain[i]) - py;
+        if (rx * rx + ry * ry > worst) {
+          worst = rx * rx + ry * ry;
+          k = i;
+        }
       }
     }
     const std::int64_t limit = split_tol_q8sq_ * (len2 > 0 ? len2 : 1);
@@ -177,8 +206,15 @@ Status SegmentExtractor::traceAll(const EdgeDetector& detector) {
   };
   for (int y = 0; y < height_; ++y) {
     const std::uint8_t* row = edges.row(y);
+    if (!anyCodeBit(row, width_, edge_code::kEdge)) continue;  // most rows of an edge map are empty
     int x = 0;
     for (; x + 8 <= width_; x += 8) {  // most of an edge map is empty: eight codes at a time
+      if (x + 32 <= width_ && (x & 31) == 0 &&
+          ((loadCodes(row + x) | loadCodes(row + x + 8) | loadCodes(row + x + 16) | loadCodes(row + x + 24)) &
+           kBit1PerByte) == 0) {
+        x += 24;  // 32 codes without kEdge
+        continue;
+      }
       const std::uint64_t w = loadCodes(row + x);
       std::uint64_t seeds = w & kBit1PerByte & ~((w >> 3) & kBit1PerByte);  // kEdge without kVisited
       for (; seeds != 0; seeds &= seeds - 1) {
