@@ -13,6 +13,7 @@
 #include "mapfix/locate/query_builder.hpp"
 #include "mapfix/model/visible_lines.hpp"
 #include "mapfix_test.hpp"
+#include "test_scenes.hpp"
 
 using namespace mapfix;
 
@@ -28,20 +29,10 @@ io::SceneData blockScene() {
   for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
   io::LoadError error;
   for (const std::vector<std::uint32_t>& loop : mesh.polygons) (void)builder.addPolygon(loop, "", {"block", 0}, &error);
-  io::SceneOptions options;
-  options.up = Eigen::Vector3d::UnitZ();
-  return builder.finish(options);
+  return test::finishZUp(&builder);
 }
 
-Intrinsics camera640() {
-  Intrinsics k;
-  k.fx = k.fy = 500;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width = 640;
-  k.height = 480;
-  return k;
-}
+Intrinsics camera640() { return test::pinhole640(500); }
 
 struct Fixture {
   io::SceneData scene = blockScene();

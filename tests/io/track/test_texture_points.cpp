@@ -9,6 +9,7 @@
 #include "mapfix/sim/rasterizer.hpp"
 #include "mapfix/track/tracker.hpp"
 #include "mapfix_test.hpp"
+#include "test_scenes.hpp"
 
 using namespace mapfix;
 
@@ -19,38 +20,18 @@ constexpr int kW = 640, kH = 480;
 
 io::SceneData texturedCube() {
   io::SceneBuilder b;
-  std::uint32_t v[8];
-  for (int i = 0; i < 8; ++i) v[i] = b.addVertex({(i & 1) * kSide, ((i >> 1) & 1) * kSide, ((i >> 2) & 1) * kSide});
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& f : faces) {
-    io::LoadError e;
-    REQUIRE(b.addPolygon({v[f[0]], v[f[1]], v[f[2]], v[f[3]]}, "cube", io::SourceRef{"test", 0}, &e));
-  }
-  io::SceneOptions options;
-  options.up = Eigen::Vector3d::UnitZ();
-  return b.finish(options);
+  test::addBox(&b, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(kSide), "cube");
+  return test::finishZUp(&b);
 }
 
-Intrinsics cubeCamera() {
-  Intrinsics k;
-  k.fx = k.fy = 550;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width = kW;
-  k.height = kH;
-  return k;
-}
+Intrinsics cubeCamera() { return test::pinhole640(550); }  // kW x kH
 
 // Half a metre from the cube's centre, turning around it by 0.6 degree a frame, looking at it.
 Pose orbitPose(int frame) {
   const Eigen::Vector3d target(kSide / 2, kSide / 2, kSide / 2);
   const double a = 0.4 + 0.0105 * frame, e = 0.55 + 0.003 * frame;
   const Eigen::Vector3d centre = target + 0.5 * Eigen::Vector3d(std::cos(a) * std::cos(e), std::sin(a) * std::cos(e), std::sin(e));
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Eigen::Matrix3d model_R_camera;
-  model_R_camera << x, z.cross(x), z;
-  return Pose(model_R_camera, centre).inverse();
+  return test::lookAtZUp(centre, target);
 }
 
 struct CubeRenderer {

@@ -9,56 +9,28 @@
 #include "mapfix/sim/rasterizer.hpp"
 #include "mapfix/track/tracker.hpp"
 #include "mapfix_test.hpp"
+#include "test_scenes.hpp"
 
 using namespace mapfix;
 
 namespace {
 
-// An axis-aligned box standing on z = 0 (z up), faces counter-clockwise seen from outside.
-void addBox(io::SceneBuilder* b, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  std::uint32_t v[8];
-  for (int i = 0; i < 8; ++i) {
-    v[i] = b->addVertex({(i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()});
-  }
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& f : faces) {
-    io::LoadError e;
-    REQUIRE(b->addPolygon({v[f[0]], v[f[1]], v[f[2]], v[f[3]]}, "box", io::SourceRef{"test", 0}, &e));
-  }
-}
-
 // The boxes optionally moved as a survey would have them wrong (each box by its own offset).
 io::SceneData twoBoxes(const Eigen::Vector3d& off0 = Eigen::Vector3d::Zero(),
                        const Eigen::Vector3d& off1 = Eigen::Vector3d::Zero()) {
   io::SceneBuilder b;
-  addBox(&b, Eigen::Vector3d(-1.5, -1.0, 0.0) + off0, Eigen::Vector3d(0.0, 1.0, 2.5) + off0);
-  addBox(&b, Eigen::Vector3d(0.8, -0.5, 0.0) + off1, Eigen::Vector3d(2.0, 0.7, 1.4) + off1);
-  io::SceneOptions options;
-  options.up = Eigen::Vector3d::UnitZ();
-  return b.finish(options);
+  test::addBox(&b, Eigen::Vector3d(-1.5, -1.0, 0.0) + off0, Eigen::Vector3d(0.0, 1.0, 2.5) + off0, "box");
+  test::addBox(&b, Eigen::Vector3d(0.8, -0.5, 0.0) + off1, Eigen::Vector3d(2.0, 0.7, 1.4) + off1, "box");
+  return test::finishZUp(&b);
 }
 
-Intrinsics testCamera() {
-  Intrinsics k;
-  k.fx = k.fy = 500;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width = 640;
-  k.height = 480;
-  return k;
-}
+Intrinsics testCamera() { return test::pinhole640(500); }
 
 // Camera on a gentle arc 7 m from the scene, looking at it (x right, y down, z forward).
 Pose truthAt(int frame) {
   const double a = 0.35 + 0.01 * frame;
   const Eigen::Vector3d centre(7.0 * std::sin(a), -7.0 * std::cos(a), 1.6 + 0.01 * frame);
-  const Eigen::Vector3d target(0.2, 0.0, 1.1);
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d model_R_camera;
-  model_R_camera << x, y, z;
-  return Pose(model_R_camera, centre).inverse();
+  return test::lookAtZUp(centre, Eigen::Vector3d(0.2, 0.0, 1.1));
 }
 
 struct Renderer {
