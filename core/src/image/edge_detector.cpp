@@ -59,14 +59,15 @@ MAPFIX_INLINE void verticalPass(const std::uint8_t* const* rows, int width, std:
   }
 }
 
-// Horizontal pass over the padded column sums: gx = derivative of the smoothing sums, gy =
-// smoothing of the derivative sums; magnitude = |gx| + |gy| (<= 32640). Radius 0 and 1 stay in
-// int16 (raw |g| <= 12240); radius 2 needs int32 before its >> 4.
+// Horizontal pass of pixels [x0, x1) over the padded column sums: gx = derivative of the smoothing
+// sums, gy = smoothing of the derivative sums; magnitude = |gx| + |gy| (<= 32640). Radius 0 and 1
+// stay in int16 (raw |g| <= 12240); radius 2 needs int32 before its >> 4.
 template <int K>
-MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
-                    std::int16_t* __restrict gx, std::int16_t* __restrict gy, std::int16_t* __restrict mag) {
+MAPFIX_INLINE void horizontalSpan(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d,
+                                  int x0, int x1, std::int16_t* __restrict gx, std::int16_t* __restrict gy,
+                                  std::int16_t* __restrict mag) {
   using Acc = std::conditional_t<K == 3, int, std::int16_t>;
-  for (int x = 0; x < width; ++x) {
+  for (int x = x0; x < x1; ++x) {
     Acc sx = 0, sy = 0;
     for (int k = 0; k < 2 * K + 1; ++k) {
       sx = Acc(sx + Acc(Kernel<K>::d[k] * col_s[x + k]));
@@ -77,6 +78,39 @@ MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const st
     gy[x] = qy;
     mag[x] = std::int16_t((qx < 0 ? -qx : qx) + (qy < 0 ? -qy : qy));
   }
+}
+
+// Whether the kChunk outputs from x0 see only a flat patch: every column sum they read has a zero
+// derivative sum and the same smoothing sum, so both responses are 0 (the derivative taps sum to 0).
+constexpr int kChunk = 32;
+template <int K>
+MAPFIX_INLINE bool flatChunk(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int x0) {
+  const std::int16_t c = col_s[x0];
+  std::int16_t any = 0;
+  // Two overlapping 32-wide windows cover [x0, x0 + kChunk + 2K) in a loop that vectorizes whole.
+  const std::int16_t* s = col_s + x0;
+  const std::int16_t* d = col_d + x0;
+  for (int i = 0; i < kChunk; ++i)
+    any = std::int16_t(any | d[i] | d[i + 2 * K] | (s[i] ^ c) | (s[i + 2 * K] ^ c));
+  return any == 0;
+}
+
+// Most of a frame is flat (uniform walls and sky in a rendered view): such chunks get zeros without
+// the kernel arithmetic, the same values the full pass computes for them.
+template <int K>
+MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
+                                  std::int16_t* __restrict gx, std::int16_t* __restrict gy,
+                                  std::int16_t* __restrict mag) {
+  int x = 0;
+  for (; x + kChunk <= width; x += kChunk) {
+    // gx and gy of a flat chunk are left as they are: suppressPass reads them only in chunks with a
+    // magnitude above the low threshold, and its chunks are these (same kChunk, from x = 0).
+    if (flatChunk<K>(col_s, col_d, x))
+      std::memset(mag + x, 0, kChunk * sizeof(std::int16_t));
+    else
+      horizontalSpan<K>(col_s, col_d, x, x + kChunk, gx, gy, mag);
+  }
+  horizontalSpan<K>(col_s, col_d, x, width, gx, gy, mag);
 }
 
 // Non-maximum suppression of pixels [x0, x1) of one row, written with int16 masks (0 / -1) instead
@@ -110,7 +144,6 @@ MAPFIX_INLINE void suppressSpan(const std::int16_t* __restrict mu, const std::in
 // Most of a frame is flat: a chunk of pixels none of which is above the low threshold cannot hold a
 // maximum, so it gets zero codes without the sector and neighbour work (the same codes the full
 // test gives it). Returns whether the row has a strong (kEdge) pixel.
-constexpr int kChunk = 32;
 MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
                                      const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
                                      const std::int16_t* __restrict gy, int width, std::int16_t low,
@@ -183,10 +216,11 @@ MAPFIX_SIMD_CLONES void gradientRow2Factored(const std::uint8_t* a, const std::u
                                              int width, std::int16_t* __restrict col_s,
                                              std::int16_t* __restrict col_d, std::int16_t* gx, std::int16_t* gy,
                                              std::int16_t* mag) {
-  binomialRow(a, b, c, width, u_next);
   for (int x = 0; x < width; ++x) {
-    col_s[x + 2] = std::int16_t(u_prev[x] + 2 * u_mid[x] + u_next[x]);
-    col_d[x + 2] = std::int16_t(u_next[x] - u_prev[x]);
+    const std::int16_t n = std::int16_t(a[x] + 2 * b[x] + c[x]);
+    u_next[x] = n;
+    col_s[x + 2] = std::int16_t(u_prev[x] + 2 * u_mid[x] + n);
+    col_d[x + 2] = std::int16_t(n - u_prev[x]);
   }
   for (int k = 0; k < 2; ++k) {
     col_s[k] = col_s[2];

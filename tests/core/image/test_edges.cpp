@@ -73,6 +73,41 @@ TEST_CASE("fused blur + Sobel equals blur then Sobel, every radius, at every pix
   }
 }
 
+// The gradient pass gives flat 32-pixel chunks zeros without the kernel arithmetic and leaves their
+// gx / gy unwritten: a single bright dot at every column around the chunk boundaries (32, 64) must
+// still give the reference magnitude everywhere, and a detector that ran on noise before must give
+// the same edge codes as a fresh one (stale gradients never reach NMS).
+TEST_CASE("flat-chunk skipping: dots across chunk boundaries match the reference, no stale gradients") {
+  GreyImage noise(80, 12, 0);
+  mapfix::test::Lcg rng(11);
+  for (auto& p : noise.pixels) p = std::uint8_t(rng.next() & 0xff);
+  for (int radius = 0; radius <= 2; ++radius) {
+    CannyConfig c;
+    c.blur_radius = radius;
+    c.low_threshold = 2;
+    c.high_threshold = 4;
+    int mismatches = 0, code_mismatches = 0, edge_pixels = 0;
+    for (int dot_x = 24; dot_x < 72; ++dot_x) {
+      if (dot_x == 42) dot_x = 56;  // only the columns near the boundaries
+      GreyImage img(80, 12, 90);
+      img.at(dot_x, 5) = 250;
+      Detector fresh(img.width, img.height, c), reused(img.width, img.height, c);
+      REQUIRE(reused.detector.detect(noise.view()) == Status::kOk);
+      REQUIRE(fresh.detector.detect(img.view()) == Status::kOk);
+      REQUIRE(reused.detector.detect(img.view()) == Status::kOk);
+      edge_pixels += edgePixels(fresh.detector);
+      for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+          mismatches += fresh.detector.magnitude().at(x, y) != referenceMagnitude(img, radius, x, y);
+          code_mismatches += fresh.detector.edgeMap().at(x, y) != reused.detector.edgeMap().at(x, y);
+        }
+    }
+    CHECK(mismatches == 0);
+    CHECK(code_mismatches == 0);
+    CHECK(edge_pixels > 0);
+  }
+}
+
 TEST_CASE("a vertical step edge gives one straight column of edge pixels with a half-pixel offset") {
   GreyImage img(32, 24, 40);
   for (int y = 0; y < 24; ++y)
