@@ -96,19 +96,24 @@ MAPFIX_INLINE bool flatChunk(const std::int16_t* __restrict col_s, const std::in
 }
 
 // Most of a frame is flat (uniform walls and sky in a rendered view): such chunks get zeros without
-// the kernel arithmetic, the same values the full pass computes for them.
+// the kernel arithmetic, the same values the full pass computes for them. zero[c] records that chunk
+// c of the magnitude row holds zeros, so a chunk flat in the last frame too is not written again (the
+// frame-sized magnitude buffer is mostly out of cache when a frame starts).
 template <int K>
 MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
                                   std::int16_t* __restrict gx, std::int16_t* __restrict gy,
-                                  std::int16_t* __restrict mag) {
+                                  std::int16_t* __restrict mag, std::uint8_t* __restrict zero) {
   int x = 0;
-  for (; x + kChunk <= width; x += kChunk) {
+  for (; x + kChunk <= width; x += kChunk, ++zero) {
     // gx and gy of a flat chunk are left as they are: suppressPass reads them only in chunks with a
     // magnitude above the low threshold, and its chunks are these (same kChunk, from x = 0).
-    if (flatChunk<K>(col_s, col_d, x))
-      std::memset(mag + x, 0, kChunk * sizeof(std::int16_t));
-    else
+    if (!flatChunk<K>(col_s, col_d, x)) {
       horizontalSpan<K>(col_s, col_d, x, x + kChunk, gx, gy, mag);
+      *zero = 0;
+    } else if (*zero == 0) {
+      std::memset(mag + x, 0, kChunk * sizeof(std::int16_t));
+      *zero = 1;
+    }
   }
   horizontalSpan<K>(col_s, col_d, x, width, gx, gy, mag);
 }
@@ -147,10 +152,15 @@ MAPFIX_INLINE void suppressSpan(const std::int16_t* __restrict mu, const std::in
 MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
                                      const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
                                      const std::int16_t* __restrict gy, int width, std::int16_t low,
-                                     std::int16_t high, std::uint8_t* __restrict e) {
+                                     std::int16_t high, const std::uint8_t* __restrict zero,
+                                     std::uint8_t* __restrict e) {
   std::int16_t row_max = 0;
   int x = 0;
-  for (; x + kChunk <= width; x += kChunk) {
+  for (; x + kChunk <= width; x += kChunk, ++zero) {
+    if (*zero) {  // all magnitudes 0: no need to read them
+      std::memset(e + x, 0, kChunk);
+      continue;
+    }
     std::int16_t chunk_max = 0;
     for (int i = 0; i < kChunk; ++i) chunk_max = m0[x + i] > chunk_max ? m0[x + i] : chunk_max;
     row_max = chunk_max > row_max ? chunk_max : row_max;
@@ -166,7 +176,7 @@ MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const st
 
 template <int K>
 MAPFIX_INLINE void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d, std::int16_t* gx,
-                  std::int16_t* gy, std::int16_t* mag) {
+                  std::int16_t* gy, std::int16_t* mag, std::uint8_t* zero) {
   const std::uint8_t* rows[2 * K + 1];
   for (int k = 0; k < 2 * K + 1; ++k) {
     int r = y + k - K;
@@ -180,17 +190,17 @@ MAPFIX_INLINE void gradientRowK(ConstImageU8 image, int y, std::int16_t* col_s, 
     col_s[K + image.width + k] = col_s[K + image.width - 1];
     col_d[K + image.width + k] = col_d[K + image.width - 1];
   }
-  horizontalPass<K>(col_s, col_d, image.width, gx, gy, mag);
+  horizontalPass<K>(col_s, col_d, image.width, gx, gy, mag, zero);
 }
 
 // One multi-versioned entry per kernel size (target_clones does not apply to templates).
 MAPFIX_SIMD_CLONES void gradientRow1(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
-                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
-  gradientRowK<1>(image, y, col_s, col_d, gx, gy, mag);
+                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag, std::uint8_t* zero) {
+  gradientRowK<1>(image, y, col_s, col_d, gx, gy, mag, zero);
 }
 MAPFIX_SIMD_CLONES void gradientRow3(ConstImageU8 image, int y, std::int16_t* col_s, std::int16_t* col_d,
-                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag) {
-  gradientRowK<3>(image, y, col_s, col_d, gx, gy, mag);
+                                     std::int16_t* gx, std::int16_t* gy, std::int16_t* mag, std::uint8_t* zero) {
+  gradientRowK<3>(image, y, col_s, col_d, gx, gy, mag, zero);
 }
 
 // The default radius (blur [1 2 1]) in factored form: both of its vertical kernels share the factor
@@ -215,7 +225,7 @@ MAPFIX_SIMD_CLONES void gradientRow2Factored(const std::uint8_t* a, const std::u
                                              const std::int16_t* __restrict u_mid, std::int16_t* __restrict u_next,
                                              int width, std::int16_t* __restrict col_s,
                                              std::int16_t* __restrict col_d, std::int16_t* gx, std::int16_t* gy,
-                                             std::int16_t* mag) {
+                                             std::int16_t* mag, std::uint8_t* zero) {
   for (int x = 0; x < width; ++x) {
     const std::int16_t n = std::int16_t(a[x] + 2 * b[x] + c[x]);
     u_next[x] = n;
@@ -228,7 +238,7 @@ MAPFIX_SIMD_CLONES void gradientRow2Factored(const std::uint8_t* a, const std::u
     col_s[2 + width + k] = col_s[2 + width - 1];
     col_d[2 + width + k] = col_d[2 + width - 1];
   }
-  horizontalPass<2>(col_s, col_d, width, gx, gy, mag);
+  horizontalPass<2>(col_s, col_d, width, gx, gy, mag, zero);
 }
 
 const std::uint8_t* clampedRow(ConstImageU8 image, int r) {
@@ -241,7 +251,8 @@ std::size_t EdgeDetector::requiredBytes(int width, int height) {
   if (width <= 0 || height <= 0) return 0;
   const std::size_t padded = std::size_t(width + 2) * std::size_t(height + 2);
   const std::size_t row = std::size_t(width) + 2 * kMaxHalfWidth;
-  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 7 + 16 * 11;
+  const std::size_t chunks = std::size_t(height) * std::size_t(width / kChunk) + 1;
+  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 7 + chunks + 16 * 12;
 }
 
 Status EdgeDetector::init(const CannyConfig& config, int width, int height, Arena& arena) {
@@ -262,9 +273,11 @@ Status EdgeDetector::init(const CannyConfig& config, int width, int height, Aren
   }
   for (Span<std::int16_t>& u : u_) u = arena.allocate<std::int16_t>(std::size_t(width));
   stack_ = arena.allocate<std::uint32_t>(padded);
+  zero_mag_ = arena.allocate<std::uint8_t>(std::size_t(height) * std::size_t(width / kChunk) + 1);
   if (edges.empty() || mag.empty() || col_s_.empty() || col_d_.empty() || gx_[1].empty() || gy_[1].empty() ||
-      u_[2].empty() || stack_.empty())
+      u_[2].empty() || stack_.empty() || zero_mag_.empty())
     return Status::kCapacityExceeded;
+  for (std::uint8_t& z : zero_mag_) z = 1;  // the arena zero-initialized mag_
   edges_ = ImageView<std::uint8_t>(edges.data(), pw, ph);
   mag_ = ImageView<std::int16_t>(mag.data(), pw, ph);
   config_ = config;
@@ -273,20 +286,25 @@ Status EdgeDetector::init(const CannyConfig& config, int width, int height, Aren
   return Status::kOk;  // the arena zero-initialized the borders, which detect() never writes
 }
 
+std::uint8_t* EdgeDetector::zeroMagRow(int y) const {
+  return zero_mag_.data() + std::size_t(y) * std::size_t(width_ / kChunk);
+}
+
 void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
   std::int16_t* gx = gx_[y & 1].data();
   std::int16_t* gy = gy_[y & 1].data();
   std::int16_t* mag = mag_.row(y + 1) + 1;
+  std::uint8_t* zero = zeroMagRow(y);
   switch (config_.blur_radius) {
-    case 0: gradientRow1(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    case 0: gradientRow1(image, y, col_s_.data(), col_d_.data(), gx, gy, mag, zero); break;
     case 1: {  // u_r lives in slot (r + 1) % 3; detect() made u_{-1} and u_0
       std::int16_t* u_next = u_[(y + 2) % 3].data();
       gradientRow2Factored(clampedRow(image, y), clampedRow(image, y + 1), clampedRow(image, y + 2),
                            u_[y % 3].data(), u_[(y + 1) % 3].data(), u_next, image.width, col_s_.data(),
-                           col_d_.data(), gx, gy, mag);
+                           col_d_.data(), gx, gy, mag, zero);
       break;
     }
-    default: gradientRow3(image, y, col_s_.data(), col_d_.data(), gx, gy, mag); break;
+    default: gradientRow3(image, y, col_s_.data(), col_d_.data(), gx, gy, mag, zero); break;
   }
 }
 
@@ -297,7 +315,7 @@ void EdgeDetector::suppressRow(int y) {
   std::uint8_t* e = edges_.row(y + 1) + 1;
   const bool any_strong =
       suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
-                   std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), e);
+                   std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), zeroMagRow(y), e);
   if (!any_strong) return;  // no magnitude above the high threshold: no kEdge code in the row
   const std::uint32_t base = static_cast<std::uint32_t>((y + 1) * edges_.stride + 1);
   int x = 0;

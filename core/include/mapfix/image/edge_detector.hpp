@@ -77,6 +77,7 @@ class EdgeDetector {
  private:
   void gradientRow(ConstImageU8 image, int y);
   void suppressRow(int y);
+  std::uint8_t* zeroMagRow(int y) const;
   void pushStrong(std::uint64_t strong, std::uint32_t first);  // kEdge bits of 8 codes from offset `first`
   void hysteresis(std::size_t top);
 
@@ -91,6 +92,7 @@ class EdgeDetector {
   Span<std::int16_t> gy_[2];
   Span<std::int16_t> u_[3];         // blur radius 1: [1 2 1] column sums of three rows, rolling
   Span<std::uint32_t> stack_;       // hysteresis stack: offsets into edges_, each pushed once
+  Span<std::uint8_t> zero_mag_;     // per row and full 32-pixel chunk: 1 while that chunk of mag_ is all 0
   std::size_t stack_top_ = 0;
   std::size_t edge_count_ = 0;
 };
