@@ -83,6 +83,7 @@ MAPFIX_INLINE void horizontalSpan(const std::int16_t* __restrict col_s, const st
 // Whether the kChunk outputs from x0 see only a flat patch: every column sum they read has a zero
 // derivative sum and the same smoothing sum, so both responses are 0 (the derivative taps sum to 0).
 constexpr int kChunk = 32;
+constexpr std::uint8_t kZeroMag = 1, kZeroCodes = 2;
 template <int K>
 MAPFIX_INLINE bool flatChunk(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int x0) {
   const std::int16_t c = col_s[x0];
@@ -97,8 +98,9 @@ MAPFIX_INLINE bool flatChunk(const std::int16_t* __restrict col_s, const std::in
 
 // Most of a frame is flat (uniform walls and sky in a rendered view): such chunks get zeros without
 // the kernel arithmetic, the same values the full pass computes for them. zero[c] records that chunk
-// c of the magnitude row holds zeros, so a chunk flat in the last frame too is not written again (the
-// frame-sized magnitude buffer is mostly out of cache when a frame starts).
+// c of the magnitude row holds zeros (kZeroMag), and also its edge codes (kZeroCodes: it was zero in
+// the last frame as well, so the last NMS wrote zero codes, which the tracer never marks), so neither
+// is written again (the frame-sized buffers are mostly out of cache when a frame starts).
 template <int K>
 MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int width,
                                   std::int16_t* __restrict gx, std::int16_t* __restrict gy,
@@ -112,7 +114,9 @@ MAPFIX_INLINE void horizontalPass(const std::int16_t* __restrict col_s, const st
       *zero = 0;
     } else if (*zero == 0) {
       std::memset(mag + x, 0, kChunk * sizeof(std::int16_t));
-      *zero = 1;
+      *zero = kZeroMag;
+    } else {
+      *zero = kZeroCodes;
     }
   }
   horizontalSpan<K>(col_s, col_d, x, width, gx, gy, mag);
@@ -157,8 +161,8 @@ MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const st
   std::int16_t row_max = 0;
   int x = 0;
   for (; x + kChunk <= width; x += kChunk, ++zero) {
-    if (*zero) {  // all magnitudes 0: no need to read them
-      std::memset(e + x, 0, kChunk);
+    if (*zero != 0) {  // all magnitudes 0: no need to read them
+      if (*zero == kZeroMag) std::memset(e + x, 0, kChunk);
       continue;
     }
     std::int16_t chunk_max = 0;
@@ -277,7 +281,7 @@ Status EdgeDetector::init(const CannyConfig& config, int width, int height, Aren
   if (edges.empty() || mag.empty() || col_s_.empty() || col_d_.empty() || gx_[1].empty() || gy_[1].empty() ||
       u_[2].empty() || stack_.empty() || zero_mag_.empty())
     return Status::kCapacityExceeded;
-  for (std::uint8_t& z : zero_mag_) z = 1;  // the arena zero-initialized mag_
+  for (std::uint8_t& z : zero_mag_) z = kZeroCodes;  // the arena zero-initialized mag_ and edges_
   edges_ = ImageView<std::uint8_t>(edges.data(), pw, ph);
   mag_ = ImageView<std::int16_t>(mag.data(), pw, ph);
   config_ = config;

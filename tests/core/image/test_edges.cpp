@@ -75,8 +75,9 @@ TEST_CASE("fused blur + Sobel equals blur then Sobel, every radius, at every pix
 
 // The gradient pass gives flat 32-pixel chunks zeros without the kernel arithmetic and leaves their
 // gx / gy unwritten: a single bright dot at every column around the chunk boundaries (32, 64) must
-// still give the reference magnitude everywhere, and a detector that ran on noise before must give
-// the same edge codes as a fresh one (stale gradients never reach NMS).
+// still give the reference magnitude everywhere, and detectors that ran on noise or on the previous
+// dot before must give the same edge codes and magnitudes as a fresh one (chunks that turn flat are
+// cleared, chunks that stay flat keep their zeros, stale gradients never reach NMS).
 TEST_CASE("flat-chunk skipping: dots across chunk boundaries match the reference, no stale gradients") {
   GreyImage noise(80, 12, 0);
   mapfix::test::Lcg rng(11);
@@ -87,6 +88,7 @@ TEST_CASE("flat-chunk skipping: dots across chunk boundaries match the reference
     c.low_threshold = 2;
     c.high_threshold = 4;
     int mismatches = 0, code_mismatches = 0, edge_pixels = 0;
+    Detector sequential(80, 12, c);  // sees every dot in turn
     for (int dot_x = 24; dot_x < 72; ++dot_x) {
       if (dot_x == 42) dot_x = 56;  // only the columns near the boundaries
       GreyImage img(80, 12, 90);
@@ -95,11 +97,15 @@ TEST_CASE("flat-chunk skipping: dots across chunk boundaries match the reference
       REQUIRE(reused.detector.detect(noise.view()) == Status::kOk);
       REQUIRE(fresh.detector.detect(img.view()) == Status::kOk);
       REQUIRE(reused.detector.detect(img.view()) == Status::kOk);
+      REQUIRE(sequential.detector.detect(img.view()) == Status::kOk);
       edge_pixels += edgePixels(fresh.detector);
       for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
           mismatches += fresh.detector.magnitude().at(x, y) != referenceMagnitude(img, radius, x, y);
-          code_mismatches += fresh.detector.edgeMap().at(x, y) != reused.detector.edgeMap().at(x, y);
+          const std::uint8_t code = fresh.detector.edgeMap().at(x, y);
+          code_mismatches += code != reused.detector.edgeMap().at(x, y);
+          code_mismatches += code != sequential.detector.edgeMap().at(x, y);
+          mismatches += fresh.detector.magnitude().at(x, y) != sequential.detector.magnitude().at(x, y);
         }
     }
     CHECK(mismatches == 0);

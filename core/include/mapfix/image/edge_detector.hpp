@@ -67,6 +67,8 @@ class EdgeDetector {
   int height() const { return height_; }
   const CannyConfig& config() const { return config_; }
   // Edge codes; the view has a one-pixel border of kNone around it (reads at -1 and width are safe).
+  // Writers may only set bits of non-zero codes (the tracer's kVisited): detect() does not rewrite
+  // zero codes of chunks that stay flat from one frame to the next.
   ImageView<std::uint8_t> edgeMap() const { return edges_.sub(1, 1, width_, height_); }
   // L1 magnitude in Q4 Sobel units, with a one-pixel zero border like edgeMap().
   ImageView<const std::int16_t> magnitude() const { return ImageView<const std::int16_t>(mag_).sub(1, 1, width_, height_); }
@@ -92,7 +94,7 @@ class EdgeDetector {
   Span<std::int16_t> gy_[2];
   Span<std::int16_t> u_[3];         // blur radius 1: [1 2 1] column sums of three rows, rolling
   Span<std::uint32_t> stack_;       // hysteresis stack: offsets into edges_, each pushed once
-  Span<std::uint8_t> zero_mag_;     // per row and full 32-pixel chunk: 1 while that chunk of mag_ is all 0
+  Span<std::uint8_t> zero_mag_;     // per row and full 32-pixel chunk: whether mag_ / edges_ there are all 0
   std::size_t stack_top_ = 0;
   std::size_t edge_count_ = 0;
 };
