@@ -7,6 +7,8 @@
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/pose.hpp"
 #include "mapfix/io/scene_data.hpp"
+#include "mapfix/track/tracker.hpp"
+#include "alloc_counter.hpp"
 #include "mapfix_test.hpp"
 
 namespace mapfix::test {
@@ -50,6 +52,21 @@ inline Pose lookAtZUp(const Eigen::Vector3d& centre, const Eigen::Vector3d& targ
   Eigen::Matrix3d model_R_camera;
   model_R_camera << x, z.cross(x), z;
   return Pose(model_R_camera, centre).inverse();
+}
+
+// One tracker step on a rendered frame at 30 fps timing; returns the heap allocations track() made.
+inline std::size_t trackCounted(Tracker* tracker, const std::uint8_t* image, int width, int height, int frame,
+                                TrackOutput* out) {
+  TrackInput in;
+  in.image = ConstImageU8(image, width, height);
+  in.t_us = std::int64_t(frame) * 33333;
+  std::size_t allocations = 0;
+  {
+    AllocationScope scope;
+    REQUIRE(ok(tracker->track(in, out)));
+    allocations = scope.count();
+  }
+  return allocations;
 }
 
 }  // namespace mapfix::test

@@ -164,16 +164,8 @@ TEST_CASE("the tracker with texture points follows a textured cube, without allo
   std::size_t allocations_after_first = 0;
   for (int f = 0; f < 25; ++f) {
     const std::vector<std::uint8_t> image = renderer.render(orbitPose(f));
-    TrackInput in;
-    in.image = ConstImageU8(image.data(), kW, kH);
-    in.t_us = std::int64_t(f) * 33333;
     TrackOutput out;
-    std::size_t allocations = 0;
-    {
-      test::AllocationScope scope;
-      REQUIRE(ok(tracker.track(in, &out)));
-      allocations = scope.count();
-    }
+    const std::size_t allocations = test::trackCounted(&tracker, image.data(), kW, kH, f, &out);
     if (f > 0) allocations_after_first += allocations;
     tracked += out.status == TrackStatus::kTracked ? 1 : 0;
     with_points += out.texture_points >= 30 ? 1 : 0;

@@ -104,16 +104,8 @@ TEST_CASE("tracker follows rendered frames of two boxes, without allocating per 
   std::size_t allocations_after_first = 0;
   for (int f = 0; f < 20; ++f) {
     const std::vector<std::uint8_t> image = renderer.render(truthAt(f));
-    TrackInput in;
-    in.image = ConstImageU8(image.data(), 640, 480);
-    in.t_us = std::int64_t(f) * 33333;
     TrackOutput out;
-    std::size_t allocations = 0;
-    {
-      test::AllocationScope scope;
-      REQUIRE(ok(tracker.track(in, &out)));
-      allocations = scope.count();
-    }
+    const std::size_t allocations = test::trackCounted(&tracker, image.data(), 640, 480, f, &out);
     if (f > 0) allocations_after_first += allocations;
     tracked += out.status == TrackStatus::kTracked ? 1 : 0;
     worst_pos_m = std::max(worst_pos_m, positionError(out.camera_T_model, truthAt(f)));
