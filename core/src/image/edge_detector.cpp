@@ -82,7 +82,7 @@ MAPFIX_INLINE void horizontalSpan(const std::int16_t* __restrict col_s, const st
 
 // Whether the kChunk outputs from x0 see only a flat patch: every column sum they read has a zero
 // derivative sum and the same smoothing sum, so both responses are 0 (the derivative taps sum to 0).
-constexpr int kChunk = 32;
+constexpr int kChunk = EdgeDetector::kCodeChunk;
 constexpr std::uint8_t kZeroMag = 1, kZeroCodes = 2;
 template <int K>
 MAPFIX_INLINE bool flatChunk(const std::int16_t* __restrict col_s, const std::int16_t* __restrict col_d, int x0) {
@@ -152,15 +152,17 @@ MAPFIX_INLINE void suppressSpan(const std::int16_t* __restrict mu, const std::in
 
 // Most of a frame is flat: a chunk of pixels none of which is above the low threshold cannot hold a
 // maximum, so it gets zero codes without the sector and neighbour work (the same codes the full
-// test gives it). Returns whether the row has a strong (kEdge) pixel.
+// test gives it); live[c] says whether chunk c may hold a non-zero code. Returns whether the row has
+// a strong (kEdge) pixel.
 MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const std::int16_t* __restrict m0,
                                      const std::int16_t* __restrict md, const std::int16_t* __restrict gx,
                                      const std::int16_t* __restrict gy, int width, std::int16_t low,
                                      std::int16_t high, const std::uint8_t* __restrict zero,
-                                     std::uint8_t* __restrict e) {
+                                     std::uint8_t* __restrict live, std::uint8_t* __restrict e) {
   std::int16_t row_max = 0;
   int x = 0;
-  for (; x + kChunk <= width; x += kChunk, ++zero) {
+  for (; x + kChunk <= width; x += kChunk, ++zero, ++live) {
+    *live = 0;
     if (*zero != 0) {  // all magnitudes 0: no need to read them
       if (*zero == kZeroMag) std::memset(e + x, 0, kChunk);
       continue;
@@ -168,10 +170,12 @@ MAPFIX_SIMD_CLONES bool suppressPass(const std::int16_t* __restrict mu, const st
     std::int16_t chunk_max = 0;
     for (int i = 0; i < kChunk; ++i) chunk_max = m0[x + i] > chunk_max ? m0[x + i] : chunk_max;
     row_max = chunk_max > row_max ? chunk_max : row_max;
-    if (chunk_max > low)
+    if (chunk_max > low) {
       suppressSpan(mu, m0, md, gx, gy, x, x + kChunk, low, high, e);
-    else
+      *live = 1;
+    } else {
       std::memset(e + x, 0, kChunk);
+    }
   }
   suppressSpan(mu, m0, md, gx, gy, x, width, low, high, e);
   for (; x < width; ++x) row_max = m0[x] > row_max ? m0[x] : row_max;
@@ -256,7 +260,7 @@ std::size_t EdgeDetector::requiredBytes(int width, int height) {
   const std::size_t padded = std::size_t(width + 2) * std::size_t(height + 2);
   const std::size_t row = std::size_t(width) + 2 * kMaxHalfWidth;
   const std::size_t chunks = std::size_t(height) * std::size_t(width / kChunk) + 1;
-  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 7 + chunks + 16 * 12;
+  return padded * (1 + 2 + 4) + row * 2 * 2 + std::size_t(width) * 2 * 7 + chunks * 2 + 16 * 13;
 }
 
 Status EdgeDetector::init(const CannyConfig& config, int width, int height, Arena& arena) {
@@ -278,8 +282,9 @@ Status EdgeDetector::init(const CannyConfig& config, int width, int height, Aren
   for (Span<std::int16_t>& u : u_) u = arena.allocate<std::int16_t>(std::size_t(width));
   stack_ = arena.allocate<std::uint32_t>(padded);
   zero_mag_ = arena.allocate<std::uint8_t>(std::size_t(height) * std::size_t(width / kChunk) + 1);
+  live_ = arena.allocate<std::uint8_t>(std::size_t(height) * std::size_t(width / kChunk) + 1);
   if (edges.empty() || mag.empty() || col_s_.empty() || col_d_.empty() || gx_[1].empty() || gy_[1].empty() ||
-      u_[2].empty() || stack_.empty() || zero_mag_.empty())
+      u_[2].empty() || stack_.empty() || zero_mag_.empty() || live_.empty())
     return Status::kCapacityExceeded;
   for (std::uint8_t& z : zero_mag_) z = kZeroCodes;  // the arena zero-initialized mag_ and edges_
   edges_ = ImageView<std::uint8_t>(edges.data(), pw, ph);
@@ -319,7 +324,8 @@ void EdgeDetector::suppressRow(int y) {
   std::uint8_t* e = edges_.row(y + 1) + 1;
   const bool any_strong =
       suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
-                   std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), zeroMagRow(y), e);
+                   std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), zeroMagRow(y),
+                   live_.data() + std::size_t(y) * std::size_t(width_ / kChunk), e);
   if (!any_strong) return;  // no magnitude above the high threshold: no kEdge code in the row
   const std::uint32_t base = static_cast<std::uint32_t>((y + 1) * edges_.stride + 1);
   int x = 0;

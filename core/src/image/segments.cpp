@@ -46,14 +46,6 @@ std::uint32_t farthestFromChord(Span<const std::uint32_t> chain, std::uint32_t i
   return k < i1 ? k : i0;
 }
 
-// Whether any code byte of the row has `bit` set: one OR over the row, which the compiler turns into
-// 16 or 32 bytes per instruction, before the word-at-a-time scan for the seeds themselves.
-bool anyCodeBit(const std::uint8_t* row, int width, std::uint8_t bit) {
-  std::uint8_t acc = 0;
-  for (int x = 0; x < width; ++x) acc = std::uint8_t(acc | row[x]);
-  return (acc & bit) != 0;
-}
-
 }  // namespace
 
 double LineFit::normalDistance(const Eigen::Vector2d& p) const { return std::abs(cross2(direction, p - centroid)); }
@@ -204,25 +196,23 @@ Status SegmentExtractor::traceAll(const EdgeDetector& detector) {
     const std::size_t n = traceChain(edges, x, y, chain);
     if (!ok(splitChain(detector, Span<const std::uint32_t>(chain.data(), n)))) status = Status::kCapacityExceeded;
   };
+  constexpr int kChunk = EdgeDetector::kCodeChunk;
+  const int full = width_ / kChunk * kChunk;
   for (int y = 0; y < height_; ++y) {
     const std::uint8_t* row = edges.row(y);
-    if (!anyCodeBit(row, width_, edge_code::kEdge)) continue;  // most rows of an edge map are empty
-    int x = 0;
-    for (; x + 8 <= width_; x += 8) {  // most of an edge map is empty: eight codes at a time
-      if (x + 32 <= width_ && (x & 31) == 0 &&
-          ((loadCodes(row + x) | loadCodes(row + x + 8) | loadCodes(row + x + 16) | loadCodes(row + x + 24)) &
-           kBit1PerByte) == 0) {
-        x += 24;  // 32 codes without kEdge
-        continue;
-      }
-      const std::uint64_t w = loadCodes(row + x);
-      std::uint64_t seeds = w & kBit1PerByte & ~((w >> 3) & kBit1PerByte);  // kEdge without kVisited
-      for (; seeds != 0; seeds &= seeds - 1) {
-        const int i = firstByte(seeds);
-        if (isUnvisitedEdge(row[x + i])) traceFrom(x + i, y);  // an earlier chain may have taken it
+    const std::uint8_t* live = detector.liveChunks(y);
+    for (int x0 = 0; x0 < full; x0 += kChunk) {
+      if (live[x0 / kChunk] == 0) continue;  // detect() left only zero codes here: not even read
+      for (int x = x0; x < x0 + kChunk; x += 8) {  // eight codes at a time
+        const std::uint64_t w = loadCodes(row + x);
+        std::uint64_t seeds = w & kBit1PerByte & ~((w >> 3) & kBit1PerByte);  // kEdge without kVisited
+        for (; seeds != 0; seeds &= seeds - 1) {
+          const int i = firstByte(seeds);
+          if (isUnvisitedEdge(row[x + i])) traceFrom(x + i, y);  // an earlier chain may have taken it
+        }
       }
     }
-    for (; x < width_; ++x)
+    for (int x = full; x < width_; ++x)
       if (isUnvisitedEdge(row[x])) traceFrom(x, y);
   }
   return status;

@@ -114,6 +114,33 @@ TEST_CASE("flat-chunk skipping: dots across chunk boundaries match the reference
   }
 }
 
+// The tracer skips chunks that liveChunks() says hold only zero codes: that must hold for every chunk,
+// in a detector fed frame after frame (noise, then dots, then noise again), and the flags must not be
+// all set (they would save nothing).
+TEST_CASE("liveChunks: every non-zero code lies in a live chunk, frame after frame") {
+  GreyImage noise(100, 14, 0);  // 3 full chunks and a 4-pixel tail
+  mapfix::test::Lcg rng(5);
+  for (auto& p : noise.pixels) p = std::uint8_t(rng.next() & 0xff);
+  Detector d(noise.width, noise.height);
+  int stale = 0, live = 0, dead = 0;
+  for (int frame = 0; frame < 6; ++frame) {
+    GreyImage img(noise.width, noise.height, 90);
+    img.at(30 + 7 * frame, 3 + frame) = 250;
+    REQUIRE(d.detector.detect(frame == 3 ? noise.view() : img.view()) == Status::kOk);
+    for (int y = 0; y < img.height; ++y) {
+      const std::uint8_t* flags = d.detector.liveChunks(y);
+      for (int c = 0; c < img.width / EdgeDetector::kCodeChunk; ++c) {
+        (flags[c] != 0 ? live : dead) += 1;
+        for (int x = c * EdgeDetector::kCodeChunk; x < (c + 1) * EdgeDetector::kCodeChunk; ++x)
+          stale += flags[c] == 0 && d.detector.edgeMap().at(x, y) != 0;
+      }
+    }
+  }
+  CHECK(stale == 0);
+  CHECK(live > 0);
+  CHECK(dead > 0);
+}
+
 TEST_CASE("a vertical step edge gives one straight column of edge pixels with a half-pixel offset") {
   GreyImage img(32, 24, 40);
   for (int y = 0; y < 24; ++y)

@@ -72,6 +72,11 @@ class EdgeDetector {
   ImageView<std::uint8_t> edgeMap() const { return edges_.sub(1, 1, width_, height_); }
   // L1 magnitude in Q4 Sobel units, with a one-pixel zero border like edgeMap().
   ImageView<const std::int16_t> magnitude() const { return ImageView<const std::int16_t>(mag_).sub(1, 1, width_, height_); }
+  // Per row, one flag per full kCodeChunk-pixel chunk (width / kCodeChunk of them; the pixels past the last
+  // full chunk are not covered): 0 when detect() left every code of the chunk zero, so a scan for edge pixels
+  // may skip it without reading the edge map (most of a frame is flat).
+  static constexpr int kCodeChunk = 32;
+  const std::uint8_t* liveChunks(int y) const { return live_.data() + std::size_t(y) * std::size_t(width_ / kCodeChunk); }
   // Stack memory, free to reuse as scratch between detect() calls (the chain tracer does).
   Span<std::uint32_t> scratch() const { return stack_; }
   std::size_t edgeCount() const { return edge_count_; }
@@ -95,6 +100,7 @@ class EdgeDetector {
   Span<std::int16_t> u_[3];         // blur radius 1: [1 2 1] column sums of three rows, rolling
   Span<std::uint32_t> stack_;       // hysteresis stack: offsets into edges_, each pushed once
   Span<std::uint8_t> zero_mag_;     // per row and full 32-pixel chunk: whether mag_ / edges_ there are all 0
+  Span<std::uint8_t> live_;         // per row and full chunk: whether NMS may have left a non-zero code
   std::size_t stack_top_ = 0;
   std::size_t edge_count_ = 0;
 };
