@@ -223,6 +223,61 @@ void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int
   }
 }
 
+void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  const Eigen::Vector2d top = viewCoordinates(
+      ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+  const Eigen::Vector2d bot = viewCoordinates(
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
+  int same = 0, other = 0;
+  for (const QueryLine& ql : q.lines) {
+    const double dx = std::remainder(0.5 * (top.x() + bot.x()) - 0.5 * (ql.top_view.x() + ql.bottom_view.x()), kTwoPi);
+    if (std::abs(dx) > 0.03) continue;
+    (std::uint32_t(ql.side) == l.side ? same : other) += 1;
+  }
+  std::printf("  miss side %u az %.3f el [%.2f %.2f] dist %.2f: near same side %d other %d\n", l.side,
+              0.5 * (top.x() + bot.x()), top.y(), bot.y(), 0.0, same, other);
+}
+
+// Line-feature recall and precision of a sweep against the model's visible vertical edges at the
+// true position (a panorama view of the exact model built there): recall = those edges with a
+// query line on them, precision = query lines on one of them (the rest is clutter or noise).
+struct LineRecall {
+  int edges = 0, found = 0, lines = 0, on_edge = 0;
+  void add(const LocateQuery& q, const LocateDb& truth_db, std::uint32_t view, const LevelPose& truth,
+           const Eigen::Matrix3d& level_R_model) {
+    Span<const DbLine> edge_lines = truth_db.viewLines(view);
+    // Per model edge: a fold between two visible faces is stored as a Left and a Right line, and
+    // the image shows one of them.
+    for (std::size_t i = 0; i < edge_lines.size(); ++i) {
+      bool seen_before = false;
+      for (std::size_t j = 0; j < i; ++j) seen_before = seen_before || edge_lines[j].edge == edge_lines[i].edge;
+      if (seen_before) continue;
+      bool any = false;
+      for (std::size_t j = i; j < edge_lines.size(); ++j) {
+        if (edge_lines[j].edge != edge_lines[i].edge) continue;
+        for (std::size_t r = 0; r < q.lines.size() && !any; ++r)
+          any = trueMatch(q.lines[r], edge_lines[j], truth, level_R_model);
+      }
+      ++edges;
+      found += any ? 1 : 0;
+      if (!any && std::getenv("MAPFIX_LOCATE_RECALL") != nullptr) missReason(q, edge_lines[i], truth, level_R_model);
+    }
+    for (const QueryLine& ql : q.lines) {
+      bool any = false;
+      for (std::size_t i = 0; i < edge_lines.size() && !any; ++i) any = trueMatch(ql, edge_lines[i], truth, level_R_model);
+      ++lines;
+      on_edge += any ? 1 : 0;
+    }
+  }
+  void print() const {
+    std::printf(
+        "rooms: sweep line features vs the visible vertical model edges at the true position: recall %d/%d "
+        "(%.0f %%), precision %d/%d (%.0f %%)\n",
+        found, edges, edges > 0 ? 100.0 * found / edges : 0.0, on_edge, lines, lines > 0 ? 100.0 * on_edge / lines : 0.0);
+  }
+};
+
 struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
@@ -265,7 +320,15 @@ void printTable(const char* name, const MethodStats& s) {
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
   double spacing = 1.5;
+  io::LocateFramesOptions frame_options;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--canny-low") frame_options.features.canny.low_threshold = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--canny-high") frame_options.features.canny.high_threshold = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--min-line-px") frame_options.min_line_px = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--lines")
+      frame_options.lines = std::string(argv[i + 1]) == "segments" ? io::QueryLineSource::kGravitySegments
+                                                                   : io::QueryLineSource::kCornerFeatures;
+    if (std::string(argv[i]) == "--max-lean") frame_options.vertical_lines.max_lean = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
   }
@@ -387,15 +450,31 @@ int runRooms(int argc, char** argv) {
       sweeps.push_back(std::move(sw));
     }
   }
+  // The exact model's visible vertical edges at each sweep's true position (for the recall).
+  io::LocateDbBuildOptions truth_options = o;
+  truth_options.grid_positions.clear();
+  for (const Sweep& sw : sweeps)
+    truth_options.grid_positions.push_back(-(sw.truth[0].rotation.transpose() * sw.truth[0].translation));
+  truth_options.min_view_lines = 0;
+  io::LocateDbData truth_data;
+  io::LoadedLocateDb truth_db;
+  if (!io::buildLocateDb(sceneData(scene.tracker_model, "rooms"), truth_options, &truth_data, &error) ||
+      truth_data.views.size() != sweeps.size() ||
+      !io::bindLocateDbBytes(io::serializeLocateDb(truth_data), &truth_db, &error)) {
+    std::fprintf(stderr, "rooms: truth views: %s\n", error.c_str());
+    return 1;
+  }
+  LineRecall recall;
   io::FrameLocator locator;
-  if (!locator.init(db.db, o.intrinsics, io::LocateFramesOptions(), &error)) {
+  if (!locator.init(db.db, o.intrinsics, frame_options, &error)) {
     std::fprintf(stderr, "rooms: %s\n", error.c_str());
     return 1;
   }
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
   const char* names[2] = {"conventional", "enhanced"};
-  for (const Sweep& sw : sweeps) {
+  for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
+    const Sweep& sw = sweeps[sweep_index];
     std::vector<ConstImageU8> views;
     for (const io::GreyImage& g : sw.images) views.push_back(g.view());
     for (int method = 0; method < 2; ++method) {
@@ -407,6 +486,7 @@ int runRooms(int argc, char** argv) {
       }
       const LocateQuery& q = locator.query();
       const LevelPose truth = truthLevelPose(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
+      if (method == 0) recall.add(q, truth_db.db, std::uint32_t(sweep_index), truth, level_R_model);
       MethodStats& s = stats[method];
       ++s.queries;
       s.ms.push_back(out.locate_ms);
@@ -472,6 +552,7 @@ int runRooms(int argc, char** argv) {
       }
     }
   }
+  recall.print();
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
   return 0;
 }

@@ -24,6 +24,7 @@ struct FrameLocator::State {
   std::vector<unsigned char> memory;
   Arena arena;
   LineFeatureExtractor features;
+  VerticalLineExtractor vertical_lines;
   Localizer localizer;
   std::vector<QueryLine> line_storage;
   ExternalVector<QueryLine> lines;
@@ -48,11 +49,17 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     return false;
   }
   const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
-                            Localizer::arenaBytes(options.localizer, db) + 4096;
+                            Localizer::arenaBytes(options.localizer, db) +
+                            VerticalLineExtractor::arenaBytes(options.vertical_lines) + 4096;
   s.memory.assign(bytes, 0);
   s.arena = Arena(s.memory.data(), s.memory.size());
   if (!ok(s.features.init(options.features, k.width, k.height, s.arena))) {
     *error = "locate: line features cannot be set up for this image size";
+    return false;
+  }
+  if (options.lines == QueryLineSource::kGravitySegments &&
+      !ok(s.vertical_lines.init(options.vertical_lines, &s.arena))) {
+    *error = "locate: vertical-line settings are invalid";
     return false;
   }
   LocalizerConfig config = options.localizer;
@@ -94,8 +101,13 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
         return false;
       }
     }
-    (void)addFrameLines(s.features.features(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
-                        s.options.min_line_px, &s.lines);
+    if (s.options.lines == QueryLineSource::kGravitySegments) {
+      (void)s.vertical_lines.addFrame(s.features.segments(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
+                                      &s.lines);
+    } else {
+      (void)addFrameLines(s.features.features(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
+                          s.options.min_line_px, &s.lines);
+    }
   }
   if (sweep) mergeSweepLines(&s.lines, s.options.sweep_merge_rad);
   const auto t1 = std::chrono::steady_clock::now();

@@ -16,12 +16,20 @@
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/image/line_features.hpp"
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/vertical_lines.hpp"
 
 namespace mapfix::io {
+
+// Where a query's vertical lines come from: the corner-paired Vertical Line Features (seed 7.3.1),
+// or gravity-aligned image segments (locate/vertical_lines.hpp: lines that leave the frame or
+// miss a corner count too).
+enum class QueryLineSource : std::uint8_t { kCornerFeatures, kGravitySegments };
 
 struct LocateFramesOptions {
   LocalizerConfig localizer;
   LineFeatureConfig features;
+  QueryLineSource lines = QueryLineSource::kCornerFeatures;
+  VerticalLineConfig vertical_lines;
   double min_line_px = 20.0;         // shorter image features are not used
   double sweep_merge_rad = 0.02;     // lines of overlapping sweep frames closer than this are one
   std::uint32_t max_frames = 64;

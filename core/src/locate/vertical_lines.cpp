@@ -1,0 +1,143 @@
+#include "mapfix/locate/vertical_lines.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mapfix/locate/hashing.hpp"
+
+namespace mapfix {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979;
+constexpr std::uint8_t kArmRight = 1, kArmLeft = 2;
+
+double midX(const Eigen::Vector2d& top, const Eigen::Vector2d& bottom) { return 0.5 * (top.x() + bottom.x()); }
+
+}  // namespace
+
+std::size_t VerticalLineExtractor::arenaBytes(const VerticalLineConfig& config) {
+  return sizeof(Piece) * config.max_pieces + alignof(Piece);
+}
+
+Status VerticalLineExtractor::init(const VerticalLineConfig& config, Arena* arena) {
+  if (config.max_pieces == 0 || config.max_lean <= 0) return Status::kInvalidArgument;
+  config_ = config;
+  const Span<Piece> storage = arena->allocate<Piece>(config.max_pieces);
+  if (storage.size() != config.max_pieces) return Status::kCapacityExceeded;
+  pieces_.bind(storage);
+  return Status::kOk;
+}
+
+bool VerticalLineExtractor::makePiece(const LineSegment& s, const Camera& camera,
+                                      const Eigen::Matrix3d& camera_R_level, ViewKind kind, Piece* piece) const {
+  if (s.length() < config_.min_segment_px) return false;
+  const Eigen::Vector3d r0 = camera_R_level.transpose() * camera.unproject(s.p0);
+  const Eigen::Vector3d r1 = camera_R_level.transpose() * camera.unproject(s.p1);
+  if (!inFront(kind, r0) || !inFront(kind, r1)) return false;
+  Eigen::Vector2d v0 = viewCoordinates(kind, r0), v1 = viewCoordinates(kind, r1);
+  if (kind == ViewKind::kPanorama && std::abs(v1.x() - v0.x()) > kPi) v1.x() += v1.x() < v0.x() ? kTwoPi : -kTwoPi;
+  const bool flip = v1.y() < v0.y();
+  piece->top_view = flip ? v1 : v0;
+  piece->bottom_view = flip ? v0 : v1;
+  piece->top_px = flip ? s.p1 : s.p0;
+  piece->bottom_px = flip ? s.p0 : s.p1;
+  // The lean test: a vertical world line keeps its azimuth; AHRS tilt error leans it by about
+  // the error (radians) per unit of tan(elevation). Floor lines converging on the nadir fail it
+  // unless they pass within centimetres of the point below the camera.
+  const double dy = piece->bottom_view.y() - piece->top_view.y();
+  if (dy <= 0 || std::abs(piece->bottom_view.x() - piece->top_view.x()) > config_.max_lean * dy) return false;
+  piece->weight = s.length();
+  piece->root = -1;
+  piece->arms = 0;
+  return true;
+}
+
+// Arms at a line end: non-vertical segments with an end point near it; `down_px` is the line's
+// own image direction (top to bottom), so "right" is right of a camera looking along it.
+std::uint8_t VerticalLineExtractor::armsAt(Span<const LineSegment> segments, const Eigen::Vector2d& end_px,
+                                           const Eigen::Vector2d& down_px) const {
+  const Eigen::Vector2d right(down_px.y(), -down_px.x());
+  std::uint8_t arms = 0;
+  const double near_sq = config_.arm_px * config_.arm_px;
+  for (const LineSegment& s : segments) {
+    if (s.length() < config_.min_arm_px || std::abs(s.direction.dot(down_px)) > 0.87) continue;
+    const bool at0 = (s.p0 - end_px).squaredNorm() < near_sq, at1 = (s.p1 - end_px).squaredNorm() < near_sq;
+    if (!at0 && !at1) continue;
+    const Eigen::Vector2d arm = at0 ? Eigen::Vector2d(s.p1 - s.p0) : Eigen::Vector2d(s.p0 - s.p1);
+    arms |= arm.dot(right) > 0 ? kArmRight : kArmLeft;
+  }
+  return arms;
+}
+
+// Pieces of one line (mid azimuths within join_azimuth_rad, vertical gap at most join_gap) share
+// a root: the piece with the topmost end, which then spans the group.
+void VerticalLineExtractor::joinPieces() {
+  std::sort(pieces_.begin(), pieces_.end(),
+            [](const Piece& a, const Piece& b) { return a.top_view.y() < b.top_view.y(); });
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    Piece& p = pieces_[i];
+    for (std::size_t j = 0; j < i && p.root < 0; ++j) {
+      Piece& r = pieces_[j];
+      if (r.root >= 0) continue;
+      const double dx = std::remainder(midX(p.top_view, p.bottom_view) - midX(r.top_view, r.bottom_view), kTwoPi);
+      if (std::abs(dx) > config_.join_azimuth_rad || p.top_view.y() - r.bottom_view.y() > config_.join_gap) continue;
+      p.root = std::int32_t(j);
+      if (p.bottom_view.y() > r.bottom_view.y()) {
+        r.bottom_view = p.bottom_view;
+        r.bottom_px = p.bottom_px;
+      }
+      r.weight += p.weight;
+    }
+  }
+}
+
+Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out, const Camera& camera,
+                                   const Eigen::Matrix3d& camera_R_level) const {
+  for (const Piece& p : pieces_) {
+    if (p.root >= 0 || (p.bottom_px - p.top_px).norm() < config_.min_length_px) continue;
+    QueryLine q;
+    q.top_px = p.top_px;
+    q.bottom_px = p.bottom_px;
+    q.top_ray = (camera_R_level.transpose() * camera.unproject(p.top_px)).normalized();
+    q.bottom_ray = (camera_R_level.transpose() * camera.unproject(p.bottom_px)).normalized();
+    q.top_view = p.top_view;
+    q.bottom_view = p.bottom_view;
+    q.frame = frame;
+    // One arm side: that class; both or none: the line could be either, as a database fold is.
+    if (p.arms != kArmLeft) {
+      q.side = VlfSide::kLeft;
+      if (!out->push_back(q)) return Status::kCapacityExceeded;
+    }
+    if (p.arms != kArmRight) {
+      q.side = VlfSide::kRight;
+      if (!out->push_back(q)) return Status::kCapacityExceeded;
+    }
+  }
+  return Status::kOk;
+}
+
+Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const Camera& camera,
+                                       const Eigen::Matrix3d& camera_R_level, std::uint16_t frame, ViewKind kind,
+                                       IVector<QueryLine>* out) {
+  pieces_.clear();
+  Status status = Status::kOk;
+  for (const LineSegment& s : segments) {
+    Piece piece;
+    if (!makePiece(s, camera, camera_R_level, kind, &piece)) continue;
+    if (!pieces_.push_back(piece)) {
+      status = Status::kCapacityExceeded;
+      break;
+    }
+  }
+  joinPieces();
+  for (Piece& p : pieces_) {
+    if (p.root >= 0) continue;
+    const Eigen::Vector2d down = (p.bottom_px - p.top_px).normalized();
+    p.arms = std::uint8_t(armsAt(segments, p.top_px, down) | armsAt(segments, p.bottom_px, down));
+  }
+  const Status emitted = emit(frame, out, camera, camera_R_level);
+  return ok(emitted) ? status : emitted;
+}
+
+}  // namespace mapfix
