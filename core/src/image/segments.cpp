@@ -72,8 +72,8 @@ LineFit fitLine(const LineMoments& m) {
 std::size_t SegmentExtractor::requiredBytes(const SegmentConfig& config, int width, int height) {
   const double cell = config.merge_gap_px > 1.0 ? config.merge_gap_px : 1.0;
   const std::size_t cells = std::size_t(width / cell + 2) * std::size_t(height / cell + 2);
-  return std::size_t(config.max_pieces) * (sizeof(Piece) + 2 * sizeof(std::uint32_t)) +
-         (cells + 1) * sizeof(std::uint32_t) + 64;
+  return std::size_t(config.max_pieces) * (sizeof(Piece) + 4 * sizeof(std::uint32_t) + sizeof(std::uint64_t)) +
+         (cells + 1) * sizeof(std::uint32_t) + 128;
 }
 
 Status SegmentExtractor::init(const SegmentConfig& config, int width, int height, Arena& arena) {
@@ -90,7 +90,10 @@ Status SegmentExtractor::init(const SegmentConfig& config, int width, int height
   Span<Piece> pieces = arena.allocate<Piece>(std::size_t(config.max_pieces));
   cell_start_ = arena.allocate<std::uint32_t>(std::size_t(grid_w_) * std::size_t(grid_h_) + 1);
   cell_items_ = arena.allocate<std::uint32_t>(std::size_t(config.max_pieces) * 2);
-  if (pieces.empty() || cell_start_.empty() || cell_items_.empty()) return Status::kCapacityExceeded;
+  end_cell_ = arena.allocate<std::uint32_t>(std::size_t(config.max_pieces) * 2);
+  failed_ = arena.allocate<std::uint64_t>(std::size_t(config.max_pieces));
+  if (pieces.empty() || cell_start_.empty() || cell_items_.empty() || end_cell_.empty() || failed_.empty())
+    return Status::kCapacityExceeded;
   pieces_.bind(pieces);
   const double tol = config.split_tolerance_px;
   split_tol_q8sq_ = std::int64_t(tol * tol * 256.0 + 0.5);
@@ -265,31 +268,44 @@ bool SegmentExtractor::tryMerge(std::int32_t a, std::int32_t b) {
   return true;
 }
 
+// Pairs of pieces with ends in neighbouring cells of a grid over the end points, each tried once per
+// state: a pair whose last tryMerge failed with no merge anywhere since would fail again (tryMerge depends
+// only on the two groups' roots and their moments, fits and ends, which only a merge changes), so it is
+// not refitted. A pair often meets twice or four times (both ends of each piece).
 void SegmentExtractor::mergePieces() {
   const std::size_t cells = std::size_t(grid_w_) * std::size_t(grid_h_);
   auto cellOf = [&](const Eigen::Vector2d& p) {
     const int cx = int((p.x() + cell_px_) / cell_px_), cy = int((p.y() + cell_px_) / cell_px_);
     const int x = cx < 0 ? 0 : (cx >= grid_w_ ? grid_w_ - 1 : cx), y = cy < 0 ? 0 : (cy >= grid_h_ ? grid_h_ - 1 : cy);
-    return std::size_t(y) * std::size_t(grid_w_) + std::size_t(x);
+    return std::uint32_t(std::size_t(y) * std::size_t(grid_w_) + std::size_t(x));
   };
+  const std::size_t ends = pieces_.size() * 2;
   for (std::size_t c = 0; c <= cells; ++c) cell_start_[c] = 0;
-  for (const Piece& p : pieces_)
-    for (const Eigen::Vector2d& e : p.end) ++cell_start_[cellOf(e) + 1];
+  for (std::size_t e = 0; e < ends; ++e) {
+    end_cell_[e] = cellOf(pieces_[e / 2].end[e % 2]);
+    ++cell_start_[end_cell_[e] + 1];
+  }
   for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  for (std::size_t i = 0; i < pieces_.size(); ++i)  // fill; cell_start_[c] ends up at cell c's end
-    for (int e = 0; e < 2; ++e) cell_items_[cell_start_[cellOf(pieces_[i].end[e])]++] = std::uint32_t(i * 2 + e);
-  for (std::size_t c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  for (std::size_t e = 0; e < ends; ++e) cell_items_[cell_start_[end_cell_[e]]++] = std::uint32_t(e);  // fill
+  for (std::size_t c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];  // cell c's start again
   cell_start_[0] = 0;
+  for (std::size_t j = 0; j < pieces_.size(); ++j) failed_[j] = 0;
+  std::uint64_t merges = 0;
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    const std::uint64_t tag = std::uint64_t(i + 1) << 32;
     for (int e = 0; e < 2; ++e) {
-      const std::size_t c = cellOf(pieces_[i].end[e]);
+      const std::size_t c = cellOf(pieces_[i].end[e]);  // this end as merges so far moved it
       const std::size_t cx = c % std::size_t(grid_w_), cy = c / std::size_t(grid_w_);
       for (std::size_t y = (cy > 0 ? cy - 1 : 0); y <= cy + 1 && y < std::size_t(grid_h_); ++y)
         for (std::size_t x = (cx > 0 ? cx - 1 : 0); x <= cx + 1 && x < std::size_t(grid_w_); ++x) {
           const std::size_t cell = y * std::size_t(grid_w_) + x;
           for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
             const std::uint32_t j = cell_items_[k] / 2;
-            if (j > i) (void)tryMerge(std::int32_t(i), std::int32_t(j));
+            if (j <= i || failed_[j] == (tag | merges)) continue;
+            if (tryMerge(std::int32_t(i), std::int32_t(j)))
+              ++merges;
+            else
+              failed_[j] = tag | merges;
           }
         }
     }

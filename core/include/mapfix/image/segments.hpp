@@ -109,6 +109,8 @@ class SegmentExtractor {
   ExternalVector<Piece> pieces_;
   Span<std::uint32_t> cell_start_;  // endpoint grid (counting sort): cells + 1 offsets
   Span<std::uint32_t> cell_items_;  // piece index * 2 + end
+  Span<std::uint32_t> end_cell_;    // per piece end: its grid cell when the grid was built
+  Span<std::uint64_t> failed_;      // per piece j: (i + 1) << 32 | merges, the last failed tryMerge(i, j)
   std::int64_t split_tol_q8sq_ = 0;  // split tolerance^2 in Q16 (px^2 * 65536)
 };
 
