@@ -73,7 +73,7 @@ std::size_t SegmentExtractor::requiredBytes(const SegmentConfig& config, int wid
   const double cell = config.merge_gap_px > 1.0 ? config.merge_gap_px : 1.0;
   const std::size_t cells = std::size_t(width / cell + 2) * std::size_t(height / cell + 2);
   return std::size_t(config.max_pieces) * (sizeof(Piece) + 4 * sizeof(std::uint32_t) + sizeof(std::uint64_t)) +
-         (cells + 1) * sizeof(std::uint32_t) + 128;
+         (2 * cells + 1) * sizeof(std::uint32_t) + 192;
 }
 
 Status SegmentExtractor::init(const SegmentConfig& config, int width, int height, Arena& arena) {
@@ -89,10 +89,12 @@ Status SegmentExtractor::init(const SegmentConfig& config, int width, int height
   grid_h_ = int(height / cell_px_) + 2;
   Span<Piece> pieces = arena.allocate<Piece>(std::size_t(config.max_pieces));
   cell_start_ = arena.allocate<std::uint32_t>(std::size_t(grid_w_) * std::size_t(grid_h_) + 1);
+  cell_next_ = arena.allocate<std::uint32_t>(std::size_t(grid_w_) * std::size_t(grid_h_));
   cell_items_ = arena.allocate<std::uint32_t>(std::size_t(config.max_pieces) * 2);
   end_cell_ = arena.allocate<std::uint32_t>(std::size_t(config.max_pieces) * 2);
   failed_ = arena.allocate<std::uint64_t>(std::size_t(config.max_pieces));
-  if (pieces.empty() || cell_start_.empty() || cell_items_.empty() || end_cell_.empty() || failed_.empty())
+  if (pieces.empty() || cell_start_.empty() || cell_next_.empty() || cell_items_.empty() || end_cell_.empty() ||
+      failed_.empty())
     return Status::kCapacityExceeded;
   pieces_.bind(pieces);
   const double tol = config.split_tolerance_px;
@@ -285,10 +287,12 @@ void SegmentExtractor::mergePieces() {
     end_cell_[e] = cellOf(pieces_[e / 2].end[e % 2]);
     ++cell_start_[end_cell_[e] + 1];
   }
-  for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  for (std::size_t e = 0; e < ends; ++e) cell_items_[cell_start_[end_cell_[e]]++] = std::uint32_t(e);  // fill
-  for (std::size_t c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];  // cell c's start again
-  cell_start_[0] = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    cell_start_[c + 1] += cell_start_[c];
+    cell_next_[c] = cell_start_[c];
+  }
+  // Fill in order of piece index, so each cell's items ascend; cell_start_[c] ends up at cell c's end.
+  for (std::size_t e = 0; e < ends; ++e) cell_items_[cell_start_[end_cell_[e]]++] = std::uint32_t(e);
   for (std::size_t j = 0; j < pieces_.size(); ++j) failed_[j] = 0;
   std::uint64_t merges = 0;
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
@@ -299,9 +303,13 @@ void SegmentExtractor::mergePieces() {
       for (std::size_t y = (cy > 0 ? cy - 1 : 0); y <= cy + 1 && y < std::size_t(grid_h_); ++y)
         for (std::size_t x = (cx > 0 ? cx - 1 : 0); x <= cx + 1 && x < std::size_t(grid_w_); ++x) {
           const std::size_t cell = y * std::size_t(grid_w_) + x;
-          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+          const std::uint32_t end = cell_start_[cell];
+          std::uint32_t k = cell_next_[cell];
+          while (k < end && cell_items_[k] / 2 <= i) ++k;  // pieces up to i are done for good: skip them once
+          cell_next_[cell] = k;
+          for (; k < end; ++k) {
             const std::uint32_t j = cell_items_[k] / 2;
-            if (j <= i || failed_[j] == (tag | merges)) continue;
+            if (failed_[j] == (tag | merges)) continue;
             if (tryMerge(std::int32_t(i), std::int32_t(j)))
               ++merges;
             else

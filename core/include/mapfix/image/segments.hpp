@@ -107,7 +107,8 @@ class SegmentExtractor {
   int grid_w_ = 0, grid_h_ = 0;
   double cell_px_ = 1.0;
   ExternalVector<Piece> pieces_;
-  Span<std::uint32_t> cell_start_;  // endpoint grid (counting sort): cells + 1 offsets
+  Span<std::uint32_t> cell_start_;  // endpoint grid (counting sort): cells + 1 offsets, then each cell's end
+  Span<std::uint32_t> cell_next_;   // per cell: its first item whose piece the merge loop has not passed yet
   Span<std::uint32_t> cell_items_;  // piece index * 2 + end
   Span<std::uint32_t> end_cell_;    // per piece end: its grid cell when the grid was built
   Span<std::uint64_t> failed_;      // per piece j: (i + 1) << 32 | merges, the last failed tryMerge(i, j)
