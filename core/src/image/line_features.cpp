@@ -7,8 +7,18 @@ namespace {
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-bool isEdgeAt(ImageView<const std::uint8_t> edges, int x, int y) {
-  return (edges.at(x, y) & edge_code::kMask) == edge_code::kEdge;
+// The Bresenham walk of checkEdgeLine from a to b, adding the sub-pixel point of each edge pixel it meets
+// to *m: the features' support check and their line fit in one walk.
+LineSupport walkWithMoments(const EdgeDetector& detector, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                            int end_margin, LineMoments* m) {
+  const ImageView<const std::uint8_t> edges = detector.edgeMap();
+  return walkEdgeLine(edges, roundToPixel(a.x(), edges.width), roundToPixel(a.y(), edges.height),
+                      roundToPixel(b.x(), edges.width), roundToPixel(b.y(), edges.height), end_margin,
+                      [&](int px, int py) {
+                        std::int64_t xq, yq;
+                        edgePointQ8(detector, px, py, &xq, &yq);
+                        m->add(xq, yq);
+                      });
 }
 
 }  // namespace
@@ -26,22 +36,7 @@ const char* lineFeatureKindName(LineFeatureKind kind) {
 LineMoments edgeMomentsAlong(const EdgeDetector& detector, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                              int end_margin) {
   LineMoments m;
-  const ImageView<const std::uint8_t> edges = detector.edgeMap();
-  const int x0 = roundToPixel(a.x(), edges.width), y0 = roundToPixel(a.y(), edges.height);
-  const int x1 = roundToPixel(b.x(), edges.width), y1 = roundToPixel(b.y(), edges.height);
-  const bool x_major = std::abs(x1 - x0) >= std::abs(y1 - y0);
-  forEachBresenhamPixel(x0, y0, x1, y1, [&](int x, int y, int i, int steps) {
-    if (i < end_margin || i > steps - end_margin) return;
-    static constexpr int kAcross[3] = {0, -1, 1};  // nearest first
-    for (int o : kAcross) {
-      const int px = x_major ? x : x + o, py = x_major ? y + o : y;
-      if (!isEdgeAt(edges, px, py)) continue;
-      std::int64_t xq, yq;
-      edgePointQ8(detector, px, py, &xq, &yq);
-      m.add(xq, yq);
-      break;
-    }
-  });
+  (void)walkWithMoments(detector, a, b, end_margin, &m);
   return m;
 }
 
@@ -49,8 +44,8 @@ std::size_t LineFeatureExtractor::requiredBytes(const LineFeatureConfig& c, int 
   return EdgeDetector::requiredBytes(width, height) + SegmentExtractor::requiredBytes(c.segments, width, height) +
          CornerDetector::requiredBytes(c.corners, c.segments.max_segments, width, height) +
          std::size_t(c.segments.max_segments) * sizeof(LineSegment) +
-         std::size_t(c.corners.max_corners) * sizeof(Corner) + std::size_t(c.features.max_features) * sizeof(LineFeature) +
-         256;
+         std::size_t(c.corners.max_corners) * (sizeof(Corner) + sizeof(std::int32_t)) +
+         std::size_t(c.features.max_features) * sizeof(LineFeature) + 320;
 }
 
 Status LineFeatureExtractor::init(const LineFeatureConfig& config, int width, int height, Arena& arena) {
@@ -62,7 +57,8 @@ Status LineFeatureExtractor::init(const LineFeatureConfig& config, int width, in
   Span<LineSegment> segments = arena.allocate<LineSegment>(std::size_t(config.segments.max_segments));
   Span<Corner> corners = arena.allocate<Corner>(std::size_t(config.corners.max_corners));
   Span<LineFeature> features = arena.allocate<LineFeature>(std::size_t(config.features.max_features));
-  if (segments.empty() || corners.empty() || features.empty()) return Status::kCapacityExceeded;
+  by_type_ = arena.allocate<std::int32_t>(std::size_t(config.corners.max_corners));
+  if (segments.empty() || corners.empty() || features.empty() || by_type_.empty()) return Status::kCapacityExceeded;
   segments_.bind(segments);
   corners_.bind(corners);
   features_.bind(features);
@@ -81,8 +77,10 @@ bool LineFeatureExtractor::testPair(std::int32_t first, std::int32_t second, Lin
   const double along = d.dot(axis);
   if (!(along > 0.0)) return false;
   if (std::abs(cross2(d, axis)) > config_.features.max_slope_tan * along) return false;
-  if (!checkEdgeLine(edges_.edgeMap(), p0, p1, config_.features.check)) return false;
-  const LineMoments moments = edgeMomentsAlong(edges_, p0, p1, config_.features.check.end_margin_px);
+  const LineCheckConfig& check = config_.features.check;
+  if (!checkEdgeLinePoints(edges_.edgeMap(), p0, p1, check)) return false;
+  LineMoments moments;
+  if (!supportPasses(walkWithMoments(edges_, p0, p1, check.end_margin_px, &moments), check)) return false;
   const LineFit fit = fitLine(moments);
   if (!fit.valid) return false;
   out->kind = kind;
@@ -106,13 +104,19 @@ Status LineFeatureExtractor::pairCorners(const VerticalReference& vertical) {
       {CornerType::kTopRight, CornerType::kBottomRight, LineFeatureKind::kRightVertical},
       {CornerType::kTopLeft, CornerType::kTopRight, LineFeatureKind::kTopHorizontal},
       {CornerType::kBottomLeft, CornerType::kBottomRight, LineFeatureKind::kBottomHorizontal}};
+  // Corner indices grouped by type (a counting sort, ascending within a type): the pairs come in the
+  // same order as a scan of all corners for each type would give, without testing every corner's type.
+  for (std::size_t& b : type_begin_) b = 0;
+  for (const Corner& c : corners_) ++type_begin_[int(c.type) + 1];
+  for (int t = 0; t < 4; ++t) type_begin_[t + 1] += type_begin_[t];
+  std::size_t fill[4] = {type_begin_[0], type_begin_[1], type_begin_[2], type_begin_[3]};
+  for (std::size_t i = 0; i < corners_.size(); ++i) by_type_[fill[int(corners_[i].type)]++] = std::int32_t(i);
   for (const Combination& combo : kCombinations) {
-    for (std::size_t i = 0; i < corners_.size(); ++i) {
-      if (corners_[i].type != combo.first) continue;
-      for (std::size_t j = 0; j < corners_.size(); ++j) {
-        if (corners_[j].type != combo.second) continue;
+    const int first = int(combo.first), second = int(combo.second);
+    for (std::size_t a = type_begin_[first]; a < type_begin_[first + 1]; ++a) {
+      for (std::size_t b = type_begin_[second]; b < type_begin_[second + 1]; ++b) {
         LineFeature f;
-        if (!testPair(std::int32_t(i), std::int32_t(j), combo.kind, vertical, &f)) continue;
+        if (!testPair(by_type_[a], by_type_[b], combo.kind, vertical, &f)) continue;
         if (features_.size() >= std::size_t(config_.features.max_features) || !features_.push_back(f))
           return Status::kCapacityExceeded;
       }

@@ -5,9 +5,12 @@
 // lies on it or one pixel to either side across the walk's major axis, which absorbs the +-1 px
 // staircase of a Canny edge.
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 
 #include "mapfix/base/image_view.hpp"
+#include "mapfix/image/edge_detector.hpp"
 
 namespace mapfix {
 
@@ -30,6 +33,16 @@ struct LineSupport {
 // the walk when it ran.
 bool checkEdgeLine(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                    const LineCheckConfig& config, LineSupport* support = nullptr);
+// The tests before the walk (length, midpoint, quarter points), and the verdict on a walk's support:
+// checkEdgeLine is both around walkEdgeLine from the rounded end points.
+bool checkEdgeLinePoints(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                         const LineCheckConfig& config);
+inline bool supportPasses(const LineSupport& s, const LineCheckConfig& config) {
+  return s.samples > 0 && s.fraction() >= config.min_support && s.max_gap <= config.max_gap_px;
+}
+
+// A final Canny edge pixel's code.
+inline bool isEdgeCode(std::uint8_t code) { return (code & edge_code::kMask) == edge_code::kEdge; }
 
 // Nearest pixel index to a coordinate, clamped into [0, size): rounds half up, independent of the
 // FPU rounding mode.
@@ -57,7 +70,33 @@ void forEachBresenhamPixel(int x0, int y0, int x1, int y1, F&& f) {
   }
 }
 
-// The Bresenham walk alone, over integer end points inside the image.
-LineSupport walkEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1, int end_margin);
+// The Bresenham walk alone, over integer end points inside the image. hit(px, py) (optional) gets the edge
+// pixel of each hitting sample: the one on the walk, else one step to the - side, else the + side across the
+// major axis.
+template <typename F>
+LineSupport walkEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1, int end_margin,
+                         F&& hit) {
+  LineSupport s;
+  const bool x_major = std::abs(x1 - x0) >= std::abs(y1 - y0);
+  const std::ptrdiff_t across = x_major ? edges.stride : 1;
+  int gap = 0;
+  forEachBresenhamPixel(x0, y0, x1, y1, [&](int x, int y, int i, int steps) {
+    if (i < end_margin || i > steps - end_margin) return;
+    ++s.samples;
+    const std::uint8_t* p = edges.data + y * edges.stride + x;
+    const int o = isEdgeCode(p[0]) ? 0 : (isEdgeCode(p[-across]) ? -1 : (isEdgeCode(p[across]) ? 1 : 2));
+    if (o != 2) {
+      ++s.hits;
+      gap = 0;
+      hit(x_major ? x : x + o, x_major ? y + o : y);
+    } else if (++gap > s.max_gap) {
+      s.max_gap = gap;
+    }
+  });
+  return s;
+}
+inline LineSupport walkEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1, int end_margin) {
+  return walkEdgeLine(edges, x0, y0, x1, y1, end_margin, [](int, int) {});
+}
 
 }  // namespace mapfix

@@ -85,6 +85,8 @@ class LineFeatureExtractor {
   ExternalVector<LineSegment> segments_;
   ExternalVector<Corner> corners_;
   ExternalVector<LineFeature> features_;
+  Span<std::int32_t> by_type_;  // corner indices grouped by type, ascending within a type
+  std::size_t type_begin_[5] = {0, 0, 0, 0, 0};  // type t's indices: by_type_[type_begin_[t] .. type_begin_[t + 1])
 };
 
 // Least-squares line through the edge pixels a Bresenham walk from a to b meets (the nearest edge
