@@ -27,12 +27,20 @@ double segmentLineDistance(const Segment2& model, const Segment2& image, const L
 
 Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
                   IVector<LineMatch>& out) {
+  return matchLines(model, image, config, Span<const double>(), out);
+}
+
+Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
+                  Span<const double> model_max_distance_px, IVector<LineMatch>& out) {
   out.clear();
+  LineMatchConfig c = config;
+  const bool per_model = model_max_distance_px.size() >= model.size();
   for (std::uint32_t i = 0; i < image.size(); ++i) {
     LineMatch best;
     best.distance_px = -1.0;
     for (std::uint32_t m = 0; m < model.size(); ++m) {
-      const double dist = segmentLineDistance(model[m], image[i], config);
+      if (per_model) c.max_distance_px = std::max(config.max_distance_px, model_max_distance_px[m]);
+      const double dist = segmentLineDistance(model[m], image[i], c);
       if (dist >= 0.0 && (best.distance_px < 0.0 || dist < best.distance_px)) {
         best.model = m;
         best.distance_px = dist;

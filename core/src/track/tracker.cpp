@@ -68,10 +68,14 @@ Matrix6d startCovariance(const TrackerConfig& config, const Pose& camera_T_model
   return cov;
 }
 
+double linePointSigmaPx(double fit_sigma_px, double map_px, int points_on_line) {
+  return std::sqrt(fit_sigma_px * fit_sigma_px + double(std::max(points_on_line, 1)) * map_px * map_px);
+}
+
 std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
   const std::size_t slack = 64;  // alignment padding per carve
   const std::size_t per_visible =
-      sizeof(VisibleSegment) + sizeof(Segment2) + sizeof(Line3) + sizeof(std::int32_t) + sizeof(LineSegment) + 1;
+      sizeof(VisibleSegment) + sizeof(Segment2) + sizeof(Line3) + 2 * sizeof(std::int32_t) + sizeof(double) + sizeof(LineSegment) + 1;
   const std::size_t per_match = sizeof(LineMatch) + 2 * (sizeof(LinePointObservation) + sizeof(LinePointEstimate) +
                                                          sizeof(PointObservation) + sizeof(P2lResection::PointState));
   return LineFeatureExtractor::requiredBytes(c.features, k.width, k.height) +
@@ -111,6 +115,8 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
   estimates_.bind(arena.allocate<LinePointEstimate>(max_points));
   p2p_points_.bind(arena.allocate<PointObservation>(max_points));
   line_of_model_ = arena.allocate<std::int32_t>(config.max_visible);
+  model_distance_px_ = arena.allocate<double>(config.max_visible);
+  model_count_ = arena.allocate<std::int32_t>(config.max_visible);
   if (arena.failed()) return Status::kCapacityExceeded;
   initialized_ = true;
   return Status::kOk;
@@ -163,17 +169,31 @@ void Tracker::projectModel(const Pose& camera_T_model) {
   }
 }
 
+// Each visible line's matching distance from the map error at its depth (map_match_sigmas);
+// empty (the pass distance alone) on an exact map.
+Span<const double> Tracker::mapMatchDistances(const Pose& camera_T_model) {
+  if (config_.map_sigma_m <= 0.0 || config_.map_match_sigmas <= 0.0) return Span<const double>();
+  const double scale = config_.map_match_sigmas * camera_.intrinsics().fx * config_.map_sigma_m;
+  for (std::size_t i = 0; i < visible_.size(); ++i) {
+    const VisibleSegment& v = visible_[i];
+    const double depth = std::max(camera_T_model.apply(0.5 * (v.p_model[0] + v.p_model[1])).z(), config_.visible.near_m);
+    model_distance_px_[i] = scale / depth;
+  }
+  return Span<const double>(model_distance_px_.data(), visible_.size());
+}
+
 // P2L observations from the current matches: the model line of each matched visible segment,
 // and both end points of each matched image segment with the sigma of a least-squares line's
 // end point, 2 sigma / sqrt(n) (variance sigma^2 (1/n + 3/n) at half the length from the centre),
-// plus the map error seen at the line's depth. Both end points carry the same map error, so each
-// gets twice its variance: two independent points then weigh as much as one shared offset.
+// plus the map error seen at the line's depth (linePointSigmaPx).
 Status Tracker::buildObservations(const Pose& camera_T_model, int* distinct_lines, double* map_inflation) {
   double fit_var_sum = 0.0, var_sum = 0.0;
   lines_.clear();
   points_.clear();
   std::fill(line_of_model_.begin(), line_of_model_.begin() + visible_.size(), -1);
   const Span<const LineSegment> segments = segments_.span();
+  std::fill(model_count_.begin(), model_count_.begin() + visible_.size(), 0);
+  for (const LineMatch& m : matches_) ++model_count_[m.model];
   for (const LineMatch& m : matches_) {
     std::int32_t& line = line_of_model_[m.model];
     if (line < 0) {
@@ -189,7 +209,8 @@ Status Tracker::buildObservations(const Pose& camera_T_model, int* distinct_line
     const VisibleSegment& v = visible_[m.model];
     const double depth = std::max(camera_T_model.apply(0.5 * (v.p_model[0] + v.p_model[1])).z(), config_.visible.near_m);
     const double map_px = camera_.intrinsics().fx * config_.map_sigma_m / depth;
-    const double sigma = std::sqrt(fit_sigma * fit_sigma + 2.0 * map_px * map_px);
+    const double sigma =
+        linePointSigmaPx(fit_sigma, map_px, config_.map_share_per_line ? 2 * model_count_[m.model] : 2);
     fit_var_sum += fit_sigma * fit_sigma;
     var_sum += sigma * sigma;
     for (const Eigen::Vector2d& uv : {seg.p0, seg.p1}) {
@@ -209,7 +230,7 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   projectModel(candidate->camera_T_model);
   LineMatchConfig match = config_.match;
   match.max_distance_px = distance_px;
-  Status s = matchLines(model_2d_.span(), image_2d_.span(), match, matches_);
+  Status s = matchLines(model_2d_.span(), image_2d_.span(), match, mapMatchDistances(candidate->camera_T_model), matches_);
   if (s == Status::kCapacityExceeded) s = Status::kOk;  // a full list still holds the best matches
   if (!ok(s)) return s;
   if (config_.guided_search && distance_px <= config_.guided_max_distance_px) guidedSearch(distance_px);

@@ -35,3 +35,27 @@ TEST_CASE("matchLines gives each image segment its nearest model line, and repor
         Status::kCapacityExceeded);
   CHECK(small.size() == 2);
 }
+
+TEST_CASE("matchLines with a distance per model line widens only those lines, never narrows below the pass") {
+  // Two model lines, each with an image segment 8 px off: the pass distance (4 px) matches neither;
+  // a per-line distance of 10 px on the first line matches its segment only, and a per-line
+  // distance below the pass distance does not narrow it.
+  const Segment2 model[] = {seg(0, 0, 200, 0), seg(300, 0, 300, 200)};
+  const Segment2 image[] = {seg(10, 8, 190, 8), seg(308, 20, 308, 180), seg(10, 3, 190, 3)};
+  LineMatchConfig c;
+  c.max_distance_px = 4.0;
+  FixedVector<LineMatch, 8> out;
+  REQUIRE(ok(matchLines(Span<const Segment2>(model), Span<const Segment2>(image), c, out)));
+  REQUIRE(out.size() == 1);  // only the 3 px one
+  const double widened[] = {10.0, 1.0};
+  REQUIRE(ok(matchLines(Span<const Segment2>(model), Span<const Segment2>(image), c, Span<const double>(widened), out)));
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].image == 0);
+  CHECK(out[0].model == 0);
+  CHECK(out[0].distance_px == doctest::Approx(8.0));
+  CHECK(out[1].image == 2);  // the 3 px segment still matches: 1 px does not narrow line 1's pass
+  CHECK(out[1].model == 0);
+  const double too_short[] = {10.0};  // fewer entries than model lines: ignored
+  REQUIRE(ok(matchLines(Span<const Segment2>(model), Span<const Segment2>(image), c, Span<const double>(too_short), out)));
+  CHECK(out.size() == 1);
+}

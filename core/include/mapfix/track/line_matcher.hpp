@@ -40,6 +40,10 @@ struct LineMatch {
 // Clears `out` and fills it, ordered by image segment. kCapacityExceeded when `out` filled up.
 Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
                   IVector<LineMatch>& out);
+// The same with a distance per model segment (its max with config.max_distance_px; ignored when
+// the span is shorter than `model`): the tracker widens it by each line's map error.
+Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
+                  Span<const double> model_max_distance_px, IVector<LineMatch>& out);
 
 // Mean distance of `image`'s end points to the infinite line through `model`, or a negative
 // value when the pair fails the angle or overlap test (exposed for tests and for hypotheses).

@@ -61,6 +61,14 @@ struct TrackerConfig {
   // makes the filter lag behind the motion (corridor 0.41 m rmse), none lets it follow every jump
   // between the map's near-equal minima (campus 5.9 m); half: corridor 0.27 m, campus 0.93 m.
   double map_fuse_share = 0.5;
+  // Matching distance of each model line on every pass: at least this many of its map-error
+  // pixels (f sigma / depth): at the best pose a line of a block that is off by sigma lies about
+  // that far from its edge, and a fixed 2 px pass keeps only the lines whose error happens to be
+  // small (a biased subset). 0: the passes' fixed distances alone.
+  double map_match_sigmas = 0.0;
+  // The map error of a model line is shared by every image point on it, whatever number of
+  // segments the line broke into (linePointSigmaPx); false: each segment's two points share it.
+  bool map_share_per_line = true;
   int min_lines = 5;                    // distinct model lines a pose needs (4 barely fix 6 dof: mbt/cube)
   double max_relative_position_std = 0.03;  // camera-centre std dev / distance to the scene
   double max_rotation_std_rad = 0.035;      // 2 degrees
@@ -158,6 +166,7 @@ class Tracker {
   double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
+  Span<const double> mapMatchDistances(const Pose& camera_T_model);
   Status solvePass(double distance_px, Candidate* candidate, TrackOutput* out);
   Status buildObservations(const Pose& camera_T_model, int* distinct_lines, double* map_inflation);
   Matrix6d measurementCovariance(const Candidate& candidate, double map_share) const;
@@ -199,9 +208,19 @@ class Tracker {
   ExternalVector<LinePointObservation> points_;
   ExternalVector<LinePointEstimate> estimates_;
   ExternalVector<PointObservation> p2p_points_;
-  Span<std::int32_t> line_of_model_;  // per visible segment: its index in lines_, or -1
+  Span<std::int32_t> line_of_model_;
+  Span<double> model_distance_px_;
+  Span<std::int32_t> model_count_;  // per visible segment: image segments matched to it  // per visible segment: its map-error matching distance  // per visible segment: its index in lines_, or -1
   bool initialized_ = false;
 };
+
+// The sigma of one image point on a model line: its line-fit sigma and the map error the line
+// shares with the other points on it. The map offset of a line is one error whatever number of
+// segments it broke into, so each of its n points carries n times its variance (n independent
+// points then weigh as much as one shared offset); weighing each segment's two points as a line
+// of their own let a line broken into k pieces count k times (mapfix-track-floor, campus at the
+// true pose: 1.33 m off, 0.82 m with the share; the map's own best pose there is 0.76 m off).
+double linePointSigmaPx(double fit_sigma_px, double map_px, int points_on_line);
 
 // The start covariance of a pose given by hand or by a ground truth file: rotation and position
 // (relative to the distance to the model origin) from the config, plus the map error (a map off
