@@ -12,11 +12,12 @@ double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x()
 LineSupport walkWithMoments(const EdgeDetector& detector, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                             int end_margin, LineMoments* m) {
   const ImageView<const std::uint8_t> edges = detector.edgeMap();
+  const EdgePointReader reader(detector);
   return walkEdgeLine(edges, roundToPixel(a.x(), edges.width), roundToPixel(a.y(), edges.height),
                       roundToPixel(b.x(), edges.width), roundToPixel(b.y(), edges.height), end_margin,
                       [&](int px, int py) {
                         std::int64_t xq, yq;
-                        edgePointQ8(detector, px, py, &xq, &yq);
+                        reader.pointQ8(px, py, &xq, &yq);
                         m->add(xq, yq);
                       });
 }

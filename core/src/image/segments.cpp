@@ -21,12 +21,6 @@ bool isUnvisitedEdge(std::uint8_t code) {
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-Eigen::Vector2d subpixelPoint(const EdgeDetector& detector, std::uint32_t p) {
-  std::int64_t xq, yq;
-  edgePointQ8(detector, unpackX(p), unpackY(p), &xq, &yq);
-  return Eigen::Vector2d(double(xq) / 256.0, double(yq) / 256.0);
-}
-
 // The first interior chain point of range (i0, i1) farthest from the chord i0 -> i1 = (dx, dy), and
 // its squared cross product (-1 when the range has no interior point). |cross| fits int32 (sides
 // below 8192), so a max-reduction the compiler vectorizes finds the distance and a second scan the
@@ -181,13 +175,18 @@ Status SegmentExtractor::splitChain(const EdgeDetector& detector, Span<const std
 Status SegmentExtractor::addPiece(const EdgeDetector& detector, Span<const std::uint32_t> chain, std::size_t i0,
                                   std::size_t i1) {
   Piece piece;
+  const EdgePointReader reader(detector);
+  std::int64_t first[2] = {0, 0}, last[2] = {0, 0};
   for (std::size_t i = i0; i <= i1; ++i) {
-    std::int64_t xq, yq;
-    edgePointQ8(detector, unpackX(chain[i]), unpackY(chain[i]), &xq, &yq);
-    piece.m.add(xq, yq);
+    reader.pointQ8(unpackX(chain[i]), unpackY(chain[i]), &last[0], &last[1]);
+    piece.m.add(last[0], last[1]);
+    if (i == i0) {
+      first[0] = last[0];
+      first[1] = last[1];
+    }
   }
-  piece.end[0] = subpixelPoint(detector, chain[i0]);
-  piece.end[1] = subpixelPoint(detector, chain[i1]);
+  piece.end[0] = Eigen::Vector2d(double(first[0]) / 256.0, double(first[1]) / 256.0);
+  piece.end[1] = Eigen::Vector2d(double(last[0]) / 256.0, double(last[1]) / 256.0);
   piece.fit = fitLine(piece.m);
   piece.parent = std::int32_t(pieces_.size());
   return pieces_.append(piece);

@@ -128,15 +128,41 @@ inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int 
   return off < -128 ? -128 : (off > 128 ? 128 : off);
 }
 
+// Sub-pixel edge points of the detector's last frame with the two views resolved once, for the loops that
+// take one per edge pixel (the segments' moments, the features' walks): the same integers as
+// subpixelOffsetQ8, with the neighbour steps as precomputed offsets into the magnitude rows.
+class EdgePointReader {
+ public:
+  explicit EdgePointReader(const EdgeDetector& detector)
+      : codes_(detector.edgeMap()), mag_(detector.magnitude()),
+        step_{1, mag_.stride + 1, mag_.stride, mag_.stride - 1} {}
+  // Edge pixel (x, y) moved across the edge by its sub-pixel offset, in Q8 (1/256 px).
+  void pointQ8(int x, int y, std::int64_t* x_q8, std::int64_t* y_q8) const {
+    const int sector = (codes_.data[y * codes_.stride + x] >> edge_code::kSectorShift) & 3;
+    const std::int16_t* m = mag_.data + y * mag_.stride + x;
+    const int a = m[-step_[sector]], c = m[0], b = m[step_[sector]];
+    const int curvature = a - 2 * c + b;  // < 0 at a maximum
+    int off = 0;
+    if (curvature < 0) {  // the truncated quotient through a double division, as subpixelOffsetQ8
+      off = static_cast<int>(double(128 * (a - b)) / double(curvature));
+      off = off < -128 ? -128 : (off > 128 ? 128 : off);
+    }
+    static constexpr int kDx[4] = {1, 1, 0, -1};
+    static constexpr int kDy[4] = {0, 1, 1, 1};
+    *x_q8 = std::int64_t(x) * 256 + off * kDx[sector];
+    *y_q8 = std::int64_t(y) * 256 + off * kDy[sector];
+  }
+
+ private:
+  ImageView<const std::uint8_t> codes_;
+  ImageView<const std::int16_t> mag_;
+  std::ptrdiff_t step_[4];
+};
+
 // Edge pixel (x, y) of the detector's last frame moved across the edge by its sub-pixel offset,
 // in Q8 (1/256 px).
 inline void edgePointQ8(const EdgeDetector& detector, int x, int y, std::int64_t* x_q8, std::int64_t* y_q8) {
-  const EdgeSector sector = edgeSector(detector.edgeMap().at(x, y));
-  int dx, dy;
-  sectorStep(sector, &dx, &dy);
-  const int off = subpixelOffsetQ8(detector.magnitude(), x, y, sector);
-  *x_q8 = std::int64_t(x) * 256 + off * dx;
-  *y_q8 = std::int64_t(y) * 256 + off * dy;
+  EdgePointReader(detector).pointQ8(x, y, x_q8, y_q8);
 }
 
 // Word-at-a-time scans of code bytes: eight codes as one little-endian word (byte i = code x + i).
