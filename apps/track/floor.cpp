@@ -33,6 +33,7 @@ struct Args {
   std::string exact, perturbed, truth, frames, config, intrinsics, size;
   UpAxis up = UpAxis::kPosZ;
   double map_sigma_m = 0.0;
+  Eigen::Vector3d last_error_camera = Eigen::Vector3d::Zero();
 };
 
 bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
@@ -108,6 +109,7 @@ Eigen::Vector3d perturbedPoint(const ModelEdge& exact, const ModelEdge& pert, co
 struct FloorFrame {
   int lines = 0, blocks = 0;
   double subset_m = std::nan("");  // the weighted floor over the edges the tracker matched
+  Eigen::Vector3d weighted_camera = Eigen::Vector3d::Zero();  // its centre error, camera frame
   double weighted_m = std::nan(""), weighted_deg = std::nan(""), plain_m = std::nan(""),
          exact_m = std::nan("");
 };
@@ -120,6 +122,7 @@ struct Floor {
   ExternalVector<VisibleSegment> visible;
   P2lResection p2l;
   double map_sigma_m = 0.0;
+  Eigen::Vector3d last_error_camera = Eigen::Vector3d::Zero();
 
   bool init(const Intrinsics& k, UpAxis up) {
     camera = Camera(k);
@@ -160,6 +163,8 @@ struct Floor {
         p2l.solve(camera, Span<const Line3>(lines.data(), lines.size()),
                   Span<const LinePointObservation>(points.data(), points.size()), truth);
     if (!r.camera_T_model.isFinite()) return {std::nan(""), std::nan("")};
+    // The centre error in the true camera frame (x right, y down, z along the optical axis).
+    last_error_camera = truth.rotation * (r.camera_T_model.originOfInverse() - truth.originOfInverse());
     return {positionError(r.camera_T_model, truth), rotationErrorRad(r.camera_T_model, truth) * 180.0 / M_PI};
   }
 
@@ -175,6 +180,7 @@ struct Floor {
     out.blocks = int(blocks.size());
     int n = 0;
     std::tie(out.weighted_m, out.weighted_deg) = fit(exact, pert, map, truth, true, true, &out.lines);
+    out.weighted_camera = last_error_camera;
     out.plain_m = fit(exact, pert, map, truth, true, false, &n).first;
     out.exact_m = fit(exact, pert, map, truth, false, false, &n).first;
     return out;
@@ -249,7 +255,8 @@ int run(const Args& a) {
     return 1;
   }
   std::printf(
-      "frame,visible_lines,blocks,floor_weighted_m,floor_weighted_deg,floor_plain_m,exact_lines_m,"
+      "frame,visible_lines,blocks,floor_weighted_m,floor_x_m,floor_y_m,floor_z_m,floor_weighted_deg,floor_"
+      "plain_m,exact_lines_m,"
       "floor_matched_lines_m,tracker_at_truth_m,tracker_lines,tracker_status\n");
   std::vector<double> weighted, plain, tracked, subset;
   int all_matches = 0, all_wrong = 0;
@@ -287,8 +294,9 @@ int run(const Args& a) {
       all_matches += matches;
       all_wrong += wrong;
     }
-    std::printf("%lld,%d,%d,%.4f,%.4f,%.4f,%.2g,%.4f,%.4f,%d,%s\n", (long long)t.frame, f.lines, f.blocks,
-                f.weighted_m, f.weighted_deg, f.plain_m, f.exact_m, subset_m, at_m,
+    std::printf("%lld,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2g,%.4f,%.4f,%d,%s\n", (long long)t.frame,
+                f.lines, f.blocks, f.weighted_m, f.weighted_camera.x(), f.weighted_camera.y(),
+                f.weighted_camera.z(), f.weighted_deg, f.plain_m, f.exact_m, subset_m, at_m,
                 out.inlier_lines > 0 ? out.inlier_lines : out.matched_segments, trackStatusName(out.status));
     weighted.push_back(f.weighted_m);
     plain.push_back(f.plain_m);
