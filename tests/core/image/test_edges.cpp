@@ -273,3 +273,34 @@ TEST_CASE("odd strides give the same edges as packed rows") {
   CHECK(edgePixels(da.detector) > 60);
   CHECK(mapfix::test::edgeChecksum(da.detector) == mapfix::test::edgeChecksum(db.detector));
 }
+
+// The per-pixel loops take their points from EdgePointReader (steps precomputed as buffer offsets): every
+// edge pixel of a noisy frame, all four sectors, must give what subpixelOffsetQ8 and sectorStep give.
+TEST_CASE("EdgePointReader gives subpixelOffsetQ8's point at every edge pixel") {
+  GreyImage img(67, 41, 0);
+  mapfix::test::Lcg rng(23);
+  for (auto& p : img.pixels) p = std::uint8_t(rng.next() & 0xff);
+  CannyConfig c;
+  c.low_threshold = 10;
+  c.high_threshold = 20;
+  Detector d(img.width, img.height, c);
+  REQUIRE(d.detector.detect(img.view()) == Status::kOk);
+  const EdgePointReader reader(d.detector);
+  int mismatches = 0, points = 0, sectors[4] = {0, 0, 0, 0};
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t code = d.detector.edgeMap().at(x, y);
+      if ((code & edge_code::kMask) != edge_code::kEdge) continue;
+      int dx, dy;
+      sectorStep(edgeSector(code), &dx, &dy);
+      const int off = subpixelOffsetQ8(d.detector.magnitude(), x, y, edgeSector(code));
+      std::int64_t xq, yq;
+      reader.pointQ8(x, y, &xq, &yq);
+      mismatches += xq != std::int64_t(x) * 256 + off * dx || yq != std::int64_t(y) * 256 + off * dy;
+      ++points;
+      ++sectors[int(edgeSector(code))];
+    }
+  CHECK(mismatches == 0);
+  CHECK(points > 200);
+  for (int n : sectors) CHECK(n > 0);
+}

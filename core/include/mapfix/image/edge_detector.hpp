@@ -113,12 +113,9 @@ inline void sectorStep(EdgeSector sector, int* dx, int* dy) {
   *dy = kDy[static_cast<int>(sector)];
 }
 
-// Parabolic sub-pixel offset of an edge pixel across the edge, in 1/256 of the step to the NMS
-// neighbour (range [-128, 128]); the step is (1,0), (1,1), (0,1) or (-1,1) by sector.
-inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int y, EdgeSector sector) {
-  int dx, dy;
-  sectorStep(sector, &dx, &dy);
-  const int a = magnitude.at(x - dx, y - dy), m = magnitude.at(x, y), b = magnitude.at(x + dx, y + dy);
+// The vertex of the parabola through magnitudes a, m, b at -1, 0, +1, in 1/256 of the step, clamped to
+// [-128, 128]; 0 unless m is a maximum (curvature < 0).
+inline int parabolaOffsetQ8(int a, int m, int b) {
   const int curvature = a - 2 * m + b;  // < 0 at a maximum
   if (curvature >= 0) return 0;
   // The integer quotient, truncated towards zero, through a double division: |numerator| < 2^24, so
@@ -126,6 +123,14 @@ inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int 
   // the truncation equals C++'s integer division on every target; it pipelines where idiv does not.
   const int off = static_cast<int>(double(128 * (a - b)) / double(curvature));
   return off < -128 ? -128 : (off > 128 ? 128 : off);
+}
+
+// Parabolic sub-pixel offset of an edge pixel across the edge, in 1/256 of the step to the NMS
+// neighbour (range [-128, 128]); the step is (1,0), (1,1), (0,1) or (-1,1) by sector.
+inline int subpixelOffsetQ8(ImageView<const std::int16_t> magnitude, int x, int y, EdgeSector sector) {
+  int dx, dy;
+  sectorStep(sector, &dx, &dy);
+  return parabolaOffsetQ8(magnitude.at(x - dx, y - dy), magnitude.at(x, y), magnitude.at(x + dx, y + dy));
 }
 
 // Sub-pixel edge points of the detector's last frame with the two views resolved once, for the loops that
@@ -140,13 +145,7 @@ class EdgePointReader {
   void pointQ8(int x, int y, std::int64_t* x_q8, std::int64_t* y_q8) const {
     const int sector = (codes_.data[y * codes_.stride + x] >> edge_code::kSectorShift) & 3;
     const std::int16_t* m = mag_.data + y * mag_.stride + x;
-    const int a = m[-step_[sector]], c = m[0], b = m[step_[sector]];
-    const int curvature = a - 2 * c + b;  // < 0 at a maximum
-    int off = 0;
-    if (curvature < 0) {  // the truncated quotient through a double division, as subpixelOffsetQ8
-      off = static_cast<int>(double(128 * (a - b)) / double(curvature));
-      off = off < -128 ? -128 : (off > 128 ? 128 : off);
-    }
+    const int off = parabolaOffsetQ8(m[-step_[sector]], m[0], m[step_[sector]]);
     static constexpr int kDx[4] = {1, 1, 0, -1};
     static constexpr int kDy[4] = {0, 1, 1, 1};
     *x_q8 = std::int64_t(x) * 256 + off * kDx[sector];
