@@ -271,11 +271,11 @@ int runBlock(int argc, char** argv) {
   Renderer renderer;
   if (!renderer.init(o.intrinsics)) return 1;
   io::LocateFramesOptions options;
-  // Repeated pilasters and windows let a wrong pose explain half a view's lines: verify against
-  // the lines of every database view within 15 m of a hypothesis (--verify-radius 0 gave one
-  // confident wrong pose of 24 single frames). The map is off by 0.2 m, 0.01-0.02 view units at
-  // 10-25 m: --match-tolerance / --refined-tolerance try wider consistency tolerances.
-  options.localizer.verify_radius_m = 15.0;
+  // Repeated pilasters and windows let a wrong pose explain half a view's lines: the library's
+  // default verifies against the lines of every database view within twice the view spacing of
+  // a hypothesis (--verify-radius 0, only the hypothesis's view, gave one confident wrong pose of
+  // 24 single frames). The map is off by 0.2 m, 0.01-0.02 view units at 10-25 m:
+  // --match-tolerance / --refined-tolerance try wider consistency tolerances.
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--match-tolerance")
       options.localizer.match_tolerance = std::atof(argv[i + 1]);
@@ -291,6 +291,7 @@ int runBlock(int argc, char** argv) {
     std::fprintf(stderr, "block: %s\n", error.c_str());
     return 1;
   }
+  std::printf("block: verification radius %.1f m\n", locator.localizer().verifyRadius(ViewKind::kPerspective));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   // Single frames looking at a facade from the street.
   Stats single;

@@ -90,6 +90,7 @@ int runCastle(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }
+  std::printf("castle-simu: verification radius %.2f m\n", locator.localizer().verifyRadius(ViewKind::kPerspective));
   std::mt19937_64 rng(7);
   std::FILE* ahrs_file = ahrs_out.empty() ? nullptr : std::fopen(ahrs_out.c_str(), "w");
   if (ahrs_file != nullptr) std::fprintf(ahrs_file, "frame,roll_deg,pitch_deg,yaw_deg\n");

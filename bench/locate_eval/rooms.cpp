@@ -90,6 +90,7 @@ Room addRoom(io::SimScene* scene, int k, std::mt19937_64* rng, const std::uint16
     model.beginGroup("pillar");
     model.addBox(Eigen::Vector3d(x, y, 0), Eigen::Vector3d(x + s, y + s, h), m[3]);
     r.pillars.emplace_back(x, y, x + s, y + s);
+    if (std::getenv("MAPFIX_LOCATE_RECALL") != nullptr) std::printf("pillar %.2f %.2f %.2f %.2f\n", x, y, x + s, y + s);
   }
   return r;
 }
@@ -235,8 +236,8 @@ void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth, c
     if (std::abs(dx) > 0.03) continue;
     (std::uint32_t(ql.side) == l.side ? same : other) += 1;
   }
-  std::printf("  miss side %u az %.3f el [%.2f %.2f] dist %.2f: near same side %d other %d\n", l.side,
-              0.5 * (top.x() + bot.x()), top.y(), bot.y(), 0.0, same, other);
+  std::printf("  miss side %u az %.3f el [%.2f %.2f] xy %.2f %.2f: near same side %d other %d\n", l.side,
+              0.5 * (top.x() + bot.x()), top.y(), bot.y(), l.top_model[0], l.top_model[1], same, other);
 }
 
 // Line-feature recall and precision of a sweep against the model's visible vertical edges at the
@@ -328,6 +329,7 @@ int runRooms(int argc, char** argv) {
     if (std::string(argv[i]) == "--lines")
       frame_options.lines = std::string(argv[i + 1]) == "segments" ? io::QueryLineSource::kGravitySegments
                                                                    : io::QueryLineSource::kCornerFeatures;
+    if (std::string(argv[i]) == "--classify") frame_options.vertical_lines.classify = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--max-lean") frame_options.vertical_lines.max_lean = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
@@ -470,6 +472,7 @@ int runRooms(int argc, char** argv) {
     std::fprintf(stderr, "rooms: %s\n", error.c_str());
     return 1;
   }
+  std::printf("rooms: verification radius for sweeps %.2f m\n", locator.localizer().verifyRadius(ViewKind::kPanorama));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
   const char* names[2] = {"conventional", "enhanced"};

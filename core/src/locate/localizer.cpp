@@ -38,6 +38,21 @@ void keepBest(IVector<T>* list, std::size_t limit, const T& item, Better better)
     std::swap((*list)[i], (*list)[i - 1]);
 }
 
+// Median over views of the distance to the nearest other view (0 with fewer than two views).
+double medianViewSpacing(Span<const Eigen::Vector3d> centres, Span<double> scratch) {
+  const std::size_t n = std::min(centres.size(), scratch.size());
+  if (n < 2) return 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double nearest = 1e300;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j != i) nearest = std::min(nearest, (centres[j] - centres[i]).squaredNorm());
+    }
+    scratch[i] = std::sqrt(nearest);
+  }
+  std::nth_element(scratch.begin(), scratch.begin() + n / 2, scratch.begin() + n);
+  return scratch[n / 2];
+}
+
 }  // namespace
 
 Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
@@ -53,7 +68,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
   return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) +
          q * (sizeof(HashLine) + bins + 2 * sizeof(float)) + m * q * sizeof(float) +
          c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
-         2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * sizeof(Eigen::Vector3d) +
+         2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) +
          q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
 }
 
@@ -80,6 +95,11 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
     Eigen::Matrix3d R;
     R << p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10];
     view_centres_[v] = -(R.transpose() * Eigen::Vector3d(p[3], p[7], p[11]));
+  }
+  if (config_.verify_radius_m < 0) {
+    const Span<double> spacing = arena->allocate<double>(db.views.size());
+    spacing_radius_m_ = config_.verify_radius_spacings *
+                        medianViewSpacing(Span<const Eigen::Vector3d>(view_centres_.data(), view_centres_.size()), spacing);
   }
   query_used_ = arena->allocate<std::int32_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);

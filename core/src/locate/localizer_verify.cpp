@@ -90,6 +90,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
     edge_stamp_ = 1;
   }
   const Eigen::Vector3d centre = pose.centreModel(level_R_model_);
+  const double radius_m = verifyRadius(query.kind);
   std::uint32_t count = 0;
   *expected = 0;
   // The hypothesis view's lines, then (verify_radius_m > 0) those of the views around the
@@ -97,7 +98,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
   for (std::uint32_t k = 0; k < db_.views.size(); ++k) {
     const std::uint32_t w = k == 0 ? view : (k == view ? 0 : k);
     if (w != view &&
-        !(config_.verify_radius_m > 0 && (view_centres_[w] - centre).norm() < config_.verify_radius_m))
+        !(radius_m > 0 && (view_centres_[w] - centre).norm() < radius_m))
       continue;
     const DbView& v = db_.views[w];
     for (std::uint32_t i = 0; i < v.line_count; ++i) {

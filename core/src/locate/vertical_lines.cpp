@@ -134,7 +134,8 @@ Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const C
   for (Piece& p : pieces_) {
     if (p.root >= 0) continue;
     const Eigen::Vector2d down = (p.bottom_px - p.top_px).normalized();
-    p.arms = std::uint8_t(armsAt(segments, p.top_px, down) | armsAt(segments, p.bottom_px, down));
+    p.arms = config_.classify ? std::uint8_t(armsAt(segments, p.top_px, down) | armsAt(segments, p.bottom_px, down))
+                              : std::uint8_t(0);
   }
   const Status emitted = emit(frame, out, camera, camera_R_level);
   return ok(emitted) ? status : emitted;

@@ -1,5 +1,6 @@
 // The database file (refusals) and the localizer end to end on a synthetic block of buildings,
 // with query lines taken from the model at a pose no database view has.
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -191,4 +192,41 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
     CHECK((std::string(timed.reason) == "time budget spent") == short_budget);
     CHECK((timed.hypotheses < all_hypotheses) == short_budget);
   }
+}
+
+TEST_CASE("the default verification radius comes from the database's view spacing (single frames only)") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  // The median over views of the distance to the nearest other view, computed here independently.
+  std::vector<Eigen::Vector3d> centres;
+  for (const DbView& v : db.db.views) {
+    Eigen::Matrix3d R;
+    const double* p = v.camera_T_model;
+    R << p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10];
+    centres.push_back(-(R.transpose() * Eigen::Vector3d(p[3], p[7], p[11])));
+  }
+  REQUIRE(centres.size() >= 3);
+  std::vector<double> nearest;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    double d = 1e300;
+    for (std::size_t j = 0; j < centres.size(); ++j) d = j == i ? d : std::min(d, (centres[j] - centres[i]).norm());
+    nearest.push_back(d);
+  }
+  std::sort(nearest.begin(), nearest.end());
+  const double spacing = nearest[nearest.size() / 2];
+  REQUIRE(spacing > 0.1);
+  LocalizerConfig config;
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db.db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, db.db, &arena)));
+  CHECK(localizer.verifyRadius(ViewKind::kPerspective) == doctest::Approx(2.0 * spacing));
+  CHECK(localizer.verifyRadius(ViewKind::kPanorama) == 0.0);
+  config.verify_radius_m = 3.5;  // an explicit radius holds for both
+  Arena arena2(memory.data(), memory.size());
+  REQUIRE(ok(localizer.init(config, db.db, &arena2)));
+  CHECK(localizer.verifyRadius(ViewKind::kPerspective) == 3.5);
+  CHECK(localizer.verifyRadius(ViewKind::kPanorama) == 3.5);
 }

@@ -67,8 +67,14 @@ struct LocalizerConfig {
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Verification also uses the lines of database views whose camera is this close to the
-  // hypothesis (0: only the hypothesis's own view).
-  double verify_radius_m = 0.0;
+  // hypothesis (0: only the hypothesis's own view). Negative: from the database's view spacing
+  // for single frames, verify_radius_spacings x the median distance of a view to its nearest
+  // other view, so that a hypothesis must also explain what the neighbouring views see (a
+  // repetitive street's wrong twin does not); 0 for sweeps, whose panorama views already hold all
+  // that is visible from their spot (their neighbours' hidden lines, at a sweep's 3x wider
+  // tolerance, let a wrong room through in the rooms evaluation).
+  double verify_radius_m = -1.0;
+  double verify_radius_spacings = 2.0;
   double max_rms_px = 2.5;
   double control_sigma_px = 1.0;
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
@@ -119,6 +125,11 @@ class Localizer {
   [[nodiscard]] Status init(const LocalizerConfig& config, const LocateDb& db, Arena* arena);
   [[nodiscard]] Status locate(const LocateQuery& query, LocateMethod method, LocateResult* result);
   const Eigen::Matrix3d& levelRModel() const { return level_R_model_; }
+  // The verification radius in use for a query of this kind (verify_radius_m, or derived).
+  double verifyRadius(ViewKind kind) const {
+    if (config_.verify_radius_m >= 0) return config_.verify_radius_m;
+    return kind == ViewKind::kPerspective ? spacing_radius_m_ : 0.0;
+  }
   const LocalizerConfig& config() const { return config_; }
 
  private:
@@ -161,6 +172,7 @@ class Localizer {
   Span<std::int32_t> query_used_;
   Span<BearingPoint> bearings_;
   Span<Eigen::Vector3d> view_centres_;
+  double spacing_radius_m_ = 0.0;  // verify_radius_spacings x the median view spacing
   Span<std::uint32_t> edge_stamps_;
   std::uint32_t edge_stamp_ = 0;
   Span<PointObservation> observations_;

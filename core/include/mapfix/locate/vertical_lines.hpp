@@ -38,6 +38,9 @@ struct VerticalLineConfig {
   double join_gap = 0.15;           // ... and at most this far apart vertically (tan-elevation units)
   double arm_px = 6.0;              // a non-vertical segment ending this close to a line end is an arm
   double min_arm_px = 8.0;          // ... and at least this long
+  // false: every line in both classes. Indoors the ends of a silhouette are often out of the frame
+  // and the background lines ending on it (occlusion T-junctions) give the opposite class.
+  bool classify = true;
   std::uint32_t max_pieces = 512;   // vertical pieces per frame
 };
 
