@@ -199,13 +199,15 @@ struct MapErrorRun {
   int tracked = 0;
   int inconsistent = 0;        // tracked frames whose error is outside their covariance (6-dof NEES)
   double worst_tracked_m = 0;  // largest position error of a tracked frame
+  std::size_t allocations = 0;  // in track() after the first frame (the map term's paths too)
 };
 
 // Frames rendered from the exact boxes, tracked on a map whose boxes are 3-4 cm off (2-3 px at
 // 7 m), from the true start pose; each tracked pose's error is tested against its covariance.
-MapErrorRun trackOnWrongMap(double map_sigma_m) {
+MapErrorRun trackOnWrongMap(double map_sigma_m, double map_match_sigmas = 0.0) {
   TrackerConfig config;
   config.map_sigma_m = map_sigma_m;
+  config.map_match_sigmas = map_match_sigmas;
   TrackerFixture fx(config, twoBoxes({0.04, -0.03, 0.02}, {-0.03, 0.04, -0.03}));
   const io::SceneData exact = twoBoxes();
   Renderer renderer(exact);
@@ -220,7 +222,14 @@ MapErrorRun trackOnWrongMap(double map_sigma_m) {
     in.image = ConstImageU8(image.data(), 640, 480);
     in.t_us = std::int64_t(f) * 33333;
     TrackOutput out;
-    REQUIRE(ok(fx.tracker.track(in, &out)));
+    std::size_t allocations = 0;
+    {
+      test::AllocationScope scope;
+      const Status st = fx.tracker.track(in, &out);
+      allocations = scope.count();
+      REQUIRE(ok(st));
+    }
+    if (f > 0) run.allocations += allocations;
     if (out.status != TrackStatus::kTracked) continue;
     const Pose truth = truthAt(f);
     Vector6d e;
@@ -246,4 +255,10 @@ TEST_CASE("on a map that is off by centimetres, a tracked pose's covariance cove
   // accuracy while the velocity settles (worst 23 cm here against 10 cm blind); it stays a
   // tracked pose and inside its covariance, never a confident wrong one.
   CHECK(honest.worst_tracked_m < 0.05 * 7.0);
+  CHECK(honest.allocations == 0);
+  // Matching distances widened by each line's map error (map.match_sigmas, opt-in): the same.
+  const MapErrorRun widened = trackOnWrongMap(0.04, 2.0);
+  CHECK(widened.tracked >= 10);
+  CHECK(widened.inconsistent == 0);
+  CHECK(widened.allocations == 0);
 }
