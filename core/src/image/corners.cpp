@@ -43,7 +43,8 @@ const char* cornerTypeName(CornerType type) {
 std::size_t CornerDetector::requiredBytes(const CornerConfig& config, int max_segments, int width, int height) {
   const double cell = config.grid_cell_px >= 4.0 ? config.grid_cell_px : 4.0;
   const std::size_t cells = std::size_t(width / cell + 3) * std::size_t(height / cell + 3);
-  return (cells + 1 + std::size_t(config.max_grid_items) + std::size_t(max_segments)) * sizeof(std::uint32_t) + 32;
+  return (cells + 1 + 2 * std::size_t(config.max_grid_items) + 2 * std::size_t(max_segments)) * sizeof(std::uint32_t) +
+         64;
 }
 
 Status CornerDetector::init(const CornerConfig& config, int max_segments, int width, int height, Arena& arena) {
@@ -58,7 +59,10 @@ Status CornerDetector::init(const CornerConfig& config, int max_segments, int wi
   cell_start_ = arena.allocate<std::uint32_t>(std::size_t(grid_w_) * std::size_t(grid_h_) + 1);
   cell_items_ = arena.allocate<std::uint32_t>(std::size_t(config.max_grid_items));
   stamp_ = arena.allocate<std::uint32_t>(std::size_t(max_segments));
-  if (cell_start_.empty() || cell_items_.empty() || stamp_.empty()) return Status::kCapacityExceeded;
+  walk_cells_ = arena.allocate<std::uint32_t>(std::size_t(config.max_grid_items));
+  walk_end_ = arena.allocate<std::uint32_t>(std::size_t(max_segments));
+  if (cell_start_.empty() || cell_items_.empty() || stamp_.empty() || walk_cells_.empty() || walk_end_.empty())
+    return Status::kCapacityExceeded;
   return Status::kOk;
 }
 
@@ -80,26 +84,31 @@ void forEachCell(const LineSegment& s, double cell, int grid_w, int grid_h, F&& 
   }
 }
 
+// One walk per segment: its cells go to walk_cells_ (segment after segment), then a counting sort by cell
+// fills the grid, each cell's segments in ascending order.
 Status CornerDetector::buildGrid(Span<const LineSegment> segments) {
   const std::size_t cells = std::size_t(grid_w_) * std::size_t(grid_h_);
   for (std::size_t c = 0; c <= cells; ++c) cell_start_[c] = 0;
   Status status = Status::kOk;
   std::size_t total = 0, n = 0;
-  const std::size_t cap = cell_items_.size();
-  for (; n < segments.size(); ++n) {  // count; segments past the capacity are left out
-    std::size_t items = 0;
-    forEachCell(segments[n], config_.grid_cell_px, grid_w_, grid_h_, [&](std::size_t) { ++items; });
-    if (total + items > cap) {
+  const std::size_t cap = walk_cells_.size();
+  for (; n < segments.size(); ++n) {  // segments past the capacity are left out
+    std::size_t items = total;
+    forEachCell(segments[n], config_.grid_cell_px, grid_w_, grid_h_, [&](std::size_t c) {
+      if (items < cap) walk_cells_[items] = std::uint32_t(c);
+      ++items;
+    });
+    if (items > cap) {
       status = Status::kCapacityExceeded;
       break;
     }
-    total += items;
-    forEachCell(segments[n], config_.grid_cell_px, grid_w_, grid_h_, [&](std::size_t c) { ++cell_start_[c + 1]; });
+    total = items;
+    walk_end_[n] = std::uint32_t(total);
   }
+  for (std::size_t k = 0; k < total; ++k) ++cell_start_[walk_cells_[k] + 1];
   for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  for (std::size_t i = 0; i < n; ++i)
-    forEachCell(segments[i], config_.grid_cell_px, grid_w_, grid_h_,
-                [&](std::size_t c) { cell_items_[cell_start_[c]++] = std::uint32_t(i); });
+  for (std::size_t i = 0, k = 0; i < n; ++i)  // fill; cell_start_[c] ends up at cell c's end
+    for (; k < walk_end_[i]; ++k) cell_items_[cell_start_[walk_cells_[k]]++] = std::uint32_t(i);
   for (std::size_t c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
   cell_start_[0] = 0;
   return status;

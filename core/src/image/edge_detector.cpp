@@ -322,14 +322,17 @@ void EdgeDetector::gradientRow(ConstImageU8 image, int y) {
 void EdgeDetector::suppressRow(int y) {
   const std::int16_t* m0 = mag_.row(y + 1) + 1;
   std::uint8_t* e = edges_.row(y + 1) + 1;
+  std::uint8_t* live = live_.data() + std::size_t(y) * std::size_t(width_ / kChunk);
   const bool any_strong =
       suppressPass(m0 - mag_.stride, m0, m0 + mag_.stride, gx_[y & 1].data(), gy_[y & 1].data(), width_,
                    std::int16_t(config_.low_threshold * 16), std::int16_t(config_.high_threshold * 16), zeroMagRow(y),
-                   live_.data() + std::size_t(y) * std::size_t(width_ / kChunk), e);
+                   live, e);
   if (!any_strong) return;  // no magnitude above the high threshold: no kEdge code in the row
   const std::uint32_t base = static_cast<std::uint32_t>((y + 1) * edges_.stride + 1);
   int x = 0;
+  static_assert(kChunk == 32, "the strong-pixel scan reads a chunk as four 8-code words");
   for (; x + 32 <= width_; x += 32) {  // eight codes per word; kEdge has bit 1 set, kWeak not
+    if (live[x / 32] == 0) continue;  // only zero codes
     const std::uint64_t any =
         (loadCodes(e + x) | loadCodes(e + x + 8) | loadCodes(e + x + 16) | loadCodes(e + x + 24)) & kBit1PerByte;
     if (any == 0) continue;  // four words at once: strong pixels are sparse even in a busy row

@@ -151,6 +151,23 @@ TEST_CASE("capacities: overflow is reported and the results stay within them") {
   CHECK(fx.extractor.extract(other.view()) == Status::kInvalidArgument);
 }
 
+// The corner grid's item capacity: segments whose cells do not fit are left out of the grid (reported),
+// the rest still meet; never an item past the capacity.
+TEST_CASE("capacities: a corner grid too small for every segment's cells") {
+  const GreyImage img = rectangleImage();
+  ExtractorFixture full(img.width, img.height);
+  REQUIRE(full.extractor.extract(img.view()) == Status::kOk);
+  REQUIRE(full.extractor.corners().size() == 4);
+  LineFeatureConfig c;
+  c.corners.max_grid_items = 12;  // a side of the rectangle crosses about 5 cells of 16 px
+  ExtractorFixture small(img.width, img.height, c);
+  REQUIRE(small.init_status == Status::kOk);
+  CHECK(small.extractor.extract(img.view()) == Status::kCapacityExceeded);
+  CHECK(small.extractor.segments().size() == 4);
+  CHECK(small.extractor.corners().size() > 0);
+  CHECK(small.extractor.corners().size() < 4);
+}
+
 TEST_CASE("gravity: a rolled camera's verticals are found through the vertical vanishing point") {
   // The rectangle rotated by 20 deg is what a camera rolled by -20 deg sees of an upright one.
   const double roll = 20.0 * kPi / 180.0;

@@ -85,6 +85,8 @@ class CornerDetector {
   Span<std::uint32_t> cell_start_;
   Span<std::uint32_t> cell_items_;
   Span<std::uint32_t> stamp_;  // per segment: last query that saw it (dedupes the 3x3 cell search)
+  Span<std::uint32_t> walk_cells_;  // buildGrid's scratch: every segment's cells in segment order
+  Span<std::uint32_t> walk_end_;    // ... and per segment the end of its run there
   std::uint32_t query_ = 0;
   int max_segments_ = 0;
 };
