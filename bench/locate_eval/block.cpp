@@ -220,7 +220,11 @@ int runBlock(int argc, char** argv) {
   int singles = 24, sweeps = 12;
   double map_error_m = 0.2;
   bool clutter = true;
+  HashConfig hash;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--basis-separation") hash.min_basis_separation = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--basis-length") hash.min_basis_length = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--max-bases") hash.max_bases_per_view = std::uint32_t(std::atoi(argv[i + 1]));
     if (std::string(argv[i]) == "--frames") singles = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--map-error") map_error_m = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--clutter") clutter = std::atoi(argv[i + 1]) != 0;
@@ -245,6 +249,7 @@ int runBlock(int argc, char** argv) {
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosZ;
   o.intrinsics = blockIntrinsics();
+  o.hash = hash;
   o.facade = true;
   o.grid = true;
   o.grid_spacing_m = 1e9;  // no automatic grid: the street positions below
@@ -285,6 +290,8 @@ int runBlock(int argc, char** argv) {
       options.localizer.min_inlier_fraction = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--verify-radius") options.localizer.verify_radius_m = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--time-budget") options.localizer.time_budget_ms = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--query-bases")
+      options.localizer.max_query_bases = std::uint32_t(std::atoi(argv[i + 1]));
   }
   io::FrameLocator locator;
   if (!locator.init(db.db, o.intrinsics, options, &error)) {

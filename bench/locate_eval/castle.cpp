@@ -71,6 +71,8 @@ int runCastle(int argc, char** argv) {
       options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
     else if (k == "--time-budget")
       options.localizer.time_budget_ms = std::atof(v.c_str());
+    else
+      (void)parseLineOption(k, v, &options);
   }
   std::string error;
   io::LoadedLocateDb db;

@@ -5,6 +5,7 @@
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
+#include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/locate/hashing.hpp"
@@ -29,6 +30,10 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
                const Eigen::Matrix3d& level_R_model);
 // The database view a line belongs to.
 std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
+
+// The query-line options the evaluations share: --lines corners|segments, --classify 0|1,
+// --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX. False: not one of them.
+bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 int runCastle(int argc, char** argv);
 int runRooms(int argc, char** argv);

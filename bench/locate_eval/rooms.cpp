@@ -323,14 +323,7 @@ int runRooms(int argc, char** argv) {
   double spacing = 1.5;
   io::LocateFramesOptions frame_options;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::string(argv[i]) == "--canny-low") frame_options.features.canny.low_threshold = std::atoi(argv[i + 1]);
-    if (std::string(argv[i]) == "--canny-high") frame_options.features.canny.high_threshold = std::atoi(argv[i + 1]);
-    if (std::string(argv[i]) == "--min-line-px") frame_options.min_line_px = std::atof(argv[i + 1]);
-    if (std::string(argv[i]) == "--lines")
-      frame_options.lines = std::string(argv[i + 1]) == "segments" ? io::QueryLineSource::kGravitySegments
-                                                                   : io::QueryLineSource::kCornerFeatures;
-    if (std::string(argv[i]) == "--classify") frame_options.vertical_lines.classify = std::atoi(argv[i + 1]) != 0;
-    if (std::string(argv[i]) == "--max-lean") frame_options.vertical_lines.max_lean = std::atof(argv[i + 1]);
+    (void)parseLineOption(argv[i], argv[i + 1], &frame_options);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
   }

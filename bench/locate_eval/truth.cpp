@@ -2,6 +2,7 @@
 // line truly matches.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "eval.hpp"
 
@@ -45,6 +46,27 @@ LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model
   pose.t =
       Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
   return pose;
+}
+
+bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options) {
+  const double x = std::atof(value.c_str());
+  if (key == "--lines")
+    options->lines = value == "segments" ? io::QueryLineSource::kGravitySegments : io::QueryLineSource::kCornerFeatures;
+  else if (key == "--classify")
+    options->vertical_lines.classify = x != 0;
+  else if (key == "--border-px")
+    options->vertical_lines.border_px = x;
+  else if (key == "--max-lean")
+    options->vertical_lines.max_lean = x;
+  else if (key == "--canny-low")
+    options->features.canny.low_threshold = int(x);
+  else if (key == "--canny-high")
+    options->features.canny.high_threshold = int(x);
+  else if (key == "--min-line-px")
+    options->min_line_px = x;
+  else
+    return false;
+  return true;
 }
 
 std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line) {

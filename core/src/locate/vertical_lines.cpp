@@ -94,8 +94,14 @@ void VerticalLineExtractor::joinPieces() {
 
 Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out, const Camera& camera,
                                    const Eigen::Matrix3d& camera_R_level) const {
+  const Intrinsics& k = camera.intrinsics();
+  const double b = config_.border_px;
+  const auto at_border = [&](const Eigen::Vector2d& px) {
+    return b > 0 && (px.x() < b || px.y() < b || px.x() > k.width - 1 - b || px.y() > k.height - 1 - b);
+  };
   for (const Piece& p : pieces_) {
     if (p.root >= 0 || (p.bottom_px - p.top_px).norm() < config_.min_length_px) continue;
+    if (at_border(p.top_px) || at_border(p.bottom_px)) continue;
     QueryLine q;
     q.top_px = p.top_px;
     q.bottom_px = p.bottom_px;

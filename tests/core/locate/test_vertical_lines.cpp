@@ -106,6 +106,18 @@ TEST_CASE("vertical lines: with the camera rolled and pitched, plumb lines follo
   CHECK(f.run({segment(near, far)}, camera_R_level) == 0);
 }
 
+TEST_CASE("vertical lines: border_px drops lines the frame cuts") {
+  Fixture f;
+  CHECK(f.run({segment({100, 0.5}, {100, 300})}, kLevel) == 2);  // kept by default
+  VerticalLineConfig config;
+  config.border_px = 3.0;
+  Arena arena(f.memory.data(), f.memory.size());
+  REQUIRE(ok(f.extractor.init(config, &arena)));
+  CHECK(f.run({segment({100, 0.5}, {100, 300})}, kLevel) == 0);
+  CHECK(f.run({segment({100, 200}, {100, 478})}, kLevel) == 0);
+  CHECK(f.run({segment({100, 10}, {100, 300})}, kLevel) == 2);
+}
+
 TEST_CASE("vertical lines: no allocation per frame") {
   Fixture f;
   std::vector<LineSegment> segments;

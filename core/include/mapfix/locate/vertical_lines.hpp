@@ -41,6 +41,9 @@ struct VerticalLineConfig {
   // false: every line in both classes. Indoors the ends of a silhouette are often out of the frame
   // and the background lines ending on it (occlusion T-junctions) give the opposite class.
   bool classify = true;
+  // > 0: lines with an end this close to the image border are dropped. Their ends are where the
+  // frame cuts them, not model corners, and the two-line pose and the P2P take ends as corners.
+  double border_px = 0.0;
   std::uint32_t max_pieces = 512;   // vertical pieces per frame
 };
 
