@@ -204,16 +204,6 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   }
 }
 
-Intrinsics blockIntrinsics() {
-  Intrinsics k;
-  k.fx = k.fy = 400;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width = 640;
-  k.height = 480;
-  return k;
-}
-
 }  // namespace
 
 int runBlock(int argc, char** argv) {
@@ -248,7 +238,7 @@ int runBlock(int argc, char** argv) {
       sceneData(io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, 11), "block");
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosZ;
-  o.intrinsics = blockIntrinsics();
+  o.intrinsics = evalIntrinsics();
   o.hash = hash;
   o.facade = true;
   o.grid = true;

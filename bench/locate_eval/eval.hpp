@@ -19,6 +19,9 @@ namespace mapfix::locate_eval {
 RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_deg, double yaw_offset_rad,
                            std::mt19937_64* rng);
 
+// The generated scenes' camera: f = 400 px, 640 x 480, principal point at the centre.
+Intrinsics evalIntrinsics();
+
 // The localizer's model of a generated scene (z up): every polygon of `mesh`, one block `name`.
 io::SceneData sceneData(const io::SimMesh& mesh, const char* name);
 // The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.

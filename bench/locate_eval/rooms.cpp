@@ -346,11 +346,7 @@ int runRooms(int argc, char** argv) {
   const io::SceneData map = sceneData(io::perturbMesh(scene.tracker_model, 0.03, 0.01, 5), "rooms");
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosZ;
-  o.intrinsics.fx = o.intrinsics.fy = 400;
-  o.intrinsics.cx = 319.5;
-  o.intrinsics.cy = 239.5;
-  o.intrinsics.width = 640;
-  o.intrinsics.height = 480;
+  o.intrinsics = evalIntrinsics();
   o.facade = false;
   o.grid = true;
   std::vector<int> view_room;

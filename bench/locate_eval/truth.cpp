@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "eval.hpp"
+#include "mapfix/io/track_inputs.hpp"
 
 namespace mapfix::locate_eval {
 
@@ -46,6 +47,15 @@ LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model
   pose.t =
       Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
   return pose;
+}
+
+Intrinsics evalIntrinsics() {
+  Intrinsics k;
+  std::string error;
+  (void)io::parseIntrinsics("400,400,319.5,239.5", &k, &error);
+  k.width = 640;
+  k.height = 480;
+  return k;
 }
 
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options) {

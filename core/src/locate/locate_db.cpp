@@ -31,15 +31,36 @@ Sections sectionOffsets(const LocateDbCounts& c) {
   return s;
 }
 
+// The header's count and hashing fields beside their in-memory counterparts, listed once for
+// both directions: copy(header field, other) for writing, or with the arguments swapped.
+template <typename Header, typename Counts, typename Copy>
+void countFields(Header& h, Counts& c, Copy copy) {
+  copy(h.view_count, c.views);
+  copy(h.line_count, c.lines);
+  copy(h.basis_count, c.bases);
+  copy(h.key_count, c.keys);
+  copy(h.entry_count, c.entries);
+  copy(h.series_count, c.series);
+  copy(h.series_length, c.series_length);
+}
+
+template <typename Header, typename Hash, typename Copy>
+void hashFields(Header& h, Hash& hash, Copy copy) {
+  copy(h.min_basis_length, hash.min_basis_length);
+  copy(h.min_basis_separation, hash.min_basis_separation);
+  copy(h.conventional_range, hash.conventional_range);
+  copy(h.conventional_bin, hash.conventional_bin);
+  copy(h.enhanced_bins, hash.enhanced_bins);
+  copy(h.max_bases_per_view, hash.max_bases_per_view);
+  copy(h.min_series_length, hash.min_series_length);
+}
+
+constexpr auto kIntoFirst = [](auto& to, const auto& from) { to = from; };
+constexpr auto kIntoSecond = [](const auto& from, auto& to) { to = from; };
+
 LocateDbCounts countsOf(const LocateDbHeader& h) {
   LocateDbCounts c;
-  c.views = h.view_count;
-  c.lines = h.line_count;
-  c.bases = h.basis_count;
-  c.keys = h.key_count;
-  c.entries = h.entry_count;
-  c.series = h.series_count;
-  c.series_length = h.series_length;
+  countFields(h, c, kIntoSecond);
   return c;
 }
 
@@ -124,21 +145,9 @@ LocateDbHeader makeLocateDbHeader(const LocateDbCounts& c, const HashConfig& has
   h.header_bytes = sizeof(LocateDbHeader);
   h.payload_bytes = locateDbPayloadBytes(c);
   h.endian_marker = kLocateDbEndianMarker;
-  h.view_count = c.views;
-  h.line_count = c.lines;
-  h.basis_count = c.bases;
-  h.key_count = c.keys;
-  h.entry_count = c.entries;
-  h.series_count = c.series;
-  h.series_length = c.series_length;
+  countFields(h, c, kIntoFirst);
   h.up_axis = std::uint32_t(up);
-  h.min_basis_length = hash.min_basis_length;
-  h.min_basis_separation = hash.min_basis_separation;
-  h.conventional_range = hash.conventional_range;
-  h.conventional_bin = hash.conventional_bin;
-  h.enhanced_bins = hash.enhanced_bins;
-  h.max_bases_per_view = hash.max_bases_per_view;
-  h.min_series_length = hash.min_series_length;
+  hashFields(h, hash, kIntoFirst);
   return h;
 }
 
@@ -155,13 +164,7 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   const std::uint8_t* payload = bytes.data() + sizeof(LocateDbHeader);
   if (crc32(payload, std::size_t(h.payload_bytes)) != h.payload_crc32) return fail(reason, "checksum mismatch: the file is corrupted");
   LocateDb out;
-  out.hash.min_basis_length = h.min_basis_length;
-  out.hash.min_basis_separation = h.min_basis_separation;
-  out.hash.conventional_range = h.conventional_range;
-  out.hash.conventional_bin = h.conventional_bin;
-  out.hash.enhanced_bins = h.enhanced_bins;
-  out.hash.max_bases_per_view = h.max_bases_per_view;
-  out.hash.min_series_length = h.min_series_length;
+  hashFields(h, out.hash, kIntoSecond);
   if (!hashConfigValid(out.hash)) return fail(reason, "bad hashing parameters in the header");
   if (h.key_count != conventionalKeyCount(out.hash)) return fail(reason, "key count does not match the table size");
   if (h.series_count > 0 && h.series_length != 2 * h.enhanced_bins) return fail(reason, "series length does not match the bins");
