@@ -50,6 +50,8 @@ NodeCounters Node::counters() const {
   NodeCounters c;
   c.frames_in = frames_in_.load(), c.dropped = dropped_.load(), c.camera_errors = camera_errors_.load();
   c.processed = processed_, c.poses = poses_made_, c.poses_out = poses_out_, c.no_pose = no_pose_, c.reset_counter = reset_counter_;
+  c.camera_dropped = camera_dropped_.load(), c.locate_dropped = locate_dropped_.load();
+  c.slow_locates = slow_locates_;
   return c;
 }
 
@@ -71,6 +73,22 @@ bool Node::openCamera() {
   return false;
 }
 
+// A gap in the camera's sequence is frames the driver dropped (no free buffer); a sequence that
+// goes back is a reopened camera counting from 0 again.
+void Node::countSequence(std::uint64_t sequence) {
+  if (last_sequence_ != kNoSequence && sequence > last_sequence_ + 1) {
+    const std::uint64_t gap = sequence - last_sequence_ - 1;
+    camera_dropped_ += gap;
+    if (locating_.load()) locate_dropped_ += gap;
+  }
+  last_sequence_ = sequence;
+}
+
+void Node::countDrop() {
+  ++dropped_;
+  if (locating_.load()) ++locate_dropped_;
+}
+
 Node::Capture Node::captureOne() {
   if (!camera_->isOpen() && !openCamera()) return Capture::kEnd;
   (void)gpio_->trigger();
@@ -82,9 +100,11 @@ Node::Capture Node::captureOne() {
     ++camera_errors_;
     std::fprintf(stderr, "mapfix-node: camera: %s; reopening\n", std::strerror(-r));
     camera_->close();
+    last_sequence_ = kNoSequence;
     ++camera_reopens_;
     return Capture::kNothing;
   }
+  countSequence(frame.sequence);
   FrameSlot* slot = ring_.beginWrite();
   while (slot == nullptr && !cfg_.drop_when_full && !stop_->load()) {
     usleep(200);  // replays and benchmarks: wait for the processing thread instead of dropping
@@ -92,7 +112,7 @@ Node::Capture Node::captureOne() {
   }
   Capture result = Capture::kNothing;
   if (slot == nullptr || frame.luma.width != slot->luma.width || frame.luma.height != slot->luma.height) {
-    ++dropped_;
+    countDrop();
   } else {
     copyLuma(frame.luma, slot->luma);
     slot->t_capture_ns = frame.t_capture_ns;
@@ -133,9 +153,36 @@ void Node::setState(const char* what, int severity) {
   (void)link_.sendStatusText(std::uint8_t(severity), what);
 }
 
+// A localizer attempt longer than a frame period, or frames dropped while it ran: counted, and
+// said on the link and the log at most once every 5 s (a long relocalization must not flood them).
+void Node::reportLocate(std::int64_t took_ns, std::uint64_t dropped_before) {
+  const double period_ms = 1000.0 / (cfg_.capture.fps > 0 ? cfg_.capture.fps : cfg_.nominal_fps);
+  const double took_ms = double(took_ns) / 1e6;
+  if (took_ms > period_ms) ++slow_locates_;
+  const std::uint64_t dropped = locate_dropped_.load();
+  const bool news = took_ms > period_ms || dropped != dropped_before;
+  if (!news || hal::monotonicNs() < next_locate_note_ns_) return;
+  next_locate_note_ns_ = hal::monotonicNs() + 5 * kSecondNs;
+  char text[50];  // STATUSTEXT carries 50 characters
+  std::snprintf(text, sizeof(text), "mapfix: locate %.0f ms, %llu dropped", took_ms,
+                static_cast<unsigned long long>(dropped));  // NOLINT: printf's type
+  std::fprintf(stderr, "mapfix-node: %s (frame period %.1f ms; dropped while locating, in all)\n", text,
+               period_ms);
+  (void)link_.sendStatusText(mav::kSeverityNotice, text);
+}
+
 void Node::publish(const FrameSlot& slot, std::int64_t now_ns) {
   PoseEstimate est;
+  const bool locating = poses_->locating();
+  const std::uint64_t dropped_before = locate_dropped_.load();
+  if (locating) locating_.store(true);
+  const std::int64_t t0 = hal::monotonicNs();
   const int r = poses_->process(slot, autopilot_, &est);
+  if (locating) {
+    // One thread: the camera's gaps show at the next capture, which clears the flag.
+    if (cfg_.threads != 1) locating_.store(false);
+    reportLocate(hal::monotonicNs() - t0, dropped_before);
+  }
   bool produced = false;
   if (r == 1) {
     if (est.relocalized) ++reset_counter_;
@@ -197,7 +244,8 @@ void Node::printHealth(std::int64_t now_ns, bool final) {
   std::printf(
       "%s t=%.1fs frames_in=%llu dropped=%llu processed=%llu poses=%llu poses_out=%llu no_pose=%llu pose_source=\"%s\" pose_state=\"%s\" "
       "camera_errors=%llu link=%s tx=%llu tx_err=%llu rx=%llu crc_err=%u timesync=%llu "
-      "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f locate=%llu/%llu starts=%llu locate_ms_max=%.1f reset_counter=%u\n",
+      "latency_capture_to_done_ms p50=%.2f p99=%.2f max=%.2f locate=%llu/%llu starts=%llu locate_ms_max=%.1f "
+      "reset_counter=%u camera_dropped=%llu locate_dropped=%llu slow_locates=%llu locate_out_of_time=%llu\n",
       final ? "final" : "health", double(now_ns - t_start_ns_) / 1e9,
       static_cast<unsigned long long>(frames_in_.load()), static_cast<unsigned long long>(dropped_.load()),  // NOLINT
       static_cast<unsigned long long>(processed_), static_cast<unsigned long long>(poses_made_),
@@ -209,7 +257,11 @@ void Node::printHealth(std::int64_t now_ns, bool final) {
       ps.crc_errors, static_cast<unsigned long long>(ls.timesync_replies), latency_.quantileMs(0.5),        // NOLINT
       latency_.quantileMs(0.99), latency_.maxMs(), static_cast<unsigned long long>(st.located),  // NOLINT
       static_cast<unsigned long long>(st.locate_attempts), static_cast<unsigned long long>(st.starts),  // NOLINT
-      st.locate_ms_max, unsigned(reset_counter_));
+      st.locate_ms_max, unsigned(reset_counter_),
+      static_cast<unsigned long long>(camera_dropped_.load()),  // NOLINT
+      static_cast<unsigned long long>(locate_dropped_.load()),  // NOLINT
+      static_cast<unsigned long long>(slow_locates_),           // NOLINT
+      static_cast<unsigned long long>(st.locate_out_of_time));  // NOLINT
   std::fflush(stdout);
 }
 
@@ -248,6 +300,7 @@ void Node::singleThreadLoop() {
   pinTo(cfg_.process_cpu, "node");
   while (captureWanted()) {
     const Capture c = captureOne();
+    locating_.store(false);
     if (c == Capture::kEnd) break;
     const std::int64_t now = hal::monotonicNs();
     if (FrameSlot* slot = ring_.beginRead()) {

@@ -28,6 +28,9 @@ class NodeProbe {
 
 struct NodeCounters {
   std::uint64_t frames_in = 0, dropped = 0, processed = 0, poses = 0, poses_out = 0, no_pose = 0, camera_errors = 0;
+  std::uint64_t camera_dropped = 0;  // gaps in the camera's frame sequence: the driver's (or simulator's) drops
+  std::uint64_t locate_dropped = 0;  // frames dropped (ring full or camera gap) while a localizer attempt ran
+  std::uint64_t slow_locates = 0;    // frames with a localizer attempt that took longer than a frame period
   std::uint8_t reset_counter = 0;
 };
 
@@ -51,7 +54,10 @@ class Node {
   void serviceLink(std::int64_t now_ns, int wait_ms);
   void processLoop();
   bool openCamera();
+  void countSequence(std::uint64_t sequence);
+  void countDrop();
   void publish(const FrameSlot& slot, std::int64_t now_ns);
+  void reportLocate(std::int64_t took_ns, std::uint64_t dropped_before);
   void periodic(std::int64_t now_ns);
   void setState(const char* what, int severity);
   void printHealth(std::int64_t now_ns, bool final);
@@ -75,6 +81,12 @@ class Node {
   int wake_fd_ = -1;  // eventfd: the capture thread signals a filled slot
   // counters: written by one thread each, read by the health line
   std::atomic<std::uint64_t> frames_in_{0}, dropped_{0}, camera_errors_{0}, camera_reopens_{0};
+  std::atomic<std::uint64_t> camera_dropped_{0}, locate_dropped_{0};
+  std::atomic<bool> locating_{false};  // the processing thread is in a localizer attempt
+  std::uint64_t last_sequence_ = kNoSequence;  // capture thread
+  static constexpr std::uint64_t kNoSequence = ~std::uint64_t(0);
+  std::uint64_t slow_locates_ = 0;
+  std::int64_t next_locate_note_ns_ = 0;
   std::uint64_t processed_ = 0, poses_made_ = 0, poses_out_ = 0, no_pose_ = 0;  // poses: produced; poses_out: sent
   std::uint8_t reset_counter_ = 0;
   bool link_up_ = false;

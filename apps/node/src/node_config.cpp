@@ -15,7 +15,7 @@ const char* usage() {
   return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
          "                   [--uart DEVICE|none] [--baud N] [--frames N] [--gt-out FILE]\n"
          "                   [--pose-source tracker|none] [--init pose|auto] [--init-pose FILE] [--db FILE]\n"
-         "                   [--fps HZ] [--threads 1|2]\n"
+         "                   [--locate KEY=VALUE]... [--fps HZ] [--threads 1|2]\n"
          "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
 }
 
@@ -113,10 +113,23 @@ bool readSim(const Json& s, SimOptions* sim, std::string* error) {
   return true;
 }
 
+// pose.locate: every key is one of io::autoStartKeys(), a number in its range.
+bool readLocate(const Json& l, NodeConfig* cfg, std::string* error) {
+  if (!l.isObject()) return *error = "pose.locate must be an object", false;
+  for (const auto& kv : l.object) {
+    if (!kv.second.isNumber()) return *error = "pose.locate." + kv.first + " must be a number", false;
+    if (!io::setAutoStartOption(kv.first, kv.second.number, &cfg->locate, error))
+      return *error = "pose.locate." + *error, false;
+    if (kv.first == "time_budget_ms") cfg->locate_budget_given = true;
+  }
+  return true;
+}
+
 bool readPoseSource(const Json& t, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(t, {"source", "init", "init_pose", "db"}, "pose", error)) return false;
+  if (!checkKeys(t, {"source", "init", "init_pose", "db", "locate"}, "pose", error)) return false;
   text(t, "source", &cfg->pose_source), text(t, "init", &cfg->pose_init), text(t, "init_pose", &cfg->init_pose_file);
   text(t, "db", &cfg->database_file);
+  if (const Json* l = t.find("locate"); l && !readLocate(*l, cfg, error)) return false;
   return true;
 }
 
@@ -177,6 +190,19 @@ bool validate(const NodeConfig& cfg, std::string* error) {
   return true;
 }
 
+// --locate KEY=VALUE: one pose.locate key.
+bool parseLocateOption(const std::string& kv, NodeConfig* cfg, std::string* error) {
+  const std::size_t eq = kv.find('=');
+  char* end = nullptr;
+  const double value = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+  if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0')
+    return *error = "--locate " + kv + ": want KEY=NUMBER", false;
+  const std::string key = kv.substr(0, eq);
+  if (!io::setAutoStartOption(key, value, &cfg->locate, error)) return *error = "--locate " + *error, false;
+  if (key == "time_budget_ms") cfg->locate_budget_given = true;
+  return true;
+}
+
 bool parseUnsigned(const char* s, std::uint64_t* v) {
   char* end = nullptr;
   const unsigned long long x = std::strtoull(s, &end, 10);  // NOLINT: strtoull's type
@@ -218,6 +244,9 @@ bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error
     else if (a == "--init-pose") cfg->init_pose_file = v;
     else if (a == "--init") cfg->pose_init = v;
     else if (a == "--db") cfg->database_file = v;
+    else if (a == "--locate") {
+      if (!parseLocateOption(v, cfg, error)) return false;
+    }
     else if (a == "--threads" && parseUnsigned(v, &n)) cfg->threads = int(n);
     else if (a == "--fps") cfg->capture.fps = std::strtod(v, nullptr);
     else if (a == "--gt-out") cfg->gt_out = v;

@@ -8,6 +8,7 @@
 
 #include "mapfix/hal/camera.hpp"
 #include "mapfix/hal/gpio.hpp"
+#include "mapfix/io/auto_start.hpp"
 #include "sim_renderer.hpp"
 
 namespace mapfix::node {
@@ -36,6 +37,11 @@ struct NodeConfig {
   std::string pose_source = "tracker";
   std::string pose_init = "pose";
   std::string init_pose_file;
+  // pose.locate: the localizer's settings (io::AutoStartOptions: the library's defaults, or the Castle
+  // eval's where stricter). time_budget_ms not given: half the camera's frame period (camera.fps > 0),
+  // so an attempt, its line features and the tracking of a located frame fit in one frame period.
+  io::AutoStartOptions locate;
+  bool locate_budget_given = false;
   // simulator camera (camera "sim")
   SimOptions sim;
   // output

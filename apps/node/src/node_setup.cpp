@@ -61,7 +61,7 @@ bool initialPose(const NodeConfig& cfg, const NodeParts& parts, Pose* pose, std:
 // simulator (mapfix-sim's AHRS error: 1 degree of slow bias, a 3-degree yaw offset).
 bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPoseSource* source, std::string* error) {
   auto auto_start = std::make_unique<io::AutoStart>();
-  if (!auto_start->init(cfg.database_file, configuredIntrinsics(cfg), error))
+  if (!auto_start->init(cfg.database_file, configuredIntrinsics(cfg), localizerOptions(cfg), error))
     return *error = "pose.db " + cfg.database_file + ": " + *error, false;
   std::unique_ptr<io::SimAhrs> ahrs;
   if (parts.renderer) ahrs = std::make_unique<io::SimAhrs>(cfg.sim.seed ^ 0xA4A5ull, cfg.nominal_fps, 1.0, 3.0);
@@ -86,6 +86,15 @@ bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
   return true;
 }
 }  // namespace
+
+io::AutoStartOptions localizerOptions(const NodeConfig& cfg) {
+  io::AutoStartOptions options = cfg.locate;
+  // A paced camera: half a frame period for the search, the rest for its line features and the
+  // located frame's tracking, so an attempt does not hold the pipeline past the next frame.
+  if (!cfg.locate_budget_given && cfg.capture.fps > 0)
+    options.locate.localizer.time_budget_ms = 500.0 / cfg.capture.fps;
+  return options;
+}
 
 bool makeNodeParts(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
   if (cfg.camera == "sim") {

@@ -22,6 +22,9 @@ struct NodeParts {
 
 Intrinsics configuredIntrinsics(const NodeConfig& cfg);
 // False with *error ("what: why") when a part cannot be made.
+// The localizer's options for pose.init auto: pose.locate, and without pose.locate.time_budget_ms
+// half the camera's frame period (camera.fps > 0; none for a replay at fps 0).
+io::AutoStartOptions localizerOptions(const NodeConfig& cfg);
 bool makeNodeParts(const NodeConfig& cfg, NodeParts* parts, std::string* error);
 
 }  // namespace mapfix::node

@@ -28,6 +28,7 @@ struct PoseEstimate {
 // The localizer's share of the work (pose.init auto), for the health line.
 struct PoseSourceStats {
   std::uint64_t locate_attempts = 0, located = 0, starts = 0;
+  std::uint64_t locate_out_of_time = 0;  // attempts refused because the time budget ran out
   double locate_ms_max = 0.0;
 };
 
@@ -41,6 +42,8 @@ class PoseSource {
   // tracked / predicted changes the node reports at most once a second.
   virtual bool stateUrgent() const { return false; }
   virtual PoseSourceStats stats() const { return PoseSourceStats(); }
+  // The next process() call runs the localizer first (the node counts the frames dropped meanwhile).
+  virtual bool locating() const { return false; }
   // 1 with *out filled, 0 no pose for this frame, -errno.
   virtual int process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) = 0;
 };

@@ -86,7 +86,7 @@ int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& auto
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   stats_.locate_ms_max = std::max(stats_.locate_ms_max, ms);
   if (!error.empty()) return state_ = "tracker: localizer failed", -EINVAL;
-  if (!located) return 0;
+  if (!located) return stats_.locate_out_of_time += auto_start_->lastOutOfTime(), 0;
   ++stats_.located;
   if (!ok(tracker_->start(t_us - 1, pose, cov))) return 0;  // a covariance the filter refuses: try the next frame
   relocalized_ = started_once_;
@@ -102,7 +102,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     sim_rpy_sequence_ = frame.sequence;
   }
   if (!startPending(t_us)) return -EINVAL;
-  if (auto_start_ && (!tracker_->started() || last_.status == TrackStatus::kLost)) {
+  if (locating()) {
     const int r = locate(frame, autopilot, t_us);
     if (r < 0) return r;
     if (r == 0) {

@@ -48,6 +48,9 @@ class TrackerPoseSource final : public PoseSource {
     state_ = kLocating;
   }
   PoseSourceStats stats() const override { return stats_; }
+  bool locating() const override {
+    return auto_start_ && (!tracker_->started() || last_.status == TrackStatus::kLost);
+  }
   bool stateUrgent() const override { return !tracker_ || !tracker_->started() || last_.status == TrackStatus::kLost; }
   const char* name() const override { return "tracker"; }
   const char* state() const override { return state_; }
@@ -57,6 +60,9 @@ class TrackerPoseSource final : public PoseSource {
   double max_attitude_age_ms = 100.0;
   const TrackOutput& last() const { return last_; }
   std::uint64_t attitudeFramesUsed() const { return attitude_frames_; }
+  const io::AutoStart* autoStart() const { return auto_start_.get(); }
+  // Why the localizer refused its last frame (pose.init auto), for logs and tests.
+  const char* lastLocateReason() const { return auto_start_ ? auto_start_->lastReason() : ""; }
 
  private:
   bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;

@@ -186,7 +186,14 @@ std::string finalLine(const std::string& out) {
 struct Truth {
   Eigen::Matrix3d camera_R_model;
   Eigen::Vector3d camera_t_model;
+  long long frame = 0;  // the simulator's frame index (sequence)
 };
+
+// A counter of the final health line ("key=N"); -1 when absent.
+long long finalCount(const std::string& fin, const std::string& key) {
+  const std::size_t p = fin.find(" " + key + "=");
+  return p == std::string::npos ? -1 : std::atoll(fin.c_str() + p + key.size() + 2);
+}
 std::map<std::int64_t, Truth> readTruth(const std::string& path) {
   std::map<std::int64_t, Truth> rows;
   std::ifstream in(path);
@@ -198,6 +205,7 @@ std::map<std::int64_t, Truth> readTruth(const std::string& path) {
     long long frame = 0, t_us = 0;
     Truth t;
     ss >> frame;
+    t.frame = frame;
     for (int i = 0; i < 9; ++i) ss >> t.camera_R_model(i / 3, i % 3);
     ss >> t.camera_t_model.x() >> t.camera_t_model.y() >> t.camera_t_model.z() >> t_us;
     if (ss) rows[t_us] = t;
@@ -271,12 +279,19 @@ std::string tempPath(const char* stem) {
 // The link checks every run makes: exit, frame counts, CRC, HEARTBEAT at 1 Hz, TIMESYNC, STATUSTEXT.
 // expect_tracking: the run's flight is one the tracker tracks, so "tracker: tracking" must be among
 // the state changes; otherwise (the corridor default, not tracked yet) any tracker state will do.
-void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frames, double run_s, bool expect_tracking) {
+// The simulator camera drops the frames a real camera's queue would (docs/HAL.md) when it renders
+// slower than its frame rate: a frame is captured, or counted as the camera's drop when --frames
+// runs into the end of the flight (flight_frames).
+void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frames, int flight_frames, double run_s,
+               bool expect_tracking) {
   const std::string fin = finalLine(obs.stdout_text);
   std::printf("run: %d frames requested, %.2f s, exit %d\n%s\n", frames, run_s, rc, fin.c_str());
   check(rc == 0, "node exits 0 after --frames");
-  check(fin.find("frames_in=" + std::to_string(frames) + " ") != std::string::npos, "all frames captured");
-  check(fin.find("processed=" + std::to_string(frames) + " ") != std::string::npos, "all frames processed");
+  const long long in = finalCount(fin, "frames_in"), camera_dropped = finalCount(fin, "camera_dropped");
+  std::printf("frames: %lld captured, %lld dropped by the camera\n", in, camera_dropped);
+  check(in == frames || (camera_dropped > 0 && in + camera_dropped == flight_frames),
+        "every frame captured, or dropped by the camera and counted");
+  check(finalCount(fin, "processed") == in && finalCount(fin, "dropped") == 0, "every captured frame processed");
   check(parser.stats().crc_errors == 0 && parser.stats().frames > 0,
         "every frame the node sent passed its CRC (" + std::to_string(parser.stats().frames) + " frames)");
   check(obs.heartbeat_bad_type == 0 && !obs.heartbeat_ns.empty(), "HEARTBEAT from an onboard controller, VIO component");
@@ -304,8 +319,9 @@ void checkLink(const Observed& obs, const mav::Parser& parser, int rc, int frame
 }
 
 // One simulator run with --gt-out; returns the pose comparison. `extra` selects the scene.
-PoseCheck simRun(const std::string& node, int frames, const std::vector<std::string>& extra, UpAxis up,
-                 bool expect_tracking, int* poses_received, Observed* observed = nullptr) {
+PoseCheck simRun(const std::string& node, int frames, int flight_frames, const std::vector<std::string>& extra, UpAxis up,
+                 bool expect_tracking, int* poses_received, Observed* observed = nullptr,
+                 std::map<std::int64_t, Truth>* truth_out = nullptr) {
   char name[128];
   const int master = openPty(name);
   Observed obs;
@@ -318,7 +334,7 @@ PoseCheck simRun(const std::string& node, int frames, const std::vector<std::str
   const int rc = runAutopilot(master, spawn(args), frames / 30.0 + 40, 0, &obs, &parser);
   const double run_s = double(hal::monotonicNs() - t0) / 1e9;
   ::close(master);
-  checkLink(obs, parser, rc, frames, run_s, expect_tracking);
+  checkLink(obs, parser, rc, frames, flight_frames, run_s, expect_tracking);
   const std::map<std::int64_t, Truth> truth = readTruth(gt_path);
   ::unlink(gt_path.c_str());
   const PoseCheck pc = comparePoses(obs.poses_rx, truth, up);
@@ -329,11 +345,13 @@ PoseCheck simRun(const std::string& node, int frames, const std::vector<std::str
   std::printf("latency capture -> received by the autopilot: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu poses)\n",
               quantile(pc.latency_ms, 0.5), quantile(pc.latency_ms, 0.99), quantile(pc.latency_ms, 1.0),
               pc.latency_ms.size());
-  check(truth.size() == std::size_t(frames), "--gt-out: one truth row per frame");
+  check(std::int64_t(truth.size()) == finalCount(finalLine(obs.stdout_text), "processed"),
+        "--gt-out: one truth row per processed frame");
   check(pc.unmatched == 0 && pc.bad_fields == 0,
         "every pose has its frame's time_usec, LOCAL_NED / BODY_FRD, quality, covariance");
   *poses_received = obs.poses;
   if (observed != nullptr) *observed = obs;
+  if (truth_out != nullptr) *truth_out = truth;
   return pc;
 }
 }  // namespace
@@ -351,7 +369,7 @@ int main(int argc, char** argv) {
   // 60 frames: rendering the corridor with its clutter is the slow part, and this run asserts no
   // accuracy. The flight is still the 300-frame one (sim.frames), so the speed is the real one.
   const int corridor_frames = std::min(frames, 60);
-  (void)simRun(node, corridor_frames, {}, UpAxis::kPosZ, false, &poses);
+  (void)simRun(node, corridor_frames, 300, {}, UpAxis::kPosZ, false, &poses);
   std::printf("corridor: %d of %d frames tracked (not asserted)\n", poses, corridor_frames);
 
   // 2. The flight the tracker tracks: Castle-simu's model rendered along its trajectory (forward
@@ -364,9 +382,11 @@ int main(int argc, char** argv) {
     const std::string cfg = tempPath("mapfix_node_hil_cfg");
     std::ofstream(cfg) << "{ \"model\": { \"up\": \"+y\" }, \"sim\": { \"model\": \"" << castle
                        << "\", \"trajectory\": \"" << MAPFIX_CASTLE_GT << "\", \"frames\": " << frames << " } }\n";
-    const PoseCheck pc = simRun(node, frames, {"--config", cfg}, UpAxis::kPosY, true, &poses);
+    Observed obs;
+    const PoseCheck pc = simRun(node, frames, frames, {"--config", cfg}, UpAxis::kPosY, true, &poses, &obs);
     ::unlink(cfg.c_str());
-    check(poses >= frames * 95 / 100, "an ODOMETRY for at least 95 % of the frames");
+    check(poses >= finalCount(finalLine(obs.stdout_text), "processed") * 95 / 100,
+          "an ODOMETRY for at least 95 % of the processed frames");
     char what[160];
     std::snprintf(what, sizeof(what), "poses agree with the truth (position < %.3f m, rotation < %.2f deg)",
                   kMaxPositionErrorM, kMaxRotationErrorDeg);
@@ -392,12 +412,13 @@ int main(int argc, char** argv) {
                        << "\" }, \"sim\": { \"model\": [\"" << models << "chateau.cao\", \"" << models << "cube.cao\"], "
                        << "\"place\": [\"\", \"" << place << "\"], \"trajectory\": \"" << gt
                        << "\", \"frames\": 160, \"blank_frames\": [60, 99] }, "
-                       // The simulator camera renders Castle-simu below 30 fps on a loaded machine and
-                       // catches up on the grey frames back to back, which would overflow the ring:
-                       // the capture thread waits instead (a simulator artifact, not the localizer's).
+                       // The simulator renders Castle-simu below 30 fps on a loaded machine: its camera
+                       // then drops frames as a real one would; the ring does not (the capture thread
+                       // waits), so what is dropped is counted by the camera only.
                        << "\"threads\": { \"drop_when_full\": false } }\n";
     Observed obs;
-    const PoseCheck pc = simRun(node, 160, {"--config", cfg}, UpAxis::kPosY, true, &poses, &obs);
+    std::map<std::int64_t, Truth> truth;
+    const PoseCheck pc = simRun(node, 160, 160, {"--config", cfg}, UpAxis::kPosY, true, &poses, &obs, &truth);
     ::unlink(cfg.c_str());
     ::unlink(db.c_str());
     bool locating = false, relocalizing = false;
@@ -414,7 +435,20 @@ int main(int argc, char** argv) {
     }
     std::printf("pose.init auto: %d ODOMETRY, reset_counter %d -> %d (%d changes)\n", poses, first_reset, last_reset, resets);
     check(first_reset == 0 && last_reset == 1 && resets == 1, "ODOMETRY reset_counter 0, then 1 after the restart");
-    check(poses >= 60 && poses <= 160 - 40, "ODOMETRY before and after the covered lens, none while covered");
+    // What an integrator sees across the restart: no ODOMETRY for a covered frame, ODOMETRY again after it.
+    int covered = 0, before = 0, after = 0, uncovered_frames = 0;
+    for (const auto& row : truth) uncovered_frames += row.second.frame < 60 || row.second.frame > 99;
+    for (const ReceivedPose& r : obs.poses_rx) {
+      const auto it = truth.find(std::int64_t(r.odometry.time_usec));
+      if (it == truth.end()) continue;
+      covered += it->second.frame >= 60 && it->second.frame <= 99;
+      before += it->second.frame < 60, after += it->second.frame > 99;
+    }
+    std::printf("pose.init auto: ODOMETRY %d before the covered lens, %d while covered, %d after; %d uncovered frames "
+                "processed\n", before, covered, after, uncovered_frames);
+    check(covered == 0 && before >= uncovered_frames / 4 && after >= uncovered_frames / 4,
+          "ODOMETRY stops while the lens is covered and resumes after the restart");
+    check(poses >= uncovered_frames / 2, "ODOMETRY for at least half the uncovered frames");
     check(pc.matched > 0 && pc.max_position_m < 0.02 && pc.max_rotation_deg < 2.0,
           "auto-started poses agree with the truth (position < 0.02 m, rotation < 2 deg)");
   }

@@ -50,6 +50,11 @@ TEST_CASE("the documented example configuration loads, and every value lands") {
   CHECK(cfg.init_pose_file == "/opt/mapfix/site/start.pos");
   CHECK(cfg.pose_init == "auto");
   CHECK(cfg.database_file == "/opt/mapfix/site/building.mfxdb");
+  CHECK(cfg.locate.locate.localizer.min_inliers == 5u);
+  CHECK(cfg.locate.locate.localizer.verify_radius_m == 1.0);
+  CHECK(cfg.locate.locate.localizer.time_budget_ms == doctest::Approx(16.7));
+  CHECK(cfg.locate_budget_given);
+  CHECK(cfg.locate.locate.localizer.max_query_lines == 256u);
   CHECK(cfg.sim.scene == "corridor");
   CHECK(cfg.sim.frames == 300);
   CHECK(cfg.sim.blur_sigma_px == 0.5);

@@ -13,19 +13,54 @@
 
 namespace mapfix::io {
 
+// The localizer's settings for a start. The defaults are the library's, except where the Castle
+// eval's are stricter (bench/locate_eval/castle.cpp): 5 agreeing lines instead of 4 (4 let two
+// wrong poses through there) and verification against the database views within 1 m of a
+// hypothesis instead of its own view only. A wrong start is worse than a late one: the tracker
+// then follows the wrong facade and the autopilot fuses it.
+struct AutoStartOptions {
+  LocateFramesOptions locate = strictLocateOptions();
+  static LocateFramesOptions strictLocateOptions();
+};
+
+// The keys a configuration may set, named after LocalizerConfig's fields (mapfix-node:
+// pose.locate.KEY; mapfix-track --config: locate.KEY).
+struct AutoStartKey {
+  const char* name;
+  double min, max;
+  bool whole;  // a whole number
+  const char* help;
+};
+const std::vector<AutoStartKey>& autoStartKeys();
+// Sets one key; false with *error "KEY VALUE: want RANGE" or "KEY: not a localizer key (KEYS)" (the
+// caller prefixes its section: pose.locate., locate.).
+bool setAutoStartOption(const std::string& key, double value, AutoStartOptions* options, std::string* error);
+double autoStartOption(const AutoStartOptions& options, const AutoStartKey& key);
+// Every key as `PREFIXkey = value  # help; range` lines (the defaults when options are the defaults).
+std::string describeAutoStartOptions(const AutoStartOptions& options, const std::string& prefix);
+
 class AutoStart {
  public:
   // Loads the database and sizes the localizer for frames of intrinsics' width and height.
-  bool init(const std::string& db_path, const Intrinsics& intrinsics, std::string* error);
+  bool init(const std::string& db_path, const Intrinsics& intrinsics, const AutoStartOptions& options,
+            std::string* error);
+  bool init(const std::string& db_path, const Intrinsics& intrinsics, std::string* error) {
+    return init(db_path, intrinsics, AutoStartOptions(), error);
+  }
   // true with *camera_T_model and its covariance (the tracker's order: rotation, translation) when it is
   // located; false when it is rejected (the reason is lastReason()) or on an error (*error set).
+  // Allocates nothing after init() (tested in the node's auto-start test).
   bool locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model, Matrix6d* covariance,
               std::string* error);
   const char* lastReason() const { return outcome_.result.reason; }
+  // The last attempt ran out of its time budget (LocalizerConfig::time_budget_ms).
+  bool lastOutOfTime() const { return outcome_.result.out_of_time; }
+  const AutoStartOptions& options() const { return options_; }
   int attempts() const { return attempts_; }
   int located() const { return located_; }
 
  private:
+  AutoStartOptions options_;
   LoadedLocateDb db_;
   FrameLocator locator_;
   std::vector<ConstImageU8> frames_;
