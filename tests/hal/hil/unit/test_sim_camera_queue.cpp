@@ -157,3 +157,40 @@ TEST_CASE("mapfix-node counts the simulator camera's drops from its sequence gap
   CHECK(c.dropped == 0);
   CHECK(c.locate_dropped == 0);  // no localizer
 }
+
+namespace {
+// A pose source whose "localizer" holds the processing thread for 100 ms on frames 5-7.
+class SlowLocator final : public node::PoseSource {
+ public:
+  const char* name() const override { return "slow locator"; }
+  bool locating() const override { return next_ >= 5 && next_ <= 7; }
+  int process(const node::FrameSlot&, const node::AutopilotState&, node::PoseEstimate*) override {
+    if (locating()) ::usleep(100000);
+    ++next_;
+    return 0;
+  }
+
+ private:
+  int next_ = 0;
+};
+}  // namespace
+
+TEST_CASE("mapfix-node counts the locates longer than a frame period and the frames dropped meanwhile") {
+  TimedRenderer renderer(40, 1, 0, 0, false);  // 40 quick frames at 50 fps
+  node::NodeConfig cfg;
+  cfg.capture.fps = 50;
+  cfg.capture.buffers = 2;
+  cfg.capture.width = 64, cfg.capture.height = 48;
+  cfg.ring_slots = 1;  // a 100 ms attempt fills the ring at once: the capture thread drops
+  cfg.capture_cpu = cfg.process_cpu = -1;
+  std::atomic<bool> stop{false};
+  node::Node n(cfg, std::make_unique<SimCameraSource>(&renderer), std::make_unique<SlowLocator>(),
+               node::OutputFrames(), &stop);
+  REQUIRE(n.run() == 0);
+  const node::NodeCounters c = n.counters();
+  MESSAGE("slow locates " << c.slow_locates << ", dropped while locating " << c.locate_dropped << " (ring "
+                          << c.dropped << ", camera " << c.camera_dropped << ")");
+  CHECK(c.slow_locates == 3);  // 100 ms each, the frame period is 20 ms
+  CHECK(c.locate_dropped >= 3);  // about 5 frames arrive during each attempt
+  CHECK(c.locate_dropped <= c.dropped + c.camera_dropped);
+}
