@@ -18,7 +18,12 @@ using namespace mapfix;
 const char* kUsage =
     "usage: mapfix-locate --db DB --intrinsics fx,fy,cx,cy[,...] --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
-    "                     [--min-lines N] [--time-budget MS] --out FILE.csv\n"
+    "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
+    "                     --out FILE.csv\n"
+    "  --verify-radius M: also verify against the database views this close to a hypothesis; default:\n"
+    "  twice the database's median view spacing for single frames, 0 for sweeps.\n"
+    "  --lines: query lines from corner-paired features (default), gravity-aligned segments, or both\n"
+    "  (segments where no feature lies); --classify 0 puts segment lines in both classes.\n"
     "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
     "  ('time budget spent'); 0 (default) = no budget.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
@@ -52,6 +57,16 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--verify-radius") o->locate.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines") o->locate.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
     else if (k == "--time-budget") o->locate.localizer.time_budget_ms = std::atof(v.c_str());
+    else if (k == "--classify") o->locate.vertical_lines.classify = std::atoi(v.c_str()) != 0;
+    else if (k == "--lines") {
+      if (v != "corners" && v != "segments" && v != "both") {
+        *error = "--lines wants corners, segments or both";
+        return false;
+      }
+      o->locate.lines = v == "corners" ? io::QueryLineSource::kCornerFeatures
+                        : v == "segments" ? io::QueryLineSource::kGravitySegments
+                                          : io::QueryLineSource::kBoth;
+    }
     else if (k == "--intrinsics") {
       if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
       o->intrinsics_set = true;

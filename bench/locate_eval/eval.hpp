@@ -34,7 +34,7 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // The database view a line belongs to.
 std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
 
-// The query-line options the evaluations share: --lines corners|segments, --classify 0|1,
+// The query-line options the evaluations share: --lines corners|segments|both, --classify 0|1,
 // --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 

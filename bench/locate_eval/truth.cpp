@@ -61,7 +61,9 @@ Intrinsics evalIntrinsics() {
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options) {
   const double x = std::atof(value.c_str());
   if (key == "--lines")
-    options->lines = value == "segments" ? io::QueryLineSource::kGravitySegments : io::QueryLineSource::kCornerFeatures;
+    options->lines = value == "segments" ? io::QueryLineSource::kGravitySegments
+                     : value == "both"   ? io::QueryLineSource::kBoth
+                                         : io::QueryLineSource::kCornerFeatures;
   else if (key == "--classify")
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")

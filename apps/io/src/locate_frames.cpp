@@ -1,6 +1,7 @@
 #include "mapfix/io/locate_frames.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/locate/query_builder.hpp"
@@ -13,6 +14,21 @@ std::int64_t steadyMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+// kBoth: the segment lines after feature_end that lie on a corner feature of the same frame
+// (mid azimuths within 0.01 rad) are dropped; the feature, with its corner ends and class, stays.
+void dropCoveredLines(std::size_t frame_start, std::size_t feature_end, IVector<QueryLine>* lines) {
+  for (std::size_t i = lines->size(); i-- > feature_end;) {
+    const QueryLine& l = (*lines)[i];
+    bool covered = false;
+    for (std::size_t j = frame_start; j < feature_end && !covered; ++j) {
+      const QueryLine& f = (*lines)[j];
+      const double dx = 0.5 * (l.top_view.x() + l.bottom_view.x() - f.top_view.x() - f.bottom_view.x());
+      covered = std::abs(std::remainder(dx, kTwoPi)) < 0.01;
+    }
+    if (covered) lines->eraseUnordered(i);
+  }
 }
 
 }  // namespace
@@ -57,7 +73,7 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: line features cannot be set up for this image size";
     return false;
   }
-  if (options.lines == QueryLineSource::kGravitySegments &&
+  if (options.lines != QueryLineSource::kCornerFeatures &&
       !ok(s.vertical_lines.init(options.vertical_lines, &s.arena))) {
     *error = "locate: vertical-line settings are invalid";
     return false;
@@ -101,13 +117,17 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
         return false;
       }
     }
-    if (s.options.lines == QueryLineSource::kGravitySegments) {
-      (void)s.vertical_lines.addFrame(s.features.segments(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
-                                      &s.lines);
-    } else {
+    const std::size_t frame_start = s.lines.size();
+    if (s.options.lines != QueryLineSource::kGravitySegments) {
       (void)addFrameLines(s.features.features(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
                           s.options.min_line_px, &s.lines);
     }
+    const std::size_t feature_end = s.lines.size();
+    if (s.options.lines != QueryLineSource::kCornerFeatures) {
+      (void)s.vertical_lines.addFrame(s.features.segments(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
+                                      &s.lines);
+    }
+    if (s.options.lines == QueryLineSource::kBoth) dropCoveredLines(frame_start, feature_end, &s.lines);
   }
   if (sweep) mergeSweepLines(&s.lines, s.options.sweep_merge_rad);
   const auto t1 = std::chrono::steady_clock::now();

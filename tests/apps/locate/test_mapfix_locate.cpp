@@ -54,6 +54,13 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
   }
   CHECK(rows.size() == 3);
   CHECK(located >= 1);
+  // The query-line sources: segments where no corner feature lies run; an unknown one is refused.
+  out.clear();
+  CHECK(run(locate + " --verify-radius 1 --min-lines 5 --lines both --classify 0", &out) == 0);
+  CHECK(test::readPoseRows(csv).size() == 3);
+  out.clear();
+  CHECK(run(locate + " --lines edges", &out) == 2);
+  CHECK(out.find("--lines wants corners, segments or both") != std::string::npos);
 
   // A corrupted database is refused with the reason.
   std::vector<char> bytes;

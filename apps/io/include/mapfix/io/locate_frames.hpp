@@ -22,8 +22,8 @@ namespace mapfix::io {
 
 // Where a query's vertical lines come from: the corner-paired Vertical Line Features (seed 7.3.1),
 // or gravity-aligned image segments (locate/vertical_lines.hpp: lines that leave the frame or
-// miss a corner count too).
-enum class QueryLineSource : std::uint8_t { kCornerFeatures, kGravitySegments };
+// miss a corner count too), or both (segment lines only where no corner feature lies).
+enum class QueryLineSource : std::uint8_t { kCornerFeatures, kGravitySegments, kBoth };
 
 struct LocateFramesOptions {
   LocalizerConfig localizer;
