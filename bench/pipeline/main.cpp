@@ -200,6 +200,10 @@ void reportEndToEnd(const Sequence& s, const Samples& ours, const Samples& visp,
   if (anchor && s.name == "castle") cpu.target("ratio", "<=", 1.0);
   Result& wall = report->add(s.name + "/track_wall", group, "mapfix Tracker::track(), wall", "ms", summarize(ours.wall));
   if (anchor) wall.ratioTo(s.name + "/visp_edge_wall");
+  // The node's frames per second follow the mean, which the slow frames (lost, hypothesis search) pull
+  // above the median.
+  report->addValue(s.name + "/track_cpu_mean", group, "mapfix Tracker::track(), thread CPU, mean", "ms",
+                   summarize(ours.cpu).mean);
   if (!anchor) return;
   report->add(s.name + "/visp_edge_cpu", group, "ViSP 3.5 vpMbGenericTracker edge track(), thread CPU", "ms",
               summarize(visp.cpu));
@@ -225,8 +229,8 @@ bool endToEnd(const Sequence& s, const Options& o, TrackerRun* run, Report* repo
   }
   reportEndToEnd(s, ours, visp_samples, report);
   const Stats so = summarize(ours.cpu), sv = summarize(visp_samples.cpu);
-  std::printf("%s: track() median %.3f ms p99 %.3f max %.3f (thread CPU, %zu calls)", s.name.c_str(), so.median, so.p99,
-              so.max, so.n);
+  std::printf("%s: track() median %.3f ms mean %.3f p99 %.3f max %.3f (thread CPU, %zu calls)", s.name.c_str(),
+              so.median, so.mean, so.p99, so.max, so.n);
   if (sv.n > 0) std::printf("; ViSP edge median %.3f ms p99 %.3f; ratio %.2f", sv.median, sv.p99, so.median / sv.median);
   std::printf("\n");
   return true;
