@@ -89,6 +89,7 @@ int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& auto
   if (!located) return stats_.locate_out_of_time += auto_start_->lastOutOfTime(), 0;
   ++stats_.located;
   if (!ok(tracker_->start(t_us - 1, pose, cov))) return 0;  // a covariance the filter refuses: try the next frame
+  hold_frames_ = kSettleFrames;
   relocalized_ = started_once_;
   started_once_ = true;
   ++stats_.starts;
@@ -102,8 +103,10 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     sim_rpy_sequence_ = frame.sequence;
   }
   if (!startPending(t_us)) return -EINVAL;
+  bool located_here = false;
   if (locating()) {
     const int r = locate(frame, autopilot, t_us);
+    located_here = r == 1;
     if (r < 0) return r;
     if (r == 0) {
       state_ = started_once_ ? kRelocalizing : kLocating;
@@ -129,6 +132,10 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
       state_ = auto_start_ ? kRelocalizing : "tracker: lost (no localizer: pose.init pose)";
       break;
     case TrackStatus::kInit: state_ = kWaiting; break;
+  }
+  if (hold_frames_ > 0 && !located_here) {  // the frames right after a localizer start (see the header)
+    --hold_frames_;
+    return 0;
   }
   if (last_.status != TrackStatus::kTracked) return 0;
   out->camera_T_model = last_.camera_T_model;

@@ -84,6 +84,13 @@ class TrackerPoseSource final : public PoseSource {
   PoseSourceStats stats_;
   Pose start_pose_;
   bool pending_start_ = false, started_once_ = false, relocalized_ = false;
+  // After a localizer (re)start the located frame's pose goes out, the next kSettleFrames frames'
+  // do not: the tracker's restart transient (its velocity is unknown) accepts poses centimetres
+  // off with a millimetre covariance (Castle-simu: 21.9 mm sent with sigma 1.1 mm, quality 89, the
+  // frame after the restart), which an autopilot would fuse as a jump; docs/TRACKER.md saw up to 3
+  // such frames in mapfix-track.
+  static constexpr int kSettleFrames = 3;
+  int hold_frames_ = 0;
   TrackOutput last_;
   std::uint64_t attitude_frames_ = 0;
   // States set in more than one place are one pointer: the node compares state() by address.

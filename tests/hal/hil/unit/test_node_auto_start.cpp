@@ -83,8 +83,8 @@ AutopilotState autopilotAttitude(const RollPitchYaw& camera_in_level, const Outp
 
 struct Run {
   int poses_before_start = 0, poses_while_blank = 0, relocalized_poses = 0, first_pose = -1;
-  int lost_at = -1, restarted_at = -1, bad_quality = 0, worst_frame = -1;
-  double max_centre_m = 0, max_rot_deg = 0, max_second_m = 0;
+  int lost_at = -1, restarted_at = -1, bad_quality = 0, worst_frame = -1, poses_settling = 0;
+  double max_centre_m = 0, max_rot_deg = 0, worst_sigma_m = 0;
   std::size_t tracking_allocs = 0, tracking_frames = 0, other_allocs = 0;
 };
 }  // namespace
@@ -124,7 +124,7 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
   std::vector<std::uint8_t> blank(640 * 480, 90);
   io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);  // an autopilot's attitude: 0.5 degrees of slow error, any heading
   Run run;
-  int poses_since_start = 0;
+  int last_start = -1;
   for (int k = 0; k < n; ++k) {
     const int cycle = k % 78, index = cycle < 40 ? cycle : 78 - cycle;  // 0..39..1
     const bool blanked = k >= blank_first && k <= blank_last;
@@ -150,29 +150,29 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
     }
     if (blanked && run.lost_at < 0 && source->last().status == TrackStatus::kLost) run.lost_at = k;
     if (r != 1) continue;
-    if (run.first_pose < 0) run.first_pose = k, poses_since_start = 0;
+    if (run.first_pose < 0) run.first_pose = k, last_start = k;
     run.poses_while_blank += blanked;
     if (est.relocalized) {
       ++run.relocalized_poses;
       if (run.restarted_at < 0) run.restarted_at = k;
-      poses_since_start = 0;
+      last_start = k;
     }
-    ++poses_since_start;
+    run.poses_settling += k > last_start && k <= last_start + 3;
     run.bad_quality += est.quality < 1 || est.quality > 100;
     if (blanked) continue;
     const double centre_m = (est.camera_T_model.originOfInverse() - true_pose.originOfInverse()).norm();
-    if (poses_since_start == 2) {  // the tracker's first pose after the localizer's (see below)
-      run.max_second_m = std::max(run.max_second_m, centre_m);
-    } else if (centre_m > run.max_centre_m) {
+    if (centre_m > run.max_centre_m) {
       run.max_centre_m = centre_m, run.worst_frame = k;
+      // What the autopilot is told about it: the position sigma it sends (covariance x, y, z).
+      run.worst_sigma_m = std::sqrt(double(est.covariance[0] + est.covariance[6] + est.covariance[11]));
     }
     run.max_rot_deg = std::max(run.max_rot_deg, logSO3(est.camera_T_model.rotation * true_pose.rotation.transpose()).norm() * 180 / M_PI);
   }
   const PoseSourceStats st = source->stats();
   MESSAGE("first pose at frame " << run.first_pose << ", lost at " << run.lost_at << ", restarted at " << run.restarted_at
                                  << "; localizer " << st.located << "/" << st.locate_attempts << " located, " << st.starts
-                                 << " starts, max " << st.locate_ms_max << " ms; max error " << run.max_centre_m << " m (frame " << run.worst_frame << "), "
-                                 << run.max_rot_deg << " deg; the pose after a start " << run.max_second_m << " m; "
+                                 << " starts, max " << st.locate_ms_max << " ms; max error " << run.max_centre_m << " m (frame " << run.worst_frame << ", sent sigma " << run.worst_sigma_m << " m), "
+                                 << run.max_rot_deg << " deg; "
                                  << run.tracking_allocs << " allocations in " << run.tracking_frames
                                  << " tracking frames, " << run.other_allocs << " in the other frames; last refusal: "
                                  << std::string(source->lastLocateReason()));
@@ -187,12 +187,11 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
   CHECK(run.bad_quality == 0);
   // The localizer's start criterion on Castle-simu (2 cm, 2 degrees); the attitude's 0.5 degrees
   // of slow error reaches the tracker's rotation (runs: 0.4-1.0 degrees, 4-11 mm: the tracker's
-  // hypothesis search has a time budget, so a loaded machine changes its result). Every pose but
-  // the tracker's first after a start: that one is the tracker's restart transient (docs/TRACKER.md,
-  // test_track_auto.cpp: 1.4-3.3 cm for a few frames); here 21.9 mm at frame 101 after the restart
-  // at 100 with the stricter localizer defaults (0.15 mm at 100, 0.5 mm at 103). Bounded, not hidden.
+  // hypothesis search has a time budget, so a loaded machine changes its result). The tracker's
+  // restart transient (frame 101 after the restart at 100: 21.9 mm, sent with sigma 1.1 mm) is not
+  // sent: no pose in the 3 frames after a localizer start (TrackerPoseSource::kSettleFrames).
+  CHECK(run.poses_settling == 0);
   CHECK(run.max_centre_m < 0.02);
-  CHECK(run.max_second_m < 0.05);
   CHECK(run.max_rot_deg < 2.0);
   CHECK(run.tracking_frames > 40);
   CHECK(run.tracking_allocs == 0);
