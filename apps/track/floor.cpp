@@ -27,13 +27,32 @@ namespace {
 
 const char kUsage[] =
     "usage: mapfix-track-floor --exact MODEL --perturbed MODEL --truth GT.csv --intrinsics fx,fy,cx,cy\n"
-    "                          --size WxH [--up AXIS] [--map-sigma M] [--frames PATTERN] [--config FILE]\n";
+    "                          --size WxH [--up AXIS] [--map-sigma M] [--frames PATTERN] [--config FILE]\n"
+    "  MODEL: .obj or .cao; the perturbed map is a copy of the exact one with its vertices moved (same\n"
+    "  vertices, same order). GT.csv: frame,r11,r12,r13,tx,...,tz (camera_T_model). --map-sigma: the\n"
+    "  map's error in metres for the tracker's per-line weighting (default 0.25). --frames: images\n"
+    "  (pattern with one integer conversion, or a directory) with one per frame of the truth; adds the\n"
+    "  tracker started at the truth. Per-frame CSV on stdout, summary on stderr.\n";
+
+// A number with nothing after it, or false.
+bool parseNumber(const std::string& text, double* out) {
+  char* end = nullptr;
+  *out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end != nullptr && *end == '\0';
+}
+
+// "WxH", both in [1, 8192] (larger would only exhaust memory in the depth buffer).
+bool parseSize(const std::string& text, int* width, int* height) {
+  int n = 0;
+  return std::sscanf(text.c_str(), "%dx%d%n", width, height, &n) == 2 && n == int(text.size()) &&
+         *width >= 1 && *height >= 1 && *width <= 8192 && *height <= 8192;
+}
 
 struct Args {
   std::string exact, perturbed, truth, frames, config, intrinsics, size;
   UpAxis up = UpAxis::kPosZ;
-  double map_sigma_m = 0.0;
-  Eigen::Vector3d last_error_camera = Eigen::Vector3d::Zero();
+  double map_sigma_m = 0.25;
+  int width = 0, height = 0;
 };
 
 bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
@@ -53,9 +72,10 @@ bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
       a->intrinsics = value;
     else if (flag == "--size")
       a->size = value;
-    else if (flag == "--map-sigma")
-      a->map_sigma_m = std::atof(value.c_str());
-    else if (flag == "--up") {
+    else if (flag == "--map-sigma") {
+      if (!parseNumber(value, &a->map_sigma_m) || !(a->map_sigma_m > 0.0 && a->map_sigma_m < 1e3))
+        return (*error = "--map-sigma wants a positive number of metres, got '" + value + "'", false);
+    } else if (flag == "--up") {
       const Result<UpAxis> up = parseUpAxis(value.c_str());
       if (!up.ok()) return (*error = "bad --up " + value, false);
       a->up = *up;
@@ -68,6 +88,8 @@ bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
       a->size.empty()) {
     return (*error = "--exact, --perturbed, --truth, --intrinsics and --size are required", false);
   }
+  if (!parseSize(a->size, &a->width, &a->height))
+    return (*error = "--size wants WxH, each in [1, 8192], got '" + a->size + "'", false);
   return true;
 }
 
@@ -77,6 +99,18 @@ bool load(const std::string& path, UpAxis up, io::SceneData* scene, std::string*
   io::LoadError le;
   if (io::loadModel({io::ModelFile{path}}, o, scene, &le)) return true;
   *error = le.toString();
+  return false;
+}
+
+// The floor compares the two maps vertex by vertex: the perturbed one must be a moved copy.
+bool consistent(const io::SceneData& exact, const io::SceneData& pert, const std::vector<io::TruthRow>& truth,
+                std::string* error) {
+  if (truth.empty()) return (*error = "the truth has no frames", false);
+  if (exact.edges.empty()) return (*error = "the exact map has no edges", false);
+  if (pert.vertices.size() == exact.vertices.size()) return true;
+  *error = "the perturbed map (" + std::to_string(pert.vertices.size()) +
+           " vertices) is not a perturbed copy of " + "the exact map (" +
+           std::to_string(exact.vertices.size()) + " vertices)";
   return false;
 }
 
@@ -203,14 +237,26 @@ struct AtTruth {
   std::unique_ptr<Tracker> tracker = std::make_unique<Tracker>();
   std::vector<io::FrameRef> frames;
 
-  bool init(const Args& a, const Intrinsics& k, const io::SceneData& pert, std::string* error) {
+  bool init(const Args& a, const Intrinsics& k, const io::SceneData& pert,
+            const std::vector<io::TruthRow>& truth, std::string* error) {
     if (!a.config.empty() && !loadTrackerConfig(a.config, &config, error)) return false;
     config.visible.up_model = upVector(a.up);
     config.ekf.level_R_model = levelRModel(a.up);
     memory.resize(Tracker::arenaBytes(config, k));
     Arena arena(memory.data(), memory.size());
     if (!ok(tracker->init(config, Camera(k), pert.view(), arena))) return (*error = "tracker init", false);
-    return io::listFrames(a.frames, 0, -1, &frames, error);
+    if (!io::listFrames(a.frames, 0, -1, &frames, error)) return false;
+    // Every truth frame needs its image, or its tracker columns would repeat the previous frame's.
+    std::set<int> numbers;
+    for (const io::FrameRef& f : frames) numbers.insert(f.number);
+    for (const io::TruthRow& t : truth) {
+      if (numbers.count(int(t.frame)) == 0) {
+        *error = "frame " + std::to_string(t.frame) + " of the truth has no image in --frames " + a.frames +
+                 " (" + std::to_string(frames.size()) + " listed)";
+        return false;
+      }
+    }
+    return true;
   }
 
   // Position error of the candidate (nan when none), its model-line count and status.
@@ -218,7 +264,8 @@ struct AtTruth {
     const io::FrameRef* ref = nullptr;
     for (const io::FrameRef& f : frames) ref = f.number == number ? &f : ref;
     io::GreyImage g;
-    if (ref == nullptr || !io::readGrey(ref->path, &g, error)) return ref != nullptr ? false : true;
+    if (ref == nullptr) return (*error = "no image", false);  // init() checked: cannot happen
+    if (!io::readGrey(ref->path, &g, error)) return false;
     const std::int64_t t_us = std::int64_t(number) * 33333;
     if (!ok(tracker->start(t_us, truth, startCovariance(config, truth)))) return (*error = "start", false);
     TrackInput in;
@@ -240,17 +287,20 @@ int run(const Args& a) {
     std::fprintf(stderr, "mapfix-track-floor: %s\n", error.c_str());
     return 1;
   }
-  if (std::sscanf(a.size.c_str(), "%dx%d", &k.width, &k.height) != 2)
-    return (std::fprintf(stderr, "bad --size\n"), 2);
+  k.width = a.width, k.height = a.height;
+  if (!consistent(exact, pert, truth, &error)) {
+    std::fprintf(stderr, "mapfix-track-floor: %s\n", error.c_str());
+    return 1;
+  }
   const std::vector<int> map = edgeMap(exact, pert);
   std::vector<std::uint32_t> pert_to_exact(pert.edges.size(), 0xFFFFFFFFu);
   for (std::size_t i = 0; i < map.size(); ++i) {
     if (map[i] >= 0) pert_to_exact[std::size_t(map[i])] = std::uint32_t(i);
   }
   Floor floor;
-  floor.map_sigma_m = a.map_sigma_m > 0.0 ? a.map_sigma_m : 0.25;
+  floor.map_sigma_m = a.map_sigma_m;
   AtTruth at;
-  if (!floor.init(k, a.up) || (!a.frames.empty() && !at.init(a, k, pert, &error))) {
+  if (!floor.init(k, a.up) || (!a.frames.empty() && !at.init(a, k, pert, truth, &error))) {
     std::fprintf(stderr, "mapfix-track-floor: init: %s\n", error.c_str());
     return 1;
   }
@@ -321,6 +371,10 @@ int run(const Args& a) {
 int main(int argc, char** argv) {
   mapfix::apps::Args args;
   std::string error;
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::fputs(mapfix::apps::kUsage, stdout);
+    return 0;
+  }
   if (!mapfix::apps::parseArgs(argc, argv, &args, &error)) {
     std::fprintf(stderr, "mapfix-track-floor: %s\n%s", error.c_str(), mapfix::apps::kUsage);
     return 2;
