@@ -235,7 +235,6 @@ TEST_CASE("mapfix-track-floor: bad inputs give a clear error and a non-zero exit
     checkRefused(maps + s.common() + " --frames " + s.path("nothing_%04d.pgm"), "nothing_0000.pgm");
   }
   SUBCASE("a perturbed map that is not a copy of the exact one") {
-    std::string error;
     io::SimScene corridor;
     REQUIRE(io::buildSceneByName("corridor", 1, &corridor));
     s.write("corridor.obj", corridor.tracker_model);
