@@ -34,8 +34,15 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
 // the EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
 // (campus exact map with --ahrs: 54 tracked, rmse 106 mm; 0.15 deg: 60, 27 mm; 0.2 deg cost
 // the corridor 1 frame and 14 -> 19 mm).
+//
+// The velocity at a (re)start is unknown until two poses were tracked: a start pose (given, or
+// the localizer's) says nothing of the motion, and a 1 m/s std let the prediction for the next
+// frame move ~3 cm, so a well-determined pose 25 cm away on a 7.5 m/s flight (campus, KLT on) fell
+// outside the gate and the track was lost. 10 m/s covers the vehicle; the second tracked pose
+// then sets the velocity to what the two poses' covariances allow.
 EkfConfig TrackerConfig::defaultEkfConfig() {
   EkfConfig c;
+  c.init_velocity_std_mps = 10.0;
   c.ahrs_correlation_s = 5.0;
   c.attitude_increment_std_rad = 0.15 * 3.14159265358979323846 / 180.0;
   return c;
@@ -119,6 +126,7 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
 Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance) {
   if (!initialized_) return Status::kInvalidArgument;
   frames_since_tracked_ = 0;
+  tracked_since_start_ = 0;
   last_tracked_ = camera_T_model;
   texture_.reset();
   map_covariance_.setZero();
@@ -466,7 +474,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
       out->rejection = attempt(last_tracked_, config_.pass_distance_px[1], &candidate, out);
     }
   }
-  if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0)) {
+  if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0 || velocityUnknown())) {
     searchHypotheses(predicted, &candidate, out);
   }
   out->candidate = candidate.camera_T_model;
@@ -477,8 +485,10 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     // Part of the map error only (TrackerConfig::map_fuse_share says why).
     const Matrix6d cov = measurementCovariance(candidate, config_.map_fuse_share);
     // Once lost, the filter's velocity is meaningless: start it again at the recovered pose.
+    if (ekf_.isLost()) tracked_since_start_ = 0;
     s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
     if (!ok(s)) return s;
+    ++tracked_since_start_;
     last_tracked_ = candidate.camera_T_model;
     map_covariance_ = measurementCovariance(candidate, 1.0) - measurementCovariance(candidate, 0.0);
     out->status = TrackStatus::kTracked;

@@ -68,16 +68,18 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
   CHECK(restart->status == "tracked");
   REQUIRE(restart->has_pose);
   CHECK(positionError(restart->camera_T_model, truth[std::size_t(restart->frame - 1)].camera_T_model) < 0.02);
-  // Right after a restart the tracker drifts for a few frames (up to 3-8 cm, or lost again under
-  // this tight limit, depending on the tracker's version; docs/LOCALIZATION.md section 6); every
-  // loss is recovered the same way, and from 5 frames after the last loss on it is tracked on the
-  // truth to the end.
-  CHECK(last_lost <= 30);
+  // From the restart on every frame is tracked on the truth, the first ones after it included: the
+  // camera moves 19 mm (27 px) a frame there, and a filter that took the velocity for zero
+  // predicted frame 17 at frame 16's pose, where a wrong match fitted well (tracked 15, 30 mm off,
+  // then lost again). The velocity is unknown until two poses are tracked, and the frame after a
+  // (re)start runs the hypothesis search as after predicted frames.
+  CHECK(last_lost == restart->frame - 1);
   for (const test::PoseRow& r : rows) {
-    if (r.frame <= last_lost + 5) continue;
+    if (r.frame < restart->frame) continue;
+    INFO("frame " << r.frame);
     CHECK(r.status == "tracked");
     REQUIRE(r.has_pose);
-    CHECK(positionError(r.camera_T_model, truth[std::size_t(r.frame - 1)].camera_T_model) < 0.02);
+    CHECK(positionError(r.camera_T_model, truth[std::size_t(r.frame - 1)].camera_T_model) < 0.005);
   }
   const std::size_t at = out.find(" (re)starts");
   REQUIRE(at != std::string::npos);

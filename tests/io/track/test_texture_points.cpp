@@ -35,7 +35,7 @@ Pose orbitPose(int frame) {
 }
 
 struct CubeRenderer {
-  explicit CubeRenderer(const io::SceneData& s) : scene(s) {
+  explicit CubeRenderer(const io::SceneData& s, double texture_scale_m = 0.003) : scene(s) {
     config.intrinsics = cubeCamera();
     config.supersample = 2;
     memory.resize(Rasterizer::arenaBytes(config));
@@ -45,7 +45,7 @@ struct CubeRenderer {
     m.albedo = 150;
     m.texture = TextureKind::kNoise;
     m.contrast = 90;
-    m.scale_m = 0.003;
+    m.scale_m = texture_scale_m;
     m.seed = 7;
     materials.push_back(m);
     material_index.assign(scene.triangles.size(), 0);
@@ -65,6 +65,20 @@ struct CubeRenderer {
   Rasterizer raster;
   std::vector<std::uint16_t> material_index;
   std::vector<Material> materials;
+};
+
+// The tracker with texture points on, default settings otherwise, on cubeCamera().
+struct TexturedTracker {
+  explicit TexturedTracker(const io::SceneData& scene) {
+    config.texture.enabled = true;
+    const Camera camera(cubeCamera());
+    memory.resize(Tracker::arenaBytes(config, camera.intrinsics()));
+    Arena arena(memory.data(), memory.size());
+    REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));
+  }
+  TrackerConfig config;
+  std::vector<std::uint8_t> memory;
+  Tracker tracker;
 };
 
 Matrix6d startCovariance() {
@@ -150,13 +164,8 @@ TEST_CASE("texture points are lifted onto their faces and reproject exactly at t
 TEST_CASE("the tracker with texture points follows a textured cube, without allocating per frame") {
   const io::SceneData scene = texturedCube();
   CubeRenderer renderer(scene);
-  const Camera camera(cubeCamera());
-  TrackerConfig config;
-  config.texture.enabled = true;
-  std::vector<std::uint8_t> memory(Tracker::arenaBytes(config, camera.intrinsics()));
-  Arena arena(memory.data(), memory.size());
-  Tracker tracker;
-  REQUIRE(ok(tracker.init(config, camera, scene.view(), arena)));
+  TexturedTracker klt(scene);
+  Tracker& tracker = klt.tracker;
   const Pose start = Pose(expSO3(Eigen::Vector3d(0.002, -0.002, 0.001)), Eigen::Vector3d(0.002, -0.001, 0.002)) * orbitPose(0);
   REQUIRE(ok(tracker.start(0, start, startCovariance())));
   int tracked = 0, with_points = 0;
@@ -180,4 +189,42 @@ TEST_CASE("the tracker with texture points follows a textured cube, without allo
   CHECK(worst_pos_m < 0.003);  // the start is 3 mm off; the points are lifted at the first pose
   CHECK(worst_rot_deg < 0.3);
   CHECK(allocations_after_first == 0);
+}
+
+// Two textured buildings at 35-50 m, a camera flying past at 7.5 m/s (the campus flight's speed,
+// 25 cm a frame) with its attitude fixed. The start pose is exact but says nothing of the velocity:
+// with a start velocity std of 1 m/s the filter's prediction for frame 1 admits ~3 cm of motion,
+// and the joint line+point pose (a few cm std at this range) 25 cm away fell outside its gate; the
+// track never recovered (campus, exact map, KLT on: 48 tracked, 1 lost). The velocity is unknown
+// until two poses were tracked.
+TEST_CASE("the tracker with texture points starts on a fast flight (the start velocity is unknown)") {
+  io::SceneBuilder b;
+  test::addBox(&b, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(12, 10, 9), "a");
+  test::addBox(&b, Eigen::Vector3d(18, 4, 0), Eigen::Vector3d(28, 16, 14), "b");
+  const io::SceneData scene = test::finishZUp(&b);
+  CubeRenderer renderer(scene, 0.25);
+  TexturedTracker klt(scene);
+  Tracker& tracker = klt.tracker;
+  const Eigen::Vector3d velocity_mps(7.5, 0, 0), start(-12, -32, 14), target(14, 8, 5);
+  const auto truth = [&](int f) {
+    return Pose(test::lookAtZUp(start, target).rotation, Eigen::Vector3d::Zero()) *
+           Pose(Eigen::Matrix3d::Identity(), -(start + velocity_mps * (f / 30.0)));
+  };
+  REQUIRE(ok(tracker.start(0, truth(0), startCovariance(klt.config, truth(0)))));
+  int tracked = 0;
+  double worst_m = 0;
+  for (int f = 0; f < 12; ++f) {
+    const std::vector<std::uint8_t> image = renderer.render(truth(f));
+    TrackOutput out;
+    CHECK(test::trackCounted(&tracker, image.data(), kW, kH, f, &out) == 0);
+    INFO("frame " << f << ": " << std::string(trackStatusName(out.status)) << ", gate " << out.mahalanobis_ratio << ", "
+                  << out.texture_points << " points, " << out.inlier_lines << " lines");
+    CHECK(out.status == TrackStatus::kTracked);
+    tracked += out.status == TrackStatus::kTracked ? 1 : 0;
+    worst_m = std::max(worst_m, positionError(out.camera_T_model, truth(f)));
+  }
+  MESSAGE("fast flight start: " << tracked << "/12 tracked, worst " << worst_m * 1000 << " mm");
+  // Frame 0's line-only pose is ~15 cm off at this range (its std says 15 cm) and the points are
+  // lifted at it, so the track keeps ~10 cm: what matters here is that no frame is refused.
+  CHECK(worst_m < 0.2);
 }

@@ -187,6 +187,9 @@ class Tracker {
   TexturePoints texture_;
   ExternalVector<VisibleSegment> select_visible_;  // the visible-line pass at an accepted pose (selection)
   int frames_since_tracked_ = 0;
+  // Accepted poses since the last (re)start: the filter knows the velocity only from two of them.
+  int tracked_since_start_ = 0;
+  bool velocityUnknown() const { return tracked_since_start_ < 2; }
   Pose last_tracked_;
   Matrix6d map_covariance_ = Matrix6d::Zero();  // the map's share of the last accepted pose's covariance
   ExternalVector<VisibleSegment> visible_;
