@@ -498,7 +498,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     out->status = ekf_.isLost() ? TrackStatus::kLost : TrackStatus::kPredicted;
     ++frames_since_tracked_;
   }
-  finishTexture(out->status == TrackStatus::kTracked ? &candidate.camera_T_model : nullptr, out);
+  finishTexture(input.image, out->status == TrackStatus::kTracked ? &candidate.camera_T_model : nullptr, out);
   if (input.level_R_camera_ahrs != nullptr) (void)ekf_.updateAttitude(*input.level_R_camera_ahrs);
   out->camera_T_model = ekf_.cameraTModel();
   out->covariance = ekf_.poseCovariance();

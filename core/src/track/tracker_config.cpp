@@ -96,6 +96,7 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("klt.sigma_px", kReal, 1, 0.01, 100, texture.sigma_px, "image sigma of a texture point in the resections"),
     MAPFIX_KEY("klt.max_residual_px", kReal, 1, 0.1, 1000, texture.max_residual_px, "points this far from their projection at an accepted pose are dropped"),
     MAPFIX_KEY("klt.min_pose_points", kInteger, 1, 0, 100000, texture_min_pose_points, "with this many points a pose needs only 3 lines"),
+    MAPFIX_KEY("klt.max_lines", kInteger, 1, 0, 100000, texture_max_lines, "points only while accepted poses rest on fewer lines"),
     MAPFIX_KEY("klt.levels", kInteger, 1, 1, 6, texture.klt.levels, "pyramid levels (1: the image only)"),
     MAPFIX_KEY("klt.window_radius", kInteger, 1, 1, 10, texture.klt.window_radius, "LK window (2 r + 1)^2 pixels"),
     MAPFIX_KEY("klt.max_iterations", kInteger, 1, 1, 100, texture.klt.max_iterations, "LK steps per level"),

@@ -30,24 +30,31 @@ Span<const PointObservation> Tracker::textureObservations() const {
 
 // Before the refinement: follow the points into this frame. The prediction is a good guess only
 // while tracking goes on; after predicted frames the points' last image positions are better.
+// With no live point (the lines alone determine the pose) the frame's pyramid is not built: it
+// is most of the KLT's time, and finishTexture() builds it if a selection needs it.
 void Tracker::trackTexture(const TrackInput& input, const Pose& predicted, TrackOutput* out) {
-  if (!config_.texture.enabled) return;
+  texture_frame_ready_ = false;
+  if (!config_.texture.enabled || texture_.points().empty()) return;
   texture_.track(input.image, predicted, frames_since_tracked_ == 0, visible_lines_, scene_);
+  texture_frame_ready_ = true;
   out->texture_points = int(texture_.observations().size());
 }
 
 // After the frame: at an accepted pose drop the points it does not explain and select new ones
 // when too few are left (the visible-line pass again, for the depth buffer at that pose); a lost
-// track forgets them.
-void Tracker::finishTexture(const Pose* accepted, TrackOutput* out) {
+// track forgets them. A pose that rests on klt.max_lines distinct lines or more needs no points:
+// they are dropped and not followed until the lines weaken (Castle-simu: 12-17 lines on every
+// frame, and the points cost ~0.9 ms a frame there; mbt/cube: 4-9 lines, points on every frame).
+void Tracker::finishTexture(ConstImageU8 image, const Pose* accepted, TrackOutput* out) {
   if (!config_.texture.enabled) return;
-  if (ekf_.isLost()) {
+  if (ekf_.isLost() || (accepted != nullptr && out->inlier_lines >= config_.texture_max_lines)) {
     texture_.reset();
     return;
   }
   if (accepted == nullptr) return;
   (void)texture_.prune(*accepted);
   if (!texture_.needsSelection()) return;
+  if (!texture_frame_ready_) texture_.setFrame(image);
   // A full segment list still comes with the whole depth buffer, which is all the selection reads.
   if (visible_lines_.compute(scene_, *accepted, &select_visible_) == Status::kInvalidArgument) return;
   out->texture_added = texture_.select(*accepted, visible_lines_, scene_);

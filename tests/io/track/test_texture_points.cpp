@@ -69,8 +69,10 @@ struct CubeRenderer {
 
 // The tracker with texture points on, default settings otherwise, on cubeCamera().
 struct TexturedTracker {
-  explicit TexturedTracker(const io::SceneData& scene) {
-    config.texture.enabled = true;
+  explicit TexturedTracker(const io::SceneData& scene, bool klt = true,
+                           int max_lines = TrackerConfig().texture_max_lines) {
+    config.texture.enabled = klt;
+    config.texture_max_lines = max_lines;
     const Camera camera(cubeCamera());
     memory.resize(Tracker::arenaBytes(config, camera.intrinsics()));
     Arena arena(memory.data(), memory.size());
@@ -197,19 +199,31 @@ TEST_CASE("the tracker with texture points follows a textured cube, without allo
 // and the joint line+point pose (a few cm std at this range) 25 cm away fell outside its gate; the
 // track never recovered (campus, exact map, KLT on: 48 tracked, 1 lost). The velocity is unknown
 // until two poses were tracked.
-TEST_CASE("the tracker with texture points starts on a fast flight (the start velocity is unknown)") {
+namespace {
+
+io::SceneData twoBuildings() {
   io::SceneBuilder b;
   test::addBox(&b, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(12, 10, 9), "a");
   test::addBox(&b, Eigen::Vector3d(18, 4, 0), Eigen::Vector3d(28, 16, 14), "b");
-  const io::SceneData scene = test::finishZUp(&b);
-  CubeRenderer renderer(scene, 0.25);
-  TexturedTracker klt(scene);
-  Tracker& tracker = klt.tracker;
+  return test::finishZUp(&b);
+}
+
+// Flying past twoBuildings() at 7.5 m/s, 35-50 m away, the attitude fixed.
+Pose flybyPose(int frame) {
   const Eigen::Vector3d velocity_mps(7.5, 0, 0), start(-12, -32, 14), target(14, 8, 5);
-  const auto truth = [&](int f) {
-    return Pose(test::lookAtZUp(start, target).rotation, Eigen::Vector3d::Zero()) *
-           Pose(Eigen::Matrix3d::Identity(), -(start + velocity_mps * (f / 30.0)));
-  };
+  return Pose(test::lookAtZUp(start, target).rotation, Eigen::Vector3d::Zero()) *
+         Pose(Eigen::Matrix3d::Identity(), -(start + velocity_mps * (frame / 30.0)));
+}
+
+}  // namespace
+
+TEST_CASE("the tracker with texture points starts on a fast flight (the start velocity is unknown)") {
+  const io::SceneData scene = twoBuildings();
+  CubeRenderer renderer(scene, 0.25);
+  // Points on every frame (by default 10 lines or more make them dormant, as here: 11-14 lines).
+  TexturedTracker klt(scene, true, 1000);
+  Tracker& tracker = klt.tracker;
+  const auto truth = flybyPose;
   REQUIRE(ok(tracker.start(0, truth(0), startCovariance(klt.config, truth(0)))));
   int tracked = 0;
   double worst_m = 0;
@@ -227,4 +241,30 @@ TEST_CASE("the tracker with texture points starts on a fast flight (the start ve
   // Frame 0's line-only pose is ~15 cm off at this range (its std says 15 cm) and the points are
   // lifted at it, so the track keeps ~10 cm: what matters here is that no frame is refused.
   CHECK(worst_m < 0.2);
+}
+
+// Where the lines determine the pose (klt.max_lines distinct lines or more), no point is followed
+// and the pyramids are not built: the track is the edge-only one, to the bit.
+TEST_CASE("texture points stay dormant while the lines alone determine the pose") {
+  const io::SceneData scene = twoBuildings();
+  CubeRenderer renderer(scene, 0.25);
+  TexturedTracker with_klt(scene), edges_only(scene, false);
+  REQUIRE(ok(with_klt.tracker.start(0, flybyPose(0), startCovariance(with_klt.config, flybyPose(0)))));
+  REQUIRE(ok(edges_only.tracker.start(0, flybyPose(0), startCovariance(edges_only.config, flybyPose(0)))));
+  int with_points = 0, same = 0, lines_min = 1000;
+  for (int f = 0; f < 8; ++f) {
+    const std::vector<std::uint8_t> image = renderer.render(flybyPose(f));
+    TrackOutput a, b;
+    CHECK(test::trackCounted(&with_klt.tracker, image.data(), kW, kH, f, &a) == 0);
+    CHECK(test::trackCounted(&edges_only.tracker, image.data(), kW, kH, f, &b) == 0);
+    with_points += a.texture_points + a.texture_added > 0 ? 1 : 0;
+    same += a.status == b.status && a.camera_T_model.translation == b.camera_T_model.translation &&
+                    a.camera_T_model.rotation == b.camera_T_model.rotation
+                ? 1
+                : 0;
+    lines_min = std::min(lines_min, a.inlier_lines);
+  }
+  CHECK(lines_min >= with_klt.config.texture_max_lines);
+  CHECK(with_points == 0);
+  CHECK(same == 8);
 }

@@ -56,6 +56,9 @@ class TexturePoints {
   [[nodiscard]] Status init(const TexturePointsConfig& config, const Camera& camera,
                             const VisibleLinesConfig& visible, Arena& arena);
   void reset();  // forgets every point (a new start, or the track was lost)
+  // Adds the frame to the pyramids without following points (track() does both): for a
+  // selection on a frame that track() was not called for.
+  void setFrame(ConstImageU8 image) { klt_.setFrame(image); }
 
   // Adds the frame to the pyramids and follows the points into it. With use_prediction the guess
   // is each point's projection at `predicted`, else its last position. A point is dropped when

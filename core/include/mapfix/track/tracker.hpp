@@ -80,6 +80,9 @@ struct TrackerConfig {
   // every refinement. A pose with at least texture_min_pose_points of them needs only 3 lines.
   TexturePointsConfig texture;
   int texture_min_pose_points = 20;
+  // Points are followed only while accepted poses rest on fewer distinct lines than this (more
+  // lines determine the pose alone, and the KLT is most of a frame's time).
+  int texture_max_lines = 10;
   HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
   // The start pose's uncertainty the programs give start() (rotation, and position relative to
   // the distance to the model origin).
@@ -173,7 +176,7 @@ class Tracker {
   bool enoughLines(int lines) const;
   Span<const PointObservation> textureObservations() const;
   void trackTexture(const TrackInput& input, const Pose& predicted, TrackOutput* out);
-  void finishTexture(const Pose* accepted, TrackOutput* out);
+  void finishTexture(ConstImageU8 image, const Pose* accepted, TrackOutput* out);
 
   TrackerConfig config_;
   Camera camera_;
@@ -186,6 +189,7 @@ class Tracker {
   HypothesisSearch hypotheses_;
   TexturePoints texture_;
   ExternalVector<VisibleSegment> select_visible_;  // the visible-line pass at an accepted pose (selection)
+  bool texture_frame_ready_ = false;               // this frame is in the KLT pyramids
   int frames_since_tracked_ = 0;
   // Accepted poses since the last (re)start: the filter knows the velocity only from two of them.
   int tracked_since_start_ = 0;
