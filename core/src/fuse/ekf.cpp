@@ -76,6 +76,13 @@ Status PoseEkf::init(std::int64_t t_us, const Pose& camera_T_model, const Matrix
   return Status::kOk;
 }
 
+void PoseEkf::forgetVelocity(double std_mps) {
+  state_.v_model.setZero();
+  p_.middleRows<3>(ekf::kVel).setZero();
+  p_.middleCols<3>(ekf::kVel).setZero();
+  addDiagonalNoise(ekf::kVel, std_mps * std_mps);
+}
+
 // Columns (p, theta) of the pose residual's Jacobian at the current state.
 Eigen::Matrix<double, 6, 6> PoseEkf::poseBlockJacobian() const {
   PoseJacobian j;

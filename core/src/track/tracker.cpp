@@ -34,15 +34,9 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
 // the EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
 // (campus exact map with --ahrs: 54 tracked, rmse 106 mm; 0.15 deg: 60, 27 mm; 0.2 deg cost
 // the corridor 1 frame and 14 -> 19 mm).
-//
-// The velocity at a (re)start is unknown until two poses were tracked: a start pose (given, or
-// the localizer's) says nothing of the motion, and a 1 m/s std let the prediction for the next
-// frame move ~3 cm, so a well-determined pose 25 cm away on a 7.5 m/s flight (campus, KLT on) fell
-// outside the gate and the track was lost. 10 m/s covers the vehicle; the second tracked pose
-// then sets the velocity to what the two poses' covariances allow.
+
 EkfConfig TrackerConfig::defaultEkfConfig() {
   EkfConfig c;
-  c.init_velocity_std_mps = 10.0;
   c.ahrs_correlation_s = 5.0;
   c.attitude_increment_std_rad = 0.15 * 3.14159265358979323846 / 180.0;
   return c;
@@ -126,12 +120,58 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
 Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance) {
   if (!initialized_) return Status::kInvalidArgument;
   frames_since_tracked_ = 0;
-  tracked_since_start_ = 0;
   last_tracked_ = camera_T_model;
   texture_.reset();
   map_covariance_.setZero();
   map_covariance_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.map_sigma_m * config_.map_sigma_m);
-  return ekf_.init(t_us, camera_T_model, covariance);
+  const Status s = ekf_.init(t_us, camera_T_model, covariance);
+  anchorVelocity();
+  return s;
+}
+
+// A start pose (given, or the localizer's) says nothing of the motion: the velocity is unknown
+// until a pose is tracked later than the anchor (the last tracked pose, or the start). The
+// prediction and the search keep the filter's modest start velocity std (a wide one let the
+// search match clutter and the node lose a restarted track), but the gate and the update use the
+// anchor's filter predicted with start.velocity_std_mps: the two poses then set the velocity, as
+// far as their covariances allow. With 1 m/s the prediction for the next frame admitted ~3 cm of
+// motion, so on a 7.5 m/s flight a well-determined pose 25 cm on was refused (campus, exact map,
+// texture points on every frame: 48 tracked, 1 lost).
+void Tracker::anchorVelocity() {
+  velocity_known_ = false;
+  anchor_ = ekf_;
+}
+
+void Tracker::prepareStartGate(const TrackInput& input) {
+  if (!usesStartGate(input.t_us)) return;
+  start_gate_ = anchor_;
+  start_gate_.forgetVelocity(config_.start_velocity_std_mps);
+  const Status s = input.level_R_camera_ahrs == nullptr ? start_gate_.predict(input.t_us)
+                                                        : start_gate_.predictWithAttitude(input.t_us, *input.level_R_camera_ahrs);
+  if (!ok(s)) start_gate_ = ekf_;
+}
+
+// Two poses give a velocity only a frame apart: the node starts the filter 1 us before the
+// located frame and then tracks that frame, whose pose says nothing of the motion.
+bool Tracker::usesStartGate(std::int64_t t_us) const {
+  constexpr std::int64_t kMinBaselineUs = 1000;
+  return !velocity_known_ && t_us - anchor_.timeUs() >= kMinBaselineUs;
+}
+
+// Once lost, the filter's velocity is meaningless: start it again at the recovered pose. While
+// the velocity is unknown the pose is fused into the start gate's filter, which then knows it.
+Status Tracker::fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov) {
+  if (ekf_.isLost()) {
+    const Status s = ekf_.init(t_us, camera_T_model, cov);
+    anchorVelocity();
+    return s;
+  }
+  const bool known = usesStartGate(t_us);
+  if (known) ekf_ = start_gate_;
+  const Status s = ekf_.updatePose(camera_T_model, cov);
+  velocity_known_ = velocity_known_ || known;
+  if (!velocity_known_) anchor_ = ekf_;
+  return s;
 }
 
 Status Tracker::predict(const TrackInput& input) {
@@ -366,8 +406,9 @@ Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
   // Well determined is a question of the lines' geometry: test the share the image noise alone
   // leaves (with a map error the full covariance is mostly the map's, which the gate weighs).
   const PoseStdDev sd = poseStdDev(c.camera_T_model, c.p2l.covariance / c.map_inflation);
-  out->mahalanobis_ratio = ekf_.poseTestRatio(c.camera_T_model, cov);
-  if (!ekf_.insideGate(c.camera_T_model, cov)) return Status::kDiverged;
+  const PoseEkf& gate = usesStartGate(ekf_.timeUs()) ? start_gate_ : ekf_;
+  out->mahalanobis_ratio = gate.poseTestRatio(c.camera_T_model, cov);
+  if (!gate.insideGate(c.camera_T_model, cov)) return Status::kDiverged;
   const double distance = std::max(c.camera_T_model.translation.norm(), 1e-3);
   if (sd.position_3d_m > config_.max_relative_position_std * distance) return Status::kDegenerate;
   if (sd.rotation_camera_rad.maxCoeff() > config_.max_rotation_std_rad) return Status::kDegenerate;
@@ -438,6 +479,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   Status s = predict(input);
   if (!ok(s)) return s;
   const Pose predicted = ekf_.cameraTModel();
+  prepareStartGate(input);
 
   out->stage_status = visible_lines_.compute(scene_, predicted, &visible_);
   VerticalReference vertical;
@@ -474,7 +516,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
       out->rejection = attempt(last_tracked_, config_.pass_distance_px[1], &candidate, out);
     }
   }
-  if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0 || velocityUnknown())) {
+  if (config_.hypotheses.enabled && (!ok(out->rejection) || frames_since_tracked_ > 0 || !velocity_known_)) {
     searchHypotheses(predicted, &candidate, out);
   }
   out->candidate = candidate.camera_T_model;
@@ -484,11 +526,8 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (ok(out->rejection)) {
     // Part of the map error only (TrackerConfig::map_fuse_share says why).
     const Matrix6d cov = measurementCovariance(candidate, config_.map_fuse_share);
-    // Once lost, the filter's velocity is meaningless: start it again at the recovered pose.
-    if (ekf_.isLost()) tracked_since_start_ = 0;
-    s = ekf_.isLost() ? ekf_.init(input.t_us, candidate.camera_T_model, cov) : ekf_.updatePose(candidate.camera_T_model, cov);
+    s = fuseAccepted(input.t_us, candidate.camera_T_model, cov);
     if (!ok(s)) return s;
-    ++tracked_since_start_;
     last_tracked_ = candidate.camera_T_model;
     map_covariance_ = measurementCovariance(candidate, 1.0) - measurementCovariance(candidate, 0.0);
     out->status = TrackStatus::kTracked;

@@ -136,6 +136,7 @@ const TrackerConfigKey kKeys[] = {
     MAPFIX_KEY("ekf.lost_attitude_std_deg", kReal, kDeg, 1e-3, 180, ekf.lost_attitude_std_rad, "or past this attitude std dev"),
     MAPFIX_KEY("start.rotation_std_deg", kReal, kDeg, 1e-4, 90, start_rotation_std_rad, "uncertainty of --init-pose's rotation"),
     MAPFIX_KEY("start.relative_position_std", kReal, 1, 1e-6, 10, start_relative_position_std, "of its position, over its distance"),
+    MAPFIX_KEY("start.velocity_std_mps", kReal, 1, 1e-3, 1000, start_velocity_std_mps, "speed admitted after a (re)start, until two poses give the velocity"),
 };
 
 #undef MAPFIX_KEY

@@ -68,6 +68,8 @@ class PoseEkf {
   // Starts the filter at a pose with its covariance in the pose-measurement parametrisation
   // (aid_sources.hpp: rotation-vector left perturbation of camera_R_model, then translation).
   [[nodiscard]] Status init(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& covariance);
+  // The velocity is unknown: zero, with this std per axis, uncorrelated with the rest.
+  void forgetVelocity(double std_mps);
 
   // Constant-velocity (and constant body rate) prediction to t_us; covariance grows.
   [[nodiscard]] Status predict(std::int64_t t_us);

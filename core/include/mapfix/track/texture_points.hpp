@@ -30,7 +30,7 @@
 namespace mapfix {
 
 struct TexturePointsConfig {
-  bool enabled = false;
+  bool enabled = true;  // the tracker follows points only where the lines are weak (klt.max_lines)
   int max_points = 120;             // capacity, and the count a selection tops up to
   int min_points = 60;              // select again when fewer survive
   double min_distance_px = 8.0;     // selection grid cell: at most one new point per cell

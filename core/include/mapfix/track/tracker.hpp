@@ -88,6 +88,9 @@ struct TrackerConfig {
   // the distance to the model origin).
   double start_rotation_std_rad = 0.01;
   double start_relative_position_std = 0.01;
+  // The speed the vehicle may have at a (re)start, before two tracked poses give its velocity:
+  // the gate of the first frames after a start admits this much motion (tracker.cpp).
+  double start_velocity_std_mps = 10.0;
 
   static ResectionOptions defaultResectionOptions();
   static EkfConfig defaultEkfConfig();
@@ -158,6 +161,10 @@ class Tracker {
     double map_inflation = 1.0;
   };
   [[nodiscard]] Status predict(const TrackInput& input);
+  void anchorVelocity();
+  void prepareStartGate(const TrackInput& input);
+  bool usesStartGate(std::int64_t t_us) const;
+  [[nodiscard]] Status fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov);
   double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
@@ -191,9 +198,12 @@ class Tracker {
   ExternalVector<VisibleSegment> select_visible_;  // the visible-line pass at an accepted pose (selection)
   bool texture_frame_ready_ = false;               // this frame is in the KLT pyramids
   int frames_since_tracked_ = 0;
-  // Accepted poses since the last (re)start: the filter knows the velocity only from two of them.
-  int tracked_since_start_ = 0;
-  bool velocityUnknown() const { return tracked_since_start_ < 2; }
+  // The velocity after a (re)start (tracker.cpp, anchorVelocity()): unknown until a pose is
+  // tracked later than anchor_, the filter at the last tracked pose; start_gate_ is anchor_ with
+  // start.velocity_std_mps predicted to this frame, for the gate and the update.
+  bool velocity_known_ = false;
+  PoseEkf anchor_;
+  PoseEkf start_gate_;
   Pose last_tracked_;
   Matrix6d map_covariance_ = Matrix6d::Zero();  // the map's share of the last accepted pose's covariance
   ExternalVector<VisibleSegment> visible_;
