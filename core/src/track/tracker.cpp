@@ -146,8 +146,8 @@ void Tracker::prepareStartGate(const TrackInput& input) {
   if (!usesStartGate(input.t_us)) return;
   start_gate_ = anchor_;
   start_gate_.forgetVelocity(config_.start_velocity_std_mps);
-  const Status s = input.level_R_camera_ahrs == nullptr ? start_gate_.predict(input.t_us)
-                                                        : start_gate_.predictWithAttitude(input.t_us, *input.level_R_camera_ahrs);
+  const Eigen::Matrix3d* ahrs = input.level_R_camera_ahrs;
+  const Status s = ahrs == nullptr ? start_gate_.predict(input.t_us) : start_gate_.predictWithAttitude(input.t_us, *ahrs);
   if (!ok(s)) start_gate_ = ekf_;
 }
 

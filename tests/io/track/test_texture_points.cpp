@@ -231,8 +231,8 @@ TEST_CASE("the tracker with texture points starts on a fast flight (the start ve
     const std::vector<std::uint8_t> image = renderer.render(truth(f));
     TrackOutput out;
     CHECK(test::trackCounted(&tracker, image.data(), kW, kH, f, &out) == 0);
-    INFO("frame " << f << ": " << std::string(trackStatusName(out.status)) << ", gate " << out.mahalanobis_ratio << ", "
-                  << out.texture_points << " points, " << out.inlier_lines << " lines");
+    INFO("frame " << f << ": " << std::string(trackStatusName(out.status)) << ", gate " << out.mahalanobis_ratio
+                  << ", " << out.texture_points << " points, " << out.inlier_lines << " lines");
     CHECK(out.status == TrackStatus::kTracked);
     tracked += out.status == TrackStatus::kTracked ? 1 : 0;
     worst_m = std::max(worst_m, positionError(out.camera_T_model, truth(f)));
