@@ -30,7 +30,7 @@
 namespace mapfix {
 
 struct TexturePointsConfig {
-  bool enabled = false;
+  bool enabled = true;  // the tracker follows points only where the lines are weak (klt.max_lines)
   int max_points = 120;             // capacity, and the count a selection tops up to
   int min_points = 60;              // select again when fewer survive
   double min_distance_px = 8.0;     // selection grid cell: at most one new point per cell
@@ -56,6 +56,9 @@ class TexturePoints {
   [[nodiscard]] Status init(const TexturePointsConfig& config, const Camera& camera,
                             const VisibleLinesConfig& visible, Arena& arena);
   void reset();  // forgets every point (a new start, or the track was lost)
+  // Adds the frame to the pyramids without following points (track() does both): for a
+  // selection on a frame that track() was not called for.
+  void setFrame(ConstImageU8 image) { klt_.setFrame(image); }
 
   // Adds the frame to the pyramids and follows the points into it. With use_prediction the guess
   // is each point's projection at `predicted`, else its last position. A point is dropped when

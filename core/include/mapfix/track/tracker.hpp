@@ -88,11 +88,17 @@ struct TrackerConfig {
   // every refinement. A pose with at least texture_min_pose_points of them needs only 3 lines.
   TexturePointsConfig texture;
   int texture_min_pose_points = 20;
+  // Points are followed only while accepted poses rest on fewer distinct lines than this (more
+  // lines determine the pose alone, and the KLT is most of a frame's time).
+  int texture_max_lines = 10;
   HypothesisConfig hypotheses;  // run when the prediction is poor (after predicted frames, or a refused attempt)
   // The start pose's uncertainty the programs give start() (rotation, and position relative to
   // the distance to the model origin).
   double start_rotation_std_rad = 0.01;
   double start_relative_position_std = 0.01;
+  // The speed the vehicle may have at a (re)start, before two tracked poses give its velocity:
+  // the gate of the first frames after a start admits this much motion (tracker.cpp).
+  double start_velocity_std_mps = 10.0;
 
   static ResectionOptions defaultResectionOptions();
   static EkfConfig defaultEkfConfig();
@@ -163,6 +169,10 @@ class Tracker {
     double map_inflation = 1.0;
   };
   [[nodiscard]] Status predict(const TrackInput& input);
+  void anchorVelocity();
+  void prepareStartGate(const TrackInput& input);
+  bool usesStartGate(std::int64_t t_us) const;
+  [[nodiscard]] Status fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov);
   double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
@@ -182,7 +192,7 @@ class Tracker {
   bool enoughLines(int lines) const;
   Span<const PointObservation> textureObservations() const;
   void trackTexture(const TrackInput& input, const Pose& predicted, TrackOutput* out);
-  void finishTexture(const Pose* accepted, TrackOutput* out);
+  void finishTexture(ConstImageU8 image, const Pose* accepted, TrackOutput* out);
 
   TrackerConfig config_;
   Camera camera_;
@@ -195,7 +205,14 @@ class Tracker {
   HypothesisSearch hypotheses_;
   TexturePoints texture_;
   ExternalVector<VisibleSegment> select_visible_;  // the visible-line pass at an accepted pose (selection)
+  bool texture_frame_ready_ = false;               // this frame is in the KLT pyramids
   int frames_since_tracked_ = 0;
+  // The velocity after a (re)start (tracker.cpp, anchorVelocity()): unknown until a pose is
+  // tracked later than anchor_, the filter at the last tracked pose; start_gate_ is anchor_ with
+  // start.velocity_std_mps predicted to this frame, for the gate and the update.
+  bool velocity_known_ = false;
+  PoseEkf anchor_;
+  PoseEkf start_gate_;
   Pose last_tracked_;
   Matrix6d map_covariance_ = Matrix6d::Zero();  // the map's share of the last accepted pose's covariance
   ExternalVector<VisibleSegment> visible_;
