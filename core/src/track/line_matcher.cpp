@@ -4,8 +4,12 @@
 #include <cmath>
 
 namespace mapfix {
+namespace {
 
-double segmentLineDistance(const Segment2& model, const Segment2& image, const LineMatchConfig& config) {
+// The distance with the angle test's sine given: matchLines calls this for every model/image pair, and
+// recomputing std::sin there was more than half of its time on outdoor frames.
+double segmentLineDistance(const Segment2& model, const Segment2& image, const LineMatchConfig& config,
+                           double sin_max_angle) {
   const Eigen::Vector2d m = model.b - model.a;
   const double model_len = m.norm();
   const Eigen::Vector2d d = image.b - image.a;
@@ -13,7 +17,7 @@ double segmentLineDistance(const Segment2& model, const Segment2& image, const L
   if (model_len < config.min_model_length_px || image_len < config.min_image_length_px) return -1.0;
   const Eigen::Vector2d u = m / model_len;
   // |sin| of the angle between the two directions, sign-free: segments have no orientation here.
-  if (std::abs(u.x() * d.y() - u.y() * d.x()) > std::sin(config.max_angle_rad) * image_len) return -1.0;
+  if (std::abs(u.x() * d.y() - u.y() * d.x()) > sin_max_angle * image_len) return -1.0;
   const Eigen::Vector2d n(-u.y(), u.x());
   const double d0 = std::abs(n.dot(image.a - model.a));
   const double d1 = std::abs(n.dot(image.b - model.a));
@@ -23,6 +27,12 @@ double segmentLineDistance(const Segment2& model, const Segment2& image, const L
   const double hi = std::min(std::max(s0, s1), model_len + config.overlap_margin_px);
   if (hi - lo < config.min_overlap * std::abs(s1 - s0)) return -1.0;
   return 0.5 * (d0 + d1);
+}
+
+}  // namespace
+
+double segmentLineDistance(const Segment2& model, const Segment2& image, const LineMatchConfig& config) {
+  return segmentLineDistance(model, image, config, std::sin(config.max_angle_rad));
 }
 
 Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
@@ -35,12 +45,13 @@ Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const 
   out.clear();
   LineMatchConfig c = config;
   const bool per_model = model_max_distance_px.size() >= model.size();
+  const double sin_max_angle = std::sin(config.max_angle_rad);
   for (std::uint32_t i = 0; i < image.size(); ++i) {
     LineMatch best;
     best.distance_px = -1.0;
     for (std::uint32_t m = 0; m < model.size(); ++m) {
       if (per_model) c.max_distance_px = std::max(config.max_distance_px, model_max_distance_px[m]);
-      const double dist = segmentLineDistance(model[m], image[i], c);
+      const double dist = segmentLineDistance(model[m], image[i], c, sin_max_angle);
       if (dist >= 0.0 && (best.distance_px < 0.0 || dist < best.distance_px)) {
         best.model = m;
         best.distance_px = dist;
