@@ -15,11 +15,11 @@
 #include <utility>
 #include <vector>
 
-#include "config_file.hpp"
 #include "mapfix/io/eval.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "mapfix/track/tracker.hpp"
 
 namespace mapfix::apps {
@@ -239,7 +239,7 @@ struct AtTruth {
 
   bool init(const Args& a, const Intrinsics& k, const io::SceneData& pert,
             const std::vector<io::TruthRow>& truth, std::string* error) {
-    if (!a.config.empty() && !loadTrackerConfig(a.config, &config, error)) return false;
+    if (!a.config.empty() && !io::loadTrackerConfig(a.config, &config, error)) return false;
     config.visible.up_model = upVector(a.up);
     config.ekf.level_R_model = levelRModel(a.up);
     memory.resize(Tracker::arenaBytes(config, k));

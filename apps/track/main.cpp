@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "alloc_count.hpp"
-#include "config_file.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -127,7 +127,7 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->k = o.intrinsics;
   s->k.width = first.width;
   s->k.height = first.height;
-  if (!o.config.empty() && !loadTrackerConfig(o.config, &s->config, error)) return false;
+  if (!o.config.empty() && !io::loadTrackerConfig(o.config, &s->config, error)) return false;
   s->config.visible.up_model = upVector(o.up);
   s->config.ekf.level_R_model = levelRModel(o.up);
   s->arena_memory.resize(Tracker::arenaBytes(s->config, s->k));
@@ -275,7 +275,7 @@ int main(int argc, char** argv) {
   Run run;
   std::string error;
   if (argc == 2 && std::string(argv[1]) == "--config-keys") {
-    std::printf("%s", describeTrackerConfig(mapfix::TrackerConfig()).c_str());
+    std::printf("%s", mapfix::io::describeTrackerConfig(mapfix::TrackerConfig()).c_str());
     return 0;
   }
   if (!parseTrackOptions(argc, argv, &run.options, &error)) {

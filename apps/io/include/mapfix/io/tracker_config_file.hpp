@@ -1,12 +1,12 @@
 #pragma once
-// mapfix-track --config FILE: `key = value` lines setting TrackerConfig through the key table of
+// A tracker configuration file (mapfix-track --config FILE, the node's tracker.config): `key = value` lines setting TrackerConfig through the key table of
 // core/track/tracker_config.hpp; `#` starts a comment. Every key, its unit and default:
 // `mapfix-track --config-keys` (and docs/TRACKER.md).
 #include <string>
 
 #include "mapfix/track/tracker.hpp"
 
-namespace mapfix::apps {
+namespace mapfix::io {
 
 // Applies the file to *config. false with "FILE:LINE: ..." in *error for an unknown key, a bad or
 // out-of-range value, a line that is not `key = value`, a key given twice, or inconsistent keys.
@@ -14,4 +14,4 @@ bool loadTrackerConfig(const std::string& path, TrackerConfig* config, std::stri
 // Every key as a `key = default` line with its unit, range and meaning as a comment.
 std::string describeTrackerConfig(const TrackerConfig& defaults);
 
-}  // namespace mapfix::apps
+}  // namespace mapfix::io

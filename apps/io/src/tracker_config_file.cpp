@@ -1,4 +1,4 @@
-#include "config_file.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "mapfix/track/tracker_config.hpp"
 
-namespace mapfix::apps {
+namespace mapfix::io {
 namespace {
 
 const char* const kLossNames[] = {"none", "huber", "tukey"};
@@ -62,7 +62,7 @@ std::string formatValue(const TrackerConfigKey& key, double v) {
 bool loadTrackerConfig(const std::string& path, TrackerConfig* config, std::string* error) {
   std::ifstream in(path);
   if (!in) {
-    *error = "--config " + path + ": cannot open";
+    *error = path + ": cannot open";
     return false;
   }
   std::set<std::string> seen;
@@ -109,4 +109,4 @@ std::string describeTrackerConfig(const TrackerConfig& defaults) {
   return out;
 }
 
-}  // namespace mapfix::apps
+}  // namespace mapfix::io
