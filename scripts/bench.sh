@@ -39,10 +39,13 @@ mkdir -p "$out" "$flights"
 sim_k=600,600,319.5,239.5
 frames=90
 [[ $quick == 1 ]] && frames=10
-for f in outdoor:campus indoor:corridor; do
-  name=${f%%:*} scene=${f##*:}
+# Each is tracked on its perturbed map told the survey's accuracy, as the main job (scripts/run.sh) does:
+# tracker.cfg beside the frames, read by the pipeline bench and the node it runs.
+for f in outdoor:campus:0.25 indoor:corridor:0.05; do
+  IFS=: read -r name scene map_sigma_m <<<"$f"
   "$bin/mapfix-sim" --scene "$scene" --frames "$frames" --size 640x480 --intrinsics "$sim_k" --quiet \
     --out "$flights/$name" >/dev/null
+  printf 'map.sigma_m = %s\n' "$map_sigma_m" >"$flights/$name/tracker.cfg"
 done
 
 run() {  # run NAME ARGS...: one bench, its table on stdout into NAME.txt, its JSON into NAME.json

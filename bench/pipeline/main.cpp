@@ -17,6 +17,7 @@
 
 #include "alloc_count.hpp"  // apps/track: the counting operator new, reused
 #include "mapfix/bench/report.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "sequences.hpp"
 #include "stages.hpp"
 #ifdef MAPFIX_BENCH_HAVE_VISP
@@ -50,16 +51,19 @@ struct TrackerRun {
 
 std::int64_t frameTimeUs(const Sequence& s, std::size_t i) { return std::int64_t(double(s.numbers[i]) * 1e6 / s.fps); }
 
-// As mapfix-track sets the tracker up: the model's up axis, one arena, the configured start sigmas.
+// As mapfix-track sets the tracker up: the model's up axis, the sequence's --config file, one arena,
+// the configured start covariance.
 bool initTracker(const Sequence& s, TrackerRun* run) {
+  std::string error;
+  if (!s.tracker_config.empty() && !io::loadTrackerConfig(s.tracker_config, &run->config, &error)) {
+    std::fprintf(stderr, "mapfix-bench-pipeline: %s: %s\n", s.name.c_str(), error.c_str());
+    return false;
+  }
   run->config.visible.up_model = upVector(s.up);
   run->config.ekf.level_R_model = levelRModel(s.up);
   run->memory.resize(Tracker::arenaBytes(run->config, s.intrinsics));
   run->arena = Arena(run->memory.data(), run->memory.size());
-  const double dist = std::max(s.init_pose.translation.norm(), 0.1);
-  const double rot_var = std::pow(run->config.start_rotation_std_rad, 2);
-  const double pos_var = std::pow(run->config.start_relative_position_std * dist, 2);
-  run->cov0.diagonal() << rot_var, rot_var, rot_var, pos_var, pos_var, pos_var;
+  run->cov0 = startCovariance(run->config, s.init_pose);
   const Status st = run->tracker->init(run->config, Camera(s.intrinsics), s.scene.view(), run->arena);
   if (!ok(st)) std::fprintf(stderr, "mapfix-bench-pipeline: %s: tracker init: %s\n", s.name.c_str(), statusString(st));
   return ok(st);

@@ -99,6 +99,7 @@ bool simFlight(const std::string& dir, const SequenceOptions& o, Sequence* s, st
     return false;
   }
   s->init_pose = truth.front().camera_T_model;
+  if (std::ifstream(dir + "/tracker.cfg")) s->tracker_config = dir + "/tracker.cfg";
   if (!loadScene({{dir + "/model_perturbed.obj"}}, s, error)) return false;
   return loadFrames(dir + "/frame_%04d.pgm", int(truth.front().frame), o, s, error);
 }

@@ -25,6 +25,9 @@ struct Sequence {
   std::vector<int> numbers;  // frame numbers (time stamps are number / fps)
   std::vector<std::string> paths;
   double fps = 30.0;
+  // A simulated flight's DIR/tracker.cfg (mapfix-track --config keys, e.g. the survey's map.sigma_m, as
+  // scripts/run.sh and scripts/bench.sh write it), or empty: the tracker's defaults.
+  std::string tracker_config;
 };
 
 struct SequenceOptions {
@@ -34,7 +37,8 @@ struct SequenceOptions {
 };
 
 // "castle", "cube", or "NAME=DIR" for a mapfix-sim output directory (intrinsics and up axis from
-// its camera.txt, the tracker's model from model_perturbed.obj, the start pose from gt.csv).
+// its camera.txt, the tracker's model from model_perturbed.obj, the start pose from gt.csv, the
+// tracker settings from tracker.cfg when the directory has one).
 bool loadSequence(const std::string& spec, const SequenceOptions& options, Sequence* out, std::string* error);
 
 }  // namespace mapfix::bench
