@@ -49,7 +49,8 @@ class AutoStart {
   }
   // true with *camera_T_model and its covariance (the tracker's order: rotation, translation) when it is
   // located; false when it is rejected (the reason is lastReason()) or on an error (*error set).
-  // Allocates nothing after init() (tested in the node's auto-start test).
+  // After init() the only allocation is FrameLocator::locate's, one per located frame (it drops the
+  // pose vector reserved here; docs/HAL.md "What is left").
   bool locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model, Matrix6d* covariance,
               std::string* error);
   const char* lastReason() const { return outcome_.result.reason; }
