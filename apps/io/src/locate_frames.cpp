@@ -99,7 +99,11 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
         "locate: want one AHRS sample per frame, 1 to " + std::to_string(s.options.max_frames) + " frames";
     return false;
   }
+  // A fresh outcome, but the caller's frame_poses keep their capacity: a located frame must not allocate.
+  std::vector<Pose> frame_poses = std::move(out->frame_poses);
+  frame_poses.clear();
   *out = LocateOutcome();
+  out->frame_poses = std::move(frame_poses);
   const bool sweep = images.size() > 1;
   const ViewKind kind = sweep ? ViewKind::kPanorama : ViewKind::kPerspective;
   s.lines.clear();

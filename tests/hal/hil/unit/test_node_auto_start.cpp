@@ -194,7 +194,9 @@ TEST_CASE("pose.init auto: the localizer starts the tracker and restarts it afte
   CHECK(run.max_centre_m < 0.02);
   CHECK(run.max_rot_deg < 2.0);
   CHECK(run.tracking_frames > 40);
+  // Nothing on the heap after init: not while locating, not at the starts, not while tracking.
   CHECK(run.tracking_allocs == 0);
+  CHECK(run.other_allocs == 0);
 }
 
 TEST_CASE("pose.init auto: configuration keys and errors") {
@@ -359,5 +361,6 @@ TEST_CASE("pose.init auto: the node with the simulator camera starts by itself a
   CHECK(probe.poses_ >= 80);
   CHECK(probe.steady_frames_ >= 60);
   CHECK(probe.steady_allocs_ == 0);
+  CHECK(probe.all_allocs_ == 0);
   CHECK(probe.capture_last_ - probe.capture_first_ == 0);
 }
