@@ -14,6 +14,7 @@
 #include "alloc_count.hpp"
 #include "mapfix/bench/stats.hpp"
 #include "mapfix/hal/camera.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "node.hpp"
 #include "tracker_source.hpp"
 
@@ -144,7 +145,9 @@ bool runNode(const Sequence& s, int threads, double paced_hz, NodeRun* out, std:
   const node::NodeConfig cfg = benchConfig(s, threads, paced_hz);
   const node::OutputFrames frames = node::makeOutputFrames(cfg.mount_rpy_deg, cfg.lever_arm_m, s.up);
   auto poses = std::make_unique<node::TrackerPoseSource>();
-  if (!poses->init(s.scene, s.intrinsics, s.up, frames, error)) return false;
+  TrackerConfig tracker_config;  // the sequence's tracker.cfg, as initTracker applies it
+  if (!s.tracker_config.empty() && !io::loadTrackerConfig(s.tracker_config, &tracker_config, error)) return false;
+  if (!poses->init(s.scene, s.intrinsics, s.up, frames, tracker_config, error)) return false;
   poses->restart(s.init_pose);
   std::atomic<bool> stop{false};
   // The node holds its latency histogram inline (400 kB): on the heap, not the stack.

@@ -15,7 +15,7 @@ const char* usage() {
   return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
          "                   [--uart DEVICE|none] [--baud N] [--frames N] [--gt-out FILE]\n"
          "                   [--pose-source tracker|none] [--init pose|auto] [--init-pose FILE] [--db FILE]\n"
-         "                   [--locate KEY=VALUE]... [--fps HZ] [--threads 1|2]\n"
+         "                   [--locate KEY=VALUE]... [--tracker-config FILE] [--fps HZ] [--threads 1|2]\n"
          "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
 }
 
@@ -126,9 +126,9 @@ bool readLocate(const Json& l, NodeConfig* cfg, std::string* error) {
 }
 
 bool readPoseSource(const Json& t, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(t, {"source", "init", "init_pose", "db", "locate"}, "pose", error)) return false;
+  if (!checkKeys(t, {"source", "init", "init_pose", "db", "locate", "tracker_config"}, "pose", error)) return false;
   text(t, "source", &cfg->pose_source), text(t, "init", &cfg->pose_init), text(t, "init_pose", &cfg->init_pose_file);
-  text(t, "db", &cfg->database_file);
+  text(t, "db", &cfg->database_file), text(t, "tracker_config", &cfg->tracker_config_file);
   if (const Json* l = t.find("locate"); l && !readLocate(*l, cfg, error)) return false;
   return true;
 }
@@ -244,6 +244,7 @@ bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error
     else if (a == "--init-pose") cfg->init_pose_file = v;
     else if (a == "--init") cfg->pose_init = v;
     else if (a == "--db") cfg->database_file = v;
+    else if (a == "--tracker-config") cfg->tracker_config_file = v;
     else if (a == "--locate") {
       if (!parseLocateOption(v, cfg, error)) return false;
     }

@@ -37,6 +37,9 @@ struct NodeConfig {
   std::string pose_source = "tracker";
   std::string pose_init = "pose";
   std::string init_pose_file;
+  // pose.tracker_config: a mapfix-track --config file (docs/TRACKER.md keys, e.g. the survey's
+  // map.sigma_m for a map that is not an exact CAD model); empty: mapfix-track's defaults.
+  std::string tracker_config_file;
   // pose.locate: the localizer's settings (io::AutoStartOptions: the library's defaults, or the Castle
   // eval's where stricter). time_budget_ms not given: half the camera's frame period (camera.fps > 0),
   // so an attempt, its line features and the tracking of a located frame fit in one frame period.

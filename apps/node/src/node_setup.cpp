@@ -5,6 +5,7 @@
 #include "mapfix/hal/sim_camera.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "tracker_source.hpp"
 
 namespace mapfix::node {
@@ -73,8 +74,11 @@ bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
   const UpAxis up = modelUp(cfg, *parts);
   io::SceneData scene;
   if (!trackerModel(cfg, *parts, up, &scene, error)) return false;
+  TrackerConfig tracker_config;
+  if (!cfg.tracker_config_file.empty() && !io::loadTrackerConfig(cfg.tracker_config_file, &tracker_config, error))
+    return *error = "pose.tracker_config " + *error, false;
   auto source = std::make_unique<TrackerPoseSource>();
-  if (!source->init(std::move(scene), configuredIntrinsics(cfg), up, parts->frames, error)) return false;
+  if (!source->init(std::move(scene), configuredIntrinsics(cfg), up, parts->frames, tracker_config, error)) return false;
   if (cfg.pose_init == "auto") {
     if (!startByLocalizer(cfg, *parts, source.get(), error)) return false;
   } else {

@@ -26,19 +26,19 @@ bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string&
 }
 
 bool TrackerPoseSource::init(io::SceneData scene, const Intrinsics& intrinsics, UpAxis up, const OutputFrames& frames,
-                             std::string* error) {
+                             const TrackerConfig& tracker_config, std::string* error) {
   scene_ = std::move(scene);
   if (scene_.edges.empty()) return *error = "the model has no edges to track", false;
   intrinsics_ = intrinsics;
   up_ = up;
   frames_ = frames;
-  TrackerConfig config;  // mapfix-track's defaults (docs/TRACKER.md)
-  config.visible.up_model = upVector(up);
-  config.ekf.level_R_model = levelRModel(up);
-  memory_.assign(Tracker::arenaBytes(config, intrinsics), 0);
+  config_ = tracker_config;
+  config_.visible.up_model = upVector(up);
+  config_.ekf.level_R_model = levelRModel(up);
+  memory_.assign(Tracker::arenaBytes(config_, intrinsics), 0);
   arena_ = Arena(memory_.data(), memory_.size());
   tracker_ = std::make_unique<Tracker>();
-  if (const Status s = tracker_->init(config, Camera(intrinsics), scene_.view(), arena_); !ok(s))
+  if (const Status s = tracker_->init(config_, Camera(intrinsics), scene_.view(), arena_); !ok(s))
     return *error = std::string("tracker init: ") + statusString(s), false;
   return true;
 }
@@ -51,11 +51,9 @@ bool TrackerPoseSource::attitude(const AutopilotState& a, std::int64_t t_ns, Eig
 
 bool TrackerPoseSource::startPending(std::int64_t t_us) {
   if (!pending_start_) return true;
-  // 0.6 degrees and 1 % of the distance, as mapfix-track starts from its initial pose.
-  const double d2 = std::pow(std::max(start_pose_.translation.norm(), 0.1), 2);
-  Matrix6d cov0 = Matrix6d::Zero();
-  cov0.diagonal() << 1e-4, 1e-4, 1e-4, 1e-4 * d2, 1e-4 * d2, 1e-4 * d2;
-  if (!ok(tracker_->start(t_us - 1, start_pose_, cov0))) return state_ = "tracker: initial pose refused", false;
+  // As mapfix-track starts from its initial pose: start.* keys (0.6 degrees, 1 % of the distance) and map.sigma_m.
+  if (!ok(tracker_->start(t_us - 1, start_pose_, startCovariance(config_, start_pose_))))
+    return state_ = "tracker: initial pose refused", false;
   relocalized_ = started_once_;
   started_once_ = true;
   pending_start_ = false;

@@ -29,9 +29,12 @@ bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string&
 
 class TrackerPoseSource final : public PoseSource {
  public:
-  // Takes the model; sizes the tracker's arena. False with *error.
+  // Takes the model and the tracker's settings (mapfix-track's --config keys; the up axis is set
+  // here); sizes the tracker's arena. False with *error.
   bool init(io::SceneData scene, const Intrinsics& intrinsics, UpAxis up, const OutputFrames& frames,
-            std::string* error);
+            const TrackerConfig& config, std::string* error);
+  // The settings the tracker runs with (pose.tracker_config applied, the model's up axis set).
+  const TrackerConfig& trackerConfig() const { return config_; }
   // (Re)starts from a pose at the next frame; every start after the first is a re-localization
   // (the ODOMETRY reset_counter increments on the first pose after it).
   void restart(const Pose& camera_T_model) {
@@ -71,6 +74,7 @@ class TrackerPoseSource final : public PoseSource {
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
 
   io::SceneData scene_;
+  TrackerConfig config_;  // for the start covariance (the map error of map.sigma_m counts there too)
   std::vector<unsigned char> memory_;
   Arena arena_;
   std::unique_ptr<Tracker> tracker_;  // large (fixed-capacity members): on the heap, once
