@@ -48,6 +48,7 @@ TEST_CASE("the documented example configuration loads, and every value lands") {
   CHECK(cfg.ring_slots == 4);
   CHECK(cfg.pose_source == "tracker");
   CHECK(cfg.init_pose_file == "/opt/mapfix/site/start.pos");
+  CHECK(cfg.tracker_config_file == "/opt/mapfix/site/tracker.cfg");
   CHECK(cfg.pose_init == "auto");
   CHECK(cfg.database_file == "/opt/mapfix/site/building.mfxdb");
   CHECK(cfg.locate.locate.localizer.min_inliers == 5u);
