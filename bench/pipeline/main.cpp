@@ -379,6 +379,8 @@ int main(int argc, char** argv) {
   report.addValue("peak_rss", "process", "peak resident set size (preloaded frames, ViSP, everything)", "MiB",
                   peakRssMiB());
   report.note("frames preloaded; thread CPU time unless the row says wall; ViSP interleaved frame by frame with ours");
+  report.note("simulated flights (NAME=DIR): the perturbed map, with DIR/tracker.cfg when there (scripts/bench.sh "
+              "writes the survey's map.sigma_m, as the main job), for Tracker::track() and the node alike");
   if (!json.empty() && !report.write(json, &error)) {
     std::fprintf(stderr, "mapfix-bench-pipeline: %s\n", error.c_str());
     return 1;
