@@ -32,11 +32,13 @@ ctest --test-dir build/aarch64-full -L core -j "$jobs"
 ctest --test-dir build/aarch64-full -R '^hal\.(mavlink|gpio)$' -j "$jobs"
 # A few test cases stay native-only: qemu-user answers VIDIOC_QUERYCAP on /dev/null with ENOSYS (a
 # kernel says ENOTTY) and does not translate the termios speed bits (cfgetospeed reads 0); the
-# whole node at 30 fps and the localizer restarts take over 15 min emulated.
+# whole node at 30 fps and the localizer restarts take over 15 min emulated; the two whole-node runs on
+# the simulator camera's real clock (paced at 50 fps) never finish under qemu-user (hang: not
+# investigated yet) while they take 0.8 s natively, where release and asan run them.
 echo "=== [aarch64-full] hal camera, uart and node tests under qemu-aarch64"
 qemu_run() { qemu-aarch64 -L /usr/aarch64-linux-gnu "$@"; }
 qemu_run build/aarch64-full/bin/mapfix_test_hal_node --no-version \
-  --test-case-exclude='node steady state*,pose.init auto: the localizer*,pose.init auto: the node*'
+  --test-case-exclude='node steady state*,pose.init auto: the localizer*,pose.init auto: the node*,mapfix-node counts the*'
 qemu_run build/aarch64-full/bin/mapfix_test_hal_camera --no-version \
   --test-case-exclude='V4L2: missing device and non-video files are clear errors'
 qemu_run build/aarch64-full/bin/mapfix_test_hal_uart --no-version \
