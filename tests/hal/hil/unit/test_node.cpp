@@ -12,20 +12,13 @@
 #include "mapfix_test.hpp"
 #include "node_config.hpp"
 #include "pose_output.hpp"
+#include "temp_file.hpp"
 
 using namespace mapfix;
 using namespace mapfix::node;
 
 namespace {
-std::string writeTemp(const std::string& text) {
-  char path[] = "/tmp/mapfix_node_cfg_XXXXXX";
-  const int fd = mkstemp(path);
-  REQUIRE(fd >= 0);
-  std::FILE* f = fdopen(fd, "w");
-  std::fputs(text.c_str(), f);
-  std::fclose(f);
-  return path;
-}
+std::string writeTemp(const std::string& text) { return test::writeTempFile(text); }
 }  // namespace
 
 TEST_CASE("the documented example configuration loads, and every value lands") {

@@ -7,21 +7,14 @@
 #include "mapfix_test.hpp"
 #include "node_config.hpp"
 #include "node_setup.hpp"
+#include "temp_file.hpp"
 #include "tracker_source.hpp"
 
 using namespace mapfix;
 using namespace mapfix::node;
 
 namespace {
-std::string writeTemp(const std::string& text) {
-  char path[] = "/tmp/mapfix_node_tracker_cfg_XXXXXX";
-  const int fd = mkstemp(path);
-  REQUIRE(fd >= 0);
-  std::FILE* f = fdopen(fd, "w");
-  std::fputs(text.c_str(), f);
-  std::fclose(f);
-  return path;
-}
+std::string writeTemp(const std::string& text) { return test::writeTempFile(text); }
 
 bool parse(std::vector<std::string> args, NodeConfig* cfg, std::string* error) {
   args.insert(args.begin(), "mapfix-node");
