@@ -85,16 +85,17 @@ int SimCameraSource::acquire(int timeout_ms, CameraFrame* out) {
   const int slot = slots_.take();
   if (slot < 0) return -EBUSY;
   const double t_s = double(frame) / (config_.fps > 0 ? config_.fps : 30.0);
-  const std::int64_t t_draw_ns = clock_.now_ns();
   if (const int r = renderer_->render(frame, t_s, slots_.view(slot), &truth_[std::size_t(slot)]); r < 0) {
     (void)slots_.give(slot);
     return r;
   }
   const std::int64_t drawn_ns = clock_.now_ns();
   out->luma = slots_.view(slot);
-  // Paced: the exposure time plus the drawing (the readout's stand-in); a frame that waited in the
-  // queue keeps its early stamp. fps 0: when it was drawn.
-  out->t_capture_ns = config_.fps > 0 ? dueNs(frame) + (drawn_ns - t_draw_ns) : drawn_ns;
+  // Paced: the exposure time, as a sensor's driver stamps it (start of frame, jitter-free): the
+  // simulator's drawing is its own cost, not the sensor's, and stamping it in gave the tracker's
+  // motion model frame intervals that varied with the machine's load. A frame that waited in the
+  // queue keeps its early stamp, so the node's latency shows the wait. fps 0: when it was drawn.
+  out->t_capture_ns = config_.fps > 0 ? dueNs(frame) : drawn_ns;
   out->sequence = frame;
   out->slot = slot;
   ++held_;

@@ -32,8 +32,9 @@ class FrameRenderer {
 // out the oldest waiting frame. So after a slow render (or a slow consumer) the late frames are
 // not delivered back to back as if the camera had waited: at most the queue's depth of them come
 // late, the rest are gone. Frames are drawn when handed out (frame k's pixels depend only on k);
-// the capture stamp is frame k's exposure time plus the drawing time (the readout's stand-in),
-// so a frame that waited in the queue shows its wait in the latency. fps 0: every acquire() draws
+// the capture stamp is frame k's exposure time (as a driver stamps a sensor's frames: not the
+// simulator's drawing time, which varies with the load), so a frame that waited in the queue
+// shows its wait in the latency. fps 0: every acquire() draws
 // the next frame, nothing is dropped (replays and benchmarks).
 // The simulator camera's time source, replaceable for deterministic tests (default: hal's clock).
 struct SimClock {

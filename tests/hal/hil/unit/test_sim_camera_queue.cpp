@@ -93,8 +93,8 @@ TEST_CASE("simulator camera: a slow render drops the frames a 4-buffer queue can
   CHECK(sequence == expected);
   CHECK(cam.dropped() == 6);
   for (std::size_t i = 0; i < sequence.size(); ++i) {
-    // The stamp: the exposure time plus the drawing (100 ms for frame 10, 1 ms for the others).
-    CHECK(stamp_after_due_ns[i] == (sequence[i] == 10 ? 100 * kMs : 1 * kMs));
+    // The stamp: the exposure time, however long the drawing took (100 ms for frame 10).
+    CHECK(stamp_after_due_ns[i] == 0);
   }
   // The four queued frames are handed out within 4 ms after frame 10 (the old catch-up delivered ten).
   CHECK(handed_out_ns[14] - handed_out_ns[10] == 4 * kMs);
