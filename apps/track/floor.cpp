@@ -4,6 +4,7 @@
 // image noise), with and without the per-line map weighting the tracker uses; (2) with --frames,
 // the tracker started at the true pose on each frame (its own matching and refinement, one frame
 // long). docs/TRACKER.md "Imperfect maps: where the error comes from".
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <set>
 #include <string>
 #include <tuple>
+#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -58,20 +60,14 @@ struct Args {
 bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--exact")
-      a->exact = value;
-    else if (flag == "--perturbed")
-      a->perturbed = value;
-    else if (flag == "--truth")
-      a->truth = value;
-    else if (flag == "--frames")
-      a->frames = value;
-    else if (flag == "--config")
-      a->config = value;
-    else if (flag == "--intrinsics")
-      a->intrinsics = value;
-    else if (flag == "--size")
-      a->size = value;
+    // The options that take a path or a text as it is.
+    const std::pair<const char*, std::string*> kTextOptions[] = {
+        {"--exact", &a->exact},     {"--perturbed", &a->perturbed},   {"--truth", &a->truth}, {"--frames", &a->frames},
+        {"--config", &a->config}, {"--intrinsics", &a->intrinsics}, {"--size", &a->size}};
+    const auto text = std::find_if(std::begin(kTextOptions), std::end(kTextOptions),
+                                   [&](const auto& option) { return flag == option.first; });
+    if (text != std::end(kTextOptions))
+      *text->second = value;
     else if (flag == "--map-sigma") {
       if (!parseNumber(value, &a->map_sigma_m) || !(a->map_sigma_m > 0.0 && a->map_sigma_m < 1e3))
         return (*error = "--map-sigma wants a positive number of metres, got '" + value + "'", false);
