@@ -8,12 +8,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <tuple>
-#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -62,8 +62,9 @@ bool parseArgs(int argc, char** argv, Args* a, std::string* error) {
     const std::string flag = argv[i], value = argv[i + 1];
     // The options that take a path or a text as it is.
     const std::pair<const char*, std::string*> kTextOptions[] = {
-        {"--exact", &a->exact},     {"--perturbed", &a->perturbed},   {"--truth", &a->truth}, {"--frames", &a->frames},
-        {"--config", &a->config}, {"--intrinsics", &a->intrinsics}, {"--size", &a->size}};
+        {"--exact", &a->exact},   {"--perturbed", &a->perturbed}, {"--truth", &a->truth},
+        {"--frames", &a->frames}, {"--config", &a->config},       {"--intrinsics", &a->intrinsics},
+        {"--size", &a->size}};
     const auto text = std::find_if(std::begin(kTextOptions), std::end(kTextOptions),
                                    [&](const auto& option) { return flag == option.first; });
     if (text != std::end(kTextOptions))
