@@ -35,7 +35,9 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
 
 // The query-line options the evaluations share: --lines corners|segments|both, --classify 0|1,
-// --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX. False: not one of them.
+// --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX; and the enhanced
+// method's --similarity ncc|coverage, --min-coverage C, --neighbour-credit C, --min-ncc C,
+// --runner-up R. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 int runCastle(int argc, char** argv);

@@ -215,7 +215,25 @@ void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int
         row_best = std::max(row_best, normalizedCrossCorrelation(db.lineSeries(nearest, i),
                                                                  series.data() + k * bins2, bins2));
       }
-      std::printf("  q%zu - l%u: ncc %.2f (row best %.2f)\n   q:", r, i, ncc, row_best);
+      // The one-sided coverage of the same pair, the best of its row (query lines) and column (view lines).
+      std::vector<std::uint8_t> model(bins2), counts(bins2);
+      (void)unsmoothSeries(db.lineSeries(nearest, i), db.hash.enhanced_bins, model.data());
+      enhancedCounts(db.hash, Span<const HashLine>(h), r, counts.data());
+      const double coverage = seriesCoverage(model.data(), counts.data(), db.hash.enhanced_bins, 0.5);
+      double cov_row = 0, cov_col = 0;
+      for (std::size_t k = 0; k < q.lines.size(); ++k) {
+        std::vector<std::uint8_t> other(bins2);
+        enhancedCounts(db.hash, Span<const HashLine>(h), k, other.data());
+        if (q.lines[k].side == q.lines[r].side)
+          cov_row = std::max(cov_row, seriesCoverage(model.data(), other.data(), db.hash.enhanced_bins, 0.5));
+      }
+      for (std::uint32_t j = 0; j < view.line_count; ++j) {
+        if (db.lines[view.first_line + j].side != db.lines[view.first_line + i].side) continue;
+        (void)unsmoothSeries(db.lineSeries(nearest, j), db.hash.enhanced_bins, model.data());
+        cov_col = std::max(cov_col, seriesCoverage(model.data(), counts.data(), db.hash.enhanced_bins, 0.5));
+      }
+      std::printf("  q%zu - l%u: ncc %.2f (row best %.2f), coverage %.2f (row best %.2f, column best %.2f)\n   q:",
+                  r, i, ncc, row_best, coverage, cov_row, cov_col);
       for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", series[r * bins2 + b]);
       std::printf("\n   l:");
       for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", db.lineSeries(nearest, i)[b]);
@@ -541,6 +559,9 @@ int runRooms(int argc, char** argv) {
         s.pos_err.push_back(worst_pos);
         s.rot_err.push_back(worst_rot);
         if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
+        if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr)
+          std::printf("%s room %d located: worst frame %.3f m / %.2f deg off\n", names[method], sw.room + 1, worst_pos,
+                      worst_rot);
       }
     }
   }

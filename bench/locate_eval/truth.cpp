@@ -76,6 +76,16 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->features.canny.high_threshold = int(x);
   else if (key == "--min-line-px")
     options->min_line_px = x;
+  else if (key == "--similarity")
+    options->localizer.similarity = value == "coverage" ? SeriesSimilarity::kCoverage : SeriesSimilarity::kNcc;
+  else if (key == "--min-coverage")
+    options->localizer.min_coverage = x;
+  else if (key == "--neighbour-credit")
+    options->localizer.coverage_neighbour_credit = x;
+  else if (key == "--min-ncc")
+    options->localizer.min_ncc = x;
+  else if (key == "--runner-up")
+    options->localizer.runner_up_ratio = x;
   else
     return false;
   return true;

@@ -125,9 +125,8 @@ std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, Vlf
   return (classes * n + by) * n + bx;
 }
 
-void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
-  const std::uint32_t bins = config.enhanced_bins;  // <= 1024, checked where the database is bound
-  std::uint8_t counts[2048] = {};
+void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
+  const std::uint32_t bins = config.enhanced_bins;
   for (std::uint32_t i = 0; i < 2 * bins; ++i) out[i] = 0;
   HashLine duplicate = lines[basis];  // the same line one turn later in the concatenated panorama
   duplicate.top.x() += kTwoPi;
@@ -135,7 +134,7 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
   Eigen::Matrix3d H;
   if (!basisHomography(lines[basis], duplicate, &H)) return;
   const double base_az = lines[basis].mid().x();
-  if (lines[basis].length() < config.min_series_length) return;  // an all-zero series never matches (NCC 0)
+  if (lines[basis].length() < config.min_series_length) return;  // an all-zero series never matches
   for (std::size_t j = 0; j < lines.size(); ++j) {
     if (j == basis || lines[j].length() < config.min_series_length) continue;
     Eigen::Vector2d m = lines[j].mid();
@@ -145,11 +144,17 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
     const std::int64_t from_left = std::int64_t(x) + kFixedOne / 2;  // [0, 1) in Q16.16
     if (from_left < 0 || from_left >= kFixedOne) continue;
     const auto bin = std::uint32_t(std::min<std::int64_t>(bins - 1, from_left * bins / kFixedOne));
-    std::uint8_t& count = counts[std::uint32_t(lines[j].side) * bins + bin];
-    if (count < 63) ++count;
+    std::uint8_t& count = out[std::uint32_t(lines[j].side) * bins + bin];
+    if (count < kMaxSeriesCount) ++count;
   }
+}
+
+void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
+  std::uint8_t counts[2 * kMaxEnhancedBins];  // enhanced_bins <= kMaxEnhancedBins, checked where the database is bound
+  enhancedCounts(config, lines, basis, counts);
   // Soft binning (1, 2, 1): a line a hair across a bin edge still correlates with its match, so
   // a query some distance from the grid point does not lose every shifted line.
+  const std::uint32_t bins = config.enhanced_bins;
   for (std::uint32_t side = 0; side < 2; ++side) {
     const std::uint8_t* c = counts + side * bins;
     for (std::uint32_t i = 0; i < bins; ++i) {
@@ -157,6 +162,59 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
       out[side * bins + i] = std::uint8_t(left + 2 * c[i] + right);
     }
   }
+}
+
+bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t* counts) {
+  // The (1, 2, 1) smoothing is a symmetric tridiagonal system with eigenvalues 2 + 2 cos(k pi / (bins + 1))
+  // > 0, so the counts are unique; the Thomas algorithm in doubles recovers the integers exactly
+  // (condition ~ bins^2, values <= 4 x 63).
+  if (bins == 0 || bins > kMaxEnhancedBins) return false;
+  double c_prime[kMaxEnhancedBins], d_prime[kMaxEnhancedBins];
+  bool exact = true;
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    const std::uint8_t* s = series + side * bins;
+    for (std::uint32_t i = 0; i < bins; ++i) {
+      const double denominator = 2.0 - (i > 0 ? c_prime[i - 1] : 0.0);
+      c_prime[i] = 1.0 / denominator;
+      d_prime[i] = (double(s[i]) - (i > 0 ? d_prime[i - 1] : 0.0)) / denominator;
+    }
+    double next = 0.0;
+    for (std::uint32_t k = bins; k-- > 0;) {
+      next = d_prime[k] - (k + 1 < bins ? c_prime[k] * next : 0.0);
+      const double rounded = std::round(next);
+      exact = exact && std::abs(next - rounded) < 1e-6 && rounded >= 0 && rounded <= kMaxSeriesCount;
+      counts[side * bins + k] = std::uint8_t(std::clamp(rounded, 0.0, double(kMaxSeriesCount)));
+      next = rounded;
+    }
+  }
+  return exact;
+}
+
+double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
+                      double neighbour_credit) {
+  std::uint8_t left[2 * kMaxEnhancedBins], want[2 * kMaxEnhancedBins];
+  double found = 0, total = 0;
+  for (std::uint32_t i = 0; i < 2 * bins; ++i) {
+    const std::uint8_t same = std::min(model[i], query[i]);
+    want[i] = std::uint8_t(model[i] - same);
+    left[i] = std::uint8_t(query[i] - same);
+    found += same;
+    total += model[i];
+  }
+  // Then the model lines still missing take a query line left over in a neighbouring bin of the
+  // same class (a query off the grid point shifts lines by up to a bin), each query line once.
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    for (std::uint32_t b = side * bins; b < (side + 1) * bins; ++b) {
+      for (const std::uint32_t n : {b - 1, b + 1}) {
+        if (n + 1 == side * bins || n == (side + 1) * bins || want[b] == 0) continue;
+        const std::uint8_t take = std::min(want[b], left[n]);
+        want[b] = std::uint8_t(want[b] - take);
+        left[n] = std::uint8_t(left[n] - take);
+        found += neighbour_credit * take;
+      }
+    }
+  }
+  return total > 0 ? found / total : 0.0;
 }
 
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {

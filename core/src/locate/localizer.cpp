@@ -69,7 +69,8 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          q * (sizeof(HashLine) + bins + 2 * sizeof(float)) + m * q * sizeof(float) +
          c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
          2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) +
-         q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) + 16 * 64;
+         q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
+         (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() : 0) + 17 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -104,6 +105,16 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   query_used_ = arena->allocate<std::int32_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);
   observations_ = arena->allocate<PointObservation>(2 * q);
+  if (config.similarity == SeriesSimilarity::kCoverage) {
+    model_counts_ = arena->allocate<std::uint8_t>(db.series.size());
+    if (arena->failed()) return Status::kCapacityExceeded;
+    const std::size_t n = std::max<std::size_t>(db.series_length, 1);
+    for (std::size_t k = 0; k + n <= db.series.size(); k += n) {
+      // The database stores smoothed series (the seed's NCC wants them); coverage counts lines.
+      if (!unsmoothSeries(db.series.data() + k, db.hash.enhanced_bins, model_counts_.data() + k))
+        return Status::kInvalidArgument;
+    }
+  }
   if (arena->failed()) return Status::kCapacityExceeded;
   ResectionOptions options;
   options.loss = RobustLoss::kHuber;
@@ -231,8 +242,15 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
 void Localizer::enhanced(const LocateQuery& query) {
   const std::size_t bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
   const Span<const HashLine> lines(hash_lines_.data(), query.lines.size());
-  for (std::size_t i = 0; i < lines.size(); ++i)
-    enhancedSeries(db_.hash, lines, i, query_series_.data() + i * bins2);
+  const bool counts = config_.similarity == SeriesSimilarity::kCoverage;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::uint8_t* out = query_series_.data() + i * bins2;
+    if (counts) {
+      enhancedCounts(db_.hash, lines, i, out);
+    } else {
+      enhancedSeries(db_.hash, lines, i, out);
+    }
+  }
   FixedVector<ViewRank, 16> ranks;
   const std::size_t limit = std::min<std::size_t>(config_.views_to_verify, ranks.capacity());
   for (std::uint32_t v = 0; v < db_.views.size(); ++v) {
@@ -253,17 +271,15 @@ void Localizer::enhanced(const LocateQuery& query) {
 
 std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view) {
   const DbView& v = db_.views[view];
-  const std::size_t nq = query.lines.size(), bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
+  const std::size_t nq = query.lines.size();
   float* col_best = ncc_.data() + std::size_t(v.line_count) * nq;
   float* col_second = col_best + nq;
   for (std::size_t r = 0; r < nq; ++r) col_best[r] = col_second[r] = -1.0f;
   for (std::uint32_t i = 0; i < v.line_count; ++i) {
-    const std::uint8_t* model = db_.lineSeries(view, i);
     const std::uint32_t side = db_.lines[v.first_line + i].side;
     for (std::size_t r = 0; r < nq; ++r) {
       const bool same = std::uint32_t(query.lines[r].side) == side;
-      const float c =
-          same ? float(normalizedCrossCorrelation(model, query_series_.data() + r * bins2, bins2)) : -1.0f;
+      const float c = same ? similarity(view, i, r) : -1.0f;
       ncc_[i * nq + r] = c;
       if (c > col_best[r]) {
         col_second[r] = col_best[r];
@@ -275,6 +291,8 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
   }
   std::uint32_t count = 0;
   const auto ratio = float(config_.runner_up_ratio);
+  const auto least =
+      float(config_.similarity == SeriesSimilarity::kCoverage ? config_.min_coverage : config_.min_ncc);
   for (std::uint32_t i = 0; i < v.line_count; ++i) {
     const float* row = ncc_.data() + i * nq;
     std::size_t arg = 0;
@@ -290,12 +308,21 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
     const float c = nq > 0 ? row[arg] : -1.0f;
     const bool column_max = nq > 0 && c >= col_best[arg];
     const bool clear = c >= ratio * second && c >= ratio * col_second[arg];
-    if (c >= float(config_.min_ncc) && column_max && clear && candidate_count_ < candidates_.size()) {
+    if (c >= least && column_max && clear && candidate_count_ < candidates_.size()) {
       candidates_[candidate_count_++] = LineCorrespondence{std::uint32_t(arg), v.first_line + i, c};
       ++count;
     }
   }
   return count;
+}
+
+float Localizer::similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const {
+  const std::size_t bins2 = 2 * std::size_t(db_.hash.enhanced_bins);
+  const std::uint8_t* query = query_series_.data() + query_line * bins2;
+  if (config_.similarity == SeriesSimilarity::kNcc)
+    return float(normalizedCrossCorrelation(db_.lineSeries(view, line_in_view), query, bins2));
+  const std::uint8_t* model = model_counts_.data() + (db_.lineSeries(view, line_in_view) - db_.series.data());
+  return float(seriesCoverage(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit));
 }
 
 void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first,

@@ -125,6 +125,91 @@ TEST_CASE("enhanced series: a panorama turned by any yaw gives the same series, 
   CHECK(normalizedCrossCorrelation(a.data(), flat.data(), a.size()) == 0.0);
 }
 
+TEST_CASE("enhanced counts: the stored smoothed series gives the counts back exactly") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> az(0.0, kTwoPi), h(-0.6, -0.1);
+  std::vector<HashLine> lines;
+  for (int i = 0; i < 40; ++i) lines.push_back(line(az(rng), h(rng), 0.4, i % 2 ? VlfSide::kRight : VlfSide::kLeft));
+  HashConfig config;
+  const std::size_t n = 2 * config.enhanced_bins;
+  std::vector<std::uint8_t> counts(n), series(n), back(n);
+  for (std::size_t basis = 0; basis < lines.size(); ++basis) {
+    enhancedCounts(config, Span<const HashLine>(lines), basis, counts.data());
+    enhancedSeries(config, Span<const HashLine>(lines), basis, series.data());
+    REQUIRE(unsmoothSeries(series.data(), config.enhanced_bins, back.data()));
+    CHECK(back == counts);
+    int total = 0;
+    for (std::uint8_t c : counts) total += c;
+    CHECK(total == 39);  // every other line once
+  }
+  // Saturated counts (63 in one bin) still come back.
+  std::fill(counts.begin(), counts.end(), 0);
+  counts[0] = 63;
+  counts[1] = 63;
+  counts[n - 1] = 5;
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    for (std::uint32_t i = 0; i < config.enhanced_bins; ++i) {
+      const std::uint8_t* c = counts.data() + side * config.enhanced_bins;
+      series[side * config.enhanced_bins + i] =
+          std::uint8_t((i > 0 ? c[i - 1] : 0) + 2 * c[i] + (i + 1 < config.enhanced_bins ? c[i + 1] : 0));
+    }
+  }
+  REQUIRE(unsmoothSeries(series.data(), config.enhanced_bins, back.data()));
+  CHECK(back == counts);
+  // A series that is no smoothing of counts (an odd value alone) is refused.
+  std::fill(series.begin(), series.end(), 0);
+  series[3] = 1;
+  CHECK_FALSE(unsmoothSeries(series.data(), config.enhanced_bins, back.data()));
+}
+
+TEST_CASE("coverage: clutter in the query costs nothing, missing model lines cost, a bin off earns the neighbour credit") {
+  constexpr std::uint32_t bins = 25;
+  std::vector<std::uint8_t> model(2 * bins, 0), query(2 * bins, 0);
+  model[2] = 1;
+  model[10] = 2;
+  model[bins + 7] = 1;  // a Right line
+  model[bins + 24] = 1;
+  query = model;
+  CHECK(seriesCoverage(model.data(), query.data(), bins, 0.5) == doctest::Approx(1.0));
+  // Clutter: three times as many extra query lines. NCC (on the smoothed series) drops, coverage does not.
+  std::vector<std::uint8_t> cluttered = query;
+  for (std::uint32_t b : {0u, 5u, 6u, 14u, 15u, 20u, bins + 1, bins + 12, bins + 13, bins + 18, bins + 19, bins + 21})
+    cluttered[b] += 1;
+  CHECK(seriesCoverage(model.data(), cluttered.data(), bins, 0.5) == doctest::Approx(1.0));
+  const auto smooth = [&](const std::vector<std::uint8_t>& c) {
+    std::vector<std::uint8_t> s(c.size());
+    for (std::uint32_t side = 0; side < 2; ++side) {
+      for (std::uint32_t i = 0; i < bins; ++i) {
+        const std::uint8_t* x = c.data() + side * bins;
+        s[side * bins + i] = std::uint8_t((i > 0 ? x[i - 1] : 0) + 2 * x[i] + (i + 1 < bins ? x[i + 1] : 0));
+      }
+    }
+    return s;
+  };
+  CHECK(normalizedCrossCorrelation(smooth(model).data(), smooth(cluttered).data(), 2 * bins) < 0.8);
+  // A missing model line costs its share: one of five.
+  std::vector<std::uint8_t> missing = cluttered;
+  missing[bins + 7] = 0;
+  CHECK(seriesCoverage(model.data(), missing.data(), bins, 0.5) == doctest::Approx(0.8));
+  // One bin off earns the neighbour credit; a query line serves one model line only, and never
+  // across the classes (bin `bins` is the Right class's first, not bin 24's neighbour).
+  std::vector<std::uint8_t> shifted(2 * bins, 0);
+  shifted[3] = 1;      // model[2]: a bin off
+  shifted[11] = 1;     // one of model[10]'s two lines: a bin off; the other finds nothing
+  shifted[bins + 7] = 1;
+  shifted[bins] = 1;   // not the neighbour of model[bins + 24], nor of the Left bin 24
+  CHECK(seriesCoverage(model.data(), shifted.data(), bins, 0.5) == doctest::Approx((0.5 + 0.5 + 1.0) / 5.0));
+  CHECK(seriesCoverage(model.data(), shifted.data(), bins, 1.0) == doctest::Approx(3.0 / 5.0));
+  // Two bins off is no match; an empty model series covers nothing.
+  std::vector<std::uint8_t> far(2 * bins, 0);
+  far[4] = 1;
+  std::vector<std::uint8_t> one(2 * bins, 0);
+  one[2] = 1;
+  CHECK(seriesCoverage(one.data(), far.data(), bins, 0.5) == 0.0);
+  const std::vector<std::uint8_t> empty(2 * bins, 0);
+  CHECK(seriesCoverage(empty.data(), query.data(), bins, 0.5) == 0.0);
+}
+
 TEST_CASE("level pose: two vertical lines give the exact 4-DoF pose of a tilted camera") {
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosY);
   std::mt19937 rng(11);

@@ -67,10 +67,29 @@ std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, Vlf
 std::int32_t conventionalBinsPerAxis(const HashConfig& config);
 std::int32_t conventionalBin(const HashConfig& config, Fixed c);
 
-// Enhanced series of basis line `basis` in a panorama whose lines are sorted by azimuth: writes
-// 2 * config.enhanced_bins values to `out`: counts (saturated at 63) smoothed by (1, 2, 1).
+// Enhanced series of basis line `basis` in a panorama whose lines are sorted by azimuth.
+// enhancedCounts writes the 2 * config.enhanced_bins bin counts (Left then Right, saturated at
+// kMaxSeriesCount); enhancedSeries the same smoothed by (1, 2, 1), as the database stores them.
+constexpr std::uint32_t kMaxEnhancedBins = 1024;
+constexpr std::uint8_t kMaxSeriesCount = 63;
+void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
 void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
+// The counts back from a stored (smoothed) series of 2 * bins values; false when the series is not
+// the smoothing of integer counts (then `counts` holds the nearest).
+bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t* counts);
+
+// How two series are compared (LocalizerConfig::similarity).
+//   kNcc       the seed's normalized cross-correlation of the smoothed series: every query line
+//              the database series lacks (clutter) costs as much as a missing model line.
+//   kCoverage  one-sided: the share of the model series' lines that find a query line of the
+//              same class in their bin (credit 1) or, failing that, in a neighbouring bin
+//              (`neighbour_credit`), each query line used once; extra query lines cost nothing.
+enum class SeriesSimilarity : std::uint8_t { kNcc, kCoverage };
 // Normalized cross-correlation of two count series; 0 when either is constant.
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
+// Coverage of the model counts by the query counts (2 * bins values each, from enhancedCounts or
+// unsmoothSeries); 0 for an empty model series.
+double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
+                      double neighbour_credit);
 
 }  // namespace mapfix

@@ -6,8 +6,10 @@
 //                 votes for the (view, basis) entries of its 2D bin; the best-voted bases are
 //                 hypotheses.
 //   enhanced      seed 7.3.3: each query line and its duplicate are a basis; its 1D series is
-//                 compared with every panorama line's by NCC; pairs that are the maximum of their
-//                 row and column (>= min_ncc, optionally runner_up_ratio above the second) are
+//                 compared with every panorama line's (the seed's NCC, or the one-sided coverage
+//                 that tolerates clutter: LocalizerConfig::similarity); pairs that are the maximum
+//                 of their row and column (>= the least similarity, optionally runner_up_ratio
+//                 above the second) are
 //                 candidate matches; views are ranked by their number of candidates and RANSAC
 //                 draws pairs of candidates.
 //
@@ -45,8 +47,12 @@ struct LocalizerConfig {
   double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
   std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
-  // Enhanced matching.
+  // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
+  // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
+  SeriesSimilarity similarity = SeriesSimilarity::kNcc;
   double min_ncc = 0.8;
+  double min_coverage = 0.8;
+  double coverage_neighbour_credit = 0.5;
   double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
   std::uint32_t views_to_verify = 4;
   std::uint32_t ransac_iterations = 200;
@@ -95,7 +101,7 @@ struct LocateQuery {
 struct LineCorrespondence {
   std::uint32_t query = 0;  // index into LocateQuery::lines
   std::uint32_t line = 0;   // index into LocateDb::lines
-  float score = 0.0f;       // NCC (enhanced) or votes (conventional)
+  float score = 0.0f;       // series similarity (enhanced) or votes (conventional)
 };
 
 struct LocateResult {
@@ -154,6 +160,7 @@ class Localizer {
   bool refit(const LocateQuery& query, LevelPose* pose);
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
+  float similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const;
   void finish(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 
@@ -165,7 +172,8 @@ class Localizer {
   Span<std::uint32_t> stamps_;
   Span<std::uint32_t> touched_;
   Span<HashLine> hash_lines_;
-  Span<std::uint8_t> query_series_;
+  Span<std::uint8_t> query_series_;  // smoothed series (NCC) or counts (coverage), per query line
+  Span<std::uint8_t> model_counts_;  // coverage: the database's series as counts
   Span<float> ncc_;
   Span<LineCorrespondence> candidates_;
   Span<LineCorrespondence> inliers_;  // sized for every line of the database
