@@ -83,6 +83,7 @@ std::size_t Tracker::arenaBytes(const TrackerConfig& c, const Intrinsics& k) {
          VisibleLines::arenaBytes(k, c.visible) + c.max_visible * (per_visible + sizeof(P2lResection::LineState)) +
          std::size_t(c.features.segments.max_segments) * (sizeof(Segment2) + sizeof(LineSegment)) + c.max_matches * per_match +
          HypothesisSearch::arenaBytes(c.hypotheses, k, c.max_visible, c.max_matches) + textureArenaBytes(c, k) +
+         polarityArenaBytes(c) +
          16 * slack;
 }
 
@@ -99,6 +100,7 @@ Status Tracker::init(const TrackerConfig& config, const Camera& camera, const Sc
   if (ok(s)) s = p2l_.init(arena, max_points, config.max_visible, config.resection);
   if (ok(s)) s = p2p_.init(max_points + std::size_t(config.texture.max_points), config.resection);
   if (ok(s)) s = initTexture(arena);
+  if (ok(s)) s = initPolarity(arena);
   if (ok(s)) s = ekf_.configure(config.ekf);
   if (ok(s)) {
     s = hypotheses_.init(config.hypotheses, config.match, config.min_point_sigma_px, camera, config.max_visible,
@@ -128,6 +130,7 @@ Status Tracker::start(std::int64_t t_us, const Pose& camera_T_model, const Matri
   frames_since_tracked_ = 0;
   last_tracked_ = camera_T_model;
   texture_.reset();
+  polarity_.reset();
   map_covariance_.setZero();
   map_covariance_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.map_sigma_m * config_.map_sigma_m);
   const Status s = ekf_.init(t_us, camera_T_model, covariance);
@@ -278,9 +281,11 @@ Status Tracker::solvePass(double distance_px, Candidate* candidate, TrackOutput*
   projectModel(candidate->camera_T_model);
   LineMatchConfig match = config_.match;
   match.max_distance_px = distance_px;
-  Status s = matchLines(model_2d_.span(), image_2d_.span(), match, mapMatchDistances(candidate->camera_T_model), matches_);
+  Status s = matchLines(model_2d_.span(), image_2d_.span(), match, mapMatchDistances(candidate->camera_T_model),
+                        matchPolarity(), matches_);
   if (s == Status::kCapacityExceeded) s = Status::kOk;  // a full list still holds the best matches
   if (!ok(s)) return s;
+  keepNearest();
   if (config_.guided_search && distance_px <= config_.guided_max_distance_px) guidedSearch(distance_px);
   int lines = 0;
   double inflation = 1.0;
@@ -516,6 +521,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     (void)image_2d_.push_back(Segment2{seg.p0, seg.p1});
     (void)segments_.push_back(seg);
   }
+  framePolarities(input.image);
   out->visible_lines = int(visible_.size());
   out->image_segments = int(image_2d_.size());
   trackTexture(input, predicted, out);
@@ -550,6 +556,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
     s = fuseAccepted(input.t_us, candidate.camera_T_model, cov);
     if (!ok(s)) return s;
     last_tracked_ = candidate.camera_T_model;
+    learnPolarities(candidate.camera_T_model);
     map_covariance_ = measurementCovariance(candidate, 1.0) - measurementCovariance(candidate, 0.0);
     out->status = TrackStatus::kTracked;
     out->inlier_lines = candidate.lines;

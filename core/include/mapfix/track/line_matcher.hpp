@@ -37,6 +37,16 @@ struct LineMatch {
   double distance_px = 0;   // mean distance of the image segment's end points to the model line
 };
 
+// Optional contrast signs (edge_polarity.hpp): +1 when the side left of a segment's a->b (the
+// normal (-d.y, d.x), image axes) is brighter, -1 when darker, 0 unknown. A pair whose signs are
+// both known and disagree (after turning the image segment's sign to the model segment's
+// direction) is refused, so a door leaf's edge beside its frame's loses to the frame's own.
+// Spans shorter than their segments are ignored.
+struct MatchPolarity {
+  Span<const std::int8_t> model;
+  Span<const std::int8_t> image;
+};
+
 // Clears `out` and fills it, ordered by image segment. kCapacityExceeded when `out` filled up.
 Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
                   IVector<LineMatch>& out);
@@ -44,6 +54,22 @@ Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const 
 // the span is shorter than `model`): the tracker widens it by each line's map error.
 Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
                   Span<const double> model_max_distance_px, IVector<LineMatch>& out);
+// The same with polarities.
+Status matchLines(Span<const Segment2> model, Span<const Segment2> image, const LineMatchConfig& config,
+                  Span<const double> model_max_distance_px, const MatchPolarity& polarity,
+                  IVector<LineMatch>& out);
+
+// The nearest-edge filter: of the image segments matched to one model segment, keeps the nearest
+// (smallest distance_px) and those whose end points both lie within tolerance_px of the line
+// through it: the pieces of one broken edge stay, a parallel clutter edge a few pixels beside
+// it (a door leaf, a cabinet beside a door frame) goes. `nearest_of_model` is scratch, one entry
+// per model segment (kInvalidArgument when a match's model index does not fit); the order of
+// `matches` is kept.
+Status keepNearestEdges(Span<const Segment2> image, double tolerance_px, Span<std::int32_t> nearest_of_model,
+                        IVector<LineMatch>& matches);
+// Fills nearest_of_model[m] with the index in `matches` of model segment m's nearest match, -1
+// where it has none (entries past the largest model index matched are cleared too).
+Status nearestMatchOfModel(Span<const LineMatch> matches, Span<std::int32_t> nearest_of_model);
 
 // Mean distance of `image`'s end points to the infinite line through `model`, or a negative
 // value when the pair fails the angle or overlap test (exposed for tests and for hypotheses).

@@ -29,6 +29,7 @@
 #include "mapfix/model/visible_lines.hpp"
 #include "mapfix/resection/p2l.hpp"
 #include "mapfix/resection/p2p.hpp"
+#include "mapfix/track/edge_polarity.hpp"
 #include "mapfix/track/hypothesis_search.hpp"
 #include "mapfix/track/line_matcher.hpp"
 #include "mapfix/track/texture_points.hpp"
@@ -44,6 +45,13 @@ struct TrackerConfig {
   EkfConfig ekf = defaultEkfConfig();
   ResectionOptions resection = defaultResectionOptions();
   LineMatchConfig match;
+  // The nearest-edge filter (keepNearestEdges, line_matcher.hpp) on every pass: of the image
+  // segments matched to one model line, only those within this of the nearest one's line stay
+  // (a parallel clutter edge beside a door frame goes, a broken edge's pieces stay); 0: off.
+  double match_nearest_edge_px = 0.0;
+  // Edge polarity (edge_polarity.hpp): model lines learn their contrast sign from accepted
+  // poses, and matches of the opposite sign are refused.
+  EdgePolarityConfig polarity;
   // Matching passes: the first distance grows with the prediction's pixel uncertainty (up to
   // max_search_px), the later ones are fixed; each pass re-projects the model at the newest pose.
   double pass_distance_px[3] = {10.0, 4.0, 2.0};
@@ -193,6 +201,13 @@ class Tracker {
   Span<const PointObservation> textureObservations() const;
   void trackTexture(const TrackInput& input, const Pose& predicted, TrackOutput* out);
   void finishTexture(ConstImageU8 image, const Pose* accepted, TrackOutput* out);
+  // Edge polarity and the nearest-edge filter (tracker_polarity.cpp).
+  static std::size_t polarityArenaBytes(const TrackerConfig& config);
+  [[nodiscard]] Status initPolarity(Arena& arena);
+  void framePolarities(ConstImageU8 image);
+  MatchPolarity matchPolarity() const;
+  void learnPolarities(const Pose& camera_T_model);
+  void keepNearest();
 
   TrackerConfig config_;
   Camera camera_;
@@ -227,7 +242,12 @@ class Tracker {
   ExternalVector<PointObservation> p2p_points_;
   Span<std::int32_t> line_of_model_;
   Span<double> model_distance_px_;
-  Span<std::int32_t> model_count_;  // per visible segment: image segments matched to it  // per visible segment: its map-error matching distance  // per visible segment: its index in lines_, or -1
+  Span<std::int32_t> model_count_;
+  EdgePolarityMemory polarity_;
+  Span<std::int8_t> image_polarity_;  // per image segment, this frame (polarity.enabled)
+  Span<std::int8_t> model_polarity_;  // per visible segment, its edge's learned sign along its direction
+  ExternalVector<LineMatch> learn_matches_;  // the matches polarities are learned from
+  Span<std::int32_t> nearest_of_model_;      // per visible segment: keepNearestEdges' scratch  // per visible segment: image segments matched to it  // per visible segment: its map-error matching distance  // per visible segment: its index in lines_, or -1
   bool initialized_ = false;
 };
 
