@@ -20,12 +20,14 @@ const char* kUsage =
     "fx,fy,cx,cy[,...]\n"
     "                 [--size WxH] [--views facade|grid|sphere|facade,grid,...] [--grid-spacing M] "
     "[--grid-height M]\n"
-    "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]] [--threads N] "
-    "[--quiet]\n"
-    "                 --out DB\n"
+    "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]]\n"
+    "                 [--tile-margin M] [--threads N] [--quiet] --out DB\n"
     "  --views sphere: rings of views around every object at most --sphere-extent M (30) across, every\n"
     "  --sphere-step DEG (30) of azimuth at 0, 30 and 60 degrees of elevation.\n"
-    "  --tile-size M alone writes every tile as DB_n<N>_e<E>.mfxdb; with --tile only that one to DB.\n";
+    "  --tile-size M alone writes every tile that holds a viewpoint as DB_n<N>_e<E>.mfxdb (north, east\n"
+    "  index of M-metre squares of the level frame); with --tile only that one to DB. --tile-margin M\n"
+    "  keeps the views within M metres outside a tile's square in that tile too, so a position near a\n"
+    "  tile's edge finds the views across it with one tile loaded (default 0).\n";
 
 struct Options {
   std::vector<io::ModelFile> models;
@@ -93,6 +95,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         return false;
       }
       o->all_tiles = false;
+    } else if (k == "--tile-margin") {
+      o->build.tile_margin_m = std::atof(v.c_str());
+      if (!(o->build.tile_margin_m >= 0)) {
+        *error = "--tile-margin wants metres >= 0";
+        return false;
+      }
     } else if (k == "--threads") {
       o->build.threads = std::atoi(v.c_str());
     } else if (k == "--out") {
@@ -153,23 +161,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet) ? 0 : 1;
-  // Every tile the model's horizontal extent touches, each its own file.
-  const Eigen::Matrix3d level_R_model = levelRModel(o.build.up);
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
-  for (const Eigen::Vector3d& v : scene.vertices) {
-    lo = lo.cwiseMin(level_R_model * v);
-    hi = hi.cwiseMax(level_R_model * v);
-  }
-  const double size = o.build.tile_size_m;
+  // Every tile that holds a viewpoint, each its own file (viewpoints stand outside the buildings,
+  // so the model's own extent is not enough).
   int failures = 0;
-  for (auto n = std::int32_t(std::floor(lo.x() / size)); n <= std::int32_t(std::floor(hi.x() / size)); ++n) {
-    for (auto e = std::int32_t(std::floor(lo.y() / size)); e <= std::int32_t(std::floor(hi.y() / size));
-         ++e) {
-      io::LocateDbBuildOptions tile = o.build;
-      tile.tile_north = n;
-      tile.tile_east = e;
-      if (!buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet)) ++failures;
-    }
+  for (const auto& [n, e] : io::locateDbTiles(scene, o.build)) {
+    io::LocateDbBuildOptions tile = o.build;
+    tile.tile_north = n;
+    tile.tile_east = e;
+    if (!buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet)) ++failures;
   }
   return failures == 0 ? 0 : 1;
 }

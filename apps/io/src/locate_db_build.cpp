@@ -5,6 +5,7 @@
 #include <cmath>
 #include <mutex>
 #include <numeric>
+#include <set>
 #include <thread>
 
 #include "mapfix/base/fixed_vector.hpp"
@@ -424,9 +425,13 @@ void hashView(const HashConfig& hash, ViewBuild* b) {
     enhancedSeries(hash, Span<const HashLine>(h), i, b->series.data() + i * 2 * hash.enhanced_bins);
 }
 
+Eigen::Vector3d levelCentre(const ViewSpec& v, UpAxis up) {
+  return levelRModel(up) * v.camera_T_model.originOfInverse();
+}
+
 bool inTile(const ViewSpec& v, const LocateDbBuildOptions& o) {
   if (o.tile_size_m <= 0) return true;
-  const Eigen::Vector3d c = levelRModel(o.up) * v.camera_T_model.originOfInverse();
+  const Eigen::Vector3d c = levelCentre(v, o.up);
   const double n0 = o.tile_north * o.tile_size_m - o.tile_margin_m,
                e0 = o.tile_east * o.tile_size_m - o.tile_margin_m;
   const double size = o.tile_size_m + 2 * o.tile_margin_m;
@@ -468,7 +473,33 @@ void mergeViews(std::vector<ViewBuild>& built, const LocateDbBuildOptions& o, Lo
   for (const auto& kv : keyed) out->entries[fill[kv.first]++] = kv.second;
 }
 
+std::vector<ViewSpec> viewSpecs(const SceneData& scene, const LocateDbBuildOptions& o) {
+  std::vector<ViewSpec> all;
+  if (o.facade) facadeViews(scene, o, &all);
+  if (o.grid) gridViews(scene, o, &all);
+  if (o.sphere) sphereViews(scene, o, &all);
+  return all;
+}
+
 }  // namespace
+
+std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
+                                                                 const LocateDbBuildOptions& o) {
+  std::set<std::pair<std::int32_t, std::int32_t>> tiles;
+  if (o.tile_size_m <= 0) return {};
+  const double size = o.tile_size_m, margin = std::max(0.0, o.tile_margin_m);
+  for (const ViewSpec& v : viewSpecs(scene, o)) {
+    const Eigen::Vector3d c = levelCentre(v, o.up);
+    // Every tile whose square grown by the margin holds the centre (as inTile() decides).
+    for (auto n = std::int32_t(std::floor((c.x() - margin) / size));
+         n <= std::int32_t(std::floor((c.x() + margin) / size)); ++n) {
+      for (auto e = std::int32_t(std::floor((c.y() - margin) / size));
+           e <= std::int32_t(std::floor((c.y() + margin) / size)); ++e)
+        tiles.emplace(n, e);
+    }
+  }
+  return {tiles.begin(), tiles.end()};
+}
 
 bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out,
                    std::string* error) {
@@ -476,11 +507,8 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
     *error = "the database camera needs fx, fy, cx, cy and an image size";
     return false;
   }
-  std::vector<ViewSpec> specs, all;
-  if (o.facade) facadeViews(scene, o, &all);
-  if (o.grid) gridViews(scene, o, &all);
-  if (o.sphere) sphereViews(scene, o, &all);
-  for (const ViewSpec& v : all) {
+  std::vector<ViewSpec> specs;
+  for (const ViewSpec& v : viewSpecs(scene, o)) {
     if (inTile(v, o)) specs.push_back(v);
   }
   std::vector<ViewBuild> built(specs.size());

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mapfix/geometry/camera.hpp"
@@ -67,6 +68,10 @@ struct LocateDbData {
 };
 
 bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& options, LocateDbData* out, std::string* error);
+// The tiles (north, east) of options.tile_size_m that hold at least one viewpoint's camera centre
+// within options.tile_margin_m of their square: what mapfix-db --tile-size builds. Empty when untiled.
+std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
+                                                                 const LocateDbBuildOptions& options);
 std::vector<std::uint8_t> serializeLocateDb(const LocateDbData& data);
 bool writeLocateDb(const std::string& path, const LocateDbData& data, std::string* error);
 
