@@ -9,6 +9,7 @@
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/track_inputs.hpp"
 
 namespace {
@@ -16,23 +17,26 @@ namespace {
 using namespace mapfix;
 
 const char* kUsage =
-    "usage: mapfix-locate --db DB --intrinsics fx,fy,cx,cy[,...] --frames PATTERN [--first N] [--last N]\n"
+    "usage: mapfix-locate --db DB [--near N,E[,R]] [--radius M] --intrinsics fx,fy,cx,cy[,...]\n"
+    "                     --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
-    "                     [--similarity ncc|coverage] --out FILE.csv\n"
+    "                     --out FILE.csv\n"
+    "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
+    "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
+    "  (default half a tile) of that position estimate, merged into one database; without it every tile.\n"
     "  --verify-radius M: also verify against the database views this close to a hypothesis; default:\n"
     "  twice the database's median view spacing for single frames, 0 for sweeps.\n"
     "  --lines: query lines from corner-paired features (default), gravity-aligned segments, or both\n"
     "  (segments where no feature lies); --classify 0 puts segment lines in both classes.\n"
-    "  --similarity: how the enhanced method compares series: the seed's NCC, or the one-sided coverage\n"
-    "  of the database series by the query's (extra query lines, clutter, cost nothing).\n"
     "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
     "  ('time budget spent'); 0 (default) = no budget.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
     "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n";
 
 struct Options {
-  std::string db, frames, ahrs, out;
+  std::string frames, ahrs, out;
+  io::LocateDbSource db;
   Intrinsics intrinsics;
   int first = 1, last = -1, sweep = 1;
   io::LocateFramesOptions locate;
@@ -49,7 +53,16 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       return false;
     }
     const std::string v = argv[++i];
-    if (k == "--db") o->db = v;
+    if (k == "--db") o->db.path = v;
+    else if (k == "--near") {
+      if (!io::parseLocateNear(v, &o->db, error)) return false;
+    } else if (k == "--radius") {
+      o->db.radius_m = std::atof(v.c_str());
+      if (!(o->db.radius_m >= 0)) {
+        *error = "--radius wants metres >= 0";
+        return false;
+      }
+    }
     else if (k == "--frames") o->frames = v;
     else if (k == "--ahrs") o->ahrs = v;
     else if (k == "--out") o->out = v;
@@ -72,12 +85,6 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--intrinsics") {
       if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
       o->intrinsics_set = true;
-    } else if (k == "--similarity") {
-      if (v != "ncc" && v != "coverage") {
-        *error = "--similarity wants ncc or coverage";
-        return false;
-      }
-      o->locate.localizer.similarity = v == "ncc" ? SeriesSimilarity::kNcc : SeriesSimilarity::kCoverage;
     } else if (k == "--method") {
       if (v != "conventional" && v != "enhanced") {
         *error = "--method wants conventional or enhanced";
@@ -90,7 +97,7 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       return false;
     }
   }
-  if (o->db.empty() || o->frames.empty() || o->ahrs.empty() || o->out.empty() || !o->intrinsics_set) {
+  if (o->db.path.empty() || o->frames.empty() || o->ahrs.empty() || o->out.empty() || !o->intrinsics_set) {
     *error = "--db, --intrinsics, --frames, --ahrs and --out are required";
     return false;
   }
@@ -127,14 +134,16 @@ int main(int argc, char** argv) {
     return error.empty() ? 0 : 2;
   }
   io::LoadedLocateDb db;
+  io::LocateTileReport tiles;
   std::vector<io::FrameRef> frames;
   std::vector<io::AhrsSample> ahrs;
   io::GreyImage first;
-  if (!io::loadLocateDb(o.db, &db, &error) || !io::listFrames(o.frames, o.first, o.last, &frames, &error) ||
-      !io::loadAhrsCsv(o.ahrs, &ahrs, &error) || frames.empty() || !io::readGrey(frames[0].path, &first, &error)) {
+  if (!io::loadLocateDbSource(o.db, &db, &tiles, &error) ||
+      !io::listFrames(o.frames, o.first, o.last, &frames, &error) || !io::loadAhrsCsv(o.ahrs, &ahrs, &error) || frames.empty() || !io::readGrey(frames[0].path, &first, &error)) {
     std::fprintf(stderr, "mapfix-locate: %s\n", error.empty() ? "no frames" : error.c_str());
     return 1;
   }
+  if (tiles.tiled) std::printf("mapfix-locate: %s\n", tiles.summary().c_str());
   Intrinsics k = o.intrinsics;
   k.width = first.width;
   k.height = first.height;

@@ -82,3 +82,71 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
 }
 
 }  // namespace mapfix
+
+namespace mapfix {
+
+TEST_CASE(
+    "mapfix-db --tile-size --tile-margin writes tiles; mapfix-locate --db PREFIX [--near] merges them") {
+  REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-locate first");
+  test::TempDir dir;
+  const std::string whole = dir.path + "/castle.mfxdb", tiles = dir.path + "/castle";
+  std::string out;
+  REQUIRE(run(exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --out " + whole, &out) ==
+          0);
+  out.clear();
+  // Castle-simu is about a metre across: 0.5 m tiles, 0.2 m margins.
+  const int built = run(exe("mapfix-db") + test::castleModelArgs() +
+                            " --size 640x480 --quiet --tile-size 0.5 --tile-margin 0.2 --out " + tiles,
+                        &out);
+  INFO(out);
+  REQUIRE(built == 0);
+  std::size_t files = 0;
+  for (std::size_t at = out.find("castle_n"); at != std::string::npos; at = out.find("castle_n", at + 1))
+    ++files;
+  CHECK(files >= 4);
+  CHECK(run(exe("mapfix-db") + test::castleModelArgs() + " --tile-size 0.5 --tile-margin -1 --out " + tiles,
+            &out) == 2);
+
+  std::vector<io::TrajectoryRow> truth;
+  std::string error;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  test::writeCastleAhrs(truth, 3, dir.path + "/ahrs.csv");
+  const std::string rest =
+      " --intrinsics 700,700,320,240 --frames " + test::castleDir() +
+      "/Images/Image_%04d.pgm --first 1 --last 3 --verify-radius 1 --min-lines 5 --ahrs " + dir.path +
+      "/ahrs.csv --out ";
+  out.clear();
+  REQUIRE(run(exe("mapfix-locate") + " --db " + whole + rest + dir.path + "/whole.csv", &out) == 0);
+  out.clear();
+  REQUIRE(run(exe("mapfix-locate") + " --db " + tiles + rest + dir.path + "/tiles.csv", &out) == 0);
+  CHECK(out.find("tiles of 0.5 m loaded") != std::string::npos);
+  const std::vector<test::PoseRow> a = test::readPoseRows(dir.path + "/whole.csv"),
+                                   b = test::readPoseRows(dir.path + "/tiles.csv");
+  REQUIRE(a.size() == 3);
+  REQUIRE(b.size() == 3);
+  int located = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].status == b[i].status);  // every tile merged = the whole database
+    if (b[i].status != "located") continue;
+    ++located;
+    CHECK(positionError(b[i].camera_T_model, truth[i].camera_T_model) < 0.02);
+  }
+  CHECK(located >= 1);
+  // Around frame 1's position (level frame), 0.3 m: a few tiles; far away: none, an error.
+  const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * truth[0].camera_T_model.originOfInverse();
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --db " + tiles + " --near " + std::to_string(p.x()) + "," +
+                std::to_string(p.y()) + " --radius 0.3" + rest + dir.path + "/near.csv",
+            &out) == 0);
+  CHECK(out.find("loaded  " + tiles + "_n") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --db " + tiles + " --near 1000,1000" + rest + dir.path + "/far.csv",
+            &out) == 1);
+  CHECK(out.find("no tile within the radius") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --db " + tiles + " --near 1,x" + rest + dir.path + "/far.csv", &out) ==
+        2);
+  CHECK(out.find("--near wants") != std::string::npos);
+}
+
+}  // namespace mapfix

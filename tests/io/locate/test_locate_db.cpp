@@ -14,26 +14,15 @@
 #include "mapfix/locate/query_builder.hpp"
 #include "mapfix/model/visible_lines.hpp"
 #include "mapfix_test.hpp"
-#include "test_scenes.hpp"
+#include "block_query.hpp"
 
 using namespace mapfix;
 
 namespace {
 
-io::SceneData blockScene() {
-  io::SimMesh mesh;
-  mesh.addBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 8, 12), 0);
-  mesh.addBox(Eigen::Vector3d(14, 1, 0), Eigen::Vector3d(20, 6, 18), 0);
-  mesh.addBox(Eigen::Vector3d(24, -2, 0), Eigen::Vector3d(31, 9, 9), 0);
-  mesh.addBox(Eigen::Vector3d(4, -4, 0), Eigen::Vector3d(7, -1, 5), 0);
-  io::SceneBuilder builder;
-  for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
-  io::LoadError error;
-  for (const std::vector<std::uint32_t>& loop : mesh.polygons) (void)builder.addPolygon(loop, "", {"block", 0}, &error);
-  return test::finishZUp(&builder);
-}
+using test::blockScene;
 
-Intrinsics camera640() { return test::pinhole640(500); }
+Intrinsics camera640() { return test::blockCamera(); }
 
 struct Fixture {
   io::SceneData scene = blockScene();
@@ -111,47 +100,11 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
   io::LoadedLocateDb db;
   std::string error;
   REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
-  const Intrinsics k = camera640();
-  const Camera camera(k);
-  // The view with the most lines, moved by half a metre and turned by 2 degrees (pitch, roll, yaw).
-  std::size_t best = 0;
-  for (std::size_t v = 0; v < db.db.views.size(); ++v) best = db.db.views[v].line_count > db.db.views[best].line_count ? v : best;
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) m(r, c) = db.db.views[best].camera_T_model[r * 4 + c];
-  }
-  const Pose view = Pose::fromMatrix(m);
-  const Eigen::Vector3d centre = view.originOfInverse() + Eigen::Vector3d(0.3, -0.3, 0.3);
-  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY())).toRotationMatrix();
-  const Pose truth(turn * view.rotation, -(turn * view.rotation * centre));
-  VisibleLinesConfig vc;
-  vc.up_model = Eigen::Vector3d::UnitZ();
-  std::vector<unsigned char> memory(VisibleLines::arenaBytes(k, vc));
-  Arena arena(memory.data(), memory.size());
-  VisibleLines visible;
-  REQUIRE(ok(visible.init(camera, vc, &arena)));
-  FixedVector<VisibleSegment, 512> segments;
-  (void)visible.compute(f.scene.view(), truth, &segments);
-  const Eigen::Matrix3d camera_R_level = cameraRLevelHeadingFree(ahrsFromCameraRModel(truth.rotation, UpAxis::kPosZ));
-  std::vector<LineFeature> features;
-  for (const VisibleSegment& s : segments) {
-    if (s.direction != EdgeDirection::kVertical || s.side == LineSide::kNone) continue;
-    LineFeature lf;
-    const bool first_top = s.uv[0].y() < s.uv[1].y();
-    lf.p0 = s.uv[first_top ? 0 : 1];
-    lf.p1 = s.uv[first_top ? 1 : 0];
-    lf.kind = s.side == LineSide::kRight ? LineFeatureKind::kRightVertical : LineFeatureKind::kLeftVertical;
-    features.push_back(lf);
-  }
-  FixedVector<QueryLine, 256> lines;
-  REQUIRE(ok(addFrameLines(Span<const LineFeature>(features), camera, camera_R_level, 0, ViewKind::kPerspective, 10.0, &lines)));
+  const Pose truth = test::nearBestView(db.db);
+  const test::ModelQuery model_query(f.scene, truth);
+  const auto& lines = model_query.lines;
+  const LocateQuery& query = model_query.query;
   REQUIRE(lines.size() >= 6);
-  const QueryFrame frames[1] = {QueryFrame{camera_R_level}};
-  LocateQuery query;
-  query.kind = ViewKind::kPerspective;
-  query.lines = lines.span();
-  query.frames = Span<const QueryFrame>(frames, 1);
-  query.camera = camera;
   LocalizerConfig config;
   std::vector<unsigned char> locate_memory(Localizer::arenaBytes(config, db.db));
   Arena locate_arena(locate_memory.data(), locate_memory.size());

@@ -1,0 +1,279 @@
+// Tiled databases (mapfix-db --tile-size, io::loadLocateDbSource): the tiles around a position
+// estimate merged into one database; the margin; refusals. The block of buildings is cut so that
+// the best view of a query stands 0.5 m inside one tile and the position estimate 0.5 m inside its
+// neighbour.
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "block_query.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_tiles.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+struct TileDir {
+  std::string path;
+  TileDir() {
+    char pattern[] = "/tmp/mapfix_tiles_XXXXXX";
+    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
+  }
+  ~TileDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+io::LocateDbBuildOptions blockOptions() {
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosZ;
+  o.intrinsics = test::blockCamera();
+  return o;
+}
+
+// The scene, its whole database, the query pose, and a tiling whose boundary (along the level
+// axis `axis`) lies 0.5 m before the best view's centre.
+struct TiledBlock {
+  io::SceneData scene = test::blockScene();
+  io::LocateDbData whole;
+  io::LoadedLocateDb whole_db;
+  Pose truth;
+  int axis = 0;
+  double tile_size_m = 0, boundary_m = 0;
+  Eigen::Vector3d view_level = Eigen::Vector3d::Zero();
+
+  TiledBlock() {
+    std::string error;
+    REQUIRE(io::buildLocateDb(scene, blockOptions(), &whole, &error));
+    REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(whole), &whole_db, &error));
+    truth = test::nearBestView(whole_db.db);
+    std::size_t best = 0;
+    for (std::size_t v = 0; v < whole.views.size(); ++v)
+      best = whole.views[v].line_count > whole.views[best].line_count ? v : best;
+    view_level = levelRModel(UpAxis::kPosZ) * test::viewPose(whole_db.db, best).originOfInverse();
+    axis = std::abs(view_level.x() - 0.5) > std::abs(view_level.y() - 0.5) ? 0 : 1;
+    boundary_m = view_level[axis] - 0.5;
+    REQUIRE(std::abs(boundary_m) > 3.0);
+    // n tiles of about 15 m between the level origin and the boundary.
+    tile_size_m = std::abs(boundary_m) / std::max(1.0, std::round(std::abs(boundary_m) / 15.0));
+  }
+
+  // Every tile of the tiling (those holding a view) as DIR/block_n<N>_e<E>.mfxdb; the count.
+  std::size_t writeTiles(const std::string& stem, double margin_m,
+                         const HashConfig& hash = HashConfig()) const {
+    io::LocateDbBuildOptions o = blockOptions();
+    o.tile_size_m = tile_size_m;
+    o.tile_margin_m = margin_m;
+    o.hash = hash;
+    std::size_t written = 0;
+    for (const auto& [n, e] : io::locateDbTiles(scene, o)) {
+      o.tile_north = n;
+      o.tile_east = e;
+      io::LocateDbData tile;
+      std::string error;
+      REQUIRE_MESSAGE(io::buildLocateDb(scene, o, &tile, &error), error);
+      REQUIRE(io::writeLocateDb(io::locateTilePath(stem, n, e), tile, &error));
+      ++written;
+    }
+    return written;
+  }
+
+  // The position estimate 0.5 m before the boundary (in the neighbour tile), with a radius.
+  io::LocateDbSource near(const std::string& path, double radius_m) const {
+    io::LocateDbSource s;
+    s.path = path;
+    s.near_set = true;
+    s.north_m = axis == 0 ? boundary_m - 0.5 : view_level.x();
+    s.east_m = axis == 1 ? boundary_m - 0.5 : view_level.y();
+    s.radius_m = radius_m;
+    return s;
+  }
+};
+
+struct Located {
+  bool located = false;
+  double position_error_m = 1e9;
+  std::size_t allocations = 1;
+};
+
+Located locate(const io::SceneData& scene, const LocateDb& db, const Pose& truth) {
+  const test::ModelQuery q(scene, truth);
+  LocalizerConfig config;
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, db, &arena)));
+  LocateResult result;
+  Located out;
+  {
+    test::AllocationScope scope;
+    const Status s = localizer.locate(q.query, LocateMethod::kConventional, &result);
+    out.allocations = scope.count();
+    REQUIRE(ok(s));
+  }
+  out.located = ok(result.status);
+  if (out.located) out.position_error_m = positionError(result.camera_T_model, truth);
+  return out;
+}
+
+std::string loadError(const io::LocateDbSource& source) {
+  io::LoadedLocateDb db;
+  io::LocateTileReport report;
+  std::string error;
+  return io::loadLocateDbSource(source, &db, &report, &error) ? "loaded" : error;
+}
+
+}  // namespace
+
+TEST_CASE("tile names: only the writer's names belong to a set; --near parses N,E[,R]") {
+  io::LocateDbSource s;
+  std::string error;
+  CHECK(io::parseLocateNear("12.5,-3", &s, &error));
+  CHECK(s.near_set);
+  CHECK(s.north_m == 12.5);
+  CHECK(s.east_m == -3.0);
+  CHECK(s.radius_m == -1.0);
+  CHECK(io::parseLocateNear("1,2,40", &s, &error));
+  CHECK(s.radius_m == 40.0);
+  for (const char* bad : {"1", "1,2,", "1,2,-3", "a,b", "1,2,3,4", "1;2"}) {
+    CHECK_FALSE(io::parseLocateNear(bad, &s, &error));
+    CHECK(error.find("--near wants") != std::string::npos);
+  }
+}
+
+TEST_CASE(
+    "tiles around a position: the neighbour's view is found with the margin or with both tiles loaded") {
+  TiledBlock b;
+  TileDir dir;
+  const std::string bare = dir.path + "/bare", margin = dir.path + "/margin";
+  const std::size_t tiles = b.writeTiles(bare, 0.0);
+  INFO("tile size " << b.tile_size_m << " m, boundary " << b.boundary_m << " m on level axis " << b.axis
+                    << ", " << tiles << " tiles");
+  REQUIRE(tiles >= 4);
+  REQUIRE(b.writeTiles(margin, 1.0) >= tiles);
+
+  // The whole database finds the pose (the reference).
+  const Located whole = locate(b.scene, b.whole_db.db, b.truth);
+  REQUIRE(whole.located);
+  CHECK(whole.position_error_m < 0.05);
+
+  io::LoadedLocateDb db;
+  io::LocateTileReport report;
+  std::string error;
+  // One tile (radius 0), no margin: the best view is across the edge, not loaded.
+  REQUIRE(io::loadLocateDbSource(b.near(bare, 0.0), &db, &report, &error));
+  CHECK(report.tiled);
+  CHECK(report.loaded.size() == 1);
+  CHECK(report.duplicate_views == 0);
+  CHECK(db.db.views.size() < b.whole.views.size());
+  const Located one_bare = locate(b.scene, db.db, b.truth);
+  CHECK_FALSE(one_bare.located);
+  // The same tile with a 1 m margin holds it.
+  REQUIRE(io::loadLocateDbSource(b.near(margin, 0.0), &db, &report, &error));
+  CHECK(report.loaded.size() == 1);
+  const Located one_margin = locate(b.scene, db.db, b.truth);
+  CHECK(one_margin.located);
+  CHECK(one_margin.position_error_m < 0.05);
+  CHECK(one_margin.allocations == 0);
+  // Both tiles (radius 1 m reaches across the edge), no margin.
+  REQUIRE(io::loadLocateDbSource(b.near(bare, 1.0), &db, &report, &error));
+  CHECK(report.loaded.size() >= 2);
+  const Located both = locate(b.scene, db.db, b.truth);
+  CHECK(both.located);
+  CHECK(both.position_error_m < 0.05);
+  CHECK(both.allocations == 0);
+  CHECK(report.summary().find("loaded  " + bare + "_n") != std::string::npos);
+}
+
+TEST_CASE("every tile merged is the whole database: views shared by margins are kept once") {
+  TiledBlock b;
+  TileDir dir;
+  for (const double margin_m : {0.0, 5.0}) {
+    const std::string stem = dir.path + "/m" + std::to_string(int(margin_m));
+    REQUIRE(b.writeTiles(stem, margin_m) >= 4);
+    io::LocateDbSource all;
+    all.path = stem;  // no estimate: every tile
+    io::LoadedLocateDb db;
+    io::LocateTileReport report;
+    std::string error;
+    REQUIRE_MESSAGE(io::loadLocateDbSource(all, &db, &report, &error), error);
+    CHECK(db.db.views.size() == b.whole.views.size());
+    CHECK(db.db.lines.size() == b.whole.lines.size());
+    CHECK(db.db.bases.size() == b.whole.bases.size());
+    CHECK(db.db.entries.size() == b.whole.entries.size());
+    CHECK((report.duplicate_views > 0) == (margin_m > 0));
+    const Located merged = locate(b.scene, db.db, b.truth);
+    CHECK(merged.located);
+    CHECK(merged.position_error_m < 0.05);
+  }
+}
+
+TEST_CASE("tile sets: a directory, missing neighbours, corrupted and mismatched tiles") {
+  TiledBlock b;
+  TileDir dir;
+  const std::string stem = dir.path + "/block";
+  REQUIRE(b.writeTiles(stem, 0.0) >= 4);
+  io::LoadedLocateDb db;
+  io::LocateTileReport report;
+  std::string error;
+  // A directory of one set loads as its prefix does.
+  REQUIRE(io::loadLocateDbSource(b.near(dir.path, 1.0), &db, &report, &error));
+  const std::size_t from_dir = db.db.views.size();
+  REQUIRE(io::loadLocateDbSource(b.near(stem, 1.0), &db, &report, &error));
+  CHECK(db.db.views.size() == from_dir);
+  // A radius reaching past the map: the tiles there are missing, a warning, not a failure.
+  REQUIRE(io::loadLocateDbSource(b.near(stem, 200.0), &db, &report, &error));
+  CHECK(report.missing.size() > 0);
+  CHECK(db.db.views.size() == b.whole.views.size());
+  CHECK(report.summary().find("missing " + stem + "_n") != std::string::npos);
+  // Nowhere near the map, or no tile at all: an error.
+  io::LocateDbSource far = b.near(stem, 1.0);
+  far.north_m += 1e5;
+  CHECK(loadError(far).find("no tile within the radius") != std::string::npos);
+  CHECK(loadError(b.near(dir.path + "/nothing", 1.0)).find("no database file and no tiles") !=
+        std::string::npos);
+
+  // A tile of the set built with other hashing parameters is refused, named.
+  const std::string other = dir.path + "/other";
+  REQUIRE(b.writeTiles(other, 0.0) >= 4);
+  HashConfig finer;
+  finer.conventional_bin = 0.04;
+  {
+    TileDir scratch;
+    b.writeTiles(scratch.path + "/x", 0.0, finer);
+    // Replace one tile of `other` (the one the estimate is in) by its finer twin.
+    io::LocateDbSource s = b.near(other, 1.0);
+    REQUIRE(io::loadLocateDbSource(s, &db, &report, &error));
+    REQUIRE(report.loaded.size() >= 2);
+    const std::string victim = report.loaded.back();
+    const std::string name = std::filesystem::path(victim).filename().string();
+    std::filesystem::copy_file(scratch.path + "/x" + name.substr(std::string("other").size()), victim,
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string why = loadError(s);
+    CHECK(why.find(victim + ": refused, its conventional table") != std::string::npos);
+  }
+  // A corrupted tile is refused with its name and the reason.
+  REQUIRE(io::loadLocateDbSource(b.near(stem, 1.0), &db, &report, &error));
+  const std::string victim = report.loaded.front();
+  {
+    std::fstream f(victim, std::ios::in | std::ios::out | std::ios::binary);
+    const auto middle = std::streamoff(std::filesystem::file_size(victim) / 2);
+    f.seekg(middle);
+    const char byte = char(f.get() ^ 0x55);
+    f.seekp(middle);
+    f.put(byte);
+  }
+  const std::string why = loadError(b.near(stem, 1.0));
+  CHECK(why.find(victim) != std::string::npos);
+  CHECK(why.find("checksum mismatch") != std::string::npos);
+  CHECK(why.find("refused") != std::string::npos);
+  // Two sets in one directory: ask for a prefix.
+  CHECK(loadError(b.near(dir.path, 1.0)).find("tile sets") != std::string::npos);
+}
