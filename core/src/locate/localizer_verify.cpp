@@ -151,6 +151,7 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
     const Eigen::Vector3d rays[2] = {ql.top_ray, ql.bottom_ray};
     const Eigen::Vector2d views[2] = {ql.top_view, ql.bottom_view};
     for (int e = 0; e < 2; ++e) {
+      if ((ql.corner_ends & (1u << e)) == 0) continue;  // a cut end sees some point of the edge, not its end
       const Eigen::Vector3d p = pose->toQuery(level_R_model_, ends[e]);
       Eigen::Vector2d d = viewCoordinates(query.kind, p) - views[e];
       if (query.kind == ViewKind::kPanorama) d.x() = wrapPi(d.x());
@@ -163,6 +164,14 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
     return false;
   *pose = refined;
   return true;
+}
+
+bool Localizer::keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers) {
+  if (distinctPoses(resected, best_.pose, level_R_model_, config_)) return false;
+  std::uint32_t expected = 0;
+  const std::uint32_t kept =
+      consistency(query, best_.view, resected, scaled(query, config_.refined_tolerance), &expected, false);
+  return kept + config_.max_resection_loss >= inliers;
 }
 
 void Localizer::finish(const LocateQuery& query, LocateResult* result) {
@@ -218,6 +227,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     const Eigen::Vector3d ends[2] = {vec3(ml.top_model), vec3(ml.bottom_model)};
     const Eigen::Vector2d px[2] = {ql.top_px, ql.bottom_px};
     for (int e = 0; e < 2; ++e) {
+      if ((ql.corner_ends & (1u << e)) == 0) continue;
       Eigen::Vector2d uv;
       if (!query.camera.project(initial.apply(ends[e]), &uv, 1e-6)) continue;
       const double tolerance_px = config_.end_tolerance * query.camera.intrinsics().fx;
@@ -241,10 +251,19 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "the resection does not fit the control points";
     return;
   }
+  // A sweep's other frames take their poses from the resected frame's level pose and their own
+  // AHRS tilt: that pose must stay with the one the lines agreed on and keep their agreement over
+  // all frames, else the control points were chance matches or cut ends and the sweep is refused,
+  // not guessed. (A single frame's output is the resected pose itself, with its own tilt; its
+  // level pose under the AHRS tilt is no test of it.)
+  const LevelPose resected = levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  if (query.kind == ViewKind::kPanorama && !keepsAgreement(query, resected, result->inliers)) {
+    result->reason = "the resection leaves the lines' pose";
+    return;
+  }
   result->camera_T_model = r.camera_T_model;
   result->covariance = r.covariance;
-  result->level_pose =
-      levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  result->level_pose = resected;
   result->status = Status::kOk;
   result->reason = "located";
 }

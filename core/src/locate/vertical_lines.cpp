@@ -10,7 +10,9 @@ namespace mapfix {
 namespace {
 
 constexpr double kPi = 3.14159265358979;
-constexpr std::uint8_t kArmRight = 1, kArmLeft = 2;
+// Piece::arms: bits 0-1 the arms' sides (the class), bits 2-3 whether the top / bottom end has an
+// arm at all (a corner rather than a cut end).
+constexpr std::uint8_t kArmRight = 1, kArmLeft = 2, kArmSides = 3, kTopArm = 4, kBottomArm = 8;
 
 double midX(const Eigen::Vector2d& top, const Eigen::Vector2d& bottom) { return 0.5 * (top.x() + bottom.x()); }
 
@@ -110,12 +112,14 @@ Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out,
     q.top_view = p.top_view;
     q.bottom_view = p.bottom_view;
     q.frame = frame;
+    q.corner_ends = std::uint8_t(((p.arms & kTopArm) ? kTopCorner : 0) | ((p.arms & kBottomArm) ? kBottomCorner : 0));
     // One arm side: that class; both or none: the line could be either, as a database fold is.
-    if (p.arms != kArmLeft) {
+    const std::uint8_t sides = p.arms & kArmSides;
+    if (sides != kArmLeft) {
       q.side = VlfSide::kLeft;
       if (!out->push_back(q)) return Status::kCapacityExceeded;
     }
-    if (p.arms != kArmRight) {
+    if (sides != kArmRight) {
       q.side = VlfSide::kRight;
       if (!out->push_back(q)) return Status::kCapacityExceeded;
     }
@@ -140,8 +144,9 @@ Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const C
   for (Piece& p : pieces_) {
     if (p.root >= 0) continue;
     const Eigen::Vector2d down = (p.bottom_px - p.top_px).normalized();
-    p.arms = config_.classify ? std::uint8_t(armsAt(segments, p.top_px, down) | armsAt(segments, p.bottom_px, down))
-                              : std::uint8_t(0);
+    const std::uint8_t top = armsAt(segments, p.top_px, down), bottom = armsAt(segments, p.bottom_px, down);
+    p.arms = std::uint8_t((config_.classify ? top | bottom : 0) | (top != 0 ? kTopArm : 0) |
+                          (bottom != 0 ? kBottomArm : 0));
   }
   const Status emitted = emit(frame, out, camera, camera_R_level);
   return ok(emitted) ? status : emitted;

@@ -89,6 +89,30 @@ TEST_CASE("vertical lines: an arm at an end gives the class") {
               kLevel) == 2);
 }
 
+TEST_CASE("vertical lines: only ends with an arm are corners (cut ends are no control points)") {
+  Fixture f;
+  REQUIRE(f.run({segment({100, 50}, {100, 400})}, kLevel) == 2);  // no arms: both ends cut
+  CHECK(f.lines[0].corner_ends == 0);
+  CHECK(f.lines[1].corner_ends == 0);
+  REQUIRE(f.run({segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60})}, kLevel) == 1);
+  CHECK(f.lines[0].corner_ends == kTopCorner);
+  REQUIRE(f.run({segment({100, 50}, {100, 400}), segment({-10, 380}, {99, 399})}, kLevel) == 1);
+  CHECK(f.lines[0].corner_ends == kBottomCorner);
+  // Without classification the ends are still told apart (the class is not, both are emitted).
+  Fixture g;
+  VerticalLineConfig config;
+  config.classify = false;
+  g.memory.assign(VerticalLineExtractor::arenaBytes(config), 0);
+  g.arena = Arena(g.memory.data(), g.memory.size());
+  REQUIRE(ok(g.extractor.init(config, &g.arena)));
+  REQUIRE(g.run({segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60}), segment({-10, 380}, {99, 399})},
+                kLevel) == 2);
+  CHECK(g.lines[0].corner_ends == (kTopCorner | kBottomCorner));
+  CHECK(g.lines[1].corner_ends == (kTopCorner | kBottomCorner));
+  // Corner-paired features keep the default: both ends are corners.
+  CHECK(QueryLine().corner_ends == (kTopCorner | kBottomCorner));
+}
+
 TEST_CASE("vertical lines: with the camera rolled and pitched, plumb lines follow the vanishing point") {
   Fixture f;
   const Eigen::Vector3d gravity_camera =

@@ -82,6 +82,9 @@ struct LocalizerConfig {
   double verify_radius_m = -1.0;
   double verify_radius_spacings = 2.0;
   double max_rms_px = 2.5;
+  // Sweeps: the resected pose must keep all but this many of the hypothesis's consistent lines
+  // (and stay within distinct_position_m / distinct_yaw_rad of it).
+  std::uint32_t max_resection_loss = 1;
   double control_sigma_px = 1.0;
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
@@ -162,6 +165,7 @@ class Localizer {
   double scaled(const LocateQuery& query, double tolerance) const;
   float similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const;
   void finish(const LocateQuery& query, LocateResult* result);
+  bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 
   LocalizerConfig config_;

@@ -53,6 +53,8 @@ struct DbBasis {
 static_assert(sizeof(DbBasis) == 8, "DbBasis is a file record");
 
 // One Vertical Line Feature of a query: a frame, or a yaw sweep of frames merged by azimuth.
+constexpr std::uint8_t kTopCorner = 1, kBottomCorner = 2;
+
 struct QueryLine {
   Eigen::Vector2d top_view = Eigen::Vector2d::Zero();  // view coordinates in the query's level frame
   Eigen::Vector2d bottom_view = Eigen::Vector2d::Zero();
@@ -62,6 +64,10 @@ struct QueryLine {
   Eigen::Vector2d bottom_px = Eigen::Vector2d::Zero();
   std::uint16_t frame = 0;  // index into the query's frames
   VlfSide side = VlfSide::kLeft;
+  // Which ends are corners of the model edge (kTopCorner | kBottomCorner), not where the line was
+  // cut by the frame, an occluder or low contrast: only corner ends are control points of the refits
+  // and the resection. Corner-paired features have both; gravity-aligned segment lines those with arms.
+  std::uint8_t corner_ends = 3;
   double length() const { return (bottom_view - top_view).norm(); }
 };
 
