@@ -127,7 +127,8 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->k = o.intrinsics;
   s->k.width = first.width;
   s->k.height = first.height;
-  if (!o.config.empty() && !io::loadTrackerConfig(o.config, &s->config, error)) return false;
+  io::AutoStartOptions locate;  // locate.* keys of the --config file
+  if (!o.config.empty() && !io::loadTrackerConfig(o.config, &s->config, &locate, error)) return false;
   s->config.visible.up_model = upVector(o.up);
   s->config.ekf.level_R_model = levelRModel(o.up);
   s->arena_memory.resize(Tracker::arenaBytes(s->config, s->k));
@@ -140,7 +141,10 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->period_us = std::int64_t(1e6 / o.fps);
   if (o.init_auto) {
     s->auto_start = std::make_unique<io::AutoStart>();
-    return s->auto_start->init(o.db, s->k, error);
+    if (!s->auto_start->init(o.db_source, s->k, locate, error)) return false;
+    const io::LocateTileReport& tiles = s->auto_start->tiles();
+    if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());
+    return true;
   }
   if (!ok(s->tracker->start(std::int64_t(run.frames.front().number) * s->period_us, run.init_pose,
                             startCovariance(s->config, run.init_pose)))) {
@@ -276,6 +280,8 @@ int main(int argc, char** argv) {
   std::string error;
   if (argc == 2 && std::string(argv[1]) == "--config-keys") {
     std::printf("%s", mapfix::io::describeTrackerConfig(mapfix::TrackerConfig()).c_str());
+    std::printf("# --init auto: the localizer (defaults of io::AutoStartOptions)\n%s",
+                mapfix::io::describeAutoStartOptions(mapfix::io::AutoStartOptions(), "locate.").c_str());
     return 0;
   }
   if (!parseTrackOptions(argc, argv, &run.options, &error)) {

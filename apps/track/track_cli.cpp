@@ -39,7 +39,7 @@ const char* trackUsage() {
   return "usage: mapfix-track --model FILE [--place 4x4FILE] [--model FILE ...]\n"
          "                    --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] | --camera FILE\n"
          "                    --frames PATTERN|DIR [--first N] [--last N]\n"
-         "                    --init-pose FILE | --init auto --db DB --ahrs FILE\n"
+         "                    --init-pose FILE | --init auto --db DB [--near N,E[,R]] --ahrs FILE\n"
          "                    [--up AXIS] [--ahrs FILE] [--preload]\n"
          "                    [--overlay DIR] [--config FILE] [--fps HZ] [--quiet] --out FILE.csv\n"
          "       mapfix-track --config-keys   (every --config key with its default)\n";
@@ -70,7 +70,10 @@ bool parseTrackOptions(int argc, char** argv, TrackOptions* o, std::string* erro
     else if (k == "--init") {
       if (v != "auto") { *error = "--init takes 'auto' (or give --init-pose FILE)"; return false; }
       o->init_auto = true;
-    } else if (k == "--db") o->db = v;
+    } else if (k == "--db") o->db = o->db_source.path = v;
+    else if (k == "--near") {
+      if (!io::parseLocateNear(v, &o->db_source, error)) return false;
+    }
     else if (k == "--up") {
       Result<UpAxis> up = parseUpAxis(v.c_str());
       if (!up.ok()) { *error = "--up wants one of +x -x +y -y +z -z, got '" + v + "'"; return false; }
@@ -90,6 +93,8 @@ bool parseTrackOptions(int argc, char** argv, TrackOptions* o, std::string* erro
   else if (o->init_pose.empty() && !o->init_auto) *error = "--init-pose FILE or --init auto is required";
   else if (!o->init_pose.empty() && o->init_auto) *error = "give --init-pose or --init auto, not both";
   else if (o->init_auto && o->db.empty()) *error = "--init auto needs --db DB (made by mapfix-db)";
+  else if (o->db_source.near_set && !o->init_auto)
+    *error = "--near is the position estimate of --init auto";
   else if (o->init_auto && o->ahrs.empty()) *error = "--init auto needs --ahrs FILE (roll and pitch give the localizer gravity)";
   else if (o->out.empty()) *error = "--out is required";
   return error->empty();

@@ -5,6 +5,7 @@
 
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/model_loader.hpp"
 
 namespace mapfix::apps {
@@ -17,8 +18,9 @@ struct TrackOptions {
   int first = 0;
   int last = -1;
   std::string init_pose;
-  bool init_auto = false;  // --init auto: the localizer starts (and restarts) the tracker
-  std::string db;          // --db: the localizer's database (mapfix-db)
+  bool init_auto = false;        // --init auto: the localizer starts (and restarts) the tracker
+  std::string db;                // --db: the localizer's database (mapfix-db): a file or a tile set
+  io::LocateDbSource db_source;  // --db and --near N,E[,R]: the tiles around a position estimate
   UpAxis up = UpAxis::kPosZ;
   std::string ahrs;
   bool preload = false;

@@ -116,10 +116,10 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
   return out;
 }
 
-bool AutoStart::init(const std::string& db_path, const Intrinsics& intrinsics,
-                     const AutoStartOptions& options, std::string* error) {
+bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
+                     std::string* error) {
   options_ = options;
-  if (!loadLocateDb(db_path, &db_, error)) return false;
+  if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
   frames_.reserve(1);
   ahrs_.reserve(1);
   outcome_.frame_poses.reserve(1);  // one pose per single-frame query: locate() must not grow it

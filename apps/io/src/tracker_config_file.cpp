@@ -12,6 +12,7 @@ namespace mapfix::io {
 namespace {
 
 const char* const kLossNames[] = {"none", "huber", "tukey"};
+const char* const kLocatePrefix = "locate.";
 
 std::string trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t\r");
@@ -57,9 +58,28 @@ std::string formatValue(const TrackerConfigKey& key, double v) {
   return buf;
 }
 
+// A `locate.KEY = number` line of mapfix-track's file: the automatic start's localizer (auto_start.hpp).
+bool setLocateKey(const std::string& name, const std::string& text, AutoStartOptions* locate,
+                  std::string* error) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || *end != '\0' || errno != 0)
+    return *error = name + ": bad value '" + text + "', want a number", false;
+  std::string why;
+  if (!setAutoStartOption(name.substr(std::string(kLocatePrefix).size()), value, locate, &why))
+    return *error = kLocatePrefix + why, false;
+  return true;
+}
+
 }  // namespace
 
 bool loadTrackerConfig(const std::string& path, TrackerConfig* config, std::string* error) {
+  return loadTrackerConfig(path, config, nullptr, error);
+}
+
+bool loadTrackerConfig(const std::string& path, TrackerConfig* config, AutoStartOptions* locate,
+                       std::string* error) {
   std::ifstream in(path);
   if (!in) {
     *error = path + ": cannot open";
@@ -77,6 +97,11 @@ bool loadTrackerConfig(const std::string& path, TrackerConfig* config, std::stri
       return false;
     }
     const std::string name = trim(text.substr(0, eq)), value_text = trim(text.substr(eq + 1));
+    if (locate != nullptr && name.rfind(kLocatePrefix, 0) == 0) {
+      if (!seen.insert(name).second) return *error = where + "'" + name + "' is given twice", false;
+      if (!setLocateKey(name, value_text, locate, error)) return *error = where + *error, false;
+      continue;
+    }
     const TrackerConfigKey* key = findTrackerConfigKey(name.c_str());
     if (key == nullptr) {
       *error = where + "unknown key '" + name + "' (mapfix-track --config-keys lists them)";

@@ -10,6 +10,7 @@
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/locate_tiles.hpp"
 
 namespace mapfix::io {
 
@@ -41,28 +42,37 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
 
 class AutoStart {
  public:
-  // Loads the database and sizes the localizer for frames of intrinsics' width and height.
-  bool init(const std::string& db_path, const Intrinsics& intrinsics, const AutoStartOptions& options,
+  // Loads the database (a file, or a tile set: the tiles around db.north_m, db.east_m merged, see
+  // locate_tiles.hpp) and sizes the localizer for frames of intrinsics' width and height.
+  bool init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
             std::string* error);
+  bool init(const std::string& db_path, const Intrinsics& intrinsics, const AutoStartOptions& options,
+            std::string* error) {
+    LocateDbSource source;
+    source.path = db_path;
+    return init(source, intrinsics, options, error);
+  }
   bool init(const std::string& db_path, const Intrinsics& intrinsics, std::string* error) {
     return init(db_path, intrinsics, AutoStartOptions(), error);
   }
   // true with *camera_T_model and its covariance (the tracker's order: rotation, translation) when it is
   // located; false when it is rejected (the reason is lastReason()) or on an error (*error set).
-  // After init() the only allocation is FrameLocator::locate's, one per located frame (it drops the
-  // pose vector reserved here; docs/HAL.md "What is left").
+  // No allocation after init() (the node's tests assert it).
   bool locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model, Matrix6d* covariance,
               std::string* error);
   const char* lastReason() const { return outcome_.result.reason; }
   // The last attempt ran out of its time budget (LocalizerConfig::time_budget_ms).
   bool lastOutOfTime() const { return outcome_.result.out_of_time; }
   const AutoStartOptions& options() const { return options_; }
+  // Which tiles init() loaded and which were missing (one file: loaded only).
+  const LocateTileReport& tiles() const { return tiles_; }
   int attempts() const { return attempts_; }
   int located() const { return located_; }
 
  private:
   AutoStartOptions options_;
   LoadedLocateDb db_;
+  LocateTileReport tiles_;
   FrameLocator locator_;
   std::vector<ConstImageU8> frames_;
   std::vector<RollPitchYaw> ahrs_;

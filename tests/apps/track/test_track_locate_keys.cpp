@@ -1,0 +1,134 @@
+// mapfix-track --config FILE with `locate.*` keys (the --init auto localizer, io::autoStartKeys()),
+// --config-keys listing them, and --init auto --db TILES --near N,E[,R] (a tile set around a
+// position estimate) on Castle-simu.
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../locate/cli_support.hpp"
+#include "mapfix/io/auto_start.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
+
+namespace mapfix {
+namespace {
+
+std::string writeConfig(const test::TempDir& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir.path + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The refusal of a file with these lines (mapfix-track's loader), or "accepted".
+std::string refusal(const test::TempDir& dir, const std::string& text) {
+  TrackerConfig config;
+  io::AutoStartOptions locate;
+  std::string error;
+  return io::loadTrackerConfig(writeConfig(dir, "bad.cfg", text), &config, &locate, &error) ? "accepted"
+                                                                                            : error;
+}
+
+}  // namespace
+
+TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start's localizer") {
+  test::TempDir dir;
+  const std::string path =
+      writeConfig(dir, "track.cfg",
+                  "# the localizer\nlocate.min_inliers = 7\nlocate.verify_radius_m = 2.5\n"
+                  "ekf.lost_position_std_m = 0.05\nlocate.time_budget_ms = 40  # ms\n");
+  TrackerConfig config;
+  io::AutoStartOptions locate;
+  std::string error;
+  REQUIRE_MESSAGE(io::loadTrackerConfig(path, &config, &locate, &error), error);
+  CHECK(locate.locate.localizer.min_inliers == 7);
+  CHECK(locate.locate.localizer.verify_radius_m == 2.5);
+  CHECK(locate.locate.localizer.time_budget_ms == 40.0);
+  CHECK(config.ekf.lost_position_std_m == 0.05);
+  const io::AutoStartOptions defaults;
+  CHECK(locate.locate.localizer.ambiguity_ratio == defaults.locate.localizer.ambiguity_ratio);
+
+  const std::string bad = dir.path + "/bad.cfg:";
+  CHECK(refusal(dir, "locate.min_inliers = 2\n") ==
+        bad + "1: locate.min_inliers 2: want a whole number in [3, 256]");
+  CHECK(refusal(dir, "\nlocate.min_inliers = 5.5\n").find(bad + "2: locate.min_inliers 5.5: want") == 0);
+  CHECK(refusal(dir, "locate.verify_radius_m = far\n") ==
+        bad + "1: locate.verify_radius_m: bad value 'far', want a number");
+  CHECK(refusal(dir, "locate.radius = 1\n")
+            .find(bad + "1: locate.radius: not a localizer key (min_inliers, ") == 0);
+  CHECK(refusal(dir, "locate.min_inliers = 5\nlocate.min_inliers = 6\n") ==
+        bad + "2: 'locate.min_inliers' is given twice");
+  CHECK(refusal(dir, "locate.max_rms_px = 1.5\n") == "accepted");
+  // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
+  // knows no locate.* key.
+  CHECK_FALSE(io::loadTrackerConfig(path, &config, &error));
+  CHECK(error.find("unknown key 'locate.min_inliers'") != std::string::npos);
+}
+
+TEST_CASE(
+    "mapfix-track --config-keys lists the locate.* keys with their defaults, and reads its own list back") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0, "build mapfix-track first");
+  std::string out;
+  REQUIRE(test::run(test::exe("mapfix-track") + " --config-keys", &out) == 0);
+  const io::AutoStartOptions defaults;
+  for (const io::AutoStartKey& key : io::autoStartKeys()) {
+    std::ostringstream line;
+    line << "\nlocate." << key.name << " = " << io::autoStartOption(defaults, key) << "  # ";
+    INFO(line.str());
+    CHECK(out.find(line.str()) != std::string::npos);
+  }
+  test::TempDir dir;
+  TrackerConfig config;
+  io::AutoStartOptions locate;
+  locate.locate.localizer.min_inliers = 99;
+  std::string error;
+  CHECK_MESSAGE(io::loadTrackerConfig(writeConfig(dir, "all.cfg", out), &config, &locate, &error), error);
+  CHECK(locate.locate.localizer.min_inliers == defaults.locate.localizer.min_inliers);
+}
+
+TEST_CASE(
+    "mapfix-track --init auto: locate.* keys reach the localizer; --db TILES --near loads the tiles around") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0,
+                  "build mapfix-db and mapfix-track first");
+  test::TempDir dir;
+  std::string out, error;
+  const std::string tiles = dir.path + "/castle";
+  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() +
+                        " --size 640x480 --quiet --tile-size 0.5 --tile-margin 0.2 --out " + tiles,
+                    &out) == 0);
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  test::writeCastleAhrs(truth, 3, dir.path + "/ahrs.csv");
+  const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * truth[0].camera_T_model.originOfInverse();
+  const std::string near = " --near " + std::to_string(p.x()) + "," + std::to_string(p.y()) + ",0.5";
+  const std::string track = test::exe("mapfix-track") + test::castleModelArgs() + " --frames " +
+                            test::castleDir() +
+                            "/Images/Image_%04d.pgm --first 1 --last 3 --init auto --db " + tiles +
+                            " --ahrs " + dir.path + "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
+  const std::string strict = writeConfig(dir, "strict.cfg", "locate.min_inliers = 256\n");
+  out.clear();
+  REQUIRE(test::run(track + near, &out) == 0);
+  INFO(out);
+  CHECK(out.find("--init auto: ") != std::string::npos);
+  CHECK(out.find("tiles of 0.5 m loaded") != std::string::npos);
+  CHECK(out.find("loaded  " + tiles + "_n") != std::string::npos);
+  const std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows.front().status == "tracked");
+  REQUIRE(rows.front().has_pose);
+  CHECK(positionError(rows.front().camera_T_model, truth[0].camera_T_model) < 0.02);
+  // 256 agreeing lines: no frame is located, nothing is tracked.
+  out.clear();
+  REQUIRE(test::run(track + near + " --config " + strict, &out) == 0);
+  CHECK(out.find("3 frames sent to the localizer, 0 located") != std::string::npos);
+  // --near belongs to --init auto; a bad key is refused before any frame.
+  out.clear();
+  CHECK(test::run(test::exe("mapfix-track") + test::castleModelArgs() + " --frames x --init-pose y" + near +
+                      " --out z",
+                  &out) == 2);
+  CHECK(out.find("--near is the position estimate of --init auto") != std::string::npos);
+  out.clear();
+  CHECK(test::run(track + " --config " + writeConfig(dir, "typo.cfg", "locate.min_inlier = 5\n"), &out) == 1);
+  CHECK(out.find("typo.cfg:1: locate.min_inlier: not a localizer key") != std::string::npos);
+}
+
+}  // namespace mapfix
