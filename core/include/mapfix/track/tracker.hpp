@@ -166,6 +166,8 @@ class Tracker {
   Span<const LineSegment> segments() const { return segments_.span(); }
   const PoseEkf& ekf() const { return ekf_; }
   Span<const TexturePoint> texturePoints() const { return texture_.points(); }
+  // A scene edge's learned contrast sign (edge_polarity.hpp; 0 unknown or polarity off).
+  std::int8_t learnedPolarity(std::uint32_t edge) const { return polarity_.known(edge); }
 
  private:
   struct Candidate {
