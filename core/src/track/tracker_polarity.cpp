@@ -55,13 +55,14 @@ MatchPolarity Tracker::matchPolarity() const {
 }
 
 // At an accepted pose (the model projected there): each model line's nearest segment within the
-// finest pass distance (and its map-error distance) gives one observation of its sign, unless a
-// segment of the opposite sign is as near too (a clutter edge beside it: which one is the line's
-// is not known). Matched without the signs, so a sign learned from clutter can be unlearned.
+// finest pass distance or polarity.learn_distance_px (and its map-error distance) gives one observation of
+// its sign, unless a segment of the opposite sign is as near too (a clutter edge beside it: which one is the
+// line's is not known). Matched without the signs, so a sign learned from clutter can be unlearned.
 void Tracker::learnPolarities(const Pose& camera_T_model) {
   if (!config_.polarity.enabled) return;
   LineMatchConfig match = config_.match;
-  match.max_distance_px = config_.pass_distance_px[2];
+  match.max_distance_px = config_.polarity.learn_distance_px > 0.0 ? config_.polarity.learn_distance_px
+                                                                   : config_.pass_distance_px[2];
   (void)matchLines(model_2d_.span(), image_2d_.span(), match, mapMatchDistances(camera_T_model),
                    learn_matches_);
   if (!ok(nearestMatchOfModel(learn_matches_.span(), nearest_of_model_))) return;

@@ -18,10 +18,11 @@ namespace mapfix {
 
 struct EdgePolarityConfig {
   bool enabled = false;
-  double offset_px = 2.0;         // grey samples this far either side of the segment
-  int samples = 8;                // sample pairs along the segment
-  double min_contrast = 8.0;      // mean grey difference below which a segment has no sign
-  int known_after = 2;            // net count of agreeing accepted matches before a line's sign is used
+  double offset_px = 2.0;          // grey samples this far either side of the segment
+  int samples = 8;                 // sample pairs along the segment
+  double min_contrast = 8.0;       // mean grey difference below which a segment has no sign
+  int known_after = 2;             // net count of agreeing accepted matches before a line's sign is used
+  double learn_distance_px = 0.0;  // segments this near a line at an accepted pose vote (0: the finest pass)
   std::size_t max_edges = 65536;  // model edges with a memory (arena bytes, one each); later ones never learn
 };
 
