@@ -86,6 +86,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.min_ncc = x;
   else if (key == "--runner-up")
     options->localizer.runner_up_ratio = x;
+  else if (key == "--coverage-runner-up")
+    options->localizer.coverage_runner_up_ratio = x;
+  else if (key == "--above-chance")
+    options->localizer.coverage_above_chance = x != 0;
+  else if (key == "--views-to-verify")
+    options->localizer.views_to_verify = std::uint32_t(x);
   else
     return false;
   return true;

@@ -217,6 +217,29 @@ double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std:
   return total > 0 ? found / total : 0.0;
 }
 
+void seriesChance(const std::uint8_t* query, std::uint32_t bins, double neighbour_credit, double* chance) {
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    const std::uint8_t* q = query + side * bins;
+    double sum = 0;
+    for (std::uint32_t b = 0; b < bins; ++b) {
+      const bool next = (b > 0 && q[b - 1] > 0) || (b + 1 < bins && q[b + 1] > 0);
+      sum += q[b] > 0 ? 1.0 : next ? neighbour_credit : 0.0;
+    }
+    chance[side] = bins > 0 ? sum / double(bins) : 0.0;
+  }
+}
+
+double seriesCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
+                                 double neighbour_credit, const double* chance) {
+  double lines[2] = {0, 0};
+  for (std::uint32_t i = 0; i < 2 * bins; ++i) lines[i / bins] += model[i];
+  const double total = lines[0] + lines[1];
+  if (!(total > 0)) return 0.0;
+  const double by_chance = (lines[0] * chance[0] + lines[1] * chance[1]) / total;
+  if (!(by_chance < 1.0)) return 0.0;
+  return (seriesCoverage(model, query, bins, neighbour_credit) - by_chance) / (1.0 - by_chance);
+}
+
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
   double sa = 0, sb = 0;
   for (std::size_t i = 0; i < n; ++i) {

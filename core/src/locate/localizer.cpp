@@ -70,7 +70,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
          2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) +
          q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
-         (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() : 0) + 17 * 64;
+         (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) + 18 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -107,6 +107,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   observations_ = arena->allocate<PointObservation>(2 * q);
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());
+    query_chance_ = arena->allocate<double>(2 * q);
     if (arena->failed()) return Status::kCapacityExceeded;
     const std::size_t n = std::max<std::size_t>(db.series_length, 1);
     for (std::size_t k = 0; k + n <= db.series.size(); k += n) {
@@ -247,6 +248,7 @@ void Localizer::enhanced(const LocateQuery& query) {
     std::uint8_t* out = query_series_.data() + i * bins2;
     if (counts) {
       enhancedCounts(db_.hash, lines, i, out);
+      seriesChance(out, db_.hash.enhanced_bins, config_.coverage_neighbour_credit, query_chance_.data() + 2 * i);
     } else {
       enhancedSeries(db_.hash, lines, i, out);
     }
@@ -290,9 +292,9 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
     }
   }
   std::uint32_t count = 0;
-  const auto ratio = float(config_.runner_up_ratio);
-  const auto least =
-      float(config_.similarity == SeriesSimilarity::kCoverage ? config_.min_coverage : config_.min_ncc);
+  const bool coverage = config_.similarity == SeriesSimilarity::kCoverage;
+  const auto ratio = float(coverage ? config_.coverage_runner_up_ratio : config_.runner_up_ratio);
+  const auto least = float(coverage ? config_.min_coverage : config_.min_ncc);
   for (std::uint32_t i = 0; i < v.line_count; ++i) {
     const float* row = ncc_.data() + i * nq;
     std::size_t arg = 0;
@@ -322,6 +324,10 @@ float Localizer::similarity(std::uint32_t view, std::uint32_t line_in_view, std:
   if (config_.similarity == SeriesSimilarity::kNcc)
     return float(normalizedCrossCorrelation(db_.lineSeries(view, line_in_view), query, bins2));
   const std::uint8_t* model = model_counts_.data() + (db_.lineSeries(view, line_in_view) - db_.series.data());
+  if (config_.coverage_above_chance) {
+    return float(seriesCoverageAboveChance(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit,
+                                           query_chance_.data() + 2 * query_line));
+  }
   return float(seriesCoverage(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit));
 }
 

@@ -210,6 +210,45 @@ TEST_CASE("coverage: clutter in the query costs nothing, missing model lines cos
   CHECK(seriesCoverage(empty.data(), query.data(), bins, 0.5) == 0.0);
 }
 
+TEST_CASE("coverage above chance: a query crowded with lines earns less for the same coverage") {
+  constexpr std::uint32_t bins = 25;
+  std::vector<std::uint8_t> model(2 * bins, 0), sparse(2 * bins, 0), crowded(2 * bins, 0);
+  model[4] = model[12] = model[bins + 20] = 1;
+  sparse = model;  // the three model lines only
+  crowded = model;
+  for (std::uint32_t b = 0; b < bins; b += 2) crowded[b] += 1;  // a Left line in every other bin
+  double chance_sparse[2], chance_crowded[2];
+  seriesChance(sparse.data(), bins, 0.5, chance_sparse);
+  seriesChance(crowded.data(), bins, 0.5, chance_crowded);
+  // Sparse Left: bins 4 and 12 hold a line, 3, 5, 11, 13 are next to one: (2 + 0.5 x 4) / 25.
+  CHECK(chance_sparse[0] == doctest::Approx(4.0 / 25.0));
+  CHECK(chance_sparse[1] == doctest::Approx((1.0 + 0.5 * 2) / 25.0));
+  // Crowded Left: every bin holds a line or is next to one (13 even + 12 odd at 0.5, bin 4 and 12 even).
+  CHECK(chance_crowded[0] == doctest::Approx((13.0 + 0.5 * 12) / 25.0));
+  // Both cover the model fully; above chance the crowded query earns less, and a query that covers
+  // every bin of every class earns nothing.
+  CHECK(seriesCoverage(model.data(), crowded.data(), bins, 0.5) == doctest::Approx(1.0));
+  const double a = seriesCoverageAboveChance(model.data(), sparse.data(), bins, 0.5, chance_sparse);
+  const double b = seriesCoverageAboveChance(model.data(), crowded.data(), bins, 0.5, chance_crowded);
+  CHECK(a == doctest::Approx(1.0));
+  CHECK(b == doctest::Approx(1.0));  // full coverage is full above any chance below 1
+  std::vector<std::uint8_t> half = crowded;
+  half[12] = 0;  // one of the three model lines only a bin off now (bins 11 and 13 are empty: none)
+  half[bins + 20] = 0;
+  seriesChance(half.data(), bins, 0.5, chance_crowded);
+  const double raw = seriesCoverage(model.data(), half.data(), bins, 0.5);
+  CHECK(raw == doctest::Approx(1.0 / 3.0));
+  const double expected_chance = (2.0 * chance_crowded[0] + chance_crowded[1]) / 3.0;
+  CHECK(seriesCoverageAboveChance(model.data(), half.data(), bins, 0.5, chance_crowded) ==
+        doctest::Approx((raw - expected_chance) / (1.0 - expected_chance)));
+  CHECK(seriesCoverageAboveChance(model.data(), half.data(), bins, 0.5, chance_crowded) < raw);
+  const std::vector<std::uint8_t> full(2 * bins, 1);
+  double chance_full[2];
+  seriesChance(full.data(), bins, 0.5, chance_full);
+  CHECK(chance_full[0] == 1.0);
+  CHECK(seriesCoverageAboveChance(model.data(), full.data(), bins, 0.5, chance_full) == 0.0);
+}
+
 TEST_CASE("level pose: two vertical lines give the exact 4-DoF pose of a tilted camera") {
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosY);
   std::mt19937 rng(11);

@@ -91,5 +91,13 @@ double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, 
 // unsmoothSeries); 0 for an empty model series.
 double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
                       double neighbour_credit);
+// The coverage a model line in a random bin of each class would get by chance from these query
+// counts (chance[0] Left, chance[1] Right): the share of the class's bins with a query line, plus
+// neighbour_credit x the share with one only next to them. A query crowded with clutter covers
+// much by chance; seriesCoverageAboveChance scores (coverage - chance) / (1 - chance), 0 when the
+// query covers everything.
+void seriesChance(const std::uint8_t* query, std::uint32_t bins, double neighbour_credit, double* chance);
+double seriesCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
+                                 double neighbour_credit, const double* chance);
 
 }  // namespace mapfix

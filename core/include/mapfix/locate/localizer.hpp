@@ -49,10 +49,15 @@ struct LocalizerConfig {
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
+  // Coverage defaults from the rooms evaluation (docs/LOCALIZATION.md section 7): scored above the
+  // chance the query's line density gives (seriesCoverageAboveChance), at least 0.3, and 10 % above
+  // the runner-up in row and column.
   SeriesSimilarity similarity = SeriesSimilarity::kNcc;
   double min_ncc = 0.8;
-  double min_coverage = 0.8;
+  double min_coverage = 0.3;
   double coverage_neighbour_credit = 0.5;
+  bool coverage_above_chance = true;
+  double coverage_runner_up_ratio = 1.1;
   double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
   std::uint32_t views_to_verify = 4;
   std::uint32_t ransac_iterations = 200;
@@ -178,6 +183,7 @@ class Localizer {
   Span<HashLine> hash_lines_;
   Span<std::uint8_t> query_series_;  // smoothed series (NCC) or counts (coverage), per query line
   Span<std::uint8_t> model_counts_;  // coverage: the database's series as counts
+  Span<double> query_chance_;        // coverage: per query line, the chance coverage per class
   Span<float> ncc_;
   Span<LineCorrespondence> candidates_;
   Span<LineCorrespondence> inliers_;  // sized for every line of the database
