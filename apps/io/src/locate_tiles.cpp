@@ -3,6 +3,7 @@
 #include "mapfix/io/locate_tiles.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -130,13 +131,32 @@ void appendViews(const LocateDb& db, std::set<std::vector<std::uint8_t>>* seen, 
   }
 }
 
+// The files into *out: one as it is, several merged.
+bool loadTiles(const LocateDbSource& source, const std::vector<std::string>& paths, LoadedLocateDb* out,
+               std::size_t* duplicate_views, std::string* error) {
+  if (paths.size() == 1) return loadLocateDb(paths[0], out, error) || (*error += " (refused)", false);
+  std::vector<LoadedLocateDb> tiles(paths.size());
+  std::vector<const LocateDb*> dbs;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (!loadLocateDb(paths[i], &tiles[i], error)) return *error += " (refused)", false;
+    dbs.push_back(&tiles[i].db);
+  }
+  LocateDbData merged;
+  if (!mergeLocateDbs(dbs, paths, &merged, duplicate_views, error)) return false;
+  tiles.clear();
+  std::string why;
+  if (!bindLocateDbBytes(serializeLocateDb(merged), out, &why))
+    return *error = source.path + ": merged: " + why, false;
+  return true;
+}
+
 }  // namespace
 
 std::string LocateTileReport::summary() const {
   char head[160];
-  std::snprintf(head, sizeof head, "%zu tile%s of %g m loaded (%zu views, %zu shared, %.2f MB)",
+  std::snprintf(head, sizeof head, "%zu tile%s of %g m loaded (%zu views, %zu shared, %.2f MB, %.1f ms)",
                 loaded.size(), loaded.size() == 1 ? "" : "s", tile_size_m, views, duplicate_views,
-                double(bytes) / 1e6);
+                double(bytes) / 1e6, load_ms);
   std::string out = head;
   for (const std::string& f : loaded) out += "\n  loaded  " + f;
   for (const std::string& f : missing) out += "\n  missing " + f + " (no such tile: the edge of the map?)";
@@ -202,6 +222,10 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
 bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, LocateTileReport* report,
                         std::string* error) {
   *report = LocateTileReport();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed_ms = [t0] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
   std::error_code ec;
   if (fs::is_regular_file(source.path, ec)) {
     if (!loadLocateDb(source.path, out, error)) return false;
@@ -209,6 +233,7 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
     report->tile_size_m = out->db.tile_size_m;
     report->views = out->db.views.size();
     report->bytes = out->bytes;
+    report->load_ms = elapsed_ms();
     return true;
   }
   std::map<TileKey, std::string> files;
@@ -240,21 +265,11 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
       return false;
     }
   }
-  std::vector<LoadedLocateDb> tiles(paths.size());
-  std::vector<const LocateDb*> dbs;
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    if (!loadLocateDb(paths[i], &tiles[i], error)) return *error += " (refused)", false;
-    dbs.push_back(&tiles[i].db);
-  }
-  LocateDbData merged;
-  if (!mergeLocateDbs(dbs, paths, &merged, &report->duplicate_views, error)) return false;
-  tiles.clear();
-  std::string why;
-  if (!bindLocateDbBytes(serializeLocateDb(merged), out, &why))
-    return *error = source.path + ": merged: " + why, false;
+  if (!loadTiles(source, paths, out, &report->duplicate_views, error)) return false;
   report->loaded = paths;
   report->views = out->db.views.size();
   report->bytes = out->bytes;
+  report->load_ms = elapsed_ms();
   return true;
 }
 

@@ -33,6 +33,7 @@ struct LocateTileReport {
       missing;  // tiles around the estimate with no file (a warning: the edge of the map)
   std::size_t views = 0, duplicate_views = 0;  // merged views; views two tiles shared (the margin)
   std::size_t bytes = 0;                       // the merged database
+  double load_ms = 0.0;                        // reading, checking and merging (wall clock)
   std::string summary() const;
 };
 
