@@ -282,6 +282,7 @@ int runBlock(int argc, char** argv) {
     if (std::string(argv[i]) == "--time-budget") options.localizer.time_budget_ms = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--query-bases")
       options.localizer.max_query_bases = std::uint32_t(std::atoi(argv[i + 1]));
+    (void)parseLineOption(argv[i], argv[i + 1], &options);
   }
   io::FrameLocator locator;
   if (!locator.init(db.db, o.intrinsics, options, &error)) {
