@@ -114,7 +114,7 @@ void appendViews(const LocateDb& db, std::set<std::vector<std::uint8_t>>* seen, 
     const std::uint32_t first_basis = v.first_basis, first_line = v.first_line, first_series = v.first_series;
     v.first_line = std::uint32_t(out->lines.size());
     v.first_basis = std::uint32_t(out->bases.size());
-    v.first_series = std::uint32_t(out->series.size() / db.series_length);
+    v.first_series = db.series_length == 0 ? 0 : std::uint32_t(out->series.size() / db.series_length);
     out->lines.insert(out->lines.end(), db.lines.begin() + first_line,
                       db.lines.begin() + first_line + v.line_count);
     for (std::uint32_t b = 0; b < v.basis_count; ++b) {

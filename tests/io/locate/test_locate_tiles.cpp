@@ -4,10 +4,14 @@
 // neighbour.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -123,6 +127,52 @@ Located locate(const io::SceneData& scene, const LocateDb& db, const Pose& truth
   return out;
 }
 
+// A database independent of its view order: per view (by pose and kind) its lines, bases and
+// series; the table as sorted (key, view, basis lines) entries.
+using ViewId = std::vector<std::uint8_t>;
+struct Canonical {
+  std::map<ViewId, std::vector<std::uint8_t>> views;
+  std::vector<std::tuple<std::size_t, ViewId, std::uint16_t, std::uint16_t>> table;
+  bool operator==(const Canonical& o) const { return views == o.views && table == o.table; }
+};
+
+ViewId viewId(const DbView& v) {
+  ViewId id(sizeof v.camera_T_model + sizeof v.kind);
+  std::memcpy(id.data(), v.camera_T_model, sizeof v.camera_T_model);
+  std::memcpy(id.data() + sizeof v.camera_T_model, &v.kind, sizeof v.kind);
+  return id;
+}
+
+template <typename T>
+void appendBytes(const T* records, std::size_t count, std::vector<std::uint8_t>* out) {
+  const auto* p = static_cast<const std::uint8_t*>(static_cast<const void*>(records));
+  out->insert(out->end(), p, p + count * sizeof(T));
+}
+
+Canonical canonical(const LocateDb& db) {
+  Canonical c;
+  for (std::uint32_t v = 0; v < db.views.size(); ++v) {
+    std::vector<std::uint8_t> bytes;
+    appendBytes(db.viewLines(v).data(), db.views[v].line_count, &bytes);
+    for (std::uint32_t b = 0; b < db.views[v].basis_count; ++b) {
+      const DbBasis& basis = db.bases[db.views[v].first_basis + b];
+      appendBytes(&basis.a, 1, &bytes);
+      appendBytes(&basis.b, 1, &bytes);
+    }
+    if (ViewKind(db.views[v].kind) == ViewKind::kPanorama)
+      appendBytes(db.lineSeries(v, 0), std::size_t(db.views[v].line_count) * db.series_length, &bytes);
+    c.views[viewId(db.views[v])] = bytes;
+  }
+  for (std::size_t k = 0; k + 1 < db.key_offsets.size(); ++k) {
+    for (std::uint32_t i = db.key_offsets[k]; i < db.key_offsets[k + 1]; ++i) {
+      const DbBasis& basis = db.bases[db.entries[i]];
+      c.table.emplace_back(k, viewId(db.views[basis.view]), basis.a, basis.b);
+    }
+  }
+  std::sort(c.table.begin(), c.table.end());
+  return c;
+}
+
 std::string loadError(const io::LocateDbSource& source) {
   io::LoadedLocateDb db;
   io::LocateTileReport report;
@@ -213,6 +263,45 @@ TEST_CASE("every tile merged is the whole database: views shared by margins are 
     CHECK(merged.located);
     CHECK(merged.position_error_m < 0.05);
   }
+}
+
+TEST_CASE(
+    "merging re-indexes everything: views, lines, bases, panorama series and table entries as in the whole") {
+  const io::SceneData scene = test::blockScene();
+  io::LocateDbBuildOptions o = blockOptions();
+  o.grid = true;  // panoramas: their enhanced series are merged too
+  o.grid_spacing_m = 8.0;
+  io::LocateDbData whole;
+  io::LoadedLocateDb whole_db;
+  std::string error;
+  REQUIRE(io::buildLocateDb(scene, o, &whole, &error));
+  REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(whole), &whole_db, &error));
+  REQUIRE(whole.series.size() > 0);
+  o.tile_size_m = 12.0;
+  o.tile_margin_m = 4.0;
+  std::vector<io::LoadedLocateDb> tiles(io::locateDbTiles(scene, o).size());
+  std::vector<const LocateDb*> dbs;
+  std::vector<std::string> names;
+  std::size_t i = 0;
+  for (const auto& [n, e] : io::locateDbTiles(scene, o)) {
+    o.tile_north = n;
+    o.tile_east = e;
+    io::LocateDbData tile;
+    REQUIRE(io::buildLocateDb(scene, o, &tile, &error));
+    REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(tile), &tiles[i], &error));
+    dbs.push_back(&tiles[i].db);
+    names.push_back(io::locateTilePath("t", n, e));
+    ++i;
+  }
+  REQUIRE(dbs.size() >= 4);
+  io::LocateDbData merged;
+  io::LoadedLocateDb merged_db;
+  std::size_t shared = 0;
+  REQUIRE(io::mergeLocateDbs(dbs, names, &merged, &shared, &error));
+  REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(merged), &merged_db, &error));
+  CHECK(shared > 0);
+  CHECK(merged_db.db.series.size() == whole_db.db.series.size());
+  CHECK(canonical(merged_db.db) == canonical(whole_db.db));
 }
 
 TEST_CASE("tile sets: a directory, missing neighbours, corrupted and mismatched tiles") {
