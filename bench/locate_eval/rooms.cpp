@@ -532,10 +532,12 @@ int runRooms(int argc, char** argv) {
         std::printf(
             "%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room "
             "%d) "
-            "inliers %u/%u runner %u: %s\n",
+            "inliers %u/%u runner %u: %s; level pose %.3f m / %.2f deg off\n",
             names[method], sw.room + 1, q.lines.size(), available, out.result.candidates.size(),
             out.result.hypotheses, out.result.view, view_room[out.result.view] + 1, out.result.inliers,
-            out.result.expected, out.result.runner_up, out.result.reason);
+            out.result.expected, out.result.runner_up, out.result.reason,
+            (out.result.level_pose.centreModel(level_R_model) - truth.centreModel(level_R_model)).norm(),
+            std::abs(std::remainder(out.result.level_pose.yaw_rad - truth.yaw_rad, kTwoPi)) / kDeg);
       }
       if (std::getenv("MAPFIX_LOCATE_DEBUG3") != nullptr && method == 0) {
         debugSeries(q, db.db, view_room, sw.room, truth, level_R_model);
