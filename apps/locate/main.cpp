@@ -21,7 +21,7 @@ const char* kUsage =
     "                     --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
-    "                     --out FILE.csv\n"
+    "                     [--similarity ncc|coverage] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
     "  (default half a tile) of that position estimate, merged into one database; without it every tile.\n"
@@ -29,6 +29,8 @@ const char* kUsage =
     "  twice the database's median view spacing for single frames, 0 for sweeps.\n"
     "  --lines: query lines from corner-paired features (default), gravity-aligned segments, or both\n"
     "  (segments where no feature lies); --classify 0 puts segment lines in both classes.\n"
+    "  --similarity: how the enhanced method compares series: the seed's NCC, or the one-sided coverage\n"
+    "  of the database series by the query's (extra query lines, clutter, cost nothing).\n"
     "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
     "  ('time budget spent'); 0 (default) = no budget.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
@@ -85,6 +87,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--intrinsics") {
       if (!io::parseIntrinsics(v, &o->intrinsics, error)) return false;
       o->intrinsics_set = true;
+    } else if (k == "--similarity") {
+      if (v != "ncc" && v != "coverage") {
+        *error = "--similarity wants ncc or coverage";
+        return false;
+      }
+      o->locate.localizer.similarity = v == "ncc" ? SeriesSimilarity::kNcc : SeriesSimilarity::kCoverage;
     } else if (k == "--method") {
       if (v != "conventional" && v != "enhanced") {
         *error = "--method wants conventional or enhanced";
