@@ -76,7 +76,7 @@ done
 # pipeline bench exists (MAPFIX_AARCH64_BUILD, default build/aarch64-full).
 a64=${MAPFIX_AARCH64_BUILD:-build/aarch64-full}/bin/mapfix-bench-pipeline
 if [[ -x "$a64" ]] && command -v qemu-aarch64 >/dev/null; then
-  run pipeline_qemu_aarch64 qemu-aarch64 -L /usr/aarch64-linux-gnu "$a64" --sequences castle --max-frames 5 \
+  run pipeline_qemu_aarch64 scripts/qemu-aarch64.sh "$a64" --sequences castle --max-frames 5 \
     --reps 1 --no-node --check --name pipeline_qemu_aarch64
 else
   echo "=== no aarch64 build at $a64: the qemu functional check is skipped"

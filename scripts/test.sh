@@ -23,22 +23,19 @@ start=$SECONDS
 run_preset release
 run_preset asan
 # aarch64-full: core, hal, apps and tests cross-built against Debian's arm64 multiarch packages,
-# without the libcamera backend (every binary that links libcamera spins at start-up under
-# qemu-user, docs/HAL.md), and run under qemu-aarch64. aarch64-board builds the firmware
+# without the libcamera backend, and run under qemu-aarch64 (scripts/qemu-aarch64.sh). aarch64-board builds the firmware
 # (mapfix-node) with libcamera, V4L2 and libgpiod, as a board runs it.
 run_preset aarch64-full build-only
 echo "=== [aarch64-full] ctest under qemu-aarch64: core, hal.mavlink, hal.gpio"
 ctest --test-dir build/aarch64-full -L core -j "$jobs"
 ctest --test-dir build/aarch64-full -R '^hal\.(mavlink|gpio)$' -j "$jobs"
-# A few test cases stay native-only: qemu-user answers VIDIOC_QUERYCAP on /dev/null with ENOSYS (a
-# kernel says ENOTTY) and does not translate the termios speed bits (cfgetospeed reads 0); the
-# whole node at 30 fps and the localizer restarts take over 15 min emulated; the two whole-node runs on
-# the simulator camera's real clock (paced at 50 fps) never finish under qemu-user (hang: not
-# investigated yet) while they take 0.8 s natively, where release and asan run them.
+# Two test cases stay native-only: qemu-user answers VIDIOC_QUERYCAP on /dev/null with ENOSYS (a
+# kernel says ENOTTY) and does not translate the termios speed bits (cfgetospeed reads 0). Every
+# whole-node run (two threads) runs under qemu too, since scripts/qemu-aarch64.sh pairs the loader
+# with the C library it loads (docs/HAL.md).
 echo "=== [aarch64-full] hal camera, uart and node tests under qemu-aarch64"
-qemu_run() { qemu-aarch64 -L /usr/aarch64-linux-gnu "$@"; }
-qemu_run build/aarch64-full/bin/mapfix_test_hal_node --no-version \
-  --test-case-exclude='node steady state*,pose.init auto: the localizer*,pose.init auto: the node*,mapfix-node counts the*'
+qemu_run() { scripts/qemu-aarch64.sh "$@"; }
+qemu_run build/aarch64-full/bin/mapfix_test_hal_node --no-version
 qemu_run build/aarch64-full/bin/mapfix_test_hal_camera --no-version \
   --test-case-exclude='V4L2: missing device and non-video files are clear errors'
 qemu_run build/aarch64-full/bin/mapfix_test_hal_uart --no-version \

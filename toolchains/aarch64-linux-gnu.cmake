@@ -23,5 +23,7 @@ set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgco
 set(ENV{PKG_CONFIG_PATH} "")
 set(ENV{PKG_CONFIG_SYSROOT_DIR} /)
 
-# ctest runs the cross-built tests through user-mode QEMU.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /usr/aarch64-linux-gnu)
+# ctest runs the cross-built tests through user-mode QEMU, with the loader that matches the C library
+# the tests load (scripts/qemu-aarch64.sh says why that matters).
+get_filename_component(MAPFIX_QEMU_AARCH64 "${CMAKE_CURRENT_LIST_DIR}/../scripts/qemu-aarch64.sh" ABSOLUTE)
+set(CMAKE_CROSSCOMPILING_EMULATOR "${MAPFIX_QEMU_AARCH64}")
