@@ -113,6 +113,8 @@ struct Session {
   std::vector<TrackStatus> statuses;
   std::size_t allocations = 0;
   int starts = 0;  // (re)starts by the localizer
+  bool has_tracked = false;  // last_tracked is set (--init auto on a tile set follows it)
+  Pose last_tracked;
 };
 
 bool fail(const std::string& what) {
@@ -170,12 +172,28 @@ const RollPitchYaw* ahrsFor(const Run& run, int frame) {
   return nullptr;
 }
 
+// A lost tracker on a tile set loaded around --near: the tiles around its last tracked position
+// (the estimate follows the flight; nothing is reloaded while that is in the same tiles).
+void followTiles(const Run& run, Session* s) {
+  const Eigen::Vector3d p = levelRModel(run.options.up) * s->last_tracked.originOfInverse();
+  bool reloaded = false;
+  std::string error;
+  if (!s->auto_start->moveTo(p.x(), p.y(), &reloaded, &error))
+    std::fprintf(stderr, "mapfix-track: --init auto: keeping the loaded tiles: %s\n", error.c_str());
+  else if (reloaded)
+    std::printf("mapfix-track: --init auto: lost near %.2f,%.2f: %s\n", p.x(), p.y(),
+                s->auto_start->tiles().summary().c_str());
+}
+
 // --init auto: before the first pose and after `lost`, ask the localizer; a located frame
 // (re)starts the tracker there. A rejected frame is not an error: the next one is tried.
 bool maybeLocate(const Run& run, const io::FrameRef& f, ConstImageU8 image, Session* s) {
   if (!s->auto_start) return true;
   const bool lost = !s->statuses.empty() && s->statuses.back() == TrackStatus::kLost;
   if (s->tracker->started() && !lost) return true;
+  const std::size_t n = s->statuses.size();
+  const bool newly_lost = lost && (n < 2 || s->statuses[n - 2] != TrackStatus::kLost);
+  if (newly_lost && s->has_tracked) followTiles(run, s);  // once a loss, not every lost frame
   const RollPitchYaw* rpy = ahrsFor(run, f.number);
   if (rpy == nullptr) return true;  // no gravity for this frame: cannot locate it
   Pose pose;
@@ -220,6 +238,10 @@ bool trackFrame(const Run& run, std::size_t i, Session* s, io::GreyImage* scratc
     s->times.push_back(ms);
   }
   s->statuses.push_back(result.status);
+  if (result.status == TrackStatus::kTracked) {
+    s->has_tracked = true;
+    s->last_tracked = result.camera_T_model;
+  }
   writeRow(out, f.number, result, ms);
   if (o.overlay_dir.empty()) return true;
   char name[64];

@@ -119,11 +119,31 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
 bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
                      std::string* error) {
   options_ = options;
+  source_ = db;
+  intrinsics_ = intrinsics;
   if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
   frames_.reserve(1);
   ahrs_.reserve(1);
   outcome_.frame_poses.reserve(1);  // one pose per single-frame query: locate() must not grow it
   return locator_.init(db_.db, intrinsics, options.locate, error);
+}
+
+bool AutoStart::moveTo(double north_m, double east_m, bool* reloaded, std::string* error) {
+  *reloaded = false;
+  if (!tiles_.tiled || !source_.near_set) return true;
+  LocateDbSource moved = source_;
+  moved.north_m = north_m;
+  moved.east_m = east_m;
+  const double radius = moved.radius_m >= 0 ? moved.radius_m : 0.5 * tiles_.tile_size_m;
+  if (locateTilesAround(north_m, east_m, tiles_.tile_size_m, radius) == tiles_.around) return true;
+  LoadedLocateDb db;
+  LocateTileReport report;
+  if (!loadLocateDbSource(moved, &db, &report, error)) return false;
+  db_ = std::move(db);  // the buffer moves with its spans; the localizer is bound to it again below
+  tiles_ = std::move(report);
+  source_ = moved;
+  *reloaded = true;
+  return locator_.init(db_.db, intrinsics_, options_.locate, error);
 }
 
 bool AutoStart::locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model,

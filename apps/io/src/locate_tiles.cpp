@@ -250,7 +250,8 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
       return *error = files.begin()->second + ": not a tile (tile size 0)", false;
     const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * header.tile_size_m;
     const std::string stem = fs::is_directory(source.path, ec) ? "" : source.path;
-    for (const TileKey& key : locateTilesAround(source.north_m, source.east_m, header.tile_size_m, radius)) {
+    report->around = locateTilesAround(source.north_m, source.east_m, header.tile_size_m, radius);
+    for (const TileKey& key : report->around) {
       const auto it = files.find(key);
       if (it != files.end())
         paths.push_back(it->second);

@@ -1,13 +1,20 @@
 // mapfix-track --config FILE with `locate.*` keys (the --init auto localizer, io::autoStartKeys()),
 // --config-keys listing them, and --init auto --db TILES --near N,E[,R] (a tile set around a
 // position estimate) on Castle-simu.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "../locate/cli_support.hpp"
+#include "alloc_counter.hpp"
 #include "mapfix/io/auto_start.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/tracker_config_file.hpp"
 
 namespace mapfix {
@@ -129,6 +136,83 @@ TEST_CASE(
   out.clear();
   CHECK(test::run(track + " --config " + writeConfig(dir, "typo.cfg", "locate.min_inlier = 5\n"), &out) == 1);
   CHECK(out.find("typo.cfg:1: locate.min_inlier: not a localizer key") != std::string::npos);
+}
+
+}  // namespace mapfix
+
+namespace mapfix {
+
+TEST_CASE(
+    "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
+  test::TempDir dir;
+  std::string out, error;
+  const std::string tiles = dir.path + "/castle";
+  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() +
+                        " --size 640x480 --quiet --tile-size 0.5 --out " + tiles,
+                    &out) == 0);
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  const Pose& truth1 = truth[0].camera_T_model;
+  const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * truth1.originOfInverse();
+  // The tile farthest from frame 1's camera.
+  Eigen::Vector2d far = Eigen::Vector2d::Zero();
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path)) {
+    int n = 0, e = 0;
+    if (std::sscanf(entry.path().filename().c_str(), "castle_n%d_e%d.mfxdb", &n, &e) != 2) continue;
+    const Eigen::Vector2d centre((n + 0.5) * 0.5, (e + 0.5) * 0.5);
+    if ((centre - p.head<2>()).norm() > (far - p.head<2>()).norm()) far = centre;
+  }
+  REQUIRE((far - p.head<2>()).norm() > 0.5);
+  io::LocateDbSource source;
+  source.path = tiles;
+  source.near_set = true;
+  source.north_m = far.x();
+  source.east_m = far.y();
+  source.radius_m = 0.2;  // around a tile centre: that tile alone
+  Intrinsics k;
+  REQUIRE(io::parseIntrinsics("700,700,320,240", &k, &error));
+  k.width = 640;
+  k.height = 480;
+  io::GreyImage image;
+  REQUIRE(io::readGrey(test::castleDir() + "/Images/Image_0001.pgm", &image, &error));
+  const RollPitchYaw ahrs = ahrsFromCameraRModel(truth1.rotation, UpAxis::kPosY);
+  io::AutoStart start;
+  REQUIRE_MESSAGE(start.init(source, k, io::AutoStartOptions(), &error), error);
+  REQUIRE(!start.tiles().loaded.empty());
+  const std::vector<std::string> far_tiles = start.tiles().loaded;
+  CHECK(far_tiles.size() == 1);
+  const std::string near_tile =
+      io::locateTilePath(tiles, std::int32_t(std::floor(p.x() / 0.5)), std::int32_t(std::floor(p.y() / 0.5)));
+  CHECK(std::find(far_tiles.begin(), far_tiles.end(), near_tile) == far_tiles.end());
+  Pose pose;
+  Matrix6d cov;
+  // Lost near frame 1: the tiles around it come in, and frame 1 is located with them.
+  bool reloaded = false;
+  REQUIRE_MESSAGE(start.moveTo(p.x(), p.y(), &reloaded, &error), error);
+  CHECK(reloaded);
+  CHECK(start.tiles().loaded != far_tiles);
+  CHECK(std::find(start.tiles().loaded.begin(), start.tiles().loaded.end(), near_tile) !=
+        start.tiles().loaded.end());
+  std::size_t allocations = 1;
+  bool located = false;
+  {
+    test::AllocationScope scope;
+    located = start.locate(image.view(), ahrs, &pose, &cov, &error);
+    allocations = scope.count();
+  }
+  CHECK(allocations == 0);
+  REQUIRE_MESSAGE(located, start.lastReason());
+  CHECK(positionError(pose, truth1) < 0.02);
+  // A millimetre away the same tiles are around: nothing is reloaded; off the map the loaded tiles
+  // stay in use.
+  REQUIRE(start.moveTo(p.x() + 1e-3, p.y(), &reloaded, &error));
+  CHECK_FALSE(reloaded);
+  CHECK_FALSE(start.moveTo(1000.0, 1000.0, &reloaded, &error));
+  CHECK(error.find("no tile within the radius") != std::string::npos);
+  CHECK_FALSE(reloaded);
+  CHECK(start.locate(image.view(), ahrs, &pose, &cov, &error));
+  CHECK(positionError(pose, truth1) < 0.02);
 }
 
 }  // namespace mapfix

@@ -64,13 +64,22 @@ class AutoStart {
   // The last attempt ran out of its time budget (LocalizerConfig::time_budget_ms).
   bool lastOutOfTime() const { return outcome_.result.out_of_time; }
   const AutoStartOptions& options() const { return options_; }
-  // Which tiles init() loaded and which were missing (one file: loaded only).
+  // Which tiles init() (or the last move) loaded and which were missing (one file: loaded only).
   const LocateTileReport& tiles() const { return tiles_; }
+  // A tile set loaded around a position estimate: moves the estimate (level frame, metres; the
+  // radius of init()). Loads the tiles around the new estimate and re-sizes the localizer only
+  // when they differ from the loaded ones (it allocates then: call it between frames, e.g. when
+  // the tracker is lost, at its last tracked position); *reloaded says whether it did. On an
+  // error loading them (no tile there, a refused tile) the loaded tiles stay in use. No-op for
+  // one file or a source without an estimate.
+  bool moveTo(double north_m, double east_m, bool* reloaded, std::string* error);
   int attempts() const { return attempts_; }
   int located() const { return located_; }
 
  private:
   AutoStartOptions options_;
+  LocateDbSource source_;
+  Intrinsics intrinsics_;
   LoadedLocateDb db_;
   LocateTileReport tiles_;
   FrameLocator locator_;

@@ -29,8 +29,10 @@ struct LocateTileReport {
   bool tiled = false;
   double tile_size_m = 0.0;
   std::vector<std::string> loaded;  // files
-  std::vector<std::string>
-      missing;  // tiles around the estimate with no file (a warning: the edge of the map)
+  // Tiles around the estimate with no file (a warning: the edge of the map).
+  std::vector<std::string> missing;
+  // The tiles around the estimate, loaded or missing (what AutoStart::moveTo compares).
+  std::vector<std::pair<std::int32_t, std::int32_t>> around;
   std::size_t views = 0, duplicate_views = 0;  // merged views; views two tiles shared (the margin)
   std::size_t bytes = 0;                       // the merged database
   double load_ms = 0.0;                        // reading, checking and merging (wall clock)
