@@ -35,6 +35,18 @@ std::string refusal(const test::TempDir& dir, const std::string& text) {
                                                                                             : error;
 }
 
+// Castle-simu's database as 0.5 m tiles in dir (mapfix-db --tile-size 0.5 plus `extra`), and the truth.
+std::string castleTiles(const test::TempDir& dir, const std::string& extra,
+                        std::vector<io::TrajectoryRow>* truth) {
+  const std::string tiles = dir.path + "/castle";
+  std::string out, error;
+  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() +
+                        " --size 640x480 --quiet --tile-size 0.5" + extra + " --out " + tiles,
+                    &out) == 0);
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), truth, &error));
+  return tiles;
+}
+
 }  // namespace
 
 TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start's localizer") {
@@ -98,12 +110,8 @@ TEST_CASE(
                   "build mapfix-db and mapfix-track first");
   test::TempDir dir;
   std::string out, error;
-  const std::string tiles = dir.path + "/castle";
-  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() +
-                        " --size 640x480 --quiet --tile-size 0.5 --tile-margin 0.2 --out " + tiles,
-                    &out) == 0);
   std::vector<io::TrajectoryRow> truth;
-  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  const std::string tiles = castleTiles(dir, " --tile-margin 0.2", &truth);
   test::writeCastleAhrs(truth, 3, dir.path + "/ahrs.csv");
   const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * truth[0].camera_T_model.originOfInverse();
   const std::string near = " --near " + std::to_string(p.x()) + "," + std::to_string(p.y()) + ",0.5";
@@ -146,13 +154,9 @@ TEST_CASE(
     "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
   REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
   test::TempDir dir;
-  std::string out, error;
-  const std::string tiles = dir.path + "/castle";
-  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() +
-                        " --size 640x480 --quiet --tile-size 0.5 --out " + tiles,
-                    &out) == 0);
+  std::string error;
   std::vector<io::TrajectoryRow> truth;
-  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  const std::string tiles = castleTiles(dir, "", &truth);
   const Pose& truth1 = truth[0].camera_T_model;
   const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * truth1.originOfInverse();
   // The tile farthest from frame 1's camera.
