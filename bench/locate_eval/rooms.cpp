@@ -90,7 +90,8 @@ Room addRoom(io::SimScene* scene, int k, std::mt19937_64* rng, const std::uint16
     model.beginGroup("pillar");
     model.addBox(Eigen::Vector3d(x, y, 0), Eigen::Vector3d(x + s, y + s, h), m[3]);
     r.pillars.emplace_back(x, y, x + s, y + s);
-    if (std::getenv("MAPFIX_LOCATE_RECALL") != nullptr) std::printf("pillar %.2f %.2f %.2f %.2f\n", x, y, x + s, y + s);
+    if (std::getenv("MAPFIX_LOCATE_RECALL") != nullptr)
+      std::printf("pillar %.2f %.2f %.2f %.2f\n", x, y, x + s, y + s);
   }
   return r;
 }
@@ -232,8 +233,9 @@ void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int
         (void)unsmoothSeries(db.lineSeries(nearest, j), db.hash.enhanced_bins, model.data());
         cov_col = std::max(cov_col, seriesCoverage(model.data(), counts.data(), db.hash.enhanced_bins, 0.5));
       }
-      std::printf("  q%zu - l%u: ncc %.2f (row best %.2f), coverage %.2f (row best %.2f, column best %.2f)\n   q:",
-                  r, i, ncc, row_best, coverage, cov_row, cov_col);
+      std::printf(
+          "  q%zu - l%u: ncc %.2f (row best %.2f), coverage %.2f (row best %.2f, column best %.2f)\n   q:", r,
+          i, ncc, row_best, coverage, cov_row, cov_col);
       for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", series[r * bins2 + b]);
       std::printf("\n   l:");
       for (std::size_t b = 0; b < bins2; ++b) std::printf(" %d", db.lineSeries(nearest, i)[b]);
@@ -242,15 +244,18 @@ void debugSeries(const LocateQuery& q, const LocateDb& db, const std::vector<int
   }
 }
 
-void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth,
+                const Eigen::Matrix3d& level_R_model) {
   const Eigen::Vector2d top = viewCoordinates(
-      ViewKind::kPanorama, truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
+      ViewKind::kPanorama,
+      truth.toQuery(level_R_model, Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2])));
   const Eigen::Vector2d bot = viewCoordinates(
       ViewKind::kPanorama,
       truth.toQuery(level_R_model, Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])));
   int same = 0, other = 0;
   for (const QueryLine& ql : q.lines) {
-    const double dx = std::remainder(0.5 * (top.x() + bot.x()) - 0.5 * (ql.top_view.x() + ql.bottom_view.x()), kTwoPi);
+    const double dx =
+        std::remainder(0.5 * (top.x() + bot.x()) - 0.5 * (ql.top_view.x() + ql.bottom_view.x()), kTwoPi);
     if (std::abs(dx) > 0.03) continue;
     (std::uint32_t(ql.side) == l.side ? same : other) += 1;
   }
@@ -270,7 +275,8 @@ struct LineRecall {
     // the image shows one of them.
     for (std::size_t i = 0; i < edge_lines.size(); ++i) {
       bool seen_before = false;
-      for (std::size_t j = 0; j < i; ++j) seen_before = seen_before || edge_lines[j].edge == edge_lines[i].edge;
+      for (std::size_t j = 0; j < i; ++j)
+        seen_before = seen_before || edge_lines[j].edge == edge_lines[i].edge;
       if (seen_before) continue;
       bool any = false;
       for (std::size_t j = i; j < edge_lines.size(); ++j) {
@@ -280,11 +286,13 @@ struct LineRecall {
       }
       ++edges;
       found += any ? 1 : 0;
-      if (!any && std::getenv("MAPFIX_LOCATE_RECALL") != nullptr) missReason(q, edge_lines[i], truth, level_R_model);
+      if (!any && std::getenv("MAPFIX_LOCATE_RECALL") != nullptr)
+        missReason(q, edge_lines[i], truth, level_R_model);
     }
     for (const QueryLine& ql : q.lines) {
       bool any = false;
-      for (std::size_t i = 0; i < edge_lines.size() && !any; ++i) any = trueMatch(ql, edge_lines[i], truth, level_R_model);
+      for (std::size_t i = 0; i < edge_lines.size() && !any; ++i)
+        any = trueMatch(ql, edge_lines[i], truth, level_R_model);
       ++lines;
       on_edge += any ? 1 : 0;
     }
@@ -293,7 +301,8 @@ struct LineRecall {
     std::printf(
         "rooms: sweep line features vs the visible vertical model edges at the true position: recall %d/%d "
         "(%.0f %%), precision %d/%d (%.0f %%)\n",
-        found, edges, edges > 0 ? 100.0 * found / edges : 0.0, on_edge, lines, lines > 0 ? 100.0 * on_edge / lines : 0.0);
+        found, edges, edges > 0 ? 100.0 * found / edges : 0.0, on_edge, lines,
+        lines > 0 ? 100.0 * on_edge / lines : 0.0);
   }
 };
 
@@ -479,7 +488,8 @@ int runRooms(int argc, char** argv) {
     std::fprintf(stderr, "rooms: %s\n", error.c_str());
     return 1;
   }
-  std::printf("rooms: verification radius for sweeps %.2f m\n", locator.localizer().verifyRadius(ViewKind::kPanorama));
+  std::printf("rooms: verification radius for sweeps %.2f m\n",
+              locator.localizer().verifyRadius(ViewKind::kPanorama));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
   const char* names[2] = {"conventional", "enhanced"};
@@ -562,8 +572,8 @@ int runRooms(int argc, char** argv) {
         s.rot_err.push_back(worst_rot);
         if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
         if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr)
-          std::printf("%s room %d located: worst frame %.3f m / %.2f deg off\n", names[method], sw.room + 1, worst_pos,
-                      worst_rot);
+          std::printf("%s room %d located: worst frame %.3f m / %.2f deg off\n", names[method], sw.room + 1,
+                      worst_pos, worst_rot);
       }
     }
   }

@@ -77,7 +77,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
   else if (key == "--min-line-px")
     options->min_line_px = x;
   else if (key == "--similarity")
-    options->localizer.similarity = value == "coverage" ? SeriesSimilarity::kCoverage : SeriesSimilarity::kNcc;
+    options->localizer.similarity =
+        value == "coverage" ? SeriesSimilarity::kCoverage : SeriesSimilarity::kNcc;
   else if (key == "--min-coverage")
     options->localizer.min_coverage = x;
   else if (key == "--neighbour-credit")

@@ -1,9 +1,8 @@
 #include "mapfix/locate/hashing.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/LU>
 
 namespace mapfix {
 
@@ -46,7 +45,8 @@ namespace {
 
 // DLT for the four basis points with the source normalized (centroid, unit mean distance) so the
 // 8x8 system is well conditioned in radians and in normalized image units alike.
-bool homographyFromFour(const Eigen::Vector2d (&src)[4], const Eigen::Vector2d (&dst)[4], Eigen::Matrix3d* H) {
+bool homographyFromFour(const Eigen::Vector2d (&src)[4], const Eigen::Vector2d (&dst)[4],
+                        Eigen::Matrix3d* H) {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& p : src) centre += 0.25 * p;
   double spread = 0;
@@ -117,7 +117,8 @@ std::int32_t conventionalBin(const HashConfig& config, Fixed c) {
   return index < conventionalBinsPerAxis(config) ? std::int32_t(index) : -1;
 }
 
-std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, VlfSide point, Fixed x, Fixed y) {
+std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, VlfSide point, Fixed x,
+                             Fixed y) {
   const std::int32_t bx = conventionalBin(config, x), by = conventionalBin(config, y);
   if (bx < 0 || by < 0) return -1;
   const std::int32_t n = conventionalBinsPerAxis(config);
@@ -125,7 +126,8 @@ std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, Vlf
   return (classes * n + by) * n + bx;
 }
 
-void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
+void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis,
+                    std::uint8_t* out) {
   const std::uint32_t bins = config.enhanced_bins;
   for (std::uint32_t i = 0; i < 2 * bins; ++i) out[i] = 0;
   HashLine duplicate = lines[basis];  // the same line one turn later in the concatenated panorama
@@ -149,8 +151,10 @@ void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::s
   }
 }
 
-void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out) {
-  std::uint8_t counts[2 * kMaxEnhancedBins];  // enhanced_bins <= kMaxEnhancedBins, checked where the database is bound
+void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis,
+                    std::uint8_t* out) {
+  std::uint8_t
+      counts[2 * kMaxEnhancedBins];  // enhanced_bins <= kMaxEnhancedBins, checked where the database is bound
   enhancedCounts(config, lines, basis, counts);
   // Soft binning (1, 2, 1): a line a hair across a bin edge still correlates with its match, so
   // a query some distance from the grid point does not lose every shifted line.

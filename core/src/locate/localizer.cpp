@@ -68,9 +68,11 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
   return b * (sizeof(std::uint16_t) + 2 * sizeof(std::uint32_t)) +
          q * (sizeof(HashLine) + bins + 2 * sizeof(float)) + m * q * sizeof(float) +
          c.max_candidates * sizeof(LineCorrespondence) + (db.lines.size() + q) * sizeof(LineCorrespondence) +
-         2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) + db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) +
-         q * sizeof(std::int32_t) + 2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
-         (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) + 18 * 64;
+         2 * (maxEdge(db) + 1) * sizeof(std::uint32_t) +
+         db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
+         2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
+         (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
+         18 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -99,8 +101,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   }
   if (config_.verify_radius_m < 0) {
     const Span<double> spacing = arena->allocate<double>(db.views.size());
-    spacing_radius_m_ = config_.verify_radius_spacings *
-                        medianViewSpacing(Span<const Eigen::Vector3d>(view_centres_.data(), view_centres_.size()), spacing);
+    spacing_radius_m_ =
+        config_.verify_radius_spacings *
+        medianViewSpacing(Span<const Eigen::Vector3d>(view_centres_.data(), view_centres_.size()), spacing);
   }
   query_used_ = arena->allocate<std::int32_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);
@@ -248,7 +251,8 @@ void Localizer::enhanced(const LocateQuery& query) {
     std::uint8_t* out = query_series_.data() + i * bins2;
     if (counts) {
       enhancedCounts(db_.hash, lines, i, out);
-      seriesChance(out, db_.hash.enhanced_bins, config_.coverage_neighbour_credit, query_chance_.data() + 2 * i);
+      seriesChance(out, db_.hash.enhanced_bins, config_.coverage_neighbour_credit,
+                   query_chance_.data() + 2 * i);
     } else {
       enhancedSeries(db_.hash, lines, i, out);
     }
@@ -325,7 +329,8 @@ float Localizer::similarity(std::uint32_t view, std::uint32_t line_in_view, std:
     return float(normalizedCrossCorrelation(db_.lineSeries(view, line_in_view), query, bins2));
   const std::uint8_t* model = model_counts_.data() + (db_.lineSeries(view, line_in_view) - db_.series.data());
   if (config_.coverage_above_chance) {
-    return float(seriesCoverageAboveChance(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit,
+    return float(seriesCoverageAboveChance(model, query, db_.hash.enhanced_bins,
+                                           config_.coverage_neighbour_credit,
                                            query_chance_.data() + 2 * query_line));
   }
   return float(seriesCoverage(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit));

@@ -97,9 +97,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
   // hypothesis, each model edge once: more lines to agree for a right pose than one view has.
   for (std::uint32_t k = 0; k < db_.views.size(); ++k) {
     const std::uint32_t w = k == 0 ? view : (k == view ? 0 : k);
-    if (w != view &&
-        !(radius_m > 0 && (view_centres_[w] - centre).norm() < radius_m))
-      continue;
+    if (w != view && !(radius_m > 0 && (view_centres_[w] - centre).norm() < radius_m)) continue;
     const DbView& v = db_.views[w];
     for (std::uint32_t i = 0; i < v.line_count; ++i) {
       const DbLine& ml = db_.lines[v.first_line + i];
@@ -256,7 +254,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   // all frames, else the control points were chance matches or cut ends and the sweep is refused,
   // not guessed. (A single frame's output is the resected pose itself, with its own tilt; its
   // level pose under the AHRS tilt is no test of it.)
-  const LevelPose resected = levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  const LevelPose resected =
+      levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
   if (query.kind == ViewKind::kPanorama && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";
     return;

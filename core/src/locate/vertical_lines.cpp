@@ -14,7 +14,9 @@ constexpr double kPi = 3.14159265358979;
 // arm at all (a corner rather than a cut end).
 constexpr std::uint8_t kArmRight = 1, kArmLeft = 2, kArmSides = 3, kTopArm = 4, kBottomArm = 8;
 
-double midX(const Eigen::Vector2d& top, const Eigen::Vector2d& bottom) { return 0.5 * (top.x() + bottom.x()); }
+double midX(const Eigen::Vector2d& top, const Eigen::Vector2d& bottom) {
+  return 0.5 * (top.x() + bottom.x());
+}
 
 }  // namespace
 
@@ -32,13 +34,15 @@ Status VerticalLineExtractor::init(const VerticalLineConfig& config, Arena* aren
 }
 
 bool VerticalLineExtractor::makePiece(const LineSegment& s, const Camera& camera,
-                                      const Eigen::Matrix3d& camera_R_level, ViewKind kind, Piece* piece) const {
+                                      const Eigen::Matrix3d& camera_R_level, ViewKind kind,
+                                      Piece* piece) const {
   if (s.length() < config_.min_segment_px) return false;
   const Eigen::Vector3d r0 = camera_R_level.transpose() * camera.unproject(s.p0);
   const Eigen::Vector3d r1 = camera_R_level.transpose() * camera.unproject(s.p1);
   if (!inFront(kind, r0) || !inFront(kind, r1)) return false;
   Eigen::Vector2d v0 = viewCoordinates(kind, r0), v1 = viewCoordinates(kind, r1);
-  if (kind == ViewKind::kPanorama && std::abs(v1.x() - v0.x()) > kPi) v1.x() += v1.x() < v0.x() ? kTwoPi : -kTwoPi;
+  if (kind == ViewKind::kPanorama && std::abs(v1.x() - v0.x()) > kPi)
+    v1.x() += v1.x() < v0.x() ? kTwoPi : -kTwoPi;
   const bool flip = v1.y() < v0.y();
   piece->top_view = flip ? v1 : v0;
   piece->bottom_view = flip ? v0 : v1;
@@ -82,8 +86,10 @@ void VerticalLineExtractor::joinPieces() {
     for (std::size_t j = 0; j < i && p.root < 0; ++j) {
       Piece& r = pieces_[j];
       if (r.root >= 0) continue;
-      const double dx = std::remainder(midX(p.top_view, p.bottom_view) - midX(r.top_view, r.bottom_view), kTwoPi);
-      if (std::abs(dx) > config_.join_azimuth_rad || p.top_view.y() - r.bottom_view.y() > config_.join_gap) continue;
+      const double dx =
+          std::remainder(midX(p.top_view, p.bottom_view) - midX(r.top_view, r.bottom_view), kTwoPi);
+      if (std::abs(dx) > config_.join_azimuth_rad || p.top_view.y() - r.bottom_view.y() > config_.join_gap)
+        continue;
       p.root = std::int32_t(j);
       if (p.bottom_view.y() > r.bottom_view.y()) {
         r.bottom_view = p.bottom_view;
@@ -112,7 +118,8 @@ Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out,
     q.top_view = p.top_view;
     q.bottom_view = p.bottom_view;
     q.frame = frame;
-    q.corner_ends = std::uint8_t(((p.arms & kTopArm) ? kTopCorner : 0) | ((p.arms & kBottomArm) ? kBottomCorner : 0));
+    q.corner_ends =
+        std::uint8_t(((p.arms & kTopArm) ? kTopCorner : 0) | ((p.arms & kBottomArm) ? kBottomCorner : 0));
     // One arm side: that class; both or none: the line could be either, as a database fold is.
     const std::uint8_t sides = p.arms & kArmSides;
     if (sides != kArmLeft) {
@@ -128,8 +135,8 @@ Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out,
 }
 
 Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const Camera& camera,
-                                       const Eigen::Matrix3d& camera_R_level, std::uint16_t frame, ViewKind kind,
-                                       IVector<QueryLine>* out) {
+                                       const Eigen::Matrix3d& camera_R_level, std::uint16_t frame,
+                                       ViewKind kind, IVector<QueryLine>* out) {
   pieces_.clear();
   Status status = Status::kOk;
   for (const LineSegment& s : segments) {

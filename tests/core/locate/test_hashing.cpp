@@ -2,10 +2,10 @@
 #include <cmath>
 #include <random>
 
-#include "mapfix/locate/hashing.hpp"
-#include "mapfix/locate/level_pose.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/rotation.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/level_pose.hpp"
 #include "mapfix_test.hpp"
 
 using namespace mapfix;
@@ -37,7 +37,8 @@ TEST_CASE("Q16.16 canonical coordinates round and saturate") {
   CHECK(fromFixed(toFixed(1.25)) == doctest::Approx(1.25));
 }
 
-TEST_CASE("the basis maps onto the canonical square and the canonical coordinates are projective invariants") {
+TEST_CASE(
+    "the basis maps onto the canonical square and the canonical coordinates are projective invariants") {
   const HashLine a = line(-0.3, -0.2, 0.25), b = line(0.4, -0.15, 0.3), c = line(0.1, -0.1, 0.2);
   Eigen::Matrix3d H;
   REQUIRE(basisHomography(a, b, &H));
@@ -100,7 +101,8 @@ TEST_CASE("enhanced series: a panorama turned by any yaw gives the same series, 
     l.bottom.x() = l.top.x();
   }
   HashConfig config;
-  std::vector<std::uint8_t> a(2 * config.enhanced_bins), b(2 * config.enhanced_bins), c(2 * config.enhanced_bins);
+  std::vector<std::uint8_t> a(2 * config.enhanced_bins), b(2 * config.enhanced_bins),
+      c(2 * config.enhanced_bins);
   enhancedSeries(config, Span<const HashLine>(lines), 4, a.data());
   enhancedSeries(config, Span<const HashLine>(turned), 4, b.data());
   enhancedSeries(config, Span<const HashLine>(lines), 9, c.data());
@@ -129,7 +131,8 @@ TEST_CASE("enhanced counts: the stored smoothed series gives the counts back exa
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> az(0.0, kTwoPi), h(-0.6, -0.1);
   std::vector<HashLine> lines;
-  for (int i = 0; i < 40; ++i) lines.push_back(line(az(rng), h(rng), 0.4, i % 2 ? VlfSide::kRight : VlfSide::kLeft));
+  for (int i = 0; i < 40; ++i)
+    lines.push_back(line(az(rng), h(rng), 0.4, i % 2 ? VlfSide::kRight : VlfSide::kLeft));
   HashConfig config;
   const std::size_t n = 2 * config.enhanced_bins;
   std::vector<std::uint8_t> counts(n), series(n), back(n);
@@ -162,7 +165,9 @@ TEST_CASE("enhanced counts: the stored smoothed series gives the counts back exa
   CHECK_FALSE(unsmoothSeries(series.data(), config.enhanced_bins, back.data()));
 }
 
-TEST_CASE("coverage: clutter in the query costs nothing, missing model lines cost, a bin off earns the neighbour credit") {
+TEST_CASE(
+    "coverage: clutter in the query costs nothing, missing model lines cost, a bin off earns the neighbour "
+    "credit") {
   constexpr std::uint32_t bins = 25;
   std::vector<std::uint8_t> model(2 * bins, 0), query(2 * bins, 0);
   model[2] = 1;
@@ -173,7 +178,8 @@ TEST_CASE("coverage: clutter in the query costs nothing, missing model lines cos
   CHECK(seriesCoverage(model.data(), query.data(), bins, 0.5) == doctest::Approx(1.0));
   // Clutter: three times as many extra query lines. NCC (on the smoothed series) drops, coverage does not.
   std::vector<std::uint8_t> cluttered = query;
-  for (std::uint32_t b : {0u, 5u, 6u, 14u, 15u, 20u, bins + 1, bins + 12, bins + 13, bins + 18, bins + 19, bins + 21})
+  for (std::uint32_t b :
+       {0u, 5u, 6u, 14u, 15u, 20u, bins + 1, bins + 12, bins + 13, bins + 18, bins + 19, bins + 21})
     cluttered[b] += 1;
   CHECK(seriesCoverage(model.data(), cluttered.data(), bins, 0.5) == doctest::Approx(1.0));
   const auto smooth = [&](const std::vector<std::uint8_t>& c) {
@@ -194,10 +200,10 @@ TEST_CASE("coverage: clutter in the query costs nothing, missing model lines cos
   // One bin off earns the neighbour credit; a query line serves one model line only, and never
   // across the classes (bin `bins` is the Right class's first, not bin 24's neighbour).
   std::vector<std::uint8_t> shifted(2 * bins, 0);
-  shifted[3] = 1;      // model[2]: a bin off
-  shifted[11] = 1;     // one of model[10]'s two lines: a bin off; the other finds nothing
+  shifted[3] = 1;   // model[2]: a bin off
+  shifted[11] = 1;  // one of model[10]'s two lines: a bin off; the other finds nothing
   shifted[bins + 7] = 1;
-  shifted[bins] = 1;   // not the neighbour of model[bins + 24], nor of the Left bin 24
+  shifted[bins] = 1;  // not the neighbour of model[bins + 24], nor of the Left bin 24
   CHECK(seriesCoverage(model.data(), shifted.data(), bins, 0.5) == doctest::Approx((0.5 + 0.5 + 1.0) / 5.0));
   CHECK(seriesCoverage(model.data(), shifted.data(), bins, 1.0) == doctest::Approx(3.0 / 5.0));
   // Two bins off is no match; an empty model series covers nothing.
@@ -264,7 +270,8 @@ TEST_CASE("level pose: two vertical lines give the exact 4-DoF pose of a tilted 
     const Eigen::Matrix3d camera_R_level = cameraRLevel(measured);
     BearingPoint points[4];
     for (int i = 0; i < 2; ++i) {
-      const Eigen::Vector3d base = truth.inverse().apply(Eigen::Vector3d((i ? 0.8 : -0.7) + 0.1 * u(rng), 0.2 * u(rng), 3.0 + u(rng)));
+      const Eigen::Vector3d base =
+          truth.inverse().apply(Eigen::Vector3d((i ? 0.8 : -0.7) + 0.1 * u(rng), 0.2 * u(rng), 3.0 + u(rng)));
       const Eigen::Vector3d ends[2] = {base + Eigen::Vector3d(0, 0.6, 0), base - Eigen::Vector3d(0, 0.5, 0)};
       for (int e = 0; e < 2; ++e) {
         points[2 * i + e].p_model = ends[e];

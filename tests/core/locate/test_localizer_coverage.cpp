@@ -53,7 +53,8 @@ void buildPanorama(const std::vector<QueryLine>& model, Panorama* p) {
   }
   const std::size_t n = 2 * hash.enhanced_bins;
   p->series.assign(model.size() * n, 0);
-  for (std::size_t i = 0; i < h.size(); ++i) enhancedSeries(hash, Span<const HashLine>(h), i, p->series.data() + i * n);
+  for (std::size_t i = 0; i < h.size(); ++i)
+    enhancedSeries(hash, Span<const HashLine>(h), i, p->series.data() + i * n);
   DbView& v = p->views[0];
   v = DbView{};
   v.camera_T_model[0] = v.camera_T_model[5] = v.camera_T_model[10] = 1.0;

@@ -47,8 +47,8 @@ struct Fixture {
   }
   std::size_t run(const std::vector<LineSegment>& segments, const Eigen::Matrix3d& camera_R_level) {
     lines.clear();
-    CHECK(ok(extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), camera, camera_R_level, 0,
-                                ViewKind::kPanorama, &lines)));
+    CHECK(ok(extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), camera,
+                                camera_R_level, 0, ViewKind::kPanorama, &lines)));
     return lines.size();
   }
 };
@@ -105,8 +105,9 @@ TEST_CASE("vertical lines: only ends with an arm are corners (cut ends are no co
   g.memory.assign(VerticalLineExtractor::arenaBytes(config), 0);
   g.arena = Arena(g.memory.data(), g.memory.size());
   REQUIRE(ok(g.extractor.init(config, &g.arena)));
-  REQUIRE(g.run({segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60}), segment({-10, 380}, {99, 399})},
-                kLevel) == 2);
+  REQUIRE(
+      g.run({segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60}), segment({-10, 380}, {99, 399})},
+            kLevel) == 2);
   CHECK(g.lines[0].corner_ends == (kTopCorner | kBottomCorner));
   CHECK(g.lines[1].corner_ends == (kTopCorner | kBottomCorner));
   // Corner-paired features keep the default: both ends are corners.
@@ -120,13 +121,15 @@ TEST_CASE("vertical lines: with the camera rolled and pitched, plumb lines follo
        Eigen::Vector3d(0, 1, 0));
   const Eigen::Matrix3d camera_R_level = cameraRLevelFromGravity(gravity_camera);
   // A world-vertical line 6 m north, 1 m east, from 1 m above to 1.5 m below the camera.
-  const Eigen::Vector2d top = f.pixel(camera_R_level, {6, 1, -1}), bottom = f.pixel(camera_R_level, {6, 1, 1.5});
+  const Eigen::Vector2d top = f.pixel(camera_R_level, {6, 1, -1}),
+                        bottom = f.pixel(camera_R_level, {6, 1, 1.5});
   REQUIRE(f.run({segment(top, bottom)}, camera_R_level) == 2);
   CHECK(std::abs(f.lines[0].top_view.x() - f.lines[0].bottom_view.x()) < 1e-6);
   // The same pixels' image column is not plumb for this camera (the 10-degree image test would pass it).
   CHECK(f.run({segment(top, Eigen::Vector2d(top.x(), bottom.y()))}, camera_R_level) == 0);
   // A floor line 0.5 m to the side of the point below the camera, running away from it.
-  const Eigen::Vector2d near = f.pixel(camera_R_level, {2, 0.5, 1.5}), far = f.pixel(camera_R_level, {6, 0.5, 1.5});
+  const Eigen::Vector2d near = f.pixel(camera_R_level, {2, 0.5, 1.5}),
+                        far = f.pixel(camera_R_level, {6, 0.5, 1.5});
   CHECK(f.run({segment(near, far)}, camera_R_level) == 0);
 }
 
@@ -149,8 +152,8 @@ TEST_CASE("vertical lines: no allocation per frame") {
   (void)f.run(segments, kLevel);
   mapfix::test::AllocationScope scope;
   f.lines.clear();
-  const Status st = f.extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), f.camera, kLevel, 0,
-                                         ViewKind::kPanorama, &f.lines);
+  const Status st = f.extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), f.camera,
+                                         kLevel, 0, ViewKind::kPanorama, &f.lines);
   const std::size_t allocations = scope.count();
   CHECK(allocations == 0);
   CHECK(ok(st));

@@ -15,10 +15,9 @@
 // basis; the lines in between are hashed by their midpoints' canonical x into `enhanced_bins`
 // bins of 1 / enhanced_bins units (0.04 for 25). The series of bin counts (one per class, Left
 // then Right, so 2 x bins values) is compared by normalized cross-correlation.
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 #include "mapfix/base/span.hpp"
 #include "mapfix/locate/locate_types.hpp"
@@ -72,8 +71,10 @@ std::int32_t conventionalBin(const HashConfig& config, Fixed c);
 // kMaxSeriesCount); enhancedSeries the same smoothed by (1, 2, 1), as the database stores them.
 constexpr std::uint32_t kMaxEnhancedBins = 1024;
 constexpr std::uint8_t kMaxSeriesCount = 63;
-void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
-void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis, std::uint8_t* out);
+void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::size_t basis,
+                    std::uint8_t* out);
+void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis,
+                    std::uint8_t* out);
 // The counts back from a stored (smoothed) series of 2 * bins values; false when the series is not
 // the smoothing of integer counts (then `counts` holds the nearest).
 bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t* counts);

@@ -10,9 +10,8 @@
 //
 // Level frames are North-East-Down (geometry/level_frame.hpp). Db records are plain structs of
 // fixed-width fields with no padding, written to the database file as they are (locate_db.hpp).
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 namespace mapfix {
 
@@ -22,23 +21,23 @@ enum class VlfSide : std::uint8_t { kLeft = 0, kRight = 1 };
 
 // One Vertical Line Feature of a database view (88 bytes).
 struct DbLine {
-  double top_view[2];      // view coordinates of the top end
+  double top_view[2];  // view coordinates of the top end
   double bottom_view[2];
-  double top_model[3];     // the model points they are the images of, metres
+  double top_model[3];  // the model points they are the images of, metres
   double bottom_model[3];
-  std::uint32_t side;      // VlfSide
-  std::uint32_t edge;      // index of the model edge (SceneView::edges) at build time
+  std::uint32_t side;  // VlfSide
+  std::uint32_t edge;  // index of the model edge (SceneView::edges) at build time
 };
 static_assert(sizeof(DbLine) == 88, "DbLine is a file record");
 
 // One database view (128 bytes): a facade view (kPerspective) or a panorama (kPanorama).
 struct DbView {
-  double camera_T_model[12];   // row-major [R | t] of the view's level camera looking along its heading
-  std::uint32_t kind;          // ViewKind
-  std::uint32_t first_line;    // into the lines, sorted left to right (by azimuth for panoramas)
+  double camera_T_model[12];  // row-major [R | t] of the view's level camera looking along its heading
+  std::uint32_t kind;         // ViewKind
+  std::uint32_t first_line;   // into the lines, sorted left to right (by azimuth for panoramas)
   std::uint32_t line_count;
-  std::uint32_t group;         // facade group or grid cell, for reports
-  std::uint32_t first_basis;   // into the conventional bases
+  std::uint32_t group;        // facade group or grid cell, for reports
+  std::uint32_t first_basis;  // into the conventional bases
   std::uint32_t basis_count;
   std::uint32_t first_series;  // into the enhanced series (one per line for panoramas, else none)
   std::uint32_t reserved;
