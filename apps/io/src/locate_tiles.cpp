@@ -49,7 +49,7 @@ bool findTiles(const std::string& path, std::map<TileKey, std::string>* tiles, s
     if (!entry.is_regular_file(ec) || !parseTileName(entry.path().filename().string(), &stem, &key)) continue;
     if (!is_dir && stem != want_stem) continue;
     stems.insert(stem);
-    (*tiles)[key] = entry.path().string();
+    (*tiles)[key] = dir.empty() ? entry.path().filename().string() : entry.path().string();  // as given
   }
   if (stems.size() > 1) {
     *error = path + ": holds " + std::to_string(stems.size()) + " tile sets (" + *stems.begin() + ", " +
