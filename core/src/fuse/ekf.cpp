@@ -43,12 +43,17 @@ Status PoseEkf::configure(const EkfConfig& c) {
       positive(c.ahrs_yaw_std_rad) && c.gate_probability > 0.0 && c.gate_probability < 1.0 &&
       positive(c.lost_position_std_m) && positive(c.lost_attitude_std_rad) && c.level_R_model.allFinite() &&
       std::isfinite(c.velocity_decay_s) && c.velocity_decay_s >= 0.0 && std::isfinite(c.ahrs_correlation_s) &&
-      c.ahrs_correlation_s >= 0.0;
+      c.ahrs_correlation_s >= 0.0 && std::isfinite(c.gps_correlation_s) && c.gps_correlation_s >= 0.0 &&
+      std::isfinite(c.attitude_increment_window) && c.attitude_increment_window >= 0.0;
   if (!valid) return Status::kInvalidArgument;
   config_ = c;
   for (std::int32_t dof = 1; dof <= 6; ++dof) gate_[dof] = chiSquareQuantile(c.gate_probability, dof);
   configured_ = true;
   initialized_ = false;
+  have_previous_increment_ = false;
+  increment_samples_ = 0;
+  increment_var_estimate_ = 0.0;
+  increment_std_rad_ = c.attitude_increment_std_rad;
   return Status::kOk;
 }
 
@@ -70,8 +75,10 @@ Status PoseEkf::init(std::int64_t t_us, const Pose& camera_T_model, const Matrix
   p_(ekf::kYawOffset, ekf::kYawOffset) = 1.0;  // replaced when the first AHRS sample arrives
   have_yaw_offset_ = false;
   have_previous_ahrs_ = false;
+  have_previous_increment_ = false;  // the next increment follows no earlier one; the estimate stays
   last_attitude_t_us_ = t_us;
-  pose_aid_ = attitude_aid_ = gps_aid_ = AidStatus();
+  last_gps_t_us_ = t_us;
+  pose_aid_ = attitude_aid_ = gps_aid_ = increment_aid_ = AidStatus();
   initialized_ = true;
   return Status::kOk;
 }
@@ -142,6 +149,41 @@ Status PoseEkf::predict(std::int64_t t_us) {
   return Status::kOk;
 }
 
+// With an estimated increment noise the increment is a measurement of the body rate over the
+// step (its noise over dt^2, plus the rate's own wander over the step, q dt / 3), fused into the
+// rate before a constant-rate prediction: an AHRS as good as the floor steers the rotation as the
+// plain increment does, a noisy one is weighed against the rate the poses gave, and one that the
+// rate contradicts beyond the gate is refused (attitudeIncrementAid()): the rate predicts alone.
+Status PoseEkf::predictWithRateMeasurement(std::int64_t t_us, double dt_s, const Eigen::Vector3d& increment,
+                                           double inc_var) {
+  if (dt_s > 0.0) {
+    Vec3Jacobian j = Vec3Jacobian::Zero();
+    j.block<3, 3>(0, ekf::kRate) = -Eigen::Matrix3d::Identity();
+    const double q = config_.angular_accel_noise_radps2 * config_.angular_accel_noise_radps2;
+    const Eigen::Matrix3d noise = (inc_var / (dt_s * dt_s) + q * dt_s / 3.0) * Eigen::Matrix3d::Identity();
+    const Status s = fuse<3>(Eigen::Vector3d(increment / dt_s - state_.w_camera), j, noise, &increment_aid_);
+    if (!ok(s)) return s;
+  }
+  return predict(t_us);
+}
+
+// The increment's variance per axis: the configured one, or the stream's estimate when larger
+// (EkfConfig::attitude_increment_window says why a third of the second differences' mean square).
+double PoseEkf::incrementVariance(const Eigen::Vector3d& increment) {
+  const double floor = config_.attitude_increment_std_rad * config_.attitude_increment_std_rad;
+  if (config_.attitude_increment_window > 0.0 && have_previous_increment_) {
+    const double sample = (increment - previous_increment_).squaredNorm() / 9.0;  // 3 axes, 6 / 2
+    ++increment_samples_;
+    const double weight = 1.0 / std::min(double(increment_samples_), config_.attitude_increment_window);
+    increment_var_estimate_ += weight * (sample - increment_var_estimate_);
+  }
+  previous_increment_ = increment;
+  have_previous_increment_ = true;
+  const double var = std::max(floor, increment_var_estimate_);
+  increment_std_rad_ = std::sqrt(var);
+  return var;
+}
+
 Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& level_R_camera_ahrs) {
   double dt_s = 0.0;
   if (!ok(advance(t_us, &dt_s)) || !level_R_camera_ahrs.allFinite()) return Status::kInvalidArgument;
@@ -153,12 +195,13 @@ Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& le
   }
   const Eigen::Matrix3d delta = previous_level_R_camera_.transpose() * level_R_camera_ahrs;
   previous_level_R_camera_ = level_R_camera_ahrs;
+  const double inc_var = incrementVariance(logSO3(delta));
+  if (config_.attitude_increment_window > 0.0) return predictWithRateMeasurement(t_us, dt_s, logSO3(delta), inc_var);
   predictTranslation(dt_s);
   state_.model_R_camera = state_.model_R_camera * delta;
   EkfMatrix f = EkfMatrix::Identity();
   f.block<3, 3>(ekf::kAtt, ekf::kAtt) = delta.transpose();
   p_ = f * p_ * f.transpose();
-  const double inc_var = config_.attitude_increment_std_rad * config_.attitude_increment_std_rad;
   addDiagonalNoise(ekf::kAtt, inc_var);
   if (dt_s > 0.0) {
     // The rate is now measured, not predicted: its error is the increment's error over dt, and
@@ -175,16 +218,19 @@ Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& le
 template <int M>
 Status PoseEkf::fuse(const Eigen::Matrix<double, M, 1>& residual,
                      const Eigen::Matrix<double, M, ekf::kDim>& jacobian,
-                     const Eigen::Matrix<double, M, M>& noise, AidStatus* aid) {
+                     const Eigen::Matrix<double, M, M>& noise, AidStatus* aid, double gate_noise_scale) {
   const Eigen::Matrix<double, ekf::kDim, M> pjt = p_ * jacobian.transpose();
   const Eigen::Matrix<double, M, M> s = jacobian * pjt + noise;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(s);
   if (llt.info() != Eigen::Success) return Status::kInvalidArgument;
+  // The gate's innovation covariance may carry less noise than the update's (correlated sources).
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> gate_llt(jacobian * pjt + noise / gate_noise_scale);
+  if (gate_llt.info() != Eigen::Success) return Status::kInvalidArgument;
   aid->t_us = t_us_;
   aid->dim = M;
   aid->innovation.setZero();
   aid->innovation.template head<M>() = residual;
-  aid->mahalanobis_sq = residual.dot(llt.solve(residual));
+  aid->mahalanobis_sq = residual.dot(gate_llt.solve(residual));
   aid->test_ratio = aid->mahalanobis_sq / gate_[M];
   aid->rejected = !(aid->test_ratio <= 1.0);
   aid->fused = !aid->rejected;
@@ -201,10 +247,10 @@ Status PoseEkf::fuse(const Eigen::Matrix<double, M, 1>& residual,
 
 template Status PoseEkf::fuse<3>(const Eigen::Matrix<double, 3, 1>&,
                                  const Eigen::Matrix<double, 3, ekf::kDim>&,
-                                 const Eigen::Matrix<double, 3, 3>&, AidStatus*);
+                                 const Eigen::Matrix<double, 3, 3>&, AidStatus*, double);
 template Status PoseEkf::fuse<6>(const Eigen::Matrix<double, 6, 1>&,
                                  const Eigen::Matrix<double, 6, ekf::kDim>&,
-                                 const Eigen::Matrix<double, 6, 6>&, AidStatus*);
+                                 const Eigen::Matrix<double, 6, 6>&, AidStatus*, double);
 
 double PoseEkf::poseTestRatio(const Pose& candidate, const Matrix6d& cov) const {
   if (!initialized_ || !candidate.isFinite() || !cov.allFinite())

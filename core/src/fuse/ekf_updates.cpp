@@ -48,10 +48,8 @@ void PoseEkf::initYawOffset(const Eigen::Matrix3d& level_R_camera_ahrs) {
 Status PoseEkf::updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs) {
   if (!initialized_ || !level_R_camera_ahrs.allFinite()) return Status::kInvalidArgument;
   // A correlated error: samples closer than its correlation time repeat each other's information.
-  const double since_s = double(t_us_ - last_attitude_t_us_) * 1e-6;
-  const double scale = have_yaw_offset_ && config_.ahrs_correlation_s > 0.0
-                           ? std::max(1.0, config_.ahrs_correlation_s / std::max(since_s, 1e-3))
-                           : 1.0;
+  const double scale =
+      have_yaw_offset_ ? correlationScale(config_.ahrs_correlation_s, last_attitude_t_us_) : 1.0;
   last_attitude_t_us_ = t_us_;
   Eigen::Matrix3d noise = Eigen::Matrix3d::Zero();
   noise(0, 0) = noise(1, 1) = scale * config_.ahrs_tilt_std_rad * config_.ahrs_tilt_std_rad;
@@ -65,12 +63,35 @@ Status PoseEkf::updateAttitude(const Eigen::Matrix3d& level_R_camera_ahrs) {
   return fuse<3>(r, j, noise, &attitude_aid_);
 }
 
+// The variance factor of a correlated source's sample: samples closer than the correlation time
+// repeat each other's information, so one correlation time of them weighs as one sample.
+double PoseEkf::correlationScale(double correlation_s, std::int64_t last_t_us) const {
+  if (correlation_s <= 0.0) return 1.0;
+  const double since_s = double(t_us_ - last_t_us) * 1e-6;
+  return std::max(1.0, correlation_s / std::max(since_s, 1e-3));
+}
+
 Status PoseEkf::updateGps(const Eigen::Vector3d& p_model, const Eigen::Matrix3d& covariance) {
   if (!initialized_ || !p_model.allFinite() || !validCovariance<3>(covariance))
     return Status::kInvalidArgument;
+  // Weighed per correlation time from the start on, the first fix too: a start pose (given, or
+  // the localizer's) is usually far better than its covariance says, and a first fix at full
+  // weight pulled the campus start 0.3 m toward a 1.5 m-biased fix, which lost the exact-map
+  // track (4 of 60 frames tracked). The gate tests each fix against its own noise.
+  const double scale = correlationScale(config_.gps_correlation_s, last_gps_t_us_);
+  last_gps_t_us_ = t_us_;
   Vec3Jacobian j;
   const Eigen::Vector3d r = gpsResidual(state_, p_model, &j);
-  return fuse<3>(r, j, covariance, &gps_aid_);
+  return fuse<3>(r, j, scale * covariance, &gps_aid_, scale);
+}
+
+GpsFix gpsFixFromLevel(const Eigen::Vector3d& p_level, double sigma_h_m, double sigma_v_m,
+                       const Eigen::Matrix3d& level_R_model) {
+  GpsFix fix;
+  fix.p_model = level_R_model.transpose() * p_level;
+  const Eigen::Vector3d var(sigma_h_m * sigma_h_m, sigma_h_m * sigma_h_m, sigma_v_m * sigma_v_m);
+  fix.covariance = level_R_model.transpose() * var.asDiagonal() * level_R_model;
+  return fix;
 }
 
 }  // namespace mapfix

@@ -24,7 +24,17 @@ struct EkfConfig {
   double accel_noise_mps2 = 2.0;              // acceleration, m/s^2/sqrt(Hz): constant-velocity model
   double angular_accel_noise_radps2 = 1.0;    // angular acceleration, rad/s^2/sqrt(Hz)
   double attitude_increment_std_rad = 0.002;  // per predictWithAttitude() step (AHRS relative noise)
-  double yaw_offset_drift_radps = 1e-4;       // random walk of the AHRS yaw offset, rad/sqrt(s)
+  // The increment noise estimated from the AHRS stream itself, averaged over this many samples
+  // (0: off, attitude_increment_std_rad alone). White AHRS noise of sigma gives increments of
+  // variance 2 sigma^2 and second differences (an increment minus the one before) of 6 sigma^2,
+  // while a smooth motion changes its increment little from frame to frame: a third of the second
+  // differences' mean square estimates the increment's variance. attitude_increment_std_rad stays
+  // its floor. With it, predictWithAttitude() fuses the increment as a measurement of the body
+  // rate (noise: the estimate over dt^2), gated, then predicts with the rate, so a noisy AHRS is
+  // weighed against the rate the poses gave instead of replacing it (Castle-simu with 1 degree of
+  // white noise per frame); without it the increment replaces the rotation step.
+  double attitude_increment_window = 0.0;
+  double yaw_offset_drift_radps = 1e-4;  // random walk of the AHRS yaw offset, rad/sqrt(s)
   // Velocity decay: the velocity relaxes to zero with this time constant (a first-order
   // Gauss-Markov velocity), so a long prediction does not run away from a vehicle that hovers or
   // stops; 0 keeps the plain constant-velocity model.
@@ -41,6 +51,11 @@ struct EkfConfig {
   // scaled by correlation / (time since the last update), so one correlation time of samples
   // carries the information of one sample. 0: white noise (no scaling).
   double ahrs_correlation_s = 0.0;
+  // The same for GPS fixes: a receiver's error is a bias that wanders over seconds (multipath,
+  // atmosphere; the simulator's: 1.7 s Gauss-Markov), so a fix per frame is not 30 independent
+  // fixes a second. Only the update's weight is scaled: the gate tests each fix against its own
+  // (unscaled) noise, so a far-off fix is refused however often fixes come. 0: white noise.
+  double gps_correlation_s = 0.0;
   Eigen::Matrix3d level_R_model = Eigen::Matrix3d::Identity();  // levelRModel(up), level_frame.hpp
   // Mahalanobis gate: a measurement is rejected when its squared Mahalanobis distance exceeds the
   // chi-square quantile of this probability (degrees of freedom = measurement dimension).
@@ -60,6 +75,16 @@ struct AidStatus {
   bool fused = false;
   bool rejected = false;
 };
+
+// A GNSS fix of the camera centre in the model frame, with its covariance (m^2, model axes).
+struct GpsFix {
+  Eigen::Vector3d p_model = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+};
+// A fix given as north, east, down metres in the model's level frame (levelRModel(up), origin at
+// the model origin) with the receiver's horizontal and vertical standard deviations.
+GpsFix gpsFixFromLevel(const Eigen::Vector3d& p_level, double sigma_h_m, double sigma_v_m,
+                       const Eigen::Matrix3d& level_R_model);
 
 class PoseEkf {
  public:
@@ -91,7 +116,9 @@ class PoseEkf {
   [[nodiscard]] Status updateAttitude(const RollPitchYaw& ahrs) {
     return updateAttitude(cameraRLevel(ahrs).transpose());
   }
+  // A GPS fix of the camera centre; its noise is scaled for the correlation (gps_correlation_s).
   [[nodiscard]] Status updateGps(const Eigen::Vector3d& p_model, const Eigen::Matrix3d& covariance);
+  [[nodiscard]] Status updateGps(const GpsFix& fix) { return updateGps(fix.p_model, fix.covariance); }
 
   // The tracker's hypothesis gate: is a candidate pose (with its own covariance, same
   // parametrisation) inside the predicted pose's error ellipsoid (chi-square, 6 dof)?
@@ -118,6 +145,10 @@ class PoseEkf {
   const AidStatus& poseAid() const { return pose_aid_; }
   const AidStatus& attitudeAid() const { return attitude_aid_; }
   const AidStatus& gpsAid() const { return gps_aid_; }
+  // The AHRS increment standard deviation the last predictWithAttitude() used (rad).
+  double attitudeIncrementStdRad() const { return increment_std_rad_; }
+  // The last AHRS increment fused as a body-rate measurement (attitude_increment_window > 0).
+  const AidStatus& attitudeIncrementAid() const { return increment_aid_; }
 
  private:
   [[nodiscard]] Status advance(std::int64_t t_us, double* dt_s) const;
@@ -127,7 +158,12 @@ class PoseEkf {
   template <int M>
   [[nodiscard]] Status fuse(const Eigen::Matrix<double, M, 1>& residual,
                             const Eigen::Matrix<double, M, ekf::kDim>& jacobian,
-                            const Eigen::Matrix<double, M, M>& noise, AidStatus* aid);
+                            const Eigen::Matrix<double, M, M>& noise, AidStatus* aid,
+                            double gate_noise_scale = 1.0);
+  double correlationScale(double correlation_s, std::int64_t last_t_us) const;
+  double incrementVariance(const Eigen::Vector3d& increment);
+  [[nodiscard]] Status predictWithRateMeasurement(std::int64_t t_us, double dt_s,
+                                                  const Eigen::Vector3d& increment, double inc_var);
   Eigen::Matrix<double, 6, 6> poseBlockJacobian() const;
   void initYawOffset(const Eigen::Matrix3d& level_R_camera_ahrs);
 
@@ -142,12 +178,20 @@ class PoseEkf {
   bool have_previous_ahrs_ = false;
   std::int64_t t_us_ = 0;
   std::int64_t last_attitude_t_us_ = 0;
+  std::int64_t last_gps_t_us_ = 0;  // the last fix, or init()
   EkfState state_;
   EkfMatrix p_ = EkfMatrix::Zero();
   Eigen::Matrix3d previous_level_R_camera_ = Eigen::Matrix3d::Identity();
+  // The AHRS increment noise estimate (attitude_increment_window); kept over (re)starts.
+  Eigen::Vector3d previous_increment_ = Eigen::Vector3d::Zero();
+  bool have_previous_increment_ = false;
+  int increment_samples_ = 0;
+  double increment_var_estimate_ = 0.0;
+  double increment_std_rad_ = 0.0;
   AidStatus pose_aid_;
   AidStatus attitude_aid_;
   AidStatus gps_aid_;
+  AidStatus increment_aid_;  // the AHRS increment as a rate measurement (attitude_increment_window)
 };
 
 }  // namespace mapfix
