@@ -33,11 +33,16 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
 // samples as noisy as two samples' jitter, sqrt(2) 0.1 deg, plus the bias wander: 0.15 deg. With
 // the EKF's 0.11 deg the prediction's attitude was too sure and the gate refused right poses
 // (campus exact map with --ahrs: 54 tracked, rmse 106 mm; 0.15 deg: 60, 27 mm; 0.2 deg cost
-// the corridor 1 frame and 14 -> 19 mm).
+// the corridor 1 frame and 14 -> 19 mm). GPS: a receiver's error wanders over seconds (the
+// simulator's bias: 0.98 per frame at 30 fps, 1.7 s), so fixes closer than 2 s share their weight.
+// The increment's noise is also estimated from the AHRS stream over 30 samples (a second), with
+// 0.15 deg as its floor: an AHRS with 1 degree of white noise per frame is weighed as such.
 
 EkfConfig TrackerConfig::defaultEkfConfig() {
   EkfConfig c;
   c.ahrs_correlation_s = 5.0;
+  c.gps_correlation_s = 2.0;
+  c.attitude_increment_window = 30.0;
   c.attitude_increment_std_rad = 0.15 * 3.14159265358979323846 / 180.0;
   return c;
 }
@@ -154,6 +159,7 @@ void Tracker::prepareStartGate(const TrackInput& input) {
   start_gate_.forgetVelocity(config_.start_velocity_std_mps);
   const Eigen::Matrix3d* ahrs = input.level_R_camera_ahrs;
   const Status s = ahrs == nullptr ? start_gate_.predict(input.t_us) : start_gate_.predictWithAttitude(input.t_us, *ahrs);
+  if (ok(s) && input.gps != nullptr) (void)start_gate_.updateGps(*input.gps);  // as ekf_, which it may replace
   if (!ok(s)) start_gate_ = ekf_;
 }
 
@@ -183,6 +189,16 @@ Status Tracker::fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, cons
 Status Tracker::predict(const TrackInput& input) {
   if (input.level_R_camera_ahrs == nullptr) return ekf_.predict(input.t_us);
   return ekf_.predictWithAttitude(input.t_us, *input.level_R_camera_ahrs);
+}
+
+// A fix the gate refuses is not an error (kOk, counted in the output); a malformed one is.
+Status Tracker::fuseGps(const TrackInput& input, TrackOutput* out) {
+  if (input.gps == nullptr) return Status::kOk;
+  const Status s = ekf_.updateGps(*input.gps);
+  out->gps_fused = ekf_.gpsAid().fused;
+  out->gps_rejected = ekf_.gpsAid().rejected;
+  out->gps_test_ratio = ekf_.gpsAid().test_ratio;
+  return s;
 }
 
 // The prediction's uncertainty in pixels at the scene: rotation moves every point by f * angle,
@@ -498,6 +514,7 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   }
   if (!ekf_.initialized()) return Status::kOk;  // kInit: waiting for a start pose
   Status s = predict(input);
+  if (ok(s)) s = fuseGps(input, out);
   if (!ok(s)) return s;
   const Pose predicted = ekf_.cameraTModel();
   prepareStartGate(input);

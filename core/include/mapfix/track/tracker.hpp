@@ -110,6 +110,10 @@ struct TrackInput {
   // The autopilot's attitude (level_R_camera from its AHRS angles, geometry/level_frame.hpp), or
   // null. It drives the prediction, the attitude update, and the local vertical of the features.
   const Eigen::Matrix3d* level_R_camera_ahrs = nullptr;
+  // A GPS fix of the camera centre at t_us (model frame, gpsFixFromLevel()), or null. Fused after
+  // the prediction and before the frame's gate (chi-square gated itself: a fix far off is refused),
+  // so it narrows the search, and bridges frames without model lines.
+  const GpsFix* gps = nullptr;
 };
 
 struct TrackOutput {
@@ -138,6 +142,10 @@ struct TrackOutput {
   bool from_hypothesis = false;
   int texture_points = 0;  // texture points followed into this frame (the refinement's P2P observations)
   int texture_added = 0;   // selected on this frame
+  // The frame's GPS fix (TrackInput::gps): fused, or refused by its gate (test ratio > 1).
+  bool gps_fused = false;
+  bool gps_rejected = false;
+  double gps_test_ratio = 0.0;
 };
 
 class Tracker {
@@ -169,6 +177,7 @@ class Tracker {
     double map_inflation = 1.0;
   };
   [[nodiscard]] Status predict(const TrackInput& input);
+  [[nodiscard]] Status fuseGps(const TrackInput& input, TrackOutput* out);
   void anchorVelocity();
   void prepareStartGate(const TrackInput& input);
   bool usesStartGate(std::int64_t t_us) const;
