@@ -32,6 +32,7 @@ struct Run {
   io::SceneData scene;
   std::vector<io::FrameRef> frames;
   std::vector<io::AhrsSample> ahrs;
+  std::vector<io::GpsSample> gps;
   Pose init_pose;
 };
 
@@ -54,6 +55,7 @@ bool prepare(Run* run, std::string* error) {
   }
   if (!io::listFrames(o.frames, o.first, o.last, &run->frames, error)) return false;
   if (!o.ahrs.empty() && !io::loadAhrsCsv(o.ahrs, &run->ahrs, error)) return false;
+  if (!o.gps.empty() && !io::loadGpsCsv(o.gps, &run->gps, error)) return false;
   if (o.init_auto) return true;  // the localizer gives the first pose
   return io::loadInitPose(o.init_pose, &run->init_pose, error);
 }
@@ -72,6 +74,8 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5))];
 }
 
+const char* gpsColumn(const TrackOutput& t) { return t.gps_fused ? "fused" : t.gps_rejected ? "refused" : "none"; }
+
 void writeRow(std::FILE* out, int frame, const TrackOutput& t, double ms) {
   std::fprintf(out, "%d,%s", frame, trackStatusName(t.status));
   const Pose& p = t.camera_T_model;
@@ -80,10 +84,10 @@ void writeRow(std::FILE* out, int frame, const TrackOutput& t, double ms) {
   }
   const double rot_std_deg = std::sqrt(std::max(0.0, t.covariance.topLeftCorner<3, 3>().trace())) * 180.0 / 3.14159265358979;
   const double pos_std_m = std::sqrt(std::max(0.0, t.covariance.bottomRightCorner<3, 3>().trace()));
-  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g,%d,%d,%.1f,%d,%d\n", ms, t.inlier_lines, t.matched_segments,
+  std::fprintf(out, ",%.4f,%d,%d,%d,%.6g,%.6g,%s,%s,%d,%.4g,%d,%d,%.1f,%d,%d,%s,%.4g\n", ms, t.inlier_lines, t.matched_segments,
                t.visible_lines, pos_std_m, rot_std_deg, statusString(t.rejection), statusString(t.resection.status),
                t.resection.iterations, t.mahalanobis_ratio, t.hypotheses_tested, t.hypotheses_accepted, t.shift_px,
-               t.from_hypothesis ? 1 : 0, t.texture_points);
+               t.from_hypothesis ? 1 : 0, t.texture_points, gpsColumn(t), t.gps_test_ratio);
   if (std::getenv("MAPFIX_TRACK_DEBUG") != nullptr) {
     const Pose& c = t.candidate;
     std::fprintf(stderr, "candidate %d", frame);
@@ -113,6 +117,7 @@ struct Session {
   std::vector<TrackStatus> statuses;
   std::size_t allocations = 0;
   int starts = 0;  // (re)starts by the localizer
+  int gps_fused = 0, gps_refused = 0;  // --gps fixes the tracker fused / its gate refused
 };
 
 bool fail(const std::string& what) {
@@ -159,11 +164,17 @@ bool preload(const Run& run, Session* s, std::string* error) {
   return true;
 }
 
-const RollPitchYaw* ahrsFor(const Run& run, int frame) {
-  for (const io::AhrsSample& a : run.ahrs) {
-    if (a.frame == frame) return &a.rpy_rad;
+template <typename Sample>
+const Sample* sampleFor(const std::vector<Sample>& samples, int frame) {
+  for (const Sample& a : samples) {
+    if (a.frame == frame) return &a;
   }
   return nullptr;
+}
+
+const RollPitchYaw* ahrsFor(const Run& run, int frame) {
+  const io::AhrsSample* a = sampleFor(run.ahrs, frame);
+  return a != nullptr ? &a->rpy_rad : nullptr;
 }
 
 // --init auto: before the first pose and after `lost`, ask the localizer; a located frame
@@ -207,6 +218,11 @@ bool trackFrame(const Run& run, std::size_t i, Session* s, io::GreyImage* scratc
       level_R_camera = cameraRLevel(*rpy).transpose();
       input.level_R_camera_ahrs = &level_R_camera;
     }
+    GpsFix fix;
+    if (const io::GpsSample* gps = sampleFor(run.gps, f.number)) {
+      fix = gpsFixFromLevel(gps->p_level, gps->sigma_h_m, gps->sigma_v_m, s->config.ekf.level_R_model);
+      input.gps = &fix;
+    }
     const std::size_t alloc_before = heapAllocations();
     const auto t0 = std::chrono::steady_clock::now();
     const Status st = s->tracker->track(input, &result);
@@ -214,6 +230,8 @@ bool trackFrame(const Run& run, std::size_t i, Session* s, io::GreyImage* scratc
     s->allocations += heapAllocations() - alloc_before;
     if (!ok(st)) return fail("frame " + std::to_string(f.number) + ": " + statusString(st));
     s->times.push_back(ms);
+    s->gps_fused += result.gps_fused ? 1 : 0;
+    s->gps_refused += result.gps_rejected ? 1 : 0;
   }
   s->statuses.push_back(result.status);
   writeRow(out, f.number, result, ms);
@@ -227,6 +245,10 @@ void printSummary(const Run& run, const Session& s) {
   std::printf("mapfix-track: %zu frames: %s; track_ms median %.3f p99 %.3f; heap allocations while tracking: %zu -> %s\n",
               run.frames.size(), statusCounts(s.statuses).c_str(), percentile(s.times, 0.5), percentile(s.times, 0.99),
               s.allocations, run.options.out.c_str());
+  if (!run.options.gps.empty()) {
+    std::printf("mapfix-track: --gps: %zu fixes read, %d fused, %d refused by the gate\n", run.gps.size(), s.gps_fused,
+                s.gps_refused);
+  }
   if (s.auto_start) {
     std::printf("mapfix-track: --init auto: %d frames sent to the localizer, %d located, %d (re)starts\n",
                 s.auto_start->attempts(), s.auto_start->located(), s.starts);
@@ -252,7 +274,7 @@ int track(const Run& run) {
   }
   std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,track_ms,inlier_lines,matched_segments,"
                     "visible_lines,pos_std_m,rot_std_deg,rejection,resection,iterations,gate_ratio,hypotheses_tested,"
-                    "hypotheses_accepted,shift_px,from_hypothesis,texture_points\n");
+                    "hypotheses_accepted,shift_px,from_hypothesis,texture_points,gps,gps_ratio\n");
   const bool tty = !o.quiet && isatty(2);
   io::GreyImage scratch;
   for (std::size_t i = 0; i < run.frames.size(); ++i) {

@@ -40,7 +40,7 @@ const char* trackUsage() {
          "                    --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] | --camera FILE\n"
          "                    --frames PATTERN|DIR [--first N] [--last N]\n"
          "                    --init-pose FILE | --init auto --db DB --ahrs FILE\n"
-         "                    [--up AXIS] [--ahrs FILE] [--preload]\n"
+         "                    [--up AXIS] [--ahrs FILE] [--gps FILE] [--preload]\n"
          "                    [--overlay DIR] [--config FILE] [--fps HZ] [--quiet] --out FILE.csv\n"
          "       mapfix-track --config-keys   (every --config key with its default)\n";
 }
@@ -76,6 +76,7 @@ bool parseTrackOptions(int argc, char** argv, TrackOptions* o, std::string* erro
       if (!up.ok()) { *error = "--up wants one of +x -x +y -y +z -z, got '" + v + "'"; return false; }
       o->up = *up;
     } else if (k == "--ahrs") o->ahrs = v;
+    else if (k == "--gps") o->gps = v;
     else if (k == "--overlay") o->overlay_dir = v;
     else if (k == "--config") o->config = v;
     else if (k == "--out") o->out = v;

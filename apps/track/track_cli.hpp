@@ -21,6 +21,7 @@ struct TrackOptions {
   std::string db;          // --db: the localizer's database (mapfix-db)
   UpAxis up = UpAxis::kPosZ;
   std::string ahrs;
+  std::string gps;  // --gps: mapfix-sim's gps.csv format (io::loadGpsCsv)
   bool preload = false;
   std::string overlay_dir;
   std::string config;

@@ -214,22 +214,75 @@ bool loadInitPose(const std::string& path, Pose* camera_T_model, std::string* er
   return true;
 }
 
-bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::string* error) {
+namespace {
+
+struct CsvRow {
+  int line = 0;
+  std::vector<double> values;  // empty: the line is not a list of finite numbers
+};
+
+// The data rows of a numeric CSV: a header line (containing `frame`), blank and '#' lines skipped.
+bool readCsvRows(const std::string& path, std::vector<CsvRow>* rows, std::string* error) {
   std::string text;
   if (!readFile(path, &text, error)) return false;
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
-  out->clear();
+  rows->clear();
   while (std::getline(in, line)) {
     ++line_no;
-    if (line.empty() || line[0] == '#' || (line_no == 1 && line.find("frame") != std::string::npos)) continue;
-    std::vector<double> v;
-    if (!parseNumberList(line, &v) || v.size() < 4) {
-      *error = path + ":" + std::to_string(line_no) + ": want frame,roll_deg,pitch_deg,yaw_deg";
+    if (line.empty() || line[0] == '#' || line == "\r" || (line_no == 1 && line.find("frame") != std::string::npos)) continue;
+    CsvRow row;
+    row.line = line_no;
+    if (!parseNumberList(line, &row.values)) row.values.clear();
+    rows->push_back(row);
+  }
+  return true;
+}
+
+std::string where(const std::string& path, const CsvRow& row) { return path + ":" + std::to_string(row.line) + ": "; }
+
+}  // namespace
+
+bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::string* error) {
+  std::vector<CsvRow> rows;
+  if (!readCsvRows(path, &rows, error)) return false;
+  out->clear();
+  for (const CsvRow& r : rows) {
+    const std::vector<double>& v = r.values;
+    if (v.size() < 4) {
+      *error = where(path, r) + "want frame,roll_deg,pitch_deg,yaw_deg";
       return false;
     }
     out->push_back(AhrsSample{int(v[0]), RollPitchYaw{v[1] * kDegToRad, v[2] * kDegToRad, v[3] * kDegToRad}});
+  }
+  return true;
+}
+
+bool loadGpsCsv(const std::string& path, std::vector<GpsSample>* out, std::string* error) {
+  std::vector<CsvRow> rows;
+  if (!readCsvRows(path, &rows, error)) return false;
+  out->clear();
+  for (const CsvRow& r : rows) {
+    const std::vector<double>& v = r.values;
+    if (v.size() != 6) {
+      *error = where(path, r) + "want frame,north_m,east_m,down_m,sigma_h_m,sigma_v_m (6 numbers)";
+      return false;
+    }
+    if (v[0] != std::floor(v[0]) || v[0] < 0 || v[0] > 1e8) {
+      *error = where(path, r) + "the frame must be a whole number >= 0";
+      return false;
+    }
+    if (!(v[4] > 0 && v[5] > 0)) {
+      *error = where(path, r) + "sigma_h_m and sigma_v_m must be positive (a fix without a sigma cannot be weighed)";
+      return false;
+    }
+    if (!out->empty() && int(v[0]) <= out->back().frame) {
+      *error = where(path, r) + "frames must increase (frame " + std::to_string(int(v[0])) + " after " +
+               std::to_string(out->back().frame) + ")";
+      return false;
+    }
+    out->push_back(GpsSample{int(v[0]), Eigen::Vector3d(v[1], v[2], v[3]), v[4], v[5]});
   }
   return true;
 }

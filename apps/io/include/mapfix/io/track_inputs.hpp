@@ -30,6 +30,17 @@ struct AhrsSample {
 // CSV `frame,roll_deg,pitch_deg,yaw_deg` with a header line.
 bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::string* error);
 
+struct GpsSample {
+  int frame = 0;
+  Eigen::Vector3d p_level = Eigen::Vector3d::Zero();  // north, east, down (m) in the model's level frame
+  double sigma_h_m = 0.0;
+  double sigma_v_m = 0.0;
+};
+// CSV `frame,north_m,east_m,down_m,sigma_h_m,sigma_v_m` with a header line (mapfix-sim's gps.csv):
+// the camera centre in the model's level frame (levelRModel(up), origin at the model origin).
+// Rows with another count of numbers, a sigma <= 0 or frames that do not increase are errors.
+bool loadGpsCsv(const std::string& path, std::vector<GpsSample>* out, std::string* error);
+
 struct FrameRef {
   int number = 0;  // the number the pattern was filled with, or the index in the directory
   std::string path;
