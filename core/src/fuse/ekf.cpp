@@ -152,8 +152,8 @@ Status PoseEkf::predict(std::int64_t t_us) {
 // With an estimated increment noise the increment is a measurement of the body rate over the
 // step (its noise over dt^2, plus the rate's own wander over the step, q dt / 3), fused into the
 // rate before a constant-rate prediction: an AHRS as good as the floor steers the rotation as the
-// plain increment does, a noisy one is weighed against the rate the poses gave, and one that the
-// rate contradicts beyond the gate is refused (attitudeIncrementAid()): the rate predicts alone.
+// plain increment does, and a noisy one is weighed against the rate the poses gave
+// (attitudeIncrementAid() holds the innovation).
 Status PoseEkf::predictWithRateMeasurement(std::int64_t t_us, double dt_s, const Eigen::Vector3d& increment,
                                            double inc_var) {
   if (dt_s > 0.0) {
@@ -161,7 +161,12 @@ Status PoseEkf::predictWithRateMeasurement(std::int64_t t_us, double dt_s, const
     j.block<3, 3>(0, ekf::kRate) = -Eigen::Matrix3d::Identity();
     const double q = config_.angular_accel_noise_radps2 * config_.angular_accel_noise_radps2;
     const Eigen::Matrix3d noise = (inc_var / (dt_s * dt_s) + q * dt_s / 3.0) * Eigen::Matrix3d::Identity();
-    const Status s = fuse<3>(Eigen::Vector3d(increment / dt_s - state_.w_camera), j, noise, &increment_aid_);
+    // Not gated: a turn or a reversal makes the rate jump where the constant-rate model expects
+    // none, and a refused increment then kept the camera turning the old way (the node's Castle-simu
+    // run played forward and back: 44 mm at the reversal, against 10 mm); the weights decide.
+    constexpr double kNoGate = 1e-12;  // the gate's noise = noise / this: nothing is refused
+    const Eigen::Vector3d r = increment / dt_s - state_.w_camera;
+    const Status s = fuse<3>(r, j, noise, &increment_aid_, kNoGate);
     if (!ok(s)) return s;
   }
   return predict(t_us);
@@ -196,7 +201,9 @@ Status PoseEkf::predictWithAttitude(std::int64_t t_us, const Eigen::Matrix3d& le
   const Eigen::Matrix3d delta = previous_level_R_camera_.transpose() * level_R_camera_ahrs;
   previous_level_R_camera_ = level_R_camera_ahrs;
   const double inc_var = incrementVariance(logSO3(delta));
-  if (config_.attitude_increment_window > 0.0) return predictWithRateMeasurement(t_us, dt_s, logSO3(delta), inc_var);
+  if (config_.attitude_increment_window > 0.0) {
+    return predictWithRateMeasurement(t_us, dt_s, logSO3(delta), inc_var);
+  }
   predictTranslation(dt_s);
   state_.model_R_camera = state_.model_R_camera * delta;
   EkfMatrix f = EkfMatrix::Identity();

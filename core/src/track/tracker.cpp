@@ -35,14 +35,15 @@ ResectionOptions TrackerConfig::defaultResectionOptions() {
 // (campus exact map with --ahrs: 54 tracked, rmse 106 mm; 0.15 deg: 60, 27 mm; 0.2 deg cost
 // the corridor 1 frame and 14 -> 19 mm). GPS: a receiver's error wanders over seconds (the
 // simulator's bias: 0.98 per frame at 30 fps, 1.7 s), so fixes closer than 2 s share their weight.
-// The increment's noise is also estimated from the AHRS stream over 30 samples (a second), with
-// 0.15 deg as its floor: an AHRS with 1 degree of white noise per frame is weighed as such.
+// ekf.attitude_increment_window (the increment's noise estimated from the AHRS stream, the
+// increment fused as a rate measurement) stays opt-in: with 30 an AHRS with 1 degree of white
+// noise is weighed as such (Castle-simu 39/40 tracked instead of 6/40), but the node's Castle-simu
+// run played forward and back with a 0.5 degree slow-error AHRS went from 8 to 44 mm.
 
 EkfConfig TrackerConfig::defaultEkfConfig() {
   EkfConfig c;
   c.ahrs_correlation_s = 5.0;
   c.gps_correlation_s = 2.0;
-  c.attitude_increment_window = 30.0;
   c.attitude_increment_std_rad = 0.15 * 3.14159265358979323846 / 180.0;
   return c;
 }

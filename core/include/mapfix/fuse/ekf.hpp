@@ -30,7 +30,7 @@ struct EkfConfig {
   // while a smooth motion changes its increment little from frame to frame: a third of the second
   // differences' mean square estimates the increment's variance. attitude_increment_std_rad stays
   // its floor. With it, predictWithAttitude() fuses the increment as a measurement of the body
-  // rate (noise: the estimate over dt^2), gated, then predicts with the rate, so a noisy AHRS is
+  // rate (noise: the estimate over dt^2), then predicts with the rate, so a noisy AHRS is
   // weighed against the rate the poses gave instead of replacing it (Castle-simu with 1 degree of
   // white noise per frame); without it the increment replaces the rotation step.
   double attitude_increment_window = 0.0;
