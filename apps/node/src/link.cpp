@@ -37,6 +37,7 @@ void Link::handle(const mav::Frame& f, std::int64_t now_ns, AutopilotState* auto
   mav::Timesync ts;
   mav::Attitude att;
   mav::AttitudeQuaternion aq;
+  mav::GpsRawInt gps;
   if (mav::unpack(f, &hb)) {
     // Only an autopilot's heartbeat counts for the link state (not a GCS or another companion).
     if (hb.autopilot != mav::kMavAutopilotInvalid) {
@@ -62,7 +63,20 @@ void Link::handle(const mav::Frame& f, std::int64_t now_ns, AutopilotState* auto
     for (int i = 0; i < 4; ++i) autopilot->q[i] = aq.q[i];
     autopilot->quaternion_newer = true;
     autopilot->t_attitude_ns = now_ns;
+  } else if (mav::unpack(f, &gps)) {
+    storeGps(gps, now_ns, autopilot);
   }
+}
+
+// Only a 3D fix (GPS_FIX_TYPE_3D_FIX and better: DGPS, RTK) is a position the tracker can use.
+void Link::storeGps(const mav::GpsRawInt& gps, std::int64_t now_ns, AutopilotState* autopilot) {
+  autopilot->has_gps = gps.fix_type >= 3;
+  if (!autopilot->has_gps) return;
+  autopilot->lat_e7 = gps.lat, autopilot->lon_e7 = gps.lon;
+  autopilot->alt_mm = gps.alt_ellipsoid != 0 ? gps.alt_ellipsoid : gps.alt;
+  autopilot->eph = gps.eph, autopilot->epv = gps.epv;
+  autopilot->h_acc_mm = gps.h_acc, autopilot->v_acc_mm = gps.v_acc;
+  autopilot->t_gps_ns = now_ns;
 }
 
 int Link::sendHeartbeat(std::uint8_t system_status) {

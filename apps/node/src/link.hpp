@@ -1,7 +1,7 @@
 #pragma once
 // The autopilot link: a UART (or pseudo-terminal) carrying MAVLink 2. Sends HEARTBEAT (onboard
 // controller), STATUSTEXT, poses; answers TIMESYNC requests (tc1 = our clock in ns, ts1 echoed);
-// reads the autopilot's HEARTBEAT (link state) and attitude. Encodes into a member buffer: no
+// reads the autopilot's HEARTBEAT (link state), attitude and GPS_RAW_INT. Encodes into a member buffer: no
 // allocation per message.
 #include <cstdint>
 #include <string>
@@ -45,6 +45,7 @@ class Link {
 
  private:
   void handle(const mav::Frame& f, std::int64_t now_ns, AutopilotState* autopilot);
+  static void storeGps(const mav::GpsRawInt& gps, std::int64_t now_ns, AutopilotState* autopilot);
   hal::Uart uart_;
   mav::Parser parser_;
   mav::Header header_;

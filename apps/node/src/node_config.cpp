@@ -152,6 +152,7 @@ bool readSections(const Json& root, NodeConfig* cfg, std::string* error) {
       if (!checkKeys(*g, {"lat_deg", "lon_deg", "alt_m"}, "model.origin", error)) return false;
       number(*g, "lat_deg", &cfg->origin_lat_deg), number(*g, "lon_deg", &cfg->origin_lon_deg);
       number(*g, "alt_m", &cfg->origin_alt_m);
+      cfg->has_origin = true;
     }
   }
   if (const Json* o = root.find("output"); o && !readOutput(*o, cfg, error)) return false;

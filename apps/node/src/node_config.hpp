@@ -29,6 +29,9 @@ struct NodeConfig {
   // model
   std::string model_file, database_file;
   std::string model_up = "+z";  // the model's up axis: +x -x +y -y +z -z (+y for ViSP's .cao scenes)
+  // model.origin: the geodetic position of the model's origin (alt_m in the datum of the
+  // autopilot's fixes: ellipsoid height when it sends alt_ellipsoid); given, GPS fixes are fused.
+  bool has_origin = false;
   double origin_lat_deg = 0, origin_lon_deg = 0, origin_alt_m = 0;
   // pose source: "tracker" or "none". pose.init "pose": the tracker starts from init_pose (4x4 or
   // ViSP .pos of camera_T_model; empty with the simulator: the flight's first pose) and stays

@@ -79,6 +79,10 @@ bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
     return *error = "pose.tracker_config " + *error, false;
   auto source = std::make_unique<TrackerPoseSource>();
   if (!source->init(std::move(scene), configuredIntrinsics(cfg), up, parts->frames, tracker_config, error)) return false;
+  if (cfg.has_origin) {
+    constexpr double kDeg = 3.14159265358979323846 / 180.0;
+    source->setGpsOrigin(Geodetic{cfg.origin_lat_deg * kDeg, cfg.origin_lon_deg * kDeg, cfg.origin_alt_m});
+  }
   if (cfg.pose_init == "auto") {
     if (!startByLocalizer(cfg, *parts, source.get(), error)) return false;
   } else {

@@ -16,6 +16,13 @@ struct AutopilotState {
   float q[4] = {1, 0, 0, 0};           // ATTITUDE_QUATERNION (w x y z)
   bool quaternion_newer = false;       // the last attitude came as ATTITUDE_QUATERNION
   std::int64_t t_attitude_ns = 0;
+  // The last GPS_RAW_INT with a 3D fix (fix_type >= 3); a worse fix clears has_gps.
+  bool has_gps = false;
+  std::int32_t lat_e7 = 0, lon_e7 = 0;  // degrees * 1e7
+  std::int32_t alt_mm = 0;              // alt_ellipsoid when the autopilot sends it, else alt (MSL)
+  std::uint16_t eph = 0xFFFF, epv = 0xFFFF;  // HDOP, VDOP * 100 (0xFFFF: unknown)
+  std::uint32_t h_acc_mm = 0, v_acc_mm = 0;  // the receiver's accuracies (0: not sent)
+  std::int64_t t_gps_ns = 0;
 };
 
 struct PoseEstimate {

@@ -94,6 +94,33 @@ int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& auto
   return 1;
 }
 
+bool gpsFixFromAutopilot(const AutopilotState& a, const LocalNed& origin, const Eigen::Matrix3d& level_R_model,
+                         double uere_m, GpsFix* fix) {
+  if (!a.has_gps) return false;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr std::uint16_t kUnknown = 0xFFFF;
+  const auto sigma = [uere_m](std::uint32_t acc_mm, std::uint16_t dop) {
+    return acc_mm > 0 ? acc_mm * 1e-3 : dop != kUnknown && dop > 0 ? dop * 0.01 * uere_m : 0.0;
+  };
+  const double sigma_h = sigma(a.h_acc_mm, a.eph), sigma_v = sigma(a.v_acc_mm, a.epv);
+  if (!(sigma_h > 0.0 && sigma_v > 0.0)) return false;
+  Geodetic g;
+  g.lat_rad = a.lat_e7 * 1e-7 * kDeg;
+  g.lon_rad = a.lon_e7 * 1e-7 * kDeg;
+  g.height_m = a.alt_mm * 1e-3;
+  *fix = gpsFixFromLevel(origin.nedFromGeodetic(g), sigma_h, sigma_v, level_R_model);
+  return true;
+}
+
+bool TrackerPoseSource::gps(const AutopilotState& a, std::int64_t t_ns, GpsFix* fix) {
+  if (!gps_origin_ || !a.has_gps || a.t_gps_ns == last_gps_ns_) return false;
+  if (double(t_ns - a.t_gps_ns) > max_gps_age_ms * 1e6) return false;
+  if (!gpsFixFromAutopilot(a, *gps_origin_, config_.ekf.level_R_model, gps_uere_m, fix)) return false;
+  last_gps_ns_ = a.t_gps_ns;
+  ++gps_fixes_;
+  return true;
+}
+
 int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) {
   const std::int64_t t_us = frame.t_frame_ns / 1000;  // the time the frame shows (replays: nominal)
   if (sim_ahrs_ && frame.has_truth && frame.sequence != sim_rpy_sequence_) {
@@ -122,6 +149,8 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     input.level_R_camera_ahrs = &level_R_camera;
     ++attitude_frames_;
   }
+  GpsFix fix;
+  if (gps(autopilot, frame.t_capture_ns, &fix)) input.gps = &fix;
   if (const Status s = tracker_->track(input, &last_); !ok(s)) return state_ = "tracker: frame refused", -EINVAL;
   switch (last_.status) {
     case TrackStatus::kTracked: state_ = "tracker: tracking"; break;

@@ -4,13 +4,16 @@
 // flight's first pose) or by the localizer (pose.init auto: io::AutoStart finds the first pose
 // and a new one whenever the tracker is lost), with the autopilot's attitude in its prediction.
 // Only accepted (`tracked`) poses go out: a prediction is not a measurement, and the autopilot's
-// own filter predicts better than we can; until a pose is located nothing goes out.
+// own filter predicts better than we can; until a pose is located nothing goes out. With a
+// geodetic origin of the model (model.origin) the autopilot's GPS fixes are fused too.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "mapfix/geometry/camera.hpp"
+#include "mapfix/geometry/geodetic.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/scene_data.hpp"
@@ -26,6 +29,13 @@ namespace mapfix::node {
 // model), optionally perturbed like a surveyed map. False with *error on a degenerate polygon.
 bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string& name, io::SceneData* out,
                           std::string* error);
+
+// A GPS_RAW_INT fix as the tracker's GpsFix: geodetic -> the model's local-level (NED) frame at
+// `origin` (the model origin's geodetic position) -> model axes (level_R_model). Its sigmas: the
+// receiver's h_acc / v_acc when sent, else HDOP / VDOP (eph / epv) times uere_m. False without a
+// 3D fix or without a sigma.
+bool gpsFixFromAutopilot(const AutopilotState& a, const LocalNed& origin, const Eigen::Matrix3d& level_R_model,
+                         double uere_m, GpsFix* fix);
 
 class TrackerPoseSource final : public PoseSource {
  public:
@@ -61,6 +71,13 @@ class TrackerPoseSource final : public PoseSource {
 
   // Autopilot attitude older than this is not used (ms).
   double max_attitude_age_ms = 100.0;
+  // model.origin: each new GPS fix (GPS_RAW_INT, 3D) goes to the tracker once, on the first frame
+  // after it that is at most max_gps_age_ms younger (a fix 250 ms old is 1.3 m behind at 5 m/s);
+  // uere_m turns HDOP / VDOP into metres when the autopilot sends no h_acc / v_acc.
+  void setGpsOrigin(const Geodetic& origin) { gps_origin_.emplace(origin); }
+  double max_gps_age_ms = 250.0;
+  double gps_uere_m = 3.0;
+  std::uint64_t gpsFixesUsed() const { return gps_fixes_; }
   const TrackOutput& last() const { return last_; }
   std::uint64_t attitudeFramesUsed() const { return attitude_frames_; }
   const io::AutoStart* autoStart() const { return auto_start_.get(); }
@@ -69,6 +86,7 @@ class TrackerPoseSource final : public PoseSource {
 
  private:
   bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;
+  bool gps(const AutopilotState& autopilot, std::int64_t t_ns, GpsFix* fix);
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
@@ -97,6 +115,9 @@ class TrackerPoseSource final : public PoseSource {
   int hold_frames_ = 0;
   TrackOutput last_;
   std::uint64_t attitude_frames_ = 0;
+  std::optional<LocalNed> gps_origin_;
+  std::int64_t last_gps_ns_ = 0;  // the autopilot time stamp of the last fix used
+  std::uint64_t gps_fixes_ = 0;
   // States set in more than one place are one pointer: the node compares state() by address.
   static constexpr const char* kLocating = "tracker: locating (no pose yet)";
   static constexpr const char* kRelocalizing = "tracker: lost, relocalizing";
