@@ -23,6 +23,7 @@ struct TrackOptions {
   io::LocateDbSource db_source;  // --db and --near N,E[,R]: the tiles around a position estimate
   UpAxis up = UpAxis::kPosZ;
   std::string ahrs;
+  std::string gps;  // --gps: mapfix-sim's gps.csv format (io::loadGpsCsv)
   bool preload = false;
   std::string overlay_dir;
   std::string config;
