@@ -170,16 +170,27 @@ bool Tracker::usesStartGate(std::int64_t t_us) const {
   return !velocity_known_ && t_us - anchor_.timeUs() >= kMinBaselineUs;
 }
 
+// The gate of a pose on the first frame after the anchor: the start gate's, or with
+// start.prefer_filter the filter's own while that admits the pose. The start gate's 10 m/s let two
+// poses a frame apart set the velocity: on the perturbed corridor (depth along the corridor 0.14 m
+// uncertain per pose) a pose 0.17 m behind the start became -4.2 m/s, which carried the next
+// predictions 0.37-0.58 m back; the filter's own 1 m/s weighs that pose as noise. A pose the filter
+// refuses (a fast camera: 25 cm a frame on the campus flight) still gets the start gate.
+bool Tracker::usesStartGateFor(const Pose& camera_T_model, const Matrix6d& gate_cov) const {
+  if (!usesStartGate(ekf_.timeUs())) return false;
+  return !config_.start_prefer_filter || !ekf_.insideGate(camera_T_model, gate_cov);
+}
+
 // Once lost, the filter's velocity is meaningless: start it again at the recovered pose. While
 // the velocity is unknown the pose is fused into the start gate's filter, which then knows it.
-Status Tracker::fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov) {
+Status Tracker::fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov, bool wide) {
   if (ekf_.isLost()) {
     const Status s = ekf_.init(t_us, camera_T_model, cov);
     anchorVelocity();
     return s;
   }
   const bool known = usesStartGate(t_us);
-  if (known) ekf_ = start_gate_;
+  if (known && wide) ekf_ = start_gate_;
   const Status s = ekf_.updatePose(camera_T_model, cov);
   velocity_known_ = velocity_known_ || known;
   if (!velocity_known_) anchor_ = ekf_;
@@ -443,7 +454,7 @@ Status Tracker::acceptable(const Candidate& c, TrackOutput* out) const {
   // Well determined is a question of the lines' geometry: test the share the image noise alone
   // leaves (with a map error the full covariance is mostly the map's, which the gate weighs).
   const PoseStdDev sd = poseStdDev(c.camera_T_model, c.p2l.covariance / c.map_inflation);
-  const PoseEkf& gate = usesStartGate(ekf_.timeUs()) ? start_gate_ : ekf_;
+  const PoseEkf& gate = usesStartGateFor(c.camera_T_model, cov) ? start_gate_ : ekf_;
   out->mahalanobis_ratio = gate.poseTestRatio(c.camera_T_model, cov);
   if (!gate.insideGate(c.camera_T_model, cov)) return Status::kDiverged;
   const double distance = std::max(c.camera_T_model.translation.norm(), 1e-3);
@@ -564,7 +575,8 @@ Status Tracker::track(const TrackInput& input, TrackOutput* out) {
   if (ok(out->rejection)) {
     // Part of the map error only (TrackerConfig::map_fuse_share says why).
     const Matrix6d cov = measurementCovariance(candidate, config_.map_fuse_share);
-    s = fuseAccepted(input.t_us, candidate.camera_T_model, cov);
+    const bool wide = usesStartGateFor(candidate.camera_T_model, measurementCovariance(candidate, 1.0));
+    s = fuseAccepted(input.t_us, candidate.camera_T_model, cov, wide);
     if (!ok(s)) return s;
     last_tracked_ = candidate.camera_T_model;
     map_covariance_ = measurementCovariance(candidate, 1.0) - measurementCovariance(candidate, 0.0);

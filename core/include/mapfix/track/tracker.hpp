@@ -99,6 +99,10 @@ struct TrackerConfig {
   // The speed the vehicle may have at a (re)start, before two tracked poses give its velocity:
   // the gate of the first frames after a start admits this much motion (tracker.cpp).
   double start_velocity_std_mps = 10.0;
+  // Gate and fuse the first pose after a (re)start with the filter's own velocity prior while that
+  // admits it; the start gate only for a pose it refuses (tracker.cpp, usesStartGateFor()). Off:
+  // the start gate always (the figures in docs/TRACKER.md).
+  bool start_prefer_filter = false;
 
   static ResectionOptions defaultResectionOptions();
   static EkfConfig defaultEkfConfig();
@@ -181,7 +185,8 @@ class Tracker {
   void anchorVelocity();
   void prepareStartGate(const TrackInput& input);
   bool usesStartGate(std::int64_t t_us) const;
-  [[nodiscard]] Status fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov);
+  [[nodiscard]] Status fuseAccepted(std::int64_t t_us, const Pose& camera_T_model, const Matrix6d& cov, bool wide);
+  bool usesStartGateFor(const Pose& camera_T_model, const Matrix6d& gate_cov) const;
   double predictedSigmaPx(const Pose& predicted) const;
   double searchDistancePx(const Pose& predicted) const;
   void projectModel(const Pose& camera_T_model);
