@@ -154,6 +154,21 @@ struct Floor {
   P2lResection p2l;
   double map_sigma_m = 0.0;
   Eigen::Vector3d last_error_camera = Eigen::Vector3d::Zero();
+  double last_position_std_m = std::nan("");  // the last fit's a priori camera-centre std (nan: none)
+
+  // Do `edges` fix the pose as the tracker would ask of them? At least its min_lines distinct
+  // lines, and the unweighted fit's camera centre within its max_relative_position_std of the
+  // distance at the image-noise sigma the weighted fit gives a line point (0.5 px). Three or four
+  // lines, or lines that leave a direction free, give a least-squares pose anywhere along it (the
+  // corridor's frame 23 was 57 m off).
+  bool determined(const io::SceneData& exact, const io::SceneData& pert, const std::vector<int>& map,
+                  const Pose& truth, const std::set<std::uint32_t>& edges, const TrackerConfig& config) {
+    int n = 0;
+    (void)fit(exact, pert, map, truth, true, false, &n, &edges);
+    const double distance = std::max(truth.translation.norm(), 1e-3);
+    return n >= config.min_lines && std::isfinite(last_position_std_m) &&
+           0.5 * last_position_std_m <= config.max_relative_position_std * distance;
+  }
 
   bool init(const Intrinsics& k, UpAxis up) {
     camera = Camera(k);
@@ -164,6 +179,7 @@ struct Floor {
     Arena arena(memory.data(), memory.size());
     ResectionOptions ro = TrackerConfig::defaultResectionOptions();
     ro.loss = RobustLoss::kNone;
+    ro.a_priori_variance = true;  // the covariance says how well the lines fix the pose (determined())
     return ok(visible_lines.init(camera, vc, &arena)) && ok(p2l.init(arena, 8192, 4096, ro));
   }
 
@@ -189,11 +205,13 @@ struct Floor {
       lines.push_back(*l);
     }
     *lines_out = int(lines.size());
+    last_position_std_m = std::nan("");
     if (lines.size() < 3) return {std::nan(""), std::nan("")};
     const ResectionResult r =
         p2l.solve(camera, Span<const Line3>(lines.data(), lines.size()),
                   Span<const LinePointObservation>(points.data(), points.size()), truth);
     if (!r.camera_T_model.isFinite()) return {std::nan(""), std::nan("")};
+    if (r.ok()) last_position_std_m = r.std_dev.position_3d_m;
     // The centre error in the true camera frame (x right, y down, z along the optical axis).
     last_error_camera = truth.rotation * (r.camera_T_model.originOfInverse() - truth.originOfInverse());
     return {positionError(r.camera_T_model, truth), rotationErrorRad(r.camera_T_model, truth) * 180.0 / M_PI};
@@ -306,7 +324,7 @@ int run(const Args& a) {
       "plain_m,exact_lines_m,"
       "floor_matched_lines_m,tracker_at_truth_m,tracker_lines,tracker_status\n");
   std::vector<double> weighted, plain, tracked, subset;
-  int all_matches = 0, all_wrong = 0;
+  int all_matches = 0, all_wrong = 0, undetermined = 0;
   for (const io::TruthRow& t : truth) {
     const FloorFrame f = floor.frame(exact, pert, map, t.camera_T_model);
     double at_m = std::nan("");
@@ -337,7 +355,11 @@ int run(const Args& a) {
         if (off > 2.0) ++wrong;
       }
       int n = 0;
-      subset_m = floor.fit(exact, pert, map, t.camera_T_model, true, true, &n, &edges).first;
+      if (floor.determined(exact, pert, map, t.camera_T_model, edges, at.config)) {
+        subset_m = floor.fit(exact, pert, map, t.camera_T_model, true, true, &n, &edges).first;
+      } else {
+        ++undetermined;
+      }
       all_matches += matches;
       all_wrong += wrong;
     }
@@ -353,8 +375,9 @@ int run(const Args& a) {
   std::fprintf(
       stderr,
       "mapfix-track-floor: %zu frames: rms floor (all lines, map-weighted) %.4f m, unweighted %.4f m, "
-      "on the tracker's matched lines %.4f m, tracker at truth %.4f m\n",
-      truth.size(), rms(weighted), rms(plain), rms(subset), rms(tracked));
+      "on the tracker's matched lines %.4f m (%d frames left out: too few lines or not determined), "
+      "tracker at truth %.4f m\n",
+      truth.size(), rms(weighted), rms(plain), rms(subset), undetermined, rms(tracked));
   std::fprintf(
       stderr,
       "mapfix-track-floor: the tracker's matches: %d, %d of them more than 2 px off their edge's image\n",

@@ -194,6 +194,26 @@ TEST_CASE("mapfix-track-floor: the simulator's perturbed map has a floor; --fram
   CHECK(with_frames.err.find("the tracker's matches:") != std::string::npos);
 }
 
+// The floor over the tracker's matched lines is only a floor when those lines fix the pose: with
+// too few of them (here none: blank frames) the frame is left out and counted, not fitted (the
+// corridor's frame 23 had been 57 m "off").
+TEST_CASE("mapfix-track-floor: frames whose matched lines do not fix the pose are left out and counted") {
+  scene().write("perturbed.obj", io::perturbMesh(scene().model, 0.25, 0.05, 7));
+  scene().writeFrames(kFrames);
+  const Run r =
+      runMaps("model.obj", "perturbed.obj", " --map-sigma 0.25 --frames " + scene().path("frame_%04d.pgm"));
+  REQUIRE_MESSAGE(r.exit_code == 0, r.err);
+  REQUIRE(r.rows.size() == std::size_t(kFrames));
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    CAPTURE(i);
+    CHECK(std::isnan(r.at(i, "floor_matched_lines_m")));
+    CHECK(r.at(i, "floor_weighted_m") > 0.01);  // the all-lines floor is still there
+  }
+  CHECK_MESSAGE(r.err.find("(" + std::to_string(kFrames) +
+                           " frames left out: too few lines or not determined)") != std::string::npos,
+                r.err);
+}
+
 // A refused input: exit 1 or 2 (not a crash, not success), a message naming what is wrong, no CSV.
 void checkRefused(const std::string& args, const std::string& message) {
   CAPTURE(args);
