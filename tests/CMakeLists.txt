@@ -57,7 +57,7 @@ endforeach()
 # Test areas that run the command-line programs (found next to the test in <build>/bin) build them
 # first, so `cmake --build --target <test>` alone gives a runnable test.
 foreach(_pair "io_track:mapfix-track" "apps_locate:mapfix-db,mapfix-locate,mapfix-track"
-              "apps_sim:mapfix-sim" "apps_eval:mapfix-eval" "apps_track:mapfix-track-floor")
+              "apps_sim:mapfix-sim" "apps_eval:mapfix-eval" "apps_track:mapfix-track-floor,mapfix-track,mapfix-db")
   string(REPLACE ":" ";" _pair "${_pair}")
   list(GET _pair 0 _test)
   list(GET _pair 1 _programs)
