@@ -127,6 +127,19 @@ bool fail(const std::string& what) {
   return false;
 }
 
+// --init auto's database: without --near, a tile set is loaded around the first GPS fix (a board
+// with a degraded GPS still knows which tiles it is in); a single file ignores the estimate.
+io::LocateDbSource databaseSource(const Run& run) {
+  io::LocateDbSource source = run.options.db_source;
+  if (source.near_set || run.gps.empty()) return source;
+  source.near_set = true;
+  source.north_m = run.gps.front().p_level.x();
+  source.east_m = run.gps.front().p_level.y();
+  std::printf("mapfix-track: --init auto: the first GPS fix (frame %d, %.2f,%.2f) is the position estimate\n",
+              run.gps.front().frame, source.north_m, source.east_m);
+  return source;
+}
+
 bool setUp(const Run& run, Session* s, std::string* error) {
   const TrackOptions& o = run.options;
   io::GreyImage first;
@@ -148,7 +161,7 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->period_us = std::int64_t(1e6 / o.fps);
   if (o.init_auto) {
     s->auto_start = std::make_unique<io::AutoStart>();
-    if (!s->auto_start->init(o.db_source, s->k, locate, error)) return false;
+    if (!s->auto_start->init(databaseSource(run), s->k, locate, error)) return false;
     const io::LocateTileReport& tiles = s->auto_start->tiles();
     if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());
     return true;

@@ -131,6 +131,17 @@ TEST_CASE(
   CHECK(rows.front().status == "tracked");
   REQUIRE(rows.front().has_pose);
   CHECK(positionError(rows.front().camera_T_model, truth[0].camera_T_model) < 0.02);
+  // Without --near, the first GPS fix is the estimate: the same tiles, the same first pose.
+  std::ofstream(dir.path + "/gps.csv") << "frame,north_m,east_m,down_m,sigma_h_m,sigma_v_m\n1," << p.x() << ","
+                                       << p.y() << "," << p.z() << ",0.05,0.05\n";
+  out.clear();
+  REQUIRE(test::run(track + " --gps " + dir.path + "/gps.csv", &out) == 0);
+  CHECK(out.find("the first GPS fix (frame 1, ") != std::string::npos);
+  CHECK(out.find("loaded  " + tiles + "_n") != std::string::npos);
+  const std::vector<test::PoseRow> gps_rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(gps_rows.size() == 3);
+  REQUIRE(gps_rows.front().has_pose);
+  CHECK(positionError(gps_rows.front().camera_T_model, truth[0].camera_T_model) < 0.02);
   // 256 agreeing lines: no frame is located, nothing is tracked.
   out.clear();
   REQUIRE(test::run(track + near + " --config " + strict, &out) == 0);
