@@ -126,12 +126,27 @@ bool keysValid(const LocateDb& db) {
 
 }  // namespace
 
+// zlib's CRC-32 one byte at a time from a table built at compile time: the bit-by-bit loop was more
+// than half of loading a merged tile set (8 shifts per byte over megabytes).
+struct Crc32Table {
+  std::uint32_t v[256];
+};
+
+constexpr Crc32Table makeCrc32Table() {
+  Crc32Table t{};
+  for (std::uint32_t n = 0; n < 256; ++n) {
+    std::uint32_t c = n;
+    for (int bit = 0; bit < 8; ++bit) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    t.v[n] = c;
+  }
+  return t;
+}
+
+constexpr Crc32Table kCrc32Table = makeCrc32Table();
+
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
   crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) {
-    crc ^= data[i];
-    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
+  for (std::size_t i = 0; i < size; ++i) crc = kCrc32Table.v[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 
