@@ -1,5 +1,6 @@
 #include "mapfix/io/locate_frames.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -44,6 +45,7 @@ struct FrameLocator::State {
   Localizer localizer;
   std::vector<QueryLine> line_storage;
   ExternalVector<QueryLine> lines;
+  std::vector<QueryLine> frame_line_storage;  // a sweep's lines before the merge (more control points)
   std::vector<QueryFrame> frames;
   LocateQuery query;
 };
@@ -64,8 +66,11 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: intrinsics need an image size";
     return false;
   }
+  LocalizerConfig config = options.localizer;
+  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
+  config.max_frames = std::max(config.max_frames, options.max_frames);  // a sweep's frames each get a pose
   const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
-                            Localizer::arenaBytes(options.localizer, db) +
+                            Localizer::arenaBytes(config, db) +
                             VerticalLineExtractor::arenaBytes(options.vertical_lines) + 4096;
   s.memory.assign(bytes, 0);
   s.arena = Arena(s.memory.data(), s.memory.size());
@@ -78,14 +83,13 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: vertical-line settings are invalid";
     return false;
   }
-  LocalizerConfig config = options.localizer;
-  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
   const Status st = s.localizer.init(config, db, &s.arena);
   if (!ok(st)) {
     *error = std::string("locate: localizer: ") + statusString(st);
     return false;
   }
   s.line_storage.resize(options.localizer.max_query_lines);
+  s.frame_line_storage.resize(options.localizer.max_query_lines);
   s.lines.bind(Span<QueryLine>(s.line_storage.data(), s.line_storage.size()));
   s.frames.reserve(options.max_frames);
   return true;
@@ -133,11 +137,14 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
     }
     if (s.options.lines == QueryLineSource::kBoth) dropCoveredLines(frame_start, feature_end, &s.lines);
   }
+  const std::size_t frame_lines = sweep ? s.lines.size() : 0;
+  std::copy(s.lines.begin(), s.lines.begin() + std::ptrdiff_t(frame_lines), s.frame_line_storage.begin());
   if (sweep) mergeSweepLines(&s.lines, s.options.sweep_merge_rad);
   const auto t1 = std::chrono::steady_clock::now();
   s.query.kind = kind;
   s.query.lines = Span<const QueryLine>(s.lines.data(), s.lines.size());
   s.query.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
+  s.query.frame_lines = Span<const QueryLine>(s.frame_line_storage.data(), frame_lines);
   s.query.camera = s.camera;
   const Status st = s.localizer.locate(s.query, method, &out->result);
   const auto t2 = std::chrono::steady_clock::now();

@@ -57,6 +57,7 @@ double medianViewSpacing(Span<const Eigen::Vector3d> centres, Span<double> scrat
 
 Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
                              const Eigen::Matrix3d& level_R_model) const {
+  if (frame < frame_poses.size()) return frame_poses[frame];
   if (frame == reference_frame) return camera_T_model;
   return level_pose.cameraTModel(level_R_model, query.frames[frame].camera_R_level);
 }
@@ -72,12 +73,13 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
-         18 * 64;
+         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q +
+         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 22 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
   initialized_ = false;
-  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535)
+  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535 || config.max_frames == 0)
     return Status::kInvalidArgument;
   config_ = config;
   db_ = db;
@@ -108,6 +110,11 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   query_used_ = arena->allocate<std::int32_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);
   observations_ = arena->allocate<PointObservation>(2 * q);
+  sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
+  line_used_ = arena->allocate<std::uint8_t>(q);
+  frame_poses_ = arena->allocate<Pose>(config.max_frames);
+  frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
+  if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());
     query_chance_ = arena->allocate<double>(2 * q);
@@ -138,9 +145,13 @@ void Localizer::addCandidate(std::uint32_t q, std::uint32_t line, float score) {
 
 Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateResult* result) {
   if (!initialized_ || result == nullptr) return Status::kInvalidArgument;
-  if (query.lines.size() > hash_lines_.size() || query.frames.empty()) return Status::kCapacityExceeded;
-  for (const QueryLine& l : query.lines) {
-    if (l.frame >= query.frames.size()) return Status::kInvalidArgument;
+  if (query.lines.size() > hash_lines_.size() || query.frame_lines.size() > line_used_.size() ||
+      query.frames.empty() || query.frames.size() > frame_poses_.size())
+    return Status::kCapacityExceeded;
+  for (const Span<const QueryLine>& lines : {query.lines, query.frame_lines}) {
+    for (const QueryLine& l : lines) {
+      if (l.frame >= query.frames.size()) return Status::kInvalidArgument;
+    }
   }
   *result = LocateResult();
   candidate_count_ = inlier_count_ = 0;

@@ -205,7 +205,15 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
   }
-  // The frame with the most consistent lines carries the resection.
+  if (query.kind == ViewKind::kPanorama && config_.sweep_all_frames) {
+    finishSweep(query, result);
+  } else {
+    finishSingle(query, result);
+  }
+}
+
+// The frame with the most consistent lines: a sweep's reference (its pose carries the covariance).
+std::uint32_t Localizer::referenceFrame(const LocateQuery& query) const {
   std::uint32_t best_frame = 0, best_count = 0;
   for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
     std::uint32_t c = 0;
@@ -215,24 +223,53 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
       best_frame = f;
     }
   }
+  return best_frame;
+}
+
+namespace {
+
+// Calls `use(model point, observed pixel)` for each corner end of query line `ql` (its match `ml`)
+// that lies within end_tolerance of its model corner projected under the hypothesis into the line's
+// frame: the control points of the final resection.
+template <typename Use>
+bool useControlPoints(const LocateQuery& query, const QueryLine& ql, const DbLine& ml, const LevelPose& pose,
+                      const Eigen::Matrix3d& level_R_model, double end_tolerance, Use use) {
+  const double tolerance_px = end_tolerance * query.camera.intrinsics().fx;
+  const Pose initial = pose.cameraTModel(level_R_model, query.frames[ql.frame].camera_R_level);
+  const Eigen::Vector3d ends[2] = {vec3(ml.top_model), vec3(ml.bottom_model)};
+  const Eigen::Vector2d px[2] = {ql.top_px, ql.bottom_px};
+  bool used = false;
+  for (int e = 0; e < 2; ++e) {
+    if ((ql.corner_ends & (1u << e)) == 0) continue;
+    Eigen::Vector2d uv;
+    if (!query.camera.project(initial.apply(ends[e]), &uv, 1e-6)) continue;
+    if ((uv - px[e]).norm() < tolerance_px) {
+      use(ends[e], px[e]);
+      used = true;
+    }
+  }
+  return used;
+}
+
+double midAzimuthGap(const QueryLine& a, const QueryLine& b) {
+  return std::abs(wrapPi(0.5 * (a.top_view.x() + a.bottom_view.x()) - 0.5 * (b.top_view.x() + b.bottom_view.x())));
+}
+
+}  // namespace
+
+void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
+  const std::uint32_t best_frame = referenceFrame(query);
   result->reference_frame = best_frame;
   const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[best_frame].camera_R_level);
   std::size_t n = 0;
-  for (std::size_t k = 0; k < inlier_count_; ++k) {
-    const QueryLine& ql = query.lines[inliers_[k].query];
+  for (const LineCorrespondence& match : result->inlier_matches) {
+    const QueryLine& ql = query.lines[match.query];
     if (ql.frame != best_frame) continue;
-    const DbLine& ml = db_.lines[inliers_[k].line];
-    const Eigen::Vector3d ends[2] = {vec3(ml.top_model), vec3(ml.bottom_model)};
-    const Eigen::Vector2d px[2] = {ql.top_px, ql.bottom_px};
-    for (int e = 0; e < 2; ++e) {
-      if ((ql.corner_ends & (1u << e)) == 0) continue;
-      Eigen::Vector2d uv;
-      if (!query.camera.project(initial.apply(ends[e]), &uv, 1e-6)) continue;
-      const double tolerance_px = config_.end_tolerance * query.camera.intrinsics().fx;
-      if ((uv - px[e]).norm() < tolerance_px && n < observations_.size()) {
-        observations_[n++] = PointObservation{ends[e], px[e], config_.control_sigma_px};
-      }
-    }
+    (void)useControlPoints(query, ql, db_.lines[match.line], best_.pose, level_R_model_, config_.end_tolerance,
+                           [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
+                             if (n < observations_.size())
+                               observations_[n++] = PointObservation{p_model, px, config_.control_sigma_px};
+                           });
   }
   if (n < 4) {
     result->reason = "too few control points for the resection";
@@ -263,6 +300,83 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->camera_T_model = r.camera_T_model;
   result->covariance = r.covariance;
   result->level_pose = resected;
+  result->status = Status::kOk;
+  result->reason = "located";
+}
+
+// The control points of a sweep: the corner ends of every consistent line and, when the query keeps
+// its frames' lines from before the merge (LocateQuery::frame_lines), of each frame's line that the
+// merge folded into it (same class, within the sweep's match tolerance in azimuth), each frame line
+// once: a frame whose lines were all merged into a neighbour's still gets its rotation fitted.
+std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers) {
+  const bool frame_lines = !query.frame_lines.empty();
+  const Span<const QueryLine> lines = frame_lines ? query.frame_lines : query.lines;
+  for (std::size_t i = 0; i < lines.size(); ++i) line_used_[i] = 0;
+  const double gap = scaled(query, config_.match_tolerance);
+  std::size_t n = 0;
+  for (const LineCorrespondence& match : inliers) {
+    const QueryLine& merged = query.lines[match.query];
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const bool same = frame_lines ? (line_used_[i] == 0 && lines[i].side == merged.side &&
+                                       midAzimuthGap(lines[i], merged) < gap)
+                                    : i == match.query;
+      if (!same) continue;
+      line_used_[i] = useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
+                                       config_.end_tolerance,
+                                       [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
+                                         if (n < sweep_points_.size())
+                                           sweep_points_[n++] = SweepControlPoint{p_model, px, lines[i].frame};
+                                       })
+                          ? 1
+                          : 0;
+    }
+  }
+  return n;
+}
+
+// A sweep: one resection over the corner ends of all its frames (sweep_pose.hpp). Its pose is
+// tested as the one-frame resection's was: it must fit (RMS) and keep the lines' agreement, else
+// the control points were chance matches or cut ends and the sweep is refused, not guessed.
+void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
+  result->reference_frame = referenceFrame(query);
+  const std::size_t n = sweepControlPoints(query, result->inlier_matches);
+  if (n < 4) {
+    result->reason = "too few control points for the resection";
+    return;
+  }
+  SweepPoseOptions options;
+  options.sigma_px = config_.control_sigma_px;
+  options.tilt_sigma_rad = config_.sweep_tilt_sigma_rad;
+  options.yaw_sigma_rad = config_.sweep_yaw_sigma_rad;
+  const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
+                                         query.frames, level_R_model_, best_.pose, options);
+  result->rms_px = r.rms_px;
+  if (!ok(r.status)) {
+    result->reason = "the resection failed";
+    return;
+  }
+  if (result->rms_px > config_.max_rms_px) {
+    result->reason = "the resection does not fit the control points";
+    return;
+  }
+  if (!keepsAgreement(query, r.pose, result->inliers)) {
+    result->reason = "the resection leaves the lines' pose";
+    return;
+  }
+  for (std::size_t f = 0; f < query.frames.size(); ++f) {
+    frame_poses_[f] = sweep_.framePose(f);
+    frame_covariances_[f] = sweep_.frameCovariance(f);
+    const double rotation_std = poseStdDev(frame_poses_[f], frame_covariances_[f]).rotation_camera_rad.norm();
+    if (!(rotation_std <= config_.sweep_max_rotation_std_rad)) {
+      result->reason = "a frame's attitude is not fixed by its corners";
+      return;
+    }
+  }
+  result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
+  result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
+  result->camera_T_model = frame_poses_[result->reference_frame];
+  result->covariance = frame_covariances_[result->reference_frame];
+  result->level_pose = r.pose;
   result->status = Status::kOk;
   result->reason = "located";
 }

@@ -9,18 +9,13 @@
 #include "alloc_counter.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix_test.hpp"
+#include "panorama_db.hpp"
 
 using namespace mapfix;
 
 namespace {
 
-struct Panorama {
-  std::vector<DbView> views = std::vector<DbView>(1);
-  std::vector<DbLine> lines;
-  std::vector<std::uint8_t> series;
-  std::vector<std::uint32_t> key_offsets = std::vector<std::uint32_t>(1, 0);
-  LocateDb db;
-};
+using Panorama = test::PanoramaDb;
 
 QueryLine queryLine(double azimuth, double top, double bottom, VlfSide side) {
   QueryLine q;
@@ -34,8 +29,6 @@ QueryLine queryLine(double azimuth, double top, double bottom, VlfSide side) {
 
 // Model lines on a circle of 3 m around the view (z up), 2.5 m high, camera at 1.5 m.
 void buildPanorama(const std::vector<QueryLine>& model, Panorama* p) {
-  const HashConfig hash;
-  std::vector<HashLine> h;
   for (std::size_t i = 0; i < model.size(); ++i) {
     DbLine l{};
     const double az = model[i].top_view.x();
@@ -49,23 +42,8 @@ void buildPanorama(const std::vector<QueryLine>& model, Panorama* p) {
     l.side = std::uint32_t(model[i].side);
     l.edge = std::uint32_t(i);
     p->lines.push_back(l);
-    h.push_back(hashLine(l));
   }
-  const std::size_t n = 2 * hash.enhanced_bins;
-  p->series.assign(model.size() * n, 0);
-  for (std::size_t i = 0; i < h.size(); ++i)
-    enhancedSeries(hash, Span<const HashLine>(h), i, p->series.data() + i * n);
-  DbView& v = p->views[0];
-  v = DbView{};
-  v.camera_T_model[0] = v.camera_T_model[5] = v.camera_T_model[10] = 1.0;
-  v.kind = std::uint32_t(ViewKind::kPanorama);
-  v.line_count = std::uint32_t(model.size());
-  p->db.views = Span<const DbView>(p->views.data(), p->views.size());
-  p->db.lines = Span<const DbLine>(p->lines.data(), p->lines.size());
-  p->db.key_offsets = Span<const std::uint32_t>(p->key_offsets.data(), p->key_offsets.size());
-  p->db.series = Span<const std::uint8_t>(p->series.data(), p->series.size());
-  p->db.series_length = std::uint32_t(n);
-  p->db.hash = hash;
+  test::bindPanorama(Eigen::Vector3d::Zero(), p);  // the model lines come sorted by azimuth
 }
 
 struct Run {

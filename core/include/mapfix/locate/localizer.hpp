@@ -16,7 +16,8 @@
 // Either way a hypothesis is two line correspondences -> a 4-DoF gravity-aligned pose
 // (level_pose.hpp) -> viewpoint consistency: the view's model lines projected under it must land
 // on query lines of the same class -> linear refit on the consistent end points -> P2P resection
-// (core/resection) in the frame with most matches: pose and covariance. The best hypothesis is
+// (core/resection) of a single frame, or for a sweep one resection over the corner ends of all its
+// frames (sweep_pose.hpp): pose and covariance of every frame. The best hypothesis is
 // refused when too few lines agree, when the resection does not fit, or when a hypothesis with a
 // different pose scores nearly as well (two near-identical facades): a wrong confident pose is
 // worse for an autopilot than none.
@@ -32,6 +33,7 @@
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/level_pose.hpp"
 #include "mapfix/locate/locate_db.hpp"
+#include "mapfix/locate/sweep_pose.hpp"
 #include "mapfix/resection/p2p.hpp"
 
 namespace mapfix {
@@ -91,6 +93,18 @@ struct LocalizerConfig {
   // (and stay within distinct_position_m / distinct_yaw_rad of it).
   std::uint32_t max_resection_loss = 1;
   double control_sigma_px = 1.0;
+  // Sweeps: the final pose from the corner ends of ALL frames (sweep_pose.hpp: 4-DoF pose plus a
+  // rotation correction per frame, held to the AHRS by these sigmas; 0 keeps that axis on the AHRS);
+  // false: session 5's P2P of the frame with most matches, the others from its level pose.
+  bool sweep_all_frames = true;
+  double sweep_tilt_sigma_rad = 0.01745;  // AHRS roll / pitch, ~1 deg
+  double sweep_yaw_sigma_rad = 0.01745;   // AHRS yaw differences within a sweep, ~1 deg
+  std::uint32_t max_frames = 64;          // of a sweep (io::LocateFramesOptions::max_frames)
+  // Every frame of a sweep gets a pose: refused when one of them is not fixed by corner ends to
+  // this rotation standard deviation (from its covariance; ~0.57 deg, a third of the issue's
+  // 2-degree target). A frame with none keeps the AHRS tilt, ~1 deg per axis, 2+ deg 1 time in 7
+  // (rooms eval, section 7).
+  double sweep_max_rotation_std_rad = 0.01;
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
   // spent"): a pose found before the competing hypotheses were tried could be the wrong one of two
@@ -103,6 +117,9 @@ struct LocateQuery {
   ViewKind kind = ViewKind::kPerspective;
   Span<const QueryLine> lines;    // perspective: one frame; panorama: sorted by azimuth
   Span<const QueryFrame> frames;  // frame 0 for a single frame
+  // Sweeps (optional): every frame's lines before mergeSweepLines, for more control points in the
+  // final resection (a line seen by two frames is one query line but a corner pair in each).
+  Span<const QueryLine> frame_lines;
   Camera camera;                  // all frames share it; its width/height bound the field of view
 };
 
@@ -128,8 +145,12 @@ struct LocateResult {
   double rms_px = 0.0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
+  // Sweeps solved over all frames: every frame's pose and covariance (else empty: framePose()).
+  Span<const Pose> frame_poses;
+  Span<const Matrix6d> frame_covariances;
   double score() const { return expected > 0 ? double(inliers) / double(expected) : 0.0; }
-  // The pose of any frame of the query (sweeps: every frame), from the level pose.
+  // The pose of any frame of the query (sweeps: every frame): frame_poses when there are, else from
+  // the level pose and the frame's AHRS attitude.
   Pose framePose(const LocateQuery& query, std::uint32_t frame, const Eigen::Matrix3d& level_R_model) const;
 };
 
@@ -170,6 +191,10 @@ class Localizer {
   double scaled(const LocateQuery& query, double tolerance) const;
   float similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const;
   void finish(const LocateQuery& query, LocateResult* result);
+  std::uint32_t referenceFrame(const LocateQuery& query) const;
+  void finishSingle(const LocateQuery& query, LocateResult* result);
+  void finishSweep(const LocateQuery& query, LocateResult* result);
+  std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 
@@ -194,6 +219,11 @@ class Localizer {
   Span<std::uint32_t> edge_stamps_;
   std::uint32_t edge_stamp_ = 0;
   Span<PointObservation> observations_;
+  SweepPose sweep_;
+  Span<SweepControlPoint> sweep_points_;
+  Span<std::uint8_t> line_used_;
+  Span<Pose> frame_poses_;
+  Span<Matrix6d> frame_covariances_;
   std::size_t candidate_count_ = 0;
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;

@@ -1,0 +1,106 @@
+#pragma once
+// The pose of a yaw sweep from the control points of ALL its frames (issue 7, rooms).
+//
+// A sweep is K frames from one spot. The AHRS gives each frame's roll and pitch to about a degree
+// and the yaw differences between frames to about a degree; the sweep's yaw offset is unknown. A
+// one-frame P2P fits that frame's tilt and leaves the other frames on the AHRS; here one robust
+// (Huber, IRLS) Gauss-Newton / Levenberg-Marquardt solve fits
+//     the sweep's 4-DoF level pose (yaw, t; level_pose.hpp)  and
+//     per frame a small rotation delta_f of its level frame (level axes: x, y tilt, z yaw),
+//     each held to the AHRS by a prior of sigma tilt_sigma_rad / yaw_sigma_rad (0: not estimated),
+// to the corner ends of every frame: frame f sees p_model at
+//     p_camera = camera_R_level_f * exp(delta_f) * (Rz(yaw) level_R_model p_model - t),
+// and the residual is its projection minus the observation in undistorted pixels / sigma_px, as the
+// P2P's. The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
+// their Schur complement, so the solve is fixed-size whatever K, and nothing is allocated after
+// init().
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "mapfix/base/arena.hpp"
+#include "mapfix/base/span.hpp"
+#include "mapfix/base/status.hpp"
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/locate/level_pose.hpp"
+#include "mapfix/locate/locate_types.hpp"
+#include "mapfix/resection/types.hpp"
+
+namespace mapfix {
+
+struct SweepControlPoint {
+  Eigen::Vector3d p_model = Eigen::Vector3d::Zero();
+  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // distorted (raw) pixel in its frame
+  std::uint32_t frame = 0;
+};
+
+struct SweepPoseOptions {
+  double sigma_px = 1.0;        // of each image coordinate
+  double huber_threshold = 1.345;  // in sigmas, as the P2P's
+  double tilt_sigma_rad = 0.01745;  // AHRS roll / pitch (~1 deg); 0: each frame keeps its AHRS tilt
+  double yaw_sigma_rad = 0.01745;   // AHRS yaw differences within the sweep; 0: kept
+  int max_iterations = 30;
+  double min_depth_m = 1e-3;
+};
+
+struct SweepPoseResult {
+  Status status = Status::kInvalidArgument;  // kOk: converged
+  LevelPose pose;
+  double rms_px = 0.0;  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares / (2 n - 4)
+  int iterations = 0;
+  std::size_t points = 0;
+};
+
+class SweepPose {
+ public:
+  static std::size_t arenaBytes(std::size_t max_frames);
+  [[nodiscard]] Status init(std::size_t max_frames, Arena* arena);
+  std::size_t maxFrames() const { return frames_.size(); }
+
+  // Refines `initial` (the linear 4-DoF pose) on >= 4 control points; frames[f].camera_R_level is
+  // frame f's AHRS attitude. After kOk, framePose() and frameCovariance() hold every frame's result.
+  SweepPoseResult solve(const Camera& camera, Span<const SweepControlPoint> points, Span<const QueryFrame> frames,
+                        const Eigen::Matrix3d& level_R_model, const LevelPose& initial,
+                        const SweepPoseOptions& options);
+  // camera_T_model of frame f, with its fitted rotation correction.
+  const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
+  // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
+  // i.e. what Tracker::start takes.
+  const Matrix6d& frameCovariance(std::size_t f) const { return frames_[f].covariance; }
+  // The fitted rotation correction of frame f (level axes, radians).
+  const Eigen::Vector3d& frameCorrection(std::size_t f) const { return frames_[f].delta; }
+
+ private:
+  using Vector4d = Eigen::Matrix<double, 4, 1>;
+  using Matrix4d = Eigen::Matrix<double, 4, 4>;
+  using Matrix43d = Eigen::Matrix<double, 4, 3>;
+  struct FrameState {
+    Eigen::Vector3d delta = Eigen::Vector3d::Zero(), saved = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d b = Eigen::Matrix3d::Zero();  // per-frame block of the normal matrix
+    Matrix43d w = Matrix43d::Zero();              // coupling with (yaw, t)
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d b_inverse = Eigen::Matrix3d::Zero();  // of the (damped) block, for back-substitution
+    Eigen::Vector3d step = Eigen::Vector3d::Zero();
+    Pose pose;
+    Matrix6d covariance = Matrix6d::Zero();
+  };
+  struct Problem;
+
+  bool linearize(const Problem& p);
+  void addPriors(const Problem& p);
+  // The frames eliminated: S = A - sum W B^-1 W^T (damped by lambda) into *s, the step of (yaw, t)
+  // into *dx and every frame's step; false when S is singular.
+  bool reducedSystem(const Problem& p, double lambda, Matrix4d* s, Vector4d* dx);
+  void saveState(const Problem& p, LevelPose* saved);
+  void applyStep(const Problem& p, const Vector4d& dx, double sign);
+  void finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq);
+
+  Span<FrameState> frames_;
+  Matrix4d a_ = Matrix4d::Zero();  // (yaw, t) block
+  Vector4d b_ = Vector4d::Zero();
+  double cost_ = 0.0, weighted_sq_ = 0.0;
+  LevelPose pose_;
+};
+
+}  // namespace mapfix

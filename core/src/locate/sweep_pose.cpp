@@ -1,0 +1,261 @@
+#include "mapfix/locate/sweep_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "mapfix/geometry/so3.hpp"
+
+namespace mapfix {
+
+namespace {
+
+constexpr double kLambdaStart = 1e-4, kLambdaMax = 1e12, kLambdaOff = 1e-9;
+constexpr double kRankTolerance = 1e-10;
+
+Eigen::Matrix3d rotZ(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix3d r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
+// Inverse of a small information matrix through its Jacobi scaling (yaw in radians and positions in
+// metres differ in scale); false when its smallest LDLT pivot is negligible.
+template <int N>
+bool invertScaled(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N, N>* inverse) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const Vec d = m.diagonal();
+  if (!m.allFinite() || !(d.minCoeff() > 0.0)) return false;
+  const Vec s = d.cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix<double, N, N> scaled = s.asDiagonal() * m * s.asDiagonal();
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(scaled);
+  const Vec pivots = ldlt.vectorD().cwiseAbs();
+  if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > kRankTolerance * pivots.maxCoeff())) return false;
+  *inverse = s.asDiagonal() * ldlt.solve(Eigen::Matrix<double, N, N>::Identity()) * s.asDiagonal();
+  return inverse->allFinite();
+}
+
+}  // namespace
+
+struct SweepPose::Problem {
+  const Camera& camera;
+  Span<const SweepControlPoint> points;
+  Span<const QueryFrame> frames;
+  const Eigen::Matrix3d& level_R_model;
+  const SweepPoseOptions& o;
+  Eigen::Vector3d prior_sigma() const { return Eigen::Vector3d(o.tilt_sigma_rad, o.tilt_sigma_rad, o.yaw_sigma_rad); }
+};
+
+std::size_t SweepPose::arenaBytes(std::size_t max_frames) { return max_frames * sizeof(FrameState) + 64; }
+
+Status SweepPose::init(std::size_t max_frames, Arena* arena) {
+  if (arena == nullptr || max_frames == 0) return Status::kInvalidArgument;
+  frames_ = arena->allocate<FrameState>(max_frames);
+  return frames_.empty() ? Status::kCapacityExceeded : Status::kOk;
+}
+
+bool SweepPose::linearize(const Problem& p) {
+  a_.setZero();
+  b_.setZero();
+  cost_ = weighted_sq_ = 0.0;
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& s = frames_[f];
+    s.b.setZero();
+    s.w.setZero();
+    s.g.setZero();
+  }
+  const Eigen::Matrix3d rz = rotZ(pose_.yaw_rad);
+  const Intrinsics& k = p.camera.intrinsics();
+  const double inv_sigma = 1.0 / p.o.sigma_px;
+  for (const SweepControlPoint& c : p.points) {
+    FrameState& s = frames_[c.frame];
+    const Eigen::Matrix3d d = expSO3(s.delta);
+    const Eigen::Matrix3d cd = p.frames[c.frame].camera_R_level * d;
+    const Eigen::Vector3d rq = rz * (p.level_R_model * c.p_model);
+    const Eigen::Vector3d u = rq - pose_.t;
+    const Eigen::Vector3d pc = cd * u;
+    if (!(pc.z() > p.o.min_depth_m)) return false;  // behind the camera: this pose cannot be linearised
+    const double z = pc.z();
+    const Eigen::Vector2d n = p.camera.pixelToNormalized(c.uv_px);
+    const Eigen::Vector2d r(inv_sigma * k.fx * (pc.x() / z - n.x()), inv_sigma * k.fy * (pc.y() / z - n.y()));
+    Eigen::Matrix<double, 2, 3> jp;
+    jp << k.fx / z, 0, -k.fx * pc.x() / (z * z), 0, k.fy / z, -k.fy * pc.y() / (z * z);
+    const Eigen::Matrix<double, 2, 3> m = inv_sigma * jp * cd;
+    Eigen::Matrix<double, 2, 4> jx;
+    jx.col(0) = m * Eigen::Vector3d(-rq.y(), rq.x(), 0.0);  // d(Rz q)/d yaw = z x Rz q
+    jx.rightCols<3>() = -m;
+    const Eigen::Matrix<double, 2, 3> jd = -m * skew(u) * rightJacobianSO3(s.delta);
+    const double sq = r.squaredNorm();
+    const double weight = robustWeight(RobustLoss::kHuber, p.o.huber_threshold, sq);
+    cost_ += robustLoss(RobustLoss::kHuber, p.o.huber_threshold, sq);
+    weighted_sq_ += weight * sq;
+    a_.noalias() += weight * jx.transpose() * jx;
+    b_.noalias() += weight * jx.transpose() * r;
+    s.b.noalias() += weight * jd.transpose() * jd;
+    s.w.noalias() += weight * jx.transpose() * jd;
+    s.g.noalias() += weight * jd.transpose() * r;
+  }
+  addPriors(p);
+  return std::isfinite(cost_);
+}
+
+// The AHRS as pseudo-observations of each frame's correction (zero, with its sigma); an axis whose
+// sigma is 0 is not estimated: its row is decoupled and its step stays 0.
+void SweepPose::addPriors(const Problem& p) {
+  const Eigen::Vector3d sigma = p.prior_sigma();
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& s = frames_[f];
+    for (int a = 0; a < 3; ++a) {
+      if (sigma[a] > 0.0) {
+        const double r = s.delta[a] / sigma[a];
+        s.b(a, a) += 1.0 / (sigma[a] * sigma[a]);
+        s.g[a] += r / sigma[a];
+        cost_ += r * r;
+        weighted_sq_ += r * r;
+      } else {
+        s.b.row(a).setZero();
+        s.b.col(a).setZero();
+        s.b(a, a) = 1.0;
+        s.w.col(a).setZero();
+        s.g[a] = 0.0;
+      }
+    }
+  }
+}
+
+bool SweepPose::reducedSystem(const Problem& p, double lambda, Matrix4d* s, Vector4d* dx) {
+  *s = a_;
+  s->diagonal() *= 1.0 + lambda;
+  Vector4d rhs = -b_;
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& fs = frames_[f];
+    Eigen::Matrix3d b = fs.b;
+    b.diagonal() *= 1.0 + lambda;
+    if (!invertScaled<3>(b, &fs.b_inverse)) return false;
+    *s -= fs.w * fs.b_inverse * fs.w.transpose();
+    rhs += fs.w * (fs.b_inverse * fs.g);
+  }
+  Matrix4d s_inverse;
+  if (!invertScaled<4>(*s, &s_inverse)) return false;
+  *dx = s_inverse * rhs;
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& fs = frames_[f];
+    fs.step = -(fs.b_inverse * (fs.g + fs.w.transpose() * *dx));
+  }
+  *s = s_inverse;
+  return dx->allFinite();
+}
+
+void SweepPose::saveState(const Problem& p, LevelPose* saved) {
+  *saved = pose_;
+  for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].saved = frames_[f].delta;
+}
+
+void SweepPose::applyStep(const Problem& p, const Vector4d& dx, double sign) {
+  pose_.yaw_rad += sign * dx[0];
+  pose_.t += sign * dx.tail<3>();
+  for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].delta += sign * frames_[f].step;
+}
+
+SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPoint> points,
+                                 Span<const QueryFrame> frames, const Eigen::Matrix3d& level_R_model,
+                                 const LevelPose& initial, const SweepPoseOptions& options) {
+  SweepPoseResult result;
+  result.pose = initial;
+  result.points = points.size();
+  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0)) return result;
+  for (const SweepControlPoint& c : points) {
+    if (c.frame >= frames.size()) return result;
+  }
+  if (points.size() < 4) {
+    result.status = Status::kDegenerate;
+    return result;
+  }
+  const Problem p{camera, points, frames, level_R_model, options};
+  pose_ = initial;
+  for (std::size_t f = 0; f < frames.size(); ++f) frames_[f].delta.setZero();
+  if (!linearize(p)) return result;
+  result.status = Status::kNotConverged;
+  double lambda = 0.0;
+  Matrix4d s;
+  Vector4d dx;
+  LevelPose saved;
+  while (result.iterations < options.max_iterations) {
+    ++result.iterations;
+    const bool solved = reducedSystem(p, lambda, &s, &dx);
+    const double old_cost = cost_;
+    const bool small = solved && dx.norm() < 1e-12 * (1.0 + pose_.t.norm());
+    if (solved) {
+      saveState(p, &saved);
+      applyStep(p, dx, 1.0);
+    }
+    if (solved && linearize(p) && cost_ <= old_cost) {
+      lambda = lambda * 0.1 < kLambdaOff ? 0.0 : lambda * 0.1;
+      if (small || old_cost - cost_ <= 1e-10 * cost_) {
+        result.status = Status::kOk;
+        break;
+      }
+      continue;
+    }
+    if (solved) {  // back to the last accepted state and its linearisation
+      pose_ = saved;
+      for (std::size_t f = 0; f < frames.size(); ++f) frames_[f].delta = frames_[f].saved;
+      (void)linearize(p);
+    }
+    if (small) {
+      result.status = Status::kOk;
+      break;
+    }
+    lambda = lambda == 0.0 ? kLambdaStart : lambda * 10.0;
+    if (lambda > kLambdaMax) {
+      result.status = Status::kDiverged;
+      break;
+    }
+  }
+  if (result.status != Status::kOk) return result;
+  if (!reducedSystem(p, 0.0, &s, &dx)) {
+    result.status = Status::kDegenerate;
+    return result;
+  }
+  const int redundancy = int(2 * points.size()) - 4;
+  const double sigma0_sq = redundancy > 0 ? weighted_sq_ / redundancy : 1.0;
+  result.rms_px = std::sqrt(sigma0_sq) * options.sigma_px;
+  result.pose = pose_;
+  finishFrames(p, s, sigma0_sq);
+  return result;
+}
+
+// Every frame's camera_T_model, and its covariance: the marginal of (yaw, t, delta_f) from the
+// Schur complement's inverse, mapped to the P2P's camera-frame delta (dt, dw):
+//   yaw:   dw = C D z,  dt = -dw x t_c;   t: dt = -C D dt_level;   delta_f: dw = C D Jr(delta_f) d.
+void SweepPose::finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq) {
+  const Eigen::Matrix3d level_R = rotZ(pose_.yaw_rad) * p.level_R_model;
+  const Eigen::Vector3d sigma = p.prior_sigma();
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& fs = frames_[f];
+    const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(fs.delta);
+    fs.pose = Pose(cd * level_R, -(cd * pose_.t));
+    const Matrix43d cross = -cov_x * fs.w * fs.b_inverse;
+    Eigen::Matrix<double, 7, 7> cov;
+    cov.topLeftCorner<4, 4>() = cov_x;
+    cov.topRightCorner<4, 3>() = cross;
+    cov.bottomLeftCorner<3, 4>() = cross.transpose();
+    cov.bottomRightCorner<3, 3>() = fs.b_inverse + fs.b_inverse * fs.w.transpose() * cov_x * fs.w * fs.b_inverse;
+    const Eigen::Vector3d axis = cd.col(2);
+    Eigen::Matrix<double, 6, 7> g = Eigen::Matrix<double, 6, 7>::Zero();
+    g.block<3, 1>(0, 0) = -axis.cross(fs.pose.translation);
+    g.block<3, 1>(3, 0) = axis;
+    g.block<3, 3>(0, 1) = -cd;
+    Eigen::Matrix3d jd = cd * rightJacobianSO3(fs.delta);
+    for (int a = 0; a < 3; ++a) {
+      if (!(sigma[a] > 0.0)) jd.col(a).setZero();  // not estimated: no uncertainty of its own
+    }
+    g.block<3, 3>(3, 4) = jd;
+    fs.covariance = sigma0_sq * (g * cov * g.transpose());
+  }
+}
+
+}  // namespace mapfix

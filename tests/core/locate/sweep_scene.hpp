@@ -1,0 +1,96 @@
+#pragma once
+// A yaw sweep for the localizer's tests: a room's vertical edges (z up) seen from one spot in 8
+// frames 45 deg apart, each frame's AHRS roll/pitch off by ~1 deg per axis and its yaw difference by
+// yaw_noise_deg (the sweep's yaw offset unknown), corners observed with 0.5 px noise. f = 400 px,
+// 640 x 480.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/pose.hpp"
+#include "mapfix/locate/locate_types.hpp"
+
+namespace mapfix::test {
+
+constexpr double kSweepDeg = 3.14159265358979323846 / 180.0;
+
+struct SweepEdge {
+  Eigen::Vector3d top, bottom;  // model points
+  VlfSide side = VlfSide::kLeft;
+};
+
+struct SweepCorner {
+  std::uint32_t frame = 0, edge = 0;
+  bool top = true;
+  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();
+};
+
+struct SweepScene {
+  Camera camera;
+  Eigen::Vector3d centre = Eigen::Vector3d(0.4, -0.3, 1.5);
+  std::vector<SweepEdge> edges;
+  std::vector<Pose> truth;
+  std::vector<QueryFrame> frames;    // camera_R_level from each frame's AHRS
+  std::vector<SweepCorner> corners;  // every edge end inside a frame
+};
+
+inline Intrinsics sweepIntrinsics() {
+  Intrinsics k;
+  k.fx = k.fy = 400.0;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+// 16 edges, floor to 2.8 m, 3-5 m around the centre.
+inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  SweepScene s;
+  s.camera = Camera(sweepIntrinsics());
+  for (int i = 0; i < 16; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * (i + 0.3 * u(rng)) / 16.0, r = 3.0 + 2.0 * u(rng);
+    const Eigen::Vector3d foot(s.centre.x() + r * std::cos(a), s.centre.y() + r * std::sin(a), 0.0);
+    s.edges.push_back(SweepEdge{foot + Eigen::Vector3d(0, 0, 2.8), foot, VlfSide(i % 2)});
+  }
+  const double yaw0 = 2.0 * 3.14159265358979323846 * u(rng), offset = 1.1;
+  for (std::uint32_t f = 0; f < 8; ++f) {
+    const RollPitchYaw truth{2.0 * kSweepDeg * n(rng), 4.0 * kSweepDeg * n(rng), yaw0 + f * 45.0 * kSweepDeg};
+    const Eigen::Matrix3d r = cameraRModel(truth, UpAxis::kPosZ);
+    s.truth.push_back(Pose(r, -(r * s.centre)));
+    const RollPitchYaw ahrs{truth.roll_rad + kSweepDeg * n(rng), truth.pitch_rad + kSweepDeg * n(rng),
+                            truth.yaw_rad + offset + yaw_noise_deg * kSweepDeg * n(rng)};
+    QueryFrame frame;
+    frame.camera_R_level = cameraRLevel(ahrs);
+    s.frames.push_back(frame);
+    for (std::uint32_t e = 0; e < s.edges.size(); ++e) {
+      for (const bool top : {true, false}) {
+        Eigen::Vector2d uv;
+        if (!s.camera.project(s.truth.back().apply(top ? s.edges[e].top : s.edges[e].bottom), &uv, 0.1)) continue;
+        if (uv.x() < 0 || uv.y() < 0 || uv.x() > 639 || uv.y() > 479) continue;
+        s.corners.push_back(SweepCorner{f, e, top, uv + 0.5 * Eigen::Vector2d(n(rng), n(rng))});
+      }
+    }
+  }
+  return s;
+}
+
+// Rotation (deg) and camera-centre (m) errors of the worst frame.
+struct FrameErrors {
+  double position_m = 0.0, rotation_deg = 0.0;
+  void add(const Pose& estimate, const Pose& truth) {
+    const Eigen::Vector3d c_estimate = -(estimate.rotation.transpose() * estimate.translation);
+    const Eigen::Vector3d c_truth = -(truth.rotation.transpose() * truth.translation);
+    position_m = std::max(position_m, (c_estimate - c_truth).norm());
+    const Eigen::Matrix3d d = estimate.rotation * truth.rotation.transpose();
+    const double c = std::min(1.0, std::max(-1.0, 0.5 * (d.trace() - 1.0)));
+    rotation_deg = std::max(rotation_deg, std::acos(c) / kSweepDeg);
+  }
+};
+
+}  // namespace mapfix::test

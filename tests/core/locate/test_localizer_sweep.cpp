@@ -1,0 +1,154 @@
+// A yaw sweep through the whole Localizer (enhanced hashing, verification, final resection) against
+// a panorama database view 0.36 m from the sweep's spot: with the resection over all frames every
+// frame's pose is right; session 5's one-frame P2P leaves the other frames on their AHRS tilt.
+// Zero heap allocations per query either way.
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/locate/hashing.hpp"
+#include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/query_builder.hpp"
+#include "mapfix_test.hpp"
+#include "panorama_db.hpp"
+#include "sweep_scene.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+using test::PanoramaDb;
+
+Eigen::Vector3d panoramaRay(const Eigen::Vector3d& p_model, const Eigen::Vector3d& centre) {
+  return levelRModel(UpAxis::kPosZ) * (p_model - centre);
+}
+
+// One grid panorama at `centre` holding every edge (no occluders), sorted by azimuth.
+void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p) {
+  for (std::uint32_t e = 0; e < s.edges.size(); ++e) {
+    DbLine l{};
+    const Eigen::Vector2d top = viewCoordinates(ViewKind::kPanorama, panoramaRay(s.edges[e].top, centre));
+    const Eigen::Vector2d bottom = viewCoordinates(ViewKind::kPanorama, panoramaRay(s.edges[e].bottom, centre));
+    l.top_view[0] = top.x();
+    l.top_view[1] = top.y();
+    l.bottom_view[0] = bottom.x();
+    l.bottom_view[1] = bottom.y();
+    for (int i = 0; i < 3; ++i) {
+      l.top_model[i] = s.edges[e].top[i];
+      l.bottom_model[i] = s.edges[e].bottom[i];
+    }
+    l.side = std::uint32_t(s.edges[e].side);
+    l.edge = e;
+    p->lines.push_back(l);
+  }
+  bindPanorama(centre, p);
+  p->db.up = UpAxis::kPosZ;
+}
+
+// The sweep's query lines: each edge whose two corners a frame sees, placed by that frame's AHRS
+// attitude (as addFrameLines does), into *frame_lines; lines seen twice merged into *out.
+void queryLines(const test::SweepScene& s, IVector<QueryLine>* out, IVector<QueryLine>* frame_lines) {
+  for (const test::SweepCorner& top : s.corners) {
+    if (!top.top) continue;
+    for (const test::SweepCorner& bottom : s.corners) {
+      if (bottom.top || bottom.frame != top.frame || bottom.edge != top.edge) continue;
+      const Eigen::Matrix3d level_R_camera = s.frames[top.frame].camera_R_level.transpose();
+      QueryLine q;
+      q.top_px = top.uv_px;
+      q.bottom_px = bottom.uv_px;
+      q.top_ray = (level_R_camera * s.camera.unproject(top.uv_px)).normalized();
+      q.bottom_ray = (level_R_camera * s.camera.unproject(bottom.uv_px)).normalized();
+      q.top_view = viewCoordinates(ViewKind::kPanorama, q.top_ray);
+      q.bottom_view = viewCoordinates(ViewKind::kPanorama, q.bottom_ray);
+      if (q.bottom_view.x() - q.top_view.x() > 3.14159) q.bottom_view.x() -= kTwoPi;
+      if (q.bottom_view.x() - q.top_view.x() < -3.14159) q.bottom_view.x() += kTwoPi;
+      q.frame = std::uint16_t(top.frame);
+      q.side = s.edges[top.edge].side;
+      REQUIRE(out->push_back(q));
+    }
+  }
+  for (const QueryLine& q : *out) REQUIRE(frame_lines->push_back(q));
+  mergeSweepLines(out, 0.05);  // two frames' yaw errors of ~1 deg each put one edge up to ~0.04 rad apart
+}
+
+struct SweepRun {
+  LocateResult result;
+  test::FrameErrors errors;
+  std::size_t allocations = 0;
+};
+
+SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, bool all_frames, bool with_frame_lines) {
+  LocalizerConfig config;
+  config.sweep_all_frames = all_frames;
+  config.max_frames = 8;
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  FixedVector<QueryLine, 256> lines, frame_lines;
+  queryLines(s, &lines, &frame_lines);
+  LocateQuery q;
+  q.kind = ViewKind::kPanorama;
+  q.lines = Span<const QueryLine>(lines.data(), lines.size());
+  q.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
+  q.camera = s.camera;
+  if (with_frame_lines) q.frame_lines = Span<const QueryLine>(frame_lines.data(), frame_lines.size());
+  SweepRun run;
+  {
+    mapfix::test::AllocationScope scope;
+    const Status status = localizer.locate(q, LocateMethod::kEnhanced, &run.result);
+    run.allocations = scope.count();
+    REQUIRE(ok(status));
+  }
+  if (ok(run.result.status)) {
+    for (std::uint32_t f = 0; f < s.frames.size(); ++f)
+      run.errors.add(run.result.framePose(q, f, localizer.levelRModel()), s.truth[f]);
+  }
+  // More frames than the localizer was sized for are refused, not overrun.
+  std::vector<QueryFrame> many(9);
+  q.frames = Span<const QueryFrame>(many.data(), many.size());
+  LocateResult refused;
+  CHECK(localizer.locate(q, LocateMethod::kEnhanced, &refused) == Status::kCapacityExceeded);
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within 1 cm / 0.3 deg") {
+  int attitude_refusals = 0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    CAPTURE(seed);
+    // Yaw differences good to 0.3 deg, as in the rooms evaluation: the verification's one 4-DoF pose
+    // for all frames (3 x 0.004 rad) does not absorb 1 deg per frame (the sweep pose does: test_sweep_pose).
+    const test::SweepScene s = test::makeSweepScene(seed, 0.3);
+    PanoramaDb p;
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+    const SweepRun all = locateSweep(s, p, true, true);
+    const SweepRun merged = locateSweep(s, p, true, false);
+    const SweepRun one = locateSweep(s, p, false, true);
+    MESSAGE("seed " << seed << ": all frames " << std::string(all.result.reason) << " " << all.errors.position_m << " m / "
+                    << all.errors.rotation_deg << " deg (rms " << all.result.rms_px << " px), merged lines only " << std::string(merged.result.reason) << " "
+                    << merged.errors.position_m << " m / " << merged.errors.rotation_deg << " deg; one frame "
+                    << std::string(one.result.reason) << " " << one.errors.position_m << " m / " << one.errors.rotation_deg
+                    << " deg");
+    REQUIRE(ok(all.result.status));
+    CHECK(all.result.frame_poses.size() == s.frames.size());
+    CHECK(all.result.frame_covariances.size() == s.frames.size());
+    CHECK(all.errors.position_m < 0.01);
+    CHECK(all.errors.rotation_deg < 0.3);
+    CHECK(all.result.covariance.diagonal().minCoeff() > 0.0);
+    // Without the frames' own lines some frame has no corner of its own and keeps its AHRS tilt:
+    // refused, or (when every frame kept a corner pair) as good.
+    const bool refused = std::string(merged.result.reason) == "a frame's attitude is not fixed by its corners";
+    CHECK((refused || (ok(merged.result.status) && merged.errors.rotation_deg < 0.5)));
+    attitude_refusals += refused ? 1 : 0;
+    // The one-frame resection is refused or leaves some frame about a degree off.
+    CHECK((!ok(one.result.status) || one.errors.rotation_deg > 0.5));
+    CHECK(one.result.frame_poses.empty());
+    CHECK(all.allocations == 0);
+    CHECK(one.allocations == 0);
+  }
+  CHECK(attitude_refusals >= 1);  // seed 1 (measured: 1.2 deg off without the test)
+}

@@ -1,0 +1,170 @@
+// A sweep's pose from all its frames (sweep_pose.hpp) against session 5's one-frame P2P: exact
+// model corners projected into 8 frames of a yaw sweep whose AHRS roll/pitch are off by ~1 deg and
+// whose yaw differences are off by ~1 deg.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/so3.hpp"
+#include "mapfix/locate/sweep_pose.hpp"
+#include "mapfix/resection/p2p.hpp"
+#include "mapfix_test.hpp"
+#include "sweep_scene.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+using test::FrameErrors;
+using test::SweepScene;
+
+std::vector<SweepControlPoint> controlPoints(const SweepScene& s) {
+  std::vector<SweepControlPoint> points;
+  for (const test::SweepCorner& c : s.corners) {
+    const test::SweepEdge& e = s.edges[c.edge];
+    points.push_back(SweepControlPoint{c.top ? e.top : e.bottom, c.uv_px, c.frame});
+  }
+  return points;
+}
+
+struct Sweep : SweepScene {
+  std::vector<SweepControlPoint> points;
+};
+
+Sweep makeSweep(unsigned seed) {
+  Sweep s;
+  static_cast<SweepScene&>(s) = test::makeSweepScene(seed);
+  s.points = controlPoints(s);
+  return s;
+}
+
+// The linear 4-DoF pose of all corner rays (what the localizer's refits give).
+LevelPose linearPose(const Sweep& s, const Camera& camera, const Eigen::Matrix3d& level_R_model) {
+  std::vector<BearingPoint> bearings;
+  for (const SweepControlPoint& c : s.points) {
+    const Eigen::Vector3d ray = s.frames[c.frame].camera_R_level.transpose() * camera.unproject(c.uv_px);
+    bearings.push_back(BearingPoint{ray.normalized(), c.p_model});
+  }
+  LevelPose pose;
+  REQUIRE(solveLevelPose(Span<const BearingPoint>(bearings.data(), bearings.size()), level_R_model, &pose));
+  return pose;
+}
+
+// Session 5: a Huber P2P of the frame with most points, the others from its level pose.
+FrameErrors oneFrameResection(const Sweep& s, const Camera& camera, const Eigen::Matrix3d& level_R_model,
+                         const LevelPose& initial) {
+  std::vector<int> counts(s.frames.size(), 0);
+  for (const SweepControlPoint& c : s.points) ++counts[c.frame];
+  const auto ref = std::uint32_t(std::max_element(counts.begin(), counts.end()) - counts.begin());
+  std::vector<PointObservation> obs;
+  for (const SweepControlPoint& c : s.points) {
+    if (c.frame == ref) obs.push_back(PointObservation{c.p_model, c.uv_px, 1.0});
+  }
+  ResectionOptions options;
+  options.loss = RobustLoss::kHuber;
+  P2pResection p2p;
+  REQUIRE(ok(p2p.init(64, options)));
+  const ResectionResult r = p2p.solve(camera, Span<const PointObservation>(obs.data(), obs.size()),
+                                      initial.cameraTModel(level_R_model, s.frames[ref].camera_R_level));
+  REQUIRE(r.ok());
+  const LevelPose level = levelPoseFrom(r.camera_T_model, level_R_model, s.frames[ref].camera_R_level);
+  FrameErrors e;
+  for (std::uint32_t f = 0; f < s.frames.size(); ++f)
+    e.add(f == ref ? r.camera_T_model : level.cameraTModel(level_R_model, s.frames[f].camera_R_level), s.truth[f]);
+  return e;
+}
+
+// A SweepPose sized for `frames` frames, on the sweeps' camera and up axis.
+struct Solver {
+  explicit Solver(std::size_t frames) : memory(SweepPose::arenaBytes(frames)), arena(memory.data(), memory.size()) {
+    REQUIRE(ok(sweep.init(frames, &arena)));
+  }
+  SweepPoseResult solve(const Sweep& s, const LevelPose& initial, const SweepPoseOptions& options) {
+    return sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
+                       Span<const QueryFrame>(s.frames.data(), s.frames.size()), level_R_model, initial, options);
+  }
+  std::vector<unsigned char> memory;
+  Arena arena;
+  SweepPose sweep;
+  const Camera camera = Camera(test::sweepIntrinsics());
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
+};
+
+}  // namespace
+
+TEST_CASE("sweep pose: all frames' corners fit every frame's pose where the one-frame resection does not") {
+  Solver solver(16);
+  const Camera& camera = solver.camera;
+  const Eigen::Matrix3d& level_R_model = solver.level_R_model;
+  const SweepPose& sweep = solver.sweep;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    CAPTURE(seed);
+    const Sweep s = makeSweep(seed);
+    const LevelPose initial = linearPose(s, camera, level_R_model);
+    const SweepPoseOptions options;
+    SweepPoseResult r;
+    std::size_t allocations = 0;
+    {
+      mapfix::test::AllocationScope scope;
+      r = solver.solve(s, initial, options);
+      allocations = scope.count();
+    }
+    REQUIRE(r.status == Status::kOk);
+    CHECK(allocations == 0);
+    CHECK(r.rms_px < 1.0);  // 0.5 px noise: the model explains the corners
+    FrameErrors all, linear;
+    for (std::size_t f = 0; f < s.frames.size(); ++f) {
+      all.add(sweep.framePose(f), s.truth[f]);
+      linear.add(initial.cameraTModel(level_R_model, s.frames[f].camera_R_level), s.truth[f]);
+    }
+    const FrameErrors one = oneFrameResection(s, camera, level_R_model, initial);
+    MESSAGE("seed " << seed << ": all frames " << all.position_m << " m / " << all.rotation_deg
+                    << " deg, one frame " << one.position_m << " m / " << one.rotation_deg << " deg, linear "
+                    << linear.position_m << " m / " << linear.rotation_deg << " deg");
+    CHECK(all.position_m < 0.01);
+    CHECK(all.rotation_deg < 0.3);
+    // The one-frame resection leaves the other frames on their AHRS tilt: about a degree off.
+    CHECK(one.rotation_deg > 0.5);
+    // The covariance of every frame: symmetric, positive, and the truth within 4 sigma.
+    for (std::size_t f = 0; f < s.frames.size(); ++f) {
+      const Matrix6d& c = sweep.frameCovariance(f);
+      CHECK((c - c.transpose()).norm() < 1e-12 * c.norm());
+      CHECK(c.diagonal().minCoeff() > 0.0);
+      const PoseStdDev sd = poseStdDev(sweep.framePose(f), c);
+      const Vector6d d = poseDifference(sweep.framePose(f), s.truth[f]);
+      CHECK(d.tail<3>().norm() < 4.0 * sd.rotation_camera_rad.norm() + 1e-4);
+    }
+  }
+}
+
+TEST_CASE("sweep pose: with the corrections off each frame keeps its AHRS attitude") {
+  Solver solver(8);
+  const Camera& camera = solver.camera;
+  const Eigen::Matrix3d& level_R_model = solver.level_R_model;
+  SweepPose& sweep = solver.sweep;
+  const Sweep s = makeSweep(3);
+  SweepPoseOptions options;
+  options.tilt_sigma_rad = options.yaw_sigma_rad = 0.0;
+  const SweepPoseResult r = solver.solve(s, linearPose(s, camera, level_R_model), options);
+  REQUIRE(r.status == Status::kOk);
+  CHECK(r.rms_px > 2.0);  // ~1 deg of AHRS error per frame is ~7 px at f = 400
+  for (std::size_t f = 0; f < s.frames.size(); ++f) {
+    CHECK(sweep.frameCorrection(f).norm() == 0.0);
+    const Pose expected = r.pose.cameraTModel(level_R_model, s.frames[f].camera_R_level);
+    CHECK((sweep.framePose(f).rotation - expected.rotation).norm() < 1e-12);
+  }
+  // Refusals: too few points, more frames than init() sized for, a point of a frame not given.
+  CHECK(sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), 3),
+                    Span<const QueryFrame>(s.frames.data(), s.frames.size()), level_R_model, r.pose, options)
+            .status == Status::kDegenerate);
+  std::vector<QueryFrame> many(9);
+  CHECK(sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
+                    Span<const QueryFrame>(many.data(), many.size()), level_R_model, r.pose, options)
+            .status == Status::kInvalidArgument);
+  CHECK(sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
+                    Span<const QueryFrame>(s.frames.data(), 2), level_R_model, r.pose, options)
+            .status == Status::kInvalidArgument);
+}
