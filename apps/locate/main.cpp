@@ -21,7 +21,7 @@ const char* kUsage =
     "                     --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
-    "                     [--similarity ncc|coverage] --out FILE.csv\n"
+    "                     [--similarity ncc|coverage] [--sweep-resection one|all] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
     "  (default half a tile) of that position estimate, merged into one database; without it every tile.\n"
@@ -34,7 +34,9 @@ const char* kUsage =
     "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
     "  ('time budget spent'); 0 (default) = no budget.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
-    "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n";
+    "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n"
+    "  --sweep-resection: a sweep's final pose from the P2P of its best frame (one, default) or from the\n"
+    "  corners of all its frames with each frame's attitude fitted (all; refused when a frame has none).\n";
 
 struct Options {
   std::string frames, ahrs, out;
@@ -93,6 +95,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         return false;
       }
       o->locate.localizer.similarity = v == "ncc" ? SeriesSimilarity::kNcc : SeriesSimilarity::kCoverage;
+    } else if (k == "--sweep-resection") {
+      if (v != "one" && v != "all") {
+        *error = "--sweep-resection wants one or all";
+        return false;
+      }
+      o->locate.localizer.sweep_all_frames = v == "all";
     } else if (k == "--method") {
       if (v != "conventional" && v != "enhanced") {
         *error = "--method wants conventional or enhanced";
@@ -117,14 +125,17 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   return true;
 }
 
-void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose) {
+// `index`: the frame's place in its sweep; its own covariance when the sweep resection gave one.
+void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose, std::size_t index) {
   std::fprintf(out, "%d,%s", frame, pose != nullptr ? "located" : "rejected");
   const Pose p = pose != nullptr ? *pose : Pose();
   for (int row = 0; row < 3; ++row) {
     std::fprintf(out, ",%.10g,%.10g,%.10g,%.10g", p.rotation(row, 0), p.rotation(row, 1), p.rotation(row, 2),
                  p.translation(row));
   }
-  const PoseStdDev sd = poseStdDev(p, r.result.covariance);
+  const Span<const Matrix6d> frame_covariances = r.result.frame_covariances;
+  const PoseStdDev sd =
+      poseStdDev(p, index < frame_covariances.size() ? frame_covariances[index] : r.result.covariance);
   std::fprintf(out, ",%.4f,\"%s\",%u,%u,%u,%u,%zu,%.3f,%.3f,%.4g,%.4g,%.3f\n", r.result.score(), r.result.reason,
                r.result.view, r.result.inliers, r.result.expected, r.result.runner_up, r.query_lines, r.features_ms,
                r.locate_ms, sd.position_3d_m, sd.rotation_camera_rad.maxCoeff() * 180.0 / 3.14159265358979,
@@ -191,7 +202,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (std::size_t i = 0; i < images.size(); ++i) {
-      writeRow(out, frames[s + i].number, r, ok(r.result.status) ? &r.frame_poses[i] : nullptr);
+      writeRow(out, frames[s + i].number, r, ok(r.result.status) ? &r.frame_poses[i] : nullptr, i);
       (ok(r.result.status) ? located : rejected) += 1;
     }
   }

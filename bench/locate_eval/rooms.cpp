@@ -571,9 +571,20 @@ int runRooms(int argc, char** argv) {
         s.pos_err.push_back(worst_pos);
         s.rot_err.push_back(worst_rot);
         if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
-        if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr)
-          std::printf("%s room %d located: worst frame %.3f m / %.2f deg off\n", names[method], sw.room + 1,
-                      worst_pos, worst_rot);
+        if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
+          std::printf("%s room %d located: worst frame %.3f m / %.2f deg off; reference frame %u %.3f m / %.2f deg\n",
+                      names[method], sw.room + 1, worst_pos, worst_rot, out.result.reference_frame,
+                      positionError(out.frame_poses[out.result.reference_frame], sw.truth[out.result.reference_frame]),
+                      rotationErrorRad(out.frame_poses[out.result.reference_frame],
+                                       sw.truth[out.result.reference_frame]) / kDeg);
+          for (std::size_t f = 0; f < out.result.frame_covariances.size(); ++f) {
+            const PoseStdDev sd = poseStdDev(out.frame_poses[f], out.result.frame_covariances[f]);
+            std::printf("  frame %zu: %.3f m / %.2f deg off, std %.3f m / %.2f deg\n", f,
+                        positionError(out.frame_poses[f], sw.truth[f]),
+                        rotationErrorRad(out.frame_poses[f], sw.truth[f]) / kDeg, sd.position_3d_m,
+                        sd.rotation_camera_rad.norm() / kDeg);
+          }
+        }
       }
     }
   }

@@ -93,6 +93,16 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.coverage_above_chance = x != 0;
   else if (key == "--views-to-verify")
     options->localizer.views_to_verify = std::uint32_t(x);
+  else if (key == "--sweep-resection")  // all: every frame's corner ends; one (default): session 5's P2P
+    options->localizer.sweep_all_frames = value == "all";
+  else if (key == "--sweep-tilt-deg")  // the AHRS roll / pitch error the per-frame tilt fit assumes
+    options->localizer.sweep_tilt_sigma_rad = x * 3.14159265358979 / 180.0;
+  else if (key == "--sweep-yaw-deg")  // the AHRS yaw-difference error the per-frame yaw fit assumes
+    options->localizer.sweep_yaw_sigma_rad = x * 3.14159265358979 / 180.0;
+  else if (key == "--sweep-frame-tilt")  // 0: each frame keeps its AHRS tilt
+    options->localizer.sweep_frame_tilt = x != 0;
+  else if (key == "--sweep-frame-yaw")  // 0: each frame keeps its AHRS yaw difference
+    options->localizer.sweep_frame_yaw = x != 0;
   else
     return false;
   return true;

@@ -348,6 +348,8 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   options.sigma_px = config_.control_sigma_px;
   options.tilt_sigma_rad = config_.sweep_tilt_sigma_rad;
   options.yaw_sigma_rad = config_.sweep_yaw_sigma_rad;
+  options.estimate_tilt = config_.sweep_frame_tilt;
+  options.estimate_yaw = config_.sweep_frame_yaw;
   const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
                                          query.frames, level_R_model_, best_.pose, options);
   result->rms_px = r.rms_px;

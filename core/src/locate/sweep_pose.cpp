@@ -47,6 +47,7 @@ struct SweepPose::Problem {
   const Eigen::Matrix3d& level_R_model;
   const SweepPoseOptions& o;
   Eigen::Vector3d prior_sigma() const { return Eigen::Vector3d(o.tilt_sigma_rad, o.tilt_sigma_rad, o.yaw_sigma_rad); }
+  bool estimated(int axis) const { return axis < 2 ? o.estimate_tilt : o.estimate_yaw; }
 };
 
 std::size_t SweepPose::arenaBytes(std::size_t max_frames) { return max_frames * sizeof(FrameState) + 64; }
@@ -102,14 +103,14 @@ bool SweepPose::linearize(const Problem& p) {
   return std::isfinite(cost_);
 }
 
-// The AHRS as pseudo-observations of each frame's correction (zero, with its sigma); an axis whose
-// sigma is 0 is not estimated: its row is decoupled and its step stays 0.
+// The AHRS as pseudo-observations of each frame's correction (zero, with its sigma); an axis not
+// estimated is decoupled and its step stays 0.
 void SweepPose::addPriors(const Problem& p) {
   const Eigen::Vector3d sigma = p.prior_sigma();
   for (std::size_t f = 0; f < p.frames.size(); ++f) {
     FrameState& s = frames_[f];
     for (int a = 0; a < 3; ++a) {
-      if (sigma[a] > 0.0) {
+      if (p.estimated(a)) {
         const double r = s.delta[a] / sigma[a];
         s.b(a, a) += 1.0 / (sigma[a] * sigma[a]);
         s.g[a] += r / sigma[a];
@@ -166,7 +167,9 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
   SweepPoseResult result;
   result.pose = initial;
   result.points = points.size();
-  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0)) return result;
+  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) ||
+      !(options.tilt_sigma_rad > 0.0) || !(options.yaw_sigma_rad > 0.0))
+    return result;
   for (const SweepControlPoint& c : points) {
     if (c.frame >= frames.size()) return result;
   }
@@ -229,7 +232,7 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
 }
 
 // Every frame's camera_T_model, and its covariance: the marginal of (yaw, t, delta_f) from the
-// Schur complement's inverse, mapped to the P2P's camera-frame delta (dt, dw):
+// Schur complement's inverse (scaled by sigma0^2), mapped to the P2P's camera-frame delta (dt, dw):
 //   yaw:   dw = C D z,  dt = -dw x t_c;   t: dt = -C D dt_level;   delta_f: dw = C D Jr(delta_f) d.
 void SweepPose::finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq) {
   const Eigen::Matrix3d level_R = rotZ(pose_.yaw_rad) * p.level_R_model;
@@ -249,12 +252,16 @@ void SweepPose::finishFrames(const Problem& p, const Matrix4d& cov_x, double sig
     g.block<3, 1>(0, 0) = -axis.cross(fs.pose.translation);
     g.block<3, 1>(3, 0) = axis;
     g.block<3, 3>(0, 1) = -cd;
-    Eigen::Matrix3d jd = cd * rightJacobianSO3(fs.delta);
+    g.block<3, 3>(3, 4) = cd * rightJacobianSO3(fs.delta);
+    // An axis not estimated carries the AHRS error itself, unscaled and uncorrelated.
+    Eigen::Matrix<double, 7, 1> ahrs_variance = Eigen::Matrix<double, 7, 1>::Zero();
     for (int a = 0; a < 3; ++a) {
-      if (!(sigma[a] > 0.0)) jd.col(a).setZero();  // not estimated: no uncertainty of its own
+      if (p.estimated(a)) continue;
+      cov.row(4 + a).setZero();
+      cov.col(4 + a).setZero();
+      ahrs_variance[4 + a] = sigma[a] * sigma[a];
     }
-    g.block<3, 3>(3, 4) = jd;
-    fs.covariance = sigma0_sq * (g * cov * g.transpose());
+    fs.covariance = sigma0_sq * (g * cov * g.transpose()) + g * ahrs_variance.asDiagonal() * g.transpose();
   }
 }
 

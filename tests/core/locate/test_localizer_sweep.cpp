@@ -79,10 +79,15 @@ struct SweepRun {
   std::size_t allocations = 0;
 };
 
-SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, bool all_frames, bool with_frame_lines) {
+LocalizerConfig sweepConfig(bool all_frames) {
   LocalizerConfig config;
   config.sweep_all_frames = all_frames;
   config.max_frames = 8;
+  return config;
+}
+
+SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config,
+                     bool with_frame_lines) {
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
@@ -125,9 +130,12 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
     const test::SweepScene s = test::makeSweepScene(seed, 0.3);
     PanoramaDb p;
     buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
-    const SweepRun all = locateSweep(s, p, true, true);
-    const SweepRun merged = locateSweep(s, p, true, false);
-    const SweepRun one = locateSweep(s, p, false, true);
+    const SweepRun all = locateSweep(s, p, sweepConfig(true), true);
+    const SweepRun merged = locateSweep(s, p, sweepConfig(true), false);
+    const SweepRun one = locateSweep(s, p, sweepConfig(false), true);
+    LocalizerConfig level_only = sweepConfig(true);  // one 4-DoF pose, every frame on its AHRS attitude
+    level_only.sweep_frame_tilt = level_only.sweep_frame_yaw = false;
+    const SweepRun level = locateSweep(s, p, level_only, true);
     MESSAGE("seed " << seed << ": all frames " << std::string(all.result.reason) << " " << all.errors.position_m << " m / "
                     << all.errors.rotation_deg << " deg (rms " << all.result.rms_px << " px), merged lines only " << std::string(merged.result.reason) << " "
                     << merged.errors.position_m << " m / " << merged.errors.rotation_deg << " deg; one frame "
@@ -144,6 +152,8 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
     const bool refused = std::string(merged.result.reason) == "a frame's attitude is not fixed by its corners";
     CHECK((refused || (ok(merged.result.status) && merged.errors.rotation_deg < 0.5)));
     attitude_refusals += refused ? 1 : 0;
+    // Frames kept on their AHRS attitude carry its 1-deg error in their covariance: refused.
+    CHECK(std::string(level.result.reason) == "a frame's attitude is not fixed by its corners");
     // The one-frame resection is refused or leaves some frame about a degree off.
     CHECK((!ok(one.result.status) || one.errors.rotation_deg > 0.5));
     CHECK(one.result.frame_poses.empty());

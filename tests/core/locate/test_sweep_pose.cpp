@@ -147,7 +147,7 @@ TEST_CASE("sweep pose: with the corrections off each frame keeps its AHRS attitu
   SweepPose& sweep = solver.sweep;
   const Sweep s = makeSweep(3);
   SweepPoseOptions options;
-  options.tilt_sigma_rad = options.yaw_sigma_rad = 0.0;
+  options.estimate_tilt = options.estimate_yaw = false;
   const SweepPoseResult r = solver.solve(s, linearPose(s, camera, level_R_model), options);
   REQUIRE(r.status == Status::kOk);
   CHECK(r.rms_px > 2.0);  // ~1 deg of AHRS error per frame is ~7 px at f = 400
@@ -155,6 +155,9 @@ TEST_CASE("sweep pose: with the corrections off each frame keeps its AHRS attitu
     CHECK(sweep.frameCorrection(f).norm() == 0.0);
     const Pose expected = r.pose.cameraTModel(level_R_model, s.frames[f].camera_R_level);
     CHECK((sweep.framePose(f).rotation - expected.rotation).norm() < 1e-12);
+    // The AHRS error the frame keeps is in its covariance: at least the 1-deg sigma of each axis.
+    const PoseStdDev sd = poseStdDev(sweep.framePose(f), sweep.frameCovariance(f));
+    CHECK(sd.rotation_camera_rad.norm() > std::sqrt(3.0) * options.tilt_sigma_rad * 0.999);
   }
   // Refusals: too few points, more frames than init() sized for, a point of a frame not given.
   CHECK(sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), 3),

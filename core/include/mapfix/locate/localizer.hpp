@@ -94,11 +94,15 @@ struct LocalizerConfig {
   std::uint32_t max_resection_loss = 1;
   double control_sigma_px = 1.0;
   // Sweeps: the final pose from the corner ends of ALL frames (sweep_pose.hpp: 4-DoF pose plus a
-  // rotation correction per frame, held to the AHRS by these sigmas; 0 keeps that axis on the AHRS);
-  // false: session 5's P2P of the frame with most matches, the others from its level pose.
-  bool sweep_all_frames = true;
+  // rotation correction per frame, held to the AHRS by these sigmas); false (default): session 5's
+  // P2P of the frame with most matches, the others from its level pose. Opt-in: on Castle-simu,
+  // rooms and block it locates and refuses exactly what the default does (docs/LOCALIZATION.md
+  // section 7, session 6), so the default stays.
+  bool sweep_all_frames = false;
   double sweep_tilt_sigma_rad = 0.01745;  // AHRS roll / pitch, ~1 deg
   double sweep_yaw_sigma_rad = 0.01745;   // AHRS yaw differences within a sweep, ~1 deg
+  bool sweep_frame_tilt = true;           // fit each frame's tilt (false: AHRS, its sigma in the covariance)
+  bool sweep_frame_yaw = true;            // fit each frame's yaw difference (likewise)
   std::uint32_t max_frames = 64;          // of a sweep (io::LocateFramesOptions::max_frames)
   // Every frame of a sweep gets a pose: refused when one of them is not fixed by corner ends to
   // this rotation standard deviation (from its covariance; ~0.57 deg, a third of the issue's

@@ -7,7 +7,8 @@
 // (Huber, IRLS) Gauss-Newton / Levenberg-Marquardt solve fits
 //     the sweep's 4-DoF level pose (yaw, t; level_pose.hpp)  and
 //     per frame a small rotation delta_f of its level frame (level axes: x, y tilt, z yaw),
-//     each held to the AHRS by a prior of sigma tilt_sigma_rad / yaw_sigma_rad (0: not estimated),
+//     each held to the AHRS by a prior of sigma tilt_sigma_rad / yaw_sigma_rad (an axis not
+//     estimated keeps the AHRS value, and its sigma still enters the frame's covariance),
 // to the corner ends of every frame: frame f sees p_model at
 //     p_camera = camera_R_level_f * exp(delta_f) * (Rz(yaw) level_R_model p_model - t),
 // and the residual is its projection minus the observation in undistorted pixels / sigma_px, as the
@@ -38,8 +39,10 @@ struct SweepControlPoint {
 struct SweepPoseOptions {
   double sigma_px = 1.0;        // of each image coordinate
   double huber_threshold = 1.345;  // in sigmas, as the P2P's
-  double tilt_sigma_rad = 0.01745;  // AHRS roll / pitch (~1 deg); 0: each frame keeps its AHRS tilt
-  double yaw_sigma_rad = 0.01745;   // AHRS yaw differences within the sweep; 0: kept
+  double tilt_sigma_rad = 0.01745;  // AHRS roll / pitch error (~1 deg), > 0
+  double yaw_sigma_rad = 0.01745;   // AHRS yaw-difference error within the sweep, > 0
+  bool estimate_tilt = true;        // false: each frame keeps its AHRS roll / pitch
+  bool estimate_yaw = true;         // false: each frame keeps its AHRS yaw difference
   int max_iterations = 30;
   double min_depth_m = 1e-3;
 };
