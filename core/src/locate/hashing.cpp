@@ -196,29 +196,43 @@ bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t
 
 double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
                       double neighbour_credit) {
+  // Hot: called for every (view line, query line) pair of one class (rooms: ~30k per sweep), so the
+  // first pass is branch-free (it vectorizes) and the neighbour pass runs only when it can give.
   std::uint8_t left[2 * kMaxEnhancedBins], want[2 * kMaxEnhancedBins];
-  double found = 0, total = 0;
+  unsigned same_total = 0, model_total = 0, query_total = 0;
   for (std::uint32_t i = 0; i < 2 * bins; ++i) {
     const std::uint8_t same = std::min(model[i], query[i]);
     want[i] = std::uint8_t(model[i] - same);
     left[i] = std::uint8_t(query[i] - same);
-    found += same;
-    total += model[i];
+    same_total += same;
+    model_total += model[i];
+    query_total += query[i];
   }
+  if (model_total == 0) return 0.0;
+  double found = same_total;
+  if (same_total == model_total || same_total == query_total) return found / model_total;
   // Then the model lines still missing take a query line left over in a neighbouring bin of the
   // same class (a query off the grid point shifts lines by up to a bin), each query line once.
   for (std::uint32_t side = 0; side < 2; ++side) {
-    for (std::uint32_t b = side * bins; b < (side + 1) * bins; ++b) {
-      for (const std::uint32_t n : {b - 1, b + 1}) {
-        if (n + 1 == side * bins || n == (side + 1) * bins || want[b] == 0) continue;
-        const std::uint8_t take = std::min(want[b], left[n]);
-        want[b] = std::uint8_t(want[b] - take);
-        left[n] = std::uint8_t(left[n] - take);
+    std::uint8_t* w = want + side * bins;
+    std::uint8_t* l = left + side * bins;
+    for (std::uint32_t b = 0; b < bins; ++b) {
+      if (w[b] == 0) continue;
+      if (b > 0 && l[b - 1] > 0) {
+        const std::uint8_t take = std::min(w[b], l[b - 1]);
+        w[b] = std::uint8_t(w[b] - take);
+        l[b - 1] = std::uint8_t(l[b - 1] - take);
+        found += neighbour_credit * take;
+      }
+      if (b + 1 < bins && w[b] > 0 && l[b + 1] > 0) {
+        const std::uint8_t take = std::min(w[b], l[b + 1]);
+        w[b] = std::uint8_t(w[b] - take);
+        l[b + 1] = std::uint8_t(l[b + 1] - take);
         found += neighbour_credit * take;
       }
     }
   }
-  return total > 0 ? found / total : 0.0;
+  return found / model_total;
 }
 
 void seriesChance(const std::uint8_t* query, std::uint32_t bins, double neighbour_credit, double* chance) {
@@ -235,9 +249,11 @@ void seriesChance(const std::uint8_t* query, std::uint32_t bins, double neighbou
 
 double seriesCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
                                  double neighbour_credit, const double* chance) {
-  double lines[2] = {0, 0};
-  for (std::uint32_t i = 0; i < 2 * bins; ++i) lines[i / bins] += model[i];
-  const double total = lines[0] + lines[1];
+  unsigned lines[2] = {0, 0};
+  for (std::uint32_t side = 0; side < 2; ++side) {
+    for (std::uint32_t b = 0; b < bins; ++b) lines[side] += model[side * bins + b];
+  }
+  const double total = double(lines[0]) + double(lines[1]);
   if (!(total > 0)) return 0.0;
   const double by_chance = (lines[0] * chance[0] + lines[1] * chance[1]) / total;
   if (!(by_chance < 1.0)) return 0.0;

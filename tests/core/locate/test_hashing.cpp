@@ -216,6 +216,54 @@ TEST_CASE(
   CHECK(seriesCoverage(empty.data(), query.data(), bins, 0.5) == 0.0);
 }
 
+namespace {
+
+// seriesCoverage by its definition, one model line at a time: a query line of its class in its own
+// bin (credit 1), else in the bin before, else the bin after (neighbour credit), each query line once.
+double coverageByDefinition(const std::vector<std::uint8_t>& model, std::vector<std::uint8_t> query,
+                            std::uint32_t bins, double credit) {
+  std::vector<std::uint8_t> want(model.size());
+  double found = 0, total = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const std::uint8_t same = std::min(model[i], query[i]);
+    want[i] = std::uint8_t(model[i] - same);
+    query[i] = std::uint8_t(query[i] - same);
+    found += same;
+    total += model[i];
+  }
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const std::size_t side_first = i / bins * bins;
+    for (const std::size_t n : {i - 1, i + 1}) {
+      if (i == side_first && n == i - 1) continue;
+      if (n == side_first + bins) continue;
+      for (; want[i] > 0 && query[n] > 0; --want[i], --query[n]) found += credit;
+    }
+  }
+  return total > 0 ? found / total : 0.0;
+}
+
+}  // namespace
+
+TEST_CASE("coverage equals its one-line-at-a-time definition on random series, sparse and crowded") {
+  std::mt19937 rng(5);
+  for (const std::uint32_t bins : {5u, 25u, 40u}) {
+    for (const int density : {1, 3, 8}) {
+      std::uniform_int_distribution<int> count(-density, density);
+      for (int trial = 0; trial < 200; ++trial) {
+        std::vector<std::uint8_t> model(2 * bins), query(2 * bins);
+        for (std::uint8_t& m : model) m = std::uint8_t(std::max(0, count(rng)));
+        for (std::uint8_t& q : query) q = std::uint8_t(std::max(0, count(rng)));
+        for (const double credit : {0.5, 0.3, 1.0}) {
+          // The definition adds the credit line by line, seriesCoverage once per bin: a last-bit
+          // difference for credits that are not binary fractions.
+          CHECK(seriesCoverage(model.data(), query.data(), bins, credit) ==
+                doctest::Approx(coverageByDefinition(model, query, bins, credit)).epsilon(1e-12));
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE("coverage above chance: a query crowded with lines earns less for the same coverage") {
   constexpr std::uint32_t bins = 25;
   std::vector<std::uint8_t> model(2 * bins, 0), sparse(2 * bins, 0), crowded(2 * bins, 0);
