@@ -21,15 +21,13 @@ const char* kUsage =
     "                 [--size WxH] [--views facade|grid|sphere|facade,grid,...] [--grid-spacing M] "
     "[--grid-height M]\n"
     "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]]\n"
-    "                 [--tile-margin M] [--silhouettes one|both] [--threads N] [--quiet] --out DB\n"
+    "                 [--tile-margin M] [--threads N] [--quiet] --out DB\n"
     "  --views sphere: rings of views around every object at most --sphere-extent M (30) across, every\n"
     "  --sphere-step DEG (30) of azimuth at 0, 30 and 60 degrees of elevation.\n"
     "  --tile-size M alone writes every tile that holds a viewpoint as DB_n<N>_e<E>.mfxdb (north, east\n"
     "  index of M-metre squares of the level frame); with --tile only that one to DB. --tile-margin M\n"
     "  keeps the views within M metres outside a tile's square in that tile too, so a position near a\n"
-    "  tile's edge finds the views across it with one tile loaded (default 0).\n"
-    "  --silhouettes both: panorama views store a silhouette edge (one face seen) as a Left and a Right\n"
-    "  line, as a fold is (default one: its own class).\n";
+    "  tile's edge finds the views across it with one tile loaded (default 0).\n";
 
 struct Options {
   std::vector<io::ModelFile> models;
@@ -103,12 +101,6 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         *error = "--tile-margin wants metres >= 0";
         return false;
       }
-    } else if (k == "--silhouettes") {
-      if (v != "one" && v != "both") {
-        *error = "--silhouettes wants one or both";
-        return false;
-      }
-      o->build.panorama_silhouettes_both = v == "both";
     } else if (k == "--threads") {
       o->build.threads = std::atoi(v.c_str());
     } else if (k == "--out") {

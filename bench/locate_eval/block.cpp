@@ -248,7 +248,6 @@ int runBlock(int argc, char** argv) {
   for (double x = -2; x <= 62; x += 6) {
     for (double y : {-22.0, -14.0, -6.0}) o.grid_positions.emplace_back(x, y, 7.0);
   }
-  parseDbOptions(argc, argv, &o);
   io::LocateDbData data;
   std::string error;
   if (!io::buildLocateDb(map, o, &data, &error)) {

@@ -5,7 +5,6 @@
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
-#include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
@@ -38,14 +37,9 @@ std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
 // The query-line options the evaluations share: --lines corners|segments|both, --classify 0|1,
 // --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX; and the enhanced
 // method's --similarity ncc|coverage, --min-coverage C, --neighbour-credit C, --min-ncc C,
-// --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --class-free 0|1, --coverage-per-view N,
-// --views-to-verify N. False: not one of them.
+// --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --views-to-verify N. False: not one
+// of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
-
-// The database options the evaluations share: --silhouettes one|both (panorama silhouette edges as
-// their one class or as both, LocateDbBuildOptions::panorama_silhouettes_both). False: not one.
-bool parseDbOption(const std::string& key, const std::string& value, io::LocateDbBuildOptions* options);
-void parseDbOptions(int argc, char** argv, io::LocateDbBuildOptions* options);
 
 int runCastle(int argc, char** argv);
 int runRooms(int argc, char** argv);

@@ -395,7 +395,6 @@ int runRooms(int argc, char** argv) {
     }
   }
   o.min_view_lines = 3;
-  parseDbOptions(argc, argv, &o);
   io::LocateDbData data;
   std::string error;
   const auto b0 = std::chrono::steady_clock::now();
@@ -475,9 +474,6 @@ int runRooms(int argc, char** argv) {
   for (const Sweep& sw : sweeps)
     truth_options.grid_positions.push_back(-(sw.truth[0].rotation.transpose() * sw.truth[0].translation));
   truth_options.min_view_lines = 0;
-  // The line recall measures the query's line features against the model's classes as they are,
-  // whatever the database stores (--silhouettes), so its figures stay comparable.
-  truth_options.panorama_silhouettes_both = false;
   io::LocateDbData truth_data;
   io::LoadedLocateDb truth_db;
   if (!io::buildLocateDb(sceneData(scene.tracker_model, "rooms"), truth_options, &truth_data, &error) ||

@@ -91,25 +91,11 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.coverage_runner_up_ratio = x;
   else if (key == "--above-chance")
     options->localizer.coverage_above_chance = x != 0;
-  else if (key == "--class-free")
-    options->localizer.coverage_class_free = x != 0;
-  else if (key == "--coverage-per-view")
-    options->localizer.coverage_per_view = std::uint32_t(x);
   else if (key == "--views-to-verify")
     options->localizer.views_to_verify = std::uint32_t(x);
   else
     return false;
   return true;
-}
-
-bool parseDbOption(const std::string& key, const std::string& value, io::LocateDbBuildOptions* options) {
-  if (key != "--silhouettes") return false;
-  options->panorama_silhouettes_both = value == "both";
-  return true;
-}
-
-void parseDbOptions(int argc, char** argv, io::LocateDbBuildOptions* options) {
-  for (int i = 1; i + 1 < argc; i += 2) (void)parseDbOption(argv[i], argv[i + 1], options);
 }
 
 std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line) {

@@ -271,18 +271,16 @@ DbLine makeLine(const Eigen::Vector2d (&view)[2], const Eigen::Vector3d (&p_mode
 }
 
 // The classes a visible vertical segment can show as: a fold between two visible faces (kMixed)
-// is a Left or a Right feature depending on which face the image makes darker, so it is both; a
-// silhouette (one visible face) is both when `silhouette_both` (LocateDbBuildOptions).
-int verticalSides(const VisibleSegment& s, bool silhouette_both, VlfSide (&sides)[2]) {
+// is a Left or a Right feature depending on which face the image makes darker, so it is both.
+int verticalSides(const VisibleSegment& s, VlfSide (&sides)[2]) {
   if (s.direction != EdgeDirection::kVertical) return 0;
-  const bool single = s.side == LineSide::kLeft || s.side == LineSide::kRight;
-  if (single && !silhouette_both) {
+  if (s.side == LineSide::kLeft || s.side == LineSide::kRight) {
     sides[0] = s.side == LineSide::kLeft ? VlfSide::kLeft : VlfSide::kRight;
     return 1;
   }
   sides[0] = VlfSide::kLeft;
   sides[1] = VlfSide::kRight;
-  return s.side == LineSide::kMixed || single ? 2 : 0;
+  return s.side == LineSide::kMixed ? 2 : 0;
 }
 
 // One worker's model-line renderer.
@@ -329,7 +327,7 @@ void ViewRenderer::perspectiveLines(const ViewSpec& v, std::vector<DbLine>* line
       cameraRLevelHeadingFree(ahrsFromCameraRModel(v.camera_T_model.rotation, o_.up));
   for (const VisibleSegment& s : out_) {
     VlfSide sides[2];
-    const int n = verticalSides(s, false, sides);
+    const int n = verticalSides(s, sides);
     Eigen::Vector2d view[2];
     bool front = true;
     for (int k = 0; k < 2; ++k) {
@@ -373,7 +371,7 @@ void ViewRenderer::panoramaLines(const ViewSpec& v, std::vector<DbLine>* lines) 
     (void)panorama_.lines.compute(scene_.view(), Pose(R, -(R * centre)), &out_);
     for (const VisibleSegment& s : out_) {
       VlfSide sides[2];
-      const int n = verticalSides(s, o_.panorama_silhouettes_both, sides);
+      const int n = verticalSides(s, sides);
       for (int k = 0; k < n; ++k) addPiece(s, sides[k]);
     }
   }

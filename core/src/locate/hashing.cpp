@@ -156,12 +156,9 @@ void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::s
   std::uint8_t
       counts[2 * kMaxEnhancedBins];  // enhanced_bins <= kMaxEnhancedBins, checked where the database is bound
   enhancedCounts(config, lines, basis, counts);
-  smoothCounts(counts, config.enhanced_bins, out);
-}
-
-void smoothCounts(const std::uint8_t* counts, std::uint32_t bins, std::uint8_t* out) {
   // Soft binning (1, 2, 1): a line a hair across a bin edge still correlates with its match, so
   // a query some distance from the grid point does not lose every shifted line.
+  const std::uint32_t bins = config.enhanced_bins;
   for (std::uint32_t side = 0; side < 2; ++side) {
     const std::uint8_t* c = counts + side * bins;
     for (std::uint32_t i = 0; i < bins; ++i) {
@@ -195,10 +192,6 @@ bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t
     }
   }
   return exact;
-}
-
-void foldClasses(std::uint8_t* counts, std::uint32_t bins) {
-  for (std::uint32_t b = 0; b < bins; ++b) counts[b] = counts[bins + b] = std::max(counts[b], counts[bins + b]);
 }
 
 double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,

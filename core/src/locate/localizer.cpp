@@ -25,7 +25,7 @@ struct VoteCandidate {
 };
 
 struct ViewRank {
-  std::uint32_t count = 0, view = 0, first = 0, kept = 0;  // candidates proposed, then kept
+  std::uint32_t count = 0, view = 0, first = 0;
 };
 
 // Keeps the best `limit` items of a small fixed vector, best first (insertion).
@@ -117,7 +117,6 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
       // The database stores smoothed series (the seed's NCC wants them); coverage counts lines.
       if (!unsmoothSeries(db.series.data() + k, db.hash.enhanced_bins, model_counts_.data() + k))
         return Status::kInvalidArgument;
-      if (config.coverage_class_free) foldClasses(model_counts_.data() + k, db.hash.enhanced_bins);
     }
   }
   if (arena->failed()) return Status::kCapacityExceeded;
@@ -252,7 +251,6 @@ void Localizer::enhanced(const LocateQuery& query) {
     std::uint8_t* out = query_series_.data() + i * bins2;
     if (counts) {
       enhancedCounts(db_.hash, lines, i, out);
-      if (config_.coverage_class_free) foldClasses(out, db_.hash.enhanced_bins);
       seriesChance(out, db_.hash.enhanced_bins, config_.coverage_neighbour_credit,
                    query_chance_.data() + 2 * i);
     } else {
@@ -266,17 +264,14 @@ void Localizer::enhanced(const LocateQuery& query) {
     if (db_.views[v].kind != std::uint32_t(ViewKind::kPanorama)) continue;
     const auto first = std::uint32_t(candidate_count_);
     const std::uint32_t count = matchView(query, v);
-    const std::uint32_t kept = counts && config_.coverage_per_view > 0
-                                   ? keepBestOfView(v, first, count, config_.coverage_per_view)
-                                   : count;
-    if (kept >= 2) {
-      keepBest(&ranks, limit, ViewRank{count, v, first, kept},
+    if (count >= 2) {
+      keepBest(&ranks, limit, ViewRank{count, v, first},
                [](const ViewRank& x, const ViewRank& y) { return x.count > y.count; });
     }
   }
   for (const ViewRank& r : ranks) {
     if (overBudget()) return;
-    ransacView(query, r.view, r.first, r.kept);
+    ransacView(query, r.view, r.first, r.count);
   }
 }
 
@@ -325,32 +320,6 @@ std::uint32_t Localizer::matchView(const LocateQuery& query, std::uint32_t view)
     }
   }
   return count;
-}
-
-std::uint32_t Localizer::keepBestOfView(std::uint32_t view, std::uint32_t first, std::uint32_t count,
-                                        std::uint32_t keep) {
-  if (count <= keep) return count;
-  // Tie-break key per candidate: the seed's NCC of the smoothed series (ncc_ is free again).
-  const std::uint32_t bins = db_.hash.enhanced_bins;
-  std::uint8_t smoothed[2 * kMaxEnhancedBins];
-  float* tie = ncc_.data();
-  for (std::uint32_t k = 0; k < count; ++k) {
-    const LineCorrespondence& c = candidates_[first + k];
-    smoothCounts(query_series_.data() + std::size_t(c.query) * 2 * bins, bins, smoothed);
-    tie[k] = float(normalizedCrossCorrelation(db_.lineSeries(view, c.line - db_.views[view].first_line),
-                                              smoothed, 2 * std::size_t(bins)));
-  }
-  for (std::uint32_t k = 0; k < keep; ++k) {  // selection of the best `keep`, in place
-    std::uint32_t best = k;
-    for (std::uint32_t j = k + 1; j < count; ++j) {
-      const float sj = candidates_[first + j].score, sb = candidates_[first + best].score;
-      if (sj > sb || (sj == sb && tie[j] > tie[best])) best = j;
-    }
-    std::swap(candidates_[first + k], candidates_[first + best]);
-    std::swap(tie[k], tie[best]);
-  }
-  candidate_count_ = first + keep;
-  return keep;
 }
 
 float Localizer::similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const {

@@ -70,11 +70,12 @@ void buildPanorama(const std::vector<QueryLine>& model, Panorama* p) {
 
 struct Run {
   std::size_t candidates = 0, true_pairs = 0, allocations = 0;
-  std::vector<LineCorrespondence> list;
 };
 
 Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std::vector<int>& truth,
-               const LocalizerConfig& config) {
+               SeriesSimilarity similarity) {
+  LocalizerConfig config;
+  config.similarity = similarity;
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
@@ -93,49 +94,10 @@ Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std
     REQUIRE(ok(status));
   }
   run.candidates = result.candidates.size();
-  run.list.assign(result.candidates.begin(), result.candidates.end());
   for (const LineCorrespondence& c : result.candidates) {
     if (truth[c.query] == int(c.line)) ++run.true_pairs;
   }
   return run;
-}
-
-Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std::vector<int>& truth,
-               SeriesSimilarity similarity) {
-  LocalizerConfig config;
-  config.similarity = similarity;
-  return candidates(p, query, truth, config);
-}
-
-// `model` lines (sorted by azimuth) turned by `yaw`, plus `clutter` random lines, sorted by azimuth;
-// truth[i]: the model line of query line i, or -1.
-void turnedQuery(const std::vector<QueryLine>& model, double yaw, int clutter, std::mt19937* rng,
-                 std::vector<QueryLine>* query, std::vector<int>* truth) {
-  std::uniform_real_distribution<double> az(0.0, kTwoPi), top(-0.5, -0.3), bottom(0.2, 0.45);
-  std::vector<std::pair<QueryLine, int>> lines;
-  for (std::size_t i = 0; i < model.size(); ++i) {
-    lines.emplace_back(queryLine(std::fmod(model[i].top_view.x() + yaw, kTwoPi), model[i].top_view.y(),
-                                 model[i].bottom_view.y(), model[i].side),
-                       int(i));
-  }
-  for (int i = 0; i < clutter; ++i) lines.emplace_back(queryLine(az(*rng), top(*rng), bottom(*rng), VlfSide(i % 2)), -1);
-  std::sort(lines.begin(), lines.end(),
-            [](const auto& a, const auto& b) { return a.first.top_view.x() < b.first.top_view.x(); });
-  query->clear();
-  truth->clear();
-  for (const auto& [line, t] : lines) {
-    query->push_back(line);
-    truth->push_back(t);
-  }
-}
-
-std::vector<QueryLine> randomModel(int count, std::mt19937* rng) {
-  std::uniform_real_distribution<double> az(0.0, kTwoPi), top(-0.5, -0.3), bottom(0.2, 0.45);
-  std::vector<QueryLine> model;
-  for (int i = 0; i < count; ++i) model.push_back(queryLine(az(*rng), top(*rng), bottom(*rng), VlfSide(i % 2)));
-  std::sort(model.begin(), model.end(),
-            [](const QueryLine& a, const QueryLine& b) { return a.top_view.x() < b.top_view.x(); });
-  return model;
 }
 
 }  // namespace
@@ -196,36 +158,4 @@ TEST_CASE("enhanced candidates: coverage finds the turned panorama's lines among
   // The queries allocate nothing (the database's counts were decoded at init).
   CHECK(ncc.allocations == 0);
   CHECK(coverage.allocations == 0);
-}
-
-TEST_CASE("coverage per view: the best k candidates are kept, the highest coverage first") {
-  std::mt19937 rng(23);
-  const std::vector<QueryLine> model = randomModel(16, &rng);
-  Panorama p;
-  buildPanorama(model, &p);
-  std::vector<QueryLine> query;
-  std::vector<int> truth;
-  turnedQuery(model, 2.1, 8, &rng, &query, &truth);
-  LocalizerConfig config;
-  config.similarity = SeriesSimilarity::kCoverage;
-  const Run all = candidates(p, query, truth, config);
-  config.coverage_per_view = 4;
-  const Run kept = candidates(p, query, truth, config);
-  REQUIRE(all.candidates > 4);
-  CHECK(kept.candidates == 4);
-  CHECK(kept.allocations == 0);
-  // Every kept candidate is one of all's, and none dropped scores above a kept one.
-  float least_kept = 2.0f;
-  for (const LineCorrespondence& k : kept.list) {
-    least_kept = std::min(least_kept, k.score);
-    CHECK(std::any_of(all.list.begin(), all.list.end(), [&](const LineCorrespondence& a) {
-      return a.query == k.query && a.line == k.line && a.score == k.score;
-    }));
-  }
-  for (const LineCorrespondence& a : all.list) {
-    const bool is_kept = std::any_of(kept.list.begin(), kept.list.end(), [&](const LineCorrespondence& k) {
-      return a.query == k.query && a.line == k.line;
-    });
-    if (!is_kept) CHECK(a.score <= least_kept);
-  }
 }

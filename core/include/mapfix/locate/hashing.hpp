@@ -75,16 +75,9 @@ void enhancedCounts(const HashConfig& config, Span<const HashLine> lines, std::s
                     std::uint8_t* out);
 void enhancedSeries(const HashConfig& config, Span<const HashLine> lines, std::size_t basis,
                     std::uint8_t* out);
-// The (1, 2, 1) smoothing of 2 * bins counts (each class apart), as enhancedSeries applies it.
-void smoothCounts(const std::uint8_t* counts, std::uint32_t bins, std::uint8_t* out);
 // The counts back from a stored (smoothed) series of 2 * bins values; false when the series is not
 // the smoothing of integer counts (then `counts` holds the nearest).
 bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t* counts);
-
-// Class-free counts in place: each bin of both classes becomes the larger of its Left and Right
-// counts, so a line of either class meets a model line of either (a fold or a silhouette stored
-// as both classes counts once; two distinct lines of opposite classes in one bin count once).
-void foldClasses(std::uint8_t* counts, std::uint32_t bins);
 
 // How two series are compared (LocalizerConfig::similarity).
 //   kNcc       the seed's normalized cross-correlation of the smoothed series: every query line

@@ -58,14 +58,6 @@ struct LocalizerConfig {
   double coverage_neighbour_credit = 0.5;
   bool coverage_above_chance = true;
   double coverage_runner_up_ratio = 1.1;
-  // Coverage: keep at most this many candidates per view (0: all), the highest coverage first and,
-  // among equal coverages (a panorama's true pairs share one: its series hold the same lines,
-  // turned), the highest NCC of the smoothed series. Views are ranked by their candidates before
-  // the cut (the seed's "most candidate matches").
-  std::uint32_t coverage_per_view = 0;
-  // Coverage: compare the series class-free (foldClasses on both sides; a pair still needs one
-  // class). Indoors a silhouette often shows as the opposite class (docs/LOCALIZATION.md, rooms).
-  bool coverage_class_free = false;
   double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
   std::uint32_t views_to_verify = 4;
   std::uint32_t ransac_iterations = 200;
@@ -168,7 +160,6 @@ class Localizer {
   void voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb);
   void enhanced(const LocateQuery& query);
   std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
-  std::uint32_t keepBestOfView(std::uint32_t view, std::uint32_t first, std::uint32_t count, std::uint32_t keep);
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
   void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
                      const std::uint32_t (&m)[2]);

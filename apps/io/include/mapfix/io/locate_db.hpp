@@ -45,11 +45,6 @@ struct LocateDbBuildOptions {
   double sphere_azimuth_step_deg = 30.0;
   std::vector<double> sphere_elevations_deg = {0.0, 30.0, 60.0};
   std::uint32_t min_view_lines = 4;  // views seeing fewer lines are dropped
-  // Panorama views: a silhouette edge (one face seen, the background on its other side, e.g. a
-  // pillar's outline) is stored as a Left and a Right line, as a fold is. Indoors the image often
-  // shows it as the opposite class: background ceiling and floor lines ending on it make corners
-  // of the other type (docs/LOCALIZATION.md section 7, rooms). Opt-in.
-  bool panorama_silhouettes_both = false;
   double min_line_length = 0.03;     // view units
   // Tile (north, east index of tile_size_m squares of the level frame); size 0: no tiling.
   double tile_size_m = 0.0;
