@@ -306,6 +306,19 @@ struct LineRecall {
   }
 };
 
+// The most candidates a view of `room` got, and how many views (of any room) got more.
+int roomBest(const std::vector<int>& per_view, const std::vector<int>& view_room, int room) {
+  int best = 0;
+  for (std::size_t v = 0; v < per_view.size(); ++v) {
+    if (view_room[v] == room) best = std::max(best, per_view[v]);
+  }
+  return best;
+}
+
+int viewsAbove(const std::vector<int>& per_view, int count) {
+  return int(std::count_if(per_view.begin(), per_view.end(), [count](int c) { return c > count; }));
+}
+
 struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
@@ -540,10 +553,11 @@ int runRooms(int argc, char** argv) {
       if (*most > 0 && view_room[std::size_t(most - per_view.begin())] == sw.room) ++s.place_by_candidates;
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
         std::printf(
-            "%s room %d: query lines %zu, available %d, candidates %zu, hypotheses %u, best view %u (room "
-            "%d) "
+            "%s room %d: query lines %zu, available %d, candidates %zu (most in a view of the room: %d, "
+            "views with more: %d), hypotheses %u, best view %u (room %d) "
             "inliers %u/%u runner %u: %s; level pose %.3f m / %.2f deg off\n",
             names[method], sw.room + 1, q.lines.size(), available, out.result.candidates.size(),
+            roomBest(per_view, view_room, sw.room), viewsAbove(per_view, roomBest(per_view, view_room, sw.room)),
             out.result.hypotheses, out.result.view, view_room[out.result.view] + 1, out.result.inliers,
             out.result.expected, out.result.runner_up, out.result.reason,
             (out.result.level_pose.centreModel(level_R_model) - truth.centreModel(level_R_model)).norm(),
