@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "mapfix/track/tracker.hpp"
 
@@ -121,29 +122,41 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
   options_ = options;
   source_ = db;
   intrinsics_ = intrinsics;
-  if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
   frames_.reserve(1);
   ahrs_.reserve(1);
   outcome_.frame_poses.reserve(1);  // one pose per single-frame query: locate() must not grow it
-  return locator_.init(db_.db, intrinsics, options.locate, error);
+  std::error_code ec;
+  if (!db.near_set || std::filesystem::is_regular_file(db.path, ec)) {
+    reloader_.reset();
+    if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
+    return locator_.init(db_.db, intrinsics, options.locate, error);
+  }
+  reloader_ = std::make_unique<TileReloader>();
+  if (!reloader_->init(db.path, db.radius_m, options.locate.localizer, error) ||
+      !reloader_->load(db.north_m, db.east_m, error))
+    return false;
+  reloader_->swap();
+  tiles_stale_ = true;
+  return locator_.init(reloader_->active(), intrinsics, options.locate, error, reloader_->localizerBytes());
+}
+
+const LocateTileReport& AutoStart::tiles() const {
+  if (tiles_stale_ && reloader_) tiles_ = reloader_->report();
+  tiles_stale_ = false;
+  return tiles_;
 }
 
 bool AutoStart::moveTo(double north_m, double east_m, bool* reloaded, std::string* error) {
   *reloaded = false;
-  if (!tiles_.tiled || !source_.near_set) return true;
-  LocateDbSource moved = source_;
-  moved.north_m = north_m;
-  moved.east_m = east_m;
-  const double radius = moved.radius_m >= 0 ? moved.radius_m : 0.5 * tiles_.tile_size_m;
-  if (locateTilesAround(north_m, east_m, tiles_.tile_size_m, radius) == tiles_.around) return true;
-  LoadedLocateDb db;
-  LocateTileReport report;
-  if (!loadLocateDbSource(moved, &db, &report, error)) return false;
-  db_ = std::move(db);  // the buffer moves with its spans; the localizer is bound to it again below
-  tiles_ = std::move(report);
-  source_ = moved;
+  if (!reloader_ || reloader_->windowAround(north_m, east_m) == reloader_->activeWindow()) return true;
+  // Into the spare buffer; the localizer stays on the active one until the new set is bound.
+  if (!reloader_->load(north_m, east_m, error) || !locator_.rebind(reloader_->spare(), error)) return false;
+  reloader_->swap();
+  source_.north_m = north_m;
+  source_.east_m = east_m;
+  tiles_stale_ = true;
   *reloaded = true;
-  return locator_.init(db_.db, intrinsics_, options_.locate, error);
+  return true;
 }
 
 bool AutoStart::locate(ConstImageU8 image, const RollPitchYaw& ahrs, Pose* camera_T_model,

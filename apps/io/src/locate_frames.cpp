@@ -1,5 +1,6 @@
 #include "mapfix/io/locate_frames.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -39,6 +40,8 @@ struct FrameLocator::State {
   Camera camera;
   std::vector<unsigned char> memory;
   Arena arena;
+  std::size_t localizer_mark = 0;  // where the localizer's share of the arena starts
+  LocalizerConfig localizer_config;
   LineFeatureExtractor features;
   VerticalLineExtractor vertical_lines;
   Localizer localizer;
@@ -55,7 +58,7 @@ const LocateQuery& FrameLocator::query() const { return state_->query; }
 const Localizer& FrameLocator::localizer() const { return state_->localizer; }
 
 bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFramesOptions& options,
-                        std::string* error) {
+                        std::string* error, std::size_t localizer_bytes) {
   State& s = *state_;
   s.options = options;
   s.db = db;
@@ -65,7 +68,7 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     return false;
   }
   const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
-                            Localizer::arenaBytes(options.localizer, db) +
+                            std::max(Localizer::arenaBytes(options.localizer, db), localizer_bytes) +
                             VerticalLineExtractor::arenaBytes(options.vertical_lines) + 4096;
   s.memory.assign(bytes, 0);
   s.arena = Arena(s.memory.data(), s.memory.size());
@@ -78,9 +81,10 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: vertical-line settings are invalid";
     return false;
   }
-  LocalizerConfig config = options.localizer;
-  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
-  const Status st = s.localizer.init(config, db, &s.arena);
+  s.localizer_config = options.localizer;
+  if (s.localizer_config.clock_us == nullptr) s.localizer_config.clock_us = steadyMicros;  // for time_budget_ms
+  s.localizer_mark = s.arena.mark();
+  const Status st = s.localizer.init(s.localizer_config, db, &s.arena);
   if (!ok(st)) {
     *error = std::string("locate: localizer: ") + statusString(st);
     return false;
@@ -88,6 +92,26 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
   s.line_storage.resize(options.localizer.max_query_lines);
   s.lines.bind(Span<QueryLine>(s.line_storage.data(), s.line_storage.size()));
   s.frames.reserve(options.max_frames);
+  return true;
+}
+
+bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
+  State& s = *state_;
+  const std::size_t need = Localizer::arenaBytes(s.localizer_config, db);
+  if (need > s.arena.capacity() - s.localizer_mark) {
+    *error = "locate: the database needs " + std::to_string(need) + " bytes of localizer memory, " +
+             std::to_string(s.arena.capacity() - s.localizer_mark) + " were sized at start-up";
+    return false;
+  }
+  s.arena.release(s.localizer_mark);
+  const Status st = s.localizer.init(s.localizer_config, db, &s.arena);
+  if (!ok(st)) {  // cannot happen within the size checked above; the old database is bound again
+    s.arena.release(s.localizer_mark);
+    (void)s.localizer.init(s.localizer_config, s.db, &s.arena);
+    *error = std::string("locate: localizer: ") + statusString(st);
+    return false;
+  }
+  s.db = db;
   return true;
 }
 

@@ -36,8 +36,9 @@ bool parseTileName(const std::string& name, std::string* stem, TileKey* key) {
   return locateTilePath(*stem, n, e) == base + ext;  // no "+1" or "01": the name the writer makes
 }
 
-// The tile files of a prefix or directory, by key.
-bool findTiles(const std::string& path, std::map<TileKey, std::string>* tiles, std::string* error) {
+}  // namespace
+
+bool findLocateTiles(const std::string& path, std::map<TileKey, std::string>* tiles, std::string* error) {
   std::error_code ec;
   const bool is_dir = fs::is_directory(path, ec);
   const fs::path dir = is_dir ? fs::path(path) : fs::path(path).parent_path();
@@ -64,6 +65,8 @@ bool findTiles(const std::string& path, std::map<TileKey, std::string>* tiles, s
   return true;
 }
 
+namespace {
+
 bool readHeader(const std::string& path, LocateDbHeader* h, std::string* error) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   const bool read = f != nullptr && std::fread(h, sizeof *h, 1, f) == 1;
@@ -72,8 +75,9 @@ bool readHeader(const std::string& path, LocateDbHeader* h, std::string* error) 
   return read;
 }
 
-// Which configuration field two databases disagree on, or nullptr.
-const char* configDifference(const LocateDb& a, const LocateDb& b) {
+}  // namespace
+
+const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b) {
   if (a.up != b.up) return "up axis";
   if (a.tile_size_m != b.tile_size_m) return "tile size";
   if (a.series_length != b.series_length || a.hash.enhanced_bins != b.hash.enhanced_bins)
@@ -89,6 +93,8 @@ const char* configDifference(const LocateDb& a, const LocateDb& b) {
   if (a.hash.min_series_length != b.hash.min_series_length) return "min series length";
   return nullptr;
 }
+
+namespace {
 
 // The identity of a view for duplicate removal: every tile is cut from the same viewpoint list,
 // so a view in two tiles' margins is bit-identical in both.
@@ -195,7 +201,7 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
   std::vector<std::uint32_t> basis_map;
   for (std::size_t d = 0; d < dbs.size(); ++d) {
     const LocateDb& db = *dbs[d];
-    if (const char* what = configDifference(first, db)) {
+    if (const char* what = locateDbConfigDifference(first, db)) {
       *error = names[d] + ": refused, its " + what + " differs from " + names[0] +
                "'s (tiles of one set are built with the same mapfix-db options)";
       return false;
@@ -238,7 +244,7 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
   }
   std::map<TileKey, std::string> files;
   LocateDbHeader header{};
-  if (!findTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
+  if (!findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
     return false;
   report->tiled = true;
   report->tile_size_m = header.tile_size_m;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <tuple>
@@ -18,6 +19,7 @@
 #include "block_query.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_tiles.hpp"
+#include "mapfix/io/tile_reloader.hpp"
 
 using namespace mapfix;
 
@@ -365,4 +367,132 @@ TEST_CASE("tile sets: a directory, missing neighbours, corrupted and mismatched 
   CHECK(why.find("refused") != std::string::npos);
   // Two sets in one directory: ask for a prefix.
   CHECK(loadError(b.near(dir.path, 1.0)).find("tile sets") != std::string::npos);
+}
+
+namespace {
+
+// The file image loadLocateDbSource makes of the tiles around an estimate (allocating).
+std::vector<std::uint8_t> mergedImage(const io::LocateDbSource& s) {
+  io::LoadedLocateDb db;
+  io::LocateTileReport report;
+  std::string error;
+  REQUIRE_MESSAGE(io::loadLocateDbSource(s, &db, &report, &error), error);
+  const auto* p = static_cast<const std::uint8_t*>(static_cast<const void*>(db.storage.data()));
+  return std::vector<std::uint8_t>(p, p + db.bytes);
+}
+
+std::vector<std::uint8_t> activeImage(const io::TileReloader& r) {
+  return std::vector<std::uint8_t>(r.activeImage().data(), r.activeImage().data() + r.activeImage().size());
+}
+
+// load() + swap(); the allocations load() made.
+std::size_t reload(io::TileReloader* r, double north_m, double east_m) {
+  std::string error;
+  const std::size_t before = test::threadAllocationCount();
+  const bool loaded = r->load(north_m, east_m, &error);
+  const std::size_t allocations = test::threadAllocationCount() - before;
+  REQUIRE_MESSAGE(loaded, error);
+  r->swap();
+  return allocations;
+}
+
+}  // namespace
+
+TEST_CASE("io::TileReloader: every window around a moving estimate, no allocation, the merge's bytes") {
+  // Panoramas (their series re-indexed) and 4 m margins (views shared by neighbours).
+  const io::SceneData scene = test::blockScene();
+  io::LocateDbBuildOptions o = blockOptions();
+  o.grid = true;
+  o.grid_spacing_m = 8.0;
+  o.tile_size_m = 12.0;
+  o.tile_margin_m = 4.0;
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = io::locateDbTiles(scene, o);
+  REQUIRE(keys.size() >= 4);
+  std::string error;
+  for (const auto& [n, e] : keys) {
+    o.tile_north = n, o.tile_east = e;
+    io::LocateDbData tile;
+    REQUIRE(io::buildLocateDb(scene, o, &tile, &error));
+    REQUIRE(io::writeLocateDb(io::locateTilePath(stem, n, e), tile, &error));
+  }
+  const double radius_m = 7.0;  // up to 3 x 3 tiles of 12 m
+  io::TileReloader r;
+  REQUIRE_MESSAGE(r.init(stem, radius_m, LocalizerConfig(), &error), error);
+  CHECK(r.tileSizeM() == 12.0);
+  std::size_t allocations = 0, windows = 0, largest = 0;
+  for (const auto& [n, e] : keys) {
+    for (const double dn : {0.5, 6.0, 11.5}) {
+      for (const double de : {0.5, 6.0, 11.5}) {
+        const double north = n * 12.0 + dn, east = e * 12.0 + de;
+        allocations += reload(&r, north, east);
+        io::LocateDbSource s;
+        s.path = stem, s.near_set = true, s.north_m = north, s.east_m = east, s.radius_m = radius_m;
+        INFO("estimate " << north << ", " << east);
+        CHECK(activeImage(r) == mergedImage(s));
+        CHECK(r.activeBytes() <= r.mergedCapacityBytes());
+        CHECK(Localizer::arenaBytes(LocalizerConfig(), r.active()) <= r.localizerBytes());
+        largest = std::max(largest, r.report().loaded.size());
+        ++windows;
+      }
+    }
+  }
+  CHECK(windows == 9 * keys.size());
+  CHECK(largest >= 4);  // merges of several tiles were compared, not only single tiles
+  CHECK(allocations == 0);
+
+  // Radius 0 at a tile's centre: that tile alone, as its file is.
+  io::TileReloader one;
+  REQUIRE(one.init(stem, 0.0, LocalizerConfig(), &error));
+  CHECK(reload(&one, keys[0].first * 12.0 + 6.0, keys[0].second * 12.0 + 6.0) == 0);
+  std::ifstream in(io::locateTilePath(stem, keys[0].first, keys[0].second), std::ios::binary);
+  const std::vector<std::uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(activeImage(one) == file);
+  CHECK(one.report().loaded.size() == 1);
+}
+
+TEST_CASE("io::TileReloader: the neighbour's tiles brought by a move locate the frame; refusals keep the active set") {
+  TiledBlock b;
+  TileDir dir;
+  const std::string bare = dir.path + "/bare";
+  REQUIRE(b.writeTiles(bare, 0.0) >= 4);
+  io::TileReloader r;
+  std::string error;
+  REQUIRE_MESSAGE(r.init(bare, 1.0, LocalizerConfig(), &error), error);
+  const io::LocateDbSource near = b.near(bare, 1.0);
+  // Far from the query first (the centre of the tile farthest from it): not located there.
+  io::LocateDbBuildOptions o = blockOptions();
+  o.tile_size_m = b.tile_size_m;
+  double far_n = near.north_m, far_e = near.east_m;
+  for (const auto& [n, e] : io::locateDbTiles(b.scene, o)) {
+    const double cn = (n + 0.5) * b.tile_size_m, ce = (e + 0.5) * b.tile_size_m;
+    if (std::hypot(cn - near.north_m, ce - near.east_m) > std::hypot(far_n - near.north_m, far_e - near.east_m))
+      far_n = cn, far_e = ce;
+  }
+  REQUIRE(std::hypot(far_n - near.north_m, far_e - near.east_m) > 2 * b.tile_size_m);
+  std::size_t allocations = reload(&r, far_n, far_e);
+  CHECK_FALSE(locate(b.scene, r.active(), b.truth).located);
+  // Moved to the estimate by the boundary: both tiles, located within 5 cm.
+  allocations += reload(&r, near.north_m, near.east_m);
+  CHECK(allocations == 0);
+  CHECK(r.report().loaded.size() >= 2);
+  const Located moved = locate(b.scene, r.active(), b.truth);
+  CHECK(moved.located);
+  CHECK(moved.position_error_m < 0.05);
+  // The same estimate needs no other window; one off the map is refused, the active set stays.
+  CHECK(r.windowAround(near.north_m + 1e-3, near.east_m) == r.activeWindow());
+  const std::vector<std::uint8_t> before = activeImage(r);
+  CHECK_FALSE(r.load(near.north_m + 1e5, near.east_m, &error));
+  CHECK(error.find("no tile within the radius") != std::string::npos);
+  // A tile rewritten after init (other size) is refused at the next load, named.
+  const std::string victim = r.report().loaded.front();
+  std::filesystem::resize_file(victim, std::filesystem::file_size(victim) - 8);
+  CHECK_FALSE(r.load(near.north_m, near.east_m, &error));
+  CHECK(error.find(victim) != std::string::npos);
+  CHECK(activeImage(r) == before);
+  // A corrupted tile is refused at init, before any flight.
+  io::TileReloader refused;
+  CHECK_FALSE(refused.init(bare, 1.0, LocalizerConfig(), &error));
+  CHECK(error.find(victim) != std::string::npos);
 }

@@ -3,6 +3,7 @@
 // the tracker its first pose, and a new one whenever the tracker reports `lost`. One frame at a
 // time, with that frame's AHRS roll and pitch as gravity (the localizer's vertical lines need it),
 // so an AHRS is required.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/locate_tiles.hpp"
+#include "mapfix/io/tile_reloader.hpp"
 
 namespace mapfix::io {
 
@@ -43,7 +45,9 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
 class AutoStart {
  public:
   // Loads the database (a file, or a tile set: the tiles around db.north_m, db.east_m merged, see
-  // locate_tiles.hpp) and sizes the localizer for frames of intrinsics' width and height.
+  // locate_tiles.hpp) and sizes the localizer for frames of intrinsics' width and height. A tile set
+  // with an estimate goes through a TileReloader: every tile is read and checked here once, and
+  // the buffers and the localizer are sized for the largest set moveTo() can load.
   bool init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
             std::string* error);
   bool init(const std::string& db_path, const Intrinsics& intrinsics, const AutoStartOptions& options,
@@ -65,13 +69,17 @@ class AutoStart {
   bool lastOutOfTime() const { return outcome_.result.out_of_time; }
   const AutoStartOptions& options() const { return options_; }
   // Which tiles init() (or the last move) loaded and which were missing (one file: loaded only).
-  const LocateTileReport& tiles() const { return tiles_; }
+  // After a move the report is rebuilt here (strings: it allocates; moveTo() does not).
+  const LocateTileReport& tiles() const;
+  // The tile buffers of a tile set loaded around an estimate (nullptr otherwise), for their sizes.
+  const TileReloader* tileReloader() const { return reloader_.get(); }
   // A tile set loaded around a position estimate: moves the estimate (level frame, metres; the
-  // radius of init()). Loads the tiles around the new estimate and re-sizes the localizer only
-  // when they differ from the loaded ones (it allocates then: call it between frames, e.g. when
-  // the tracker is lost, at its last tracked position); *reloaded says whether it did. On an
-  // error loading them (no tile there, a refused tile) the loaded tiles stay in use. No-op for
-  // one file or a source without an estimate.
+  // radius of init()). Loads the tiles around the new estimate into the spare buffer and binds
+  // the localizer to it only when they differ from the loaded ones; *reloaded says whether it
+  // did. No heap allocation (the buffers were sized at init), but it reads and merges the tiles
+  // on the calling thread: call it between frames, e.g. when the tracker is lost, at its last
+  // tracked position. On an error (no tile there, a tile changed on disk) the loaded tiles stay
+  // in use. No-op for one file or a source without an estimate.
   bool moveTo(double north_m, double east_m, bool* reloaded, std::string* error);
   int attempts() const { return attempts_; }
   int located() const { return located_; }
@@ -80,8 +88,10 @@ class AutoStart {
   AutoStartOptions options_;
   LocateDbSource source_;
   Intrinsics intrinsics_;
-  LoadedLocateDb db_;
-  LocateTileReport tiles_;
+  LoadedLocateDb db_;                      // one file, or a tile set loaded whole
+  std::unique_ptr<TileReloader> reloader_;  // a tile set around an estimate
+  mutable LocateTileReport tiles_;
+  mutable bool tiles_stale_ = false;
   FrameLocator locator_;
   std::vector<ConstImageU8> frames_;
   std::vector<RollPitchYaw> ahrs_;

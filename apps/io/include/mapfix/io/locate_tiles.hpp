@@ -9,7 +9,9 @@
 //   if (!io::loadLocateDbSource(src, &db, &report, &error)) fail(error);
 //   std::puts(report.summary().c_str());   // which tiles were loaded, which are missing
 #include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mapfix/io/locate_db.hpp"
@@ -48,6 +50,15 @@ bool parseLocateNear(const std::string& text, LocateDbSource* source, std::strin
 // around the estimate, is an error too; a missing neighbour is only listed in report->missing.
 bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, LocateTileReport* report,
                         std::string* error);
+
+// The tile files of a prefix or a directory of one tile set, by (north, east) key; false with
+// *error when there is none, or when a directory holds several sets.
+bool findLocateTiles(const std::string& path, std::map<std::pair<std::int32_t, std::int32_t>, std::string>* tiles,
+                     std::string* error);
+
+// Which configuration field (up axis, tile size, hashing parameters) two tiles of one set
+// disagree on, or nullptr: such tiles cannot be merged.
+const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b);
 
 // The views of several databases as one: a view two tiles both hold (within both margins) is kept
 // once; the table is rebuilt over all bases. false with *error when their configurations differ
