@@ -164,6 +164,8 @@ bool setUp(const Run& run, Session* s, std::string* error) {
     if (!s->auto_start->init(databaseSource(run), s->k, locate, error)) return false;
     const io::LocateTileReport& tiles = s->auto_start->tiles();
     if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());
+    if (const io::TileReloader* r = s->auto_start->tileReloader())
+      std::printf("mapfix-track: --init auto: tile reloads without allocation: %s\n", r->sizing().c_str());
     return true;
   }
   if (!ok(s->tracker->start(std::int64_t(run.frames.front().number) * s->period_us, run.init_pose,
