@@ -178,6 +178,10 @@ void Node::publish(const FrameSlot& slot, std::int64_t now_ns) {
   if (locating) locating_.store(true);
   const std::int64_t t0 = hal::monotonicNs();
   const int r = poses_->process(slot, autopilot_, &est);
+  if (const char* notice = poses_->takeNotice()) {  // tiles loaded or reloaded: the details went to the log
+    std::fprintf(stderr, "mapfix-node: %s\n", notice);
+    (void)link_.sendStatusText(mav::kSeverityNotice, notice);
+  }
   if (locating) {
     // One thread: the camera's gaps show at the next capture, which clears the flag.
     if (cfg_.threads != 1) locating_.store(false);

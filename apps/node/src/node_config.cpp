@@ -1,5 +1,6 @@
 #include "node_config.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -14,8 +15,8 @@ namespace mapfix::node {
 const char* usage() {
   return "usage: mapfix-node [--config FILE] [--camera sim|v4l2:/dev/videoN|libcamera:ID|files:PATTERN]\n"
          "                   [--uart DEVICE|none] [--baud N] [--frames N] [--gt-out FILE]\n"
-         "                   [--pose-source tracker|none] [--init pose|auto] [--init-pose FILE] [--db FILE]\n"
-         "                   [--locate KEY=VALUE]... [--tracker-config FILE] [--fps HZ] [--threads 1|2]\n"
+         "                   [--pose-source tracker|none] [--init pose|auto] [--init-pose FILE] [--db FILE|TILES]\n"
+         "                   [--near N,E[,R]] [--locate KEY=VALUE]... [--tracker-config FILE] [--fps HZ] [--threads 1|2]\n"
          "Without --config the built-in defaults apply (simulator camera, ODOMETRY out); see docs/HAL.md.\n";
 }
 
@@ -125,8 +126,34 @@ bool readLocate(const Json& l, NodeConfig* cfg, std::string* error) {
   return true;
 }
 
+// pose.near: [north, east] or [north, east, radius], metres, finite, the radius not negative.
+bool readNear(const Json& n, NodeConfig* cfg, std::string* error) {
+  const std::size_t size = n.isArray() ? n.array.size() : 0;
+  bool good = size == 2 || size == 3;
+  for (std::size_t i = 0; good && i < size; ++i) good = n.array[i].isNumber() && std::isfinite(n.array[i].number);
+  if (good && size == 3) good = n.array[2].number >= 0;
+  if (!good)
+    return *error = "pose.near wants [north, east] or [north, east, radius] (metres, the model's level frame; "
+                    "radius >= 0)", false;
+  cfg->near_set = true;
+  cfg->near_north_m = n.array[0].number, cfg->near_east_m = n.array[1].number;
+  cfg->near_radius_m = size == 3 ? n.array[2].number : -1.0;
+  return true;
+}
+
+// --near N,E[,R]: as mapfix-track's.
+bool parseNear(const char* v, NodeConfig* cfg, std::string* error) {
+  io::LocateDbSource near;
+  if (!io::parseLocateNear(v, &near, error)) return false;
+  cfg->near_set = true;
+  cfg->near_north_m = near.north_m, cfg->near_east_m = near.east_m, cfg->near_radius_m = near.radius_m;
+  return true;
+}
+
 bool readPoseSource(const Json& t, NodeConfig* cfg, std::string* error) {
-  if (!checkKeys(t, {"source", "init", "init_pose", "db", "locate", "tracker_config"}, "pose", error)) return false;
+  if (!checkKeys(t, {"source", "init", "init_pose", "db", "near", "locate", "tracker_config"}, "pose", error))
+    return false;
+  if (const Json* n = t.find("near"); n && !readNear(*n, cfg, error)) return false;
   text(t, "source", &cfg->pose_source), text(t, "init", &cfg->pose_init), text(t, "init_pose", &cfg->init_pose_file);
   text(t, "db", &cfg->database_file), text(t, "tracker_config", &cfg->tracker_config_file);
   if (const Json* l = t.find("locate"); l && !readLocate(*l, cfg, error)) return false;
@@ -185,6 +212,8 @@ bool validate(const NodeConfig& cfg, std::string* error) {
     return *error = "pose.init '" + cfg.pose_init + "' (pose or auto)", false;
   if (cfg.pose_init == "auto" && cfg.pose_source == "tracker" && cfg.database_file.empty())
     return *error = "pose.init auto needs the localizer's database (pose.db, --db)", false;
+  if (cfg.near_set && cfg.pose_init != "auto")
+    return *error = "pose.near (--near) is the position estimate of pose.init auto's tile set", false;
   if (cfg.threads != 1 && cfg.threads != 2) return *error = "threads " + std::to_string(cfg.threads) + " (1 or 2)", false;
   if (!(cfg.nominal_fps > 0)) return *error = "camera.nominal_fps must be positive", false;
   if (cfg.ring_slots < 1) return *error = "threads.ring_slots must be at least 1", false;
@@ -246,6 +275,9 @@ bool parseCommandLine(int argc, char** argv, NodeConfig* cfg, std::string* error
     else if (a == "--init") cfg->pose_init = v;
     else if (a == "--db") cfg->database_file = v;
     else if (a == "--tracker-config") cfg->tracker_config_file = v;
+    else if (a == "--near") {
+      if (!parseNear(v, cfg, error)) return false;
+    }
     else if (a == "--locate") {
       if (!parseLocateOption(v, cfg, error)) return false;
     }

@@ -48,6 +48,12 @@ struct NodeConfig {
   // so an attempt, its line features and the tracking of a located frame fit in one frame period.
   io::AutoStartOptions locate;
   bool locate_budget_given = false;
+  // pose.near (--near N,E[,R]): the position estimate a tile set (pose.db a tile prefix or
+  // directory) is loaded around: north, east in the model's level frame (m), and the radius whose
+  // tiles are loaded (not given: half a tile). Without it and with model.origin, the first 3D GPS
+  // fix is the estimate (the tiles are loaded then, not at start-up); with neither, every tile.
+  bool near_set = false;
+  double near_north_m = 0, near_east_m = 0, near_radius_m = -1;
   // simulator camera (camera "sim")
   SimOptions sim;
   // output

@@ -1,6 +1,8 @@
 #include "node_setup.hpp"
 
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "mapfix/hal/sim_camera.hpp"
 #include "mapfix/io/model_loader.hpp"
@@ -58,14 +60,40 @@ bool initialPose(const NodeConfig& cfg, const NodeParts& parts, Pose* pose, std:
   return *error = "the tracker needs pose.init_pose, or pose.init auto with pose.db", false;
 }
 
+// pose.db and pose.near as the localizer's source.
+io::LocateDbSource databaseSource(const NodeConfig& cfg) {
+  io::LocateDbSource db;
+  db.path = cfg.database_file;
+  db.near_set = cfg.near_set;
+  db.north_m = cfg.near_north_m, db.east_m = cfg.near_east_m, db.radius_m = cfg.near_radius_m;
+  return db;
+}
+
 // pose.init auto: the localizer on pose.db, with the simulator's AHRS when the camera is the
-// simulator (mapfix-sim's AHRS error: 1 degree of slow bias, a 3-degree yaw offset).
+// simulator (mapfix-sim's AHRS error: 1 degree of slow bias, a 3-degree yaw offset). A tile set
+// is loaded around pose.near; without it, with model.origin, around the first GPS fix (later);
+// with neither, whole.
 bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPoseSource* source, std::string* error) {
-  auto auto_start = std::make_unique<io::AutoStart>();
-  if (!auto_start->init(cfg.database_file, configuredIntrinsics(cfg), localizerOptions(cfg), error))
-    return *error = "pose.db " + cfg.database_file + ": " + *error, false;
   std::unique_ptr<io::SimAhrs> ahrs;
   if (parts.renderer) ahrs = std::make_unique<io::SimAhrs>(cfg.sim.seed ^ 0xA4A5ull, cfg.nominal_fps, 1.0, 3.0);
+  const io::LocateDbSource db = databaseSource(cfg);
+  std::error_code ec;
+  const bool tiles = !std::filesystem::is_regular_file(db.path, ec);
+  if (tiles && !db.near_set && cfg.has_origin) {
+    std::fprintf(stderr, "mapfix-node: pose.db %s: a tile set without pose.near: its tiles are loaded around the "
+                 "first 3D GPS fix, not now\n", db.path.c_str());
+    source->setAutoStartAtGps(db, configuredIntrinsics(cfg), localizerOptions(cfg), std::move(ahrs));
+    return true;
+  }
+  auto auto_start = std::make_unique<io::AutoStart>();
+  if (!auto_start->init(db, configuredIntrinsics(cfg), localizerOptions(cfg), error))
+    return *error = "pose.db " + cfg.database_file + ": " + *error, false;
+  if (auto_start->tiles().tiled)
+    std::fprintf(stderr, "mapfix-node: pose.db %s%s: %s\n", db.path.c_str(),
+                 db.near_set ? " around pose.near" : " (no pose.near, no model.origin: every tile)",
+                 auto_start->tiles().summary().c_str());
+  if (const io::TileReloader* r = auto_start->tileReloader())
+    std::fprintf(stderr, "mapfix-node: tile reloads without allocation: %s\n", r->sizing().c_str());
   source->setAutoStart(std::move(auto_start), std::move(ahrs));
   return true;
 }

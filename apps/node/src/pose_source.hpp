@@ -49,6 +49,9 @@ class PoseSource {
   // tracked / predicted changes the node reports at most once a second.
   virtual bool stateUrgent() const { return false; }
   virtual PoseSourceStats stats() const { return PoseSourceStats(); }
+  // A one-off event for the log and STATUSTEXT (a string literal of at most 49 characters), or
+  // nullptr; cleared by the call.
+  virtual const char* takeNotice() { return nullptr; }
   // The next process() call runs the localizer first (the node counts the frames dropped meanwhile).
   virtual bool locating() const { return false; }
   // 1 with *out filled, 0 no pose for this frame, -errno.

@@ -5,8 +5,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace mapfix::node {
+
+namespace {
+// GPS_RAW_INT's position (degE7, mm) as geodetic coordinates.
+Geodetic geodeticFromAutopilot(const AutopilotState& a) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  Geodetic g;
+  g.lat_rad = a.lat_e7 * 1e-7 * kDeg;
+  g.lon_rad = a.lon_e7 * 1e-7 * kDeg;
+  g.height_m = a.alt_mm * 1e-3;
+  return g;
+}
+}  // namespace
 
 bool sceneDataFromSimMesh(const io::SimMesh& mesh, UpAxis up, const std::string& name, io::SceneData* out,
                           std::string* error) {
@@ -71,8 +84,61 @@ bool TrackerPoseSource::gravity(const FrameSlot& frame, const AutopilotState& au
   return *ahrs = sim_rpy_, true;
 }
 
+void TrackerPoseSource::setAutoStartAtGps(const io::LocateDbSource& db, const Intrinsics& intrinsics,
+                                          const io::AutoStartOptions& options, std::unique_ptr<io::SimAhrs> sim_ahrs) {
+  gps_start_ = std::make_unique<GpsStart>(GpsStart{db, intrinsics, options, 0, 0});
+  sim_ahrs_ = std::move(sim_ahrs);
+  state_ = kWaitingGps;
+}
+
+// The first new 3D fix (in the model's level frame through model.origin) is the position estimate
+// the tiles are loaded around; true once the localizer is set up on them.
+bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
+  if (!gps_origin_ || !a.has_gps || a.t_gps_ns == gps_start_->tried_gps_ns || t_ns < gps_start_->retry_after_ns)
+    return false;
+  gps_start_->tried_gps_ns = a.t_gps_ns;
+  const Eigen::Vector3d ned = gps_origin_->nedFromGeodetic(geodeticFromAutopilot(a));
+  io::LocateDbSource db = gps_start_->db;
+  db.near_set = true;
+  db.north_m = ned.x(), db.east_m = ned.y();
+  auto start = std::make_unique<io::AutoStart>();
+  std::string error;
+  if (!start->init(db, gps_start_->intrinsics, gps_start_->options, &error)) {
+    std::fprintf(stderr, "mapfix-node: pose.db %s around the GPS fix (north %.2f, east %.2f m): %s; next try in 5 s\n",
+                 db.path.c_str(), db.north_m, db.east_m, error.c_str());
+    gps_start_->retry_after_ns = t_ns + 5000000000;
+    notice_ = "mapfix: no tiles at the GPS fix, retrying";
+    return false;
+  }
+  std::fprintf(stderr, "mapfix-node: the first GPS fix (north %.2f, east %.2f m) is the position estimate: %s\n",
+               db.north_m, db.east_m, start->tiles().summary().c_str());
+  if (const io::TileReloader* r = start->tileReloader())
+    std::fprintf(stderr, "mapfix-node: tile reloads without allocation: %s\n", r->sizing().c_str());
+  notice_ = "mapfix: tiles loaded at the first GPS fix";
+  auto_start_ = std::move(start);
+  gps_start_.reset();
+  return true;
+}
+
+// A lost tracker on a tile set: the tiles around its last tracked position (no allocation; the
+// reload runs on this frame).
+void TrackerPoseSource::followTiles() {
+  const Eigen::Vector3d p = levelRModel(up_) * last_tracked_.originOfInverse();
+  bool reloaded = false;
+  std::string error;
+  if (!auto_start_->moveTo(p.x(), p.y(), &reloaded, &error)) {
+    std::fprintf(stderr, "mapfix-node: lost near %.2f, %.2f: keeping the loaded tiles: %s\n", p.x(), p.y(), error.c_str());
+  } else if (reloaded) {
+    const io::TileReloader& t = *auto_start_->tileReloader();
+    std::fprintf(stderr, "mapfix-node: lost near %.2f, %.2f: tiles reloaded around it (%zu views, %.2f MB, %.1f ms)\n",
+                 p.x(), p.y(), t.active().views.size(), double(t.activeBytes()) / 1e6, t.activeLoadMs());
+    notice_ = "mapfix: tiles reloaded at the lost position";
+  }
+}
+
 // One localizer attempt on this frame; 1 when it (re)started the tracker, 0 not located, -errno.
 int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us) {
+  if (!auto_start_ && !startAtGps(autopilot, frame.t_capture_ns)) return 0;
   RollPitchYaw ahrs;
   if (!gravity(frame, autopilot, &ahrs)) return 0;
   ++stats_.locate_attempts;
@@ -97,18 +163,13 @@ int TrackerPoseSource::locate(const FrameSlot& frame, const AutopilotState& auto
 bool gpsFixFromAutopilot(const AutopilotState& a, const LocalNed& origin, const Eigen::Matrix3d& level_R_model,
                          double uere_m, GpsFix* fix) {
   if (!a.has_gps) return false;
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
   constexpr std::uint16_t kUnknown = 0xFFFF;
   const auto sigma = [uere_m](std::uint32_t acc_mm, std::uint16_t dop) {
     return acc_mm > 0 ? acc_mm * 1e-3 : dop != kUnknown && dop > 0 ? dop * 0.01 * uere_m : 0.0;
   };
   const double sigma_h = sigma(a.h_acc_mm, a.eph), sigma_v = sigma(a.v_acc_mm, a.epv);
   if (!(sigma_h > 0.0 && sigma_v > 0.0)) return false;
-  Geodetic g;
-  g.lat_rad = a.lat_e7 * 1e-7 * kDeg;
-  g.lon_rad = a.lon_e7 * 1e-7 * kDeg;
-  g.height_m = a.alt_mm * 1e-3;
-  *fix = gpsFixFromLevel(origin.nedFromGeodetic(g), sigma_h, sigma_v, level_R_model);
+  *fix = gpsFixFromLevel(origin.nedFromGeodetic(geodeticFromAutopilot(a)), sigma_h, sigma_v, level_R_model);
   return true;
 }
 
@@ -134,7 +195,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     located_here = r == 1;
     if (r < 0) return r;
     if (r == 0) {
-      state_ = started_once_ ? kRelocalizing : kLocating;
+      state_ = started_once_ ? kRelocalizing : auto_start_ ? kLocating : kWaitingGps;
       return 0;
     }
   }
@@ -151,7 +212,10 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
   }
   GpsFix fix;
   if (gps(autopilot, frame.t_capture_ns, &fix)) input.gps = &fix;
+  const bool was_lost = last_.status == TrackStatus::kLost;
   if (const Status s = tracker_->track(input, &last_); !ok(s)) return state_ = "tracker: frame refused", -EINVAL;
+  if (last_.status == TrackStatus::kTracked) has_tracked_ = true, last_tracked_ = last_.camera_T_model;
+  if (last_.status == TrackStatus::kLost && !was_lost && has_tracked_ && auto_start_) followTiles();
   switch (last_.status) {
     case TrackStatus::kTracked: state_ = "tracker: tracking"; break;
     case TrackStatus::kPredicted: state_ = "tracker: predicting (no accepted pose)"; break;

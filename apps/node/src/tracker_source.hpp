@@ -60,9 +60,20 @@ class TrackerPoseSource final : public PoseSource {
     sim_ahrs_ = std::move(sim_ahrs);
     state_ = kLocating;
   }
+  // pose.db a tile set without pose.near, with model.origin: the localizer is set up on the first
+  // 3D GPS fix (GPS_RAW_INT), on the tiles around it; until then frames are not located. The
+  // tiles are read then, on the processing thread (a takeNotice() and a log line say so). A fix
+  // with no tile around it is retried on a fix 5 s later.
+  void setAutoStartAtGps(const io::LocateDbSource& db, const Intrinsics& intrinsics,
+                         const io::AutoStartOptions& options, std::unique_ptr<io::SimAhrs> sim_ahrs);
   PoseSourceStats stats() const override { return stats_; }
   bool locating() const override {
-    return auto_start_ && (!tracker_->started() || last_.status == TrackStatus::kLost);
+    return (auto_start_ || gps_start_) && (!tracker_->started() || last_.status == TrackStatus::kLost);
+  }
+  const char* takeNotice() override {
+    const char* n = notice_;
+    notice_ = nullptr;
+    return n;
   }
   bool stateUrgent() const override { return !tracker_ || !tracker_->started() || last_.status == TrackStatus::kLost; }
   const char* name() const override { return "tracker"; }
@@ -87,6 +98,8 @@ class TrackerPoseSource final : public PoseSource {
  private:
   bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;
   bool gps(const AutopilotState& autopilot, std::int64_t t_ns, GpsFix* fix);
+  bool startAtGps(const AutopilotState& autopilot, std::int64_t t_ns);
+  void followTiles();
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
@@ -101,6 +114,16 @@ class TrackerPoseSource final : public PoseSource {
   OutputFrames frames_;
   std::unique_ptr<io::AutoStart> auto_start_;
   std::unique_ptr<io::SimAhrs> sim_ahrs_;
+  struct GpsStart {  // setAutoStartAtGps's arguments, until the first fix
+    io::LocateDbSource db;
+    Intrinsics intrinsics;
+    io::AutoStartOptions options;
+    std::int64_t tried_gps_ns = 0, retry_after_ns = 0;
+  };
+  std::unique_ptr<GpsStart> gps_start_;
+  const char* notice_ = nullptr;  // a string literal for takeNotice()
+  bool has_tracked_ = false;      // last_tracked_ is set: a lost tracker's tiles follow it
+  Pose last_tracked_;
   RollPitchYaw sim_rpy_;
   std::uint64_t sim_rpy_sequence_ = ~std::uint64_t(0);
   PoseSourceStats stats_;
@@ -122,6 +145,7 @@ class TrackerPoseSource final : public PoseSource {
   static constexpr const char* kLocating = "tracker: locating (no pose yet)";
   static constexpr const char* kRelocalizing = "tracker: lost, relocalizing";
   static constexpr const char* kWaiting = "tracker: waiting for an initial pose";
+  static constexpr const char* kWaitingGps = "tracker: waiting for a GPS fix (tiles)";
   const char* state_ = kWaiting;
 };
 

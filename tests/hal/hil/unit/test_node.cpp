@@ -44,6 +44,8 @@ TEST_CASE("the documented example configuration loads, and every value lands") {
   CHECK(cfg.tracker_config_file == "/opt/mapfix/site/tracker.cfg");
   CHECK(cfg.pose_init == "auto");
   CHECK(cfg.database_file == "/opt/mapfix/site/building.mfxdb");
+  CHECK(cfg.near_set);
+  CHECK(cfg.near_radius_m == 50.0);
   CHECK(cfg.locate.locate.localizer.min_inliers == 5u);
   CHECK(cfg.locate.locate.localizer.verify_radius_m == 1.0);
   CHECK(cfg.locate.locate.localizer.time_budget_ms == doctest::Approx(16.7));

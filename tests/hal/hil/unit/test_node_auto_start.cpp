@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "castle_locate_db.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/so3.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -27,31 +28,6 @@ using namespace mapfix;
 using namespace mapfix::node;
 
 namespace {
-const std::string kCastle = test::vispData("mbt-depth/Castle-simu");
-
-// The localizer's database of Castle-simu (chateau + cube where the data set has it), as
-// mapfix-db --model chateau.cao --model cube.cao --place cube_placement.txt --up +y writes it.
-bool writeCastleDb(const std::string& path, std::string* error) {
-  io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
-  io::ModelFile cube{kCastle + "/Models/cube.cao"};
-  Pose placement;
-  if (!io::loadInitPose(std::string(MAPFIX_CASTLE_GT).replace(std::string(MAPFIX_CASTLE_GT).rfind('/'),
-                                                               std::string::npos, "/cube_placement.txt"),
-                        &placement, error))
-    return false;
-  cube.model_T_file = placement.matrix();
-  io::ModelLoadOptions load;
-  load.scene.up = upVector(UpAxis::kPosY);
-  io::SceneData scene;
-  io::LoadError le;
-  if (!io::loadModel({chateau, cube}, load, &scene, &le)) return *error = le.toString(), false;
-  io::LocateDbBuildOptions o;
-  o.up = UpAxis::kPosY;
-  if (!io::parseIntrinsics("700,700,320,240", &o.intrinsics, error)) return false;
-  o.intrinsics.width = 640, o.intrinsics.height = 480;
-  io::LocateDbData data;
-  return io::buildLocateDb(scene, o, &data, error) && io::writeLocateDb(path, data, error);
-}
 
 // The Castle-simu database in a temporary file (the caller unlinks it once the node has loaded
 // it); empty, with a message, without ViSP's data.
@@ -67,18 +43,6 @@ std::string castleDbFile() {
   std::string error;
   REQUIRE_MESSAGE(writeCastleDb(path, &error), error);
   return path;
-}
-
-// The autopilot's body attitude for a camera attitude (the node's default mounting).
-AutopilotState autopilotAttitude(const RollPitchYaw& camera_in_level, const OutputFrames& frames, std::int64_t t_ns) {
-  const Eigen::Matrix3d ned_R_camera = cameraRLevel(camera_in_level).transpose();
-  const Eigen::Matrix3d ned_R_body = ned_R_camera * frames.body_T_camera.rotation.transpose();
-  const RollPitchYaw rpy = rollPitchYawFromRotation(ned_R_body.transpose());
-  AutopilotState ap;
-  ap.has_attitude = true;
-  ap.roll = float(rpy.roll_rad), ap.pitch = float(rpy.pitch_rad), ap.yaw = float(rpy.yaw_rad);
-  ap.t_attitude_ns = t_ns - 5000000;
-  return ap;
 }
 
 struct Run {

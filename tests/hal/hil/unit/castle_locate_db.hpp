@@ -1,0 +1,84 @@
+#pragma once
+// Castle-simu's localizer database for the node's pose.init auto tests: one file, or a tile set,
+// as mapfix-db --model chateau.cao --model cube.cao --place cube_placement.txt --up +y [--tile-size]
+// writes it; and the autopilot attitude of a camera attitude.
+#include <string>
+#include <vector>
+
+#include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+#include "mapfix_test.hpp"
+#include "pose_output.hpp"
+#include "pose_source.hpp"
+
+namespace mapfix::node {
+
+inline const std::string kCastle = test::vispData("mbt-depth/Castle-simu");
+
+// chateau + cube where the data set has it.
+inline bool castleScene(io::SceneData* scene, std::string* error) {
+  io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
+  io::ModelFile cube{kCastle + "/Models/cube.cao"};
+  Pose placement;
+  if (!io::loadInitPose(std::string(MAPFIX_CASTLE_GT).replace(std::string(MAPFIX_CASTLE_GT).rfind('/'),
+                                                               std::string::npos, "/cube_placement.txt"),
+                        &placement, error))
+    return false;
+  cube.model_T_file = placement.matrix();
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(UpAxis::kPosY);
+  io::LoadError le;
+  if (!io::loadModel({chateau, cube}, load, scene, &le)) return *error = le.toString(), false;
+  return true;
+}
+
+inline io::LocateDbBuildOptions castleDbOptions(std::string* error) {
+  io::LocateDbBuildOptions o;
+  o.up = UpAxis::kPosY;
+  if (!io::parseIntrinsics("700,700,320,240", &o.intrinsics, error)) return o;
+  o.intrinsics.width = 640, o.intrinsics.height = 480;
+  return o;
+}
+
+inline bool writeCastleDb(const std::string& path, std::string* error) {
+  io::SceneData scene;
+  if (!castleScene(&scene, error)) return false;
+  io::LocateDbData data;
+  return io::buildLocateDb(scene, castleDbOptions(error), &data, error) && io::writeLocateDb(path, data, error);
+}
+
+// Tiles of tile_size_m as STEM_n<N>_e<E>.mfxdb (those with a usable view, as mapfix-db writes
+// them); how many (0 on an error).
+inline std::size_t writeCastleTiles(const std::string& stem, double tile_size_m, std::string* error) {
+  io::SceneData scene;
+  if (!castleScene(&scene, error)) return 0;
+  io::LocateDbBuildOptions o = castleDbOptions(error);
+  o.tile_size_m = tile_size_m;
+  std::size_t written = 0;
+  for (const auto& [n, e] : io::locateDbTiles(scene, o)) {
+    o.tile_north = n, o.tile_east = e;
+    io::LocateDbData tile;
+    std::string why;
+    if (!io::buildLocateDb(scene, o, &tile, &why)) continue;  // a tile no view of which sees enough lines: as mapfix-db
+    if (!io::writeLocateDb(io::locateTilePath(stem, n, e), tile, error)) return 0;
+    ++written;
+  }
+  return written;
+}
+
+// The autopilot's body attitude for a camera attitude (the node's default mounting).
+inline AutopilotState autopilotAttitude(const RollPitchYaw& camera_in_level, const OutputFrames& frames,
+                                        std::int64_t t_ns) {
+  const Eigen::Matrix3d ned_R_camera = cameraRLevel(camera_in_level).transpose();
+  const Eigen::Matrix3d ned_R_body = ned_R_camera * frames.body_T_camera.rotation.transpose();
+  const RollPitchYaw rpy = rollPitchYawFromRotation(ned_R_body.transpose());
+  AutopilotState ap;
+  ap.has_attitude = true;
+  ap.roll = float(rpy.roll_rad), ap.pitch = float(rpy.pitch_rad), ap.yaw = float(rpy.yaw_rad);
+  ap.t_attitude_ns = t_ns - 5000000;
+  return ap;
+}
+
+}  // namespace mapfix::node

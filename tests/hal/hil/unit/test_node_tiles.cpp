@@ -1,0 +1,264 @@
+// mapfix-node on a tile set (pose.db a tile prefix): pose.near / --near, the first 3D GPS fix
+// as the position estimate when there is no pose.near (the tiles are loaded then, not at start-up),
+// every tile with neither; the tiles follow a lost tracker without heap allocation.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "castle_locate_db.hpp"
+#include "mapfix/geometry/geodetic.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "node_config.hpp"
+#include "node_setup.hpp"
+#include "temp_file.hpp"
+#include "tracker_source.hpp"
+
+using namespace mapfix;
+using namespace mapfix::node;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kTileM = 0.25;
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char pattern[] = "/tmp/mapfix_node_tiles_XXXXXX";
+    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+std::string configError(const std::string& json) {
+  const std::string path = test::writeTempFile(json);
+  NodeConfig cfg;
+  std::string error;
+  const bool loaded = loadConfigFile(path, &cfg, &error);
+  ::unlink(path.c_str());
+  return loaded ? "loaded" : error;
+}
+
+// The data set's frames, truth, and the node set up on Castle-simu 0.25 m tiles at `stem`.
+struct CastleNode {
+  std::vector<io::TrajectoryRow> truth;
+  std::vector<io::GreyImage> images;
+  NodeConfig cfg;
+  CastleNode(const std::string& stem) {
+    std::string error;
+    REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
+    images.resize(truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      char path[64];
+      std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", int(truth[i].frame));
+      REQUIRE_MESSAGE(io::readGrey(kCastle + path, &images[i], &error), error);
+    }
+    cfg.model_up = "+y";
+    cfg.sim.model_files = {kCastle + "/Models/chateau.cao"};
+    cfg.sim.trajectory_file = MAPFIX_CASTLE_GT;
+    cfg.pose_init = "auto";
+    cfg.database_file = stem;
+    cfg.locate_budget_given = true;  // frames fed by hand: no time budget
+  }
+  // Frame i's camera centre in the model's level frame (north, east, down).
+  Eigen::Vector3d level(std::size_t i) const {
+    return levelRModel(UpAxis::kPosY) * truth[i].camera_T_model.originOfInverse();
+  }
+  FrameSlot slot(std::size_t i, std::uint64_t k) {
+    FrameSlot s;
+    s.luma = ImageU8(images[i].pixels.data(), 640, 480);
+    s.sequence = k;
+    s.t_capture_ns = s.t_frame_ns = 1000000000 + std::int64_t(k) * 33333333;
+    return s;
+  }
+};
+
+// Castle-simu's 0.25 m tiles at stem; how many, 0 (skipped, said) without ViSP's data.
+std::size_t castleTilesOrSkip(const std::string& stem) {
+  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
+    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
+    return 0;
+  }
+  std::string error;
+  const std::size_t tiles = writeCastleTiles(stem, kTileM, &error);
+  REQUIRE_MESSAGE(tiles >= 4, error);
+  return tiles;
+}
+
+std::pair<std::int32_t, std::int32_t> tileOf(const Eigen::Vector3d& level) {
+  return {std::int32_t(std::floor(level.x() / kTileM)), std::int32_t(std::floor(level.y() / kTileM))};
+}
+
+bool holds(const io::LocateTileReport& r, std::pair<std::int32_t, std::int32_t> key) {
+  for (const auto& k : r.around) {
+    if (k == key) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("pose.near and --near: [north, east] or [north, east, radius]; bad values are named") {
+  NodeConfig cfg;
+  std::string error;
+  const std::string path = test::writeTempFile(R"({ "pose": { "init": "auto", "db": "t", "near": [12.5, -3, 40] } })");
+  REQUIRE_MESSAGE(loadConfigFile(path, &cfg, &error), error);
+  ::unlink(path.c_str());
+  CHECK(cfg.near_set);
+  CHECK(cfg.near_north_m == 12.5);
+  CHECK(cfg.near_east_m == -3.0);
+  CHECK(cfg.near_radius_m == 40.0);
+  CHECK(configError(R"({ "pose": { "init": "auto", "db": "t", "near": [1, 2] } })") == "loaded");
+  for (const char* bad : {R"([1])", R"([1, "a"])", R"([1, 2, -1])", R"("1,2")", R"([1, 2, 3, 4])"}) {
+    const std::string e = configError(std::string(R"({ "pose": { "init": "auto", "db": "t", "near": )") + bad + "} }");
+    CHECK_MESSAGE(e.find("pose.near wants [north, east] or [north, east, radius]") != std::string::npos, e);
+  }
+  CHECK(configError(R"({ "pose": { "db": "t", "near": [1, 2] } })").find("position estimate of pose.init auto") !=
+        std::string::npos);
+  bool help = false;
+  NodeConfig cli;
+  const char* args[] = {"mapfix-node", "--init", "auto", "--db", "t", "--near", "1,2,0.5"};
+  REQUIRE_MESSAGE(parseCommandLine(7, const_cast<char**>(args), &cli, &error, &help), error);
+  CHECK(cli.near_set);
+  CHECK(cli.near_radius_m == 0.5);
+  const char* bad[] = {"mapfix-node", "--init", "auto", "--db", "t", "--near", "1"};
+  CHECK_FALSE(parseCommandLine(7, const_cast<char**>(bad), &cli, &error, &help));
+  CHECK(error.find("--near wants N,E or N,E,RADIUS") != std::string::npos);
+}
+
+TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix later, all of them with neither") {
+  TempDir dir;
+  const std::string stem = dir.path + "/castle";
+  const std::size_t tiles = castleTilesOrSkip(stem);
+  if (tiles == 0) return;
+  std::string error;
+  CastleNode c(stem);
+  const auto frame1_tile = tileOf(c.level(0));
+
+  SUBCASE("pose.near: the tiles around it, loaded at start-up") {
+    c.cfg.near_set = true;
+    c.cfg.near_north_m = c.level(0).x(), c.cfg.near_east_m = c.level(0).y(), c.cfg.near_radius_m = 0.1;
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    REQUIRE(source->autoStart() != nullptr);
+    const io::LocateTileReport& r = source->autoStart()->tiles();
+    CHECK(r.tiled);
+    CHECK(holds(r, frame1_tile));
+    CHECK(r.loaded.size() < tiles);
+    CHECK(std::string(source->state()) == "tracker: locating (no pose yet)");
+  }
+  SUBCASE("neither pose.near nor model.origin: every tile") {
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    REQUIRE(source->autoStart() != nullptr);
+    CHECK(source->autoStart()->tiles().loaded.size() == tiles);
+  }
+  SUBCASE("model.origin, no pose.near: nothing loaded until a 3D GPS fix; then the tiles around it") {
+    c.cfg.has_origin = true;
+    c.cfg.origin_lat_deg = 47.397742, c.cfg.origin_lon_deg = 8.545594, c.cfg.origin_alt_m = 488.0;
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    CHECK(source->autoStart() == nullptr);
+    CHECK(std::string(source->state()) == "tracker: waiting for a GPS fix (tiles)");
+    CHECK(source->locating());
+    io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);
+    PoseEstimate est;
+    AutopilotState ap = autopilotAttitude(ahrs.next(c.truth[0].camera_T_model.rotation, UpAxis::kPosY), parts.frames,
+                                          c.slot(0, 0).t_capture_ns);
+    REQUIRE(source->process(c.slot(0, 0), ap, &est) == 0);  // no fix yet: not located, nothing loaded
+    CHECK(source->autoStart() == nullptr);
+    CHECK(source->takeNotice() == nullptr);
+    // A 3D fix at frame 1's camera (through model.origin), as GPS_RAW_INT carries it.
+    const LocalNed origin(Geodetic{c.cfg.origin_lat_deg * kDeg, c.cfg.origin_lon_deg * kDeg, c.cfg.origin_alt_m});
+    const Geodetic g = origin.geodeticFromNed(c.level(0));
+    ap.has_gps = true;
+    ap.lat_e7 = std::int32_t(std::lround(g.lat_rad / kDeg * 1e7));
+    ap.lon_e7 = std::int32_t(std::lround(g.lon_rad / kDeg * 1e7));
+    ap.alt_mm = std::int32_t(std::lround(g.height_m * 1e3));
+    ap.eph = ap.epv = 100;
+    ap.t_gps_ns = c.slot(1, 1).t_capture_ns - 1000000;
+    int located_at = -1;
+    for (std::uint64_t k = 1; k < 10 && located_at < 0; ++k) {
+      const std::size_t i = std::size_t(k % 3);  // frames 1-3, where the camera barely moves
+      ap = [&] {
+        AutopilotState a = ap;
+        const AutopilotState att =
+            autopilotAttitude(ahrs.next(c.truth[i].camera_T_model.rotation, UpAxis::kPosY), parts.frames,
+                              c.slot(i, k).t_capture_ns);
+        a.roll = att.roll, a.pitch = att.pitch, a.yaw = att.yaw, a.t_attitude_ns = att.t_attitude_ns;
+        return a;
+      }();
+      REQUIRE(source->process(c.slot(i, k), ap, &est) >= 0);
+      if (k == 1) {
+        REQUIRE(source->autoStart() != nullptr);
+        CHECK(std::string(source->takeNotice()) == "mapfix: tiles loaded at the first GPS fix");
+        const io::LocateTileReport& r = source->autoStart()->tiles();
+        CHECK(holds(r, frame1_tile));
+        CHECK(r.loaded.size() < tiles);
+      }
+      if (source->stats().located > 0) located_at = int(k);
+    }
+    CHECK(located_at >= 1);
+  }
+}
+
+TEST_CASE("pose.db tiles: a lost tracker's tiles are reloaded around its last position, without heap allocation") {
+  TempDir dir;
+  const std::string stem = dir.path + "/castle";
+  if (castleTilesOrSkip(stem) == 0) return;
+  std::string error;
+  // Frames 26 back to 1 (mapfix-track's crossing test): started on frame 26's tile (n-2 e1, which
+  // locates none of frames 1-16), lens covered over frames 14-6, re-localized at frame 5 from the
+  // tile around the last tracked position (n-1 e1).
+  CastleNode c(stem);
+  c.cfg.near_set = true;
+  c.cfg.near_north_m = c.level(25).x(), c.cfg.near_east_m = c.level(25).y(), c.cfg.near_radius_m = 0.01;
+  c.cfg.tracker_config_file = test::writeTempFile("ekf.lost_position_std_m = 0.05\n");
+  NodeParts parts;
+  REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+  ::unlink(c.cfg.tracker_config_file.c_str());
+  auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+  REQUIRE(source->autoStart() != nullptr);
+  CHECK(source->autoStart()->tiles().loaded == std::vector<std::string>{io::locateTilePath(stem, -2, 1)});
+  std::vector<std::uint8_t> blank(640 * 480, 64);
+  io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);
+  std::size_t allocations = 0;
+  int reloaded_at = -1, restarted_at = -1;
+  for (int k = 0; k < 26; ++k) {
+    const std::size_t i = std::size_t(25 - k);  // frame i + 1
+    FrameSlot slot = c.slot(i, std::uint64_t(k));
+    if (i + 1 >= 6 && i + 1 <= 14) slot.luma = ImageU8(blank.data(), 640, 480);
+    const AutopilotState ap =
+        autopilotAttitude(ahrs.next(c.truth[i].camera_T_model.rotation, UpAxis::kPosY), parts.frames, slot.t_capture_ns);
+    PoseEstimate est;
+    const std::size_t before = test::threadAllocationCount();
+    REQUIRE(source->process(slot, ap, &est) >= 0);
+    if (k > 0) allocations += test::threadAllocationCount() - before;  // frame 26 located: the first is not counted
+    if (const char* notice = source->takeNotice()) {
+      CHECK(std::string(notice) == "mapfix: tiles reloaded at the lost position");
+      reloaded_at = int(i + 1);
+    }
+    if (est.relocalized && restarted_at < 0) restarted_at = int(i + 1);
+  }
+  MESSAGE("tiles reloaded at frame " << reloaded_at << ", restarted at frame " << restarted_at << "; "
+                                     << allocations << " heap allocations after the first frame");
+  CHECK(reloaded_at <= 14);
+  CHECK(reloaded_at >= 6);
+  CHECK(source->autoStart()->tiles().loaded == std::vector<std::string>{io::locateTilePath(stem, -1, 1)});
+  CHECK(source->stats().starts == 2);
+  CHECK(restarted_at >= 1);
+  CHECK(restarted_at <= 5);
+  CHECK(allocations == 0);
+}
