@@ -225,6 +225,19 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
   return true;
 }
 
+bool hasLocateTileAround(const LocateDbSource& source, std::string* error) {
+  std::map<TileKey, std::string> files;
+  LocateDbHeader header{};
+  if (!findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error)) return false;
+  if (!(header.tile_size_m > 0)) return *error = files.begin()->second + ": not a tile (tile size 0)", false;
+  const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * header.tile_size_m;
+  for (const TileKey& key : locateTilesAround(source.north_m, source.east_m, header.tile_size_m, radius)) {
+    if (files.count(key) != 0) return true;
+  }
+  *error = source.path + ": no tile within the radius of the position estimate";
+  return false;
+}
+
 bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, LocateTileReport* report,
                         std::string* error) {
   *report = LocateTileReport();

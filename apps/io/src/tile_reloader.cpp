@@ -164,6 +164,9 @@ bool TileReloader::readTile(const Tile& tile, std::uint64_t* buffer, std::size_t
   const char* reason = "";
   if (!ok(bindLocateDb(Span<const std::uint8_t>(at, tile.bytes), db, &reason)))
     return *error = tile.path + ": " + reason + " (refused)", false;
+  // The scratch was sized from init's counts: a tile rewritten to the same size is refused too.
+  if (db->views.size() != tile.views || db->bases.size() != tile.bases)
+    return *error = tile.path + ": refused: it changed since start-up", false;
   return true;
 }
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 
 #include "mapfix/hal/sim_camera.hpp"
 #include "mapfix/io/model_loader.hpp"
@@ -80,6 +81,8 @@ bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPose
   std::error_code ec;
   const bool tiles = !std::filesystem::is_regular_file(db.path, ec);
   if (tiles && !db.near_set && cfg.has_origin) {
+    std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;  // a wrong path fails now, not in flight
+    if (!io::findLocateTiles(db.path, &files, error)) return *error = "pose.db " + *error, false;
     std::fprintf(stderr, "mapfix-node: pose.db %s: a tile set without pose.near: its tiles are loaded around the "
                  "first 3D GPS fix, not now\n", db.path.c_str());
     source->setAutoStartAtGps(db, configuredIntrinsics(cfg), localizerOptions(cfg), std::move(ahrs));

@@ -103,7 +103,8 @@ bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
   db.north_m = ned.x(), db.east_m = ned.y();
   auto start = std::make_unique<io::AutoStart>();
   std::string error;
-  if (!start->init(db, gps_start_->intrinsics, gps_start_->options, &error)) {
+  // Off the map: checked from the file names, so a retry does not read every tile again.
+  if (!io::hasLocateTileAround(db, &error) || !start->init(db, gps_start_->intrinsics, gps_start_->options, &error)) {
     std::fprintf(stderr, "mapfix-node: pose.db %s around the GPS fix (north %.2f, east %.2f m): %s; next try in 5 s\n",
                  db.path.c_str(), db.north_m, db.east_m, error.c_str());
     gps_start_->retry_after_ns = t_ns + 5000000000;

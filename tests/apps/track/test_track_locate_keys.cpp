@@ -202,10 +202,18 @@ TEST_CASE(
   CHECK(std::find(far_tiles.begin(), far_tiles.end(), near_tile) == far_tiles.end());
   Pose pose;
   Matrix6d cov;
-  // Lost near frame 1: the tiles around it come in, and frame 1 is located with them.
-  bool reloaded = false;
-  REQUIRE_MESSAGE(start.moveTo(p.x(), p.y(), &reloaded, &error), error);
+  // Lost near frame 1: the tiles around it come in (no heap allocation: the buffers were sized at
+  // init), and frame 1 is located with them.
+  bool reloaded = false, moved = false;
+  std::size_t move_allocations = 1;
+  {
+    test::AllocationScope scope;
+    moved = start.moveTo(p.x(), p.y(), &reloaded, &error);
+    move_allocations = scope.count();
+  }
+  REQUIRE_MESSAGE(moved, error);
   CHECK(reloaded);
+  CHECK(move_allocations == 0);
   CHECK(start.tiles().loaded != far_tiles);
   CHECK(std::find(start.tiles().loaded.begin(), start.tiles().loaded.end(), near_tile) !=
         start.tiles().loaded.end());

@@ -157,6 +157,13 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     CHECK(r.loaded.size() < tiles);
     CHECK(std::string(source->state()) == "tracker: locating (no pose yet)");
   }
+  SUBCASE("model.origin, no pose.near, a pose.db that is no tile set: refused at start-up") {
+    c.cfg.has_origin = true;
+    c.cfg.database_file = dir.path + "/nothing";
+    NodeParts parts;
+    CHECK_FALSE(makeNodeParts(c.cfg, &parts, &error));
+    CHECK(error.find("pose.db " + dir.path + "/nothing: no database file and no tiles") != std::string::npos);
+  }
   SUBCASE("neither pose.near nor model.origin: every tile") {
     NodeParts parts;
     REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
@@ -180,17 +187,27 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     REQUIRE(source->process(c.slot(0, 0), ap, &est) == 0);  // no fix yet: not located, nothing loaded
     CHECK(source->autoStart() == nullptr);
     CHECK(source->takeNotice() == nullptr);
-    // A 3D fix at frame 1's camera (through model.origin), as GPS_RAW_INT carries it.
+    // A 3D fix (through model.origin, as GPS_RAW_INT carries it) 1 km off the map: no tile there,
+    // said, nothing loaded; retried with a fix at least 5 s later.
     const LocalNed origin(Geodetic{c.cfg.origin_lat_deg * kDeg, c.cfg.origin_lon_deg * kDeg, c.cfg.origin_alt_m});
-    const Geodetic g = origin.geodeticFromNed(c.level(0));
-    ap.has_gps = true;
-    ap.lat_e7 = std::int32_t(std::lround(g.lat_rad / kDeg * 1e7));
-    ap.lon_e7 = std::int32_t(std::lround(g.lon_rad / kDeg * 1e7));
-    ap.alt_mm = std::int32_t(std::lround(g.height_m * 1e3));
-    ap.eph = ap.epv = 100;
-    ap.t_gps_ns = c.slot(1, 1).t_capture_ns - 1000000;
+    const auto setFix = [&](const Eigen::Vector3d& level, std::int64_t t_ns) {
+      const Geodetic g = origin.geodeticFromNed(level);
+      ap.has_gps = true;
+      ap.lat_e7 = std::int32_t(std::lround(g.lat_rad / kDeg * 1e7));
+      ap.lon_e7 = std::int32_t(std::lround(g.lon_rad / kDeg * 1e7));
+      ap.alt_mm = std::int32_t(std::lround(g.height_m * 1e3));
+      ap.eph = ap.epv = 100;
+      ap.t_gps_ns = t_ns - 1000000;
+    };
+    setFix(c.level(0) + Eigen::Vector3d(1000, 0, 0), c.slot(1, 1).t_capture_ns);
+    REQUIRE(source->process(c.slot(1, 1), ap, &est) == 0);
+    CHECK(source->autoStart() == nullptr);
+    CHECK(std::string(source->takeNotice()) == "mapfix: no tiles at the GPS fix, retrying");
+    // The fix at frame 1's camera, 6 s later.
+    constexpr std::uint64_t kLater = 200;
+    setFix(c.level(0), c.slot(1, kLater + 1).t_capture_ns);
     int located_at = -1;
-    for (std::uint64_t k = 1; k < 10 && located_at < 0; ++k) {
+    for (std::uint64_t k = kLater + 1; k < kLater + 10 && located_at < 0; ++k) {
       const std::size_t i = std::size_t(k % 3);  // frames 1-3, where the camera barely moves
       ap = [&] {
         AutopilotState a = ap;
@@ -201,7 +218,7 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
         return a;
       }();
       REQUIRE(source->process(c.slot(i, k), ap, &est) >= 0);
-      if (k == 1) {
+      if (k == kLater + 1) {
         REQUIRE(source->autoStart() != nullptr);
         CHECK(std::string(source->takeNotice()) == "mapfix: tiles loaded at the first GPS fix");
         const io::LocateTileReport& r = source->autoStart()->tiles();

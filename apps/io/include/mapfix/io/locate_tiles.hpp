@@ -60,6 +60,10 @@ bool findLocateTiles(const std::string& path, std::map<std::pair<std::int32_t, s
 // disagree on, or nullptr: such tiles cannot be merged.
 const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b);
 
+// Whether a tile of the set lies within the radius of source's estimate, from the file names and
+// one header (cheap: no tile is read); false with *error otherwise (also for no tile set at all).
+bool hasLocateTileAround(const LocateDbSource& source, std::string* error);
+
 // The views of several databases as one: a view two tiles both hold (within both margins) is kept
 // once; the table is rebuilt over all bases. false with *error when their configurations differ
 // (names[i] labels dbs[i] in the message).
