@@ -76,7 +76,12 @@ TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, d
 }
 
 TileWindow TileReloader::windowAround(double north_m, double east_m) const {
-  return tileWindowAround(north_m, east_m, tile_size_m_, radius_m_);
+  TileWindow w = tileWindowAround(north_m, east_m, tile_size_m_, radius_m_);
+  // Rounding can add a tile whose edge lies exactly at the radius (2R / T whole): not one more
+  // than init() sized for.
+  w.n1 = std::min(w.n1, w.n0 + window_edge_ - 1);
+  w.e1 = std::min(w.e1, w.e0 + window_edge_ - 1);
+  return w;
 }
 
 bool TileReloader::init(const std::string& path, double radius_m, const LocalizerConfig& localizer,
@@ -181,8 +186,6 @@ const TileReloader::Tile* TileReloader::find(std::int32_t north, std::int32_t ea
 bool TileReloader::load(double north_m, double east_m, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
   const TileWindow w = windowAround(north_m, east_m);
-  if (w.n1 - w.n0 + 1 > window_edge_ || w.e1 - w.e0 + 1 > window_edge_)
-    return *error = "tile window larger than sized at start-up", false;
   Side& side = side_[1 - active_];
   side.loaded.clear();
   for (std::int32_t n = w.n0; n <= w.n1; ++n) {

@@ -38,14 +38,14 @@ class TileReloader {
   bool init(const std::string& path, double radius_m, const LocalizerConfig& localizer, std::string* error);
   // Reads the tiles around the estimate into the spare buffer, merged (one tile: as it is), and
   // binds it; the active set is untouched. No heap allocation (but *error on a failure). Refused:
-  // no tile within the radius, a tile changed on disk since init() (size or check), a window
-  // larger than init() sized.
+  // no tile within the radius, a tile changed on disk since init() (size, counts or check).
   bool load(double north_m, double east_m, std::string* error);
   // The set load() prepared becomes the active one (the previous active buffer is the next spare).
   void swap();
   const LocateDb& active() const { return side_[active_].db; }
   const LocateDb& spare() const { return side_[1 - active_].db; }
-  // The window of the active set, and the one an estimate would need.
+  // The window of the active set, and the one an estimate would need (at most the window edge
+  // init() sized per axis).
   TileWindow activeWindow() const { return side_[active_].window; }
   std::size_t activeBytes() const { return side_[active_].bytes; }
   // The active set's file image (what mapfix-db would write for the merged set).
