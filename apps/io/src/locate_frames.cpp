@@ -40,6 +40,8 @@ struct FrameLocator::State {
   Camera camera;
   std::vector<unsigned char> memory;
   Arena arena;
+  std::size_t localizer_mark = 0;  // where the localizer's share of the arena starts
+  LocalizerConfig localizer_config;
   LineFeatureExtractor features;
   VerticalLineExtractor vertical_lines;
   Localizer localizer;
@@ -56,8 +58,15 @@ FrameLocator::~FrameLocator() = default;
 const LocateQuery& FrameLocator::query() const { return state_->query; }
 const Localizer& FrameLocator::localizer() const { return state_->localizer; }
 
+LocalizerConfig FrameLocator::localizerConfig(const LocateFramesOptions& options) {
+  LocalizerConfig config = options.localizer;
+  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
+  config.max_frames = std::max(config.max_frames, options.max_frames);  // a sweep's frames each get a pose
+  return config;
+}
+
 bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFramesOptions& options,
-                        std::string* error) {
+                        std::string* error, std::size_t localizer_bytes) {
   State& s = *state_;
   s.options = options;
   s.db = db;
@@ -66,11 +75,9 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: intrinsics need an image size";
     return false;
   }
-  LocalizerConfig config = options.localizer;
-  if (config.clock_us == nullptr) config.clock_us = steadyMicros;  // for time_budget_ms
-  config.max_frames = std::max(config.max_frames, options.max_frames);  // a sweep's frames each get a pose
+  const LocalizerConfig config = localizerConfig(options);
   const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
-                            Localizer::arenaBytes(config, db) +
+                            std::max(Localizer::arenaBytes(config, db), localizer_bytes) +
                             VerticalLineExtractor::arenaBytes(options.vertical_lines) + 4096;
   s.memory.assign(bytes, 0);
   s.arena = Arena(s.memory.data(), s.memory.size());
@@ -83,7 +90,9 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
     *error = "locate: vertical-line settings are invalid";
     return false;
   }
-  const Status st = s.localizer.init(config, db, &s.arena);
+  s.localizer_config = config;
+  s.localizer_mark = s.arena.mark();
+  const Status st = s.localizer.init(s.localizer_config, db, &s.arena);
   if (!ok(st)) {
     *error = std::string("locate: localizer: ") + statusString(st);
     return false;
@@ -92,6 +101,26 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
   s.frame_line_storage.resize(options.localizer.max_query_lines);
   s.lines.bind(Span<QueryLine>(s.line_storage.data(), s.line_storage.size()));
   s.frames.reserve(options.max_frames);
+  return true;
+}
+
+bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
+  State& s = *state_;
+  const std::size_t need = Localizer::arenaBytes(s.localizer_config, db);
+  if (need > s.arena.capacity() - s.localizer_mark) {
+    *error = "locate: the database needs " + std::to_string(need) + " bytes of localizer memory, " +
+             std::to_string(s.arena.capacity() - s.localizer_mark) + " were sized at start-up";
+    return false;
+  }
+  s.arena.release(s.localizer_mark);
+  const Status st = s.localizer.init(s.localizer_config, db, &s.arena);
+  if (!ok(st)) {  // cannot happen within the size checked above; the old database is bound again
+    s.arena.release(s.localizer_mark);
+    (void)s.localizer.init(s.localizer_config, s.db, &s.arena);
+    *error = std::string("locate: localizer: ") + statusString(st);
+    return false;
+  }
+  s.db = db;
   return true;
 }
 
