@@ -27,7 +27,9 @@ const char* kUsage =
     "  --tile-size M alone writes every tile that holds a viewpoint as DB_n<N>_e<E>.mfxdb (north, east\n"
     "  index of M-metre squares of the level frame); with --tile only that one to DB. --tile-margin M\n"
     "  keeps the views within M metres outside a tile's square in that tile too, so a position near a\n"
-    "  tile's edge finds the views across it with one tile loaded (default 0).\n";
+    "  tile's edge finds the views across it with one tile loaded (default 0). A tile none of whose\n"
+    "  viewpoints sees enough vertical lines is not written (a board treats it as missing, as at the\n"
+    "  map's edge); that is not an error unless no tile is written at all.\n";
 
 struct Options {
   std::vector<io::ModelFile> models;
@@ -121,25 +123,34 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   return true;
 }
 
-bool buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path,
-              bool quiet) {
+enum class Built { kWritten, kNoView, kFailed };
+
+// kNoView: no viewpoint of this tile sees enough vertical lines (open ground); with skip_empty no
+// file is written and that is not an error: a board treats the tile as missing, as at the map's edge.
+Built buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path, bool quiet,
+               bool skip_empty) {
   const bool tty = !quiet && isatty(2);
   build.progress = [tty, &path](std::size_t done, std::size_t total) {
     if (tty) std::fprintf(stderr, "\rmapfix-db: %s: view %zu/%zu", path.c_str(), done, total);
   };
   io::LocateDbData data;
   std::string error;
-  if (!io::buildLocateDb(scene, build, &data, &error) || !io::writeLocateDb(path, data, &error)) {
-    if (tty) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "mapfix-db: %s: %s\n", path.c_str(), error.c_str());
-    return false;
-  }
+  bool no_view = false;
+  const bool built = io::buildLocateDb(scene, build, &data, &error, &no_view);
   if (tty) std::fprintf(stderr, "\n");
+  if (!built && no_view && skip_empty) {
+    std::printf("mapfix-db: %s: not written: %s\n", path.c_str(), error.c_str());
+    return Built::kNoView;
+  }
+  if (!built || !io::writeLocateDb(path, data, &error)) {
+    std::fprintf(stderr, "mapfix-db: %s: %s\n", path.c_str(), error.c_str());
+    return Built::kFailed;
+  }
   const std::size_t bytes = io::serializeLocateDb(data).size();
   std::printf("mapfix-db: %s: %zu views, %zu lines, %zu bases, %zu entries, %zu series, %.2f MB\n",
               path.c_str(), data.views.size(), data.lines.size(), data.bases.size(), data.entries.size(),
               data.series.size() / (2 * data.hash.enhanced_bins), double(bytes) / 1e6);
-  return true;
+  return Built::kWritten;
 }
 
 }  // namespace
@@ -160,15 +171,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-db: model: %s\n", le.toString().c_str());
     return 1;
   }
-  if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet) ? 0 : 1;
+  if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet, o.build.tile_size_m > 0) == Built::kFailed ? 1 : 0;
   // Every tile that holds a viewpoint, each its own file (viewpoints stand outside the buildings,
   // so the model's own extent is not enough).
-  int failures = 0;
+  int failures = 0, written = 0;
   for (const auto& [n, e] : io::locateDbTiles(scene, o.build)) {
     io::LocateDbBuildOptions tile = o.build;
     tile.tile_north = n;
     tile.tile_east = e;
-    if (!buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet)) ++failures;
+    const Built b = buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet, true);
+    failures += b == Built::kFailed;
+    written += b == Built::kWritten;
+  }
+  if (written == 0 && failures == 0) {
+    std::fprintf(stderr, "mapfix-db: no tile has a view that shows enough vertical lines\n");
+    return 1;
   }
   return failures == 0 ? 0 : 1;
 }

@@ -501,8 +501,9 @@ std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData
   return {tiles.begin(), tiles.end()};
 }
 
-bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out,
-                   std::string* error) {
+bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out, std::string* error,
+                   bool* no_view) {
+  if (no_view != nullptr) *no_view = false;
   if (!o.intrinsics.isValid()) {
     *error = "the database camera needs fx, fy, cx, cy and an image size";
     return false;
@@ -543,6 +544,7 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   out->tile_size_m = o.tile_size_m;
   mergeViews(built, o, out);
   if (out->views.empty()) {
+    if (no_view != nullptr) *no_view = true;
     *error = "no view of the model shows enough vertical lines (" + std::to_string(specs.size()) +
              " viewpoints tried)";
     return false;

@@ -44,12 +44,16 @@ TEST_CASE("mapfix-track --init auto crossing tiles: a lost tracker is re-localiz
   test::TempDir dir;
   std::string out, error;
   const std::string tiles = dir.path + "/castle";
-  // mapfix-db exits 1: one 0.25 m tile (n-2 e-2) holds a viewpoint but no view with enough lines;
-  // it writes the others.
-  (void)test::run(test::exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --tile-size 0.25 --out " +
-                      tiles,
-                  &out);
+  // One 0.25 m tile (n-2 e-2) holds a viewpoint but no view with enough lines: mapfix-db leaves it
+  // out, says so, and writes the others.
+  const int rc = test::run(test::exe("mapfix-db") + test::castleModelArgs() +
+                               " --size 640x480 --quiet --tile-size 0.25 --out " + tiles,
+                           &out);
   INFO(out);
+  CHECK(rc == 0);
+  CHECK(out.find("castle_n-2_e-2.mfxdb: not written: no view of the model shows enough vertical lines") !=
+        std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(tiles + "_n-2_e-2.mfxdb"));
   for (const char* tile : {"_n-2_e1.mfxdb", "_n-1_e1.mfxdb"}) REQUIRE(std::filesystem::exists(tiles + tile));
   std::vector<io::TrajectoryRow> truth;
   REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
