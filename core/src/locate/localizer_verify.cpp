@@ -40,6 +40,14 @@ bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d
 
 }  // namespace
 
+bool insideOneFrame(const LocateQuery& query, const Eigen::Vector3d& top, const Eigen::Vector3d& bottom) {
+  for (const QueryFrame& frame : query.frames) {
+    const Eigen::Matrix3d& R = frame.camera_R_level;
+    if (insideImage(query.camera, R * top) && insideImage(query.camera, R * bottom)) return true;
+  }
+  return false;
+}
+
 double Localizer::scaled(const LocateQuery& query, double tolerance) const {
   return query.kind == ViewKind::kPanorama ? tolerance * config_.sweep_tolerance_scale : tolerance;
 }
@@ -107,10 +115,10 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       const Eigen::Vector3d top = pose.toQuery(level_R_model_, vec3(ml.top_model));
       const Eigen::Vector3d bottom = pose.toQuery(level_R_model_, vec3(ml.bottom_model));
       if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
-      if (query.kind == ViewKind::kPerspective) {
-        const Eigen::Matrix3d& R = query.frames[0].camera_R_level;
-        if (!insideImage(query.camera, R * top) || !insideImage(query.camera, R * bottom)) continue;
-      }
+      // Only what the query's frames cover is expected of it: a single frame's image; a sweep's
+      // frames when expect_in_sweep_frames (else the panorama view's every line in front).
+      const bool frames_bound = query.kind == ViewKind::kPerspective || config_.expect_in_sweep_frames;
+      if (frames_bound && !insideOneFrame(query, top, bottom)) continue;
       HashLine m;
       m.top = viewCoordinates(query.kind, top);
       m.bottom = viewCoordinates(query.kind, bottom);

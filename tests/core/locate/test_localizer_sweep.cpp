@@ -25,23 +25,35 @@ Eigen::Vector3d panoramaRay(const Eigen::Vector3d& p_model, const Eigen::Vector3
   return levelRModel(UpAxis::kPosZ) * (p_model - centre);
 }
 
-// One grid panorama at `centre` holding every edge (no occluders), sorted by azimuth.
-void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p) {
-  for (std::uint32_t e = 0; e < s.edges.size(); ++e) {
-    DbLine l{};
-    const Eigen::Vector2d top = viewCoordinates(ViewKind::kPanorama, panoramaRay(s.edges[e].top, centre));
-    const Eigen::Vector2d bottom = viewCoordinates(ViewKind::kPanorama, panoramaRay(s.edges[e].bottom, centre));
-    l.top_view[0] = top.x();
-    l.top_view[1] = top.y();
-    l.bottom_view[0] = bottom.x();
-    l.bottom_view[1] = bottom.y();
-    for (int i = 0; i < 3; ++i) {
-      l.top_model[i] = s.edges[e].top[i];
-      l.bottom_model[i] = s.edges[e].bottom[i];
-    }
-    l.side = std::uint32_t(s.edges[e].side);
-    l.edge = e;
-    p->lines.push_back(l);
+DbLine panoramaLine(const test::SweepEdge& edge, std::uint32_t index, const Eigen::Vector3d& centre) {
+  DbLine l{};
+  const Eigen::Vector2d top = viewCoordinates(ViewKind::kPanorama, panoramaRay(edge.top, centre));
+  const Eigen::Vector2d bottom = viewCoordinates(ViewKind::kPanorama, panoramaRay(edge.bottom, centre));
+  l.top_view[0] = top.x();
+  l.top_view[1] = top.y();
+  l.bottom_view[0] = bottom.x();
+  l.bottom_view[1] = bottom.y();
+  for (int i = 0; i < 3; ++i) {
+    l.top_model[i] = edge.top[i];
+    l.bottom_model[i] = edge.bottom[i];
+  }
+  l.side = std::uint32_t(edge.side);
+  l.edge = index;
+  return l;
+}
+
+// One grid panorama at `centre` holding every edge (no occluders), sorted by azimuth, and
+// `high_edges` short edges 47-52 deg above the horizon, 4 m around: above every frame of the sweep
+// (half the image height is 31 deg at f = 400), and too short (0.21 in tan elevation) for the
+// enhanced series, so only the verification's expected count sees them.
+void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p, int high_edges = 0) {
+  for (std::uint32_t e = 0; e < s.edges.size(); ++e) p->lines.push_back(panoramaLine(s.edges[e], e, centre));
+  for (int i = 0; i < high_edges; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * (i + 0.5) / high_edges;
+    const Eigen::Vector3d foot = centre + 4.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+    const test::SweepEdge high{foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(52.0 * test::kSweepDeg)),
+                               foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(47.0 * test::kSweepDeg)), VlfSide(i % 2)};
+    p->lines.push_back(panoramaLine(high, std::uint32_t(s.edges.size() + std::size_t(i)), centre));
   }
   bindPanorama(centre, p);
   p->db.up = UpAxis::kPosZ;
@@ -161,4 +173,28 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
     CHECK(one.allocations == 0);
   }
   CHECK(attitude_refusals >= 1);  // seed 1 (measured: 1.2 deg off without the test)
+}
+
+TEST_CASE("localizer: a sweep expects only the model lines inside one of its frames (expect_in_sweep_frames)") {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    CAPTURE(seed);
+    const test::SweepScene s = test::makeSweepScene(seed, 0.3);
+    PanoramaDb p;
+    // 32 lines the panorama view holds above all frames: 16 found of 48 expected is under 40 %.
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p, 32);
+    const SweepRun every_line = locateSweep(s, p, sweepConfig(true), true);
+    CHECK(std::string(every_line.result.reason) == "too few of the view's lines found");
+    CHECK(every_line.result.expected >= 40);
+    LocalizerConfig in_frames = sweepConfig(true);
+    in_frames.expect_in_sweep_frames = true;
+    const SweepRun framed = locateSweep(s, p, in_frames, true);
+    MESSAGE("seed " << seed << ": every line " << every_line.result.inliers << "/" << every_line.result.expected
+                    << ", in frames " << framed.result.inliers << "/" << framed.result.expected << " "
+                    << std::string(framed.result.reason));
+    REQUIRE(ok(framed.result.status));
+    CHECK(framed.result.expected <= s.edges.size());
+    CHECK(framed.errors.position_m < 0.01);
+    CHECK(framed.errors.rotation_deg < 0.3);
+    CHECK(framed.allocations == 0);
+  }
 }

@@ -76,6 +76,11 @@ struct LocalizerConfig {
   std::uint32_t min_inliers_sweep =
       12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
+  // A single frame expects only the model lines inside its image. A sweep (panorama query) expects,
+  // when this is set, only those inside one of its frames' images (both ends in the same frame,
+  // under the hypothesis and each frame's AHRS tilt and yaw difference); false: every line of the
+  // panorama view in front, also those above or below all its frames.
+  bool expect_in_sweep_frames = false;
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
@@ -126,6 +131,11 @@ struct LocateQuery {
   Span<const QueryLine> frame_lines;
   Camera camera;                  // all frames share it; its width/height bound the field of view
 };
+
+// Whether a model line, its ends in the query's level frame, lies inside one frame of the query,
+// both ends in the same image: a Vertical Line Feature needs both corners in one frame, so a line
+// no frame covers (a sweep's: above or below all of them) cannot be found and is not expected.
+bool insideOneFrame(const LocateQuery& query, const Eigen::Vector3d& top, const Eigen::Vector3d& bottom);
 
 struct LineCorrespondence {
   std::uint32_t query = 0;  // index into LocateQuery::lines
