@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "block_truth.hpp"
 #include "eval.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
@@ -320,6 +321,16 @@ int runBlock(int argc, char** argv) {
                   q.building >= 0 ? buildings()[std::size_t(q.building)].name : "-", out.query_lines,
                   out.result.view, out.result.inliers, out.result.expected, out.result.runner_up,
                   out.result.reason);
+      const LocateQuery& lq = locator.query();
+      const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
+      int best_view = -1;
+      const TruthConsistency one = bestTruthView(db.db, lq, truth, level_R_model, 0.004, &best_view);
+      const TruthConsistency tight = truthConsistency(db.db, lq, truth, level_R_model, 1e9, 0.004);
+      const TruthConsistency loose = truthConsistency(db.db, lq, truth, level_R_model, 1e9, 0.012);
+      std::printf("  under the truth: best view %d finds %d of its %d expected (0.004); all %d views: found %d "
+                  "(0.004) / %d (0.012) of %d expected, %d beyond 30 m\n",
+                  best_view, one.found, one.expected,
+                  tight.views, tight.found, loose.found, tight.expected, tight.far_expected);
     }
   }
   single.print("single frames, conventional");

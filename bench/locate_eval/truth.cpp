@@ -95,6 +95,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.views_to_verify = std::uint32_t(x);
   else if (key == "--sweep-resection")  // all: every frame's corner ends; one (default): session 5's P2P
     options->localizer.sweep_all_frames = value == "all";
+  else if (key == "--expect-in-frames")  // 1: a sweep expects only the lines inside one of its frames
+    options->localizer.expect_in_sweep_frames = x != 0;
   else if (key == "--sweep-tilt-deg")  // the AHRS roll / pitch error the per-frame tilt fit assumes
     options->localizer.sweep_tilt_sigma_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--sweep-yaw-deg")  // the AHRS yaw-difference error the per-frame yaw fit assumes
