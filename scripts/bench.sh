@@ -68,6 +68,9 @@ for exe in "${built[@]}"; do
         --reps "$reps" "${extra[@]}" ;;
     line-features) run line_features "$bin/$exe" --runs "$runs" ;;
     visp) run visp_baseline "$bin/$exe" --quiet ;;
+    # Needs a tile set of a large map (the district of docs/LOCALIZATION.md section 3, built by
+    # mapfix-sim + mapfix-db in minutes) and prints text, not the report's JSON: run by hand.
+    tile-reload) echo "=== tile_reload: not run here (a district tile set; docs/LOCALIZATION.md section 3)" ;;
     *) run "${name//-/_}" "$bin/$exe" ;;
   esac
 done
