@@ -363,7 +363,7 @@ int main(int argc, char** argv) {
   int poses = 0;
 
   // 1. The embedded default: the corridor scene and flight. The tracker does not track this flight
-  //    yet (/work/briefs/notes/node.md): the run checks the link, the truth file and the pose
+  //    yet at the node's defaults (docs/HAL.md): the run checks the link, the truth file and the pose
   //    messages' fields, and prints the accuracy without asserting it.
   std::printf("== embedded default (corridor scene, built-in flight)\n");
   // 60 frames: rendering the corridor with its clutter is the slow part, and this run asserts no

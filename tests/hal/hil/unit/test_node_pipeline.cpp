@@ -32,8 +32,8 @@ double centreErrorM(const Pose& a, const Pose& b) { return (a.originOfInverse() 
 // The embedded default: corridor scene and its 300-frame flight, tracker, ODOMETRY.
 NodeConfig simConfig() { return NodeConfig(); }
 
-// The flight the tracker tracks today (the built-in corridor and campus flights it does not yet:
-// /work/briefs/notes/node.md): ViSP's Castle-simu model rendered by the simulator along the data
+// The flight the tracker tracks today (the built-in corridor and campus flights it does not yet at
+// the node's defaults, docs/HAL.md): ViSP's Castle-simu model rendered by the simulator along the data
 // set's own trajectory, played forward and back. px = py = 700, u0 = 320, v0 = 240 are the node's
 // default intrinsics.
 bool castleConfig(NodeConfig* cfg) {

@@ -1,6 +1,6 @@
 #pragma once
-// The JSON report every bench program writes with --json FILE (convention in
-// /work/briefs/notes/bench.md and docs/BENCHMARKS.md; scripts/bench_report.py renders it):
+// The JSON report every bench program writes with --json FILE (convention in docs/BENCHMARKS.md;
+// scripts/bench_report.py renders it):
 //
 //   {"bench": NAME, "schema": 1, "command": ..., "machine": {...}, "notes": [...],
 //    "results": [{"name", "group", "method", "unit", "n", "median", "p99", "max" | "value",
