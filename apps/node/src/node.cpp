@@ -89,13 +89,27 @@ void Node::countDrop() {
   if (locating_.load()) ++locate_dropped_;
 }
 
+// At the end of a simulated flight: the frames after the last delivered one were dropped (the
+// application held every buffer), which countSequence() cannot see without a later frame.
+void Node::countTailDrops() {
+  auto* sim = dynamic_cast<hal::SimCameraSource*>(camera_.get());
+  if (sim == nullptr) return;
+  const std::uint64_t delivered_to = last_sequence_ == kNoSequence ? 0 : last_sequence_ + 1;
+  if (sim->exposed() <= delivered_to) return;
+  camera_dropped_ += sim->exposed() - delivered_to;
+  last_sequence_ = sim->exposed() - 1;  // counted once, even if the end is reported again
+}
+
 Node::Capture Node::captureOne() {
   if (!camera_->isOpen() && !openCamera()) return Capture::kEnd;
   (void)gpio_->trigger();
   hal::CameraFrame frame;
   const int r = camera_->acquire(200, &frame);
   if (r == 0) return Capture::kNothing;
-  if (r == -EPIPE) return Capture::kEnd;  // end of a file sequence or flight
+  if (r == -EPIPE) {  // end of a file sequence or flight
+    countTailDrops();
+    return Capture::kEnd;
+  }
   if (r < 0) {
     ++camera_errors_;
     std::fprintf(stderr, "mapfix-node: camera: %s; reopening\n", std::strerror(-r));

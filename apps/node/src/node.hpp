@@ -55,6 +55,7 @@ class Node {
   void processLoop();
   bool openCamera();
   void countSequence(std::uint64_t sequence);
+  void countTailDrops();
   void countDrop();
   void publish(const FrameSlot& slot, std::int64_t now_ns);
   void reportLocate(std::int64_t took_ns, std::uint64_t dropped_before);

@@ -60,6 +60,9 @@ class SimCameraSource final : public CameraSource {
   const Pose& groundTruth(int slot) const { return truth_[std::size_t(slot)]; }
   // Frames the stream dropped since open() (no free buffer when they were exposed).
   std::uint64_t dropped() const { return dropped_; }
+  // Frames exposed since open(), delivered or dropped: at the end of the flight, the frames after
+  // the last delivered one were dropped, and no later sequence number shows that gap.
+  std::uint64_t exposed() const { return next_; }
 
  private:
   std::int64_t dueNs(std::uint64_t frame) const;

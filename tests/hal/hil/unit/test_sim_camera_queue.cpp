@@ -134,25 +134,49 @@ TEST_CASE("simulator camera: a consumer that holds every buffer gets nothing new
   CHECK(c.sequence == 7);  // exposed at 70 ms: the first frame with a free buffer
 }
 
-TEST_CASE("mapfix-node counts the simulator camera's drops from its sequence gaps") {
-  // Real clock: frame 5 takes 300 ms at 50 fps with 2 buffers, so about 13 frames are dropped.
-  TimedRenderer renderer(40, 5, 5, 300 * kMs, false);
+namespace {
+
+// The node's counters after a 40-frame flight at 50 fps with 2 buffers whose frame `slow` takes 300 ms
+// to draw (about 13 frames dropped after it); the ring never drops, so every drop is the camera's.
+node::NodeCounters runSlowFrame(std::uint64_t slow, std::uint64_t* simulator_dropped) {
+  TimedRenderer renderer(40, slow, slow, 300 * kMs, false);
   auto camera = std::make_unique<SimCameraSource>(&renderer);
   const SimCameraSource* sim = camera.get();
   node::NodeConfig cfg;
   cfg.capture.fps = 50;
   cfg.capture.buffers = 2;
   cfg.capture.width = 64, cfg.capture.height = 48;
-  cfg.drop_when_full = false;  // the ring never drops: every drop is the camera's
+  cfg.drop_when_full = false;
   cfg.capture_cpu = cfg.process_cpu = -1;
   std::atomic<bool> stop{false};
   node::Node n(cfg, std::move(camera), std::make_unique<node::NoPoseSource>(), node::OutputFrames(), &stop);
   REQUIRE(n.run() == 0);
-  const node::NodeCounters c = n.counters();
+  *simulator_dropped = sim->dropped();
+  return n.counters();
+}
+
+}  // namespace
+
+TEST_CASE("mapfix-node counts the simulator camera's drops at the end of the flight too") {
+  // Frame 30 is slow: the frames after it are due at once, two fit the queue and are delivered, the
+  // rest are dropped with no later frame whose sequence number would show the gap.
+  std::uint64_t simulator_dropped = 0;
+  const node::NodeCounters c = runSlowFrame(30, &simulator_dropped);
   MESSAGE("frames in " << c.frames_in << ", camera dropped " << c.camera_dropped << " (simulator "
-                       << sim->dropped() << "), ring dropped " << c.dropped);
-  CHECK(sim->dropped() >= 5);
-  CHECK(c.camera_dropped == sim->dropped());
+                       << simulator_dropped << ")");
+  CHECK(simulator_dropped >= 5);
+  CHECK(c.camera_dropped == simulator_dropped);
+  CHECK(c.frames_in + c.camera_dropped == 40);
+}
+
+TEST_CASE("mapfix-node counts the simulator camera's drops from its sequence gaps") {
+  // Real clock: frame 5 takes 300 ms at 50 fps with 2 buffers, so about 13 frames are dropped.
+  std::uint64_t simulator_dropped = 0;
+  const node::NodeCounters c = runSlowFrame(5, &simulator_dropped);
+  MESSAGE("frames in " << c.frames_in << ", camera dropped " << c.camera_dropped << " (simulator "
+                       << simulator_dropped << "), ring dropped " << c.dropped);
+  CHECK(simulator_dropped >= 5);
+  CHECK(c.camera_dropped == simulator_dropped);
   CHECK(c.frames_in + c.camera_dropped == 40);
   CHECK(c.dropped == 0);
   CHECK(c.locate_dropped == 0);  // no localizer
