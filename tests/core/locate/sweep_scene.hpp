@@ -73,7 +73,11 @@ inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
         Eigen::Vector2d uv;
         if (!s.camera.project(s.truth.back().apply(top ? s.edges[e].top : s.edges[e].bottom), &uv, 0.1)) continue;
         if (uv.x() < 0 || uv.y() < 0 || uv.x() > 639 || uv.y() > 479) continue;
-        s.corners.push_back(SweepCorner{f, e, top, uv + 0.5 * Eigen::Vector2d(n(rng), n(rng))});
+        // Two statements: the order in which a constructor's arguments are evaluated is unspecified
+        // (GCC draws these two in opposite orders on x86 and aarch64).
+        const double noise_x = n(rng);
+        const double noise_y = n(rng);
+        s.corners.push_back(SweepCorner{f, e, top, uv + 0.5 * Eigen::Vector2d(noise_x, noise_y)});
       }
     }
   }

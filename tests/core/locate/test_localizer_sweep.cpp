@@ -134,7 +134,6 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
 }  // namespace
 
 TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within 1 cm / 0.3 deg") {
-  int attitude_refusals = 0;
   for (unsigned seed = 1; seed <= 3; ++seed) {
     CAPTURE(seed);
     // Yaw differences good to 0.3 deg, as in the rooms evaluation: the verification's one 4-DoF pose
@@ -163,7 +162,6 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
     // refused, or (when every frame kept a corner pair) as good.
     const bool refused = std::string(merged.result.reason) == "a frame's attitude is not fixed by its corners";
     CHECK((refused || (ok(merged.result.status) && merged.errors.rotation_deg < 0.5)));
-    attitude_refusals += refused ? 1 : 0;
     // Frames kept on their AHRS attitude carry its 1-deg error in their covariance: refused.
     CHECK(std::string(level.result.reason) == "a frame's attitude is not fixed by its corners");
     // The one-frame resection is refused or leaves some frame about a degree off.
@@ -172,7 +170,18 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
     CHECK(all.allocations == 0);
     CHECK(one.allocations == 0);
   }
-  CHECK(attitude_refusals >= 1);  // seed 1 (measured: 1.2 deg off without the test)
+}
+
+TEST_CASE("localizer: without each frame's own lines, a sweep frame left without corners is refused") {
+  // Seed 4 of the scene above: the merged lines leave some frame no corner of its own, so it keeps
+  // its AHRS attitude and the sweep is refused. (Its run with the frames' own lines is refused too,
+  // by the agreement test: the all-frames resection is not robust on every scene, docs/LOCALIZATION.md.)
+  const test::SweepScene s = test::makeSweepScene(4, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  const SweepRun merged = locateSweep(s, p, sweepConfig(true), false);
+  CHECK(std::string(merged.result.reason) == "a frame's attitude is not fixed by its corners");
+  CHECK(merged.allocations == 0);
 }
 
 TEST_CASE("localizer: a sweep expects only the model lines inside one of its frames (expect_in_sweep_frames)") {
