@@ -94,15 +94,21 @@ std::string locateTilePath(const std::string& stem, std::int32_t north, std::int
   return stem + "_n" + std::to_string(north) + "_e" + std::to_string(east) + ".mfxdb";
 }
 
+TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, double radius_m) {
+  TileWindow w;
+  w.n0 = std::int32_t(std::floor((north_m - radius_m) / tile_size_m));
+  w.n1 = std::int32_t(std::floor((north_m + radius_m) / tile_size_m));
+  w.e0 = std::int32_t(std::floor((east_m - radius_m) / tile_size_m));
+  w.e1 = std::int32_t(std::floor((east_m + radius_m) / tile_size_m));
+  return w;
+}
+
 std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m, double tile_size_m,
                                                                       double radius_m) {
+  const TileWindow w = tileWindowAround(north_m, east_m, tile_size_m, radius_m);
   std::vector<std::pair<std::int32_t, std::int32_t>> tiles;
-  const auto n0 = std::int32_t(std::floor((north_m - radius_m) / tile_size_m));
-  const auto n1 = std::int32_t(std::floor((north_m + radius_m) / tile_size_m));
-  const auto e0 = std::int32_t(std::floor((east_m - radius_m) / tile_size_m));
-  const auto e1 = std::int32_t(std::floor((east_m + radius_m) / tile_size_m));
-  for (std::int32_t n = n0; n <= n1; ++n) {
-    for (std::int32_t e = e0; e <= e1; ++e) tiles.emplace_back(n, e);
+  for (std::int32_t n = w.n0; n <= w.n1; ++n) {
+    for (std::int32_t e = w.e0; e <= w.e1; ++e) tiles.emplace_back(n, e);
   }
   return tiles;
 }

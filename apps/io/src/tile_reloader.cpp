@@ -66,15 +66,6 @@ Layout layoutFor(const LocateDbCounts& c) {
 
 }  // namespace
 
-TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, double radius_m) {
-  TileWindow w;
-  w.n0 = std::int32_t(std::floor((north_m - radius_m) / tile_size_m));
-  w.n1 = std::int32_t(std::floor((north_m + radius_m) / tile_size_m));
-  w.e0 = std::int32_t(std::floor((east_m - radius_m) / tile_size_m));
-  w.e1 = std::int32_t(std::floor((east_m + radius_m) / tile_size_m));
-  return w;
-}
-
 TileWindow TileReloader::windowAround(double north_m, double east_m) const {
   TileWindow w = tileWindowAround(north_m, east_m, tile_size_m_, radius_m_);
   // Rounding can add a tile whose edge lies exactly at the radius (2R / T whole): not one more

@@ -91,6 +91,14 @@ bool bindLocateDbBytes(const std::vector<std::uint8_t>& bytes, LoadedLocateDb* o
 // The tile file name of a tile: <stem>_n<north>_e<east>.mfxdb, and the tiles within radius_m of a
 // level-frame position (what a board loads around its position estimate).
 std::string locateTilePath(const std::string& stem, std::int32_t north, std::int32_t east);
+// The tiles within a radius of an estimate: the key rectangle [n0, n1] x [e0, e1] (what
+// locateTilesAround lists), computed without allocating.
+struct TileWindow {
+  std::int32_t n0 = 0, n1 = -1, e0 = 0, e1 = -1;
+  bool operator==(const TileWindow& o) const { return n0 == o.n0 && n1 == o.n1 && e0 == o.e0 && e1 == o.e1; }
+  bool operator!=(const TileWindow& o) const { return !(*this == o); }
+};
+TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, double radius_m);
 std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m, double tile_size_m,
                                                                       double radius_m);
 

@@ -19,15 +19,6 @@
 
 namespace mapfix::io {
 
-// The tiles within a radius of an estimate: the key rectangle [n0, n1] x [e0, e1] (as
-// locateTilesAround lists them), computed without allocating.
-struct TileWindow {
-  std::int32_t n0 = 0, n1 = -1, e0 = 0, e1 = -1;
-  bool operator==(const TileWindow& o) const { return n0 == o.n0 && n1 == o.n1 && e0 == o.e0 && e1 == o.e1; }
-  bool operator!=(const TileWindow& o) const { return !(*this == o); }
-};
-TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, double radius_m);
-
 class TileReloader {
  public:
   // Reads and checks every tile of the set once (a corrupted tile, or one of other hashing
