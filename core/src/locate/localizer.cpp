@@ -73,8 +73,8 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
-         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q +
-         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 22 * 64;
+         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) + q +
+         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 23 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -111,6 +111,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   bearings_ = arena->allocate<BearingPoint>(2 * q);
   observations_ = arena->allocate<PointObservation>(2 * q);
   sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
+  sweep_lines_ = arena->allocate<SweepLineObservation>(q);
   line_used_ = arena->allocate<std::uint8_t>(q);
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);

@@ -320,6 +320,7 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
   const bool frame_lines = !query.frame_lines.empty();
   const Span<const QueryLine> lines = frame_lines ? query.frame_lines : query.lines;
   for (std::size_t i = 0; i < lines.size(); ++i) line_used_[i] = 0;
+  sweep_line_count_ = 0;
   const double gap = scaled(query, config_.match_tolerance);
   std::size_t n = 0;
   for (const LineCorrespondence& match : inliers) {
@@ -329,14 +330,16 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
                                        midAzimuthGap(lines[i], merged) < gap)
                                     : i == match.query;
       if (!same) continue;
-      line_used_[i] = useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
-                                       config_.end_tolerance,
-                                       [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
-                                         if (n < sweep_points_.size())
-                                           sweep_points_[n++] = SweepControlPoint{p_model, px, lines[i].frame};
-                                       })
-                          ? 1
-                          : 0;
+      int corners = 0;
+      (void)useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
+                             config_.end_tolerance, [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
+                               ++corners;
+                               if (n < sweep_points_.size())
+                                 sweep_points_[n++] = SweepControlPoint{p_model, px, lines[i].frame};
+                             });
+      // A line with both corners used says no more than they do; else its line also fits its frame.
+      const bool line = corners < 2 && config_.sweep_line_residuals && addSweepLine(query, lines[i], db_.lines[match.line]);
+      line_used_[i] = corners > 0 || line ? 1 : 0;
     }
   }
   return n;
@@ -353,13 +356,14 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
     return;
   }
   SweepPoseOptions options;
-  options.sigma_px = config_.control_sigma_px;
+  options.sigma_px = options.line_sigma_px = config_.control_sigma_px;
   options.tilt_sigma_rad = config_.sweep_tilt_sigma_rad;
   options.yaw_sigma_rad = config_.sweep_yaw_sigma_rad;
   options.estimate_tilt = config_.sweep_frame_tilt;
   options.estimate_yaw = config_.sweep_frame_yaw;
   const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
-                                         query.frames, level_R_model_, best_.pose, options);
+                                         query.frames, level_R_model_, best_.pose, options,
+                                         Span<const SweepLineObservation>(sweep_lines_.data(), sweep_line_count_));
   result->rms_px = r.rms_px;
   if (!ok(r.status)) {
     result->reason = "the resection failed";

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "mapfix/geometry/so3.hpp"
+#include "mapfix/resection/projection.hpp"
 
 namespace mapfix {
 
@@ -43,9 +44,11 @@ bool invertScaled(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N,
 struct SweepPose::Problem {
   const Camera& camera;
   Span<const SweepControlPoint> points;
+  Span<const SweepLineObservation> lines;
   Span<const QueryFrame> frames;
   const Eigen::Matrix3d& level_R_model;
   const SweepPoseOptions& o;
+  Intrinsics pinhole;  // the camera without distortion: lines are in undistorted pixels
   Eigen::Vector3d prior_sigma() const { return Eigen::Vector3d(o.tilt_sigma_rad, o.tilt_sigma_rad, o.yaw_sigma_rad); }
   bool estimated(int axis) const { return axis < 2 ? o.estimate_tilt : o.estimate_yaw; }
 };
@@ -68,39 +71,85 @@ bool SweepPose::linearize(const Problem& p) {
     s.w.setZero();
     s.g.setZero();
   }
-  const Eigen::Matrix3d rz = rotZ(pose_.yaw_rad);
-  const Intrinsics& k = p.camera.intrinsics();
-  const double inv_sigma = 1.0 / p.o.sigma_px;
   for (const SweepControlPoint& c : p.points) {
-    FrameState& s = frames_[c.frame];
-    const Eigen::Matrix3d d = expSO3(s.delta);
-    const Eigen::Matrix3d cd = p.frames[c.frame].camera_R_level * d;
-    const Eigen::Vector3d rq = rz * (p.level_R_model * c.p_model);
-    const Eigen::Vector3d u = rq - pose_.t;
-    const Eigen::Vector3d pc = cd * u;
-    if (!(pc.z() > p.o.min_depth_m)) return false;  // behind the camera: this pose cannot be linearised
-    const double z = pc.z();
-    const Eigen::Vector2d n = p.camera.pixelToNormalized(c.uv_px);
-    const Eigen::Vector2d r(inv_sigma * k.fx * (pc.x() / z - n.x()), inv_sigma * k.fy * (pc.y() / z - n.y()));
-    Eigen::Matrix<double, 2, 3> jp;
-    jp << k.fx / z, 0, -k.fx * pc.x() / (z * z), 0, k.fy / z, -k.fy * pc.y() / (z * z);
-    const Eigen::Matrix<double, 2, 3> m = inv_sigma * jp * cd;
-    Eigen::Matrix<double, 2, 4> jx;
-    jx.col(0) = m * Eigen::Vector3d(-rq.y(), rq.x(), 0.0);  // d(Rz q)/d yaw = z x Rz q
-    jx.rightCols<3>() = -m;
-    const Eigen::Matrix<double, 2, 3> jd = -m * skew(u) * rightJacobianSO3(s.delta);
-    const double sq = r.squaredNorm();
-    const double weight = robustWeight(RobustLoss::kHuber, p.o.huber_threshold, sq);
-    cost_ += robustLoss(RobustLoss::kHuber, p.o.huber_threshold, sq);
-    weighted_sq_ += weight * sq;
-    a_.noalias() += weight * jx.transpose() * jx;
-    b_.noalias() += weight * jx.transpose() * r;
-    s.b.noalias() += weight * jd.transpose() * jd;
-    s.w.noalias() += weight * jx.transpose() * jd;
-    s.g.noalias() += weight * jd.transpose() * r;
+    if (!addPoint(p, c)) return false;  // behind the camera: this pose cannot be linearised
+  }
+  for (const SweepLineObservation& l : p.lines) {
+    if (!addLine(p, l)) return false;
   }
   addPriors(p);
   return std::isfinite(cost_);
+}
+
+// Frame f sees p_c = C D u with u = Rz(yaw) q - t: d p_c / d yaw = C D (z x Rz q), d p_c / d t = -C D,
+// d p_c / d delta_f = -C D [u]x Jr(delta_f).
+void SweepPose::pointJacobians(const Problem& p, std::uint32_t f, const Eigen::Vector3d& rq, const Eigen::Vector3d& u,
+                               Matrix34d* d_pc_d_x, Eigen::Matrix3d* d_pc_d_delta) const {
+  const Eigen::Vector3d& delta = frames_[f].delta;
+  const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(delta);
+  d_pc_d_x->col(0) = cd * Eigen::Vector3d(-rq.y(), rq.x(), 0.0);
+  d_pc_d_x->rightCols<3>() = -cd;
+  *d_pc_d_delta = -cd * skew(u) * rightJacobianSO3(delta);
+}
+
+template <int R>
+void SweepPose::accumulate(const Problem& p, std::uint32_t f, const Eigen::Matrix<double, R, 1>& r,
+                           const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd) {
+  FrameState& s = frames_[f];
+  const double sq = r.squaredNorm();
+  const double weight = robustWeight(RobustLoss::kHuber, p.o.huber_threshold, sq);
+  cost_ += robustLoss(RobustLoss::kHuber, p.o.huber_threshold, sq);
+  weighted_sq_ += weight * sq;
+  a_.noalias() += weight * jx.transpose() * jx;
+  b_.noalias() += weight * jx.transpose() * r;
+  s.b.noalias() += weight * jd.transpose() * jd;
+  s.w.noalias() += weight * jx.transpose() * jd;
+  s.g.noalias() += weight * jd.transpose() * r;
+}
+
+bool SweepPose::addPoint(const Problem& p, const SweepControlPoint& c) {
+  const Eigen::Vector3d rq = rotZ(pose_.yaw_rad) * (p.level_R_model * c.p_model);
+  const Eigen::Vector3d u = rq - pose_.t;
+  const Eigen::Vector3d pc = p.frames[c.frame].camera_R_level * expSO3(frames_[c.frame].delta) * u;
+  if (!(pc.z() > p.o.min_depth_m)) return false;
+  const Intrinsics& k = p.camera.intrinsics();
+  const double z = pc.z(), inv_sigma = 1.0 / p.o.sigma_px;
+  const Eigen::Vector2d n = p.camera.pixelToNormalized(c.uv_px);
+  const Eigen::Vector2d r(inv_sigma * k.fx * (pc.x() / z - n.x()), inv_sigma * k.fy * (pc.y() / z - n.y()));
+  Eigen::Matrix<double, 2, 3> jp;
+  jp << k.fx / z, 0, -k.fx * pc.x() / (z * z), 0, k.fy / z, -k.fy * pc.y() / (z * z);
+  Matrix34d d_pc_d_x;
+  Eigen::Matrix3d d_pc_d_delta;
+  pointJacobians(p, c.frame, rq, u, &d_pc_d_x, &d_pc_d_delta);
+  accumulate<2>(p, c.frame, r, inv_sigma * jp * d_pc_d_x, inv_sigma * jp * d_pc_d_delta);
+  return true;
+}
+
+// The two end points' signed distances to the image line: the L2L's residual at the frame's current
+// camera_T_model (its Jacobian's first three columns are d r / d p_c), one Huber weight per line.
+bool SweepPose::addLine(const Problem& p, const SweepLineObservation& l) {
+  const Eigen::Matrix3d level_R = rotZ(pose_.yaw_rad) * p.level_R_model;
+  const Eigen::Matrix3d cd = p.frames[l.frame].camera_R_level * expSO3(frames_[l.frame].delta);
+  const Pose camera_T_model(cd * level_R, -(cd * pose_.t));
+  const double inv_sigma = 1.0 / p.o.line_sigma_px;
+  const Eigen::Vector3d ends[2] = {l.top_model, l.bottom_model};
+  Eigen::Vector2d r;
+  Eigen::Matrix<double, 2, 4> jx;
+  Eigen::Matrix<double, 2, 3> jd;
+  for (int e = 0; e < 2; ++e) {
+    Eigen::Matrix<double, 1, 6> j;
+    if (!lineDistanceResidual(p.pinhole, camera_T_model, ends[e], l.image_line, p.o.min_depth_m, &r[e], &j))
+      return false;
+    const Eigen::Vector3d rq = level_R * ends[e];
+    Matrix34d d_pc_d_x;
+    Eigen::Matrix3d d_pc_d_delta;
+    pointJacobians(p, l.frame, rq, rq - pose_.t, &d_pc_d_x, &d_pc_d_delta);
+    const Eigen::Matrix<double, 1, 3> d_r_d_pc = inv_sigma * j.leftCols<3>();
+    jx.row(e) = d_r_d_pc * d_pc_d_x;
+    jd.row(e) = d_r_d_pc * d_pc_d_delta;
+  }
+  accumulate<2>(p, l.frame, Eigen::Vector2d(inv_sigma * r), jx, jd);
+  return true;
 }
 
 // The AHRS as pseudo-observations of each frame's correction (zero, with its sigma); an axis not
@@ -163,21 +212,29 @@ void SweepPose::applyStep(const Problem& p, const Vector4d& dx, double sign) {
 
 SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPoint> points,
                                  Span<const QueryFrame> frames, const Eigen::Matrix3d& level_R_model,
-                                 const LevelPose& initial, const SweepPoseOptions& options) {
+                                 const LevelPose& initial, const SweepPoseOptions& options,
+                                 Span<const SweepLineObservation> lines) {
   SweepPoseResult result;
   result.pose = initial;
   result.points = points.size();
-  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) ||
+  result.lines = lines.size();
+  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) || !(options.line_sigma_px > 0.0) ||
       !(options.tilt_sigma_rad > 0.0) || !(options.yaw_sigma_rad > 0.0))
     return result;
   for (const SweepControlPoint& c : points) {
     if (c.frame >= frames.size()) return result;
   }
+  for (const SweepLineObservation& l : lines) {
+    if (l.frame >= frames.size() || !l.image_line.allFinite() || std::abs(l.image_line.head<2>().norm() - 1.0) > 1e-6)
+      return result;
+  }
   if (points.size() < 4) {
     result.status = Status::kDegenerate;
     return result;
   }
-  const Problem p{camera, points, frames, level_R_model, options};
+  Intrinsics pinhole = camera.intrinsics();
+  pinhole.distortion = Distortion();
+  const Problem p{camera, points, lines, frames, level_R_model, options, pinhole};
   pose_ = initial;
   for (std::size_t f = 0; f < frames.size(); ++f) frames_[f].delta.setZero();
   if (!linearize(p)) return result;
@@ -223,7 +280,7 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
     result.status = Status::kDegenerate;
     return result;
   }
-  const int redundancy = int(2 * points.size()) - 4;
+  const int redundancy = int(2 * points.size() + 2 * lines.size()) - 4;
   const double sigma0_sq = redundancy > 0 ? weighted_sq_ / redundancy : 1.0;
   result.rms_px = std::sqrt(sigma0_sq) * options.sigma_px;
   result.pose = pose_;

@@ -171,3 +171,93 @@ TEST_CASE("sweep pose: with the corrections off each frame keeps its AHRS attitu
                     Span<const QueryFrame>(s.frames.data(), 2), level_R_model, r.pose, options)
             .status == Status::kInvalidArgument);
 }
+
+namespace {
+
+// Frames 1, 4 and 6 of a sweep without corners: each sees its edges as lines only, the image line
+// through the two ends of the edge's part inside the image, each with 0.5 px noise (as the corners).
+struct LineSweep : Sweep {
+  std::vector<SweepLineObservation> lines;
+  static bool cornerless(std::uint32_t f) { return f == 1 || f == 4 || f == 6; }
+};
+
+LineSweep makeLineSweep(unsigned seed) {
+  LineSweep s;
+  static_cast<Sweep&>(s) = makeSweep(seed);
+  std::mt19937 rng(seed + 100);
+  std::normal_distribution<double> n(0.0, 0.5);
+  s.points.erase(std::remove_if(s.points.begin(), s.points.end(),
+                                [](const SweepControlPoint& c) { return LineSweep::cornerless(c.frame); }),
+                 s.points.end());
+  for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+    if (!LineSweep::cornerless(f)) continue;
+    for (const test::SweepEdge& e : s.edges) {
+      // The detected segment: the first and last of 41 points along the edge inside the image.
+      Eigen::Vector2d uv[2];
+      int inside = 0;
+      for (int k = 0; k <= 40; ++k) {
+        Eigen::Vector2d p;
+        if (!s.camera.project(s.truth[f].apply(e.bottom + k / 40.0 * (e.top - e.bottom)), &p, 0.1) || p.x() < 0 ||
+            p.x() > 639 || p.y() < 0 || p.y() > 479)
+          continue;
+        uv[inside == 0 ? 0 : 1] = p;
+        ++inside;
+      }
+      if (inside < 10) continue;  // a quarter of the edge at least
+      for (Eigen::Vector2d& p : uv) {
+        const double noise_x = n(rng);  // two statements: a defined draw order
+        const double noise_y = n(rng);
+        p += Eigen::Vector2d(noise_x, noise_y);
+      }
+      s.lines.push_back(SweepLineObservation{e.top, e.bottom, imageLineThrough(uv[0], uv[1]), f});
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("sweep pose: a frame's lines without corners fix its attitude; corner ends alone do not") {
+  Solver solver(8);
+  const SweepPose& sweep = solver.sweep;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    CAPTURE(seed);
+    const LineSweep s = makeLineSweep(seed);
+    const LevelPose initial = linearPose(s, solver.camera, solver.level_R_model);
+    const SweepPoseOptions options;
+    FrameErrors corners_only, with_lines;
+    double corners_only_std = 0.0, with_lines_std = 0.0;  // worst frame's rotation std, rad
+    REQUIRE(solver.solve(s, initial, options).status == Status::kOk);
+    for (std::size_t f = 0; f < s.frames.size(); ++f) {
+      corners_only.add(sweep.framePose(f), s.truth[f]);
+      corners_only_std = std::max(corners_only_std, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+    }
+    SweepPoseResult r;
+    std::size_t allocations = 0;
+    {
+      mapfix::test::AllocationScope scope;
+      r = solver.sweep.solve(solver.camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
+                             Span<const QueryFrame>(s.frames.data(), s.frames.size()), solver.level_R_model, initial,
+                             options, Span<const SweepLineObservation>(s.lines.data(), s.lines.size()));
+      allocations = scope.count();
+    }
+    REQUIRE(r.status == Status::kOk);
+    CHECK(allocations == 0);
+    CHECK(r.lines == s.lines.size());
+    CHECK(r.rms_px < 1.0);
+    for (std::size_t f = 0; f < s.frames.size(); ++f) {
+      with_lines.add(sweep.framePose(f), s.truth[f]);
+      with_lines_std = std::max(with_lines_std, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+    }
+    MESSAGE("seed " << seed << ": " << s.lines.size() << " lines in 3 cornerless frames; with lines " << with_lines.position_m
+                    << " m / " << with_lines.rotation_deg << " deg (worst rotation std " << with_lines_std
+                    << " rad), corners only " << corners_only.position_m << " m / " << corners_only.rotation_deg
+                    << " deg (" << corners_only_std << " rad)");
+    CHECK(with_lines.position_m < 0.02);  // from the 5 frames' corners: corners only gives the same
+    CHECK(with_lines.rotation_deg < 0.5);
+    CHECK(with_lines_std < 0.01);  // the localizer's sweep_max_rotation_std_rad
+    // The cornerless frames keep their AHRS attitude without the lines.
+    CHECK(corners_only.rotation_deg > 0.5);
+    CHECK(corners_only_std > 0.01);
+  }
+}

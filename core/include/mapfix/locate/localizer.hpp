@@ -108,6 +108,9 @@ struct LocalizerConfig {
   double sweep_yaw_sigma_rad = 0.01745;   // AHRS yaw differences within a sweep, ~1 deg
   bool sweep_frame_tilt = true;           // fit each frame's tilt (false: AHRS, its sigma in the covariance)
   bool sweep_frame_yaw = true;            // fit each frame's yaw difference (likewise)
+  // Also fit each frame's matched lines (point-to-line: the model edge's projected ends on the image
+  // line), not only their corner ends: a frame without a corner gets its yaw and roll from its lines.
+  bool sweep_line_residuals = true;
   std::uint32_t max_frames = 64;          // of a sweep (io::LocateFramesOptions::max_frames)
   // Every frame of a sweep gets a pose: refused when one of them is not fixed by corner ends to
   // this rotation standard deviation (from its covariance; ~0.57 deg, a third of the issue's
@@ -209,6 +212,7 @@ class Localizer {
   void finishSingle(const LocateQuery& query, LocateResult* result);
   void finishSweep(const LocateQuery& query, LocateResult* result);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
+  bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 
@@ -235,6 +239,8 @@ class Localizer {
   Span<PointObservation> observations_;
   SweepPose sweep_;
   Span<SweepControlPoint> sweep_points_;
+  Span<SweepLineObservation> sweep_lines_;
+  std::size_t sweep_line_count_ = 0;
   Span<std::uint8_t> line_used_;
   Span<Pose> frame_poses_;
   Span<Matrix6d> frame_covariances_;

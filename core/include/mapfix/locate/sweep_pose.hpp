@@ -12,7 +12,11 @@
 // to the corner ends of every frame: frame f sees p_model at
 //     p_camera = camera_R_level_f * exp(delta_f) * (Rz(yaw) level_R_model p_model - t),
 // and the residual is its projection minus the observation in undistorted pixels / sigma_px, as the
-// P2P's. The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
+// P2P's. Optionally also to the matched lines of every frame (SweepLineObservation): the signed
+// distances of the model edge's two projected end points to the detected image line (the L2L's
+// residual, resection/projection.hpp), over line_sigma_px, one Huber weight per line. A vertical
+// line's image position fixes its frame's yaw and its image direction the roll; a frame's pitch
+// needs a corner or lines spread across the image (their convergence). The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
 // their Schur complement, so the solve is fixed-size whatever K, and nothing is allocated after
 // init().
 #include <cstddef>
@@ -36,8 +40,18 @@ struct SweepControlPoint {
   std::uint32_t frame = 0;
 };
 
+// A frame's detected line (undistorted pixels: a u + b v + c = 0, a^2 + b^2 = 1, imageLineThrough)
+// matched to the model edge from top_model to bottom_model.
+struct SweepLineObservation {
+  Eigen::Vector3d top_model = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bottom_model = Eigen::Vector3d::Zero();
+  Eigen::Vector3d image_line = Eigen::Vector3d::Zero();
+  std::uint32_t frame = 0;
+};
+
 struct SweepPoseOptions {
   double sigma_px = 1.0;        // of each image coordinate
+  double line_sigma_px = 1.0;   // of each end point's distance to its image line
   double huber_threshold = 1.345;  // in sigmas, as the P2P's
   double tilt_sigma_rad = 0.01745;  // AHRS roll / pitch error (~1 deg), > 0
   double yaw_sigma_rad = 0.01745;   // AHRS yaw-difference error within the sweep, > 0
@@ -50,9 +64,10 @@ struct SweepPoseOptions {
 struct SweepPoseResult {
   Status status = Status::kInvalidArgument;  // kOk: converged
   LevelPose pose;
-  double rms_px = 0.0;  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares / (2 n - 4)
+  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares (points, lines and priors) / (2 n + 2 l - 4)
+  double rms_px = 0.0;
   int iterations = 0;
-  std::size_t points = 0;
+  std::size_t points = 0, lines = 0;
 };
 
 class SweepPose {
@@ -61,11 +76,12 @@ class SweepPose {
   [[nodiscard]] Status init(std::size_t max_frames, Arena* arena);
   std::size_t maxFrames() const { return frames_.size(); }
 
-  // Refines `initial` (the linear 4-DoF pose) on >= 4 control points; frames[f].camera_R_level is
-  // frame f's AHRS attitude. After kOk, framePose() and frameCovariance() hold every frame's result.
+  // Refines `initial` (the linear 4-DoF pose) on >= 4 control points and any lines; frames[f].camera_R_level
+  // is frame f's AHRS attitude. After kOk, framePose() and frameCovariance() hold every frame's result.
   SweepPoseResult solve(const Camera& camera, Span<const SweepControlPoint> points, Span<const QueryFrame> frames,
                         const Eigen::Matrix3d& level_R_model, const LevelPose& initial,
-                        const SweepPoseOptions& options);
+                        const SweepPoseOptions& options,
+                        Span<const SweepLineObservation> lines = Span<const SweepLineObservation>());
   // camera_T_model of frame f, with its fitted rotation correction.
   const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
   // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
@@ -78,6 +94,7 @@ class SweepPose {
   using Vector4d = Eigen::Matrix<double, 4, 1>;
   using Matrix4d = Eigen::Matrix<double, 4, 4>;
   using Matrix43d = Eigen::Matrix<double, 4, 3>;
+  using Matrix34d = Eigen::Matrix<double, 3, 4>;
   struct FrameState {
     Eigen::Vector3d delta = Eigen::Vector3d::Zero(), saved = Eigen::Vector3d::Zero();
     Eigen::Matrix3d b = Eigen::Matrix3d::Zero();  // per-frame block of the normal matrix
@@ -91,6 +108,15 @@ class SweepPose {
   struct Problem;
 
   bool linearize(const Problem& p);
+  bool addPoint(const Problem& p, const SweepControlPoint& c);
+  bool addLine(const Problem& p, const SweepLineObservation& l);
+  // d p_c / d (yaw, t) and d p_c / d delta_f of frame f's camera-frame point (rq = Rz(yaw) q, u = rq - t).
+  void pointJacobians(const Problem& p, std::uint32_t f, const Eigen::Vector3d& rq, const Eigen::Vector3d& u,
+                      Matrix34d* d_pc_d_x, Eigen::Matrix3d* d_pc_d_delta) const;
+  // R whitened residuals of frame f, one Huber weight, into the arrow normal equations.
+  template <int R>
+  void accumulate(const Problem& p, std::uint32_t f, const Eigen::Matrix<double, R, 1>& r,
+                  const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd);
   void addPriors(const Problem& p);
   // The frames eliminated: S = A - sum W B^-1 W^T (damped by lambda) into *s, the step of (yaw, t)
   // into *dx and every frame's step; false when S is singular.

@@ -1,0 +1,43 @@
+// The sweep resection's point-to-line observations (sweep_pose.hpp, SweepLineObservation): a
+// frame's matched line, kept when the model edge projected under the hypothesis lies on it.
+#include <cmath>
+
+#include "mapfix/locate/localizer.hpp"
+#include "mapfix/resection/projection.hpp"
+
+namespace mapfix {
+
+namespace {
+
+Eigen::Vector2d undistortedPixel(const Camera& camera, const Eigen::Vector2d& px) {
+  const Intrinsics& k = camera.intrinsics();
+  const Eigen::Vector2d n = camera.pixelToNormalized(px);
+  return Eigen::Vector2d(k.fx * n.x() + k.cx, k.fy * n.y() + k.cy);
+}
+
+}  // namespace
+
+// Both projected model ends within end_tolerance of the image line (the corner ends' gate; a cut
+// end is no corner, but the edge's infinite line still passes through it).
+bool Localizer::addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml) {
+  if (sweep_line_count_ >= sweep_lines_.size()) return false;
+  const Camera& camera = query.camera;
+  const Eigen::Vector3d image_line =
+      imageLineThrough(undistortedPixel(camera, ql.top_px), undistortedPixel(camera, ql.bottom_px));
+  if (image_line.isZero()) return false;
+  Intrinsics pinhole = camera.intrinsics();
+  pinhole.distortion = Distortion();
+  const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[ql.frame].camera_R_level);
+  const Eigen::Vector3d top(ml.top_model[0], ml.top_model[1], ml.top_model[2]);
+  const Eigen::Vector3d bottom(ml.bottom_model[0], ml.bottom_model[1], ml.bottom_model[2]);
+  const double tolerance_px = config_.end_tolerance * pinhole.fx;
+  for (const Eigen::Vector3d& end : {top, bottom}) {
+    double d = 0.0;
+    if (!lineDistanceResidual(pinhole, initial, end, image_line, 1e-6, &d, nullptr) || !(std::abs(d) < tolerance_px))
+      return false;
+  }
+  sweep_lines_[sweep_line_count_++] = SweepLineObservation{top, bottom, image_line, ql.frame};
+  return true;
+}
+
+}  // namespace mapfix
