@@ -1,5 +1,6 @@
 // The sweep resection's point-to-line observations (sweep_pose.hpp, SweepLineObservation): a
 // frame's matched line, kept when the model edge projected under the hypothesis lies on it.
+#include <algorithm>
 #include <cmath>
 
 #include "mapfix/locate/localizer.hpp"
@@ -17,8 +18,10 @@ Eigen::Vector2d undistortedPixel(const Camera& camera, const Eigen::Vector2d& px
 
 }  // namespace
 
-// Both projected model ends within end_tolerance of the image line (the corner ends' gate; a cut
-// end is no corner, but the edge's infinite line still passes through it).
+// The model edge projected under the hypothesis (the frame's AHRS attitude) onto the image line: its
+// middle within end_tolerance (the azimuth the consistency test agreed on), each end within twice
+// that (a 1-degree tilt error turns a tall line by more than it moves a corner; measured: seed 3 of
+// the synthetic sweep lost a frame's line at 12.02 px against 12).
 bool Localizer::addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml) {
   if (sweep_line_count_ >= sweep_lines_.size()) return false;
   const Camera& camera = query.camera;
@@ -31,11 +34,12 @@ bool Localizer::addSweepLine(const LocateQuery& query, const QueryLine& ql, cons
   const Eigen::Vector3d top(ml.top_model[0], ml.top_model[1], ml.top_model[2]);
   const Eigen::Vector3d bottom(ml.bottom_model[0], ml.bottom_model[1], ml.bottom_model[2]);
   const double tolerance_px = config_.end_tolerance * pinhole.fx;
-  for (const Eigen::Vector3d& end : {top, bottom}) {
-    double d = 0.0;
-    if (!lineDistanceResidual(pinhole, initial, end, image_line, 1e-6, &d, nullptr) || !(std::abs(d) < tolerance_px))
-      return false;
-  }
+  double d[2] = {0.0, 0.0};
+  if (!lineDistanceResidual(pinhole, initial, top, image_line, 1e-6, &d[0], nullptr) ||
+      !lineDistanceResidual(pinhole, initial, bottom, image_line, 1e-6, &d[1], nullptr))
+    return false;
+  if (!(std::abs(d[0] + d[1]) < 2.0 * tolerance_px) || !(std::max(std::abs(d[0]), std::abs(d[1])) < 2.0 * tolerance_px))
+    return false;
   sweep_lines_[sweep_line_count_++] = SweepLineObservation{top, bottom, image_line, ql.frame};
   return true;
 }

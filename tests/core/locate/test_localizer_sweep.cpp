@@ -61,7 +61,9 @@ void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaD
 
 // The sweep's query lines: each edge whose two corners a frame sees, placed by that frame's AHRS
 // attitude (as addFrameLines does), into *frame_lines; lines seen twice merged into *out.
-void queryLines(const test::SweepScene& s, IVector<QueryLine>* out, IVector<QueryLine>* frame_lines) {
+// cornerless(f): frame f's lines have no corner ends (cut by the frame or an occluder).
+void queryLines(const test::SweepScene& s, IVector<QueryLine>* out, IVector<QueryLine>* frame_lines,
+                bool (*cornerless)(std::uint32_t) = nullptr) {
   for (const test::SweepCorner& top : s.corners) {
     if (!top.top) continue;
     for (const test::SweepCorner& bottom : s.corners) {
@@ -78,6 +80,7 @@ void queryLines(const test::SweepScene& s, IVector<QueryLine>* out, IVector<Quer
       if (q.bottom_view.x() - q.top_view.x() < -3.14159) q.bottom_view.x() += kTwoPi;
       q.frame = std::uint16_t(top.frame);
       q.side = s.edges[top.edge].side;
+      if (cornerless != nullptr && cornerless(top.frame)) q.corner_ends = 0;
       REQUIRE(out->push_back(q));
     }
   }
@@ -99,13 +102,13 @@ LocalizerConfig sweepConfig(bool all_frames) {
 }
 
 SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config,
-                     bool with_frame_lines) {
+                     bool with_frame_lines, bool (*cornerless)(std::uint32_t) = nullptr) {
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
   REQUIRE(ok(localizer.init(config, p.db, &arena)));
   FixedVector<QueryLine, 256> lines, frame_lines;
-  queryLines(s, &lines, &frame_lines);
+  queryLines(s, &lines, &frame_lines, cornerless);
   LocateQuery q;
   q.kind = ViewKind::kPanorama;
   q.lines = Span<const QueryLine>(lines.data(), lines.size());
@@ -174,8 +177,8 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
 
 TEST_CASE("localizer: without each frame's own lines, a sweep frame left without corners is refused") {
   // Seed 4 of the scene above: the merged lines leave some frame no corner of its own, so it keeps
-  // its AHRS attitude and the sweep is refused. (Its run with the frames' own lines is refused too,
-  // by the agreement test: the all-frames resection is not robust on every scene, docs/LOCALIZATION.md.)
+  // its AHRS attitude and the sweep is refused. (Its run with the frames' own lines is located since
+  // their point-to-line residuals; with corner ends only it is refused by the agreement test: below.)
   const test::SweepScene s = test::makeSweepScene(4, 0.3);
   PanoramaDb p;
   buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
@@ -206,4 +209,51 @@ TEST_CASE("localizer: a sweep expects only the model lines inside one of its fra
     CHECK(framed.errors.rotation_deg < 0.3);
     CHECK(framed.allocations == 0);
   }
+}
+
+TEST_CASE("localizer: a sweep's frames without corners get their attitude from their lines") {
+  // Frames 1, 4 and 6 see their edges with no corner end: with corner ends only they keep the AHRS
+  // attitude and the sweep is refused; with their lines every frame is within 1 cm / 0.5 deg (seeds 1,
+  // 2). Seed 3 stays refused: one of those frames gets no line into the resection (its rotation std
+  // is the AHRS prior's), so it is not fixed and the sweep is not guessed.
+  const auto cornerless = [](std::uint32_t f) { return f == 1 || f == 4 || f == 6; };
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    CAPTURE(seed);
+    const test::SweepScene s = test::makeSweepScene(seed, 0.3);
+    PanoramaDb p;
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+    const SweepRun lines = locateSweep(s, p, sweepConfig(true), true, cornerless);
+    LocalizerConfig corners = sweepConfig(true);
+    corners.sweep_line_residuals = false;
+    const SweepRun corners_only = locateSweep(s, p, corners, true, cornerless);
+    MESSAGE("seed " << seed << ": with lines " << std::string(lines.result.reason) << " " << lines.errors.position_m
+                    << " m / " << lines.errors.rotation_deg << " deg; corner ends only "
+                    << std::string(corners_only.result.reason));
+    CHECK(std::string(corners_only.result.reason) == "a frame's attitude is not fixed by its corners");
+    CHECK(lines.allocations == 0);
+    if (seed == 3) {
+      CHECK(std::string(lines.result.reason) == "a frame's attitude is not fixed by its corners");
+      continue;
+    }
+    REQUIRE(ok(lines.result.status));
+    CHECK(lines.errors.position_m < 0.01);
+    CHECK(lines.errors.rotation_deg < 0.5);
+  }
+}
+
+TEST_CASE("localizer: seed 4's sweep is located with the frames' lines, refused with corner ends only") {
+  const test::SweepScene s = test::makeSweepScene(4, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig corners = sweepConfig(true);
+  corners.sweep_line_residuals = false;
+  const SweepRun lines = locateSweep(s, p, sweepConfig(true), true), corners_only = locateSweep(s, p, corners, true);
+  MESSAGE("seed 4: with lines " << std::string(lines.result.reason) << " " << lines.errors.position_m << " m / "
+                                << lines.errors.rotation_deg << " deg (rms " << lines.result.rms_px << "); corners only "
+                                << std::string(corners_only.result.reason) << " (rms " << corners_only.result.rms_px << ")");
+  CHECK(std::string(corners_only.result.reason) == "the resection leaves the lines' pose");
+  REQUIRE(ok(lines.result.status));
+  CHECK(lines.errors.position_m < 0.01);
+  CHECK(lines.errors.rotation_deg < 0.5);
+  CHECK(lines.allocations == 0);
 }

@@ -57,7 +57,8 @@ struct SweepPoseOptions {
   double yaw_sigma_rad = 0.01745;   // AHRS yaw-difference error within the sweep, > 0
   bool estimate_tilt = true;        // false: each frame keeps its AHRS roll / pitch
   bool estimate_yaw = true;         // false: each frame keeps its AHRS yaw difference
-  int max_iterations = 30;
+  // Frames fixed by a line or two and the pitch prior converge slowly (rooms: 16-200 iterations).
+  int max_iterations = 300;
   double min_depth_m = 1e-3;
 };
 
