@@ -105,6 +105,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_frame_tilt = x != 0;
   else if (key == "--sweep-frame-yaw")  // 0: each frame keeps its AHRS yaw difference
     options->localizer.sweep_frame_yaw = x != 0;
+  else if (key == "--sweep-max-rotation-std-deg")  // the frame-attitude refusal (diagnosis: what it refuses)
+    options->localizer.sweep_max_rotation_std_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--sweep-lines")  // 0: the all-frames resection fits corner ends only (session 6)
     options->localizer.sweep_line_residuals = x != 0;
   else

@@ -98,24 +98,26 @@ struct LocalizerConfig {
   // (and stay within distinct_position_m / distinct_yaw_rad of it).
   std::uint32_t max_resection_loss = 1;
   double control_sigma_px = 1.0;
-  // Sweeps: the final pose from the corner ends of ALL frames (sweep_pose.hpp: 4-DoF pose plus a
-  // rotation correction per frame, held to the AHRS by these sigmas); false (default): session 5's
-  // P2P of the frame with most matches, the others from its level pose. Opt-in: on Castle-simu,
+  // Sweeps: the final pose from the corner ends (and lines) of ALL frames (sweep_pose.hpp: 4-DoF pose
+  // plus a rotation correction per frame, held to the AHRS by these sigmas); false (default): session
+  // 5's P2P of the frame with most matches, the others from its level pose. Opt-in: on Castle-simu,
   // rooms and block it locates and refuses exactly what the default does (docs/LOCALIZATION.md
-  // section 7, session 6), so the default stays.
+  // section 7, sessions 6 and 7), so the default stays.
   bool sweep_all_frames = false;
   double sweep_tilt_sigma_rad = 0.01745;  // AHRS roll / pitch, ~1 deg
   double sweep_yaw_sigma_rad = 0.01745;   // AHRS yaw differences within a sweep, ~1 deg
   bool sweep_frame_tilt = true;           // fit each frame's tilt (false: AHRS, its sigma in the covariance)
   bool sweep_frame_yaw = true;            // fit each frame's yaw difference (likewise)
-  // Also fit each frame's matched lines (point-to-line: the model edge's projected ends on the image
-  // line), not only their corner ends: a frame without a corner gets its yaw and roll from its lines.
+  // With sweep_all_frames, also fit each frame's matched lines (point-to-line: the model edge's
+  // projected ends on the image line), not only their corner ends: a frame without a corner gets its
+  // yaw and roll from its lines (false: session 6's corner ends only; eval --sweep-lines 0).
   bool sweep_line_residuals = true;
   std::uint32_t max_frames = 64;          // of a sweep (io::LocateFramesOptions::max_frames)
-  // Every frame of a sweep gets a pose: refused when one of them is not fixed by corner ends to
-  // this rotation standard deviation (from its covariance; ~0.57 deg, a third of the issue's
-  // 2-degree target). A frame with none keeps the AHRS tilt, ~1 deg per axis, 2+ deg 1 time in 7
-  // (rooms eval, section 7).
+  // Every frame of a sweep gets a pose: refused when one of them is not fixed by corner ends (and,
+  // with sweep_line_residuals, lines) to this rotation standard deviation (from its covariance;
+  // ~0.57 deg, a third of the issue's 2-degree target). A frame with none keeps the AHRS tilt, ~1 deg
+  // per axis, 2+ deg 1 time in 7; lines without a corner fix its yaw and roll, not its pitch (rooms
+  // eval, docs/LOCALIZATION.md section 7).
   double sweep_max_rotation_std_rad = 0.01;
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
