@@ -21,7 +21,8 @@ const char* kUsage =
     "                     --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
-    "                     [--similarity ncc|coverage] [--sweep-resection one|all] --out FILE.csv\n"
+    "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
+    "                     --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
     "  (default half a tile) of that position estimate, merged into one database; without it every tile.\n"
@@ -33,6 +34,8 @@ const char* kUsage =
     "  of the database series by the query's (extra query lines, clutter, cost nothing).\n"
     "  --time-budget MS: a frame (or sweep) whose hashing and verification take longer is rejected\n"
     "  ('time budget spent'); 0 (default) = no budget.\n"
+    "  --map-accuracy M: the model's error in metres; a model line is consistent within M / its depth\n"
+    "  (view units) when that is wider than the fixed tolerance. 0 (default): the fixed tolerance.\n"
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
     "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n"
     "  --sweep-resection: a sweep's final pose from the P2P of its best frame (one, default) or from the\n"
@@ -76,6 +79,13 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--verify-radius") o->locate.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines") o->locate.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
     else if (k == "--time-budget") o->locate.localizer.time_budget_ms = std::atof(v.c_str());
+    else if (k == "--map-accuracy") {
+      o->locate.localizer.map_sigma_m = std::atof(v.c_str());
+      if (!(o->locate.localizer.map_sigma_m >= 0)) {
+        *error = "--map-accuracy wants metres >= 0";
+        return false;
+      }
+    }
     else if (k == "--classify") o->locate.vertical_lines.classify = std::atoi(v.c_str()) != 0;
     else if (k == "--lines") {
       if (v != "corners" && v != "segments" && v != "both") {

@@ -123,6 +123,7 @@ struct Query {
 
 struct Stats {
   int queries = 0, place_ok = 0, located = 0, right = 0, wrong = 0, ambiguous = 0;
+  int twins = 0;  // the runner-up (a distinct pose) has >= 80 % of the best's inliers
   int true_found = 0, true_total = 0, false_found = 0;
   std::vector<double> pos_err, rot_err, ms;
   void print(const char* name) const;
@@ -137,8 +138,8 @@ double median(std::vector<double> v) {
 void Stats::print(const char* name) const {
   std::printf(
       "%s: correct place %d/%d, located %d (within 0.5 m / 2 deg: %d, confident wrong: %d), refused as "
-      "ambiguous %d",
-      name, place_ok, queries, located, right, wrong, ambiguous);
+      "ambiguous %d, runner-up >= 80 %% of the best %d",
+      name, place_ok, queries, located, right, wrong, ambiguous, twins);
   if (true_total > 0) {
     std::printf(", true matches found %d/%d (%.0f %%), false matches %d", true_found, true_total,
                 100.0 * true_found / true_total, false_found);
@@ -189,6 +190,7 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
   if (std::string(out.result.reason).rfind("ambiguous", 0) == 0) ++s->ambiguous;
+  if (out.result.inliers > 0 && out.result.runner_up >= 0.8 * out.result.inliers) ++s->twins;
   if (!ok(out.result.status)) return;
   ++s->located;
   double worst_pos = 0, worst_rot = 0;

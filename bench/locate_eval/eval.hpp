@@ -38,8 +38,8 @@ std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
 // --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX; and the enhanced
 // method's --similarity ncc|coverage, --min-coverage C, --neighbour-credit C, --min-ncc C,
 // --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --views-to-verify N; sweeps: --sweep-resection all|one, --sweep-tilt-deg D,
-// --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --expect-in-frames 0|1. False: not one
-// of them.
+// --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --expect-in-frames 0|1; the map's accuracy
+// --map-accuracy M, --map-accuracy-scale K. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 int runCastle(int argc, char** argv);

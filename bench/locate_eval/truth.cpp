@@ -105,6 +105,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_frame_tilt = x != 0;
   else if (key == "--sweep-frame-yaw")  // 0: each frame keeps its AHRS yaw difference
     options->localizer.sweep_frame_yaw = x != 0;
+  else if (key == "--map-accuracy")  // metres: tolerances widen to the map error over the line's depth
+    options->localizer.map_sigma_m = x;
+  else if (key == "--map-accuracy-scale")  // the factor k of k x map accuracy / depth
+    options->localizer.map_sigma_scale = x;
   else
     return false;
   return true;

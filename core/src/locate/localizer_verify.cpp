@@ -52,6 +52,16 @@ double Localizer::scaled(const LocateQuery& query, double tolerance) const {
   return query.kind == ViewKind::kPanorama ? tolerance * config_.sweep_tolerance_scale : tolerance;
 }
 
+// A model line's tolerance under the hypothesis (its ends in the query's level frame): the map's
+// error seen from the line's depth, at least the base tolerance (LocalizerConfig::map_sigma_m).
+double Localizer::lineTolerance(ViewKind kind, double tolerance, const Eigen::Vector3d& top,
+                                const Eigen::Vector3d& bottom) const {
+  if (!(config_.map_sigma_m > 0)) return tolerance;
+  const Eigen::Vector3d mid = 0.5 * (top + bottom);
+  const double depth = kind == ViewKind::kPerspective ? mid.x() : std::hypot(mid.x(), mid.y());
+  return std::max(tolerance, config_.map_sigma_scale * config_.map_sigma_m / std::max(depth, 1e-6));
+}
+
 void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
                               const std::uint32_t (&m)[2]) {
   BearingPoint points[4];
@@ -125,7 +135,7 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
       ++*expected;
       std::int32_t found = -1;
-      double found_dx = tolerance;
+      double found_dx = lineTolerance(query.kind, tolerance, top, bottom);
       for (std::size_t r = 0; r < nq; ++r) {
         const HashLine& ql = hash_lines_[r];
         if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;

@@ -14,12 +14,16 @@
 
 namespace mapfix::test {
 
-inline io::SceneData blockScene() {
+inline io::SimMesh blockMesh() {
   io::SimMesh mesh;
   mesh.addBox(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 8, 12), 0);
   mesh.addBox(Eigen::Vector3d(14, 1, 0), Eigen::Vector3d(20, 6, 18), 0);
   mesh.addBox(Eigen::Vector3d(24, -2, 0), Eigen::Vector3d(31, 9, 9), 0);
   mesh.addBox(Eigen::Vector3d(4, -4, 0), Eigen::Vector3d(7, -1, 5), 0);
+  return mesh;
+}
+
+inline io::SceneData sceneOf(const io::SimMesh& mesh) {
   io::SceneBuilder builder;
   for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
   io::LoadError error;
@@ -27,6 +31,8 @@ inline io::SceneData blockScene() {
     (void)builder.addPolygon(loop, "", {"block", 0}, &error);
   return finishZUp(&builder);
 }
+
+inline io::SceneData blockScene() { return sceneOf(blockMesh()); }
 
 inline Intrinsics blockCamera() { return pinhole640(500); }
 

@@ -68,6 +68,13 @@ struct LocalizerConfig {
   double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
   double end_tolerance = 0.03;       // an end point is a control point only this close to its model corner
   double min_overlap = 0.5;          // vertical overlap / shorter line
+  // The map's accuracy (metres; 0: exact, the tolerances above alone). A model line off by
+  // map_sigma_m moves in the query by about map_sigma_m / depth view units (depth under the
+  // hypothesis: along the view axis for a frame, horizontal for a panorama), so its consistency
+  // tolerance is max(tolerance, map_sigma_scale x map_sigma_m / depth): a far line is held to the
+  // base tolerance, a near one to what the map can promise.
+  double map_sigma_m = 0.0;
+  double map_sigma_scale = 1.0;
   // Sweeps: each frame's AHRS yaw difference and tilt errors move its lines by ~1 deg in azimuth,
   // which one 4-DoF pose for the whole sweep cannot absorb; the tolerances widen by this factor.
   double sweep_tolerance_scale = 3.0;
@@ -203,6 +210,8 @@ class Localizer {
   bool refit(const LocateQuery& query, LevelPose* pose);
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
+  double lineTolerance(ViewKind kind, double tolerance, const Eigen::Vector3d& top,
+                       const Eigen::Vector3d& bottom) const;
   float similarity(std::uint32_t view, std::uint32_t line_in_view, std::size_t query_line) const;
   void finish(const LocateQuery& query, LocateResult* result);
   std::uint32_t referenceFrame(const LocateQuery& query) const;

@@ -1,0 +1,88 @@
+// The consistency tolerance that follows the map's accuracy (LocalizerConfig::map_sigma_m) on the
+// four-building block of test_locate_db.cpp, with the database built from a map off as a survey's
+// is (io::perturbMesh: each building shifted and turned, each wall plane off by its own offset) and
+// the query's lines from the true buildings.
+#include <string>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "block_query.hpp"
+#include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/sim_scene.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix/locate/localizer.hpp"
+#include "mapfix_test.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+struct MapDb {
+  std::vector<std::uint8_t> bytes;
+  io::LoadedLocateDb db;
+  explicit MapDb(const io::SimMesh& map) {
+    io::LocateDbBuildOptions o;
+    o.up = UpAxis::kPosZ;
+    o.intrinsics = test::blockCamera();
+    io::LocateDbData data;
+    std::string error;
+    REQUIRE(io::buildLocateDb(test::sceneOf(map), o, &data, &error));
+    bytes = io::serializeLocateDb(data);
+    REQUIRE(io::bindLocateDbBytes(bytes, &db, &error));
+  }
+};
+
+struct Run {
+  LocateResult result;
+  std::size_t allocations = 0;
+};
+
+Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
+  LocalizerConfig config;
+  config.map_sigma_m = map_sigma_m;
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, db, &arena)));
+  Run run;
+  test::AllocationScope scope;
+  REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &run.result)));
+  run.allocations = scope.count();
+  return run;
+}
+
+std::string summary(const Run& r) {
+  return std::string(r.result.reason) + ", inliers " + std::to_string(r.result.inliers) + "/" +
+         std::to_string(r.result.expected) + ", runner-up " + std::to_string(r.result.runner_up);
+}
+
+}  // namespace
+
+// The pose absorbs most of what a building's shift does to its lines, so the fixed tolerance already
+// locates this frame; the wider tolerance counts a line or two more for the right pose but more for the
+// wrong ones (the runner-up), and the frame is refused, not guessed (docs/LOCALIZATION.md section 7,
+// "Outdoor block", session 7: the same on the eval's block, and confident wrong poses on Castle-simu).
+TEST_CASE("a map off by decimetres: the map-accuracy tolerance widens the count, the ambiguity rule still refuses") {
+  const double block_sigma_m = 0.2, plane_sigma_m = 0.05;
+  const MapDb map(io::perturbMesh(test::blockMesh(), block_sigma_m, plane_sigma_m, 11));
+  const Pose truth = test::nearBestView(map.db.db);
+  const test::ModelQuery model_query(test::blockScene(), truth);
+  const Run fixed = locate(map.db.db, model_query.query, 0.0);
+  const Run followed = locate(map.db.db, model_query.query, block_sigma_m);
+  // 1 mm over ~30 m is far under the fixed 0.004: the base tolerance is the floor, nothing changes.
+  const Run floor = locate(map.db.db, model_query.query, 0.001);
+  MESSAGE("fixed tolerance: " << summary(fixed) << "; map accuracy 0.2 m: " << summary(followed));
+  MESSAGE("fixed tolerance's pose: " << positionError(fixed.result.camera_T_model, truth) << " m, "
+                                     << rotationErrorRad(fixed.result.camera_T_model, truth) * 180 / 3.14159265 << " deg");
+  // Located at the right place; its pose carries the map's error (measured 0.61 m at ~30 m: the
+  // building's 0.2 m shift and small turn are in the control points), which no tolerance removes.
+  REQUIRE(ok(fixed.result.status));
+  CHECK(followed.result.inliers >= fixed.result.inliers);
+  CHECK(followed.result.runner_up > fixed.result.runner_up);
+  CHECK(std::string(followed.result.reason).rfind("ambiguous", 0) == 0);
+  CHECK(floor.result.inliers == fixed.result.inliers);
+  CHECK(floor.result.runner_up == fixed.result.runner_up);
+  CHECK(positionError(floor.result.camera_T_model, fixed.result.camera_T_model) < 1e-9);
+  CHECK(fixed.allocations == 0);
+  CHECK(followed.allocations == 0);
+}
