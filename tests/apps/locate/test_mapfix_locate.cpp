@@ -61,6 +61,9 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
   out.clear();
   CHECK(run(locate + " --lines edges", &out) == 2);
   CHECK(out.find("--lines wants corners, segments or both") != std::string::npos);
+  out.clear();
+  CHECK(run(locate + " --map-accuracy -0.1", &out) == 2);
+  CHECK(out.find("--map-accuracy wants metres >= 0") != std::string::npos);
 
   // A corrupted database is refused with the reason.
   std::vector<char> bytes;
