@@ -109,6 +109,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_max_rotation_std_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--sweep-lines")  // 0: the all-frames resection fits corner ends only (session 6)
     options->localizer.sweep_line_residuals = x != 0;
+  else if (key == "--map-accuracy")  // metres: tolerances widen to the map error over the line's depth
+    options->localizer.map_sigma_m = x;
+  else if (key == "--map-accuracy-scale")  // the factor k of k x map accuracy / depth
+    options->localizer.map_sigma_scale = x;
   else
     return false;
   return true;
