@@ -380,7 +380,7 @@ int runBlock(int argc, char** argv) {
       }
       std::vector<std::uint32_t> found;
       for (const LineCorrespondence& c : out.result.candidates) {
-        const bool is_true = near[viewOfLine(db.db, c.line)] &&
+        const bool is_true = near[db.db.viewOfLine(c.line)] &&
                              trueMatch(lq.lines[c.query], db.db.lines[c.line], truth, level_R_model);
         if (is_true && std::find(found.begin(), found.end(), c.query) == found.end())
           found.push_back(c.query);

@@ -31,8 +31,6 @@ LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model
 // (same class, midpoint azimuths within 0.03 rad, heights overlapping by half the shorter).
 bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
                const Eigen::Matrix3d& level_R_model);
-// The database view a line belongs to.
-std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line);
 
 // The query-line options the evaluations share: --lines corners|segments|both, --classify 0|1,
 // --border-px PX, --max-lean L, --canny-low N, --canny-high N, --min-line-px PX; and the enhanced

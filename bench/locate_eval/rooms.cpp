@@ -315,6 +315,20 @@ int roomBest(const std::vector<int>& per_view, const std::vector<int>& view_room
   return best;
 }
 
+// MAPFIX_LOCATE_DEBUG: the evidence of each verified view's best hypothesis (the choice among them).
+void printVerified(const LocateResult& result, const std::vector<int>& view_room, int room,
+                   const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  for (const ViewEvidence& e : result.verified) {
+    std::printf(
+        "  verified view %u room %d%s: %u/%u (%.2f), unseen %u, tall unexplained %u; level pose %.3f m / "
+        "%.2f deg off\n",
+        e.view, view_room[e.view] + 1, view_room[e.view] == room ? " (true)" : "", e.inliers, e.expected,
+        e.fraction(), e.unseen, e.unexplained_tall,
+        (e.pose.centreModel(level_R_model) - truth.centreModel(level_R_model)).norm(),
+        std::abs(std::remainder(e.pose.yaw_rad - truth.yaw_rad, kTwoPi)) / kDeg);
+  }
+}
+
 int viewsAbove(const std::vector<int>& per_view, int count) {
   return int(std::count_if(per_view.begin(), per_view.end(), [count](int c) { return c > count; }));
 }
@@ -538,7 +552,7 @@ int runRooms(int argc, char** argv) {
       std::vector<int> per_view(db.db.views.size(), 0);
       int false_count = 0;
       for (const LineCorrespondence& c : out.result.candidates) {
-        const std::uint32_t view = viewOfLine(db.db, c.line);
+        const std::uint32_t view = db.db.viewOfLine(c.line);
         ++per_view[view];
         const int room = view_room[view];
         ++s.table[sw.room][2 + room];
@@ -563,6 +577,8 @@ int runRooms(int argc, char** argv) {
             (out.result.level_pose.centreModel(level_R_model) - truth.centreModel(level_R_model)).norm(),
             std::abs(std::remainder(out.result.level_pose.yaw_rad - truth.yaw_rad, kTwoPi)) / kDeg);
       }
+      if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr)
+        printVerified(out.result, view_room, sw.room, truth, level_R_model);
       if (std::getenv("MAPFIX_LOCATE_DEBUG3") != nullptr && method == 0) {
         debugSeries(q, db.db, view_room, sw.room, truth, level_R_model);
       }

@@ -91,6 +91,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.coverage_runner_up_ratio = x;
   else if (key == "--above-chance")
     options->localizer.coverage_above_chance = x != 0;
+  else if (key == "--tall-line-extent")
+    options->localizer.tall_line_extent = x;
+  else if (key == "--choose-by-fraction")  // 1: among verified views, the most of its expected lines found
+    options->localizer.choose_view_by_fraction = x != 0;
+  else if (key == "--min-view-fraction")  // > 0: only the candidates of views verified to this share
+    options->localizer.min_view_fraction = x;
   else if (key == "--views-to-verify")
     options->localizer.views_to_verify = std::uint32_t(x);
   else if (key == "--sweep-resection")  // all: every frame's corner ends; one (default): session 5's P2P
@@ -108,12 +114,6 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
   else
     return false;
   return true;
-}
-
-std::uint32_t viewOfLine(const LocateDb& db, std::uint32_t line) {
-  const auto it = std::upper_bound(db.views.begin(), db.views.end(), line,
-                                   [](std::uint32_t l, const DbView& v) { return l < v.first_line; });
-  return std::uint32_t(it - db.views.begin()) - 1;
 }
 
 }  // namespace mapfix::locate_eval

@@ -73,8 +73,8 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
-         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q +
-         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 22 * 64;
+         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + 2 * q +
+         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 23 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -108,6 +108,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
         medianViewSpacing(Span<const Eigen::Vector3d>(view_centres_.data(), view_centres_.size()), spacing);
   }
   query_used_ = arena->allocate<std::int32_t>(q);
+  query_near_ = arena->allocate<std::uint8_t>(q);
   bearings_ = arena->allocate<BearingPoint>(2 * q);
   observations_ = arena->allocate<PointObservation>(2 * q);
   sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
@@ -156,6 +157,8 @@ Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateRe
   *result = LocateResult();
   candidate_count_ = inlier_count_ = 0;
   best_ = runner_ = Hypothesis();
+  view_best_.clear();
+  verified_.clear();
   hypotheses_ = 0;
   out_of_time_ = false;
   start_us_ = config_.clock_us != nullptr ? config_.clock_us() : 0;

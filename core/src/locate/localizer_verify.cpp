@@ -74,6 +74,7 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   (void)refit(query, &h.pose);
   h.inliers = consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, false);
   h.valid = true;
+  keepViewBest(h);
   if (!best_.valid) {
     best_ = h;
   } else if (distinctPoses(h.pose, best_.pose, level_R_model_, config_)) {
@@ -88,8 +89,85 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   }
 }
 
+// Each view's best hypothesis (by consistent lines), for the evidence of the views (weighViews).
+void Localizer::keepViewBest(const Hypothesis& h) {
+  for (Hypothesis& kept : view_best_) {
+    if (kept.view != h.view) continue;
+    if (h.inliers > kept.inliers) kept = h;
+    return;
+  }
+  if (view_best_.size() < view_best_.capacity()) {
+    (void)view_best_.push_back(h);
+    return;
+  }
+  Hypothesis* weakest = &view_best_[0];
+  for (Hypothesis& kept : view_best_) weakest = kept.inliers < weakest->inliers ? &kept : weakest;
+  if (h.inliers > weakest->inliers) *weakest = h;
+}
+
+// The evidence of every verified view's best hypothesis (LocateResult::verified).
+void Localizer::weighViews(const LocateQuery& query) {
+  verified_.clear();
+  for (const Hypothesis& h : view_best_) {
+    ViewEvidence e;
+    e.view = h.view;
+    e.pose = h.pose;
+    e.inliers =
+        consistency(query, h.view, h.pose, scaled(query, config_.refined_tolerance), &e.expected, false, &e);
+    (void)verified_.push_back(e);
+  }
+}
+
+namespace {
+
+double fractionOf(std::uint32_t inliers, std::uint32_t expected) {
+  return expected > 0 ? double(inliers) / double(expected) : 0.0;
+}
+
+}  // namespace
+
+// LocalizerConfig::choose_view_by_fraction: the best hypothesis becomes the verified view's whose
+// expected lines are found most often (ties: more lines), not the one with most lines: a room that
+// also explains the clutter, or simply has more edges, gathers lines by chance. The one with most
+// lines of a distinct pose stays the runner-up of the count test; returns whether a distinct pose
+// also comes within ambiguity_ratio of the chosen fraction.
+bool Localizer::chooseViewByFraction() {
+  const Hypothesis* chosen = &best_;
+  for (const Hypothesis& h : view_best_) {
+    const double f = fractionOf(h.inliers, h.expected), c = fractionOf(chosen->inliers, chosen->expected);
+    if (f > c || (f == c && h.inliers > chosen->inliers)) chosen = &h;
+  }
+  if (distinctPoses(chosen->pose, best_.pose, level_R_model_, config_)) runner_ = best_;
+  best_ = *chosen;
+  const double least = config_.ambiguity_ratio * fractionOf(best_.inliers, best_.expected);
+  for (const Hypothesis& h : view_best_) {
+    if (distinctPoses(h.pose, best_.pose, level_R_model_, config_) &&
+        fractionOf(h.inliers, h.expected) >= least)
+      return true;
+  }
+  return false;
+}
+
+// LocalizerConfig::min_view_fraction: only the candidates of views whose best hypothesis finds that
+// share of its expected lines stay in LocateResult::candidates; views never verified, or verified
+// below it, are refused with their candidates (the evaluation's true and false matches then count
+// what survives verification, not what hashing proposed).
+void Localizer::keepCandidatesOfViews(LocateResult* result) {
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < candidate_count_; ++i) {
+    const std::uint32_t view = db_.viewOfLine(candidates_[i].line);
+    bool passed = false;
+    for (const ViewEvidence& e : verified_)
+      passed = passed || (e.view == view && e.fraction() >= config_.min_view_fraction);
+    if (passed) candidates_[kept++] = candidates_[i];
+  }
+  candidate_count_ = kept;
+  result->candidates = Span<const LineCorrespondence>(candidates_.data(), candidate_count_);
+}
+
 std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
-                                     double tolerance, std::uint32_t* expected, bool record) {
+                                     double tolerance, std::uint32_t* expected, bool record,
+                                     ViewEvidence* evidence) {
   const std::size_t nq = query.lines.size();
   for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
   if (record) inlier_count_ = 0;
@@ -101,6 +179,10 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
   const double radius_m = verifyRadius(query.kind);
   std::uint32_t count = 0;
   *expected = 0;
+  if (evidence != nullptr) {
+    evidence->unseen = evidence->unexplained_tall = 0;
+    for (std::size_t r = 0; r < nq; ++r) query_near_[r] = 0;
+  }
   // The hypothesis view's lines, then (verify_radius_m > 0) those of the views around the
   // hypothesis, each model edge once: more lines to agree for a right pose than one view has.
   for (std::uint32_t k = 0; k < db_.views.size(); ++k) {
@@ -126,16 +208,22 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       ++*expected;
       std::int32_t found = -1;
       double found_dx = tolerance;
+      bool seen = false;
       for (std::size_t r = 0; r < nq; ++r) {
         const HashLine& ql = hash_lines_[r];
-        if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
         double dx = m.mid().x() - ql.mid().x();
         if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
+        if (evidence != nullptr && std::abs(dx) < tolerance) {
+          seen = true;
+          query_near_[r] = 1;
+        }
+        if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
         if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
           found = std::int32_t(r);
           found_dx = std::abs(dx);
         }
       }
+      if (evidence != nullptr && !seen) ++evidence->unseen;
       if (found < 0) continue;
       query_used_[std::size_t(found)] = std::int32_t(i);
       ++count;
@@ -143,6 +231,12 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
         inliers_[inlier_count_++] =
             LineCorrespondence{std::uint32_t(found), v.first_line + i, float(found_dx)};
       }
+    }
+  }
+  if (evidence != nullptr) {
+    for (std::size_t r = 0; r < nq; ++r) {
+      const double extent = std::abs(hash_lines_[r].bottom.y() - hash_lines_[r].top.y());
+      if (query_near_[r] == 0 && extent >= config_.tall_line_extent) ++evidence->unexplained_tall;
     }
   }
   return count;
@@ -189,10 +283,14 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "time budget spent";
     return;
   }
+  weighViews(query);
+  result->verified = Span<const ViewEvidence>(verified_.data(), verified_.size());
+  if (config_.min_view_fraction > 0) keepCandidatesOfViews(result);
   if (!best_.valid) {
     result->reason = "no consistent hypothesis";
     return;
   }
+  const bool fraction_ambiguous = config_.choose_view_by_fraction && chooseViewByFraction();
   result->view = best_.view;
   result->level_pose = best_.pose;
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
@@ -209,7 +307,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "too few of the view's lines found";
     return;
   }
-  if (runner_.valid && double(runner_.inliers) >= config_.ambiguity_ratio * double(result->inliers)) {
+  if (fraction_ambiguous ||
+      (runner_.valid && double(runner_.inliers) >= config_.ambiguity_ratio * double(result->inliers))) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
   }

@@ -212,6 +212,19 @@ Span<const DbLine> LocateDb::viewLines(std::uint32_t view) const {
   return Span<const DbLine>(lines.data() + views[view].first_line, views[view].line_count);
 }
 
+std::uint32_t LocateDb::viewOfLine(std::uint32_t line) const {
+  std::size_t lo = 0, hi = views.size();  // the last view whose first line is <= line
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (views[mid].first_line <= line) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return std::uint32_t(lo);
+}
+
 const std::uint8_t* LocateDb::lineSeries(std::uint32_t view, std::uint32_t line_in_view) const {
   return series.data() + (std::size_t(views[view].first_series) + line_in_view) * series_length;
 }

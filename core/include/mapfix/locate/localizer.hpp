@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "mapfix/base/arena.hpp"
+#include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/base/span.hpp"
 #include "mapfix/base/status.hpp"
 #include "mapfix/geometry/camera.hpp"
@@ -76,6 +77,16 @@ struct LocalizerConfig {
   std::uint32_t min_inliers_sweep =
       12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
+  // A query line this tall (view units: tan-elevation span for panoramas) is taken for structure
+  // (a wall corner, a pillar, an opening) rather than clutter (ViewEvidence::unexplained_tall).
+  double tall_line_extent = 0.8;
+  // Opt-in (docs/LOCALIZATION.md section 7, session 7): choose among the verified views' best
+  // hypotheses by the share of their expected lines found instead of the count (and refuse as
+  // ambiguous when a distinct pose comes within ambiguity_ratio of that share).
+  bool choose_view_by_fraction = false;
+  // Opt-in (> 0): LocateResult::candidates keeps only the candidates of the views whose best
+  // hypothesis finds this share of its expected lines; every other view is refused.
+  double min_view_fraction = 0.0;
   // A single frame expects only the model lines inside its image. A sweep (panorama query) expects,
   // when this is set, only those inside one of its frames' images (both ends in the same frame,
   // under the hypothesis and each frame's AHRS tilt and yaw difference); false: every line of the
@@ -143,6 +154,22 @@ struct LineCorrespondence {
   float score = 0.0f;       // series similarity (enhanced) or votes (conventional)
 };
 
+// The best hypothesis of one verified view and the evidence for it, at the refined tolerance
+// (LocateResult::verified: what the choice among views was made from).
+struct ViewEvidence {
+  std::uint32_t view = 0;
+  LevelPose pose;
+  std::uint32_t inliers = 0;   // expected model lines with a query line of their class on them
+  std::uint32_t expected = 0;  // model lines expected in the query
+  // Expected model lines with no query line of either class within the tolerance in azimuth: the
+  // panorama sees free space where the hypothesis puts an edge of the model.
+  std::uint32_t unseen = 0;
+  // Tall query lines (LocalizerConfig::tall_line_extent) with no expected model line within the
+  // tolerance in azimuth: the sweep sees a wall-high edge where the hypothesis's room has none.
+  std::uint32_t unexplained_tall = 0;
+  double fraction() const { return expected > 0 ? double(inliers) / double(expected) : 0.0; }
+};
+
 struct LocateResult {
   Status status = Status::kNotFound;  // kOk: located
   const char* reason = "not run";
@@ -159,6 +186,7 @@ struct LocateResult {
   double rms_px = 0.0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
+  Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
   // Sweeps solved over all frames: every frame's pose and covariance (else empty: framePose()).
   Span<const Pose> frame_poses;
   Span<const Matrix6d> frame_covariances;
@@ -170,6 +198,7 @@ struct LocateResult {
 
 class Localizer {
  public:
+  static constexpr std::size_t kMaxVerifiedViews = 16;
   static std::size_t arenaBytes(const LocalizerConfig& config, const LocateDb& db);
   [[nodiscard]] Status init(const LocalizerConfig& config, const LocateDb& db, Arena* arena);
   [[nodiscard]] Status locate(const LocateQuery& query, LocateMethod method, LocateResult* result);
@@ -199,7 +228,12 @@ class Localizer {
   void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
                      const std::uint32_t (&m)[2]);
   std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
-                            double tolerance, std::uint32_t* expected, bool record);
+                            double tolerance, std::uint32_t* expected, bool record,
+                            ViewEvidence* evidence = nullptr);
+  void keepViewBest(const Hypothesis& h);
+  bool chooseViewByFraction();
+  void keepCandidatesOfViews(LocateResult* result);
+  void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
@@ -227,6 +261,7 @@ class Localizer {
   Span<LineCorrespondence> candidates_;
   Span<LineCorrespondence> inliers_;  // sized for every line of the database
   Span<std::int32_t> query_used_;
+  Span<std::uint8_t> query_near_;  // weighViews: query lines with an expected model line near in azimuth
   Span<BearingPoint> bearings_;
   Span<Eigen::Vector3d> view_centres_;
   double spacing_radius_m_ = 0.0;  // verify_radius_spacings x the median view spacing
@@ -242,6 +277,8 @@ class Localizer {
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;
   Hypothesis best_, runner_;
+  FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
+  FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;
   std::int64_t start_us_ = 0;
   bool out_of_time_ = false;

@@ -68,6 +68,7 @@ struct LocateDb {
 
   std::size_t maxLinesPerView() const;
   Span<const DbLine> viewLines(std::uint32_t view) const;
+  std::uint32_t viewOfLine(std::uint32_t line) const;  // the view whose lines hold index `line`
   const std::uint8_t* lineSeries(std::uint32_t view, std::uint32_t line_in_view) const;
 };
 
