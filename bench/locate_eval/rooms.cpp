@@ -511,6 +511,8 @@ int runRooms(int argc, char** argv) {
   }
   LineRecall recall;
   io::FrameLocator locator;
+  // The debug output prints each verified view's free-space counts (one more pass per view).
+  frame_options.localizer.view_free_space = std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr;
   if (!locator.init(db.db, o.intrinsics, frame_options, &error)) {
     std::fprintf(stderr, "rooms: %s\n", error.c_str());
     return 1;

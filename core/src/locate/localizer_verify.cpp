@@ -105,15 +105,20 @@ void Localizer::keepViewBest(const Hypothesis& h) {
   if (h.inliers > weakest->inliers) *weakest = h;
 }
 
-// The evidence of every verified view's best hypothesis (LocateResult::verified).
+// The evidence of every verified view's best hypothesis (LocateResult::verified); the free-space
+// counts cost one more consistency pass per view, so only when asked for (view_free_space).
 void Localizer::weighViews(const LocateQuery& query) {
   verified_.clear();
   for (const Hypothesis& h : view_best_) {
     ViewEvidence e;
     e.view = h.view;
     e.pose = h.pose;
-    e.inliers =
-        consistency(query, h.view, h.pose, scaled(query, config_.refined_tolerance), &e.expected, false, &e);
+    e.inliers = h.inliers;
+    e.expected = h.expected;
+    if (config_.view_free_space) {
+      e.inliers =
+          consistency(query, h.view, h.pose, scaled(query, config_.refined_tolerance), &e.expected, false, &e);
+    }
     (void)verified_.push_back(e);
   }
 }

@@ -7,62 +7,15 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "mapfix/base/fixed_vector.hpp"
-#include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/localizer.hpp"
-#include "mapfix/locate/query_builder.hpp"
-#include "mapfix_test.hpp"
 #include "panorama_db.hpp"
-#include "sweep_scene.hpp"
+#include "sweep_query.hpp"
 
 using namespace mapfix;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-DbLine panoramaLine(const test::SweepEdge& edge, std::uint32_t index, const Eigen::Vector3d& centre) {
-  DbLine l{};
-  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
-  const Eigen::Vector2d top = viewCoordinates(ViewKind::kPanorama, level_R_model * (edge.top - centre));
-  const Eigen::Vector2d bottom = viewCoordinates(ViewKind::kPanorama, level_R_model * (edge.bottom - centre));
-  l.top_view[0] = top.x();
-  l.top_view[1] = top.y();
-  l.bottom_view[0] = bottom.x();
-  l.bottom_view[1] = bottom.y();
-  for (int i = 0; i < 3; ++i) {
-    l.top_model[i] = edge.top[i];
-    l.bottom_model[i] = edge.bottom[i];
-  }
-  l.side = std::uint32_t(edge.side);
-  l.edge = index;
-  return l;
-}
-
-// The sweep's query lines (each edge whose two corners a frame sees, by that frame's AHRS attitude),
-// lines seen by two frames merged.
-void queryLines(const test::SweepScene& s, IVector<QueryLine>* out) {
-  for (const test::SweepCorner& top : s.corners) {
-    if (!top.top) continue;
-    for (const test::SweepCorner& bottom : s.corners) {
-      if (bottom.top || bottom.frame != top.frame || bottom.edge != top.edge) continue;
-      const Eigen::Matrix3d level_R_camera = s.frames[top.frame].camera_R_level.transpose();
-      QueryLine q;
-      q.top_px = top.uv_px;
-      q.bottom_px = bottom.uv_px;
-      q.top_ray = (level_R_camera * s.camera.unproject(top.uv_px)).normalized();
-      q.bottom_ray = (level_R_camera * s.camera.unproject(bottom.uv_px)).normalized();
-      q.top_view = viewCoordinates(ViewKind::kPanorama, q.top_ray);
-      q.bottom_view = viewCoordinates(ViewKind::kPanorama, q.bottom_ray);
-      if (q.bottom_view.x() - q.top_view.x() > kPi) q.bottom_view.x() -= kTwoPi;
-      if (q.bottom_view.x() - q.top_view.x() < -kPi) q.bottom_view.x() += kTwoPi;
-      q.frame = std::uint16_t(top.frame);
-      q.side = s.edges[top.edge].side;
-      REQUIRE(out->push_back(q));
-    }
-  }
-  mergeSweepLines(out, 0.05);
-}
 
 struct TwoRooms {
   test::PanoramaDb db;
@@ -77,7 +30,7 @@ TwoRooms twoRooms(const test::SweepScene& s, const std::vector<bool>& clutter, i
   TwoRooms rooms;
   const Eigen::Vector3d own = s.centre + Eigen::Vector3d(0.1, -0.05, 0.0);
   for (std::uint32_t e = 0; e < s.edges.size(); ++e) {
-    if (!clutter[e]) rooms.db.lines.push_back(panoramaLine(s.edges[e], e, own));
+    if (!clutter[e]) rooms.db.lines.push_back(test::panoramaLine(s.edges[e], e, own));
   }
   const auto own_lines = std::uint32_t(rooms.db.lines.size());
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -89,7 +42,7 @@ TwoRooms twoRooms(const test::SweepScene& s, const std::vector<bool>& clutter, i
   std::uint32_t edge = 100;
   for (const test::SweepEdge& e : s.edges)
     rooms.db.lines.push_back(
-        panoramaLine(test::SweepEdge{moved(e.top), moved(e.bottom), e.side}, edge++, rooms.other_centre));
+        test::panoramaLine(test::SweepEdge{moved(e.top), moved(e.bottom), e.side}, edge++, rooms.other_centre));
   for (int i = 0; i < free_edges; ++i) {
     // Between the sweep's edges (16 around, 22.5 deg apart, turned by 1 rad with the room).
     const double a = 2.0 * kPi * (i + 0.5) / 16.0 + 1.0;
@@ -97,7 +50,7 @@ TwoRooms twoRooms(const test::SweepScene& s, const std::vector<bool>& clutter, i
     const test::SweepEdge free{foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(52.0 * test::kSweepDeg)),
                                foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(47.0 * test::kSweepDeg)),
                                VlfSide(i % 2)};
-    rooms.db.lines.push_back(panoramaLine(free, edge++, rooms.other_centre));
+    rooms.db.lines.push_back(test::panoramaLine(free, edge++, rooms.other_centre));
   }
   test::bindPanoramas({own, rooms.other_centre},
                       {own_lines, std::uint32_t(rooms.db.lines.size()) - own_lines}, &rooms.db);
@@ -119,7 +72,7 @@ RoomRun locateIn(const test::SweepScene& s, const TwoRooms& rooms, const Localiz
   Localizer localizer;
   REQUIRE(ok(localizer.init(config, rooms.db.db, &arena)));
   FixedVector<QueryLine, 256> lines;
-  queryLines(s, &lines);
+  test::sweepQueryLines(s, &lines, nullptr);
   LocateQuery q;
   q.kind = ViewKind::kPanorama;
   q.lines = Span<const QueryLine>(lines.data(), lines.size());
@@ -155,6 +108,7 @@ std::vector<bool> fiveClutterEdges(const test::SweepScene& s) {
 LocalizerConfig roomsConfig() {
   LocalizerConfig config;
   config.max_frames = 8;
+  config.view_free_space = true;
   // The seed's NCC: the own room's series lack the clutter the sweep sees, so its lines correlate at
   // 0.4-0.8 only; the test is about the choice among verified views, not the candidates.
   config.min_ncc = 0.4;

@@ -13,7 +13,7 @@
 #include "mapfix/locate/query_builder.hpp"
 #include "mapfix_test.hpp"
 #include "panorama_db.hpp"
-#include "sweep_scene.hpp"
+#include "sweep_query.hpp"
 
 using namespace mapfix;
 
@@ -21,68 +21,21 @@ namespace {
 
 using test::PanoramaDb;
 
-Eigen::Vector3d panoramaRay(const Eigen::Vector3d& p_model, const Eigen::Vector3d& centre) {
-  return levelRModel(UpAxis::kPosZ) * (p_model - centre);
-}
-
-DbLine panoramaLine(const test::SweepEdge& edge, std::uint32_t index, const Eigen::Vector3d& centre) {
-  DbLine l{};
-  const Eigen::Vector2d top = viewCoordinates(ViewKind::kPanorama, panoramaRay(edge.top, centre));
-  const Eigen::Vector2d bottom = viewCoordinates(ViewKind::kPanorama, panoramaRay(edge.bottom, centre));
-  l.top_view[0] = top.x();
-  l.top_view[1] = top.y();
-  l.bottom_view[0] = bottom.x();
-  l.bottom_view[1] = bottom.y();
-  for (int i = 0; i < 3; ++i) {
-    l.top_model[i] = edge.top[i];
-    l.bottom_model[i] = edge.bottom[i];
-  }
-  l.side = std::uint32_t(edge.side);
-  l.edge = index;
-  return l;
-}
-
 // One grid panorama at `centre` holding every edge (no occluders), sorted by azimuth, and
 // `high_edges` short edges 47-52 deg above the horizon, 4 m around: above every frame of the sweep
 // (half the image height is 31 deg at f = 400), and too short (0.21 in tan elevation) for the
 // enhanced series, so only the verification's expected count sees them.
 void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p, int high_edges = 0) {
-  for (std::uint32_t e = 0; e < s.edges.size(); ++e) p->lines.push_back(panoramaLine(s.edges[e], e, centre));
+  for (std::uint32_t e = 0; e < s.edges.size(); ++e) p->lines.push_back(test::panoramaLine(s.edges[e], e, centre));
   for (int i = 0; i < high_edges; ++i) {
     const double a = 2.0 * 3.14159265358979323846 * (i + 0.5) / high_edges;
     const Eigen::Vector3d foot = centre + 4.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
     const test::SweepEdge high{foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(52.0 * test::kSweepDeg)),
                                foot + Eigen::Vector3d(0, 0, 4.0 * std::tan(47.0 * test::kSweepDeg)), VlfSide(i % 2)};
-    p->lines.push_back(panoramaLine(high, std::uint32_t(s.edges.size() + std::size_t(i)), centre));
+    p->lines.push_back(test::panoramaLine(high, std::uint32_t(s.edges.size() + std::size_t(i)), centre));
   }
   bindPanorama(centre, p);
   p->db.up = UpAxis::kPosZ;
-}
-
-// The sweep's query lines: each edge whose two corners a frame sees, placed by that frame's AHRS
-// attitude (as addFrameLines does), into *frame_lines; lines seen twice merged into *out.
-void queryLines(const test::SweepScene& s, IVector<QueryLine>* out, IVector<QueryLine>* frame_lines) {
-  for (const test::SweepCorner& top : s.corners) {
-    if (!top.top) continue;
-    for (const test::SweepCorner& bottom : s.corners) {
-      if (bottom.top || bottom.frame != top.frame || bottom.edge != top.edge) continue;
-      const Eigen::Matrix3d level_R_camera = s.frames[top.frame].camera_R_level.transpose();
-      QueryLine q;
-      q.top_px = top.uv_px;
-      q.bottom_px = bottom.uv_px;
-      q.top_ray = (level_R_camera * s.camera.unproject(top.uv_px)).normalized();
-      q.bottom_ray = (level_R_camera * s.camera.unproject(bottom.uv_px)).normalized();
-      q.top_view = viewCoordinates(ViewKind::kPanorama, q.top_ray);
-      q.bottom_view = viewCoordinates(ViewKind::kPanorama, q.bottom_ray);
-      if (q.bottom_view.x() - q.top_view.x() > 3.14159) q.bottom_view.x() -= kTwoPi;
-      if (q.bottom_view.x() - q.top_view.x() < -3.14159) q.bottom_view.x() += kTwoPi;
-      q.frame = std::uint16_t(top.frame);
-      q.side = s.edges[top.edge].side;
-      REQUIRE(out->push_back(q));
-    }
-  }
-  for (const QueryLine& q : *out) REQUIRE(frame_lines->push_back(q));
-  mergeSweepLines(out, 0.05);  // two frames' yaw errors of ~1 deg each put one edge up to ~0.04 rad apart
 }
 
 struct SweepRun {
@@ -105,7 +58,7 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
   Localizer localizer;
   REQUIRE(ok(localizer.init(config, p.db, &arena)));
   FixedVector<QueryLine, 256> lines, frame_lines;
-  queryLines(s, &lines, &frame_lines);
+  test::sweepQueryLines(s, &lines, &frame_lines);
   LocateQuery q;
   q.kind = ViewKind::kPanorama;
   q.lines = Span<const QueryLine>(lines.data(), lines.size());

@@ -77,8 +77,10 @@ struct LocalizerConfig {
   std::uint32_t min_inliers_sweep =
       12;  // a sweep's wider tolerances: 10 lines of 18 happen by chance (rooms eval)
   double min_inlier_fraction = 0.4;  // of the view's model lines expected in the query
-  // A query line this tall (view units: tan-elevation span for panoramas) is taken for structure
-  // (a wall corner, a pillar, an opening) rather than clutter (ViewEvidence::unexplained_tall).
+  // Diagnostics: fill ViewEvidence::unseen and unexplained_tall (one more consistency pass per
+  // verified view). A query line tall_line_extent tall (view units: tan-elevation span for
+  // panoramas) is taken for structure (a wall corner, a pillar, an opening) rather than clutter.
+  bool view_free_space = false;
   double tall_line_extent = 0.8;
   // Opt-in (docs/LOCALIZATION.md section 7, session 7): choose among the verified views' best
   // hypotheses by the share of their expected lines found instead of the count (and refuse as
@@ -161,8 +163,9 @@ struct ViewEvidence {
   LevelPose pose;
   std::uint32_t inliers = 0;   // expected model lines with a query line of their class on them
   std::uint32_t expected = 0;  // model lines expected in the query
-  // Expected model lines with no query line of either class within the tolerance in azimuth: the
-  // panorama sees free space where the hypothesis puts an edge of the model.
+  // With LocalizerConfig::view_free_space (else 0): expected model lines with no query line of
+  // either class within the tolerance in azimuth: the panorama sees free space where the
+  // hypothesis puts an edge of the model.
   std::uint32_t unseen = 0;
   // Tall query lines (LocalizerConfig::tall_line_extent) with no expected model line within the
   // tolerance in azimuth: the sweep sees a wall-high edge where the hypothesis's room has none.
