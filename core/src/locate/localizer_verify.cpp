@@ -116,8 +116,8 @@ void Localizer::weighViews(const LocateQuery& query) {
     e.inliers = h.inliers;
     e.expected = h.expected;
     if (config_.view_free_space) {
-      e.inliers =
-          consistency(query, h.view, h.pose, scaled(query, config_.refined_tolerance), &e.expected, false, &e);
+      e.inliers = consistency(query, h.view, h.pose, scaled(query, config_.refined_tolerance), &e.expected,
+                              false, &e);
     }
     (void)verified_.push_back(e);
   }

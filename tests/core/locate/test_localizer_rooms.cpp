@@ -41,8 +41,8 @@ TwoRooms twoRooms(const test::SweepScene& s, const std::vector<bool>& clutter, i
   rooms.other_centre = moved(own);
   std::uint32_t edge = 100;
   for (const test::SweepEdge& e : s.edges)
-    rooms.db.lines.push_back(
-        test::panoramaLine(test::SweepEdge{moved(e.top), moved(e.bottom), e.side}, edge++, rooms.other_centre));
+    rooms.db.lines.push_back(test::panoramaLine(test::SweepEdge{moved(e.top), moved(e.bottom), e.side},
+                                                edge++, rooms.other_centre));
   for (int i = 0; i < free_edges; ++i) {
     // Between the sweep's edges (16 around, 22.5 deg apart, turned by 1 rad with the room).
     const double a = 2.0 * kPi * (i + 0.5) / 16.0 + 1.0;

@@ -26,7 +26,8 @@ using test::PanoramaDb;
 // (half the image height is 31 deg at f = 400), and too short (0.21 in tan elevation) for the
 // enhanced series, so only the verification's expected count sees them.
 void buildDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p, int high_edges = 0) {
-  for (std::uint32_t e = 0; e < s.edges.size(); ++e) p->lines.push_back(test::panoramaLine(s.edges[e], e, centre));
+  for (std::uint32_t e = 0; e < s.edges.size(); ++e)
+    p->lines.push_back(test::panoramaLine(s.edges[e], e, centre));
   for (int i = 0; i < high_edges; ++i) {
     const double a = 2.0 * 3.14159265358979323846 * (i + 0.5) / high_edges;
     const Eigen::Vector3d foot = centre + 4.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
