@@ -3,3 +3,6 @@ mapfix_add_layer(io)
 target_link_libraries(mapfix_io PUBLIC mapfix::core)
 find_package(PNG REQUIRED)
 target_link_libraries(mapfix_io PRIVATE PNG::PNG)
+# io::TileLoader's thread (tile reloads off the frame loop).
+find_package(Threads REQUIRED)
+target_link_libraries(mapfix_io PUBLIC Threads::Threads)

@@ -146,15 +146,28 @@ const LocateTileReport& AutoStart::tiles() const {
   return tiles_;
 }
 
-bool AutoStart::moveTo(double north_m, double east_m, bool* reloaded, std::string* error) {
-  *reloaded = false;
-  if (!reloader_ || reloader_->windowAround(north_m, east_m) == reloader_->activeWindow()) return true;
-  // Into the spare buffer; the localizer stays on the active one until the new set is bound.
-  if (!reloader_->load(north_m, east_m, error) || !locator_.rebind(reloader_->spare(), error)) return false;
+bool AutoStart::wantsMove(double north_m, double east_m) const {
+  return reloader_ && !(reloader_->windowAround(north_m, east_m) == reloader_->activeWindow());
+}
+
+bool AutoStart::loadSpare(double north_m, double east_m, std::string* error) {
+  return reloader_ && reloader_->load(north_m, east_m, error);
+}
+
+bool AutoStart::swapInSpare(double north_m, double east_m, std::string* error) {
+  // The localizer stays on the active set until the new one is bound.
+  if (!reloader_ || !locator_.rebind(reloader_->spare(), error)) return false;
   reloader_->swap();
   source_.north_m = north_m;
   source_.east_m = east_m;
   tiles_stale_ = true;
+  return true;
+}
+
+bool AutoStart::moveTo(double north_m, double east_m, bool* reloaded, std::string* error) {
+  *reloaded = false;
+  if (!wantsMove(north_m, east_m)) return true;
+  if (!loadSpare(north_m, east_m, error) || !swapInSpare(north_m, east_m, error)) return false;
   *reloaded = true;
   return true;
 }

@@ -81,6 +81,15 @@ class AutoStart {
   // tracked position. On an error (no tile there, a tile changed on disk) the loaded tiles stay
   // in use. No-op for one file or a source without an estimate.
   bool moveTo(double north_m, double east_m, bool* reloaded, std::string* error);
+  // moveTo() in its two halves, for a loader thread (io::TileLoader): wantsMove() says whether the
+  // estimate needs other tiles than the active ones; loadSpare() reads and merges them into the
+  // spare buffer (any thread; the active set and the localizer are not touched, so frames go on
+  // being located meanwhile; never two at once, nor during swapInSpare()); swapInSpare() binds the
+  // localizer to them and makes them active (the frame thread, between frames; no allocation but
+  // *error on a failure, the loaded tiles staying in use).
+  bool wantsMove(double north_m, double east_m) const;
+  bool loadSpare(double north_m, double east_m, std::string* error);
+  bool swapInSpare(double north_m, double east_m, std::string* error);
   int attempts() const { return attempts_; }
   int located() const { return located_; }
 
