@@ -116,24 +116,38 @@ bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
   if (const io::TileReloader* r = start->tileReloader())
     std::fprintf(stderr, "mapfix-node: tile reloads without allocation: %s\n", r->sizing().c_str());
   notice_ = "mapfix: tiles loaded at the first GPS fix";
-  auto_start_ = std::move(start);
+  useAutoStart(std::move(start));
   gps_start_.reset();
   return true;
 }
 
-// A lost tracker on a tile set: the tiles around its last tracked position (no allocation; the
-// reload runs on this frame).
+void TrackerPoseSource::useAutoStart(std::unique_ptr<io::AutoStart> auto_start) {
+  tile_loader_.stop();  // before the AutoStart it loads into goes
+  auto_start_ = std::move(auto_start);
+  if (auto_start_ && auto_start_->tileReloader()) tile_loader_.start(auto_start_.get());
+}
+
+// A lost tracker on a tile set: the tiles around its last tracked position, read and merged on the
+// loader thread while the frames go on with the loaded tiles (swapTiles() brings them in).
 void TrackerPoseSource::followTiles() {
+  if (!tile_loader_.running()) return;
   const Eigen::Vector3d p = levelRModel(up_) * last_tracked_.originOfInverse();
-  bool reloaded = false;
-  std::string error;
-  if (!auto_start_->moveTo(p.x(), p.y(), &reloaded, &error)) {
-    std::fprintf(stderr, "mapfix-node: lost near %.2f, %.2f: keeping the loaded tiles: %s\n", p.x(), p.y(), error.c_str());
-  } else if (reloaded) {
+  tile_loader_.request(p.x(), p.y());
+}
+
+// At the start of a frame: a finished reload is swapped in (no allocation; the log line's numbers
+// are the reloader's, measured on the loader thread), a failed one is reported.
+void TrackerPoseSource::swapTiles() {
+  const io::TileLoader::Poll polled = tile_loader_.poll();
+  const double n = tile_loader_.swappedNorthM(), e = tile_loader_.swappedEastM();
+  if (polled == io::TileLoader::Poll::kSwapped) {
     const io::TileReloader& t = *auto_start_->tileReloader();
-    std::fprintf(stderr, "mapfix-node: lost near %.2f, %.2f: tiles reloaded around it (%zu views, %.2f MB, %.1f ms)\n",
-                 p.x(), p.y(), t.active().views.size(), double(t.activeBytes()) / 1e6, t.activeLoadMs());
+    std::fprintf(stderr, "mapfix-node: lost near %.2f, %.2f: tiles reloaded around it (%zu views, %.2f MB, %.1f ms "
+                 "on the loader thread)\n", n, e, t.active().views.size(), double(t.activeBytes()) / 1e6, t.activeLoadMs());
     notice_ = "mapfix: tiles reloaded at the lost position";
+  } else if (polled == io::TileLoader::Poll::kFailed) {
+    std::fprintf(stderr, "mapfix-node: tile reload failed, keeping the loaded tiles: %s\n", tile_loader_.lastError());
+    notice_ = "mapfix: tile reload failed, keeping the loaded tiles";
   }
 }
 
@@ -190,6 +204,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     sim_rpy_sequence_ = frame.sequence;
   }
   if (!startPending(t_us)) return -EINVAL;
+  if (tile_loader_.running()) swapTiles();  // a frame boundary: the localizer and tracker are idle
   bool located_here = false;
   if (locating()) {
     const int r = locate(frame, autopilot, t_us);

@@ -18,6 +18,7 @@
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
+#include "mapfix/io/tile_loader.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix/track/tracker.hpp"
 #include "pose_output.hpp"
@@ -55,8 +56,9 @@ class TrackerPoseSource final : public PoseSource {
   // per frame on the processing thread (a slow attempt makes the capture thread drop frames,
   // counted by the node). Gravity comes from the autopilot's attitude, else from sim_ahrs (the
   // simulator camera's AHRS on the frame's true pose); a frame with neither is not located.
+  // A tile set loaded around an estimate starts the tile loader thread (see followTiles()).
   void setAutoStart(std::unique_ptr<io::AutoStart> auto_start, std::unique_ptr<io::SimAhrs> sim_ahrs) {
-    auto_start_ = std::move(auto_start);
+    useAutoStart(std::move(auto_start));
     sim_ahrs_ = std::move(sim_ahrs);
     state_ = kLocating;
   }
@@ -94,12 +96,17 @@ class TrackerPoseSource final : public PoseSource {
   const io::AutoStart* autoStart() const { return auto_start_.get(); }
   // Why the localizer refused its last frame (pose.init auto), for logs and tests.
   const char* lastLocateReason() const { return auto_start_ ? auto_start_->lastReason() : ""; }
+  // The thread that reloads a lost tracker's tiles (running with a tile set around an estimate);
+  // tests hold or slow its loads through it.
+  io::TileLoader& tileLoader() { return tile_loader_; }
 
  private:
   bool attitude(const AutopilotState& autopilot, std::int64_t t_ns, Eigen::Matrix3d* level_R_camera) const;
   bool gps(const AutopilotState& autopilot, std::int64_t t_ns, GpsFix* fix);
   bool startAtGps(const AutopilotState& autopilot, std::int64_t t_ns);
+  void useAutoStart(std::unique_ptr<io::AutoStart> auto_start);
   void followTiles();
+  void swapTiles();
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
@@ -114,6 +121,8 @@ class TrackerPoseSource final : public PoseSource {
   OutputFrames frames_;
   std::unique_ptr<io::AutoStart> auto_start_;
   std::unique_ptr<io::SimAhrs> sim_ahrs_;
+  // Declared after auto_start_, so destroyed (stopped, joined) before the AutoStart it loads into.
+  io::TileLoader tile_loader_;
   struct GpsStart {  // setAutoStartAtGps's arguments, until the first fix
     io::LocateDbSource db;
     Intrinsics intrinsics;

@@ -1,6 +1,6 @@
 // mapfix-node on a tile set (pose.db a tile prefix): pose.near / --near, the first 3D GPS fix
 // as the position estimate when there is no pose.near (the tiles are loaded then, not at start-up),
-// every tile with neither; the tiles follow a lost tracker without heap allocation.
+// every tile with neither (a lost tracker's reloads: test_node_tile_loader.cpp).
 #include <unistd.h>
 
 #include <cmath>
@@ -9,35 +9,20 @@
 #include <string>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "castle_locate_db.hpp"
 #include "mapfix/geometry/geodetic.hpp"
 #include "mapfix/io/image_file.hpp"
-#include "mapfix/io/trajectory.hpp"
 #include "node_config.hpp"
+#include "node_tiles_fixture.hpp"
 #include "node_setup.hpp"
 #include "temp_file.hpp"
 #include "tracker_source.hpp"
 
 using namespace mapfix;
 using namespace mapfix::node;
+using namespace mapfix::node::test_tiles;
 
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kTileM = 0.25;
-
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char pattern[] = "/tmp/mapfix_node_tiles_XXXXXX";
-    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
 
 std::string configError(const std::string& json) {
   const std::string path = test::writeTempFile(json);
@@ -46,63 +31,6 @@ std::string configError(const std::string& json) {
   const bool loaded = loadConfigFile(path, &cfg, &error);
   ::unlink(path.c_str());
   return loaded ? "loaded" : error;
-}
-
-// The data set's frames, truth, and the node set up on Castle-simu 0.25 m tiles at `stem`.
-struct CastleNode {
-  std::vector<io::TrajectoryRow> truth;
-  std::vector<io::GreyImage> images;
-  NodeConfig cfg;
-  CastleNode(const std::string& stem) {
-    std::string error;
-    REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
-    images.resize(truth.size());
-    for (std::size_t i = 0; i < truth.size(); ++i) {
-      char path[64];
-      std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", int(truth[i].frame));
-      REQUIRE_MESSAGE(io::readGrey(kCastle + path, &images[i], &error), error);
-    }
-    cfg.model_up = "+y";
-    cfg.sim.model_files = {kCastle + "/Models/chateau.cao"};
-    cfg.sim.trajectory_file = MAPFIX_CASTLE_GT;
-    cfg.pose_init = "auto";
-    cfg.database_file = stem;
-    cfg.locate_budget_given = true;  // frames fed by hand: no time budget
-  }
-  // Frame i's camera centre in the model's level frame (north, east, down).
-  Eigen::Vector3d level(std::size_t i) const {
-    return levelRModel(UpAxis::kPosY) * truth[i].camera_T_model.originOfInverse();
-  }
-  FrameSlot slot(std::size_t i, std::uint64_t k) {
-    FrameSlot s;
-    s.luma = ImageU8(images[i].pixels.data(), 640, 480);
-    s.sequence = k;
-    s.t_capture_ns = s.t_frame_ns = 1000000000 + std::int64_t(k) * 33333333;
-    return s;
-  }
-};
-
-// Castle-simu's 0.25 m tiles at stem; how many, 0 (skipped, said) without ViSP's data.
-std::size_t castleTilesOrSkip(const std::string& stem) {
-  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
-    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
-    return 0;
-  }
-  std::string error;
-  const std::size_t tiles = writeCastleTiles(stem, kTileM, &error);
-  REQUIRE_MESSAGE(tiles >= 4, error);
-  return tiles;
-}
-
-std::pair<std::int32_t, std::int32_t> tileOf(const Eigen::Vector3d& level) {
-  return {std::int32_t(std::floor(level.x() / kTileM)), std::int32_t(std::floor(level.y() / kTileM))};
-}
-
-bool holds(const io::LocateTileReport& r, std::pair<std::int32_t, std::int32_t> key) {
-  for (const auto& k : r.around) {
-    if (k == key) return true;
-  }
-  return false;
 }
 
 }  // namespace
@@ -229,53 +157,4 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     }
     CHECK(located_at >= 1);
   }
-}
-
-TEST_CASE("pose.db tiles: a lost tracker's tiles are reloaded around its last position, without heap allocation") {
-  TempDir dir;
-  const std::string stem = dir.path + "/castle";
-  if (castleTilesOrSkip(stem) == 0) return;
-  std::string error;
-  // Frames 26 back to 1 (mapfix-track's crossing test): started on frame 26's tile (n-2 e1, which
-  // locates none of frames 1-16), lens covered over frames 14-6, re-localized at frame 5 from the
-  // tile around the last tracked position (n-1 e1).
-  CastleNode c(stem);
-  c.cfg.near_set = true;
-  c.cfg.near_north_m = c.level(25).x(), c.cfg.near_east_m = c.level(25).y(), c.cfg.near_radius_m = 0.01;
-  c.cfg.tracker_config_file = test::writeTempFile("ekf.lost_position_std_m = 0.05\n");
-  NodeParts parts;
-  REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
-  ::unlink(c.cfg.tracker_config_file.c_str());
-  auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
-  REQUIRE(source->autoStart() != nullptr);
-  CHECK(source->autoStart()->tiles().loaded == std::vector<std::string>{io::locateTilePath(stem, -2, 1)});
-  std::vector<std::uint8_t> blank(640 * 480, 64);
-  io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);
-  std::size_t allocations = 0;
-  int reloaded_at = -1, restarted_at = -1;
-  for (int k = 0; k < 26; ++k) {
-    const std::size_t i = std::size_t(25 - k);  // frame i + 1
-    FrameSlot slot = c.slot(i, std::uint64_t(k));
-    if (i + 1 >= 6 && i + 1 <= 14) slot.luma = ImageU8(blank.data(), 640, 480);
-    const AutopilotState ap =
-        autopilotAttitude(ahrs.next(c.truth[i].camera_T_model.rotation, UpAxis::kPosY), parts.frames, slot.t_capture_ns);
-    PoseEstimate est;
-    const std::size_t before = test::threadAllocationCount();
-    REQUIRE(source->process(slot, ap, &est) >= 0);
-    if (k > 0) allocations += test::threadAllocationCount() - before;  // frame 26 located: the first is not counted
-    if (const char* notice = source->takeNotice()) {
-      CHECK(std::string(notice) == "mapfix: tiles reloaded at the lost position");
-      reloaded_at = int(i + 1);
-    }
-    if (est.relocalized && restarted_at < 0) restarted_at = int(i + 1);
-  }
-  MESSAGE("tiles reloaded at frame " << reloaded_at << ", restarted at frame " << restarted_at << "; "
-                                     << allocations << " heap allocations after the first frame");
-  CHECK(reloaded_at <= 14);
-  CHECK(reloaded_at >= 6);
-  CHECK(source->autoStart()->tiles().loaded == std::vector<std::string>{io::locateTilePath(stem, -1, 1)});
-  CHECK(source->stats().starts == 2);
-  CHECK(restarted_at >= 1);
-  CHECK(restarted_at <= 5);
-  CHECK(allocations == 0);
 }
