@@ -1,15 +1,23 @@
-// mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K]
+// mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K] [--frame-thread sync|loader]
 // Walks the position estimate from one point to the other in K steps; at every step whose tiles
 // differ from the loaded ones, loads them into the spare buffer and swaps (as AutoStart::moveTo
 // does). Prints the start-up (every tile read and checked, buffers sized), then per reload the
 // tiles, views, MB, milliseconds and heap allocations (counted operator new).
+// --frame-thread: the time a frame thread spends per reload through io::AutoStart (the localizer
+// rebound too): `sync` = AutoStart::moveTo on it (mapfix-track), `loader` = mapfix-node's
+// io::TileLoader (request, then a poll every millisecond until the swap; the load runs on the
+// loader thread). Per reload and median / max at the end.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "alloc_count.hpp"
+#include "mapfix/io/tile_loader.hpp"
 #include "mapfix/io/tile_reloader.hpp"
 
 namespace {
@@ -35,19 +43,96 @@ std::string allocatingLoad(const std::string& db, double n, double e, double rad
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K]\n");
+  std::fprintf(stderr, "usage: mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K] "
+               "[--frame-thread sync|loader]\n");
   return 2;
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Walk {
+  std::string db;
+  double n0 = 0, e0 = 0, n1 = 0, e1 = 0, radius = -1;
+  int steps = 100;
+};
+
+// The frame thread's time for one reload through the loader thread: the request, then one poll
+// per simulated 1 ms frame until the swap (or the failure); *polls counts them.
+double loaderReload(mapfix::io::TileLoader* loader, double n, double e, int* polls, bool* swapped) {
+  using Poll = mapfix::io::TileLoader::Poll;
+  auto t0 = std::chrono::steady_clock::now();
+  loader->request(n, e);
+  double ms = msSince(t0);
+  for (*polls = 1;; ++*polls) {
+    t0 = std::chrono::steady_clock::now();
+    const Poll p = loader->poll();
+    ms += msSince(t0);
+    if (p != Poll::kNothing) return *swapped = p == Poll::kSwapped, ms;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+int frameThreadRun(const Walk& w, bool use_loader) {
+  mapfix::io::LocateDbSource source;
+  source.path = w.db, source.near_set = true, source.north_m = w.n0, source.east_m = w.e0, source.radius_m = w.radius;
+  mapfix::Intrinsics k;
+  k.fx = k.fy = 600, k.cx = 319.5, k.cy = 239.5, k.width = 640, k.height = 480;
+  mapfix::io::AutoStart start;
+  std::string error;
+  if (!start.init(source, k, mapfix::io::AutoStartOptions(), &error) || !start.tileReloader())
+    return std::fprintf(stderr, "mapfix-bench-tile-reload: %s\n", error.empty() ? "not a tile set" : error.c_str()), 1;
+  std::printf("start-up: %s\n", start.tileReloader()->sizing().c_str());
+  mapfix::io::TileLoader loader;
+  if (use_loader) loader.start(&start);
+  std::vector<double> frame_ms;
+  std::size_t allocations = 0;
+  for (int s = 1; s <= w.steps; ++s) {
+    const double n = w.n0 + (w.n1 - w.n0) * s / w.steps, e = w.e0 + (w.e1 - w.e0) * s / w.steps;
+    if (!start.wantsMove(n, e)) continue;
+    const std::size_t before = mapfix::apps::heapAllocations();
+    int polls = 0;
+    bool moved = false, reloaded = false;
+    double ms = 0;
+    if (use_loader) {
+      ms = loaderReload(&loader, n, e, &polls, &moved);
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      moved = start.moveTo(n, e, &reloaded, &error);
+      ms = msSince(t0);
+    }
+    const std::size_t allocs = mapfix::apps::heapAllocations() - before;  // this thread's and the loader's
+    if (!moved) {
+      std::printf("at %.1f,%.1f: %s\n", n, e, use_loader ? loader.lastError() : error.c_str());
+      continue;
+    }
+    frame_ms.push_back(ms), allocations += allocs;
+    std::printf("reload at %.1f,%.1f: %zu tiles, %zu views, %.2f MB, load %.1f ms; frame thread %.3f ms (%d polls), "
+                "%zu allocations\n", n, e, start.tiles().loaded.size(), start.tileReloader()->active().views.size(),
+                double(start.tileReloader()->activeBytes()) / 1e6, start.tileReloader()->activeLoadMs(), ms,
+                polls, allocs);
+  }
+  std::sort(frame_ms.begin(), frame_ms.end());
+  if (frame_ms.empty()) return std::printf("no reload\n"), 0;
+  std::printf("%zu reloads (%s): frame thread per reload median %.3f ms, max %.3f ms; %zu heap allocations in all\n",
+              frame_ms.size(), use_loader ? "loader thread" : "on the frame thread", frame_ms[frame_ms.size() / 2],
+              frame_ms.back(), allocations);
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string db;
-  double n0 = 0, e0 = 0, n1 = 0, e1 = 0, radius = -1;
-  int steps = 100;
+  Walk walk;
+  std::string& db = walk.db;
+  double &n0 = walk.n0, &e0 = walk.e0, &n1 = walk.n1, &e1 = walk.e1, &radius = walk.radius;
+  int& steps = walk.steps;
+  std::string frame_thread;
   bool from = false, to = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--db") == 0) db = argv[i + 1];
+    else if (std::strcmp(argv[i], "--frame-thread") == 0) frame_thread = argv[i + 1];
     else if (std::strcmp(argv[i], "--from") == 0) from = point(argv[i + 1], &n0, &e0);
     else if (std::strcmp(argv[i], "--to") == 0) to = point(argv[i + 1], &n1, &e1);
     else if (std::strcmp(argv[i], "--radius") == 0) radius = std::atof(argv[i + 1]);
@@ -55,6 +140,10 @@ int main(int argc, char** argv) {
     else return usage();
   }
   if (db.empty() || !from || !to || steps < 1) return usage();
+  if (!frame_thread.empty()) {
+    if (frame_thread != "sync" && frame_thread != "loader") return usage();
+    return frameThreadRun(walk, frame_thread == "loader");
+  }
   mapfix::io::TileReloader tiles;
   std::string error;
   if (!tiles.init(db, radius, mapfix::LocalizerConfig(), &error))
