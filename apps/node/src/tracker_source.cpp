@@ -147,7 +147,7 @@ void TrackerPoseSource::swapTiles() {
     notice_ = "mapfix: tiles reloaded at the lost position";
   } else if (polled == io::TileLoader::Poll::kFailed) {
     std::fprintf(stderr, "mapfix-node: tile reload failed, keeping the loaded tiles: %s\n", tile_loader_.lastError());
-    notice_ = "mapfix: tile reload failed, keeping the loaded tiles";
+    notice_ = "mapfix: tile reload failed, old tiles kept";
   }
 }
 

@@ -202,7 +202,8 @@ TEST_CASE("pose.db tiles: a reload whose tile fails its check is reported, the l
     REQUIRE(f.frame(k, &est) >= 0);
     if (k > 0) allocations += test::threadAllocationCount() - before;
     if (const char* notice = f.source->takeNotice()) {
-      CHECK(std::string(notice) == "mapfix: tile reload failed, keeping the loaded tiles");
+      CHECK(std::string(notice) == "mapfix: tile reload failed, old tiles kept");
+      CHECK(std::string(notice).size() <= 49);  // one STATUSTEXT (50 characters, terminated)
       const std::string error = f.source->tileLoader().lastError();
       CHECK_MESSAGE(error.find(target) != std::string::npos, error);
       failed_at = 26 - k;
