@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
@@ -105,6 +106,14 @@ struct LostFlight {
   }
   std::vector<std::string> loaded() const { return source->autoStart()->tiles().loaded; }
 };
+
+// SIGINT's handler (as mapfix-node's main installs one): which thread ran it.
+std::atomic<bool> g_sigint_seen{false};
+pthread_t g_sigint_thread;
+void onSigint(int) {
+  g_sigint_thread = pthread_self();
+  g_sigint_seen.store(true);
+}
 
 // Flips one payload byte of a tile (same size: only its CRC check can tell).
 void corruptTile(const std::string& path) {
@@ -257,10 +266,20 @@ TEST_CASE("io::TileLoader: one load in flight, a newer request replaces a waitin
     CHECK(f.loaded() == std::vector<std::string>{io::locateTilePath(stem, -1, 1)});
     CHECK(loader.poll() == io::TileLoader::Poll::kNothing);
   }
-  SUBCASE("shutdown while a load is in flight: the node's pose source joins it") {
+  SUBCASE("shutdown while a load is in flight (SIGINT meanwhile): the node's pose source joins it") {
     loader.setBeforeLoadHook(self_released.hook());  // nobody releases it: it lets the load go after 300 ms
     loader.request(a.first, a.second);
     REQUIRE(self_released.waitEntered(1, 10000.0));
+    CHECK(self_released.finished() == 0);
+    // SIGINT to the process while the load runs: handled on this thread (the loader blocks signals),
+    // at once, not after the load.
+    struct sigaction sa {}, previous {};
+    sa.sa_handler = onSigint;
+    REQUIRE(sigaction(SIGINT, &sa, &previous) == 0);
+    ::kill(::getpid(), SIGINT);  // delivered before kill() returns: this thread does not block it
+    sigaction(SIGINT, &previous, nullptr);
+    CHECK(g_sigint_seen.load());
+    CHECK(pthread_equal(g_sigint_thread, pthread_self()) != 0);
     CHECK(self_released.finished() == 0);
     f.parts.poses.reset();  // ~TrackerPoseSource: the loader stops after the load, before the AutoStart goes
     CHECK(self_released.finished() == 1);
