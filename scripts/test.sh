@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's test command: native release tests, the asan build's tests, the aarch64 cross
+# The README's test command: native release tests, the tile loader under TSan, the asan build's tests, the aarch64 cross
 # build (core, hal, apps) with its core and hal tests under qemu-aarch64, the aarch64 firmware
 # build, and the armhf preset's core build. Installs missing Debian packages first.
 set -euo pipefail
@@ -21,6 +21,10 @@ run_preset() {
 
 start=$SECONDS
 run_preset release
+# The loader thread and the frame thread of mapfix-node's tile reloads under ThreadSanitizer: only
+# the code they share is instrumented (scripts/sanitize_tile_loader.sh), in about two minutes.
+echo "=== [release] tile loader threads under ThreadSanitizer"
+scripts/sanitize_tile_loader.sh thread build/release build/tsan-tiles
 run_preset asan
 # aarch64-full: core, hal, apps and tests cross-built against Debian's arm64 multiarch packages,
 # without the libcamera backend, and run under qemu-aarch64 (scripts/qemu-aarch64.sh). aarch64-board builds the firmware
