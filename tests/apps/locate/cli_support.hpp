@@ -15,6 +15,7 @@
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix_test.hpp"
+#include "temp_dir.hpp"
 
 namespace mapfix::test {
 
@@ -25,17 +26,6 @@ inline std::string exe(const std::string& name) {
   return self.substr(0, self.rfind('/')) + "/" + name;
 }
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char pattern[] = "/tmp/mapfix_locate_XXXXXX";
-    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
 
 // Runs `command` with stderr folded into *output; the exit code, or -1.
 inline int run(const std::string& command, std::string* output) {

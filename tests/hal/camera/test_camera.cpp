@@ -15,20 +15,13 @@
 #include "mapfix/hal/sim_camera.hpp"
 #include "mapfix/hal/v4l2_camera.hpp"
 #include "mapfix_test.hpp"
+#include "temp_dir.hpp"
 
 using namespace mapfix;
 using namespace mapfix::hal;
 
 namespace {
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char tmpl[] = "/tmp/mapfix_camera_XXXXXX";
-    REQUIRE(::mkdtemp(tmpl) != nullptr);
-    path = tmpl;
-  }
-  ~TempDir() { (void)!std::system(("rm -rf '" + path + "'").c_str()); }
-};
+using mapfix::test::TempDir;
 
 std::vector<std::uint8_t> pattern(int w, int h, int seed) {
   std::vector<std::uint8_t> p(std::size_t(w * h));

@@ -20,22 +20,13 @@
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
+#include "temp_dir.hpp"
 
 using namespace mapfix;
 
 namespace {
 
-struct TileDir {
-  std::string path;
-  TileDir() {
-    char pattern[] = "/tmp/mapfix_tiles_XXXXXX";
-    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-  }
-  ~TileDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
+using TileDir = mapfix::test::TempDir;
 
 io::LocateDbBuildOptions blockOptions() {
   io::LocateDbBuildOptions o;

@@ -15,23 +15,14 @@
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "node_config.hpp"
+#include "temp_dir.hpp"
 
 namespace mapfix::node::test_tiles {
 
 inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
 inline constexpr double kTileM = 0.25;
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char pattern[] = "/tmp/mapfix_node_tiles_XXXXXX";
-    path = ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
+using mapfix::test::TempDir;
 
 // The data set's frames, truth, and the node set up on Castle-simu 0.25 m tiles at `stem`.
 struct CastleNode {
