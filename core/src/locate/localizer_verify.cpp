@@ -312,6 +312,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
                                 &result->expected, true);
   result->runner_up = runner_.valid ? runner_.inliers : 0;
+  result->runner_up_pose = runner_.valid ? runner_.pose : LevelPose();
+  result->runner_up_view = runner_.valid ? runner_.view : 0;
   result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
   const std::uint32_t min_inliers =
       query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;

@@ -2,6 +2,7 @@
 // four-building block of test_locate_db.cpp, with the database built from a map off as a survey's
 // is (io::perturbMesh: each building shifted and turned, each wall plane off by its own offset) and
 // the query's lines from the true buildings.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,19 @@ TEST_CASE("a map off by decimetres: the map-accuracy tolerance widens the count,
   CHECK(followed.result.inliers >= fixed.result.inliers);
   CHECK(followed.result.runner_up > fixed.result.runner_up);
   CHECK(std::string(followed.result.reason).rfind("ambiguous", 0) == 0);
+  // The rival it was refused for is reported (LocateResult::runner_up_pose / _view): a pose distinct
+  // from the best's, of a view of this database, near the block (the query is ~30 m from it).
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
+  const Eigen::Vector3d best_centre = followed.result.level_pose.centreModel(level_R_model);
+  const LevelPose& rival = followed.result.runner_up_pose;
+  const Eigen::Vector3d rival_centre = rival.centreModel(level_R_model);
+  const double two_pi = 2 * 3.14159265358979323846;
+  const double yaw_gap = std::abs(std::remainder(rival.yaw_rad - followed.result.level_pose.yaw_rad, two_pi));
+  CHECK(((rival_centre - best_centre).norm() > LocalizerConfig().distinct_position_m ||
+         yaw_gap > LocalizerConfig().distinct_yaw_rad));
+  CHECK(rival.t.norm() > 0);
+  CHECK(followed.result.runner_up_view < map.db.db.views.size());
+  CHECK((rival_centre - truth.rotation.transpose() * -truth.translation).norm() < 100.0);
   CHECK(floor.result.inliers == fixed.result.inliers);
   CHECK(floor.result.runner_up == fixed.result.runner_up);
   CHECK(positionError(floor.result.camera_T_model, fixed.result.camera_T_model) < 1e-9);

@@ -196,6 +196,8 @@ struct LocateResult {
   std::uint32_t inliers = 0;    // consistent lines of the best hypothesis
   std::uint32_t expected = 0;   // model lines of its view expected in the query
   std::uint32_t runner_up = 0;  // inliers of the best hypothesis with a distinct pose
+  LevelPose runner_up_pose;          // its pose and view (when runner_up > 0): the rival the
+  std::uint32_t runner_up_view = 0;  // ambiguity rule weighed against the best
   std::uint32_t hypotheses = 0;
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
