@@ -207,6 +207,34 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   }
 }
 
+// MAPFIX_LOCATE_DEBUG: a sweep's best and runner-up hypotheses against the truth, and where their
+// consistent lines lie (the sweep tolerance, 3 x 0.004).
+void debugSweep(const LocateDb& db, const LocateQuery& lq, const LocateResult& r, const LevelPose& truth,
+                const Eigen::Matrix3d& level_R_model) {
+  const Eigen::Vector3d c = truth.centreModel(level_R_model);
+  const auto off = [&](const LevelPose& p) {
+    std::printf("centre (%.1f, %.1f), %.2f m / %.1f deg from the truth", p.centreModel(level_R_model).x(),
+                p.centreModel(level_R_model).y(), (p.centreModel(level_R_model) - c).norm(),
+                std::abs(std::remainder(p.yaw_rad - truth.yaw_rad, kTwoPi)) / kDeg);
+  };
+  constexpr double kTolerance = 0.012;
+  std::printf("  truth centre (%.1f, %.1f, %.1f); best view %u ", c.x(), c.y(), c.z(), r.view);
+  off(r.level_pose);
+  std::printf("\n");
+  printSweepLineSpread("best", sweepLineSpread(db, lq, r.level_pose, r.view, level_R_model, kTolerance));
+  printSweepLineSpread("truth in the best's view",
+                       sweepLineSpread(db, lq, truth, r.view, level_R_model, kTolerance));
+  if (r.runner_up == 0) return;
+  std::printf("  runner-up view %u ", r.runner_up_view);
+  off(r.runner_up_pose);
+  std::printf("\n");
+  const SweepLineSpread rival =
+      sweepLineSpread(db, lq, r.runner_up_pose, r.runner_up_view, level_R_model, kTolerance);
+  printSweepLineSpread("runner-up", rival);
+  printSweepLineSpread("truth in the runner-up's view",
+                       sweepLineSpread(db, lq, truth, r.runner_up_view, level_R_model, kTolerance));
+}
+
 }  // namespace
 
 int runBlock(int argc, char** argv) {
@@ -396,6 +424,8 @@ int runBlock(int argc, char** argv) {
             method == 0 ? "conventional" : "enhanced", out.query_lines, out.result.candidates.size(),
             out.result.view, int(near[out.result.view]), out.result.inliers, out.result.expected,
             out.result.runner_up, out.result.reason);
+        if (out.result.hypotheses > 0 && out.result.inliers > 0)
+          debugSweep(db.db, lq, out.result, truth, level_R_model);
       }
     }
   }

@@ -14,14 +14,19 @@ namespace {
 
 Eigen::Vector3d vec3(const double (&p)[3]) { return Eigen::Vector3d(p[0], p[1], p[2]); }
 
-// Some query line of the same class lands on the model line: midpoints within tolerance in x, half
-// the shorter height overlapping.
+constexpr double kPi = 3.14159265358979323846;
+
+double wrapPi(double a) { return std::remainder(a, 2 * kPi); }
+
+// Some query line of the same class lands on the model line: midpoints within tolerance in x (a
+// panorama's azimuth wrapped), half the shorter height overlapping.
 bool found(const LocateQuery& query, const HashLine& m, std::uint32_t side, double tolerance) {
   for (const QueryLine& q : query.lines) {
     if (std::uint32_t(q.side) != side) continue;
     const double top = std::max(m.top.y(), q.top_view.y()), bottom = std::min(m.bottom.y(), q.bottom_view.y());
     const double shorter = std::min(m.bottom.y() - m.top.y(), q.bottom_view.y() - q.top_view.y());
-    const double dx = m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x());
+    double dx = m.mid().x() - 0.5 * (q.top_view.x() + q.bottom_view.x());
+    if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
     if (std::abs(dx) < tolerance && shorter > 0 && bottom - top >= 0.5 * shorter) return true;
   }
   return false;
@@ -79,6 +84,43 @@ TruthConsistency bestTruthView(const LocateDb& db, const LocateQuery& query, con
     }
   }
   return best;
+}
+
+SweepLineSpread sweepLineSpread(const LocateDb& db, const LocateQuery& query, const LevelPose& pose,
+                                std::uint32_t view, const Eigen::Matrix3d& level_R_model, double tolerance) {
+  SweepLineSpread s;
+  const Eigen::Vector3d centre = pose.centreModel(level_R_model);
+  for (const DbLine& ml : db.viewLines(view)) {
+    const Eigen::Vector3d top = pose.toQuery(level_R_model, vec3(ml.top_model));
+    const Eigen::Vector3d bottom = pose.toQuery(level_R_model, vec3(ml.bottom_model));
+    if (!inFront(ViewKind::kPanorama, top) || !inFront(ViewKind::kPanorama, bottom)) continue;
+    HashLine m;
+    m.top = viewCoordinates(ViewKind::kPanorama, top);
+    m.bottom = viewCoordinates(ViewKind::kPanorama, bottom);
+    m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
+    const double azimuth = std::atan2(ml.top_model[1] - centre.y(), ml.top_model[0] - centre.x());
+    const int bin = std::min(7, int((azimuth + kPi) / (kPi / 4)));
+    ++s.expected;
+    ++s.bin_expected[bin];
+    if (!found(query, m, ml.side, tolerance)) continue;
+    ++s.found;
+    ++s.bin_found[bin];
+    const bool north = ml.top_model[1] > -14.0;
+    double* x = north ? s.north_x : s.south_x;
+    x[0] = std::min(x[0], ml.top_model[0]);
+    x[1] = std::max(x[1], ml.top_model[0]);
+    ++(north ? s.north_found : s.south_found);
+  }
+  return s;
+}
+
+void printSweepLineSpread(const char* label, const SweepLineSpread& s) {
+  std::printf("    %s: found %d of %d; north %d (x %.0f..%.0f), south %d (x %.0f..%.0f); per 45 deg"
+              " from -180:",
+              label, s.found, s.expected, s.north_found, s.north_x[0], s.north_x[1], s.south_found,
+              s.south_x[0], s.south_x[1]);
+  for (int b = 0; b < 8; ++b) std::printf(" %d/%d", s.bin_found[b], s.bin_expected[b]);
+  std::printf("\n");
 }
 
 }  // namespace mapfix::locate_eval

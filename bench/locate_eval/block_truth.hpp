@@ -23,4 +23,19 @@ TruthConsistency truthConsistency(const LocateDb& db, const LocateQuery& query, 
 TruthConsistency bestTruthView(const LocateDb& db, const LocateQuery& query, const LevelPose& truth,
                                const Eigen::Matrix3d& level_R_model, double tolerance, int* view);
 
+// Where a sweep hypothesis's consistent lines lie (MAPFIX_LOCATE_DEBUG): the lines of panorama
+// `view` in front under `pose`, and those with a query line of their class on them within
+// `tolerance` (no one-to-one use of query lines), split by the street side of the model edge
+// (north: facade at y = 0, south: y = -28) with the x range of the consistent ones, and per 45-deg
+// bin of model azimuth around the hypothesis centre.
+struct SweepLineSpread {
+  int expected = 0, found = 0;
+  int north_found = 0, south_found = 0;
+  double north_x[2] = {1e9, -1e9}, south_x[2] = {1e9, -1e9};
+  int bin_expected[8] = {}, bin_found[8] = {};
+};
+SweepLineSpread sweepLineSpread(const LocateDb& db, const LocateQuery& query, const LevelPose& pose,
+                                std::uint32_t view, const Eigen::Matrix3d& level_R_model, double tolerance);
+void printSweepLineSpread(const char* label, const SweepLineSpread& s);
+
 }  // namespace mapfix::locate_eval
