@@ -62,7 +62,10 @@ struct LocalizerConfig {
   bool coverage_above_chance = true;
   double coverage_runner_up_ratio = 1.1;
   double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
-  std::uint32_t views_to_verify = 4;
+  // Panorama views (ranked by candidates) whose candidates go to RANSAC; at most 16. Session 7: 4 -> 16
+  // found the right room for 13/18 rooms sweeps with coverage (was 10/18) and one more block sweep,
+  // changed nothing else and cost no measurable time (docs/LOCALIZATION.md section 7, "Rooms").
+  std::uint32_t views_to_verify = 16;
   std::uint32_t ransac_iterations = 200;
   // Viewpoint consistency, in view units (perspective: normalized; panorama: radians).
   double match_tolerance = 0.012;    // the two-line pose
