@@ -87,6 +87,17 @@ Eigen::Vector2d Camera::pixelToNormalized(const Eigen::Vector2d& uv) const {
   return n;
 }
 
+Intrinsics Camera::pinhole() const {
+  Intrinsics k = k_;
+  k.distortion = Distortion();
+  return k;
+}
+
+Eigen::Vector2d Camera::undistortedPixel(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d n = pixelToNormalized(uv);
+  return {k_.fx * n.x() + k_.cx, k_.fy * n.y() + k_.cy};
+}
+
 bool Camera::project(const Eigen::Vector3d& p, Eigen::Vector2d* uv, double min_z) const {
   if (!(p.z() > min_z)) return false;
   const Eigen::Vector2d n(p.x() / p.z(), p.y() / p.z());

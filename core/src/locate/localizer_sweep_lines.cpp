@@ -8,16 +8,6 @@
 
 namespace mapfix {
 
-namespace {
-
-Eigen::Vector2d undistortedPixel(const Camera& camera, const Eigen::Vector2d& px) {
-  const Intrinsics& k = camera.intrinsics();
-  const Eigen::Vector2d n = camera.pixelToNormalized(px);
-  return Eigen::Vector2d(k.fx * n.x() + k.cx, k.fy * n.y() + k.cy);
-}
-
-}  // namespace
-
 // The model edge projected under the hypothesis (the frame's AHRS attitude) onto the image line: its
 // middle within end_tolerance (the azimuth the consistency test agreed on), each end within twice
 // that (a 1-degree tilt error turns a tall line by more than it moves a corner; measured: seed 3 of
@@ -26,10 +16,9 @@ bool Localizer::addSweepLine(const LocateQuery& query, const QueryLine& ql, cons
   if (sweep_line_count_ >= sweep_lines_.size()) return false;
   const Camera& camera = query.camera;
   const Eigen::Vector3d image_line =
-      imageLineThrough(undistortedPixel(camera, ql.top_px), undistortedPixel(camera, ql.bottom_px));
+      imageLineThrough(camera.undistortedPixel(ql.top_px), camera.undistortedPixel(ql.bottom_px));
   if (image_line.isZero()) return false;
-  Intrinsics pinhole = camera.intrinsics();
-  pinhole.distortion = Distortion();
+  const Intrinsics pinhole = camera.pinhole();
   const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[ql.frame].camera_R_level);
   const Eigen::Vector3d top(ml.top_model[0], ml.top_model[1], ml.top_model[2]);
   const Eigen::Vector3d bottom(ml.bottom_model[0], ml.bottom_model[1], ml.bottom_model[2]);

@@ -232,8 +232,7 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
     result.status = Status::kDegenerate;
     return result;
   }
-  Intrinsics pinhole = camera.intrinsics();
-  pinhole.distortion = Distortion();
+  const Intrinsics pinhole = camera.pinhole();
   const Problem p{camera, points, lines, frames, level_R_model, options, pinhole};
   pose_ = initial;
   for (std::size_t f = 0; f < frames.size(); ++f) frames_[f].delta.setZero();

@@ -110,8 +110,7 @@ ResectionResult L2lResection::solve(const Camera& camera, Span<const LineObserva
     Eigen::Map<Eigen::Vector3d>(segments_[i].p0) = a;
     Eigen::Map<Eigen::Vector3d>(segments_[i].p1) = b;
   }
-  Intrinsics pinhole = camera.intrinsics();
-  pinhole.distortion = Distortion();
+  const Intrinsics pinhole = camera.pinhole();
   ResectionOptions stage;
   L2lProblem problem(pinhole, lines, Span<const Segment>(segments_.data(), lines.size()), initial, stage);
   ResectionResult r;

@@ -44,6 +44,10 @@ class Camera {
 
   Eigen::Vector2d normalizedToPixel(const Eigen::Vector2d& n) const;   // distorts
   Eigen::Vector2d pixelToNormalized(const Eigen::Vector2d& uv) const;  // undistorts (best effort)
+  // The same camera without its distortion: what residuals in undistorted pixels project with.
+  Intrinsics pinhole() const;
+  // Where pinhole() sees what this camera images at uv (undistorted pixels, best effort).
+  Eigen::Vector2d undistortedPixel(const Eigen::Vector2d& uv) const;
 
   // Project a point in the camera frame; false when it is not in front of the camera (z <= min_z)
   // or lies beyond maxRadiusSquared(), where the distortion model is not one-to-one.
