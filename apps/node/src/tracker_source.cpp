@@ -92,33 +92,61 @@ void TrackerPoseSource::setAutoStartAtGps(const io::LocateDbSource& db, const In
 }
 
 // The first new 3D fix (in the model's level frame through model.origin) is the position estimate
-// the tiles are loaded around; true once the localizer is set up on them.
+// the tiles are loaded around, on the loader thread (firstTilesDone() brings them in); always
+// false: nothing to locate with on this frame.
 bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
-  if (!gps_origin_ || !a.has_gps || a.t_gps_ns == gps_start_->tried_gps_ns || t_ns < gps_start_->retry_after_ns)
+  if (starting_ || !gps_origin_ || !a.has_gps || a.t_gps_ns == gps_start_->tried_gps_ns ||
+      t_ns < gps_start_->retry_after_ns)
     return false;
   gps_start_->tried_gps_ns = a.t_gps_ns;
   const Eigen::Vector3d ned = gps_origin_->nedFromGeodetic(geodeticFromAutopilot(a));
   io::LocateDbSource db = gps_start_->db;
   db.near_set = true;
-  db.north_m = ned.x(), db.east_m = ned.y();
-  auto start = std::make_unique<io::AutoStart>();
+  db.north_m = gps_start_->north_m = ned.x(), db.east_m = gps_start_->east_m = ned.y();
   std::string error;
-  // Off the map: checked from the file names, so a retry does not read every tile again.
-  if (!io::hasLocateTileAround(db, &error) || !start->init(db, gps_start_->intrinsics, gps_start_->options, &error)) {
-    std::fprintf(stderr, "mapfix-node: pose.db %s around the GPS fix (north %.2f, east %.2f m): %s; next try in 5 s\n",
-                 db.path.c_str(), db.north_m, db.east_m, error.c_str());
-    gps_start_->retry_after_ns = t_ns + 5000000000;
+  // Off the map: checked from the file names (and one header), so a retry does not read the tiles.
+  if (!io::hasLocateTileAround(db, &error)) {
+    retryAtGps(error, t_ns);
     notice_ = "mapfix: no tiles at the GPS fix, retrying";
     return false;
   }
-  std::fprintf(stderr, "mapfix-node: the first GPS fix (north %.2f, east %.2f m) is the position estimate: %s\n",
-               db.north_m, db.east_m, start->tiles().summary().c_str());
-  if (const io::TileReloader* r = start->tileReloader())
+  std::fprintf(stderr, "mapfix-node: the first GPS fix (north %.2f, east %.2f m) is the position estimate: loading "
+               "its tiles on the loader thread\n", db.north_m, db.east_m);
+  starting_ = std::make_unique<io::AutoStart>();
+  tile_loader_.startWithInit(starting_.get(), db, gps_start_->intrinsics, gps_start_->options);
+  notice_ = "mapfix: loading the tiles at the first GPS fix";
+  state_ = kLoadingTiles;
+  return false;
+}
+
+void TrackerPoseSource::retryAtGps(const std::string& error, std::int64_t t_ns) {
+  std::fprintf(stderr, "mapfix-node: pose.db %s around the GPS fix (north %.2f, east %.2f m): %s; next try in 5 s\n",
+               gps_start_->db.path.c_str(), gps_start_->north_m, gps_start_->east_m, error.c_str());
+  gps_start_->retry_after_ns = t_ns + 5000000000;
+}
+
+// The first GPS fix's load has finished (a frame boundary): its AutoStart becomes the localizer,
+// located from this frame on, and the loader thread goes on serving its reloads; or it was
+// refused: said, retried on a fix 5 s later.
+void TrackerPoseSource::firstTilesDone(io::TileLoader::Poll polled, std::int64_t t_ns) {
+  if (polled == io::TileLoader::Poll::kFailed) {
+    retryAtGps(tile_loader_.lastError(), t_ns);
+    tile_loader_.stop();
+    starting_.reset();
+    notice_ = "mapfix: tiles at the GPS fix refused, retrying";
+    state_ = kWaitingGps;
+    return;
+  }
+  std::fprintf(stderr, "mapfix-node: tiles at the first GPS fix (north %.2f, east %.2f m): %s\n", gps_start_->north_m,
+               gps_start_->east_m, starting_->tiles().summary().c_str());
+  if (const io::TileReloader* r = starting_->tileReloader())
     std::fprintf(stderr, "mapfix-node: tile reloads without allocation: %s\n", r->sizing().c_str());
-  notice_ = "mapfix: tiles loaded at the first GPS fix";
-  useAutoStart(std::move(start));
+  else
+    tile_loader_.stop();  // one file: nothing to reload
+  auto_start_ = std::move(starting_);  // the object the loader thread holds: it stays
   gps_start_.reset();
-  return true;
+  notice_ = "mapfix: tiles loaded at the first GPS fix";
+  state_ = kLocating;
 }
 
 void TrackerPoseSource::useAutoStart(std::unique_ptr<io::AutoStart> auto_start) {
@@ -137,8 +165,12 @@ void TrackerPoseSource::followTiles() {
 
 // At the start of a frame: a finished reload is swapped in (no allocation; the log line's numbers
 // are the reloader's, measured on the loader thread), a failed one is reported.
-void TrackerPoseSource::swapTiles() {
+void TrackerPoseSource::swapTiles(std::int64_t t_ns) {
   const io::TileLoader::Poll polled = tile_loader_.poll();
+  if (starting_) {
+    if (polled != io::TileLoader::Poll::kNothing) firstTilesDone(polled, t_ns);
+    return;
+  }
   const double n = tile_loader_.swappedNorthM(), e = tile_loader_.swappedEastM();
   if (polled == io::TileLoader::Poll::kSwapped) {
     const io::TileReloader& t = *auto_start_->tileReloader();
@@ -204,14 +236,14 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     sim_rpy_sequence_ = frame.sequence;
   }
   if (!startPending(t_us)) return -EINVAL;
-  if (tile_loader_.running()) swapTiles();  // a frame boundary: the localizer and tracker are idle
+  if (tile_loader_.running()) swapTiles(frame.t_capture_ns);  // a frame boundary: the localizer and tracker are idle
   bool located_here = false;
   if (locating()) {
     const int r = locate(frame, autopilot, t_us);
     located_here = r == 1;
     if (r < 0) return r;
     if (r == 0) {
-      state_ = started_once_ ? kRelocalizing : auto_start_ ? kLocating : kWaitingGps;
+      state_ = started_once_ ? kRelocalizing : auto_start_ ? kLocating : starting_ ? kLoadingTiles : kWaitingGps;
       return 0;
     }
   }

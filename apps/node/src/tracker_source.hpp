@@ -64,8 +64,10 @@ class TrackerPoseSource final : public PoseSource {
   }
   // pose.db a tile set without pose.near, with model.origin: the localizer is set up on the first
   // 3D GPS fix (GPS_RAW_INT), on the tiles around it; until then frames are not located. The
-  // tiles are read then, on the processing thread (a takeNotice() and a log line say so). A fix
-  // with no tile around it is retried on a fix 5 s later.
+  // tiles are read on the loader thread (io::TileLoader::startWithInit) while the frames, MAVLink
+  // and the heartbeat go on; the localizer starts on the first frame after they are swapped in
+  // (a takeNotice() and a log line say when the load starts and when it is done). A fix with no
+  // tile around it, or whose tiles are refused, is retried on a fix 5 s later.
   void setAutoStartAtGps(const io::LocateDbSource& db, const Intrinsics& intrinsics,
                          const io::AutoStartOptions& options, std::unique_ptr<io::SimAhrs> sim_ahrs);
   PoseSourceStats stats() const override { return stats_; }
@@ -106,7 +108,9 @@ class TrackerPoseSource final : public PoseSource {
   bool startAtGps(const AutopilotState& autopilot, std::int64_t t_ns);
   void useAutoStart(std::unique_ptr<io::AutoStart> auto_start);
   void followTiles();
-  void swapTiles();
+  void swapTiles(std::int64_t t_ns);
+  void firstTilesDone(io::TileLoader::Poll polled, std::int64_t t_ns);
+  void retryAtGps(const std::string& error, std::int64_t t_ns);
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
@@ -121,13 +125,17 @@ class TrackerPoseSource final : public PoseSource {
   OutputFrames frames_;
   std::unique_ptr<io::AutoStart> auto_start_;
   std::unique_ptr<io::SimAhrs> sim_ahrs_;
-  // Declared after auto_start_, so destroyed (stopped, joined) before the AutoStart it loads into.
+  // The first GPS fix's AutoStart while the loader thread initializes it (the frame thread does not
+  // touch it until the loader's poll() says kStarted; then it becomes auto_start_).
+  std::unique_ptr<io::AutoStart> starting_;
+  // Declared after auto_start_ and starting_, so destroyed (stopped, joined) before the AutoStart it loads into.
   io::TileLoader tile_loader_;
-  struct GpsStart {  // setAutoStartAtGps's arguments, until the first fix
+  struct GpsStart {  // setAutoStartAtGps's arguments, until the first fix's tiles are in
     io::LocateDbSource db;
     Intrinsics intrinsics;
     io::AutoStartOptions options;
     std::int64_t tried_gps_ns = 0, retry_after_ns = 0;
+    double north_m = 0, east_m = 0;  // the fix the tiles are loading around
   };
   std::unique_ptr<GpsStart> gps_start_;
   const char* notice_ = nullptr;  // a string literal for takeNotice()
@@ -155,6 +163,7 @@ class TrackerPoseSource final : public PoseSource {
   static constexpr const char* kRelocalizing = "tracker: lost, relocalizing";
   static constexpr const char* kWaiting = "tracker: waiting for an initial pose";
   static constexpr const char* kWaitingGps = "tracker: waiting for a GPS fix (tiles)";
+  static constexpr const char* kLoadingTiles = "tracker: loading the tiles at the first GPS fix";
   const char* state_ = kWaiting;
 };
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "castle_locate_db.hpp"
+#include "mapfix/geometry/geodetic.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "node_config.hpp"
@@ -44,6 +45,29 @@ struct CastleNode {
     cfg.pose_init = "auto";
     cfg.database_file = stem;
     cfg.locate_budget_given = true;  // frames fed by hand: no time budget
+  }
+  // A model.origin for the GPS tests (any place: the fixes are made through it).
+  void setOrigin() {
+    cfg.has_origin = true;
+    cfg.origin_lat_deg = 47.397742, cfg.origin_lon_deg = 8.545594, cfg.origin_alt_m = 488.0;
+  }
+  // A 3D fix at `level` (through model.origin, as GPS_RAW_INT carries it), 1 ms before t_ns.
+  void setGpsFix(const Eigen::Vector3d& level, std::int64_t t_ns, AutopilotState* ap) const {
+    const LocalNed origin(Geodetic{cfg.origin_lat_deg * kDeg, cfg.origin_lon_deg * kDeg, cfg.origin_alt_m});
+    const Geodetic g = origin.geodeticFromNed(level);
+    ap->has_gps = true;
+    ap->lat_e7 = std::int32_t(std::lround(g.lat_rad / kDeg * 1e7));
+    ap->lon_e7 = std::int32_t(std::lround(g.lon_rad / kDeg * 1e7));
+    ap->alt_mm = std::int32_t(std::lround(g.height_m * 1e3));
+    ap->eph = ap->epv = 100;
+    ap->t_gps_ns = t_ns - 1000000;
+  }
+  // *ap with the AHRS's attitude on frame i's true pose, stamped at t_ns (its GPS fields kept).
+  void setAttitude(io::SimAhrs* ahrs, const OutputFrames& frames, std::size_t i, std::int64_t t_ns,
+                   AutopilotState* ap) const {
+    const AutopilotState att = autopilotAttitude(ahrs->next(truth[i].camera_T_model.rotation, UpAxis::kPosY), frames, t_ns);
+    ap->has_attitude = att.has_attitude;
+    ap->roll = att.roll, ap->pitch = att.pitch, ap->yaw = att.yaw, ap->t_attitude_ns = att.t_attitude_ns;
   }
   // Frame i's camera centre in the model's level frame (north, east, down).
   Eigen::Vector3d level(std::size_t i) const {

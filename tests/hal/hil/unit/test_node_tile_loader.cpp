@@ -194,6 +194,59 @@ TEST_CASE("pose.db tiles: a lost tracker's tiles load on the loader thread while
   CHECK(allocations == 0);
 }
 
+TEST_CASE("pose.db tiles at the first GPS fix: loaded on the loader thread while the frames go on; the localizer "
+          "starts on the frame after the swap") {
+  TempDir dir;
+  const std::string stem = dir.path + "/castle";
+  if (castleTilesOrSkip(stem) == 0) return;
+  HeldLoads held(30000.0);  // released by the test; 30 s only if the frame loop waited for the load
+  CastleNode c(stem);
+  c.setOrigin();
+  NodeParts parts;  // after held: its loader thread is joined before held goes
+  std::string error;
+  REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+  auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+  REQUIRE(source->autoStart() == nullptr);
+  source->tileLoader().setBeforeLoadHook(held.hook());
+  io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);
+  AutopilotState ap;
+  c.setAttitude(&ahrs, parts.frames, 0, c.slot(0, 0).t_capture_ns, &ap);
+  c.setGpsFix(c.level(0), c.slot(0, 0).t_capture_ns, &ap);
+  PoseEstimate est;
+  REQUIRE(source->process(c.slot(0, 0), ap, &est) == 0);  // the fix: the load starts, the frame returns
+  CHECK(std::string(source->takeNotice()) == "mapfix: loading the tiles at the first GPS fix");
+  REQUIRE(held.waitEntered(1, 10000.0));
+  constexpr std::uint64_t kHeldFrames = 5;
+  std::uint64_t frames_held = 0;
+  for (std::uint64_t k = 1; k <= kHeldFrames; ++k) {  // frames 1-3, where the camera barely moves
+    const std::size_t i = std::size_t(k % 3);
+    c.setAttitude(&ahrs, parts.frames, i, c.slot(i, k).t_capture_ns, &ap);
+    REQUIRE(source->process(c.slot(i, k), ap, &est) == 0);
+    CHECK(source->autoStart() == nullptr);
+    CHECK(std::string(source->state()) == "tracker: loading the tiles at the first GPS fix");
+    CHECK(source->takeNotice() == nullptr);
+    frames_held += held.finished() == 0;
+  }
+  CHECK(frames_held == kHeldFrames);  // every one processed while the load was held
+  CHECK(source->stats().locate_attempts == 0);
+  held.release();
+  REQUIRE(source->tileLoader().waitForLoad(60000.0));
+  const std::size_t i = 1;
+  c.setAttitude(&ahrs, parts.frames, i, c.slot(i, kHeldFrames + 1).t_capture_ns, &ap);
+  REQUIRE(source->process(c.slot(i, kHeldFrames + 1), ap, &est) >= 0);  // swapped in at its start
+  REQUIRE(source->autoStart() != nullptr);
+  CHECK(std::string(source->takeNotice()) == "mapfix: tiles loaded at the first GPS fix");
+  CHECK(source->stats().locate_attempts == 1);  // the localizer started on this frame
+  CHECK(holds(source->autoStart()->tiles(), tileOf(c.level(0))));
+  CHECK(source->tileLoader().running());  // the same thread serves the reloads
+  CHECK(held.entered() == 1);
+  CHECK_FALSE(held.timedOut());
+  CHECK(held.signalsBlocked());
+  REQUIRE(held.positions().size() == 1);
+  CHECK(std::abs(held.positions()[0].first - c.level(0).x()) < 0.01);
+  CHECK(std::abs(held.positions()[0].second - c.level(0).y()) < 0.01);
+}
+
 TEST_CASE("pose.db tiles: a reload whose tile fails its check is reported, the loaded tiles stay in use") {
   TempDir dir;
   const std::string stem = dir.path + "/castle";

@@ -100,8 +100,7 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     CHECK(source->autoStart()->tiles().loaded.size() == tiles);
   }
   SUBCASE("model.origin, no pose.near: nothing loaded until a 3D GPS fix; then the tiles around it") {
-    c.cfg.has_origin = true;
-    c.cfg.origin_lat_deg = 47.397742, c.cfg.origin_lon_deg = 8.545594, c.cfg.origin_alt_m = 488.0;
+    c.setOrigin();
     NodeParts parts;
     REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
     auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
@@ -117,38 +116,28 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     CHECK(source->takeNotice() == nullptr);
     // A 3D fix (through model.origin, as GPS_RAW_INT carries it) 1 km off the map: no tile there,
     // said, nothing loaded; retried with a fix at least 5 s later.
-    const LocalNed origin(Geodetic{c.cfg.origin_lat_deg * kDeg, c.cfg.origin_lon_deg * kDeg, c.cfg.origin_alt_m});
-    const auto setFix = [&](const Eigen::Vector3d& level, std::int64_t t_ns) {
-      const Geodetic g = origin.geodeticFromNed(level);
-      ap.has_gps = true;
-      ap.lat_e7 = std::int32_t(std::lround(g.lat_rad / kDeg * 1e7));
-      ap.lon_e7 = std::int32_t(std::lround(g.lon_rad / kDeg * 1e7));
-      ap.alt_mm = std::int32_t(std::lround(g.height_m * 1e3));
-      ap.eph = ap.epv = 100;
-      ap.t_gps_ns = t_ns - 1000000;
-    };
-    setFix(c.level(0) + Eigen::Vector3d(1000, 0, 0), c.slot(1, 1).t_capture_ns);
+    c.setGpsFix(c.level(0) + Eigen::Vector3d(1000, 0, 0), c.slot(1, 1).t_capture_ns, &ap);
     REQUIRE(source->process(c.slot(1, 1), ap, &est) == 0);
     CHECK(source->autoStart() == nullptr);
     CHECK(std::string(source->takeNotice()) == "mapfix: no tiles at the GPS fix, retrying");
     // The fix at frame 1's camera, 6 s later.
     constexpr std::uint64_t kLater = 200;
-    setFix(c.level(0), c.slot(1, kLater + 1).t_capture_ns);
+    c.setGpsFix(c.level(0), c.slot(1, kLater + 1).t_capture_ns, &ap);
     int located_at = -1;
     for (std::uint64_t k = kLater + 1; k < kLater + 10 && located_at < 0; ++k) {
       const std::size_t i = std::size_t(k % 3);  // frames 1-3, where the camera barely moves
-      ap = [&] {
-        AutopilotState a = ap;
-        const AutopilotState att =
-            autopilotAttitude(ahrs.next(c.truth[i].camera_T_model.rotation, UpAxis::kPosY), parts.frames,
-                              c.slot(i, k).t_capture_ns);
-        a.roll = att.roll, a.pitch = att.pitch, a.yaw = att.yaw, a.t_attitude_ns = att.t_attitude_ns;
-        return a;
-      }();
+      c.setAttitude(&ahrs, parts.frames, i, c.slot(i, k).t_capture_ns, &ap);
       REQUIRE(source->process(c.slot(i, k), ap, &est) >= 0);
-      if (k == kLater + 1) {
+      if (k == kLater + 1) {  // the fix's frame: the tiles load on the loader thread, none used yet
+        CHECK(source->autoStart() == nullptr);
+        CHECK(std::string(source->takeNotice()) == "mapfix: loading the tiles at the first GPS fix");
+        CHECK(std::string(source->state()) == "tracker: loading the tiles at the first GPS fix");
+        REQUIRE(source->tileLoader().waitForLoad(60000.0));  // as a load shorter than a frame period
+      }
+      if (k == kLater + 2) {  // swapped in at this frame's start, located from it on
         REQUIRE(source->autoStart() != nullptr);
         CHECK(std::string(source->takeNotice()) == "mapfix: tiles loaded at the first GPS fix");
+        CHECK(source->stats().locate_attempts == 1);
         const io::LocateTileReport& r = source->autoStart()->tiles();
         CHECK(holds(r, frame1_tile));
         CHECK(r.loaded.size() < tiles);

@@ -7,6 +7,7 @@
 //
 //   io::TileLoader loader;
 //   loader.start(&auto_start);            // start-up: the thread (allocates once)
+//   loader.startWithInit(&auto_start, source, intrinsics, options);  // or: the first load on it too
 //   loader.request(north_m, east_m);      // frame thread: no allocation, never waits for a load
 //   if (loader.poll() == io::TileLoader::Poll::kSwapped) ...   // each frame, before using the localizer
 //
@@ -27,7 +28,7 @@ namespace mapfix::io {
 
 class TileLoader {
  public:
-  enum class Poll { kNothing, kSwapped, kFailed };
+  enum class Poll { kNothing, kSwapped, kStarted, kFailed };
 
   TileLoader() = default;
   TileLoader(const TileLoader&) = delete;
@@ -38,6 +39,13 @@ class TileLoader {
   // tileReloader() is set), which must outlive stop(). The thread blocks every signal, so SIGINT
   // and SIGTERM reach the node's own threads.
   void start(AutoStart* auto_start);
+  // The first load too on the loader thread (the first GPS fix: the frames must go on meanwhile):
+  // starts the thread, which runs auto_start->init(source, intrinsics, options) (reading the set's
+  // index or every tile, sizing the buffers, the localizer) before it serves request()s. The frame
+  // thread must not touch *auto_start until poll() returns kStarted (then it is initialized and
+  // the frame thread's) or kFailed (lastError(); init failed, the thread idles: stop() it).
+  void startWithInit(AutoStart* auto_start, const LocateDbSource& source, const Intrinsics& intrinsics,
+                     const AutoStartOptions& options);
   void stop();
   bool running() const { return thread_.joinable(); }
 
@@ -45,8 +53,9 @@ class TileLoader {
   // at once; replaces a request the loader has not started yet.
   void request(double north_m, double east_m);
   // Frame thread, between frames: a finished load is swapped in (kSwapped: the localizer now uses
-  // the new tiles) or reported (kFailed: lastError(), the loaded tiles stay in use); the loader is
-  // then free for the next request. kNothing while a load runs or when none was asked for.
+  // the new tiles) or reported (kFailed: lastError(), the loaded tiles stay in use); a finished
+  // first load (startWithInit) is kStarted (or kFailed); the loader is then free for the next
+  // request. kNothing while a load runs or when none was asked for.
   Poll poll();
   // The last failure's text (a tile that fails its check, no tile there), valid until the next poll().
   const char* lastError() const { return error_text_; }
@@ -65,6 +74,8 @@ class TileLoader {
  private:
   enum class State { kIdle, kLoading, kLoaded, kFailed };
   void run();
+  void firstLoad(std::unique_lock<std::mutex>* lock);
+  void launch();
   bool haveResult() const { return state_ == State::kLoaded || state_ == State::kFailed; }
 
   AutoStart* auto_start_ = nullptr;
@@ -79,6 +90,9 @@ class TileLoader {
   double loaded_north_m_ = 0, loaded_east_m_ = 0;  // the load of kLoaded / kFailed
   std::uint64_t loads_started_ = 0;
   std::function<void(double, double)> before_load_;
+  std::function<bool(std::string*)> first_load_;  // startWithInit's init, until the loader ran it
+  double first_north_m_ = 0, first_east_m_ = 0;
+  bool result_is_first_ = false;                  // kLoaded / kFailed came from first_load_
   std::string error_;  // the loader thread's, read by poll() in kFailed
   // Frame thread only:
   char error_text_[256] = {};
