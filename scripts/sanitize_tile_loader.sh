@@ -2,8 +2,8 @@
 # scripts/sanitize_tile_loader.sh thread|address RELEASE_BUILD_DIR OUT_DIR
 # The tile loader's threads under ThreadSanitizer (or ASan + UBSan) without a whole sanitizer build
 # (the 2-core boards' builders take most of an hour for one): the code the loader thread and the
-# frame thread share (io::TileLoader, io::AutoStart, io::TileReloader, io::FrameLocator,
-# node::TrackerPoseSource) and tests/hal/hil/unit/test_node_tile_loader.cpp are compiled with the
+# frame thread share (io::TileLoader, io::AutoStart, io::TileReloader and its index reader,
+# io::FrameLocator, node::TrackerPoseSource) and tests/hal/hil/unit/test_node_tile_loader.cpp are compiled with the
 # sanitizer; core, hal and the other io / node files are linked from a release build (which needs
 # the target mapfix_test_hal_node built). Races or errors inside those uninstrumented parts are not
 # seen. Prints the test's result; exit status: the test's.
@@ -20,6 +20,7 @@ FLAGS="$SAN -O1 -g -fno-omit-frame-pointer -std=c++17 -DNDEBUG -I$S/tests/suppor
   -DMAPFIX_DOCS_DIR=\"$S/docs\" -DMAPFIX_TEST_DATA=\"$S/tests/hal/data\"
   -DMAPFIX_VISP_DATA=\"/usr/share/visp-images-data/ViSP-images\""
 for f in apps/io/src/tile_loader.cpp apps/io/src/auto_start.cpp apps/io/src/tile_reloader.cpp apps/io/src/locate_frames.cpp \
+         apps/io/src/locate_tile_index.cpp \
          apps/node/src/tracker_source.cpp tests/hal/hil/unit/test_node_tile_loader.cpp tests/support/doctest_main.cpp \
          tests/support/alloc_counter.cpp; do
   c++ $FLAGS -c "$S/$f" -o "$(basename "$f" .cpp).o"

@@ -4,10 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_tile_index.hpp"
+#include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
 
@@ -29,7 +33,10 @@ const char* kUsage =
     "  keeps the views within M metres outside a tile's square in that tile too, so a position near a\n"
     "  tile's edge finds the views across it with one tile loaded (default 0). A tile none of whose\n"
     "  viewpoints sees enough vertical lines is not written (a board treats it as missing, as at the\n"
-    "  map's edge); that is not an error unless no tile is written at all.\n";
+    "  map's edge); that is not an error unless no tile is written at all. Beside the tiles it writes\n"
+    "  DB.mfxtiles, the set's index (each tile's key, size, CRC and counts): a board's start-up reads it\n"
+    "  instead of every tile. It lists this run's tiles: an older tile of the same DB is not loaded.\n"
+    "usage: mapfix-db --index-tiles DB   (the index of a set written before indexes: reads its tiles)\n";
 
 struct Options {
   std::vector<io::ModelFile> models;
@@ -153,9 +160,32 @@ Built buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const
   return Built::kWritten;
 }
 
+using TileFiles = std::map<std::pair<std::int32_t, std::int32_t>, std::string>;
+
+// DB.mfxtiles for these tiles (read back from disk: the index holds what a board will read).
+int writeIndex(const std::string& stem, const TileFiles& files) {
+  io::LocateTileIndex index;
+  std::string error;
+  const std::string path = io::locateTileIndexPath(stem);
+  if (!io::indexLocateTiles(files, &index, &error) || !io::writeLocateTileIndex(path, index, &error)) {
+    std::fprintf(stderr, "mapfix-db: %s: %s\n", path.c_str(), error.c_str());
+    return 1;
+  }
+  std::printf("mapfix-db: %s: index of %zu tiles\n", path.c_str(), index.rows.size());
+  return 0;
+}
+
+int indexExisting(const std::string& stem) {
+  TileFiles files;
+  std::string error;
+  if (!io::findLocateTiles(stem, &files, &error)) return std::fprintf(stderr, "mapfix-db: %s\n", error.c_str()), 1;
+  return writeIndex(stem, files);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--index-tiles") return indexExisting(argv[2]);
   Options o;
   std::string error;
   if (!parse(argc, argv, &o, &error)) {
@@ -174,18 +204,21 @@ int main(int argc, char** argv) {
   if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet, o.build.tile_size_m > 0) == Built::kFailed ? 1 : 0;
   // Every tile that holds a viewpoint, each its own file (viewpoints stand outside the buildings,
   // so the model's own extent is not enough).
-  int failures = 0, written = 0;
+  int failures = 0;
+  TileFiles written;
   for (const auto& [n, e] : io::locateDbTiles(scene, o.build)) {
     io::LocateDbBuildOptions tile = o.build;
     tile.tile_north = n;
     tile.tile_east = e;
-    const Built b = buildOne(scene, tile, io::locateTilePath(o.out, n, e), o.quiet, true);
+    const std::string path = io::locateTilePath(o.out, n, e);
+    const Built b = buildOne(scene, tile, path, o.quiet, true);
     failures += b == Built::kFailed;
-    written += b == Built::kWritten;
+    if (b == Built::kWritten) written[{n, e}] = path;
   }
-  if (written == 0 && failures == 0) {
+  if (written.empty() && failures == 0) {
     std::fprintf(stderr, "mapfix-db: no tile has a view that shows enough vertical lines\n");
     return 1;
   }
-  return failures == 0 ? 0 : 1;
+  if (failures != 0) return 1;  // no index for a set with tiles missing by failure
+  return writeIndex(o.out, written);
 }

@@ -1,6 +1,7 @@
-// Tile reloads without heap allocation: sizing at init() from every tile of the set, POSIX reads
-// into one preallocated buffer, and a merge written straight into the spare database buffer (the
-// same bytes as mergeLocateDbs + serializeLocateDb, which allocate; tests compare the two).
+// Tile reloads without heap allocation: sizing at init() from the tile set's index (or, for an old
+// set without one, from every tile), POSIX reads into one preallocated buffer, and a merge written
+// straight into the spare database buffer (the same bytes as mergeLocateDbs + serializeLocateDb,
+// which allocate; tests compare the two).
 #include "mapfix/io/tile_reloader.hpp"
 
 #include <fcntl.h>
@@ -12,8 +13,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
 #include <cstring>
 #include <filesystem>
+
+#include "mapfix/io/locate_tile_index.hpp"
 
 namespace mapfix::io {
 
@@ -78,30 +82,95 @@ TileWindow TileReloader::windowAround(double north_m, double east_m) const {
 bool TileReloader::init(const std::string& path, double radius_m, const LocalizerConfig& localizer,
                         std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;
-  if (!findLocateTiles(path, &files, error)) return false;
   path_ = path;
   std::error_code ec;
   stem_ = std::filesystem::is_directory(path, ec) ? "" : path;  // names missing tiles as loadLocateDbSource does
   tiles_.clear();
+  init_files_.clear();
   std::vector<std::size_t> arena;  // Localizer::arenaBytes of each tile
+  std::string index_path, stem;
+  indexed_ = findLocateTileIndex(path, &index_path, &stem);
+  if (!(indexed_ ? readIndex(index_path, stem, localizer, &arena, error) : readEveryTile(localizer, &arena, error)))
+    return false;
+  radius_m_ = radius_m >= 0 ? radius_m : 0.5 * tile_size_m_;
+  sizeForWindows(arena);
+  init_ms_ = msSince(t0);
+  return true;
+}
+
+bool TileReloader::readEveryTile(const LocalizerConfig& localizer, std::vector<std::size_t>* arena,
+                                 std::string* error) {
+  std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;
+  if (!findLocateTiles(path_, &files, error)) return false;
   LoadedLocateDb first, db;
   for (const auto& kv : files) {
     LoadedLocateDb& into = tiles_.empty() ? first : db;
+    init_files_.push_back(kv.second);
     if (!loadLocateDb(kv.second, &into, error)) return *error += " (refused)", false;
     if (!(into.db.tile_size_m > 0)) return *error = kv.second + ": not a tile (tile size 0)", false;
     if (const char* what = locateDbConfigDifference(first.db, into.db))
       return *error = kv.second + ": refused, its " + what + " differs from " + tiles_.front().path + "'s", false;
-    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes,
-                          std::uint32_t(into.db.views.size()), std::uint32_t(into.db.bases.size())});
-    arena.push_back(Localizer::arenaBytes(localizer, into.db));
+    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes, std::uint32_t(into.db.views.size()),
+                          std::uint32_t(into.db.bases.size()), locateTileIndexRow(into).payload_crc32});
+    arena->push_back(Localizer::arenaBytes(localizer, into.db));
   }
   tile_size_m_ = first.db.tile_size_m;
-  radius_m_ = radius_m >= 0 ? radius_m : 0.5 * tile_size_m_;
+  return true;
+}
+
+namespace {
+
+// Localizer::arenaBytes of an indexed tile without reading it: a stand-in database of the row's
+// counts whose largest view and largest line edge are the row's (all that arenaBytes reads of the
+// lines and views; the tests compare it with the tiles' own). The scratch only grows.
+struct ArenaStandIn {
+  std::vector<DbView> views;
+  std::vector<DbLine> lines;
+  std::vector<DbBasis> bases;
+  std::vector<std::uint8_t> series;
+  template <typename T>
+  static Span<const T> first(std::vector<T>* v, std::size_t n) {
+    if (v->size() < n) v->resize(n);
+    return Span<const T>(v->data(), n);
+  }
+  std::size_t arenaBytes(const LocalizerConfig& config, const LocateTileIndexRow& row, std::uint32_t enhanced_bins) {
+    LocateDb db;
+    db.views = first(&views, row.views);
+    db.lines = first(&lines, row.lines);
+    db.bases = first(&bases, row.bases);
+    db.series = first(&series, row.series_bytes);
+    db.hash.enhanced_bins = enhanced_bins;
+    if (row.views > 0) views[0].line_count = row.max_lines_per_view;
+    if (row.lines > 0) lines[0].edge = row.max_edge;
+    const std::size_t bytes = Localizer::arenaBytes(config, db);
+    if (row.views > 0) views[0].line_count = 0;
+    if (row.lines > 0) lines[0].edge = 0;
+    return bytes;
+  }
+};
+
+}  // namespace
+
+bool TileReloader::readIndex(const std::string& index_path, const std::string& stem, const LocalizerConfig& localizer,
+                             std::vector<std::size_t>* arena, std::string* error) {
+  LocateTileIndex index;
+  init_files_.push_back(index_path);
+  if (!readLocateTileIndex(index_path, &index, error)) return false;
+  ArenaStandIn stand_in;
+  for (const LocateTileIndexRow& row : index.rows) {
+    tiles_.push_back(Tile{row.north, row.east, locateTilePath(stem, row.north, row.east), std::size_t(row.bytes),
+                          row.views, row.bases, row.payload_crc32});
+    arena->push_back(stand_in.arenaBytes(localizer, row, index.enhanced_bins));
+  }
+  tile_size_m_ = index.tile_size_m;
+  return true;
+}
+
+// The largest sum over every window of window_edge_ x window_edge_ tiles that holds a tile: a
+// merged set is no larger than the sum of its tiles (views kept once, one key table).
+void TileReloader::sizeForWindows(const std::vector<std::size_t>& arena) {
   // Tiles per axis within a radius: floor((x + r) / T) - floor((x - r) / T) + 1 <= ceil(2r / T) + 1.
   window_edge_ = std::int32_t(std::ceil(2.0 * radius_m_ / tile_size_m_ - 1e-9)) + 1;
-  // The largest sum over every window of window_edge_ x window_edge_ tiles that holds a tile: a
-  // merged set is no larger than the sum of its tiles (views kept once, one key table).
   std::size_t most_bytes = 0, most_views = 0, most_bases = 0;
   localizer_bytes_ = 0;
   const std::int32_t w = window_edge_;
@@ -120,8 +189,6 @@ bool TileReloader::init(const std::string& path, double radius_m, const Localize
     }
   }
   sizeFor(std::size_t(w) * std::size_t(w), most_views, most_bases, most_bytes);
-  init_ms_ = msSince(t0);
-  return true;
 }
 
 void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes) {
@@ -156,7 +223,16 @@ bool TileReloader::readTile(const Tile& tile, std::uint64_t* buffer, std::size_t
     done += read_all ? std::size_t(n) : 0;
   }
   ::close(fd);
-  if (!read_all) return *error = tile.path + ": refused: its size changed since start-up (or it cannot be read)", false;
+  if (!read_all)
+    return *error = tile.path + (indexed_ ? ": refused: its size is not the tile index's (or it cannot be read)"
+                                          : ": refused: its size changed since start-up (or it cannot be read)"),
+           false;
+  std::uint32_t crc = 0;  // the header's: the tile's own check (bindLocateDb) is against it
+  std::memcpy(&crc, at + offsetof(LocateDbHeader, payload_crc32), sizeof crc);
+  if (crc != tile.payload_crc32)
+    return *error = tile.path + (indexed_ ? ": refused: its CRC is not the tile index's (a tile of another build?)"
+                                          : ": refused: it changed since start-up"),
+           false;
   const char* reason = "";
   if (!ok(bindLocateDb(Span<const std::uint8_t>(at, tile.bytes), db, &reason)))
     return *error = tile.path + ": " + reason + " (refused)", false;
@@ -297,9 +373,9 @@ std::string TileReloader::sizing() const {
   char text[200];
   std::snprintf(text, sizeof text,
                 "buffers for up to %d x %d tiles: 2 x %.2f MB merged, %.2f MB read, %.2f MB localizer; %zu tiles "
-                "checked in %.1f ms",
+                "%s in %.1f ms",
                 window_edge_, window_edge_, double(merged_capacity_) / 1e6, double(readCapacityBytes()) / 1e6,
-                double(localizer_bytes_) / 1e6, tiles_.size(), init_ms_);
+                double(localizer_bytes_) / 1e6, tiles_.size(), indexed_ ? "from the index" : "checked", init_ms_);
   return text;
 }
 

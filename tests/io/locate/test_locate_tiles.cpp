@@ -18,6 +18,7 @@
 #include "alloc_counter.hpp"
 #include "block_query.hpp"
 #include "mapfix/io/locate_db.hpp"
+#include "mapfix/io/locate_tile_index.hpp"
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
 #include "temp_dir.hpp"
@@ -389,18 +390,17 @@ std::size_t reload(io::TileReloader* r, double north_m, double east_m) {
 
 }  // namespace
 
-TEST_CASE("io::TileReloader: every window around a moving estimate, no allocation, the merge's bytes") {
-  // Panoramas (their series re-indexed) and 4 m margins (views shared by neighbours).
+namespace {
+
+// The block with panoramas in 12 m tiles with 4 m margins, at stem; the keys.
+std::vector<std::pair<std::int32_t, std::int32_t>> writeGridTiles(const std::string& stem) {
   const io::SceneData scene = test::blockScene();
   io::LocateDbBuildOptions o = blockOptions();
   o.grid = true;
   o.grid_spacing_m = 8.0;
   o.tile_size_m = 12.0;
   o.tile_margin_m = 4.0;
-  TileDir dir;
-  const std::string stem = dir.path + "/g";
   const auto keys = io::locateDbTiles(scene, o);
-  REQUIRE(keys.size() >= 4);
   std::string error;
   for (const auto& [n, e] : keys) {
     o.tile_north = n, o.tile_east = e;
@@ -408,6 +408,37 @@ TEST_CASE("io::TileReloader: every window around a moving estimate, no allocatio
     REQUIRE(io::buildLocateDb(scene, o, &tile, &error));
     REQUIRE(io::writeLocateDb(io::locateTilePath(stem, n, e), tile, &error));
   }
+  return keys;
+}
+
+void writeIndexOf(const std::string& stem) {
+  std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;
+  io::LocateTileIndex index;
+  std::string error;
+  REQUIRE_MESSAGE(io::findLocateTiles(stem, &files, &error), error);
+  REQUIRE_MESSAGE(io::indexLocateTiles(files, &index, &error), error);
+  REQUIRE_MESSAGE(io::writeLocateTileIndex(io::locateTileIndexPath(stem), index, &error), error);
+}
+
+std::vector<std::uint8_t> fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void writeBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+}  // namespace
+
+TEST_CASE("io::TileReloader: every window around a moving estimate, no allocation, the merge's bytes") {
+  // Panoramas (their series re-indexed) and 4 m margins (views shared by neighbours).
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  REQUIRE(keys.size() >= 4);
+  std::string error;
   const double radius_m = 7.0;  // up to 3 x 3 tiles of 12 m
   io::TileReloader r;
   REQUIRE_MESSAGE(r.init(stem, radius_m, LocalizerConfig(), &error), error);
@@ -486,4 +517,147 @@ TEST_CASE("io::TileReloader: the neighbour's tiles brought by a move locate the 
   io::TileReloader refused;
   CHECK_FALSE(refused.init(bare, 1.0, LocalizerConfig(), &error));
   CHECK(error.find(victim) != std::string::npos);
+}
+
+TEST_CASE("tile-set index: round trip; start-up reads only the index, sized as from every tile; old sets as before") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  REQUIRE(keys.size() >= 4);
+  const double radius_m = 7.0;
+  std::string error;
+  io::TileReloader old_set;  // no index yet: every tile read
+  REQUIRE_MESSAGE(old_set.init(stem, radius_m, LocalizerConfig(), &error), error);
+  CHECK_FALSE(old_set.indexed());
+  CHECK(old_set.initFilesRead().size() == keys.size());
+
+  writeIndexOf(stem);
+  io::LocateTileIndex index, back;
+  std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;
+  REQUIRE(io::findLocateTiles(stem, &files, &error));  // the index is not taken for a tile
+  CHECK(files.size() == keys.size());
+  REQUIRE(io::indexLocateTiles(files, &index, &error));
+  REQUIRE_MESSAGE(io::readLocateTileIndex(io::locateTileIndexPath(stem), &back, &error), error);
+  CHECK(back.tile_size_m == 12.0);
+  CHECK(back.enhanced_bins == index.enhanced_bins);
+  REQUIRE(back.rows.size() == keys.size());
+  CHECK(std::memcmp(back.rows.data(), index.rows.data(), back.rows.size() * sizeof back.rows[0]) == 0);
+  for (const io::LocateTileIndexRow& row : back.rows)
+    CHECK(row.bytes == std::filesystem::file_size(io::locateTilePath(stem, row.north, row.east)));
+
+  // The tiles moved away: a start-up that reads only the index does not notice (the loads do).
+  const std::string away = dir.path + "/away";
+  std::filesystem::create_directory(away);
+  for (const auto& [n, e] : keys)
+    std::filesystem::rename(io::locateTilePath(stem, n, e), io::locateTilePath(away + "/g", n, e));
+  io::TileReloader r;
+  REQUIRE_MESSAGE(r.init(stem, radius_m, LocalizerConfig(), &error), error);
+  CHECK(r.indexed());
+  CHECK(r.initFilesRead() == std::vector<std::string>{io::locateTileIndexPath(stem)});
+  CHECK(r.mergedCapacityBytes() == old_set.mergedCapacityBytes());
+  CHECK(r.readCapacityBytes() == old_set.readCapacityBytes());
+  CHECK(r.localizerBytes() == old_set.localizerBytes());  // the arena from the index's counts
+  CHECK(r.sizing().find(std::to_string(keys.size()) + " tiles from the index") != std::string::npos);
+  const double n0 = keys[0].first * 12.0 + 6.0, e0 = keys[0].second * 12.0 + 6.0;
+  CHECK_FALSE(r.load(n0, e0, &error));
+  CHECK(error.find("cannot open") != std::string::npos);
+  for (const auto& [n, e] : keys)
+    std::filesystem::rename(io::locateTilePath(away + "/g", n, e), io::locateTilePath(stem, n, e));
+  // Every window as the old set loads it, byte for byte, without allocation.
+  std::size_t allocations = 0;
+  for (const auto& [n, e] : keys) {
+    for (const double d : {0.5, 11.5}) {
+      allocations += reload(&r, n * 12.0 + d, e * 12.0 + d);
+      reload(&old_set, n * 12.0 + d, e * 12.0 + d);
+      CHECK(activeImage(r) == activeImage(old_set));
+    }
+  }
+  CHECK(allocations == 0);
+  // A directory of the set finds its index too.
+  io::TileReloader by_dir;
+  REQUIRE_MESSAGE(by_dir.init(dir.path, radius_m, LocalizerConfig(), &error), error);
+  CHECK(by_dir.initFilesRead() == std::vector<std::string>{io::locateTileIndexPath(stem)});
+}
+
+TEST_CASE("tile-set index: a corrupt, truncated or other-version index is refused by name") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  writeGridTiles(stem);
+  writeIndexOf(stem);
+  const std::string path = io::locateTileIndexPath(stem);
+  const std::vector<std::uint8_t> good = fileBytes(path);
+  const auto refusal = [&](const std::vector<std::uint8_t>& bytes) {
+    writeBytes(path, bytes);
+    io::LocateTileIndex index;
+    std::string error, init_error;
+    CHECK_FALSE(io::readLocateTileIndex(path, &index, &error));
+    io::TileReloader r;
+    CHECK_FALSE(r.init(stem, 7.0, LocalizerConfig(), &init_error));  // refused, not read around
+    CHECK(init_error == error);
+    CHECK(error.find(path) == 0);
+    return error;
+  };
+  std::vector<std::uint8_t> bytes = good;
+  bytes[sizeof(io::LocateTileIndexHeader) + 9] ^= 0x40;  // a row's size
+  CHECK(refusal(bytes).find("checksum mismatch") != std::string::npos);
+  bytes = good;
+  bytes[8] = 2;  // version 2
+  CHECK(refusal(bytes).find("version 2, this program reads version 1") != std::string::npos);
+  bytes = good;
+  bytes.resize(bytes.size() - 8);
+  CHECK(refusal(bytes).find("truncated") != std::string::npos);
+  bytes = good;
+  bytes[0] = 'X';
+  CHECK(refusal(bytes).find("not a tile index") != std::string::npos);
+  writeBytes(path, good);
+  io::TileReloader r;
+  std::string error;
+  CHECK_MESSAGE(r.init(stem, 7.0, LocalizerConfig(), &error), error);
+}
+
+TEST_CASE("tile-set index: a tile that disagrees with the index is refused at its load, the loaded tiles kept") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  writeIndexOf(stem);
+  io::TileReloader r;
+  std::string error;
+  REQUIRE_MESSAGE(r.init(stem, 0.0, LocalizerConfig(), &error), error);
+  const auto centre = [](const std::pair<std::int32_t, std::int32_t>& k) {
+    return std::make_pair(k.first * 12.0 + 6.0, k.second * 12.0 + 6.0);
+  };
+  reload(&r, centre(keys[0]).first, centre(keys[0]).second);
+  const std::vector<std::uint8_t> before = activeImage(r);
+  const std::string victim = io::locateTilePath(stem, keys[1].first, keys[1].second);
+  const std::vector<std::uint8_t> original = fileBytes(victim);
+  SUBCASE("a valid tile of the same size, other bytes (its own CRC right): the index's CRC refuses it") {
+    std::vector<std::uint8_t> other = original;
+    other[sizeof(LocateDbHeader)] ^= 0x01;  // the first view's pose, lowest mantissa byte
+    LocateDbHeader h;
+    std::memcpy(&h, other.data(), sizeof h);
+    h.payload_crc32 = crc32(other.data() + sizeof h, other.size() - sizeof h);
+    std::memcpy(other.data(), &h, sizeof h);
+    writeBytes(victim, other);
+    io::LoadedLocateDb valid;
+    REQUIRE_MESSAGE(io::loadLocateDb(victim, &valid, &error), error);  // a good tile on its own
+    CHECK_FALSE(r.load(centre(keys[1]).first, centre(keys[1]).second, &error));
+    CHECK(error == victim + ": refused: its CRC is not the tile index's (a tile of another build?)");
+  }
+  SUBCASE("another tile's file in its place (other size)") {
+    writeBytes(victim, fileBytes(io::locateTilePath(stem, keys[0].first, keys[0].second)));
+    REQUIRE(std::filesystem::file_size(victim) != original.size());
+    CHECK_FALSE(r.load(centre(keys[1]).first, centre(keys[1]).second, &error));
+    CHECK(error.find(victim + ": refused: its size is not the tile index's") == 0);
+  }
+  SUBCASE("its own CRC fails (a flipped byte): refused by its check") {
+    std::vector<std::uint8_t> bad = original;
+    bad[sizeof(LocateDbHeader)] ^= 0x01;
+    writeBytes(victim, bad);
+    CHECK_FALSE(r.load(centre(keys[1]).first, centre(keys[1]).second, &error));
+    CHECK(error.find(victim) == 0);
+    CHECK(error.find("checksum") != std::string::npos);
+  }
+  CHECK(activeImage(r) == before);  // the loaded tile stays in use
+  writeBytes(victim, original);
+  CHECK(reload(&r, centre(keys[1]).first, centre(keys[1]).second) == 0);
 }

@@ -46,8 +46,10 @@ class AutoStart {
  public:
   // Loads the database (a file, or a tile set: the tiles around db.north_m, db.east_m merged, see
   // locate_tiles.hpp) and sizes the localizer for frames of intrinsics' width and height. A tile set
-  // with an estimate goes through a TileReloader: every tile is read and checked here once, and
-  // the buffers and the localizer are sized for the largest set moveTo() can load.
+  // with an estimate goes through a TileReloader: the set's index is read here (an old set
+  // without one: every tile, read and checked once), and the buffers and the localizer are sized
+  // for the largest set moveTo() can load. mapfix-node runs this on its loader thread at the
+  // first GPS fix (io::TileLoader::startWithInit).
   bool init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
             std::string* error);
   bool init(const std::string& db_path, const Intrinsics& intrinsics, const AutoStartOptions& options,

@@ -21,15 +21,19 @@ namespace mapfix::io {
 
 class TileReloader {
  public:
-  // Reads and checks every tile of the set once (a corrupted tile, or one of other hashing
-  // parameters, is refused here, at start-up, not at a reload in flight), then sizes the read
-  // buffer, both merged buffers and the merge's scratch for the largest window of
-  // tiles within radius_m (< 0: half a tile) of any position. `localizer` is the configuration
-  // the merged sets will be queried with: localizerBytes() bounds Localizer::arenaBytes for them.
+  // A set with an index (locate_tile_index.hpp, written by mapfix-db): reads only the index (a
+  // corrupted or other-version index is refused, named); the tiles are checked when loaded.
+  // Without one (an old set): reads and checks every tile of the set once (a corrupted tile, or
+  // one of other hashing parameters, is refused here, at start-up, not at a reload in flight).
+  // Then sizes the read buffer, both merged buffers and the merge's scratch for the largest
+  // window of tiles within radius_m (< 0: half a tile) of any position. `localizer` is the
+  // configuration the merged sets will be queried with: localizerBytes() bounds
+  // Localizer::arenaBytes for them.
   bool init(const std::string& path, double radius_m, const LocalizerConfig& localizer, std::string* error);
   // Reads the tiles around the estimate into the spare buffer, merged (one tile: as it is), and
   // binds it; the active set is untouched. No heap allocation (but *error on a failure). Refused:
-  // no tile within the radius, a tile changed on disk since init() (size, counts or check).
+  // no tile within the radius, a tile that fails its own check, one that differs from what init()
+  // saw (the index's row, or the tile as init() read it: size, CRC, counts).
   bool load(double north_m, double east_m, std::string* error);
   // The set load() prepared becomes the active one (the previous active buffer is the next spare).
   void swap();
@@ -56,15 +60,20 @@ class TileReloader {
   std::size_t readCapacityBytes() const { return read_storage_.size() * 8; }
   std::size_t localizerBytes() const { return localizer_bytes_; }
   double initMs() const { return init_ms_; }
-  // "buffers for up to W x W tiles: 2 x M MB merged, R MB read, L MB localizer; N tiles checked in T ms".
+  // The files init() read: the index alone, or every tile (an old set); for tests and logs.
+  const std::vector<std::string>& initFilesRead() const { return init_files_; }
+  bool indexed() const { return indexed_; }
+  // "buffers for up to W x W tiles: 2 x M MB merged, R MB read, L MB localizer; N tiles checked in
+  // T ms" (or "N tiles from the index in T ms").
   std::string sizing() const;
 
  private:
   struct Tile {
     std::int32_t north = 0, east = 0;
     std::string path;
-    std::size_t bytes = 0;  // the file, as init() read it
+    std::size_t bytes = 0;  // the file, as init() read it or the index says
     std::uint32_t views = 0, bases = 0;
+    std::uint32_t payload_crc32 = 0;  // its header's, as init() saw it
   };
   struct Side {
     std::vector<std::uint64_t> storage;
@@ -74,6 +83,11 @@ class TileReloader {
     std::size_t bytes = 0, views = 0, duplicate_views = 0;
     double load_ms = 0.0;
   };
+  // init()'s two sources of tiles_ and of each tile's Localizer::arenaBytes.
+  bool readEveryTile(const LocalizerConfig& localizer, std::vector<std::size_t>* arena, std::string* error);
+  bool readIndex(const std::string& index_path, const std::string& stem, const LocalizerConfig& localizer,
+                 std::vector<std::size_t>* arena, std::string* error);
+  void sizeForWindows(const std::vector<std::size_t>& arena);
   const Tile* find(std::int32_t north, std::int32_t east) const;
   // Reads the tile into buffer (capacity bytes, 8-byte aligned) and binds it as *db.
   bool readTile(const Tile& tile, std::uint64_t* buffer, std::size_t capacity, LocateDb* db, std::string* error);
@@ -93,6 +107,8 @@ class TileReloader {
   int active_ = 0;
   std::size_t merged_capacity_ = 0, localizer_bytes_ = 0;
   double init_ms_ = 0.0;
+  std::vector<std::string> init_files_;
+  bool indexed_ = false;
 };
 
 }  // namespace mapfix::io
