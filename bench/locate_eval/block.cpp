@@ -341,6 +341,7 @@ int runBlock(int argc, char** argv) {
     if (!renderQuery(&renderer, scene, &q)) return 1;
     io::LocateOutcome out;
     if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
+    traceOutcome("single", i, out);
     score(out, q, &single);
     if (out.result.hypotheses > 0 && out.result.inliers > 0) {
       const Pose v = viewPose(db.db.views[out.result.view]);
@@ -390,6 +391,7 @@ int runBlock(int argc, char** argv) {
         return 1;
       }
       Stats& s = sweep[method];
+      traceOutcome(method == 0 ? "sweep-conv" : "sweep-enh", i, out);
       score(out, q, &s);
       const LocateQuery& lq = locator.query();
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);

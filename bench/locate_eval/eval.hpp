@@ -40,6 +40,9 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
+// With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp).
+void traceOutcome(const char* label, int index, const io::LocateOutcome& out);
+
 int runCastle(int argc, char** argv);
 int runRooms(int argc, char** argv);
 int runBlock(int argc, char** argv);

@@ -533,6 +533,7 @@ int runRooms(int argc, char** argv) {
         std::fprintf(stderr, "rooms: %s\n", error.c_str());
         return 1;
       }
+      traceOutcome(method == 0 ? "rooms-conv" : "rooms-enh", int(sweep_index), out);
       const LocateQuery& q = locator.query();
       const LevelPose truth = truthLevelPose(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
       if (method == 0) recall.add(q, truth_db.db, std::uint32_t(sweep_index), truth, level_R_model);

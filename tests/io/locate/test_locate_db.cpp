@@ -147,6 +147,45 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
   }
 }
 
+// The localizer carries state from one frame to the next (the vote stamps, the edge stamps, the vote
+// counts it clears after each basis): a localizer that has located the frame many times must decide
+// as a fresh one, candidate for candidate and bit for bit (the time work of session 8 compares runs
+// by MAPFIX_LOCATE_TRACE on this premise).
+TEST_CASE("conventional localization: a reused localizer decides as a fresh one") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  const test::ModelQuery model_query(f.scene, test::nearBestView(db.db));
+  const LocateQuery& query = model_query.query;
+  REQUIRE(query.lines.size() >= 6);
+  LocalizerConfig config;
+  std::vector<unsigned char> fresh_memory(Localizer::arenaBytes(config, db.db));
+  std::vector<unsigned char> reused_memory(fresh_memory.size());
+  Arena fresh_arena(fresh_memory.data(), fresh_memory.size()), reused_arena(reused_memory.data(), reused_memory.size());
+  Localizer fresh, reused;
+  REQUIRE(ok(fresh.init(config, db.db, &fresh_arena)));
+  REQUIRE(ok(reused.init(config, db.db, &reused_arena)));
+  LocateResult first;
+  REQUIRE(ok(fresh.locate(query, LocateMethod::kConventional, &first)));
+  REQUIRE(ok(first.status));
+  REQUIRE(first.hypotheses > 0);
+  for (int run = 0; run < 5; ++run) {
+    LocateResult again;
+    REQUIRE(ok(reused.locate(query, LocateMethod::kConventional, &again)));
+    REQUIRE(again.hypotheses == first.hypotheses);
+    REQUIRE(again.candidates.size() == first.candidates.size());
+    for (std::size_t c = 0; c < first.candidates.size(); ++c) {
+      REQUIRE(again.candidates[c].query == first.candidates[c].query);
+      REQUIRE(again.candidates[c].line == first.candidates[c].line);
+      REQUIRE(again.candidates[c].score == first.candidates[c].score);
+    }
+    REQUIRE(again.inliers == first.inliers);
+    REQUIRE(again.camera_T_model.translation == first.camera_T_model.translation);
+    REQUIRE(again.camera_T_model.rotation == first.camera_T_model.rotation);
+  }
+}
+
 TEST_CASE("the default verification radius comes from the database's view spacing (single frames only)") {
   Fixture f;
   io::LoadedLocateDb db;
