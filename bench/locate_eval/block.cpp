@@ -313,6 +313,8 @@ int runBlock(int argc, char** argv) {
     if (std::string(argv[i]) == "--time-budget") options.localizer.time_budget_ms = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--query-bases")
       options.localizer.max_query_bases = std::uint32_t(std::atoi(argv[i + 1]));
+    if (std::string(argv[i]) == "--vote-radius")
+      options.localizer.vote_radius_bins = std::uint32_t(std::atoi(argv[i + 1]));
     (void)parseLineOption(argv[i], argv[i + 1], &options);
   }
   io::FrameLocator locator;
