@@ -119,6 +119,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.map_sigma_m = x;
   else if (key == "--map-accuracy-scale")  // the factor k of k x map accuracy / depth
     options->localizer.map_sigma_scale = x;
+  else if (key == "--sweep-same-place")  // metres: sweep hypotheses this close are one place, not rivals
+    options->localizer.sweep_same_place_m = x;
+  else if (key == "--max-position-std")  // metres: refuse a pose whose control points do not fix it so
+    options->localizer.max_position_std_m = x;
+  else if (key == "--position-map-sigma")  // metres: the map accuracy the position test assumes
+    options->localizer.position_map_sigma_m = x;
   else
     return false;
   return true;

@@ -62,6 +62,16 @@ Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
   return level_pose.cameraTModel(level_R_model, query.frames[frame].camera_R_level);
 }
 
+// Reject rather than guess (docs/LOCALIZATION.md section 1): the resection may fit its points well
+// and still not fix the position, when they are few, far and bunched (a sweep's one frame on a
+// street) and the map is off by decimetres: the pose slides along what the map's error allows.
+bool Localizer::positionFixed(double position_std_m, LocateResult* result) const {
+  result->position_std_m = position_std_m;
+  if (config_.max_position_std_m <= 0 || position_std_m <= config_.max_position_std_m) return true;
+  result->reason = "the position is not fixed by its control points";
+  return false;
+}
+
 std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) {
   const std::size_t q = c.max_query_lines, m = std::max<std::size_t>(db.maxLinesPerView(), 1),
                     b = db.bases.size();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/position_uncertainty.hpp"
 
 namespace mapfix {
 
@@ -33,9 +34,14 @@ bool insideImage(const Camera& camera, const Eigen::Vector3d& p_camera) {
 }
 
 bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d& level_R_model,
-                   const LocalizerConfig& c) {
+                   const LocalizerConfig& c, double position_m) {
   const double d = (a.centreModel(level_R_model) - b.centreModel(level_R_model)).norm();
-  return d > c.distinct_position_m || std::abs(wrapPi(a.yaw_rad - b.yaw_rad)) > c.distinct_yaw_rad;
+  return d > position_m || std::abs(wrapPi(a.yaw_rad - b.yaw_rad)) > c.distinct_yaw_rad;
+}
+
+bool distinctPoses(const LevelPose& a, const LevelPose& b, const Eigen::Matrix3d& level_R_model,
+                   const LocalizerConfig& c) {
+  return distinctPoses(a, b, level_R_model, c, c.distinct_position_m);
 }
 
 }  // namespace
@@ -87,7 +93,7 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   keepViewBest(h);
   if (!best_.valid) {
     best_ = h;
-  } else if (distinctPoses(h.pose, best_.pose, level_R_model_, config_)) {
+  } else if (rivalPoses(query.kind, h.pose, best_.pose)) {
     if (h.inliers > best_.inliers) {
       runner_ = best_;
       best_ = h;
@@ -146,18 +152,17 @@ double fractionOf(std::uint32_t inliers, std::uint32_t expected) {
 // also explains the clutter, or simply has more edges, gathers lines by chance. The one with most
 // lines of a distinct pose stays the runner-up of the count test; returns whether a distinct pose
 // also comes within ambiguity_ratio of the chosen fraction.
-bool Localizer::chooseViewByFraction() {
+bool Localizer::chooseViewByFraction(ViewKind kind) {
   const Hypothesis* chosen = &best_;
   for (const Hypothesis& h : view_best_) {
     const double f = fractionOf(h.inliers, h.expected), c = fractionOf(chosen->inliers, chosen->expected);
     if (f > c || (f == c && h.inliers > chosen->inliers)) chosen = &h;
   }
-  if (distinctPoses(chosen->pose, best_.pose, level_R_model_, config_)) runner_ = best_;
+  if (rivalPoses(kind, chosen->pose, best_.pose)) runner_ = best_;
   best_ = *chosen;
   const double least = config_.ambiguity_ratio * fractionOf(best_.inliers, best_.expected);
   for (const Hypothesis& h : view_best_) {
-    if (distinctPoses(h.pose, best_.pose, level_R_model_, config_) &&
-        fractionOf(h.inliers, h.expected) >= least)
+    if (rivalPoses(kind, h.pose, best_.pose) && fractionOf(h.inliers, h.expected) >= least)
       return true;
   }
   return false;
@@ -282,6 +287,12 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
   return true;
 }
 
+bool Localizer::rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const {
+  const bool same_place = kind == ViewKind::kPanorama && config_.sweep_same_place_m > 0;
+  return distinctPoses(a, b, level_R_model_, config_,
+                       same_place ? config_.sweep_same_place_m : config_.distinct_position_m);
+}
+
 bool Localizer::keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers) {
   if (distinctPoses(resected, best_.pose, level_R_model_, config_)) return false;
   std::uint32_t expected = 0;
@@ -306,7 +317,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "no consistent hypothesis";
     return;
   }
-  const bool fraction_ambiguous = config_.choose_view_by_fraction && chooseViewByFraction();
+  const bool fraction_ambiguous = config_.choose_view_by_fraction && chooseViewByFraction(query.kind);
   result->view = best_.view;
   result->level_pose = best_.pose;
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
@@ -422,6 +433,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "the resection leaves the lines' pose";
     return;
   }
+  if (!positionFixed(framePositionStd(query.camera, r.camera_T_model, Span<const PointObservation>(observations_.data(), n),
+                                      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m),
+                     result))
+    return;
   result->camera_T_model = r.camera_T_model;
   result->covariance = r.covariance;
   result->level_pose = resected;
@@ -503,6 +518,12 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
       return;
     }
   }
+  if (!positionFixed(sweepPositionStd(query.camera, r.pose, level_R_model_,
+                                      Span<const Pose>(frame_poses_.data(), query.frames.size()),
+                                      Span<const SweepControlPoint>(sweep_points_.data(), n),
+                                      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m),
+                     result))
+    return;
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
   result->camera_T_model = frame_poses_[result->reference_frame];

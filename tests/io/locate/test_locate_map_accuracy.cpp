@@ -38,9 +38,7 @@ struct Run {
   std::size_t allocations = 0;
 };
 
-Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
-  LocalizerConfig config;
-  config.map_sigma_m = map_sigma_m;
+Run locate(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
@@ -50,6 +48,12 @@ Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
   REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &run.result)));
   run.allocations = scope.count();
   return run;
+}
+
+Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
+  LocalizerConfig config;
+  config.map_sigma_m = map_sigma_m;
+  return locate(db, query, config);
 }
 
 std::string summary(const Run& r) {
@@ -99,4 +103,34 @@ TEST_CASE("a map off by decimetres: the map-accuracy tolerance widens the count,
   CHECK(positionError(floor.result.camera_T_model, fixed.result.camera_T_model) < 1e-9);
   CHECK(fixed.allocations == 0);
   CHECK(followed.allocations == 0);
+}
+
+// The position-uncertainty test (LocalizerConfig::max_position_std_m, docs/LOCALIZATION.md section
+// 1): the same frame is located by default, its corners fitted to the pixel, but 0.61 m off the
+// truth (outside the issue's 0.5 m): the map's error is in its control points. Told that the map
+// is accurate to 0.2 m, the test finds that its corners cannot fix the position to 0.5 m at two
+// standard deviations (max_position_std_m 0.25, what the block eval uses) and refuses the frame;
+// told nothing (0 m), its corners fix it and the frame is located as before.
+TEST_CASE("a map off by decimetres: the position test refuses the pose its control points cannot fix") {
+  const double block_sigma_m = 0.2, plane_sigma_m = 0.05;
+  const MapDb map(io::perturbMesh(test::blockMesh(), block_sigma_m, plane_sigma_m, 11));
+  const Pose truth = test::nearBestView(map.db.db);
+  const test::ModelQuery model_query(test::blockScene(), truth);
+  const Run plain = locate(map.db.db, model_query.query, LocalizerConfig());
+  REQUIRE(ok(plain.result.status));
+  CHECK(positionError(plain.result.camera_T_model, truth) > 0.5);
+  LocalizerConfig tested;
+  tested.max_position_std_m = 0.25;
+  const Run pixels_only = locate(map.db.db, model_query.query, tested);
+  tested.position_map_sigma_m = block_sigma_m;
+  const Run with_map = locate(map.db.db, model_query.query, tested);
+  MESSAGE("position std: pixels only " << pixels_only.result.position_std_m << " m, with the 0.2 m map "
+                                       << with_map.result.position_std_m << " m; " << std::string(with_map.result.reason));
+  CHECK(ok(pixels_only.result.status));
+  CHECK(positionError(pixels_only.result.camera_T_model, plain.result.camera_T_model) < 1e-9);
+  CHECK(pixels_only.result.position_std_m < 0.25);
+  CHECK_FALSE(ok(with_map.result.status));
+  CHECK(with_map.result.position_std_m > 0.25);
+  CHECK(std::string(with_map.result.reason) == "the position is not fixed by its control points");
+  CHECK(with_map.allocations == 0);
 }

@@ -107,6 +107,12 @@ struct LocalizerConfig {
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
+  // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
+  // hypotheses closer than this (and distinct_yaw_rad) are one place, not rivals: on the block, 12
+  // of 13 sweeps refused as ambiguous had best and runner-up both 0.1-2.1 m from the truth, refits
+  // of one place to a map off by 0.2 m. 0: distinct_position_m. The resection's agreement test
+  // keeps distinct_position_m.
+  double sweep_same_place_m = 0.0;
   // Verification also uses the lines of database views whose camera is this close to the
   // hypothesis (0: only the hypothesis's own view). Negative: from the database's view spacing
   // for single frames, verify_radius_spacings x the median distance of a view to its nearest
@@ -142,6 +148,14 @@ struct LocalizerConfig {
   // per axis, 2+ deg 1 time in 7; lines without a corner fix its yaw and roll, not its pitch (rooms
   // eval, docs/LOCALIZATION.md section 7).
   double sweep_max_rotation_std_rad = 0.01;
+  // Opt-in (> 0; docs/LOCALIZATION.md section 1, session 8): refuse a located pose whose position is
+  // not fixed to this standard deviation (metres, sqrt of the trace; position_uncertainty.hpp) by its
+  // control points, each point's image sigma the resection's RMS (at least control_sigma_px) combined
+  // with what a map off by position_map_sigma_m (metres) moves it at its depth. A resection that
+  // absorbs the map's error fits well and reports a small covariance of its own; this one does not
+  // shrink with the residuals.
+  double max_position_std_m = 0.0;
+  double position_map_sigma_m = 0.0;
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
   // spent"): a pose found before the competing hypotheses were tried could be the wrong one of two
@@ -204,6 +218,9 @@ struct LocateResult {
   std::uint32_t hypotheses = 0;
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
+  // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
+  // the resection fits; 0 before.
+  double position_std_m = 0.0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
   Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
@@ -251,7 +268,12 @@ class Localizer {
                             double tolerance, std::uint32_t* expected, bool record,
                             ViewEvidence* evidence = nullptr);
   void keepViewBest(const Hypothesis& h);
-  bool chooseViewByFraction();
+  bool chooseViewByFraction(ViewKind kind);
+  // Whether two hypotheses are rival places for the ambiguity rule (sweep_same_place_m).
+  bool rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const;
+  // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
+  // reason) when the pose is not fixed to it.
+  bool positionFixed(double position_std_m, LocateResult* result) const;
   void keepCandidatesOfViews(LocateResult* result);
   void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);
