@@ -347,7 +347,8 @@ int runBlock(int argc, char** argv) {
       if (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0) ++single.place_ok;
     }
     if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
-      std::printf("single %d: looks at %s, %zu lines, view %u, inliers %u/%u runner %u, position std %.2f m: %s\n",
+      std::printf("single %d: looks at %s, %zu lines, view %u, inliers %u/%u runner %u, position std %.2f m: "
+                  "%s\n",
                   i, q.building >= 0 ? buildings()[std::size_t(q.building)].name : "-", out.query_lines,
                   out.result.view, out.result.inliers, out.result.expected, out.result.runner_up,
                   out.result.position_std_m, out.result.reason);
@@ -420,8 +421,8 @@ int runBlock(int argc, char** argv) {
       if (out.result.hypotheses > 0 && out.result.inliers > 0 && near[out.result.view]) ++s.place_ok;
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
         std::printf(
-            "sweep %d %s: %zu lines, %zu candidates, view %u (near %d), inliers %u/%u runner %u, rms %.2f px, "
-            "position std %.2f m: %s\n",
+            "sweep %d %s: %zu lines, %zu candidates, view %u (near %d), inliers %u/%u runner %u, "
+            "rms %.2f px, position std %.2f m: %s\n",
             i, method == 0 ? "conventional" : "enhanced", out.query_lines, out.result.candidates.size(),
             out.result.view, int(near[out.result.view]), out.result.inliers, out.result.expected,
             out.result.runner_up, out.result.rms_px, out.result.position_std_m, out.result.reason);

@@ -433,10 +433,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "the resection leaves the lines' pose";
     return;
   }
-  if (!positionFixed(framePositionStd(query.camera, r.camera_T_model, Span<const PointObservation>(observations_.data(), n),
-                                      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m),
-                     result))
-    return;
+  const double position_std =
+      framePositionStd(query.camera, r.camera_T_model, Span<const PointObservation>(observations_.data(), n),
+                       std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
+  if (!positionFixed(position_std, result)) return;
   result->camera_T_model = r.camera_T_model;
   result->covariance = r.covariance;
   result->level_pose = resected;
@@ -518,12 +518,11 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
       return;
     }
   }
-  if (!positionFixed(sweepPositionStd(query.camera, r.pose, level_R_model_,
-                                      Span<const Pose>(frame_poses_.data(), query.frames.size()),
-                                      Span<const SweepControlPoint>(sweep_points_.data(), n),
-                                      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m),
-                     result))
-    return;
+  const double position_std = sweepPositionStd(
+      query.camera, r.pose, level_R_model_, Span<const Pose>(frame_poses_.data(), query.frames.size()),
+      Span<const SweepControlPoint>(sweep_points_.data(), n),
+      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
+  if (!positionFixed(position_std, result)) return;
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
   result->camera_T_model = frame_poses_[result->reference_frame];

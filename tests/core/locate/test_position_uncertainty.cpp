@@ -87,7 +87,8 @@ TEST_CASE("position std: a street frame's corners fix the position for pixel noi
   // Behind the camera, or too few points to fix six parameters: not fixed at all.
   std::vector<PointObservation> behind = exact;
   behind[0].p_model.z() = -5.0;
-  CHECK(std::isinf(framePositionStd(camera, Pose(), Span<const PointObservation>(behind.data(), behind.size()), 1.0, 0.2)));
+  CHECK(std::isinf(framePositionStd(camera, Pose(),
+                                    Span<const PointObservation>(behind.data(), behind.size()), 1.0, 0.2)));
   CHECK(std::isinf(framePositionStd(camera, Pose(), points.subspan(0, 2), 1.0, 0.0)));
 }
 
@@ -105,15 +106,17 @@ TEST_CASE("position std: a sweep's corners all around fix the position better th
   }
   REQUIRE(frame0.size() >= 4);
   const LevelPose pose = levelPoseFrom(s.truth[0], level_R_model, s.frames[0].camera_R_level);
-  const double sweep = sweepPositionStd(s.camera, pose, level_R_model, Span<const Pose>(s.truth.data(), s.truth.size()),
-                                        Span<const SweepControlPoint>(points.data(), points.size()), 1.0, 0.2);
-  const double one =
-      framePositionStd(s.camera, s.truth[0], Span<const PointObservation>(frame0.data(), frame0.size()), 1.0, 0.2);
+  const double sweep =
+      sweepPositionStd(s.camera, pose, level_R_model, Span<const Pose>(s.truth.data(), s.truth.size()),
+                       Span<const SweepControlPoint>(points.data(), points.size()), 1.0, 0.2);
+  const double one = framePositionStd(s.camera, s.truth[0],
+                                      Span<const PointObservation>(frame0.data(), frame0.size()), 1.0, 0.2);
   MESSAGE("position std with a 0.2 m map: all frames " << sweep << " m, frame 0 alone " << one << " m");
   CHECK(std::isfinite(sweep));
   CHECK(sweep < 0.5 * one);
   // A point of a frame the sweep has no pose for: refused, not read out of bounds.
   points.back().frame = std::uint32_t(s.truth.size());
-  CHECK(std::isinf(sweepPositionStd(s.camera, pose, level_R_model, Span<const Pose>(s.truth.data(), s.truth.size()),
+  CHECK(std::isinf(sweepPositionStd(s.camera, pose, level_R_model,
+                                    Span<const Pose>(s.truth.data(), s.truth.size()),
                                     Span<const SweepControlPoint>(points.data(), points.size()), 1.0, 0.2)));
 }

@@ -125,7 +125,8 @@ TEST_CASE("a map off by decimetres: the position test refuses the pose its contr
   tested.position_map_sigma_m = block_sigma_m;
   const Run with_map = locate(map.db.db, model_query.query, tested);
   MESSAGE("position std: pixels only " << pixels_only.result.position_std_m << " m, with the 0.2 m map "
-                                       << with_map.result.position_std_m << " m; " << std::string(with_map.result.reason));
+                                       << with_map.result.position_std_m << " m; "
+                                       << std::string(with_map.result.reason));
   CHECK(ok(pixels_only.result.status));
   CHECK(positionError(pixels_only.result.camera_T_model, plain.result.camera_T_model) < 1e-9);
   CHECK(pixels_only.result.position_std_m < 0.25);
