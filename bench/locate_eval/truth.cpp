@@ -115,6 +115,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_max_rotation_std_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--sweep-lines")  // 0: the all-frames resection fits corner ends only (session 6)
     options->localizer.sweep_line_residuals = x != 0;
+  else if (key == "--sweep-vp")  // 1: the all-frames resection also fits segments to vanishing points
+    options->localizer.sweep_vanishing_points = x != 0;
+  else if (key == "--sweep-vp-min-px")  // the shortest segment the vanishing points take
+    options->localizer.vanishing_min_segment_px = x;
+  else if (key == "--sweep-vp-gate-deg")  // a segment's angle to its vanishing point under the hypothesis
+    options->localizer.vanishing_gate_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--map-accuracy")  // metres: tolerances widen to the map error over the line's depth
     options->localizer.map_sigma_m = x;
   else if (key == "--map-accuracy-scale")  // the factor k of k x map accuracy / depth

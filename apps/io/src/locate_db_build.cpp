@@ -20,6 +20,7 @@ namespace mapfix::io {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kPi = 3.14159265358979323846;
 
 struct ViewSpec {
   ViewKind kind = ViewKind::kPerspective;
@@ -81,6 +82,52 @@ std::vector<double> wallDirections(const std::vector<double>& azimuth, const std
     }
   }
   return peaks;
+}
+
+// The model's dominant horizontal wall directions for the sweep resection's vanishing points: the
+// wall faces' directions (their normals turned by 90 deg, modulo 180) in 1-degree bins weighted by
+// area; each peak (at least a tenth of the largest, 15 deg from the others) refined to the
+// area-weighted mean of its +-3 bins, at most LocateDb::kMaxWallDirections.
+std::vector<double> wallAzimuths(const SceneData& scene, UpAxis up_axis) {
+  constexpr int kBins = 180, kHalf = 3, kApart = 15;
+  const Eigen::Vector3d up = upVector(up_axis);
+  const Eigen::Matrix3d level_R_model = levelRModel(up_axis);
+  const std::vector<FaceInfo> info = faceInfo(scene);
+  std::vector<double> weight(kBins, 0.0), sum(kBins, 0.0);
+  for (std::size_t f = 0; f < scene.faces.size(); ++f) {
+    const Eigen::Vector3d n = scene.faces[f].normal;
+    if (std::abs(n.dot(up)) > 0.1) continue;  // only (near) vertical walls have horizontal edges
+    const Eigen::Vector3d l = level_R_model * n;
+    const double az = std::fmod(std::atan2(l.y(), l.x()) + 2.5 * kPi, kPi);
+    const int b = std::min(kBins - 1, int(az / kPi * kBins));
+    weight[b] += info[f].area;
+    sum[b] += info[f].area * az;
+  }
+  const auto window = [&](int b, double* mean) {
+    double w = 0.0, s = 0.0;
+    for (int k = -kHalf; k <= kHalf; ++k) {
+      const int i = b + k, wrapped = (i + kBins) % kBins;
+      w += weight[wrapped];
+      s += sum[wrapped] + (i < 0 ? -kPi : i >= kBins ? kPi : 0.0) * weight[wrapped];
+    }
+    if (mean != nullptr) *mean = w > 0.0 ? std::fmod(s / w + kPi, kPi) : 0.0;
+    return w;
+  };
+  std::vector<double> azimuths;
+  double top = 0.0;
+  while (azimuths.size() < LocateDb::kMaxWallDirections) {
+    int best = 0;
+    for (int b = 1; b < kBins; ++b) {
+      if (window(b, nullptr) > window(best, nullptr)) best = b;
+    }
+    double mean = 0.0;
+    const double w = window(best, &mean);
+    if (!(w > 0.0) || w < 0.1 * top) break;
+    top = std::max(top, w);
+    azimuths.push_back(mean);
+    for (int k = -kApart; k <= kApart; ++k) weight[(best + k + kBins) % kBins] = sum[(best + k + kBins) % kBins] = 0.0;
+  }
+  return azimuths;
 }
 
 double angleGap(double a, double b) {
@@ -542,6 +589,7 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   out->tile_north = o.tile_north;
   out->tile_east = o.tile_east;
   out->tile_size_m = o.tile_size_m;
+  out->wall_azimuth_rad = wallAzimuths(scene, o.up);
   mergeViews(built, o, out);
   if (out->views.empty()) {
     if (no_view != nullptr) *no_view = true;

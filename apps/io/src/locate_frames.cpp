@@ -48,9 +48,22 @@ struct FrameLocator::State {
   std::vector<QueryLine> line_storage;
   ExternalVector<QueryLine> lines;
   std::vector<QueryLine> frame_line_storage;  // a sweep's lines before the merge (more control points)
+  std::vector<QuerySegment> segment_storage;  // a sweep's image segments (sweep_vanishing_points)
+  std::size_t segment_count = 0;
   std::vector<QueryFrame> frames;
   LocateQuery query;
 };
+
+// A sweep's frame segments for the resection's vanishing points, while the storage sized at init
+// lasts (empty unless sweep_vanishing_points).
+void addFrameSegments(Span<const LineSegment> segments, std::uint16_t frame, double min_length_px,
+                      std::vector<QuerySegment>* storage, std::size_t* count) {
+  for (const LineSegment& segment : segments) {
+    if (*count >= storage->size()) return;
+    if (segment.length() < min_length_px) continue;
+    (*storage)[(*count)++] = QuerySegment{segment.p0, segment.p1, frame};
+  }
+}
 
 FrameLocator::FrameLocator() : state_(new State) {}
 FrameLocator::~FrameLocator() = default;
@@ -99,6 +112,7 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
   }
   s.line_storage.resize(options.localizer.max_query_lines);
   s.frame_line_storage.resize(options.localizer.max_query_lines);
+  if (config.sweep_vanishing_points) s.segment_storage.resize(config.max_query_segments);
   s.lines.bind(Span<QueryLine>(s.line_storage.data(), s.line_storage.size()));
   s.frames.reserve(options.max_frames);
   return true;
@@ -141,6 +155,7 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
   const ViewKind kind = sweep ? ViewKind::kPanorama : ViewKind::kPerspective;
   s.lines.clear();
   s.frames.clear();
+  s.segment_count = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t f = 0; f < images.size(); ++f) {
     QueryFrame frame;
@@ -165,6 +180,9 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
                                       &s.lines);
     }
     if (s.options.lines == QueryLineSource::kBoth) dropCoveredLines(frame_start, feature_end, &s.lines);
+    if (sweep)
+      addFrameSegments(s.features.segments(), std::uint16_t(f), s.localizer_config.vanishing_min_segment_px,
+                       &s.segment_storage, &s.segment_count);
   }
   const std::size_t frame_lines = sweep ? s.lines.size() : 0;
   std::copy(s.lines.begin(), s.lines.begin() + std::ptrdiff_t(frame_lines), s.frame_line_storage.begin());
@@ -174,6 +192,7 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
   s.query.lines = Span<const QueryLine>(s.lines.data(), s.lines.size());
   s.query.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
   s.query.frame_lines = Span<const QueryLine>(s.frame_line_storage.data(), frame_lines);
+  s.query.segments = Span<const QuerySegment>(s.segment_storage.data(), s.segment_count);
   s.query.camera = s.camera;
   const Status st = s.localizer.locate(s.query, method, &out->result);
   const auto t2 = std::chrono::steady_clock::now();

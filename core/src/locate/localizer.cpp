@@ -74,7 +74,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
          SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
-         2 * q +
+         2 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 24 * 64;
 }
 
@@ -115,6 +115,8 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
   sweep_lines_ = arena->allocate<SweepLineObservation>(q);
   line_used_ = arena->allocate<std::uint8_t>(q);
+  sweep_directions_ = config.sweep_vanishing_points ? arena->allocate<SweepDirectionObservation>(config.max_query_segments)
+                                                    : Span<SweepDirectionObservation>();
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;

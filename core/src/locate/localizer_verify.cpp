@@ -478,9 +478,11 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   options.yaw_sigma_rad = config_.sweep_yaw_sigma_rad;
   options.estimate_tilt = config_.sweep_frame_tilt;
   options.estimate_yaw = config_.sweep_frame_yaw;
+  const std::size_t directions = sweepDirections(query);
   const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
                                          query.frames, level_R_model_, best_.pose, options,
-                                         Span<const SweepLineObservation>(sweep_lines_.data(), sweep_line_count_));
+                                         Span<const SweepLineObservation>(sweep_lines_.data(), sweep_line_count_),
+                                         Span<const SweepDirectionObservation>(sweep_directions_.data(), directions));
   result->rms_px = r.rms_px;
   if (!ok(r.status)) {
     result->reason = "the resection failed";

@@ -1,5 +1,7 @@
 #include "mapfix/locate/locate_db.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "mapfix/locate/hashing.hpp"
@@ -166,6 +168,12 @@ LocateDbHeader makeLocateDbHeader(const LocateDbCounts& c, const HashConfig& has
   return h;
 }
 
+void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::uint32_t count) {
+  count = std::min(count, LocateDb::kMaxWallDirections);
+  header->reserved[0] = double(count);
+  for (std::uint32_t i = 0; i < LocateDb::kMaxWallDirections; ++i) header->reserved[1 + i] = i < count ? azimuth_rad[i] : 0.0;
+}
+
 Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** reason) {
   static const char* ignored = nullptr;
   if (reason == nullptr) reason = &ignored;
@@ -195,6 +203,14 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   out.tile_north = h.tile_north;
   out.tile_east = h.tile_east;
   out.tile_size_m = h.tile_size_m;
+  const double directions = h.reserved[0];
+  if (!(directions >= 0.0 && directions <= LocateDb::kMaxWallDirections && directions == std::floor(directions)))
+    return fail(reason, "the wall directions' count is not 0 to 4");
+  out.wall_direction_count = std::uint32_t(directions);
+  for (std::uint32_t i = 0; i < out.wall_direction_count; ++i) {
+    out.wall_azimuth_rad[i] = h.reserved[1 + i];
+    if (!(out.wall_azimuth_rad[i] >= 0.0 && out.wall_azimuth_rad[i] < 3.14159265358979323846)) return fail(reason, "a wall direction is not an azimuth in [0, pi)");
+  }
   if (!viewsValid(out)) return fail(reason, "a view points outside the line, basis or series sections");
   if (!basesValid(out)) return fail(reason, "a basis points outside its view");
   if (!keysValid(out)) return fail(reason, "the hash table's offsets or entries are out of range");

@@ -41,10 +41,23 @@ bool invertScaled(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N,
 
 }  // namespace
 
+bool vanishingResidual(const Intrinsics& pinhole, const Eigen::Vector3d& direction_camera,
+                       const SweepDirectionObservation& o, double* residual_px) {
+  const Eigen::Vector3d vp(pinhole.fx * direction_camera.x() + pinhole.cx * direction_camera.z(),
+                           pinhole.fy * direction_camera.y() + pinhole.cy * direction_camera.z(), direction_camera.z());
+  const Eigen::Vector2d mid = 0.5 * (o.end_px[0] + o.end_px[1]);
+  const Eigen::Vector3d line = Eigen::Vector3d(mid.x(), mid.y(), 1.0).cross(vp);
+  const double norm = line.head<2>().norm();
+  if (!(norm > 1e-12 * vp.norm())) return false;
+  *residual_px = (line.x() * o.end_px[1].x() + line.y() * o.end_px[1].y() + line.z()) / norm;
+  return std::isfinite(*residual_px);
+}
+
 struct SweepPose::Problem {
   const Camera& camera;
   Span<const SweepControlPoint> points;
   Span<const SweepLineObservation> lines;
+  Span<const SweepDirectionObservation> directions;
   Span<const QueryFrame> frames;
   const Eigen::Matrix3d& level_R_model;
   const SweepPoseOptions& o;
@@ -76,6 +89,9 @@ bool SweepPose::linearize(const Problem& p) {
   }
   for (const SweepLineObservation& l : p.lines) {
     if (!addLine(p, l)) return false;
+  }
+  for (const SweepDirectionObservation& d : p.directions) {
+    if (!addDirection(p, d)) return false;
   }
   addPriors(p);
   return std::isfinite(cost_);
@@ -152,6 +168,34 @@ bool SweepPose::addLine(const Problem& p, const SweepLineObservation& l) {
   return true;
 }
 
+// A segment along a horizontal model direction: its vanishing-point residual at the frame's current
+// rotation (the direction rotates like a point at u = Rz(yaw) L d but does not see t). Central
+// differences over yaw and delta_f: the residual is cheap and its analytic form long.
+bool SweepPose::addDirection(const Problem& p, const SweepDirectionObservation& o) {
+  const Eigen::Matrix3d& camera_R_level = p.frames[o.frame].camera_R_level;
+  const Eigen::Vector3d q = p.level_R_model * o.direction_model;
+  const auto residual = [&](double yaw, const Eigen::Vector3d& delta, double* r) {
+    return vanishingResidual(p.pinhole, camera_R_level * expSO3(delta) * (rotZ(yaw) * q), o, r);
+  };
+  const Eigen::Vector3d& delta = frames_[o.frame].delta;
+  double r = 0.0;
+  if (!residual(pose_.yaw_rad, delta, &r)) return false;
+  constexpr double kStep = 1e-6;
+  const double inv_sigma = 1.0 / p.o.line_sigma_px;
+  Eigen::Matrix<double, 1, 4> jx = Eigen::Matrix<double, 1, 4>::Zero();
+  Eigen::Matrix<double, 1, 3> jd;
+  double plus = 0.0, minus = 0.0;
+  if (!residual(pose_.yaw_rad + kStep, delta, &plus) || !residual(pose_.yaw_rad - kStep, delta, &minus)) return false;
+  jx[0] = inv_sigma * (plus - minus) / (2.0 * kStep);
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d step = kStep * Eigen::Vector3d::Unit(a);
+    if (!residual(pose_.yaw_rad, delta + step, &plus) || !residual(pose_.yaw_rad, delta - step, &minus)) return false;
+    jd[a] = inv_sigma * (plus - minus) / (2.0 * kStep);
+  }
+  accumulate<1>(p, o.frame, Eigen::Matrix<double, 1, 1>(inv_sigma * r), jx, jd);
+  return true;
+}
+
 // The AHRS as pseudo-observations of each frame's correction (zero, with its sigma); an axis not
 // estimated is decoupled and its step stays 0.
 void SweepPose::addPriors(const Problem& p) {
@@ -213,11 +257,13 @@ void SweepPose::applyStep(const Problem& p, const Vector4d& dx, double sign) {
 SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPoint> points,
                                  Span<const QueryFrame> frames, const Eigen::Matrix3d& level_R_model,
                                  const LevelPose& initial, const SweepPoseOptions& options,
-                                 Span<const SweepLineObservation> lines) {
+                                 Span<const SweepLineObservation> lines,
+                                 Span<const SweepDirectionObservation> directions) {
   SweepPoseResult result;
   result.pose = initial;
   result.points = points.size();
   result.lines = lines.size();
+  result.directions = directions.size();
   if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) || !(options.line_sigma_px > 0.0) ||
       !(options.tilt_sigma_rad > 0.0) || !(options.yaw_sigma_rad > 0.0))
     return result;
@@ -228,12 +274,17 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
     if (l.frame >= frames.size() || !l.image_line.allFinite() || std::abs(l.image_line.head<2>().norm() - 1.0) > 1e-6)
       return result;
   }
+  for (const SweepDirectionObservation& d : directions) {
+    if (d.frame >= frames.size() || !d.direction_model.allFinite() || !d.end_px[0].allFinite() ||
+        !d.end_px[1].allFinite())
+      return result;
+  }
   if (points.size() < 4) {
     result.status = Status::kDegenerate;
     return result;
   }
   const Intrinsics pinhole = camera.pinhole();
-  const Problem p{camera, points, lines, frames, level_R_model, options, pinhole};
+  const Problem p{camera, points, lines, directions, frames, level_R_model, options, pinhole};
   pose_ = initial;
   for (std::size_t f = 0; f < frames.size(); ++f) frames_[f].delta.setZero();
   if (!linearize(p)) return result;
@@ -279,7 +330,7 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
     result.status = Status::kDegenerate;
     return result;
   }
-  const int redundancy = int(2 * points.size() + 2 * lines.size()) - 4;
+  const int redundancy = int(2 * points.size() + 2 * lines.size() + directions.size()) - 4;
   const double sigma0_sq = redundancy > 0 ? weighted_sq_ / redundancy : 1.0;
   result.rms_px = std::sqrt(sigma0_sq) * options.sigma_px;
   result.pose = pose_;

@@ -84,6 +84,51 @@ inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
   return s;
 }
 
+// The part of the model edge a to b inside frame f's image (distorted pixels): the first and last of
+// 41 points along it; false when fewer than 10 are inside (a quarter of the edge).
+inline bool sweepImageSegment(const SweepScene& s, std::uint32_t f, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              Eigen::Vector2d uv[2]) {
+  int inside = 0;
+  for (int k = 0; k <= 40; ++k) {
+    Eigen::Vector2d p;
+    if (!s.camera.project(s.truth[f].apply(a + k / 40.0 * (b - a)), &p, 0.1) || p.x() < 0 || p.x() > 639 ||
+        p.y() < 0 || p.y() > 479)
+      continue;
+    uv[inside == 0 ? 0 : 1] = p;
+    ++inside;
+  }
+  return inside >= 10;
+}
+
+// Horizontal structure along the model's x and y axes: the floor and ceiling edges (z 0 and 2.8 m)
+// of four walls at x, y = centre +- 4 m, 8 m long, and furniture tops at 0.9 m, 1.5 m to either side
+// of the centre, 1-3.9 m ahead and behind (a frame that faces a wall sees the wall's own edges at a
+// vanishing point at infinity, which does not move with the pitch; edges running away from it do).
+struct SweepWallEdge {
+  Eigen::Vector3d a, b, direction;
+};
+
+inline std::vector<SweepWallEdge> sweepWallEdges(const SweepScene& s) {
+  std::vector<SweepWallEdge> edges;
+  for (const double z : {0.0, 2.8}) {
+    for (int wall = 0; wall < 4; ++wall) {
+      const double offset = wall < 2 ? 4.0 : -4.0;
+      const bool along_x = wall % 2 == 0;  // the walls y = +-4 run along x, x = +-4 along y
+      const Eigen::Vector3d dir = along_x ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d mid =
+          Eigen::Vector3d(s.centre.x(), s.centre.y(), z) + offset * (along_x ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX());
+      edges.push_back(SweepWallEdge{mid - 4.0 * dir, mid + 4.0 * dir, dir});
+      if (z > 0.0) continue;
+      // furniture tops (z 0.9 m), 1.5 m to the side, from 1 to 3.9 m ahead and behind
+      const Eigen::Vector3d side = Eigen::Vector3d(s.centre.x(), s.centre.y(), 0.9) +
+                                   (offset * 0.375) * (along_x ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX());
+      edges.push_back(SweepWallEdge{side + 1.0 * dir, side + 3.9 * dir, dir});
+      edges.push_back(SweepWallEdge{side - 3.9 * dir, side - 1.0 * dir, dir});
+    }
+  }
+  return edges;
+}
+
 // Rotation (deg) and camera-centre (m) errors of the worst frame.
 struct FrameErrors {
   double position_m = 0.0, rotation_deg = 0.0;

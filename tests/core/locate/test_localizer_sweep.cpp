@@ -53,7 +53,8 @@ LocalizerConfig sweepConfig(bool all_frames) {
 }
 
 SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config,
-                     bool with_frame_lines, bool (*cornerless)(std::uint32_t) = nullptr) {
+                     bool with_frame_lines, bool (*cornerless)(std::uint32_t) = nullptr,
+                     Span<const QuerySegment> segments = Span<const QuerySegment>()) {
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
@@ -66,6 +67,7 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
   q.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
   q.camera = s.camera;
   if (with_frame_lines) q.frame_lines = Span<const QueryLine>(frame_lines.data(), frame_lines.size());
+  q.segments = segments;
   SweepRun run;
   {
     mapfix::test::AllocationScope scope;
@@ -207,4 +209,58 @@ TEST_CASE("localizer: seed 4's sweep is located with the frames' lines, refused 
   CHECK(lines.errors.position_m < 0.01);
   CHECK(lines.errors.rotation_deg < 0.5);
   CHECK(lines.allocations == 0);
+}
+
+namespace {
+
+// Every frame's image segments of the scene's horizontal structure (sweep_scene.hpp), exact: the
+// model's x and y axes, which the database gives as its wall directions.
+std::vector<QuerySegment> horizontalSegments(const test::SweepScene& s) {
+  std::vector<QuerySegment> segments;
+  for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+    for (const test::SweepWallEdge& w : test::sweepWallEdges(s)) {
+      Eigen::Vector2d uv[2];
+      if (test::sweepImageSegment(s, f, w.a, w.b, uv)) segments.push_back(QuerySegment{uv[0], uv[1], std::uint16_t(f)});
+    }
+  }
+  return segments;
+}
+
+void setWallDirections(PanoramaDb* p) {
+  const Eigen::Matrix3d level_R_model = levelRModel(p->db.up);
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::Vector3d l = level_R_model * Eigen::Vector3d::Unit(axis);
+    p->db.wall_azimuth_rad[axis] = std::fmod(std::atan2(l.y(), l.x()) + 2.0 * 3.14159265358979323846, 3.14159265358979323846);
+  }
+  p->db.wall_direction_count = 2;
+}
+
+}  // namespace
+
+TEST_CASE("localizer: vanishing points fix the pitch of seed 3's cornerless frame, which its lines do not") {
+  // Seed 3: one of the cornerless frames 1, 4, 6 gets no line into the resection and is refused
+  // (above). With every frame's horizontal segments and the database's wall directions the sweep is
+  // located, every frame within 1 cm / 0.5 deg; without the directions (a database before session 8)
+  // nothing changes.
+  const auto cornerless = [](std::uint32_t f) { return f == 1 || f == 4 || f == 6; };
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  const std::vector<QuerySegment> segments = horizontalSegments(s);
+  const Span<const QuerySegment> query_segments(segments.data(), segments.size());
+  LocalizerConfig config = sweepConfig(true);
+  config.sweep_vanishing_points = true;
+  const SweepRun no_directions = locateSweep(s, p, config, true, cornerless, query_segments);
+  setWallDirections(&p);
+  const SweepRun vanishing = locateSweep(s, p, config, true, cornerless, query_segments);
+  const SweepRun off = locateSweep(s, p, sweepConfig(true), true, cornerless, query_segments);
+  MESSAGE("seed 3, " << segments.size() << " segments: with vanishing points " << std::string(vanishing.result.reason)
+                     << " " << vanishing.errors.position_m << " m / " << vanishing.errors.rotation_deg
+                     << " deg; off " << std::string(off.result.reason));
+  CHECK(std::string(off.result.reason) == "a frame's attitude is not fixed by its corners");
+  CHECK(std::string(no_directions.result.reason) == "a frame's attitude is not fixed by its corners");
+  REQUIRE(ok(vanishing.result.status));
+  CHECK(vanishing.errors.position_m < 0.01);
+  CHECK(vanishing.errors.rotation_deg < 0.5);
+  CHECK(vanishing.allocations == 0);
 }

@@ -192,18 +192,9 @@ LineSweep makeLineSweep(unsigned seed) {
   for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
     if (!LineSweep::cornerless(f)) continue;
     for (const test::SweepEdge& e : s.edges) {
-      // The detected segment: the first and last of 41 points along the edge inside the image.
+      // The detected segment: the part of the edge inside the image.
       Eigen::Vector2d uv[2];
-      int inside = 0;
-      for (int k = 0; k <= 40; ++k) {
-        Eigen::Vector2d p;
-        if (!s.camera.project(s.truth[f].apply(e.bottom + k / 40.0 * (e.top - e.bottom)), &p, 0.1) || p.x() < 0 ||
-            p.x() > 639 || p.y() < 0 || p.y() > 479)
-          continue;
-        uv[inside == 0 ? 0 : 1] = p;
-        ++inside;
-      }
-      if (inside < 10) continue;  // a quarter of the edge at least
+      if (!test::sweepImageSegment(s, f, e.bottom, e.top, uv)) continue;
       for (Eigen::Vector2d& p : uv) {
         const double noise_x = n(rng);  // two statements: a defined draw order
         const double noise_y = n(rng);
@@ -260,4 +251,127 @@ TEST_CASE("sweep pose: a frame's lines without corners fix its attitude; corner 
     CHECK(corners_only.rotation_deg > 0.5);
     CHECK(corners_only_std > 0.01);
   }
+}
+
+namespace {
+
+// Frames 1, 4 and 6 again without corners, but each sees one vertical line only (the edge nearest its
+// image centre: its yaw and roll, no convergence for the pitch) and the floor and ceiling edges of the
+// room's four walls (x and y = centre +- 4 m, z 0 and 2.8 m) as image segments with 0.5 px noise at
+// their ends; every frame sees the segments (only the cornerless ones need them).
+struct DirectionSweep : Sweep {
+  std::vector<SweepLineObservation> lines;
+  std::vector<SweepDirectionObservation> directions;
+};
+
+DirectionSweep makeDirectionSweep(unsigned seed) {
+  DirectionSweep s;
+  static_cast<Sweep&>(s) = makeSweep(seed);
+  std::mt19937 rng(seed + 200);
+  std::normal_distribution<double> n(0.0, 0.5);
+  const auto noisy = [&](Eigen::Vector2d* p) {
+    const double noise_x = n(rng);  // two statements: a defined draw order
+    const double noise_y = n(rng);
+    *p += Eigen::Vector2d(noise_x, noise_y);
+  };
+  s.points.erase(std::remove_if(s.points.begin(), s.points.end(),
+                                [](const SweepControlPoint& c) { return LineSweep::cornerless(c.frame); }),
+                 s.points.end());
+  for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+    if (LineSweep::cornerless(f)) {
+      double nearest = 1e9;
+      SweepLineObservation line;
+      for (const test::SweepEdge& e : s.edges) {
+        Eigen::Vector2d uv[2];
+        if (!test::sweepImageSegment(s, f, e.bottom, e.top, uv) || std::abs(0.5 * (uv[0] + uv[1]).x() - 319.5) >= nearest) continue;
+        nearest = std::abs(0.5 * (uv[0] + uv[1]).x() - 319.5);
+        for (Eigen::Vector2d& p : uv) noisy(&p);
+        line = SweepLineObservation{e.top, e.bottom, imageLineThrough(uv[0], uv[1]), f};
+      }
+      REQUIRE(nearest < 1e9);
+      s.lines.push_back(line);
+    }
+    for (const test::SweepWallEdge& w : test::sweepWallEdges(s)) {
+      Eigen::Vector2d uv[2];
+      if (!test::sweepImageSegment(s, f, w.a, w.b, uv) || (uv[1] - uv[0]).norm() < 30.0) continue;
+      for (Eigen::Vector2d& p : uv) noisy(&p);
+      s.directions.push_back(SweepDirectionObservation{w.direction, {uv[0], uv[1]}, f});
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("sweep pose: horizontal segments' vanishing points fix the pitch of frames without corners") {
+  Solver solver(8);
+  const SweepPose& sweep = solver.sweep;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    CAPTURE(seed);
+    const DirectionSweep s = makeDirectionSweep(seed);
+    const LevelPose initial = linearPose(s, solver.camera, solver.level_R_model);
+    const SweepPoseOptions options;
+    const Span<const SweepLineObservation> lines(s.lines.data(), s.lines.size());
+    const auto solve = [&](Span<const SweepDirectionObservation> directions) {
+      return solver.sweep.solve(solver.camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
+                                Span<const QueryFrame>(s.frames.data(), s.frames.size()), solver.level_R_model,
+                                initial, options, lines, directions);
+    };
+    const auto worst = [&](FrameErrors* e) {
+      double std_rad = 0.0;
+      for (std::size_t f = 0; f < s.frames.size(); ++f) {
+        e->add(sweep.framePose(f), s.truth[f]);
+        std_rad = std::max(std_rad, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+      }
+      return std_rad;
+    };
+    REQUIRE(solve(Span<const SweepDirectionObservation>()).status == Status::kOk);
+    FrameErrors without, with;
+    const double without_std = worst(&without);
+    SweepPoseResult r;
+    std::size_t allocations = 0;
+    {
+      mapfix::test::AllocationScope scope;
+      r = solve(Span<const SweepDirectionObservation>(s.directions.data(), s.directions.size()));
+      allocations = scope.count();
+    }
+    REQUIRE(r.status == Status::kOk);
+    CHECK(allocations == 0);
+    CHECK(r.directions == s.directions.size());
+    CHECK(r.rms_px < 1.0);
+    const double with_std = worst(&with);
+    MESSAGE("seed " << seed << ": " << s.directions.size() << " segments; with vanishing points " << with.position_m
+                    << " m / " << with.rotation_deg << " deg (worst rotation std " << with_std << " rad), without "
+                    << without.position_m << " m / " << without.rotation_deg << " deg (" << without_std << " rad)");
+    CHECK(with.rotation_deg < 0.3);
+    CHECK(with.position_m < 0.02);
+    CHECK(with_std < 0.01);  // the localizer's sweep_max_rotation_std_rad
+    // Without them (session 7's resection) the cornerless frames' pitch stays on the AHRS, out of
+    // that bound in every seed (0.64-1.6 deg).
+    CHECK(without.rotation_deg > 0.5);
+  }
+}
+
+TEST_CASE("sweep pose: the vanishing-point residual is zero on the direction's image and grows off it") {
+  const Intrinsics k = test::sweepIntrinsics();
+  const Eigen::Vector3d d = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  const Eigen::Vector2d vp(k.fx * d.x() / d.z() + k.cx, k.fy * d.y() / d.z() + k.cy);
+  SweepDirectionObservation o;
+  o.end_px[0] = vp + Eigen::Vector2d(100, 40);
+  o.end_px[1] = vp + Eigen::Vector2d(200, 80);
+  double r = 1.0;
+  REQUIRE(vanishingResidual(k, d, o, &r));
+  CHECK(std::abs(r) < 1e-9);
+  REQUIRE(vanishingResidual(k, -d, o, &r));  // a direction and its opposite share the vanishing point
+  CHECK(std::abs(r) < 1e-9);
+  o.end_px[1] += Eigen::Vector2d(-2.0, 5.0);  // that end moved off the line through the middle
+  REQUIRE(vanishingResidual(k, d, o, &r));
+  CHECK(std::abs(r) > 1.0);
+  // At infinity (direction parallel to the image plane) the vanishing point is a direction.
+  o.end_px[0] = Eigen::Vector2d(100, 100);
+  o.end_px[1] = Eigen::Vector2d(300, 100);
+  REQUIRE(vanishingResidual(k, Eigen::Vector3d::UnitX(), o, &r));
+  CHECK(std::abs(r) < 1e-9);
+  REQUIRE(vanishingResidual(k, Eigen::Vector3d(1.0, 0.05, 0.0).normalized(), o, &r));
+  CHECK(std::abs(r) > 1.0);
 }

@@ -1,6 +1,8 @@
 // The database file (refusals) and the localizer end to end on a synthetic block of buildings,
 // with query lines taken from the model at a pose no database view has.
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -78,6 +80,35 @@ TEST_CASE("the database file round-trips and refuses truncated, corrupted and ot
   std::vector<std::uint8_t> trailing = f.bytes;
   trailing.push_back(0);
   CHECK(refusal(trailing).find("trailing") != std::string::npos);
+}
+
+TEST_CASE("the wall directions round-trip in the header's reserved doubles; old files (zeros) have none") {
+  Fixture f;
+  // The block's buildings are axis-aligned boxes: two directions, 90 deg apart.
+  REQUIRE(f.data.wall_azimuth_rad.size() == 2);
+  const double gap = std::abs(f.data.wall_azimuth_rad[0] - f.data.wall_azimuth_rad[1]);
+  CHECK(std::abs(gap - 1.5707963267948966) < 0.01);
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  REQUIRE(db.db.wall_direction_count == 2);
+  for (std::size_t i = 0; i < 2; ++i) CHECK(db.db.wall_azimuth_rad[i] == f.data.wall_azimuth_rad[i]);
+  // A file written before session 8: its reserved doubles are zeros, and it still loads, with none.
+  io::LocateDbData old = f.data;
+  old.wall_azimuth_rad.clear();
+  io::LoadedLocateDb old_db;
+  REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(old), &old_db, &error));
+  CHECK(old_db.db.wall_direction_count == 0);
+  // A count that is no count, or an azimuth out of [0, pi), is refused.
+  io::LocateDbData bad = f.data;
+  bad.wall_azimuth_rad[1] = 4.0;
+  CHECK(refusal(io::serializeLocateDb(bad)).find("wall direction") != std::string::npos);
+  std::vector<std::uint8_t> count = f.bytes;
+  const double five = 5.0;
+  std::memcpy(count.data() + offsetof(LocateDbHeader, reserved), &five, sizeof five);
+  const std::uint32_t crc = crc32(count.data() + sizeof(LocateDbHeader), count.size() - sizeof(LocateDbHeader));
+  std::memcpy(count.data() + offsetof(LocateDbHeader, payload_crc32), &crc, sizeof crc);
+  CHECK(refusal(count).find("wall directions' count") != std::string::npos);
 }
 
 TEST_CASE("a file whose checksum is right but whose indices point outside is refused") {

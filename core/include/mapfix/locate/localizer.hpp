@@ -142,6 +142,17 @@ struct LocalizerConfig {
   // per axis, 2+ deg 1 time in 7; lines without a corner fix its yaw and roll, not its pitch (rooms
   // eval, docs/LOCALIZATION.md section 7).
   double sweep_max_rotation_std_rad = 0.01;
+  // With sweep_all_frames, also fit each frame's image segments of horizontal structure
+  // (LocateQuery::segments, sweep_pose.hpp SweepDirectionObservation): a segment points at the
+  // vanishing point of its model direction, which fixes the frame's pitch without a corner. The
+  // directions are the database's wall directions (LocateDb::wall_azimuth_rad; none in files
+  // before session 8: then nothing changes); a segment is attributed to the one it points at under
+  // the hypothesis within vanishing_gate_rad, when no other direction and not the vertical come
+  // within twice that. Opt-in (docs/LOCALIZATION.md section 7, session 8).
+  bool sweep_vanishing_points = false;
+  std::uint32_t max_query_segments = 2048;  // LocateQuery::segments kept (and sized) when enabled
+  double vanishing_min_segment_px = 30.0;   // shorter segments point nowhere in particular
+  double vanishing_gate_rad = 0.07;         // ~4 deg: a 1-deg pitch error turns a segment 70 px from its VP by ~6 deg
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
   // spent"): a pose found before the competing hypotheses were tried could be the wrong one of two
@@ -157,6 +168,8 @@ struct LocateQuery {
   // Sweeps (optional): every frame's lines before mergeSweepLines, for more control points in the
   // final resection (a line seen by two frames is one query line but a corner pair in each).
   Span<const QueryLine> frame_lines;
+  // Sweeps (optional, sweep_vanishing_points): every frame's straight image segments.
+  Span<const QuerySegment> segments;
   Camera camera;                  // all frames share it; its width/height bound the field of view
 };
 
@@ -266,6 +279,7 @@ class Localizer {
   void finishSweep(const LocateQuery& query, LocateResult* result);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
+  std::size_t sweepDirections(const LocateQuery& query);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
 
@@ -295,6 +309,7 @@ class Localizer {
   Span<SweepControlPoint> sweep_points_;
   Span<SweepLineObservation> sweep_lines_;
   std::size_t sweep_line_count_ = 0;
+  Span<SweepDirectionObservation> sweep_directions_;
   Span<std::uint8_t> line_used_;
   Span<Pose> frame_poses_;
   Span<Matrix6d> frame_covariances_;

@@ -44,6 +44,8 @@ struct LocateDbHeader {
   std::int32_t tile_north, tile_east;
   double tile_size_m;
   double min_series_length;  // HashConfig::min_series_length
+  // reserved[0]: how many dominant horizontal wall directions follow (0 = none: files before
+  // session 8), reserved[1..4]: their level azimuths in [0, pi) (LocateDb::wall_azimuth_rad).
   double reserved[8];
 };
 static_assert(sizeof(LocateDbHeader) == 192, "the header is a file record");
@@ -65,6 +67,11 @@ struct LocateDb {
   UpAxis up = UpAxis::kPosZ;
   std::int32_t tile_north = 0, tile_east = 0;
   double tile_size_m = 0.0;
+  // The model's dominant horizontal wall directions, level azimuths (north = 0, east = pi / 2) in
+  // [0, pi), area-weighted over the wall faces (the sweep resection's vanishing points); 0: none.
+  static constexpr std::uint32_t kMaxWallDirections = 4;
+  std::uint32_t wall_direction_count = 0;
+  double wall_azimuth_rad[kMaxWallDirections] = {0.0, 0.0, 0.0, 0.0};
 
   std::size_t maxLinesPerView() const;
   Span<const DbLine> viewLines(std::uint32_t view) const;
@@ -78,6 +85,8 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t cr
 std::size_t locateDbPayloadBytes(const LocateDbCounts& counts);
 // A header for the counts and configuration (crc and payload size still to fill by the writer).
 LocateDbHeader makeLocateDbHeader(const LocateDbCounts& counts, const HashConfig& hash, UpAxis up);
+// The wall directions into the header's reserved doubles (at most LocateDb::kMaxWallDirections).
+void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::uint32_t count);
 
 // Checks and binds a whole file image; the buffer must be 8-byte aligned. On failure `reason`
 // points at a static sentence ("truncated: ...", "checksum mismatch", "version 2, this program

@@ -70,6 +70,13 @@ struct QueryLine {
   double length() const { return (bottom_view - top_view).norm(); }
 };
 
+// A straight image segment of a frame, any direction (distorted pixels; image/segments.hpp): a sweep's
+// pitch observations in the all-frames resection (LocalizerConfig::sweep_vanishing_points).
+struct QuerySegment {
+  Eigen::Vector2d p0_px = Eigen::Vector2d::Zero(), p1_px = Eigen::Vector2d::Zero();
+  std::uint16_t frame = 0;
+};
+
 // A frame of a query: camera_R_level maps the query's level frame into this camera (AHRS roll and
 // pitch, yaw relative to the other frames of a sweep; the sweep's own yaw offset is unknown).
 struct QueryFrame {

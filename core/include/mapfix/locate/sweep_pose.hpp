@@ -16,7 +16,12 @@
 // distances of the model edge's two projected end points to the detected image line (the L2L's
 // residual, resection/projection.hpp), over line_sigma_px, one Huber weight per line. A vertical
 // line's image position fixes its frame's yaw and its image direction the roll; a frame's pitch
-// needs a corner or lines spread across the image (their convergence). The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
+// needs a corner or lines spread across the image (their convergence), or (SweepDirectionObservation)
+// image segments of horizontal model structure along a known direction d: such a segment points at
+// the vanishing point K camera_R_model d, which moves with the pitch. Its residual is the distance of
+// one end point to the line through the segment's middle and the vanishing point (undistorted
+// pixels, homogeneous: a vanishing point at infinity is a direction), over line_sigma_px, Huber; it
+// fixes rotation only. The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
 // their Schur complement, so the solve is fixed-size whatever K, and nothing is allocated after
 // init().
 #include <cstddef>
@@ -49,6 +54,18 @@ struct SweepLineObservation {
   std::uint32_t frame = 0;
 };
 
+// A frame's image segment (undistorted pixels) attributed to the horizontal model direction d (unit).
+struct SweepDirectionObservation {
+  Eigen::Vector3d direction_model = Eigen::Vector3d::UnitX();
+  Eigen::Vector2d end_px[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  std::uint32_t frame = 0;
+};
+
+// The vanishing-point residual in pixels: end_px[1]'s signed distance to the line through the
+// segment's middle and the image of direction_camera (false: the vanishing point is the middle).
+bool vanishingResidual(const Intrinsics& pinhole, const Eigen::Vector3d& direction_camera,
+                       const SweepDirectionObservation& o, double* residual_px);
+
 struct SweepPoseOptions {
   double sigma_px = 1.0;        // of each image coordinate
   double line_sigma_px = 1.0;   // of each end point's distance to its image line
@@ -65,10 +82,10 @@ struct SweepPoseOptions {
 struct SweepPoseResult {
   Status status = Status::kInvalidArgument;  // kOk: converged
   LevelPose pose;
-  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares (points, lines and priors) / (2 n + 2 l - 4)
+  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares (points, lines, directions and priors) / (2 n + 2 l + d - 4)
   double rms_px = 0.0;
   int iterations = 0;
-  std::size_t points = 0, lines = 0;
+  std::size_t points = 0, lines = 0, directions = 0;
 };
 
 class SweepPose {
@@ -82,7 +99,8 @@ class SweepPose {
   SweepPoseResult solve(const Camera& camera, Span<const SweepControlPoint> points, Span<const QueryFrame> frames,
                         const Eigen::Matrix3d& level_R_model, const LevelPose& initial,
                         const SweepPoseOptions& options,
-                        Span<const SweepLineObservation> lines = Span<const SweepLineObservation>());
+                        Span<const SweepLineObservation> lines = Span<const SweepLineObservation>(),
+                        Span<const SweepDirectionObservation> directions = Span<const SweepDirectionObservation>());
   // camera_T_model of frame f, with its fitted rotation correction.
   const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
   // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
@@ -111,6 +129,7 @@ class SweepPose {
   bool linearize(const Problem& p);
   bool addPoint(const Problem& p, const SweepControlPoint& c);
   bool addLine(const Problem& p, const SweepLineObservation& l);
+  bool addDirection(const Problem& p, const SweepDirectionObservation& d);
   // d p_c / d (yaw, t) and d p_c / d delta_f of frame f's camera-frame point (rq = Rz(yaw) q, u = rq - t).
   void pointJacobians(const Problem& p, std::uint32_t f, const Eigen::Vector3d& rq, const Eigen::Vector3d& u,
                       Matrix34d* d_pc_d_x, Eigen::Matrix3d* d_pc_d_delta) const;

@@ -65,6 +65,8 @@ struct LocateDbData {
   UpAxis up = UpAxis::kPosZ;
   std::int32_t tile_north = 0, tile_east = 0;
   double tile_size_m = 0.0;
+  // The model's dominant horizontal wall directions (LocateDb::wall_azimuth_rad), at most 4.
+  std::vector<double> wall_azimuth_rad;
 };
 
 // False with *error when it cannot be built; *no_view (when given) then says whether the reason is
