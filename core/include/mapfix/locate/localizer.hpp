@@ -152,7 +152,7 @@ struct LocalizerConfig {
   bool sweep_vanishing_points = false;
   std::uint32_t max_query_segments = 2048;  // LocateQuery::segments kept (and sized) when enabled
   double vanishing_min_segment_px = 30.0;   // shorter segments point nowhere in particular
-  double vanishing_gate_rad = 0.07;         // ~4 deg: a 1-deg pitch error turns a segment 70 px from its VP by ~6 deg
+  double vanishing_gate_rad = 0.07;         // ~4 deg (AHRS error ~1 deg; 8 deg: the same on the rooms)
   // Time budget (0: none). core reads no clock: the caller passes one (microseconds, monotonic).
   // Voting and verification stop when the budget is spent and the query is refused ("time budget
   // spent"): a pose found before the competing hypotheses were tried could be the wrong one of two
