@@ -22,6 +22,7 @@ const char* kUsage =
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
+    "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed]\n"
     "                     --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -39,7 +40,12 @@ const char* kUsage =
     "  --ahrs gives roll and pitch (gravity) of every frame; with --sweep K, groups of K frames are one\n"
     "  360-degree sweep (yaw differences used) and every frame of a located sweep gets its pose.\n"
     "  --sweep-resection: a sweep's final pose from the P2P of its best frame (one, default) or from the\n"
-    "  corners of all its frames with each frame's attitude fitted (all; refused when a frame has none).\n";
+    "  corners of all its frames with each frame's attitude fitted (all; refused when a frame has none).\n"
+    "  --sweep-vp 1: with --sweep-resection all, the frames' horizontal segments also fix their pitch\n"
+    "  (vanishing points of the database's wall directions; mapfix-db stores them since session 8).\n"
+    "  --unfixed-frames unposed: with --sweep-resection all, a frame whose attitude is not fixed is\n"
+    "  written 'rejected' instead of refusing its whole sweep (use with --sweep-vp 1: without it a\n"
+    "  room's fixed frames were 7 cm off, docs/LOCALIZATION.md section 7).\n";
 
 struct Options {
   std::string frames, ahrs, out;
@@ -50,6 +56,17 @@ struct Options {
   bool intrinsics_set = false, method_set = false;
   LocateMethod method = LocateMethod::kConventional;
 };
+
+// A flag with two words: *second is whether v is the second one.
+bool pickOne(const std::string& key, const std::string& v, const char* first, const char* second, bool* is_second,
+             std::string* error) {
+  if (v != first && v != second) {
+    *error = key + " wants " + first + " or " + second;
+    return false;
+  }
+  *is_second = v == second;
+  return true;
+}
 
 bool parse(int argc, char** argv, Options* o, std::string* error) {
   for (int i = 1; i < argc; ++i) {
@@ -106,11 +123,11 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       }
       o->locate.localizer.similarity = v == "ncc" ? SeriesSimilarity::kNcc : SeriesSimilarity::kCoverage;
     } else if (k == "--sweep-resection") {
-      if (v != "one" && v != "all") {
-        *error = "--sweep-resection wants one or all";
-        return false;
-      }
-      o->locate.localizer.sweep_all_frames = v == "all";
+      if (!pickOne(k, v, "one", "all", &o->locate.localizer.sweep_all_frames, error)) return false;
+    } else if (k == "--sweep-vp") {
+      if (!pickOne(k, v, "0", "1", &o->locate.localizer.sweep_vanishing_points, error)) return false;
+    } else if (k == "--unfixed-frames") {
+      if (!pickOne(k, v, "refuse", "unposed", &o->locate.localizer.sweep_unfixed_frames_unposed, error)) return false;
     } else if (k == "--method") {
       if (v != "conventional" && v != "enhanced") {
         *error = "--method wants conventional or enhanced";
@@ -138,6 +155,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
 // `index`: the frame's place in its sweep; its own covariance when the sweep resection gave one.
 void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose, std::size_t index) {
   std::fprintf(out, "%d,%s", frame, pose != nullptr ? "located" : "rejected");
+  // A frame of a located sweep left without a pose (--unfixed-frames unposed) says why.
+  const char* reason = ok(r.result.status) && pose == nullptr ? "the frame's attitude is not fixed" : r.result.reason;
   const Pose p = pose != nullptr ? *pose : Pose();
   for (int row = 0; row < 3; ++row) {
     std::fprintf(out, ",%.10g,%.10g,%.10g,%.10g", p.rotation(row, 0), p.rotation(row, 1), p.rotation(row, 2),
@@ -146,7 +165,7 @@ void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose*
   const Span<const Matrix6d> frame_covariances = r.result.frame_covariances;
   const PoseStdDev sd =
       poseStdDev(p, index < frame_covariances.size() ? frame_covariances[index] : r.result.covariance);
-  std::fprintf(out, ",%.4f,\"%s\",%u,%u,%u,%u,%zu,%.3f,%.3f,%.4g,%.4g,%.3f\n", r.result.score(), r.result.reason,
+  std::fprintf(out, ",%.4f,\"%s\",%u,%u,%u,%u,%zu,%.3f,%.3f,%.4g,%.4g,%.3f\n", r.result.score(), reason,
                r.result.view, r.result.inliers, r.result.expected, r.result.runner_up, r.query_lines, r.features_ms,
                r.locate_ms, sd.position_3d_m, sd.rotation_camera_rad.maxCoeff() * 180.0 / 3.14159265358979,
                r.result.rms_px);
@@ -212,8 +231,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (std::size_t i = 0; i < images.size(); ++i) {
-      writeRow(out, frames[s + i].number, r, ok(r.result.status) ? &r.frame_poses[i] : nullptr, i);
-      (ok(r.result.status) ? located : rejected) += 1;
+      const bool posed = ok(r.result.status) && r.result.framePosed(i);
+      writeRow(out, frames[s + i].number, r, posed ? &r.frame_poses[i] : nullptr, i);
+      (posed ? located : rejected) += 1;
     }
   }
   std::fclose(out);

@@ -195,6 +195,7 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   ++s->located;
   double worst_pos = 0, worst_rot = 0;
   for (std::size_t f = 0; f < q.truth.size(); ++f) {
+    if (!out.result.framePosed(f)) continue;  // --unfixed-frames unposed: that frame has no pose
     worst_pos = std::max(worst_pos, positionError(out.frame_poses[f], q.truth[f]));
     worst_rot = std::max(worst_rot, rotationErrorRad(out.frame_poses[f], q.truth[f]) / kDeg);
   }

@@ -337,6 +337,7 @@ struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
   int place_by_candidates = 0;  // the seed's criterion: the panorama with the most candidates is in the room
+  int posed_frames = 0;         // of the located sweeps (all theirs, unless --unfixed-frames unposed)
   std::vector<double> pos_err, rot_err, ms;
   int table[kRooms][kRooms + 2] =
       {};  // per query room: true matches, correctly identified, candidates per db room
@@ -359,12 +360,12 @@ void printTable(const char* name, const MethodStats& s) {
   std::sort(r.begin(), r.end());
   std::sort(t.begin(), t.end());
   std::printf(
-      "%s: correct place %d/%d (panorama with the most candidates: %d/%d), located %d, confident wrong %d, "
-      "true "
+      "%s: correct place %d/%d (panorama with the most candidates: %d/%d), located %d (frames with a pose %d), "
+      "confident wrong %d, true "
       "matches found %d/%d (%.0f %%), false matches %d; pose error median %.3f m / %.2f deg (max %.3f m / "
       "%.2f "
       "deg); locate per sweep median %.2f ms, max %.2f ms\n",
-      name, s.place_ok, s.queries, s.place_by_candidates, s.queries, s.located, s.confident_wrong,
+      name, s.place_ok, s.queries, s.place_by_candidates, s.queries, s.located, s.posed_frames, s.confident_wrong,
       s.true_found, s.true_total, s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found,
       p.empty() ? 0 : p[p.size() / 2], r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(),
       r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2], t.empty() ? 0 : t.back());
@@ -598,6 +599,8 @@ int runRooms(int argc, char** argv) {
         ++s.located;
         double worst_pos = 0, worst_rot = 0;
         for (std::size_t f = 0; f < sw.truth.size(); ++f) {
+          if (!out.result.framePosed(f)) continue;  // --unfixed-frames unposed: that frame has no pose
+          s.posed_frames += 1;
           worst_pos = std::max(worst_pos, positionError(out.frame_poses[f], sw.truth[f]));
           worst_rot = std::max(worst_rot, rotationErrorRad(out.frame_poses[f], sw.truth[f]) / kDeg);
         }
@@ -612,7 +615,8 @@ int runRooms(int argc, char** argv) {
                                        sw.truth[out.result.reference_frame]) / kDeg);
           for (std::size_t f = 0; f < out.result.frame_covariances.size(); ++f) {
             const PoseStdDev sd = poseStdDev(out.frame_poses[f], out.result.frame_covariances[f]);
-            std::printf("  frame %zu: %.3f m / %.2f deg off, std %.3f m / %.2f deg\n", f,
+            std::printf("  frame %zu%s: %.3f m / %.2f deg off, std %.3f m / %.2f deg\n", f,
+                        out.result.framePosed(f) ? "" : " (no pose)",
                         positionError(out.frame_poses[f], sw.truth[f]),
                         rotationErrorRad(out.frame_poses[f], sw.truth[f]) / kDeg, sd.position_3d_m,
                         sd.rotation_camera_rad.norm() / kDeg);

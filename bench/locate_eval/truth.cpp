@@ -115,6 +115,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_max_rotation_std_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--sweep-lines")  // 0: the all-frames resection fits corner ends only (session 6)
     options->localizer.sweep_line_residuals = x != 0;
+  else if (key == "--unfixed-frames")  // unposed: a sweep's frames without a fixed attitude get no pose
+    options->localizer.sweep_unfixed_frames_unposed = value == "unposed";
   else if (key == "--sweep-vp")  // 1: the all-frames resection also fits segments to vanishing points
     options->localizer.sweep_vanishing_points = x != 0;
   else if (key == "--sweep-vp-min-px")  // the shortest segment the vanishing points take

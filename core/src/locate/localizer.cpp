@@ -85,12 +85,15 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
          SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
          2 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
-         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d)) + 24 * 64;
+         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) + 25 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
   initialized_ = false;
-  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > 65535 || config.max_frames == 0)
+  // A basis's vote counter is 16 bits and a query line gives it at most two votes (one per end):
+  // more lines could wrap a counter to 0 and list its basis twice, past the end of touched_.
+  if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > kMaxQueryLines ||
+      config.max_frames == 0)
     return Status::kInvalidArgument;
   config_ = config;
   db_ = db;
@@ -129,6 +132,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
                                                     : Span<SweepDirectionObservation>();
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
+  frame_posed_ = arena->allocate<std::uint8_t>(config.max_frames);
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

@@ -2,6 +2,7 @@
 // refits and the final resection (see localizer.hpp).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix/locate/position_uncertainty.hpp"
@@ -477,6 +478,32 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
   return n;
 }
 
+// Every frame's pose and covariance from the all-frames resection. A frame whose attitude it does
+// not fix (no corner, too few lines and segments: the AHRS's ~1 deg stays) refuses the sweep, or
+// with sweep_unfixed_frames_unposed gets no pose; then the reference frame is the best fixed one.
+bool Localizer::poseFixedFrames(const LocateQuery& query, LocateResult* result) {
+  std::uint32_t least_doubt = 0;
+  double least_std = std::numeric_limits<double>::infinity();
+  for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
+    frame_poses_[f] = sweep_.framePose(f);
+    frame_covariances_[f] = sweep_.frameCovariance(f);
+    const double rotation_std = poseStdDev(frame_poses_[f], frame_covariances_[f]).rotation_camera_rad.norm();
+    frame_posed_[f] = rotation_std <= config_.sweep_max_rotation_std_rad ? 1 : 0;  // NaN: not fixed
+    if (!frame_posed_[f] && !config_.sweep_unfixed_frames_unposed) {
+      result->reason = "a frame's attitude is not fixed by its corners";
+      return false;
+    }
+    if (rotation_std < least_std) least_std = rotation_std, least_doubt = f;
+  }
+  if (!config_.sweep_unfixed_frames_unposed) return true;
+  if (!(least_std <= config_.sweep_max_rotation_std_rad)) {
+    result->reason = "no frame's attitude is fixed by its corners";
+    return false;
+  }
+  if (!frame_posed_[result->reference_frame]) result->reference_frame = least_doubt;
+  return true;
+}
+
 // A sweep: one resection over the corner ends of all its frames (sweep_pose.hpp). Its pose is
 // tested as the one-frame resection's was: it must fit (RMS) and keep the lines' agreement, else
 // the control points were chance matches or cut ends and the sweep is refused, not guessed.
@@ -511,15 +538,7 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
     result->reason = "the resection leaves the lines' pose";
     return;
   }
-  for (std::size_t f = 0; f < query.frames.size(); ++f) {
-    frame_poses_[f] = sweep_.framePose(f);
-    frame_covariances_[f] = sweep_.frameCovariance(f);
-    const double rotation_std = poseStdDev(frame_poses_[f], frame_covariances_[f]).rotation_camera_rad.norm();
-    if (!(rotation_std <= config_.sweep_max_rotation_std_rad)) {
-      result->reason = "a frame's attitude is not fixed by its corners";
-      return;
-    }
-  }
+  if (!poseFixedFrames(query, result)) return;
   const double position_std = sweepPositionStd(
       query.camera, r.pose, level_R_model_, Span<const Pose>(frame_poses_.data(), query.frames.size()),
       Span<const SweepControlPoint>(sweep_points_.data(), n),
@@ -527,6 +546,8 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   if (!positionFixed(position_std, result)) return;
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
+  if (config_.sweep_unfixed_frames_unposed)
+    result->frame_posed = Span<const std::uint8_t>(frame_posed_.data(), query.frames.size());
   result->camera_T_model = frame_poses_[result->reference_frame];
   result->covariance = frame_covariances_[result->reference_frame];
   result->level_pose = r.pose;

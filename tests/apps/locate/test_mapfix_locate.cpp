@@ -152,4 +152,16 @@ TEST_CASE(
   CHECK(out.find("--near wants") != std::string::npos);
 }
 
+TEST_CASE("mapfix-locate refuses unknown words for its two-word sweep flags, naming them") {
+  std::string out;
+  CHECK(run(exe("mapfix-locate") + " --unfixed-frames skip", &out) == 2);
+  CHECK(out.find("--unfixed-frames wants refuse or unposed") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --sweep-vp yes", &out) == 2);
+  CHECK(out.find("--sweep-vp wants 0 or 1") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --sweep-resection some", &out) == 2);
+  CHECK(out.find("--sweep-resection wants one or all") != std::string::npos);
+}
+
 }  // namespace mapfix

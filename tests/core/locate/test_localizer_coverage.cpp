@@ -137,3 +137,19 @@ TEST_CASE("enhanced candidates: coverage finds the turned panorama's lines among
   CHECK(ncc.allocations == 0);
   CHECK(coverage.allocations == 0);
 }
+
+TEST_CASE("a localizer sized for more query lines than its 16-bit votes can count is refused") {
+  Panorama p;
+  buildPanorama({queryLine(0.1, -0.3, 0.2, VlfSide::kLeft), queryLine(1.2, -0.3, 0.2, VlfSide::kRight),
+                 queryLine(2.5, -0.2, 0.3, VlfSide::kLeft), queryLine(4.0, -0.3, 0.2, VlfSide::kRight)},
+                &p);
+  for (const std::uint32_t lines : {Localizer::kMaxQueryLines, Localizer::kMaxQueryLines + 1, 65535u}) {
+    LocalizerConfig config;
+    config.max_query_lines = lines;
+    std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
+    Arena arena(memory.data(), memory.size());
+    Localizer localizer;
+    const bool accepted = ok(localizer.init(config, p.db, &arena));
+    CHECK(accepted == (lines <= Localizer::kMaxQueryLines));
+  }
+}

@@ -43,6 +43,8 @@ struct SweepRun {
   LocateResult result;
   test::FrameErrors errors;
   std::size_t allocations = 0;
+  std::size_t posed_frames = 0;
+  bool reference_posed = false;  // read here: the result's spans point into the localizer's arena
 };
 
 LocalizerConfig sweepConfig(bool all_frames) {
@@ -76,8 +78,12 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
     REQUIRE(ok(status));
   }
   if (ok(run.result.status)) {
-    for (std::uint32_t f = 0; f < s.frames.size(); ++f)
+    for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+      if (!run.result.framePosed(f)) continue;  // sweep_unfixed_frames_unposed: that frame has no pose
       run.errors.add(run.result.framePose(q, f, localizer.levelRModel()), s.truth[f]);
+      ++run.posed_frames;
+    }
+    run.reference_posed = run.result.framePosed(run.result.reference_frame);
   }
   // More frames than the localizer was sized for are refused, not overrun.
   std::vector<QueryFrame> many(9);
@@ -263,4 +269,32 @@ TEST_CASE("localizer: vanishing points fix the pitch of seed 3's cornerless fram
   CHECK(vanishing.errors.position_m < 0.01);
   CHECK(vanishing.errors.rotation_deg < 0.5);
   CHECK(vanishing.allocations == 0);
+}
+
+TEST_CASE("localizer: with sweep_unfixed_frames_unposed a frame without a fixed attitude gets no pose, the rest do") {
+  // Seed 3 again, without vanishing points: a cornerless frame keeps its AHRS attitude, so the
+  // sweep is refused; with the option that frame alone gets no pose, every other one is within
+  // 2 cm / 0.5 deg and the reference frame is one of them. Frames all on their AHRS attitude (no
+  // per-frame fit) give no frame a pose: refused either way.
+  const auto cornerless = [](std::uint32_t f) { return f == 1 || f == 4 || f == 6; };
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  const SweepRun refused = locateSweep(s, p, config, true, cornerless);
+  config.sweep_unfixed_frames_unposed = true;
+  const SweepRun unposed = locateSweep(s, p, config, true, cornerless);
+  config.sweep_frame_tilt = config.sweep_frame_yaw = false;
+  const SweepRun level = locateSweep(s, p, config, true, cornerless);
+  MESSAGE("seed 3: " << unposed.posed_frames << " of " << s.frames.size() << " frames posed, "
+                     << unposed.errors.position_m << " m / " << unposed.errors.rotation_deg << " deg");
+  CHECK(std::string(refused.result.reason) == "a frame's attitude is not fixed by its corners");
+  REQUIRE(ok(unposed.result.status));
+  CHECK(unposed.posed_frames >= 1);
+  CHECK(unposed.posed_frames < s.frames.size());
+  CHECK(unposed.reference_posed);
+  CHECK(unposed.errors.position_m < 0.02);
+  CHECK(unposed.errors.rotation_deg < 0.5);
+  CHECK(unposed.allocations == 0);
+  CHECK(std::string(level.result.reason) == "no frame's attitude is fixed by its corners");
 }

@@ -42,7 +42,7 @@ namespace mapfix {
 enum class LocateMethod : std::uint8_t { kConventional, kEnhanced };
 
 struct LocalizerConfig {
-  std::uint32_t max_query_lines = 256;
+  std::uint32_t max_query_lines = 256;  // at most Localizer::kMaxQueryLines
   std::uint32_t max_candidates = 4096;
   // Conventional voting.
   std::uint32_t max_query_bases = 48;
@@ -148,6 +148,11 @@ struct LocalizerConfig {
   // per axis, 2+ deg 1 time in 7; lines without a corner fix its yaw and roll, not its pitch (rooms
   // eval, docs/LOCALIZATION.md section 7).
   double sweep_max_rotation_std_rad = 0.01;
+  // Opt-in (docs/LOCALIZATION.md section 7, "Rooms", session 8): a frame of a sweep whose attitude is
+  // not fixed so gets no pose (LocateResult::framePosed) instead of refusing the whole sweep; the
+  // others keep theirs and the reference frame is the best fixed one. With the vanishing points the
+  // rooms' fixed frames are within 4.1 cm / 0.9 deg while the unfixed ones reach 2.3 deg.
+  bool sweep_unfixed_frames_unposed = false;
   // Opt-in (> 0; docs/LOCALIZATION.md section 1, session 8): refuse a located pose whose position is
   // not fixed to this standard deviation (metres, sqrt of the trace; position_uncertainty.hpp) by its
   // control points, each point's image sigma the resection's RMS (at least control_sigma_px) combined
@@ -240,6 +245,10 @@ struct LocateResult {
   // Sweeps solved over all frames: every frame's pose and covariance (else empty: framePose()).
   Span<const Pose> frame_poses;
   Span<const Matrix6d> frame_covariances;
+  // Per frame of such a sweep, 1 when it has a pose (LocalizerConfig::sweep_unfixed_frames_unposed);
+  // empty: every frame has one.
+  Span<const std::uint8_t> frame_posed;
+  bool framePosed(std::size_t frame) const { return frame_posed.empty() || frame_posed[frame] != 0; }
   double score() const { return expected > 0 ? double(inliers) / double(expected) : 0.0; }
   // The pose of any frame of the query (sweeps: every frame): frame_poses when there are, else from
   // the level pose and the frame's AHRS attitude.
@@ -249,6 +258,8 @@ struct LocateResult {
 class Localizer {
  public:
   static constexpr std::size_t kMaxVerifiedViews = 16;
+  // The voting counts in 16 bits, two votes per query line at most (Localizer::init refuses more).
+  static constexpr std::uint32_t kMaxQueryLines = 32767;
   static std::size_t arenaBytes(const LocalizerConfig& config, const LocateDb& db);
   [[nodiscard]] Status init(const LocalizerConfig& config, const LocateDb& db, Arena* arena);
   [[nodiscard]] Status locate(const LocateQuery& query, LocateMethod method, LocateResult* result);
@@ -299,6 +310,7 @@ class Localizer {
   std::uint32_t referenceFrame(const LocateQuery& query) const;
   void finishSingle(const LocateQuery& query, LocateResult* result);
   void finishSweep(const LocateQuery& query, LocateResult* result);
+  bool poseFixedFrames(const LocateQuery& query, LocateResult* result);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
   std::size_t sweepDirections(const LocateQuery& query);
@@ -335,6 +347,7 @@ class Localizer {
   Span<std::uint8_t> line_used_;
   Span<Pose> frame_poses_;
   Span<Matrix6d> frame_covariances_;
+  Span<std::uint8_t> frame_posed_;
   std::size_t candidate_count_ = 0;
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;
