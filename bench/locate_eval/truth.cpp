@@ -117,6 +117,14 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_line_residuals = x != 0;
   else if (key == "--unfixed-frames")  // unposed: a sweep's frames without a fixed attitude get no pose
     options->localizer.sweep_unfixed_frames_unposed = value == "unposed";
+  else if (key == "--sweep-tolerance-scale")  // a sweep's consistency tolerances x this (diagnosis; default 3)
+    options->localizer.sweep_tolerance_scale = x;
+  else if (key == "--verify-frame-yaw-sigmas")  // how far (AHRS yaw sigmas) a frame's offset may reach
+    options->localizer.sweep_verify_frame_yaw_sigmas = x;
+  else if (key == "--verify-frame-yaw-lines")  // the fewest lines that fit a frame's offset
+    options->localizer.sweep_verify_frame_yaw_lines = std::uint32_t(x);
+  else if (key == "--verify-frame-yaw")  // 1: the sweep's consistency test fits each frame's azimuth offset
+    options->localizer.sweep_verify_frame_yaw = x != 0;
   else if (key == "--sweep-vp")  // 1: the all-frames resection also fits segments to vanishing points
     options->localizer.sweep_vanishing_points = x != 0;
   else if (key == "--sweep-vp-min-px")  // the shortest segment the vanishing points take

@@ -85,7 +85,9 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
          SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
          2 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
-         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) + 25 * 64;
+         std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
+         (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
+         28 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -133,6 +135,12 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
   frame_posed_ = arena->allocate<std::uint8_t>(config.max_frames);
+  if (config.sweep_verify_frame_yaw) {
+    query_dx_ = arena->allocate<double>(q);
+    frame_yaw_ = arena->allocate<double>(config.max_frames);
+    frame_yaw_lines_ = arena->allocate<std::uint32_t>(config.max_frames);
+    for (double& yaw : frame_yaw_) yaw = 0.0;
+  }
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

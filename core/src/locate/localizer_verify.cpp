@@ -186,10 +186,56 @@ void Localizer::keepCandidatesOfViews(LocateResult* result) {
   result->candidates = Span<const LineCorrespondence>(candidates_.data(), candidate_count_);
 }
 
+// The viewpoint-consistency test: the hypothesis's model lines found among the query's lines. With
+// sweep_verify_frame_yaw a sweep's lines are matched twice: the second time each frame's lines are
+// moved by the mean azimuth residual of its lines consistent the first time (fitFrameYaws), which
+// absorbs the frame's own AHRS yaw-difference error (and most of its tilt's effect on azimuth), so
+// that one 4-DoF pose need not explain every frame's error within the tolerance.
 std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                                      double tolerance, std::uint32_t* expected, bool record,
                                      ViewEvidence* evidence) {
+  const bool frame_yaw = config_.sweep_verify_frame_yaw && query.kind == ViewKind::kPanorama &&
+                         query.frames.size() <= frame_yaw_.size();
+  if (!frame_yaw) return matchLines(query, view, pose, tolerance, expected, record, evidence);
+  for (std::size_t f = 0; f < query.frames.size(); ++f) frame_yaw_[f] = 0.0;
+  // The first pass looks as far as a frame's yaw error can reach, the second counts at the
+  // tolerance: a frame whose lines all lie outside it would otherwise never be corrected.
+  const double reach = config_.sweep_verify_frame_yaw_sigmas * config_.sweep_yaw_sigma_rad;
+  (void)matchLines(query, view, pose, tolerance + reach, expected, false, nullptr);
+  if (!fitFrameYaws(query)) return matchLines(query, view, pose, tolerance, expected, record, evidence);
+  const std::uint32_t count = matchLines(query, view, pose, tolerance, expected, record, evidence);
+  for (std::size_t f = 0; f < query.frames.size(); ++f) frame_yaw_[f] = 0.0;  // the next test starts without
+  return count;
+}
+
+// Each frame's azimuth offset: the mean residual (model minus query) of its lines matched by the
+// first, wide pass, when it has sweep_verify_frame_yaw_lines of them (one line would be fitted
+// exactly, whatever it is), bounded by the pass's reach; false when no frame has one.
+bool Localizer::fitFrameYaws(const LocateQuery& query) {
+  const std::size_t frames = query.frames.size();
+  for (std::size_t f = 0; f < frames; ++f) frame_yaw_lines_[f] = 0;
+  for (std::size_t r = 0; r < query.lines.size(); ++r) {
+    const std::size_t f = query.lines[r].frame;
+    if (query_used_[r] < 0 || f >= frames) continue;
+    frame_yaw_[f] += query_dx_[r];
+    ++frame_yaw_lines_[f];
+  }
+  const double bound = config_.sweep_verify_frame_yaw_sigmas * config_.sweep_yaw_sigma_rad;
+  bool any = false;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const std::uint32_t n = frame_yaw_lines_[f];
+    const bool fitted = n > 0 && n >= config_.sweep_verify_frame_yaw_lines;
+    frame_yaw_[f] = fitted ? std::max(-bound, std::min(bound, frame_yaw_[f] / double(n))) : 0.0;
+    any = any || fitted;
+  }
+  return any;
+}
+
+std::uint32_t Localizer::matchLines(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
+                                    double tolerance, std::uint32_t* expected, bool record,
+                                    ViewEvidence* evidence) {
   const std::size_t nq = query.lines.size();
+  const bool frame_yaw = !frame_yaw_.empty() && query.kind == ViewKind::kPanorama;
   for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
   if (record) inlier_count_ = 0;
   if (++edge_stamp_ == 0) {
@@ -229,11 +275,12 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
       ++*expected;
       std::int32_t found = -1;
       const double line_tolerance = lineTolerance(query.kind, tolerance, top, bottom);
-      double found_dx = line_tolerance;
+      double found_dx = line_tolerance, found_signed_dx = 0.0;
       bool seen = false;
       for (std::size_t r = 0; r < nq; ++r) {
         const HashLine& ql = hash_lines_[r];
         double dx = m.mid().x() - ql.mid().x();
+        if (frame_yaw && query.lines[r].frame < frame_yaw_.size()) dx -= frame_yaw_[query.lines[r].frame];
         if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
         if (evidence != nullptr && std::abs(dx) < line_tolerance) {
           seen = true;
@@ -243,11 +290,13 @@ std::uint32_t Localizer::consistency(const LocateQuery& query, std::uint32_t vie
         if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
           found = std::int32_t(r);
           found_dx = std::abs(dx);
+          found_signed_dx = dx;
         }
       }
       if (evidence != nullptr && !seen) ++evidence->unseen;
       if (found < 0) continue;
       query_used_[std::size_t(found)] = std::int32_t(i);
+      if (frame_yaw) query_dx_[std::size_t(found)] = found_signed_dx;
       ++count;
       if (record && inlier_count_ < inliers_.size()) {
         inliers_[inlier_count_++] =

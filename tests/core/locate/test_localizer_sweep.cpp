@@ -298,3 +298,42 @@ TEST_CASE("localizer: with sweep_unfixed_frames_unposed a frame without a fixed 
   CHECK(unposed.allocations == 0);
   CHECK(std::string(level.result.reason) == "no frame's attitude is fixed by its corners");
 }
+
+TEST_CASE("localizer: a sweep whose frames' yaw differences are off by ~1 deg is located with each frame's azimuth offset") {
+  // 1-deg yaw-difference noise per frame (the AHRS sigma the sweep pose assumes): the consistency
+  // test's one 4-DoF pose leaves the lines of frames whose yaw is off outside 3 x 0.004 rad, and
+  // seeds 3, 19, 33, 36 and 37 are refused with 10-11 consistent lines of 16 (min_inliers_sweep 12).
+  // With sweep_verify_frame_yaw each frame's lines are matched again after its own azimuth offset:
+  // 15-16 lines, every frame within 1 cm / 0.7 deg. Against a database of another scene's room
+  // (a wrong place) the offsets still find too few lines. Zero allocations.
+  LocalizerConfig frame_yaw = sweepConfig(true);
+  frame_yaw.sweep_verify_frame_yaw = true;
+  for (const unsigned seed : {3u, 19u, 33u, 36u, 37u}) {
+    CAPTURE(seed);
+    const test::SweepScene s = test::makeSweepScene(seed, 1.0);
+    PanoramaDb p;
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+    const SweepRun one_pose = locateSweep(s, p, sweepConfig(true), true);
+    const SweepRun offsets = locateSweep(s, p, frame_yaw, true);
+    MESSAGE("seed " << seed << ": one pose " << std::string(one_pose.result.reason) << " " << one_pose.result.inliers
+                    << "/" << one_pose.result.expected << "; frame offsets " << std::string(offsets.result.reason)
+                    << " " << offsets.result.inliers << "/" << offsets.result.expected << " "
+                    << offsets.errors.position_m << " m / " << offsets.errors.rotation_deg << " deg");
+    CHECK(std::string(one_pose.result.reason) == "too few consistent lines");
+    REQUIRE(ok(offsets.result.status));
+    CHECK(offsets.result.inliers >= 15);
+    CHECK(offsets.posed_frames == s.frames.size());
+    CHECK(offsets.errors.position_m < 0.01);
+    CHECK(offsets.errors.rotation_deg < 0.7);
+    CHECK(offsets.allocations == 0);
+    // The wrong place: the room of another seed's scene, seen from its own centre.
+    const test::SweepScene other = test::makeSweepScene(seed + 100, 1.0);
+    PanoramaDb wrong;
+    buildDb(other, other.centre, &wrong);
+    const SweepRun wrong_place = locateSweep(s, wrong, frame_yaw, true);
+    MESSAGE("  wrong place: " << std::string(wrong_place.result.reason) << " " << wrong_place.result.inliers << "/"
+                              << wrong_place.result.expected);
+    CHECK(!ok(wrong_place.result.status));
+    CHECK(wrong_place.allocations == 0);
+  }
+}

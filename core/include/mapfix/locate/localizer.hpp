@@ -153,6 +153,16 @@ struct LocalizerConfig {
   // others keep theirs and the reference frame is the best fixed one. With the vanishing points the
   // rooms' fixed frames are within 4.1 cm / 0.9 deg while the unfixed ones reach 2.3 deg.
   bool sweep_unfixed_frames_unposed = false;
+  // Opt-in (docs/LOCALIZATION.md section 7, "Rooms", session 8 reach): a sweep's consistency test
+  // fits each frame's azimuth offset (its AHRS yaw-difference and tilt errors move all its lines
+  // alike): the mean residual of its lines matched within the tolerance + K x sweep_yaw_sigma_rad
+  // (K = sweep_verify_frame_yaw_sigmas), at least sweep_verify_frame_yaw_lines of them, bounded by
+  // K x sweep_yaw_sigma_rad; then the lines are matched again, each frame's moved by its offset, at
+  // the tolerance; the one 4-DoF pose of the sweep stays. false: one pose for every frame's lines.
+  // Rooms: 3 -> 8 sweeps located, but 2 of them 5.7 cm off (over the eval's 5 cm): stays off.
+  bool sweep_verify_frame_yaw = false;
+  std::uint32_t sweep_verify_frame_yaw_lines = 2;
+  double sweep_verify_frame_yaw_sigmas = 3.0;
   // Opt-in (> 0; docs/LOCALIZATION.md section 1, session 8): refuse a located pose whose position is
   // not fixed to this standard deviation (metres, sqrt of the trace; position_uncertainty.hpp) by its
   // control points, each point's image sigma the resection's RMS (at least control_sigma_px) combined
@@ -291,6 +301,9 @@ class Localizer {
   std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                             double tolerance, std::uint32_t* expected, bool record,
                             ViewEvidence* evidence = nullptr);
+  std::uint32_t matchLines(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
+                           double tolerance, std::uint32_t* expected, bool record, ViewEvidence* evidence);
+  bool fitFrameYaws(const LocateQuery& query);
   void keepViewBest(const Hypothesis& h);
   bool chooseViewByFraction(ViewKind kind);
   // Whether two hypotheses are rival places for the ambiguity rule (sweep_same_place_m).
@@ -333,6 +346,9 @@ class Localizer {
   Span<LineCorrespondence> inliers_;  // sized for every line of the database
   Span<std::int32_t> query_used_;
   Span<std::uint8_t> query_near_;  // weighViews: query lines with an expected model line near in azimuth
+  Span<double> query_dx_;          // sweep_verify_frame_yaw: each matched query line's azimuth residual
+  Span<double> frame_yaw_;         // sweep_verify_frame_yaw: each frame's azimuth offset (0: none)
+  Span<std::uint32_t> frame_yaw_lines_;
   Span<BearingPoint> bearings_;
   Span<Eigen::Vector3d> view_centres_;
   double spacing_radius_m_ = 0.0;  // verify_radius_spacings x the median view spacing
