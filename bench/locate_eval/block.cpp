@@ -236,6 +236,17 @@ void debugSweep(const LocateDb& db, const LocateQuery& lq, const LocateResult& r
                        sweepLineSpread(db, lq, truth, r.runner_up_view, level_R_model, kTolerance));
 }
 
+// MAPFIX_LOCATE_DEBUG: a located sweep's posed frames, each against its truth.
+void debugPosedFrames(const io::LocateOutcome& out, const Query& q) {
+  std::printf("  posed frames:");
+  for (std::size_t f = 0; f < q.truth.size(); ++f) {
+    if (!out.result.framePosed(f)) continue;
+    std::printf(" %zu %.2f m / %.1f deg;", f, positionError(out.frame_poses[f], q.truth[f]),
+                rotationErrorRad(out.frame_poses[f], q.truth[f]) / kDeg);
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int runBlock(int argc, char** argv) {
@@ -427,12 +438,14 @@ int runBlock(int argc, char** argv) {
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
         std::printf(
             "sweep %d %s: %zu lines, %zu candidates, view %u (near %d), inliers %u/%u runner %u, "
-            "rms %.2f px, position std %.2f m: %s\n",
+            "rms %.2f px, position std %.2f m, lofo %.2f m over %u frames: %s\n",
             i, method == 0 ? "conventional" : "enhanced", out.query_lines, out.result.candidates.size(),
             out.result.view, int(near[out.result.view]), out.result.inliers, out.result.expected,
-            out.result.runner_up, out.result.rms_px, out.result.position_std_m, out.result.reason);
+            out.result.runner_up, out.result.rms_px, out.result.position_std_m, out.result.lofo_shift_m,
+            out.result.lofo_frames, out.result.reason);
         if (out.result.hypotheses > 0 && out.result.inliers > 0)
           debugSweep(db.db, lq, out.result, truth, level_R_model);
+        if (ok(out.result.status)) debugPosedFrames(out, q);
       }
     }
   }

@@ -544,6 +544,8 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
       Span<const SweepControlPoint>(sweep_points_.data(), n),
       std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
   if (!positionFixed(position_std, result)) return;
+  if (config_.sweep_lofo_max_shift_m > 0 && !agreesWithoutEachFrame(query, r.pose, n, directions, options, result))
+    return;
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
   if (config_.sweep_unfixed_frames_unposed)

@@ -298,3 +298,32 @@ TEST_CASE("localizer: with sweep_unfixed_frames_unposed a frame without a fixed 
   CHECK(unposed.allocations == 0);
   CHECK(std::string(level.result.reason) == "no frame's attitude is fixed by its corners");
 }
+
+TEST_CASE("localizer: sweep_lofo_max_shift_m refuses a sweep that one frame left out moves beyond the limit") {
+  // Seed 3, every frame with corners: the old code locates it within 1 cm. Each frame left out
+  // moves the centre by millimetres (the 1-px corner noise): a 5 cm limit keeps it, a 1 mm limit
+  // refuses it. Both without allocation (the left-out frame's observations are partitioned in place).
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  const SweepRun old = locateSweep(s, p, config, true);
+  config.sweep_lofo_max_shift_m = 0.05;
+  const SweepRun kept = locateSweep(s, p, config, true);
+  config.sweep_lofo_max_shift_m = 0.001;
+  const SweepRun refused = locateSweep(s, p, config, true);
+  MESSAGE("seed 3: largest shift " << kept.result.lofo_shift_m << " m over " << kept.result.lofo_frames
+                                   << " frames, " << kept.errors.position_m << " m off; 1 mm: "
+                                   << std::string(refused.result.reason));
+  REQUIRE(ok(old.result.status));
+  CHECK(old.result.lofo_frames == 0);  // not computed without the option
+  REQUIRE(ok(kept.result.status));
+  CHECK(kept.result.lofo_frames == s.frames.size());
+  CHECK(kept.result.lofo_shift_m > 0.001);
+  CHECK(kept.result.lofo_shift_m < 0.01);
+  CHECK(kept.errors.position_m < 0.01);
+  CHECK(kept.errors.position_m == doctest::Approx(old.errors.position_m));  // the frames' poses are the full solve's
+  CHECK(std::string(refused.result.reason) == "leaving one frame out moves the position");
+  CHECK(kept.allocations == 0);
+  CHECK(refused.allocations == 0);
+}

@@ -161,6 +161,12 @@ struct LocalizerConfig {
   // shrink with the residuals.
   double max_position_std_m = 0.0;
   double position_map_sigma_m = 0.0;
+  // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
+  // over all frames is resected again without each frame that has control points (its points,
+  // lines and vanishing directions); it is refused when leaving one out moves the level pose's
+  // centre more than this, or leaves too few points to resect (the position rests on one frame).
+  // Corners of one frame that absorb the map's error agree with themselves, not with the others.
+  double sweep_lofo_max_shift_m = 0.0;
   // With sweep_all_frames, also fit each frame's image segments of horizontal structure
   // (LocateQuery::segments, sweep_pose.hpp SweepDirectionObservation): a segment points at the
   // vanishing point of its model direction, which fixes the frame's pitch without a corner. The
@@ -239,6 +245,11 @@ struct LocateResult {
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
   // the resection fits; 0 before.
   double position_std_m = 0.0;
+  // Of a sweep solved over all frames with sweep_lofo_max_shift_m: the largest move of the centre
+  // when one frame is left out (infinity: some frame cannot be left out), and the number of frames
+  // with control points; 0 before.
+  double lofo_shift_m = 0.0;
+  std::uint32_t lofo_frames = 0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
   Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
@@ -311,6 +322,10 @@ class Localizer {
   void finishSingle(const LocateQuery& query, LocateResult* result);
   void finishSweep(const LocateQuery& query, LocateResult* result);
   bool poseFixedFrames(const LocateQuery& query, LocateResult* result);
+  bool agreesWithoutEachFrame(const LocateQuery& query, const LevelPose& pose, std::size_t points,
+                              std::size_t directions, const SweepPoseOptions& options, LocateResult* result);
+  SweepPoseResult resectWithout(const LocateQuery& query, std::uint32_t frame, std::size_t points,
+                                std::size_t directions, const SweepPoseOptions& options);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
   std::size_t sweepDirections(const LocateQuery& query);
