@@ -133,6 +133,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_position_std_m = x;
   else if (key == "--position-map-sigma")  // metres: the map accuracy the position test assumes
     options->localizer.position_map_sigma_m = x;
+  else if (key == "--ambiguity-ratio")  // refuse when a distinct pose scores this share of the best
+    options->localizer.ambiguity_ratio = x;
+  else if (key == "--sweep-same-place-ambiguity")  // that ratio for sweeps with --sweep-same-place
+    options->localizer.sweep_same_place_ambiguity_ratio = x;
   else if (key == "--sweep-lofo")  // metres: refuse a sweep that one frame left out moves this far
     options->localizer.sweep_lofo_max_shift_m = x;
   else

@@ -294,6 +294,12 @@ bool Localizer::rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b
                        same_place ? config_.sweep_same_place_m : config_.distinct_position_m);
 }
 
+double Localizer::ambiguityRatio(ViewKind kind) const {
+  const bool same_place = kind == ViewKind::kPanorama && config_.sweep_same_place_m > 0;
+  return same_place && config_.sweep_same_place_ambiguity_ratio > 0 ? config_.sweep_same_place_ambiguity_ratio
+                                                                    : config_.ambiguity_ratio;
+}
+
 bool Localizer::keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers) {
   if (distinctPoses(resected, best_.pose, level_R_model_, config_)) return false;
   std::uint32_t expected = 0;
@@ -338,7 +344,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     return;
   }
   if (fraction_ambiguous ||
-      (runner_.valid && double(runner_.inliers) >= config_.ambiguity_ratio * double(result->inliers))) {
+      (runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers))) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
   }

@@ -327,3 +327,28 @@ TEST_CASE("localizer: sweep_lofo_max_shift_m refuses a sweep that one frame left
   CHECK(kept.allocations == 0);
   CHECK(refused.allocations == 0);
 }
+
+TEST_CASE("localizer: sweep_same_place_ambiguity_ratio refuses a merged sweep whose rival is that close, only with merging") {
+  // Seed 3's sweep has a distinct rival with half the best's lines (8 of 16): located under the
+  // default ratio 0.8, also with same-place merging at 0.5 m (the rival is further). A same-place
+  // ratio of 0.45 refuses it as ambiguous, but only when merging is on: without it the field
+  // changes nothing.
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  config.sweep_same_place_m = 0.5;
+  const SweepRun merged = locateSweep(s, p, config, true);
+  config.sweep_same_place_ambiguity_ratio = 0.45;
+  const SweepRun strict = locateSweep(s, p, config, true);
+  config.sweep_same_place_m = 0.0;
+  const SweepRun unmerged = locateSweep(s, p, config, true);
+  MESSAGE("seed 3: runner-up " << merged.result.runner_up << " of " << merged.result.inliers << "; 0.45: "
+                               << std::string(strict.result.reason));
+  REQUIRE(ok(merged.result.status));
+  REQUIRE(merged.result.runner_up > 0);
+  CHECK(double(merged.result.runner_up) >= 0.45 * double(merged.result.inliers));
+  CHECK(std::string(strict.result.reason) == "ambiguous: another pose fits nearly as well");
+  CHECK(ok(unmerged.result.status));
+  CHECK(strict.allocations == 0);
+}

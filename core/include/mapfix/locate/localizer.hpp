@@ -113,6 +113,11 @@ struct LocalizerConfig {
   // of one place to a map off by 0.2 m. 0: distinct_position_m. The resection's agreement test
   // keeps distinct_position_m.
   double sweep_same_place_m = 0.0;
+  // With sweep_same_place_m, a sweep's ambiguity rule uses this ratio instead of ambiguity_ratio
+  // (0: ambiguity_ratio). Opt-in (docs/LOCALIZATION.md section 7 "Outdoor block", session 8 lofo):
+  // merging one place's refits removes the near rivals, so the distinct ones must be further
+  // behind; on the block the merging's 2 wrong sweeps had rivals at 0.71 and 0.75, the right 0.60.
+  double sweep_same_place_ambiguity_ratio = 0.0;
   // Verification also uses the lines of database views whose camera is this close to the
   // hypothesis (0: only the hypothesis's own view). Negative: from the database's view spacing
   // for single frames, verify_radius_spacings x the median distance of a view to its nearest
@@ -306,6 +311,8 @@ class Localizer {
   bool chooseViewByFraction(ViewKind kind);
   // Whether two hypotheses are rival places for the ambiguity rule (sweep_same_place_m).
   bool rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const;
+  // The ambiguity rule's ratio for this kind of query (sweep_same_place_ambiguity_ratio).
+  double ambiguityRatio(ViewKind kind) const;
   // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
   // reason) when the pose is not fixed to it.
   bool positionFixed(double position_std_m, LocateResult* result) const;
