@@ -116,7 +116,8 @@ struct LocalizerConfig {
   // With sweep_same_place_m, a sweep's ambiguity rule uses this ratio instead of ambiguity_ratio
   // (0: ambiguity_ratio). Opt-in (docs/LOCALIZATION.md section 7 "Outdoor block", session 8 lofo):
   // merging one place's refits removes the near rivals, so the distinct ones must be further
-  // behind; on the block the merging's 2 wrong sweeps had rivals at 0.71 and 0.75, the right 0.60.
+  // behind; on the block the merging's 2 wrong sweeps had rivals at 0.71 and 0.75, the right 0.60;
+  // on 36 more, wrong 0.73-0.75 and right 0.64-0.78: a stricter rule, not a separating test.
   double sweep_same_place_ambiguity_ratio = 0.0;
   // Verification also uses the lines of database views whose camera is this close to the
   // hypothesis (0: only the hypothesis's own view). Negative: from the database's view spacing
@@ -170,7 +171,7 @@ struct LocalizerConfig {
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's
   // centre more than this, or leaves too few points to resect (the position rests on one frame).
-  // Corners of one frame that absorb the map's error agree with themselves, not with the others.
+  // Measured on the block it does not separate wrong sweeps from right ones (section 7, lofo).
   double sweep_lofo_max_shift_m = 0.0;
   // With sweep_all_frames, also fit each frame's image segments of horizontal structure
   // (LocateQuery::segments, sweep_pose.hpp SweepDirectionObservation): a segment points at the
