@@ -343,6 +343,12 @@ bool Localizer::rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b
                        same_place ? config_.sweep_same_place_m : config_.distinct_position_m);
 }
 
+double Localizer::ambiguityRatio(ViewKind kind) const {
+  const bool same_place = kind == ViewKind::kPanorama && config_.sweep_same_place_m > 0;
+  return same_place && config_.sweep_same_place_ambiguity_ratio > 0 ? config_.sweep_same_place_ambiguity_ratio
+                                                                    : config_.ambiguity_ratio;
+}
+
 bool Localizer::keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers) {
   if (distinctPoses(resected, best_.pose, level_R_model_, config_)) return false;
   std::uint32_t expected = 0;
@@ -387,7 +393,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     return;
   }
   if (fraction_ambiguous ||
-      (runner_.valid && double(runner_.inliers) >= config_.ambiguity_ratio * double(result->inliers))) {
+      (runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers))) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
   }
@@ -593,6 +599,8 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
       Span<const SweepControlPoint>(sweep_points_.data(), n),
       std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
   if (!positionFixed(position_std, result)) return;
+  if (config_.sweep_lofo_max_shift_m > 0 && !agreesWithoutEachFrame(query, r.pose, n, directions, options, result))
+    return;
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
   if (config_.sweep_unfixed_frames_unposed)

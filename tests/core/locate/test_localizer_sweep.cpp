@@ -337,3 +337,57 @@ TEST_CASE("localizer: a sweep whose frames' yaw differences are off by ~1 deg is
     CHECK(wrong_place.allocations == 0);
   }
 }
+
+TEST_CASE("localizer: sweep_lofo_max_shift_m refuses a sweep that one frame left out moves beyond the limit") {
+  // Seed 3, every frame with corners: the old code locates it within 1 cm. Each frame left out
+  // moves the centre by millimetres (the 1-px corner noise): a 5 cm limit keeps it, a 1 mm limit
+  // refuses it. Both without allocation (the left-out frame's observations are partitioned in place).
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  const SweepRun old = locateSweep(s, p, config, true);
+  config.sweep_lofo_max_shift_m = 0.05;
+  const SweepRun kept = locateSweep(s, p, config, true);
+  config.sweep_lofo_max_shift_m = 0.001;
+  const SweepRun refused = locateSweep(s, p, config, true);
+  MESSAGE("seed 3: largest shift " << kept.result.lofo_shift_m << " m over " << kept.result.lofo_frames
+                                   << " frames, " << kept.errors.position_m << " m off; 1 mm: "
+                                   << std::string(refused.result.reason));
+  REQUIRE(ok(old.result.status));
+  CHECK(old.result.lofo_frames == 0);  // not computed without the option
+  REQUIRE(ok(kept.result.status));
+  CHECK(kept.result.lofo_frames == s.frames.size());
+  CHECK(kept.result.lofo_shift_m > 0.001);
+  CHECK(kept.result.lofo_shift_m < 0.01);
+  CHECK(kept.errors.position_m < 0.01);
+  CHECK(kept.errors.position_m == doctest::Approx(old.errors.position_m));  // the frames' poses are the full solve's
+  CHECK(std::string(refused.result.reason) == "leaving one frame out moves the position");
+  CHECK(kept.allocations == 0);
+  CHECK(refused.allocations == 0);
+}
+
+TEST_CASE("localizer: sweep_same_place_ambiguity_ratio refuses a merged sweep whose rival is that close, only with merging") {
+  // Seed 3's sweep has a distinct rival with half the best's lines (8 of 16): located under the
+  // default ratio 0.8, also with same-place merging at 0.5 m (the rival is further). A same-place
+  // ratio of 0.45 refuses it as ambiguous, but only when merging is on: without it the field
+  // changes nothing.
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  config.sweep_same_place_m = 0.5;
+  const SweepRun merged = locateSweep(s, p, config, true);
+  config.sweep_same_place_ambiguity_ratio = 0.45;
+  const SweepRun strict = locateSweep(s, p, config, true);
+  config.sweep_same_place_m = 0.0;
+  const SweepRun unmerged = locateSweep(s, p, config, true);
+  MESSAGE("seed 3: runner-up " << merged.result.runner_up << " of " << merged.result.inliers << "; 0.45: "
+                               << std::string(strict.result.reason));
+  REQUIRE(ok(merged.result.status));
+  REQUIRE(merged.result.runner_up > 0);
+  CHECK(double(merged.result.runner_up) >= 0.45 * double(merged.result.inliers));
+  CHECK(std::string(strict.result.reason) == "ambiguous: another pose fits nearly as well");
+  CHECK(ok(unmerged.result.status));
+  CHECK(strict.allocations == 0);
+}

@@ -113,6 +113,12 @@ struct LocalizerConfig {
   // of one place to a map off by 0.2 m. 0: distinct_position_m. The resection's agreement test
   // keeps distinct_position_m.
   double sweep_same_place_m = 0.0;
+  // With sweep_same_place_m, a sweep's ambiguity rule uses this ratio instead of ambiguity_ratio
+  // (0: ambiguity_ratio). Opt-in (docs/LOCALIZATION.md section 7 "Outdoor block", session 8 lofo):
+  // merging one place's refits removes the near rivals, so the distinct ones must be further
+  // behind; on the block the merging's 2 wrong sweeps had rivals at 0.71 and 0.75, the right 0.60;
+  // on 36 more, wrong 0.73-0.75 and right 0.64-0.78: a stricter rule, not a separating test.
+  double sweep_same_place_ambiguity_ratio = 0.0;
   // Verification also uses the lines of database views whose camera is this close to the
   // hypothesis (0: only the hypothesis's own view). Negative: from the database's view spacing
   // for single frames, verify_radius_spacings x the median distance of a view to its nearest
@@ -171,6 +177,12 @@ struct LocalizerConfig {
   // shrink with the residuals.
   double max_position_std_m = 0.0;
   double position_map_sigma_m = 0.0;
+  // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
+  // over all frames is resected again without each frame that has control points (its points,
+  // lines and vanishing directions); it is refused when leaving one out moves the level pose's
+  // centre more than this, or leaves too few points to resect (the position rests on one frame).
+  // Measured on the block it does not separate wrong sweeps from right ones (section 7, lofo).
+  double sweep_lofo_max_shift_m = 0.0;
   // With sweep_all_frames, also fit each frame's image segments of horizontal structure
   // (LocateQuery::segments, sweep_pose.hpp SweepDirectionObservation): a segment points at the
   // vanishing point of its model direction, which fixes the frame's pitch without a corner. The
@@ -249,6 +261,11 @@ struct LocateResult {
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
   // the resection fits; 0 before.
   double position_std_m = 0.0;
+  // Of a sweep solved over all frames with sweep_lofo_max_shift_m: the largest move of the centre
+  // when one frame is left out (infinity: some frame cannot be left out), and the number of frames
+  // with control points; 0 before.
+  double lofo_shift_m = 0.0;
+  std::uint32_t lofo_frames = 0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
   Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
@@ -308,6 +325,8 @@ class Localizer {
   bool chooseViewByFraction(ViewKind kind);
   // Whether two hypotheses are rival places for the ambiguity rule (sweep_same_place_m).
   bool rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const;
+  // The ambiguity rule's ratio for this kind of query (sweep_same_place_ambiguity_ratio).
+  double ambiguityRatio(ViewKind kind) const;
   // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
   // reason) when the pose is not fixed to it.
   bool positionFixed(double position_std_m, LocateResult* result) const;
@@ -324,6 +343,10 @@ class Localizer {
   void finishSingle(const LocateQuery& query, LocateResult* result);
   void finishSweep(const LocateQuery& query, LocateResult* result);
   bool poseFixedFrames(const LocateQuery& query, LocateResult* result);
+  bool agreesWithoutEachFrame(const LocateQuery& query, const LevelPose& pose, std::size_t points,
+                              std::size_t directions, const SweepPoseOptions& options, LocateResult* result);
+  SweepPoseResult resectWithout(const LocateQuery& query, std::uint32_t frame, std::size_t points,
+                                std::size_t directions, const SweepPoseOptions& options);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
   std::size_t sweepDirections(const LocateQuery& query);
