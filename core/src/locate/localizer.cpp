@@ -140,6 +140,10 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
     frame_yaw_ = arena->allocate<double>(config.max_frames);
     frame_yaw_lines_ = arena->allocate<std::uint32_t>(config.max_frames);
     for (double& yaw : frame_yaw_) yaw = 0.0;
+  } else {  // a localizer initialized again without the option must not keep the old arena's buffers
+    query_dx_ = Span<double>();
+    frame_yaw_ = Span<double>();
+    frame_yaw_lines_ = Span<std::uint32_t>();
   }
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {

@@ -3,6 +3,7 @@
 // frame's pose is right; session 5's one-frame P2P leaves the other frames on their AHRS tilt.
 // Zero heap allocations per query either way.
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,23 @@ LocalizerConfig sweepConfig(bool all_frames) {
   return config;
 }
 
+// The sweep's merged lines and each frame's own (they must outlive the query that points at them).
+struct SweepLines {
+  FixedVector<QueryLine, 256> merged, frames;
+};
+
+LocateQuery sweepQuery(const test::SweepScene& s, bool (*cornerless)(std::uint32_t), bool with_frame_lines,
+                       SweepLines* lines) {
+  test::sweepQueryLines(s, &lines->merged, &lines->frames, cornerless);
+  LocateQuery q;
+  q.kind = ViewKind::kPanorama;
+  q.lines = Span<const QueryLine>(lines->merged.data(), lines->merged.size());
+  q.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
+  q.camera = s.camera;
+  if (with_frame_lines) q.frame_lines = Span<const QueryLine>(lines->frames.data(), lines->frames.size());
+  return q;
+}
+
 SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config,
                      bool with_frame_lines, bool (*cornerless)(std::uint32_t) = nullptr,
                      Span<const QuerySegment> segments = Span<const QuerySegment>()) {
@@ -61,14 +79,8 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
   REQUIRE(ok(localizer.init(config, p.db, &arena)));
-  FixedVector<QueryLine, 256> lines, frame_lines;
-  test::sweepQueryLines(s, &lines, &frame_lines, cornerless);
-  LocateQuery q;
-  q.kind = ViewKind::kPanorama;
-  q.lines = Span<const QueryLine>(lines.data(), lines.size());
-  q.frames = Span<const QueryFrame>(s.frames.data(), s.frames.size());
-  q.camera = s.camera;
-  if (with_frame_lines) q.frame_lines = Span<const QueryLine>(frame_lines.data(), frame_lines.size());
+  SweepLines lines;
+  LocateQuery q = sweepQuery(s, cornerless, with_frame_lines, &lines);
   q.segments = segments;
   SweepRun run;
   {
@@ -390,4 +402,29 @@ TEST_CASE("localizer: sweep_same_place_ambiguity_ratio refuses a merged sweep wh
   CHECK(std::string(strict.result.reason) == "ambiguous: another pose fits nearly as well");
   CHECK(ok(unmerged.result.status));
   CHECK(strict.allocations == 0);
+}
+
+TEST_CASE("localizer: initialized again without sweep_verify_frame_yaw, it keeps nothing of the old arena") {
+  // The first init carves the per-frame azimuth offsets from arena A; the second, without the option,
+  // from B. A is then filled with NaN: a localizer still reading its offsets would match no line.
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig with_offsets = sweepConfig(true), plain = sweepConfig(true);
+  with_offsets.sweep_verify_frame_yaw = true;
+  std::vector<double> a((Localizer::arenaBytes(with_offsets, p.db) + sizeof(double)) / sizeof(double));
+  std::vector<unsigned char> b(Localizer::arenaBytes(plain, p.db));
+  Arena arena_a(reinterpret_cast<unsigned char*>(a.data()), a.size() * sizeof(double)), arena_b(b.data(), b.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(with_offsets, p.db, &arena_a)));
+  REQUIRE(ok(localizer.init(plain, p.db, &arena_b)));
+  std::fill(a.begin(), a.end(), std::numeric_limits<double>::quiet_NaN());
+  SweepLines lines;
+  const LocateQuery q = sweepQuery(s, nullptr, true, &lines);
+  LocateResult again;
+  REQUIRE(ok(localizer.locate(q, LocateMethod::kEnhanced, &again)));
+  const SweepRun fresh = locateSweep(s, p, plain, true);
+  CHECK(std::string(again.reason) == std::string(fresh.result.reason));
+  CHECK(again.inliers == fresh.result.inliers);
+  CHECK(ok(again.status));
 }
