@@ -32,6 +32,10 @@ void dropCoveredLines(std::size_t frame_start, std::size_t feature_end, IVector<
   }
 }
 
+bool usesPlumbLines(const LocateFramesOptions& options) {
+  return options.plumb_lines && options.lines != QueryLineSource::kCornerFeatures;
+}
+
 }  // namespace
 
 struct FrameLocator::State {
@@ -44,6 +48,9 @@ struct FrameLocator::State {
   LocalizerConfig localizer_config;
   LineFeatureExtractor features;
   VerticalLineExtractor vertical_lines;
+  PlumbLineScanner plumb;
+  std::vector<LineSegment> frame_segment_storage;  // a frame's image segments and its plumb segments
+  ExternalVector<LineSegment> frame_segments;
   Localizer localizer;
   std::vector<QueryLine> line_storage;
   ExternalVector<QueryLine> lines;
@@ -91,7 +98,8 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
   const LocalizerConfig config = localizerConfig(options);
   const std::size_t bytes = LineFeatureExtractor::requiredBytes(options.features, k.width, k.height) +
                             std::max(Localizer::arenaBytes(config, db), localizer_bytes) +
-                            VerticalLineExtractor::arenaBytes(options.vertical_lines) + 4096;
+                            VerticalLineExtractor::arenaBytes(options.vertical_lines) +
+                            PlumbLineScanner::arenaBytes(options.plumb) + 4096;
   s.memory.assign(bytes, 0);
   s.arena = Arena(s.memory.data(), s.memory.size());
   if (!ok(s.features.init(options.features, k.width, k.height, s.arena))) {
@@ -102,6 +110,14 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
       !ok(s.vertical_lines.init(options.vertical_lines, &s.arena))) {
     *error = "locate: vertical-line settings are invalid";
     return false;
+  }
+  if (usesPlumbLines(options)) {
+    if (!ok(s.plumb.init(options.plumb, k, &s.arena))) {
+      *error = "locate: plumb-line settings are invalid";
+      return false;
+    }
+    s.frame_segment_storage.resize(std::size_t(options.features.segments.max_segments) + options.plumb.max_segments);
+    s.frame_segments.bind(Span<LineSegment>(s.frame_segment_storage.data(), s.frame_segment_storage.size()));
   }
   s.localizer_config = config;
   s.localizer_mark = s.arena.mark();
@@ -136,6 +152,17 @@ bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
   }
   s.db = db;
   return true;
+}
+
+// The segments the vertical-line extractor gets: the image's, and with plumb_lines the plumb scan's
+// after them (a frame the scan cannot take, looking straight up or down, keeps the image's).
+Span<const LineSegment> FrameLocator::frameSegments(ConstImageU8 image, const Eigen::Matrix3d& camera_R_level) {
+  State& s = *state_;
+  if (!usesPlumbLines(s.options)) return s.features.segments();
+  s.frame_segments.clear();
+  for (const LineSegment& segment : s.features.segments()) (void)s.frame_segments.push_back(segment);
+  (void)s.plumb.scan(image, s.camera, camera_R_level, &s.frame_segments);
+  return Span<const LineSegment>(s.frame_segments.data(), s.frame_segments.size());
 }
 
 bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::vector<RollPitchYaw>& ahrs,
@@ -176,8 +203,8 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
     }
     const std::size_t feature_end = s.lines.size();
     if (s.options.lines != QueryLineSource::kCornerFeatures) {
-      (void)s.vertical_lines.addFrame(s.features.segments(), s.camera, frame.camera_R_level, std::uint16_t(f), kind,
-                                      &s.lines);
+      (void)s.vertical_lines.addFrame(frameSegments(images[f], frame.camera_R_level), s.camera,
+                                      frame.camera_R_level, std::uint16_t(f), kind, &s.lines);
     }
     if (s.options.lines == QueryLineSource::kBoth) dropCoveredLines(frame_start, feature_end, &s.lines);
     if (sweep)

@@ -16,6 +16,7 @@
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/image/line_features.hpp"
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/plumb_lines.hpp"
 #include "mapfix/locate/vertical_lines.hpp"
 
 namespace mapfix::io {
@@ -30,6 +31,10 @@ struct LocateFramesOptions {
   LineFeatureConfig features;
   QueryLineSource lines = QueryLineSource::kCornerFeatures;
   VerticalLineConfig vertical_lines;
+  // Segment lines only: also the plumb-line scan's faint long verticals (locate/plumb_lines.hpp),
+  // joined with the segments by the vertical-line extractor. The tracker's extractor is not affected.
+  bool plumb_lines = false;
+  PlumbScanConfig plumb;
   double min_line_px = 20.0;         // shorter image features are not used
   double sweep_merge_rad = 0.02;     // lines of overlapping sweep frames closer than this are one
   std::uint32_t max_frames = 64;
@@ -66,6 +71,7 @@ class FrameLocator {
   const Localizer& localizer() const;
 
  private:
+  Span<const LineSegment> frameSegments(ConstImageU8 image, const Eigen::Matrix3d& camera_R_level);
   struct State;
   std::unique_ptr<State> state_;
 };
