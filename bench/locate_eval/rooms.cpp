@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eval.hpp"
+#include "line_misses.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -258,6 +259,8 @@ void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth,
         std::remainder(0.5 * (top.x() + bot.x()) - 0.5 * (ql.top_view.x() + ql.bottom_view.x()), kTwoPi);
     if (std::abs(dx) > 0.03) continue;
     (std::uint32_t(ql.side) == l.side ? same : other) += 1;
+    std::printf("    near: side %d frame %u px [%.0f %.0f]-[%.0f %.0f] corner ends %u\n", int(ql.side), ql.frame,
+                ql.top_px.x(), ql.top_px.y(), ql.bottom_px.x(), ql.bottom_px.y(), unsigned(ql.corner_ends));
   }
   std::printf("  miss side %u az %.3f el [%.2f %.2f] xy %.2f %.2f: near same side %d other %d\n", l.side,
               0.5 * (top.x() + bot.x()), top.y(), bot.y(), l.top_model[0], l.top_model[1], same, other);
@@ -269,7 +272,7 @@ void missReason(const LocateQuery& q, const DbLine& l, const LevelPose& truth,
 struct LineRecall {
   int edges = 0, found = 0, lines = 0, on_edge = 0;
   void add(const LocateQuery& q, const LocateDb& truth_db, std::uint32_t view, const LevelPose& truth,
-           const Eigen::Matrix3d& level_R_model) {
+           const Eigen::Matrix3d& level_R_model, std::vector<MissedEdge>* missed) {
     Span<const DbLine> edge_lines = truth_db.viewLines(view);
     // Per model edge: a fold between two visible faces is stored as a Left and a Right line, and
     // the image shows one of them.
@@ -288,6 +291,10 @@ struct LineRecall {
       found += any ? 1 : 0;
       if (!any && std::getenv("MAPFIX_LOCATE_RECALL") != nullptr)
         missReason(q, edge_lines[i], truth, level_R_model);
+      const DbLine& l = edge_lines[i];
+      if (!any)
+        missed->push_back({Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2]),
+                           Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2])});
     }
     for (const QueryLine& ql : q.lines) {
       bool any = false;
@@ -305,6 +312,24 @@ struct LineRecall {
         lines > 0 ? 100.0 * on_edge / lines : 0.0);
   }
 };
+
+// MAPFIX_LOCATE_MISSES: the sweep's frames rendered again without the clutter, for the causes.
+bool diagnoseSweep(int index, const Sweep& sw, const LocateQuery& q, const io::SimScene& scene,
+                   const std::vector<MissedEdge>& missed, Rasterizer* raster, MissDiagnosis* misses) {
+  std::vector<io::GreyImage> clean(sw.images.size());
+  std::vector<MissFrame> frames;
+  for (std::size_t f = 0; f < sw.images.size(); ++f) {
+    clean[f] = sw.images[f];
+    const MaterialView materials{Span<const std::uint16_t>(scene.tracker_model.triangle_material),
+                                 Span<const Material>(scene.materials)};
+    if (!ok(raster->render(scene.tracker_model.view(), materials, sw.truth[f], scene.lighting, clean[f].view())))
+      return false;
+  }
+  for (std::size_t f = 0; f < sw.images.size(); ++f)
+    frames.push_back({sw.images[f].view(), clean[f].view(), sw.truth[f], q.frames[f].camera_R_level});
+  misses->addSweep(index, frames, missed);
+  return true;
+}
 
 // The most candidates a view of `room` got, and how many views (of any room) got more.
 int roomBest(const std::vector<int>& per_view, const std::vector<int>& view_room, int room) {
@@ -511,6 +536,9 @@ int runRooms(int argc, char** argv) {
     return 1;
   }
   LineRecall recall;
+  const bool diagnose_misses = std::getenv("MAPFIX_LOCATE_MISSES") != nullptr;
+  MissDiagnosis misses;
+  if (diagnose_misses && !misses.init(frame_options, o.intrinsics)) return 1;
   io::FrameLocator locator;
   // The debug output prints each verified view's free-space counts (one more pass per view).
   frame_options.localizer.view_free_space = std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr;
@@ -522,6 +550,7 @@ int runRooms(int argc, char** argv) {
               locator.localizer().verifyRadius(ViewKind::kPanorama));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
+  std::vector<double> features_ms;  // the query lines of a sweep's 8 frames
   const char* names[2] = {"conventional", "enhanced"};
   for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
     const Sweep& sw = sweeps[sweep_index];
@@ -537,10 +566,15 @@ int runRooms(int argc, char** argv) {
       traceOutcome(method == 0 ? "rooms-conv" : "rooms-enh", int(sweep_index), out);
       const LocateQuery& q = locator.query();
       const LevelPose truth = truthLevelPose(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
-      if (method == 0) recall.add(q, truth_db.db, std::uint32_t(sweep_index), truth, level_R_model);
+      if (method == 0) {
+        std::vector<MissedEdge> missed;
+        recall.add(q, truth_db.db, std::uint32_t(sweep_index), truth, level_R_model, &missed);
+        if (diagnose_misses && !diagnoseSweep(int(sweep_index), sw, q, scene, missed, &raster, &misses)) return 1;
+      }
       MethodStats& s = stats[method];
       ++s.queries;
       s.ms.push_back(out.locate_ms);
+      if (method == 0) features_ms.push_back(out.features_ms);
       // True matches available: query lines with a consistent line in some view of the true room.
       int available = 0;
       for (std::size_t r = 0; r < q.lines.size(); ++r) {
@@ -626,6 +660,10 @@ int runRooms(int argc, char** argv) {
     }
   }
   recall.print();
+  std::sort(features_ms.begin(), features_ms.end());
+  std::printf("rooms: query lines per sweep (8 frames) median %.1f ms, max %.1f ms\n",
+              features_ms[features_ms.size() / 2], features_ms.back());
+  if (diagnose_misses) misses.print();
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
   return 0;
 }

@@ -68,6 +68,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")
     options->vertical_lines.border_px = x;
+  else if (key == "--plumb")  // 1: segment lines also from the plumb-line scan
+    options->plumb_lines = x != 0;
+  else if (key == "--plumb-step")  // its grey-level step across a pixel
+    options->plumb.min_step = int(x);
+  else if (key == "--plumb-min-px")  // its shortest run
+    options->plumb.min_length_px = x;
   else if (key == "--max-lean")
     options->vertical_lines.max_lean = x;
   else if (key == "--canny-low")
