@@ -13,6 +13,8 @@ constexpr double kPi = 3.14159265358979;
 // Piece::arms: bits 0-1 the arms' sides (the class), bits 2-3 whether the top / bottom end has an
 // arm at all (a corner rather than a cut end).
 constexpr std::uint8_t kArmRight = 1, kArmLeft = 2, kArmSides = 3, kTopArm = 4, kBottomArm = 8;
+// Piece::scanned_ends: which of its ends come from a plumb-scan segment.
+constexpr std::uint8_t kScannedTop = 1, kScannedBottom = 2;
 
 double midX(const Eigen::Vector2d& top, const Eigen::Vector2d& bottom) {
   return 0.5 * (top.x() + bottom.x());
@@ -94,6 +96,7 @@ void VerticalLineExtractor::joinPieces() {
       if (p.bottom_view.y() > r.bottom_view.y()) {
         r.bottom_view = p.bottom_view;
         r.bottom_px = p.bottom_px;
+        r.scanned_ends = std::uint8_t((r.scanned_ends & kScannedTop) | (p.scanned_ends & kScannedBottom));
       }
       r.weight += p.weight;
     }
@@ -136,12 +139,13 @@ Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out,
 
 Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const Camera& camera,
                                        const Eigen::Matrix3d& camera_R_level, std::uint16_t frame,
-                                       ViewKind kind, IVector<QueryLine>* out) {
+                                       ViewKind kind, IVector<QueryLine>* out, std::size_t scanned_from) {
   pieces_.clear();
   Status status = Status::kOk;
-  for (const LineSegment& s : segments) {
+  for (std::size_t i = 0; i < segments.size(); ++i) {
     Piece piece;
-    if (!makePiece(s, camera, camera_R_level, kind, &piece)) continue;
+    if (!makePiece(segments[i], camera, camera_R_level, kind, &piece)) continue;
+    piece.scanned_ends = i >= scanned_from ? std::uint8_t(kScannedTop | kScannedBottom) : std::uint8_t(0);
     if (!pieces_.push_back(piece)) {
       status = Status::kCapacityExceeded;
       break;
@@ -151,7 +155,9 @@ Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const C
   for (Piece& p : pieces_) {
     if (p.root >= 0) continue;
     const Eigen::Vector2d down = (p.bottom_px - p.top_px).normalized();
-    const std::uint8_t top = armsAt(segments, p.top_px, down), bottom = armsAt(segments, p.bottom_px, down);
+    // An end the plumb scan set is where its step faded, not a corner: no arms there.
+    const std::uint8_t top = (p.scanned_ends & kScannedTop) ? 0 : armsAt(segments, p.top_px, down);
+    const std::uint8_t bottom = (p.scanned_ends & kScannedBottom) ? 0 : armsAt(segments, p.bottom_px, down);
     p.arms = std::uint8_t((config_.classify ? top | bottom : 0) | (top != 0 ? kTopArm : 0) |
                           (bottom != 0 ? kBottomArm : 0));
   }

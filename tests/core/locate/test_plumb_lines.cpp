@@ -84,7 +84,7 @@ struct Fixture {
     if (with_plumb) REQUIRE(ok(plumb.scan(image, camera, ahrs, &segments)));
     lines.clear();
     REQUIRE(ok(vertical.addFrame(Span<const LineSegment>(segments.data(), segments.size()), camera, ahrs, 0,
-                                 ViewKind::kPanorama, &lines)));
+                                 ViewKind::kPanorama, &lines, features.segments().size())));
   }
   // The longest line (image px) whose mid azimuth is within 0.005 rad of `azimuth`.
   double longestAt(double azimuth) const {

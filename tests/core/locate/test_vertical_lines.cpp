@@ -45,10 +45,11 @@ struct Fixture {
     REQUIRE(camera.project(camera_R_level * p_level, &uv));
     return uv;
   }
-  std::size_t run(const std::vector<LineSegment>& segments, const Eigen::Matrix3d& camera_R_level) {
+  std::size_t run(const std::vector<LineSegment>& segments, const Eigen::Matrix3d& camera_R_level,
+                  std::size_t scanned_from = SIZE_MAX) {
     lines.clear();
     CHECK(ok(extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), camera,
-                                camera_R_level, 0, ViewKind::kPanorama, &lines)));
+                                camera_R_level, 0, ViewKind::kPanorama, &lines, scanned_from)));
     return lines.size();
   }
 };
@@ -87,6 +88,25 @@ TEST_CASE("vertical lines: an arm at an end gives the class") {
   // Arms on both sides (a fold seen between two faces): both classes.
   CHECK(f.run({segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60}), segment({-10, 40}, {99, 50})},
               kLevel) == 2);
+}
+
+TEST_CASE("vertical lines: an end a plumb-scan segment sets has no arms") {
+  Fixture f;
+  const LineSegment arm = segment({101, 51}, {220, 60});  // runs right from (100, 50)
+  // The vertical as an image segment: its top end with the arm is a corner, one class.
+  REQUIRE(f.run({segment({100, 50}, {100, 400}), arm}, kLevel) == 1);
+  CHECK(f.lines[0].corner_ends == kTopCorner);
+  // The same vertical from the scan (index 1 >= scanned_from 1): the end is where a step faded,
+  // so the arm there gives neither a class nor a corner.
+  REQUIRE(f.run({arm, segment({100, 50}, {100, 400})}, kLevel, 1) == 2);
+  CHECK(f.lines[0].corner_ends == 0);
+  // A scan segment extending an image segment downward: the top end stays the image's (a corner),
+  // the bottom end is the scan's.
+  REQUIRE(f.run({segment({100, 50}, {100, 200}), arm, segment({100, 190}, {100, 400}),
+                 segment({-10, 380}, {99, 399})},
+                kLevel, 2) == 1);
+  CHECK(f.lines[0].corner_ends == kTopCorner);
+  CHECK(f.lines[0].bottom_px.y() == doctest::Approx(400));
 }
 
 TEST_CASE("vertical lines: only ends with an arm are corners (cut ends are no control points)") {

@@ -17,6 +17,7 @@
 // Usage: init() once with an arena (the per-frame scratch), then addFrame() per frame; nothing is
 // allocated after init().
 #include <cstdint>
+#include <cstddef>
 
 #include <Eigen/Core>
 
@@ -52,10 +53,12 @@ class VerticalLineExtractor {
   static std::size_t arenaBytes(const VerticalLineConfig& config);
   [[nodiscard]] Status init(const VerticalLineConfig& config, Arena* arena);
   // Appends the frame's vertical lines (one or two QueryLines each) in `kind` view coordinates.
-  // kCapacityExceeded when the pieces or `out` filled up (what fits is kept).
+  // kCapacityExceeded when the pieces or `out` filled up (what fits is kept). The segments from
+  // index scanned_from on are the plumb scan's (plumb_lines.hpp): they join and extend lines, but
+  // a line end they set is where their step faded, so it gets no arms (no class, no corner end).
   [[nodiscard]] Status addFrame(Span<const LineSegment> segments, const Camera& camera,
                                 const Eigen::Matrix3d& camera_R_level, std::uint16_t frame, ViewKind kind,
-                                IVector<QueryLine>* out);
+                                IVector<QueryLine>* out, std::size_t scanned_from = SIZE_MAX);
 
  private:
   struct Piece {
@@ -64,6 +67,7 @@ class VerticalLineExtractor {
     double weight;    // image length, for the joined azimuth
     std::int32_t root;
     std::uint8_t arms;  // bit 0: an arm runs right (face on the right), bit 1: left
+    std::uint8_t scanned_ends;  // bit 0: the top end is a plumb-scan segment's, bit 1: the bottom
   };
   bool makePiece(const LineSegment& s, const Camera& camera, const Eigen::Matrix3d& camera_R_level, ViewKind kind,
                  Piece* piece) const;
