@@ -74,6 +74,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->plumb.min_step = int(x);
   else if (key == "--plumb-min-px")  // its shortest run
     options->plumb.min_length_px = x;
+  else if (key == "--continued-end-px")  // > 0: no arms at a line end the edge goes on past
+    options->vertical_lines.continued_end_px = x;
   else if (key == "--max-lean")
     options->vertical_lines.max_lean = x;
   else if (key == "--canny-low")

@@ -205,7 +205,7 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
     if (s.options.lines != QueryLineSource::kCornerFeatures) {
       (void)s.vertical_lines.addFrame(frameSegments(images[f], frame.camera_R_level), s.camera,
                                       frame.camera_R_level, std::uint16_t(f), kind, &s.lines,
-                                      s.features.segments().size());
+                                      s.features.segments().size(), images[f]);
     }
     if (s.options.lines == QueryLineSource::kBoth) dropCoveredLines(frame_start, feature_end, &s.lines);
     if (sweep)

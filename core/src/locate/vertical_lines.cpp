@@ -78,6 +78,25 @@ std::uint8_t VerticalLineExtractor::armsAt(Span<const LineSegment> segments, con
   return arms;
 }
 
+// Whether the line's edge goes on past `end_px` (direction `outward`): the grey step across it,
+// 2 px either side, at least continued_step on 60 % of the continued_end_px pixels from 3 px
+// beyond the end. Pixels off the frame do not count as a step (a frame-cut end is not continued).
+bool VerticalLineExtractor::edgeContinues(ConstImageU8 image, const Eigen::Vector2d& end_px,
+                                          const Eigen::Vector2d& outward) const {
+  const Eigen::Vector2d normal(-outward.y(), outward.x());
+  const int samples = std::max(1, int(config_.continued_end_px));
+  int steps = 0;
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector2d p = end_px + (3.0 + i) * outward;
+    const Eigen::Vector2d a = p + 2.0 * normal, b = p - 2.0 * normal;
+    const int ax = int(std::lround(a.x())), ay = int(std::lround(a.y()));
+    const int bx = int(std::lround(b.x())), by = int(std::lround(b.y()));
+    if (!image.contains(ax, ay) || !image.contains(bx, by)) continue;
+    steps += std::abs(int(image.at(ax, ay)) - int(image.at(bx, by))) >= config_.continued_step ? 1 : 0;
+  }
+  return steps >= 0.6 * samples;
+}
+
 // Pieces of one line (mid azimuths within join_azimuth_rad, vertical gap at most join_gap) share
 // a root: the piece with the topmost end, which then spans the group.
 void VerticalLineExtractor::joinPieces() {
@@ -139,7 +158,8 @@ Status VerticalLineExtractor::emit(std::uint16_t frame, IVector<QueryLine>* out,
 
 Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const Camera& camera,
                                        const Eigen::Matrix3d& camera_R_level, std::uint16_t frame,
-                                       ViewKind kind, IVector<QueryLine>* out, std::size_t scanned_from) {
+                                       ViewKind kind, IVector<QueryLine>* out, std::size_t scanned_from,
+                                       ConstImageU8 image) {
   pieces_.clear();
   Status status = Status::kOk;
   for (std::size_t i = 0; i < segments.size(); ++i) {
@@ -155,9 +175,14 @@ Status VerticalLineExtractor::addFrame(Span<const LineSegment> segments, const C
   for (Piece& p : pieces_) {
     if (p.root >= 0) continue;
     const Eigen::Vector2d down = (p.bottom_px - p.top_px).normalized();
-    // An end the plumb scan set is where its step faded, not a corner: no arms there.
-    const std::uint8_t top = (p.scanned_ends & kScannedTop) ? 0 : armsAt(segments, p.top_px, down);
-    const std::uint8_t bottom = (p.scanned_ends & kScannedBottom) ? 0 : armsAt(segments, p.bottom_px, down);
+    // An end the plumb scan set is where its step faded, not a corner: no arms there; nor at an end
+    // the edge goes on past (continued_end_px).
+    const bool check = config_.continued_end_px > 0 && image.valid();
+    const bool top_open = (p.scanned_ends & kScannedTop) || (check && edgeContinues(image, p.top_px, -down));
+    const bool bottom_open =
+        (p.scanned_ends & kScannedBottom) || (check && edgeContinues(image, p.bottom_px, down));
+    const std::uint8_t top = top_open ? 0 : armsAt(segments, p.top_px, down);
+    const std::uint8_t bottom = bottom_open ? 0 : armsAt(segments, p.bottom_px, down);
     p.arms = std::uint8_t((config_.classify ? top | bottom : 0) | (top != 0 ? kTopArm : 0) |
                           (bottom != 0 ? kBottomArm : 0));
   }

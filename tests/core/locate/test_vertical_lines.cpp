@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -107,6 +108,47 @@ TEST_CASE("vertical lines: an end a plumb-scan segment sets has no arms") {
                 kLevel, 2) == 1);
   CHECK(f.lines[0].corner_ends == kTopCorner);
   CHECK(f.lines[0].bottom_px.y() == doctest::Approx(400));
+}
+
+TEST_CASE("vertical lines: with continued_end_px an arm where the edge goes on is not counted") {
+  Fixture f;
+  VerticalLineConfig config;
+  config.continued_end_px = 10;
+  std::vector<unsigned char> memory(VerticalLineExtractor::arenaBytes(config));
+  Arena arena(memory.data(), memory.size());
+  VerticalLineExtractor extractor;
+  REQUIRE(ok(extractor.init(config, &arena)));
+  // A silhouette at x = 100 (face on the left, grey 100) whose top segment ends at y = 50 where a
+  // background line runs right from it; above, the silhouette goes on against a background of 110.
+  std::vector<std::uint8_t> pixels(640 * 480);
+  const auto paint = [&](int continued) {
+    for (int y = 0; y < 480; ++y)
+      for (int x = 0; x < 640; ++x)
+        pixels[std::size_t(y * 640 + x)] = std::uint8_t(x < 100 ? 100 : y < 50 ? continued : 160);
+  };
+  const std::vector<LineSegment> segments = {segment({100, 50}, {100, 400}), segment({101, 51}, {220, 60})};
+  const auto run = [&](ConstImageU8 image) {
+    f.lines.clear();
+    REQUIRE(ok(extractor.addFrame(Span<const LineSegment>(segments.data(), segments.size()), f.camera, kLevel, 0,
+                                  ViewKind::kPanorama, &f.lines, SIZE_MAX, image)));
+    return f.lines.size();
+  };
+  const ConstImageU8 image(pixels.data(), 640, 480);
+  paint(110);
+  REQUIRE(run(ConstImageU8()) == 1);  // without the image: the arm classes it (the wrong face)
+  CHECK(f.lines[0].side == VlfSide::kLeft);
+  std::size_t count = 0, allocations = 0;
+  {
+    test::AllocationScope scope;
+    count = run(image);
+    allocations = scope.count();
+  }
+  CHECK(allocations == 0);
+  REQUIRE(count == 2);  // the edge goes on above: a T-junction, both classes, no corner
+  CHECK(f.lines[0].corner_ends == 0);
+  paint(100);  // above the end the left face's grey: nothing goes on, the arm is a corner's
+  REQUIRE(run(image) == 1);
+  CHECK(f.lines[0].corner_ends == kTopCorner);
 }
 
 TEST_CASE("vertical lines: only ends with an arm are corners (cut ends are no control points)") {

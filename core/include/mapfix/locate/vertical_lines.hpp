@@ -23,6 +23,7 @@
 
 #include "mapfix/base/arena.hpp"
 #include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/base/image_view.hpp"
 #include "mapfix/base/span.hpp"
 #include "mapfix/base/status.hpp"
 #include "mapfix/geometry/camera.hpp"
@@ -45,6 +46,12 @@ struct VerticalLineConfig {
   // > 0: lines with an end this close to the image border are dropped. Their ends are where the
   // frame cuts them, not model corners, and the two-line pose and the P2P take ends as corners.
   double border_px = 0.0;
+  // > 0 (with the frame's image given to addFrame): an arm at a line end where the edge goes on
+  // past the end (a grey step across the line's continuation on 60 % of this many pixels beyond
+  // it) is not counted: that end is an occlusion T-junction (a background or clutter line ending
+  // on a silhouette, or the silhouette's contrast changing there), not the face's corner.
+  double continued_end_px = 0.0;
+  int continued_step = 6;           // ... the grey-level step across (2 px either side) that counts
   std::uint32_t max_pieces = 512;   // vertical pieces per frame
 };
 
@@ -56,9 +63,11 @@ class VerticalLineExtractor {
   // kCapacityExceeded when the pieces or `out` filled up (what fits is kept). The segments from
   // index scanned_from on are the plumb scan's (plumb_lines.hpp): they join and extend lines, but
   // a line end they set is where their step faded, so it gets no arms (no class, no corner end).
+  // `image` (optional) is the frame, for continued_end_px.
   [[nodiscard]] Status addFrame(Span<const LineSegment> segments, const Camera& camera,
                                 const Eigen::Matrix3d& camera_R_level, std::uint16_t frame, ViewKind kind,
-                                IVector<QueryLine>* out, std::size_t scanned_from = SIZE_MAX);
+                                IVector<QueryLine>* out, std::size_t scanned_from = SIZE_MAX,
+                                ConstImageU8 image = ConstImageU8());
 
  private:
   struct Piece {
@@ -74,6 +83,7 @@ class VerticalLineExtractor {
   std::uint8_t armsAt(Span<const LineSegment> segments, const Eigen::Vector2d& end_px,
                       const Eigen::Vector2d& down_px) const;
   void joinPieces();
+  bool edgeContinues(ConstImageU8 image, const Eigen::Vector2d& end_px, const Eigen::Vector2d& outward) const;
   Status emit(std::uint16_t frame, IVector<QueryLine>* out, const Camera& camera,
               const Eigen::Matrix3d& camera_R_level) const;
 
