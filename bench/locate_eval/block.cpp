@@ -14,6 +14,7 @@
 
 #include "block_truth.hpp"
 #include "eval.hpp"
+#include "nees.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -126,6 +127,7 @@ struct Stats {
   int twins = 0;  // the runner-up (a distinct pose) has >= 80 % of the best's inliers
   int true_found = 0, true_total = 0, false_found = 0;
   std::vector<double> pos_err, rot_err, ms;
+  NeesStats nees;
   void print(const char* name) const;
 };
 
@@ -146,6 +148,7 @@ void Stats::print(const char* name) const {
   }
   std::printf("; pose error median %.3f m / %.2f deg; locate median %.2f ms, max %.2f ms\n", median(pos_err),
               median(rot_err), median(ms), ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
+  std::printf("%s: %s\n", name, nees.summary().c_str());
 }
 
 struct Renderer {
@@ -201,6 +204,7 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   }
   s->pos_err.push_back(worst_pos);
   s->rot_err.push_back(worst_rot);
+  s->nees.add(out, q.truth);
   if (worst_pos <= 0.5 && worst_rot <= 2.0) {
     ++s->right;
   } else {

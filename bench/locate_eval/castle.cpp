@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "eval.hpp"
+#include "nees.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -98,6 +99,7 @@ int runCastle(int argc, char** argv) {
   if (ahrs_file != nullptr) std::fprintf(ahrs_file, "frame,roll_deg,pitch_deg,yaw_deg\n");
   int located = 0, good = 0, wrong = 0;
   std::vector<double> ms, pos_err, rot_err;
+  NeesStats nees;
   for (const io::TrajectoryRow& row : truth) {
     char path[512];
     std::snprintf(path, sizeof path, "%s/Images/Image_%04d.pgm", kCastle.c_str(), int(row.frame));
@@ -129,6 +131,7 @@ int runCastle(int argc, char** argv) {
       (within ? good : wrong) += 1;
       pos_err.push_back(e_pos);
       rot_err.push_back(e_rot);
+      nees.add(out, {row.camera_T_model});
     }
     std::printf(
         "frame %2d %-8s lines %3zu view %3u inliers %2u/%2u runner %2u hyp %4u  err %.4f m %.3f deg  %.2f ms "
@@ -146,6 +149,7 @@ int runCastle(int argc, char** argv) {
       "median position error %.4f m\n",
       truth.size(), located, good, wrong, ms[ms.size() / 2], ms.back(),
       pos_err.empty() ? 0.0 : pos_err[pos_err.size() / 2]);
+  std::printf("castle-simu: %s\n", nees.summary().c_str());
   return 0;
 }
 

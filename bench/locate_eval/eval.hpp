@@ -39,7 +39,8 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --sweep-lines 0|1, --sweep-vp 0|1, --sweep-vp-min-px PX, --sweep-vp-gate-deg D, --sweep-max-rotation-std-deg D,
 // --unfixed-frames refuse|unposed, --verify-frame-yaw 0|1, --verify-frame-yaw-sigmas K,
 // --verify-frame-yaw-lines N, --sweep-tolerance-scale K,
-// --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K. False: not one of them.
+// --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K; the map's
+// error in the reported covariance --covariance-map-sigma M. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 // With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp).

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eval.hpp"
+#include "nees.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -339,6 +340,7 @@ struct MethodStats {
   int place_by_candidates = 0;  // the seed's criterion: the panorama with the most candidates is in the room
   int posed_frames = 0;         // of the located sweeps (all theirs, unless --unfixed-frames unposed)
   std::vector<double> pos_err, rot_err, ms;
+  NeesStats nees;
   int table[kRooms][kRooms + 2] =
       {};  // per query room: true matches, correctly identified, candidates per db room
 };
@@ -369,6 +371,7 @@ void printTable(const char* name, const MethodStats& s) {
       s.true_found, s.true_total, s.true_total > 0 ? 100.0 * s.true_found / s.true_total : 0.0, s.false_found,
       p.empty() ? 0 : p[p.size() / 2], r.empty() ? 0 : r[r.size() / 2], p.empty() ? 0 : p.back(),
       r.empty() ? 0 : r.back(), t.empty() ? 0 : t[t.size() / 2], t.empty() ? 0 : t.back());
+  std::printf("%s: %s\n", name, s.nees.summary().c_str());
 }
 
 }  // namespace
@@ -606,6 +609,7 @@ int runRooms(int argc, char** argv) {
         }
         s.pos_err.push_back(worst_pos);
         s.rot_err.push_back(worst_rot);
+        s.nees.add(out, sw.truth);
         if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
         if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
           std::printf("%s room %d located: worst frame %.3f m / %.2f deg off; reference frame %u %.3f m / %.2f deg\n",

@@ -139,6 +139,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_same_place_m = x;
   else if (key == "--max-position-std")  // metres: refuse a pose whose control points do not fix it so
     options->localizer.max_position_std_m = x;
+  else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance
+    options->localizer.covariance_map_sigma_m = x;
   else if (key == "--position-map-sigma")  // metres: the map accuracy the position test assumes
     options->localizer.position_map_sigma_m = x;
   else if (key == "--ambiguity-ratio")  // refuse when a distinct pose scores this share of the best

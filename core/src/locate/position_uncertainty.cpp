@@ -90,4 +90,50 @@ double sweepPositionStd(const Camera& camera, const LevelPose& pose, const Eigen
   return positionStdOf<4>(information);
 }
 
+namespace {
+
+template <typename Point>
+ControlPointSpread spreadOf(Span<const Point> points) {
+  ControlPointSpread s;
+  if (points.size() < 2) return s;
+  for (const Point& o : points) s.centroid_model += o.p_model;
+  s.centroid_model /= double(points.size());
+  double sum_sq = 0.0;
+  for (const Point& o : points) sum_sq += (o.p_model - s.centroid_model).squaredNorm();
+  s.radius_m = std::sqrt(sum_sq / double(points.size()));
+  return s;
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+}  // namespace
+
+ControlPointSpread controlPointSpread(Span<const PointObservation> points) { return spreadOf(points); }
+ControlPointSpread controlPointSpread(Span<const SweepControlPoint> points) { return spreadOf(points); }
+
+Matrix6d mapCovariance(const Pose& camera_T_model, const ControlPointSpread& spread, double map_sigma_m) {
+  Matrix6d covariance = Matrix6d::Zero();
+  if (!(map_sigma_m > 0.0)) return covariance;
+  // The translation: the same in camera axes as in model axes (isotropic).
+  covariance.topLeftCorner<3, 3>().diagonal().setConstant(map_sigma_m * map_sigma_m);
+  if (!(spread.radius_m > 0.0)) return covariance;
+  const double turn_sigma_rad = map_sigma_m / (2.0 * spread.radius_m);
+  Eigen::Matrix<double, 6, 3> g;
+  g.topRows<3>() = -skew(camera_T_model.apply(spread.centroid_model));
+  g.bottomRows<3>() = -Eigen::Matrix3d::Identity();
+  covariance += turn_sigma_rad * turn_sigma_rad * (g * g.transpose());
+  return covariance;
+}
+
+void addMapCovariance(Span<const Pose> poses, const ControlPointSpread& spread, double map_sigma_m,
+                      Span<Matrix6d> covariances) {
+  if (!(map_sigma_m > 0.0)) return;
+  for (std::size_t f = 0; f < poses.size() && f < covariances.size(); ++f)
+    covariances[f] += mapCovariance(poses[f], spread, map_sigma_m);
+}
+
 }  // namespace mapfix

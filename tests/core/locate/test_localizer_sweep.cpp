@@ -46,6 +46,7 @@ struct SweepRun {
   std::size_t allocations = 0;
   std::size_t posed_frames = 0;
   bool reference_posed = false;  // read here: the result's spans point into the localizer's arena
+  std::vector<Matrix6d> frame_covariances;  // likewise copied
 };
 
 LocalizerConfig sweepConfig(bool all_frames) {
@@ -96,6 +97,7 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
       ++run.posed_frames;
     }
     run.reference_posed = run.result.framePosed(run.result.reference_frame);
+    run.frame_covariances.assign(run.result.frame_covariances.begin(), run.result.frame_covariances.end());
   }
   // More frames than the localizer was sized for are refused, not overrun.
   std::vector<QueryFrame> many(9);
@@ -427,4 +429,51 @@ TEST_CASE("localizer: initialized again without sweep_verify_frame_yaw, it keeps
   CHECK(std::string(again.reason) == std::string(fresh.result.reason));
   CHECK(again.inliers == fresh.result.inliers);
   CHECK(ok(again.status));
+}
+
+// covariance_map_sigma_m (position_uncertainty.hpp mapCovariance): the located poses stay bit for bit,
+// their covariances grow by at least the map's translation in every frame (all frames) and in the
+// P2P's (one frame); 0 is the resection's covariance itself. No allocation either way.
+TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every reported covariance, nothing else") {
+  const double sigma = 0.05;
+  for (const bool all_frames : {true, false}) {
+    CAPTURE(all_frames);
+    // The first seed whose sweep this resection locates (most are refused by the one-frame P2P).
+    unsigned seed = 1;
+    test::SweepScene s;
+    PanoramaDb p;
+    SweepRun before;
+    for (; seed <= 12; ++seed) {
+      s = test::makeSweepScene(seed, 0.3);
+      p = PanoramaDb();
+      buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+      before = locateSweep(s, p, sweepConfig(all_frames), true);
+      if (ok(before.result.status)) break;
+    }
+    CAPTURE(seed);
+    LocalizerConfig with_map = sweepConfig(all_frames);
+    with_map.covariance_map_sigma_m = sigma;
+    const SweepRun after = locateSweep(s, p, with_map, true);
+    REQUIRE(ok(before.result.status));
+    REQUIRE(ok(after.result.status));
+    CHECK(after.allocations == 0);
+    CHECK(after.result.camera_T_model.rotation == before.result.camera_T_model.rotation);
+    CHECK(after.result.camera_T_model.translation == before.result.camera_T_model.translation);
+    REQUIRE(after.frame_covariances.size() == before.frame_covariances.size());
+    std::vector<Matrix6d> covariances = before.frame_covariances;
+    covariances.push_back(before.result.covariance);
+    std::vector<Matrix6d> grown = after.frame_covariances;
+    grown.push_back(after.result.covariance);
+    for (std::size_t f = 0; f < grown.size(); ++f) {
+      const Matrix6d added = grown[f] - covariances[f];
+      CHECK(added.topLeftCorner<3, 3>().trace() > 3.0 * sigma * sigma * 0.999);
+      CHECK(added.bottomRightCorner<3, 3>().trace() > 0.0);  // the turn about the control points
+      CHECK(added.isApprox(added.transpose()));
+    }
+    LocalizerConfig zero = sweepConfig(all_frames);
+    zero.covariance_map_sigma_m = 0.0;
+    const SweepRun same = locateSweep(s, p, zero, true);
+    CHECK(same.result.covariance == before.result.covariance);
+    CHECK(same.frame_covariances == before.frame_covariances);
+  }
 }

@@ -2,7 +2,9 @@
 // max_position_std_m): its prediction against the scatter of P2P poses on a map off by decimetres,
 // and the block's case: a street frame whose corners fit to a pixel but do not fix the position.
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -119,4 +121,116 @@ TEST_CASE("position std: a sweep's corners all around fix the position better th
   CHECK(std::isinf(sweepPositionStd(s.camera, pose, level_R_model,
                                     Span<const Pose>(s.truth.data(), s.truth.size()),
                                     Span<const SweepControlPoint>(points.data(), points.size()), 1.0, 0.2)));
+}
+
+namespace {
+
+// The map as surveyed (io::perturbMesh's model): the block moved rigidly by sigma per axis and turned
+// about its centroid by sigma / (2 r) per axis, then each point off by sigma / 4 of its own.
+std::vector<Eigen::Vector3d> surveyed(const std::vector<Eigen::Vector3d>& truth, double sigma,
+                                      std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : truth) centroid += p;
+  centroid /= double(truth.size());
+  double sum_sq = 0.0;
+  for (const Eigen::Vector3d& p : truth) sum_sq += (p - centroid).squaredNorm();
+  const double turn = sigma / (2.0 * std::sqrt(sum_sq / double(truth.size())));
+  const Eigen::Vector3d offset = sigma * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
+  const Eigen::Vector3d phi = turn * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(phi.norm(), phi.normalized()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> map;
+  for (const Eigen::Vector3d& p : truth)
+    map.push_back(centroid + r * (p - centroid) + offset + 0.25 * sigma * Eigen::Vector3d(n(*rng), n(*rng), n(*rng)));
+  return map;
+}
+
+struct Scatter {
+  double position_m = 0.0, rotation_rad = 0.0;  // RMS over the trials (3D)
+  double reported_position_m = 0.0, reported_rotation_rad = 0.0;  // RMS of sqrt(trace) of the blocks
+  double old_position_m = 0.0;  // the resection's own covariance
+};
+
+// P2P of one frame on `trials` surveyed maps (camera at the origin looking along +z, 0.5 px noise).
+Scatter p2pScatter(const Camera& camera, const std::vector<Eigen::Vector3d>& truth, double sigma, int trials) {
+  P2pResection p2p;
+  REQUIRE(ok(p2p.init(2 * truth.size())));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 0.5);
+  Scatter s;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<PointObservation> obs = observe(camera, truth, surveyed(truth, sigma, &rng));
+    for (PointObservation& o : obs) o.uv_px += Eigen::Vector2d(n(rng), n(rng));
+    const Span<const PointObservation> points(obs.data(), obs.size());
+    const ResectionResult r = p2p.solve(camera, points, Pose());
+    REQUIRE(r.ok());
+    Matrix6d reported = r.covariance;
+    test::AllocationScope scope;
+    addMapCovariance(Span<const Pose>(&r.camera_T_model, 1), controlPointSpread(points), sigma,
+                     Span<Matrix6d>(&reported, 1));
+    CHECK(scope.count() == 0);
+    const Eigen::Vector3d rotation = Eigen::AngleAxisd(r.camera_T_model.rotation).angle() *
+                                     Eigen::AngleAxisd(r.camera_T_model.rotation).axis();
+    s.position_m += centreOffset(r.camera_T_model) * centreOffset(r.camera_T_model);
+    s.rotation_rad += rotation.squaredNorm();
+    s.reported_position_m += reported.topLeftCorner<3, 3>().trace();
+    s.reported_rotation_rad += reported.bottomRightCorner<3, 3>().trace();
+    s.old_position_m += r.covariance.topLeftCorner<3, 3>().trace();
+  }
+  for (double* x : {&s.position_m, &s.rotation_rad, &s.reported_position_m, &s.reported_rotation_rad, &s.old_position_m})
+    *x = std::sqrt(*x / trials);
+  return s;
+}
+
+// A room's frame: twelve corners 2.5-4.5 m away, floor and ceiling, across the view.
+std::vector<Eigen::Vector3d> roomCorners() {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < 12; ++i)
+    p.emplace_back(-2.0 + 4.0 * i / 11.0, i % 2 == 0 ? -1.2 : 1.3, 2.5 + 2.0 * ((i * 5) % 12) / 11.0);
+  return p;
+}
+
+}  // namespace
+
+// Issue 7: a resection absorbs the map's shared error and its residual-scaled covariance says
+// centimetres where the pose is decimetres off. With the map's error added (mapCovariance) the
+// reported position and rotation standard deviations are those of the scatter, within 25 %.
+TEST_CASE("map covariance: with the map's sigma the reported P2P covariance is the scatter's, without it far less") {
+  const Camera camera(test::sweepIntrinsics());
+  struct Case {
+    const char* name;
+    std::vector<Eigen::Vector3d> corners;
+    double sigma;
+  };
+  for (const Case& c : {Case{"street, 0.2 m map", streetCorners(), 0.2}, Case{"room, 3 cm map", roomCorners(), 0.03}}) {
+    CAPTURE(std::string(c.name));
+    const Scatter s = p2pScatter(camera, c.corners, c.sigma, 400);
+    MESSAGE(std::string(c.name) << ": position scatter " << s.position_m << " m, reported " << s.reported_position_m
+                   << " m (resection alone " << s.old_position_m << " m); rotation scatter " << s.rotation_rad
+                   << " rad, reported " << s.reported_rotation_rad << " rad");
+    CHECK(s.reported_position_m > 0.75 * s.position_m);
+    CHECK(s.reported_position_m < 1.25 * s.position_m);
+    CHECK(s.reported_rotation_rad > 0.75 * s.rotation_rad);
+    CHECK(s.reported_rotation_rad < 1.25 * s.rotation_rad);
+    CHECK(s.old_position_m < 0.5 * s.position_m);  // what the localizer reported before
+  }
+}
+
+TEST_CASE("map covariance: zero for a map sigma of 0, the translation alone without a spread") {
+  const std::vector<Eigen::Vector3d> corners = streetCorners();
+  const Camera camera(test::sweepIntrinsics());
+  const std::vector<PointObservation> obs = observe(camera, corners, corners);
+  const ControlPointSpread spread = controlPointSpread(Span<const PointObservation>(obs.data(), obs.size()));
+  CHECK(spread.radius_m > 1.0);
+  CHECK(mapCovariance(Pose(), spread, 0.0) == Matrix6d::Zero());
+  Matrix6d translation = Matrix6d::Zero();
+  translation.topLeftCorner<3, 3>().diagonal().setConstant(0.04);
+  CHECK(mapCovariance(Pose(), ControlPointSpread{}, 0.2).isApprox(translation));
+  // Sigma 0 leaves a covariance bit for bit (NaN included: nothing is added, not even a zero).
+  Matrix6d c = Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  c(0, 0) = 1.25;
+  const Pose pose;
+  addMapCovariance(Span<const Pose>(&pose, 1), spread, 0.0, Span<Matrix6d>(&c, 1));
+  CHECK(c(0, 0) == 1.25);
+  CHECK(std::isnan(c(1, 1)));
 }

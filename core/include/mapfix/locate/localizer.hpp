@@ -177,6 +177,13 @@ struct LocalizerConfig {
   // shrink with the residuals.
   double max_position_std_m = 0.0;
   double position_map_sigma_m = 0.0;
+  // > 0 (metres): the reported covariance (LocateResult::covariance, frame_covariances) holds the
+  // map's error the residuals cannot show: the seen block moved rigidly by this much per axis and
+  // turned by it over twice the control points' spread (position_uncertainty.hpp mapCovariance).
+  // 0: the resection's covariance, bit for bit. Only the report changes, no test reads it: the
+  // frame-attitude and position refusals stay as they were. Its own key, not position_map_sigma_m:
+  // that one tunes a refusal (its threshold was measured with it), this one what a filter is told.
+  double covariance_map_sigma_m = 0.0;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's

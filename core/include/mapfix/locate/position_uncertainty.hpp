@@ -33,4 +33,26 @@ double sweepPositionStd(const Camera& camera, const LevelPose& pose, const Eigen
                         Span<const Pose> frame_poses, Span<const SweepControlPoint> points, double sigma_px,
                         double map_sigma_m);
 
+// What the map's error adds to a resected pose's covariance (LocalizerConfig::covariance_map_sigma_m).
+// The resection's own covariance is scaled by its residuals (sigma0), so it already holds the part of
+// the map's error that differs from point to point; what leaves no residual is the error the seen map
+// shares: the block (a building, a room) moved rigidly. Modelled as real maps and the simulator's
+// surveyed maps have it (io::perturbMesh): a translation of map_sigma_m per model axis and a turn of
+// map_sigma_m / (2 r) per axis about the control points' centroid, r their RMS distance from it.
+// Translating every model point moves the camera centre by the same and leaves its rotation; the
+// turn phi (camera axes) moves the pose by dw = -phi, dt = -[c_c]x phi, c_c the centroid in the camera
+// frame. Returned as a 6x6 covariance of the P2P's delta (dt, dw) (resection/types.hpp), to add.
+struct ControlPointSpread {
+  Eigen::Vector3d centroid_model = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;  // RMS distance from the centroid; 0 with fewer than two points
+};
+ControlPointSpread controlPointSpread(Span<const PointObservation> points);
+ControlPointSpread controlPointSpread(Span<const SweepControlPoint> points);
+// Zero when map_sigma_m is not > 0; only the translation when the spread has no radius.
+Matrix6d mapCovariance(const Pose& camera_T_model, const ControlPointSpread& spread, double map_sigma_m);
+// Adds it to every frame's covariance (covariances[f] of poses[f]: a sweep's frames see one map);
+// nothing at all when map_sigma_m is not > 0, so the covariances stay bit for bit the resection's.
+void addMapCovariance(Span<const Pose> poses, const ControlPointSpread& spread, double map_sigma_m,
+                      Span<Matrix6d> covariances);
+
 }  // namespace mapfix

@@ -1,0 +1,70 @@
+#include "nees.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+namespace mapfix::locate_eval {
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double mean(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / double(v.size());
+}
+
+// The chi-square 95 % point of 3 degrees of freedom: a consistent covariance exceeds it 1 time in 20.
+constexpr double kChi2Of3At95 = 7.815;
+
+int above95(const std::vector<double>& v) {
+  return int(std::count_if(v.begin(), v.end(), [](double x) { return x > kChi2Of3At95; }));
+}
+
+}  // namespace
+
+void NeesStats::addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth) {
+  // Camera centre C = -R^T t: Cov(C) = R^T Cov(dt) R (resection/types.hpp).
+  const Eigen::Matrix3d r = estimate.rotation;
+  const Eigen::Vector3d e = -(r.transpose() * estimate.translation) + truth.rotation.transpose() * truth.translation;
+  const Eigen::Matrix3d cov_c = r.transpose() * covariance.topLeftCorner<3, 3>() * r;
+  // The rotation error in the delta's camera axes: R_truth = exp(dw) R_estimate.
+  const Eigen::AngleAxisd aa(truth.rotation * r.transpose());
+  const Eigen::Vector3d dw = aa.angle() * aa.axis();
+  const Eigen::Matrix3d cov_w = covariance.bottomRightCorner<3, 3>();
+  position_.push_back(e.dot(cov_c.inverse() * e));
+  rotation_.push_back(dw.dot(cov_w.inverse() * dw));
+}
+
+void NeesStats::add(const io::LocateOutcome& out, const std::vector<Pose>& truth) {
+  if (!ok(out.result.status)) return;
+  const LocateResult& r = out.result;
+  for (std::size_t f = 0; f < truth.size() && f < out.frame_poses.size(); ++f) {
+    if (!r.framePosed(f)) continue;
+    if (!r.frame_covariances.empty()) {
+      addPose(out.frame_poses[f], r.frame_covariances[f], truth[f]);
+    } else if (f == r.reference_frame) {
+      addPose(out.frame_poses[f], r.covariance, truth[f]);
+    }
+  }
+}
+
+std::string NeesStats::summary() const {
+  char s[256];
+  std::snprintf(s, sizeof s,
+                "NEES position mean %.1f median %.1f (> 7.8: %d), rotation mean %.1f median %.1f (> 7.8: %d) over %zu "
+                "poses",
+                mean(position_), median(position_), above95(position_), mean(rotation_), median(rotation_),
+                above95(rotation_), position_.size());
+  return s;
+}
+
+}  // namespace mapfix::locate_eval
