@@ -22,7 +22,7 @@ const char* kUsage =
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
-    "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed]\n"
+    "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
     "                     --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -45,7 +45,10 @@ const char* kUsage =
     "  (vanishing points of the database's wall directions; mapfix-db stores them since session 8).\n"
     "  --unfixed-frames unposed: with --sweep-resection all, a frame whose attitude is not fixed is\n"
     "  written 'rejected' instead of refusing its whole sweep (use with --sweep-vp 1: without it a\n"
-    "  room's fixed frames were 7 cm off, docs/LOCALIZATION.md section 7).\n";
+    "  room's fixed frames were 7 cm off, docs/LOCALIZATION.md section 7).\n"
+    "  --map-sigma M: the model's error in metres in the reported covariance (the CSV's std columns):\n"
+    "  the seen block moved rigidly by M per axis and turned by M over twice the control points'\n"
+    "  spread, which the resection's residuals cannot show. 0 (default): the resection's own.\n";
 
 struct Options {
   std::string frames, ahrs, out;
@@ -100,6 +103,13 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       o->locate.localizer.map_sigma_m = std::atof(v.c_str());
       if (!(o->locate.localizer.map_sigma_m >= 0)) {
         *error = "--map-accuracy wants metres >= 0";
+        return false;
+      }
+    }
+    else if (k == "--map-sigma") {
+      o->locate.localizer.covariance_map_sigma_m = std::atof(v.c_str());
+      if (!(o->locate.localizer.covariance_map_sigma_m >= 0)) {
+        *error = "--map-sigma wants metres >= 0";
         return false;
       }
     }

@@ -49,6 +49,10 @@ const Row kRows[] = {
     {{"max_query_lines", 16, 4096, true, "image lines a query keeps (sizes buffers)"},
      nullptr,
      &LocalizerConfig::max_query_lines},
+    {{"covariance_map_sigma_m", 0, 100, false,
+      "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's own)"},
+     &LocalizerConfig::covariance_map_sigma_m,
+     nullptr},
 };
 
 std::size_t keyIndex(const std::string& name) {

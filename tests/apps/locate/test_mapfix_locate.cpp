@@ -1,5 +1,7 @@
 // End to end: mapfix-db and mapfix-locate (next to this test in <build>/bin) on Castle-simu and on
 // broken inputs.
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -11,6 +13,55 @@ namespace mapfix {
 
 using test::exe;
 using test::run;
+
+namespace {
+
+// The position std column (metres) of every located row of mapfix-locate's CSV.
+// The CSV read with stdio and split by hand (streams inlined into the test case tripped GCC 12's
+// -Wnull-dereference in <streambuf>).
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  for (std::size_t start = 0, end = 0; end != std::string::npos; start = end + 1) {
+    end = text.find(separator, start);
+    parts.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+  }
+  return parts;
+}
+
+std::vector<double> locatedPositionStds(const std::string& csv) {
+  std::vector<double> stds;
+  std::string text;
+  if (std::FILE* f = std::fopen(csv.c_str(), "rb")) {
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, n);
+    std::fclose(f);
+  }
+  for (const std::string& line : split(text, '\n')) {
+    const std::vector<std::string> cells = split(line, ',');
+    constexpr std::size_t kPositionStd = 23;  // frame, status, 12 pose, score, reason, 7 counts and times
+    if (cells.size() > kPositionStd && cells[1] == "located") stds.push_back(std::atof(cells[kPositionStd].c_str()));
+  }
+  return stds;
+}
+
+// --map-sigma: the same rows located, each one's position std now holds the map's 5 cm per axis.
+void checkMapSigma(const std::string& locate, const std::string& csv) {
+  std::string out;
+  CHECK(run(locate + " --map-sigma -0.1", &out) == 2);
+  CHECK(out.find("--map-sigma wants metres >= 0") != std::string::npos);
+  REQUIRE(run(locate + " --verify-radius 1 --min-lines 5", &out) == 0);
+  const std::vector<double> own = locatedPositionStds(csv);
+  REQUIRE(run(locate + " --verify-radius 1 --min-lines 5 --map-sigma 0.05", &out) == 0);
+  const std::vector<double> with_map = locatedPositionStds(csv);
+  REQUIRE(!own.empty());
+  REQUIRE(with_map.size() == own.size());
+  for (std::size_t i = 0; i < own.size(); ++i) {
+    CHECK(with_map[i] > std::sqrt(3.0) * 0.05);
+    CHECK(with_map[i] > own[i]);
+  }
+}
+
+}  // namespace
 
 TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; broken files are refused") {
   REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-locate first");
@@ -64,6 +115,7 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
   out.clear();
   CHECK(run(locate + " --map-accuracy -0.1", &out) == 2);
   CHECK(out.find("--map-accuracy wants metres >= 0") != std::string::npos);
+  checkMapSigma(locate, csv);
 
   // A corrupted database is refused with the reason.
   std::vector<char> bytes;

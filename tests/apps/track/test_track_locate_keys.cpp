@@ -54,7 +54,8 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   const std::string path =
       writeConfig(dir, "track.cfg",
                   "# the localizer\nlocate.min_inliers = 7\nlocate.verify_radius_m = 2.5\n"
-                  "ekf.lost_position_std_m = 0.05\nlocate.time_budget_ms = 40  # ms\n");
+                  "ekf.lost_position_std_m = 0.05\nlocate.time_budget_ms = 40  # ms\n"
+                  "locate.covariance_map_sigma_m = 0.03\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -62,6 +63,7 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   CHECK(locate.locate.localizer.min_inliers == 7);
   CHECK(locate.locate.localizer.verify_radius_m == 2.5);
   CHECK(locate.locate.localizer.time_budget_ms == 40.0);
+  CHECK(locate.locate.localizer.covariance_map_sigma_m == 0.03);  // the tracker's start covariance
   CHECK(config.ekf.lost_position_std_m == 0.05);
   const io::AutoStartOptions defaults;
   CHECK(locate.locate.localizer.ambiguity_ratio == defaults.locate.localizer.ambiguity_ratio);
