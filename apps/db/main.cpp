@@ -25,7 +25,9 @@ const char* kUsage =
     "                 [--size WxH] [--views facade|grid|sphere|facade,grid,...] [--grid-spacing M] "
     "[--grid-height M]\n"
     "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]]\n"
-    "                 [--tile-margin M] [--threads N] [--quiet] --out DB\n"
+    "                 [--tile-margin M] [--map-sigma M] [--threads N] [--quiet] --out DB\n"
+    "  --map-sigma M: the model's error in metres, stored in the file: the localizer puts it in the\n"
+    "  located poses' covariance (default 0: unknown, the resection's own covariance).\n"
     "  --views sphere: rings of views around every object at most --sphere-extent M (30) across, every\n"
     "  --sphere-step DEG (30) of azimuth at 0, 30 and 60 degrees of elevation.\n"
     "  --tile-size M alone writes every tile that holds a viewpoint as DB_n<N>_e<E>.mfxdb (north, east\n"
@@ -108,6 +110,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       o->build.tile_margin_m = std::atof(v.c_str());
       if (!(o->build.tile_margin_m >= 0)) {
         *error = "--tile-margin wants metres >= 0";
+        return false;
+      }
+    } else if (k == "--map-sigma") {
+      o->build.map_sigma_m = std::atof(v.c_str());
+      if (!(o->build.map_sigma_m >= 0 && o->build.map_sigma_m <= 1000)) {
+        *error = "--map-sigma wants metres in [0, 1000]";
         return false;
       }
     } else if (k == "--threads") {

@@ -590,6 +590,7 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   out->tile_east = o.tile_east;
   out->tile_size_m = o.tile_size_m;
   out->wall_azimuth_rad = wallAzimuths(scene, o.up);
+  out->map_sigma_m = o.map_sigma_m;
   mergeViews(built, o, out);
   if (out->views.empty()) {
     if (no_view != nullptr) *no_view = true;

@@ -196,6 +196,7 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
   out->tile_east = first.tile_east;
   out->tile_size_m = first.tile_size_m;
   out->wall_azimuth_rad.assign(first.wall_azimuth_rad, first.wall_azimuth_rad + first.wall_direction_count);
+  out->map_sigma_m = first.map_sigma_m;
   *duplicate_views = 0;
   std::set<std::vector<std::uint8_t>> seen;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> keyed;  // (key, merged basis)

@@ -62,6 +62,10 @@ Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
   return level_pose.cameraTModel(level_R_model, query.frames[frame].camera_R_level);
 }
 
+double Localizer::covarianceMapSigma() const {
+  return config_.covariance_map_sigma_m > 0.0 ? config_.covariance_map_sigma_m : db_.map_sigma_m;
+}
+
 // Reject rather than guess (docs/LOCALIZATION.md section 1): the resection may fit its points well
 // and still not fix the position, when they are few, far and bunched (a sweep's one frame on a
 // street) and the map is off by decimetres: the pose slides along what the map's error allows.

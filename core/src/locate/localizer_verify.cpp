@@ -497,7 +497,7 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
   result->covariance = r.covariance;
   addMapCovariance(Span<const Pose>(&r.camera_T_model, 1),
                    controlPointSpread(Span<const PointObservation>(observations_.data(), n)),
-                   config_.covariance_map_sigma_m, Span<Matrix6d>(&result->covariance, 1));
+                   covarianceMapSigma(), Span<Matrix6d>(&result->covariance, 1));
   result->level_pose = resected;
   result->status = Status::kOk;
   result->reason = "located";
@@ -606,7 +606,7 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
     return;
   addMapCovariance(Span<const Pose>(frame_poses_.data(), query.frames.size()),
                    controlPointSpread(Span<const SweepControlPoint>(sweep_points_.data(), n)),
-                   config_.covariance_map_sigma_m, Span<Matrix6d>(frame_covariances_.data(), query.frames.size()));
+                   covarianceMapSigma(), Span<Matrix6d>(frame_covariances_.data(), query.frames.size()));
   result->frame_poses = Span<const Pose>(frame_poses_.data(), query.frames.size());
   result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
   if (config_.sweep_unfixed_frames_unposed)

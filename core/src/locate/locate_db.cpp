@@ -174,6 +174,11 @@ void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::u
   for (std::uint32_t i = 0; i < LocateDb::kMaxWallDirections; ++i) header->reserved[1 + i] = i < count ? azimuth_rad[i] : 0.0;
 }
 
+void setMapSigma(LocateDbHeader* header, double map_sigma_m) { header->reserved[5] = map_sigma_m; }
+
+// A kilometre bounds any map a drone flies by: beyond it (or negative, NaN) the header is broken.
+constexpr double kMaxMapSigmaM = 1000.0;
+
 Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** reason) {
   static const char* ignored = nullptr;
   if (reason == nullptr) reason = &ignored;
@@ -211,6 +216,8 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
     out.wall_azimuth_rad[i] = h.reserved[1 + i];
     if (!(out.wall_azimuth_rad[i] >= 0.0 && out.wall_azimuth_rad[i] < 3.14159265358979323846)) return fail(reason, "a wall direction is not an azimuth in [0, pi)");
   }
+  out.map_sigma_m = h.reserved[5];
+  if (!(out.map_sigma_m >= 0.0 && out.map_sigma_m <= kMaxMapSigmaM)) return fail(reason, "the map's sigma is not a length in [0, 1000] m");
   if (!viewsValid(out)) return fail(reason, "a view points outside the line, basis or series sections");
   if (!basesValid(out)) return fail(reason, "a basis points outside its view");
   if (!keysValid(out)) return fail(reason, "the hash table's offsets or entries are out of range");

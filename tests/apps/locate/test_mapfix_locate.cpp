@@ -44,8 +44,10 @@ std::vector<double> locatedPositionStds(const std::string& csv) {
   return stds;
 }
 
-// --map-sigma: the same rows located, each one's position std now holds the map's 5 cm per axis.
-void checkMapSigma(const std::string& locate, const std::string& csv) {
+// --map-sigma: the same rows located, each one's position std now holds the map's 5 cm per axis;
+// a database written with mapfix-db --map-sigma 0.05 (`surveyed`) gives the same stds by itself.
+void checkMapSigma(const std::string& locate, const std::string& db, const std::string& surveyed,
+                   const std::string& csv) {
   std::string out;
   CHECK(run(locate + " --map-sigma -0.1", &out) == 2);
   CHECK(out.find("--map-sigma wants metres >= 0") != std::string::npos);
@@ -59,6 +61,13 @@ void checkMapSigma(const std::string& locate, const std::string& csv) {
     CHECK(with_map[i] > std::sqrt(3.0) * 0.05);
     CHECK(with_map[i] > own[i]);
   }
+  REQUIRE(run(exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --map-sigma 0.05 --out " +
+                  surveyed,
+              &out) == 0);
+  std::string from_db = locate;
+  from_db.replace(from_db.find(db), db.size(), surveyed);
+  REQUIRE(run(from_db + " --verify-radius 1 --min-lines 5", &out) == 0);
+  CHECK(locatedPositionStds(csv) == with_map);
 }
 
 }  // namespace
@@ -115,7 +124,7 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
   out.clear();
   CHECK(run(locate + " --map-accuracy -0.1", &out) == 2);
   CHECK(out.find("--map-accuracy wants metres >= 0") != std::string::npos);
-  checkMapSigma(locate, csv);
+  checkMapSigma(locate, db, dir.path + "/surveyed.mfxdb", csv);
 
   // A corrupted database is refused with the reason.
   std::vector<char> bytes;

@@ -475,5 +475,17 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
     const SweepRun same = locateSweep(s, p, zero, true);
     CHECK(same.result.covariance == before.result.covariance);
     CHECK(same.frame_covariances == before.frame_covariances);
+    // A database that knows its map's error (mapfix-db --map-sigma) gives the same, unless the
+    // configuration says otherwise.
+    PanoramaDb surveyed = p;
+    surveyed.db.map_sigma_m = sigma;
+    const SweepRun from_db = locateSweep(s, surveyed, sweepConfig(all_frames), true);
+    CHECK(from_db.result.covariance == after.result.covariance);
+    CHECK(from_db.frame_covariances == after.frame_covariances);
+    LocalizerConfig twice = with_map;
+    twice.covariance_map_sigma_m = 2.0 * sigma;
+    const SweepRun config_wins = locateSweep(s, surveyed, twice, true);
+    CHECK(config_wins.result.covariance.topLeftCorner<3, 3>().trace() >
+          after.result.covariance.topLeftCorner<3, 3>().trace());
   }
 }

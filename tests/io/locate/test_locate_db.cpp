@@ -111,6 +111,30 @@ TEST_CASE("the wall directions round-trip in the header's reserved doubles; old 
   CHECK(refusal(count).find("wall directions' count") != std::string::npos);
 }
 
+TEST_CASE("the map's sigma round-trips in the header's reserved[5]; old files (zero) read unknown") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  CHECK(db.db.map_sigma_m == 0.0);  // written without one, as every file before session 9
+  io::LocateDbData surveyed = f.data;
+  surveyed.map_sigma_m = 0.2;
+  const std::vector<std::uint8_t> bytes = io::serializeLocateDb(surveyed);
+  io::LoadedLocateDb back;
+  REQUIRE(io::bindLocateDbBytes(bytes, &back, &error));
+  CHECK(back.db.map_sigma_m == 0.2);
+  CHECK(back.db.wall_direction_count == db.db.wall_direction_count);  // its neighbours untouched
+  LocateDbHeader h;
+  std::memcpy(&h, bytes.data(), sizeof h);
+  CHECK(h.version == 1);
+  CHECK(h.reserved[5] == 0.2);
+  for (const double broken : {-0.1, 1e9, std::nan("")}) {
+    io::LocateDbData bad = f.data;
+    bad.map_sigma_m = broken;
+    CHECK(refusal(io::serializeLocateDb(bad)).find("the map's sigma") != std::string::npos);
+  }
+}
+
 TEST_CASE("a file whose checksum is right but whose indices point outside is refused") {
   Fixture f;
   f.data.bases[0].a = 60000;

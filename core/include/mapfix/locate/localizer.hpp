@@ -180,7 +180,8 @@ struct LocalizerConfig {
   // > 0 (metres): the reported covariance (LocateResult::covariance, frame_covariances) holds the
   // map's error the residuals cannot show: the seen block moved rigidly by this much per axis and
   // turned by it over twice the control points' spread (position_uncertainty.hpp mapCovariance).
-  // 0: the resection's covariance, bit for bit. Only the report changes, no test reads it: the
+  // 0: the database's (LocateDb::map_sigma_m, mapfix-db --map-sigma), and when that is 0 too (files
+  // before session 9) the resection's covariance, bit for bit. Only the report changes, no test reads it: the
   // frame-attitude and position refusals stay as they were. Its own key, not position_map_sigma_m:
   // that one tunes a refusal (its threshold was measured with it), this one what a filter is told.
   double covariance_map_sigma_m = 0.0;
@@ -337,6 +338,8 @@ class Localizer {
   // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
   // reason) when the pose is not fixed to it.
   bool positionFixed(double position_std_m, LocateResult* result) const;
+  // The map's error the reported covariance holds: the configuration's, else the database's.
+  double covarianceMapSigma() const;
   void keepCandidatesOfViews(LocateResult* result);
   void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);

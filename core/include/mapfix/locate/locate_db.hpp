@@ -46,6 +46,7 @@ struct LocateDbHeader {
   double min_series_length;  // HashConfig::min_series_length
   // reserved[0]: how many dominant horizontal wall directions follow (0 = none: files before
   // session 8), reserved[1..4]: their level azimuths in [0, pi) (LocateDb::wall_azimuth_rad).
+  // reserved[5]: the map's error in metres (LocateDb::map_sigma_m; 0 = unknown: files before session 9).
   double reserved[8];
 };
 static_assert(sizeof(LocateDbHeader) == 192, "the header is a file record");
@@ -72,6 +73,9 @@ struct LocateDb {
   static constexpr std::uint32_t kMaxWallDirections = 4;
   std::uint32_t wall_direction_count = 0;
   double wall_azimuth_rad[kMaxWallDirections] = {0.0, 0.0, 0.0, 0.0};
+  // The map's error as its maker knows it (metres; mapfix-db --map-sigma), what the located poses'
+  // covariance holds when LocalizerConfig::covariance_map_sigma_m is 0; 0: unknown.
+  double map_sigma_m = 0.0;
 
   std::size_t maxLinesPerView() const;
   Span<const DbLine> viewLines(std::uint32_t view) const;
@@ -87,6 +91,8 @@ std::size_t locateDbPayloadBytes(const LocateDbCounts& counts);
 LocateDbHeader makeLocateDbHeader(const LocateDbCounts& counts, const HashConfig& hash, UpAxis up);
 // The wall directions into the header's reserved doubles (at most LocateDb::kMaxWallDirections).
 void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::uint32_t count);
+// The map's error (metres, LocateDb::map_sigma_m) into the header's reserved[5].
+void setMapSigma(LocateDbHeader* header, double map_sigma_m);
 
 // Checks and binds a whole file image; the buffer must be 8-byte aligned. On failure `reason`
 // points at a static sentence ("truncated: ...", "checksum mismatch", "version 2, this program

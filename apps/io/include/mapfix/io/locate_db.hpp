@@ -48,6 +48,7 @@ struct LocateDbBuildOptions {
   double min_line_length = 0.03;     // view units
   // Tile (north, east index of tile_size_m squares of the level frame); size 0: no tiling.
   double tile_size_m = 0.0;
+  double map_sigma_m = 0.0;  // the model's error in metres, stored for the localizer (0: unknown)
   std::int32_t tile_north = 0, tile_east = 0;
   double tile_margin_m = 0.0;  // views this far outside the tile are kept too
   int threads = 2;
@@ -67,6 +68,7 @@ struct LocateDbData {
   double tile_size_m = 0.0;
   // The model's dominant horizontal wall directions (LocateDb::wall_azimuth_rad), at most 4.
   std::vector<double> wall_azimuth_rad;
+  double map_sigma_m = 0.0;  // LocateDb::map_sigma_m (0: unknown)
 };
 
 // False with *error when it cannot be built; *no_view (when given) then says whether the reason is
