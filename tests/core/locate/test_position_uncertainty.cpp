@@ -234,3 +234,28 @@ TEST_CASE("map covariance: zero for a map sigma of 0, the translation alone with
   CHECK(c(0, 0) == 1.25);
   CHECK(std::isnan(c(1, 1)));
 }
+
+// The model's Jacobians against exact poses: the pose that sees a map shifted by d (or turned by theta
+// about the centroid) exactly as this one sees the true map, differenced from it (poseDifference),
+// summed over the three axes, is the covariance mapCovariance returns.
+TEST_CASE("map covariance: its shift and turn are the exact poses' differences for a shifted, turned map") {
+  const Pose pose(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix(),
+                  Eigen::Vector3d(0.3, -1.2, 6.0));
+  const ControlPointSpread spread{Eigen::Vector3d(2.0, 1.0, -3.0), 4.0};
+  const double sigma = 0.2, eps = 1e-6, turn_sigma = sigma / (2.0 * spread.radius_m);
+  Matrix6d expected = Matrix6d::Zero();
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d e = eps * Eigen::Vector3d::Unit(a);
+    // Shift: p' = p + d is seen as p by (R, t - R d).
+    const Vector6d shift = poseDifference(Pose(pose.rotation, pose.translation - pose.rotation * e), pose);
+    // Turn: p' = c + R_theta (p - c) is seen as p by (R R_theta^T, t + R (c - R_theta^T c)).
+    const Eigen::Matrix3d r_theta = Eigen::AngleAxisd(eps, Eigen::Vector3d::Unit(a)).toRotationMatrix();
+    const Pose turned(pose.rotation * r_theta.transpose(),
+                      pose.translation + pose.rotation * (spread.centroid_model - r_theta.transpose() * spread.centroid_model));
+    const Vector6d turn = poseDifference(turned, pose);
+    expected += (sigma * sigma) * shift * shift.transpose() / (eps * eps) +
+                (turn_sigma * turn_sigma) * turn * turn.transpose() / (eps * eps);
+  }
+  const Matrix6d model = mapCovariance(pose, spread, sigma);
+  CHECK((model - expected).cwiseAbs().maxCoeff() < 1e-6 * model.cwiseAbs().maxCoeff());
+}
