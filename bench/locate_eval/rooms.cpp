@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eval.hpp"
+#include "rooms_funnel.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -376,11 +377,13 @@ void printTable(const char* name, const MethodStats& s) {
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
   double spacing = 1.5;
+  bool funnel = false;
   io::LocateFramesOptions frame_options;
   for (int i = 1; i + 1 < argc; i += 2) {
     (void)parseLineOption(argv[i], argv[i + 1], &frame_options);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--funnel") funnel = std::atoi(argv[i + 1]) != 0;
   }
   std::mt19937_64 rng(2026);
   io::SimScene scene;
@@ -522,6 +525,7 @@ int runRooms(int argc, char** argv) {
               locator.localizer().verifyRadius(ViewKind::kPanorama));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
+  MatchFunnel funnels[2];
   const char* names[2] = {"conventional", "enhanced"};
   for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
     const Sweep& sw = sweeps[sweep_index];
@@ -539,6 +543,10 @@ int runRooms(int argc, char** argv) {
       const LevelPose truth = truthLevelPose(sw.truth[0], level_R_model, q.frames[0].camera_R_level);
       if (method == 0) recall.add(q, truth_db.db, std::uint32_t(sweep_index), truth, level_R_model);
       MethodStats& s = stats[method];
+      if (funnel)
+        funnels[method].add(q, db.db, locator.localizer().config(),
+                            method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, out.result,
+                            view_room, sw.room, truth, level_R_model);
       ++s.queries;
       s.ms.push_back(out.locate_ms);
       // True matches available: query lines with a consistent line in some view of the true room.
@@ -555,7 +563,10 @@ int runRooms(int argc, char** argv) {
       std::vector<std::uint32_t> correct_queries;
       std::vector<int> per_view(db.db.views.size(), 0);
       int false_count = 0;
-      for (const LineCorrespondence& c : out.result.candidates) {
+      // With --guided-matches 1 the table counts the matches under the verified hypothesis instead
+      // of the hashing's candidates.
+      const bool guided = frame_options.localizer.guided_matches;
+      for (const LineCorrespondence& c : guided ? out.result.guided_matches : out.result.candidates) {
         const std::uint32_t view = db.db.viewOfLine(c.line);
         ++per_view[view];
         const int room = view_room[view];
@@ -626,7 +637,10 @@ int runRooms(int argc, char** argv) {
     }
   }
   recall.print();
+  if (frame_options.localizer.guided_matches)
+    std::printf("\nrooms: --guided-matches 1: the tables count the guided matches, not the candidates\n");
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
+  for (int method = 0; funnel && method < 2; ++method) funnels[method].print(names[method]);
   return 0;
 }
 

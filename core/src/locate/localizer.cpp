@@ -87,7 +87,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          2 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
          (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
-         28 * 64;
+         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + 29 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -145,6 +145,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
     frame_yaw_ = Span<double>();
     frame_yaw_lines_ = Span<std::uint32_t>();
   }
+  // Like the frame-yaw buffers: without the option nothing of an old arena is kept.
+  guided_ = config.guided_matches ? arena->allocate<LineCorrespondence>(q) : Span<LineCorrespondence>();
+  guided_count_ = 0;
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

@@ -6,6 +6,7 @@
 
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix/locate/position_uncertainty.hpp"
+#include "localizer_nearby.hpp"
 
 namespace mapfix {
 
@@ -238,12 +239,6 @@ std::uint32_t Localizer::matchLines(const LocateQuery& query, std::uint32_t view
   const bool frame_yaw = !frame_yaw_.empty() && query.kind == ViewKind::kPanorama;
   for (std::size_t r = 0; r < nq; ++r) query_used_[r] = -1;
   if (record) inlier_count_ = 0;
-  if (++edge_stamp_ == 0) {
-    for (std::uint32_t& s : edge_stamps_) s = 0;
-    edge_stamp_ = 1;
-  }
-  const Eigen::Vector3d centre = pose.centreModel(level_R_model_);
-  const double radius_m = verifyRadius(query.kind);
   std::uint32_t count = 0;
   *expected = 0;
   if (evidence != nullptr) {
@@ -252,58 +247,47 @@ std::uint32_t Localizer::matchLines(const LocateQuery& query, std::uint32_t view
   }
   // The hypothesis view's lines, then (verify_radius_m > 0) those of the views around the
   // hypothesis, each model edge once: more lines to agree for a right pose than one view has.
-  for (std::uint32_t k = 0; k < db_.views.size(); ++k) {
-    const std::uint32_t w = k == 0 ? view : (k == view ? 0 : k);
-    if (w != view && !(radius_m > 0 && (view_centres_[w] - centre).norm() < radius_m)) continue;
-    const DbView& v = db_.views[w];
-    for (std::uint32_t i = 0; i < v.line_count; ++i) {
-      const DbLine& ml = db_.lines[v.first_line + i];
-      std::uint32_t& stamp = edge_stamps_[std::size_t(ml.edge) * 2 + (ml.side & 1u)];
-      if (stamp == edge_stamp_) continue;
-      stamp = edge_stamp_;
-      const Eigen::Vector3d top = pose.toQuery(level_R_model_, vec3(ml.top_model));
-      const Eigen::Vector3d bottom = pose.toQuery(level_R_model_, vec3(ml.bottom_model));
-      if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
-      // Only what the query's frames cover is expected of it: a single frame's image; a sweep's
-      // frames when expect_in_sweep_frames (else the panorama view's every line in front).
-      const bool frames_bound = query.kind == ViewKind::kPerspective || config_.expect_in_sweep_frames;
-      if (frames_bound && !insideOneFrame(query, top, bottom)) continue;
-      HashLine m;
-      m.top = viewCoordinates(query.kind, top);
-      m.bottom = viewCoordinates(query.kind, bottom);
-      if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
-      ++*expected;
-      std::int32_t found = -1;
-      const double line_tolerance = lineTolerance(query.kind, tolerance, top, bottom);
-      double found_dx = line_tolerance, found_signed_dx = 0.0;
-      bool seen = false;
-      for (std::size_t r = 0; r < nq; ++r) {
-        const HashLine& ql = hash_lines_[r];
-        double dx = m.mid().x() - ql.mid().x();
-        if (frame_yaw && query.lines[r].frame < frame_yaw_.size()) dx -= frame_yaw_[query.lines[r].frame];
-        if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
-        if (evidence != nullptr && std::abs(dx) < line_tolerance) {
-          seen = true;
-          query_near_[r] = 1;
-        }
-        if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
-        if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
-          found = std::int32_t(r);
-          found_dx = std::abs(dx);
-          found_signed_dx = dx;
-        }
+  forEachNearbyLine(query, view, pose, [&](std::uint32_t line, const DbLine& ml, const Eigen::Vector3d& top,
+                                           const Eigen::Vector3d& bottom) {
+    // Only what the query's frames cover is expected of it: a single frame's image; a sweep's
+    // frames when expect_in_sweep_frames (else the panorama view's every line in front).
+    const bool frames_bound = query.kind == ViewKind::kPerspective || config_.expect_in_sweep_frames;
+    if (frames_bound && !insideOneFrame(query, top, bottom)) return;
+    HashLine m;
+    m.top = viewCoordinates(query.kind, top);
+    m.bottom = viewCoordinates(query.kind, bottom);
+    if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapPi(m.bottom.x() - m.top.x());
+    ++*expected;
+    std::int32_t found = -1;
+    const double line_tolerance = lineTolerance(query.kind, tolerance, top, bottom);
+    double found_dx = line_tolerance, found_signed_dx = 0.0;
+    bool seen = false;
+    for (std::size_t r = 0; r < nq; ++r) {
+      const HashLine& ql = hash_lines_[r];
+      double dx = m.mid().x() - ql.mid().x();
+      if (frame_yaw && query.lines[r].frame < frame_yaw_.size()) dx -= frame_yaw_[query.lines[r].frame];
+      if (query.kind == ViewKind::kPanorama) dx = wrapPi(dx);
+      if (evidence != nullptr && std::abs(dx) < line_tolerance) {
+        seen = true;
+        query_near_[r] = 1;
       }
-      if (evidence != nullptr && !seen) ++evidence->unseen;
-      if (found < 0) continue;
-      query_used_[std::size_t(found)] = std::int32_t(i);
-      if (frame_yaw) query_dx_[std::size_t(found)] = found_signed_dx;
-      ++count;
-      if (record && inlier_count_ < inliers_.size()) {
-        inliers_[inlier_count_++] =
-            LineCorrespondence{std::uint32_t(found), v.first_line + i, float(found_dx)};
+      if (query_used_[r] >= 0 || std::uint32_t(ql.side) != ml.side) continue;
+      if (std::abs(dx) < found_dx && overlapFraction(m, ql) >= config_.min_overlap) {
+        found = std::int32_t(r);
+        found_dx = std::abs(dx);
+        found_signed_dx = dx;
       }
     }
-  }
+    if (evidence != nullptr && !seen) ++evidence->unseen;
+    if (found < 0) return;
+    query_used_[std::size_t(found)] = std::int32_t(line);
+    if (frame_yaw) query_dx_[std::size_t(found)] = found_signed_dx;
+    ++count;
+    if (record && inlier_count_ < inliers_.size()) {
+      inliers_[inlier_count_++] =
+          LineCorrespondence{std::uint32_t(found), line, float(found_dx)};
+    }
+  });
   if (evidence != nullptr) {
     for (std::size_t r = 0; r < nq; ++r) {
       const double extent = std::abs(hash_lines_[r].bottom.y() - hash_lines_[r].top.y());
@@ -382,6 +366,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->runner_up_pose = runner_.valid ? runner_.pose : LevelPose();
   result->runner_up_view = runner_.valid ? runner_.view : 0;
   result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
+  if (config_.guided_matches) guidedMatches(query, result);
   const std::uint32_t min_inliers =
       query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
   if (result->inliers < min_inliers) {

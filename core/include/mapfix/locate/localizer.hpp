@@ -99,6 +99,13 @@ struct LocalizerConfig {
   // Opt-in (> 0): LocateResult::candidates keeps only the candidates of the views whose best
   // hypothesis finds this share of its expected lines; every other view is refused.
   double min_view_fraction = 0.0;
+  // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", session 9): after verification, every query line
+  // is matched again against the chosen view's model lines (and those of the views within the
+  // verification radius) under the hypothesis, its position and yaw first refitted to the inliers'
+  // azimuths: LocateResult::guided_matches. Several query lines may take one model line (an edge
+  // broken by furniture is two lines). Reported only: the pose, its acceptance and the candidates
+  // are the same with or without it.
+  bool guided_matches = false;
   // A single frame expects only the model lines inside its image. A sweep (panorama query) expects,
   // when this is set, only those inside one of its frames' images (both ends in the same frame,
   // under the hypothesis and each frame's AHRS tilt and yaw difference); false: every line of the
@@ -268,6 +275,10 @@ struct LocateResult {
   std::uint32_t lofo_frames = 0;
   Span<const LineCorrespondence> candidates;  // what hashing proposed (for the truth tables)
   Span<const LineCorrespondence> inlier_matches;
+  // LocalizerConfig::guided_matches: each query line's model line under the refitted hypothesis
+  // (score = |azimuth residual|), whenever there is a hypothesis, accepted or not; else empty.
+  Span<const LineCorrespondence> guided_matches;
+  LevelPose guided_pose;  // the pose they are matched under (reported only, never the result's pose)
   Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
   // Sweeps solved over all frames: every frame's pose and covariance (else empty: framePose()).
   Span<const Pose> frame_poses;
@@ -318,6 +329,9 @@ class Localizer {
   std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                             double tolerance, std::uint32_t* expected, bool record,
                             ViewEvidence* evidence = nullptr);
+  // The model lines around a hypothesis (core/src/locate/localizer_nearby.hpp).
+  template <typename Visit>
+  void forEachNearbyLine(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, Visit visit);
   std::uint32_t matchLines(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                            double tolerance, std::uint32_t* expected, bool record, ViewEvidence* evidence);
   bool fitFrameYaws(const LocateQuery& query);
@@ -352,6 +366,10 @@ class Localizer {
   std::size_t sweepDirections(const LocateQuery& query);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
+  // LocalizerConfig::guided_matches (localizer_guided.cpp).
+  void guidedMatches(const LocateQuery& query, LocateResult* result);
+  std::size_t guidedPass(const LocateQuery& query, const LevelPose& pose, bool record);
+  bool refitAzimuths(const LocateQuery& query, Span<const LineCorrespondence> matches, LevelPose* pose) const;
 
   LocalizerConfig config_;
   LocateDb db_;
@@ -367,6 +385,8 @@ class Localizer {
   Span<float> ncc_;
   Span<LineCorrespondence> candidates_;
   Span<LineCorrespondence> inliers_;  // sized for every line of the database
+  Span<LineCorrespondence> guided_;   // guided_matches: one per query line at most
+  std::size_t guided_count_ = 0;
   Span<std::int32_t> query_used_;
   Span<std::uint8_t> query_near_;  // weighViews: query lines with an expected model line near in azimuth
   Span<double> query_dx_;          // sweep_verify_frame_yaw: each matched query line's azimuth residual
