@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   if (what == "block") return mapfix::locate_eval::runBlock(argc - 1, argv + 1);
   std::fprintf(stderr,
                "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n"
-               "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M]\n"
+               "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M] [--funnel 0|1]\n"
                "       mapfix-locate-eval block [--frames N] [--sweeps N]\n");
   return 2;
 }

@@ -101,8 +101,8 @@ struct LocalizerConfig {
   double min_view_fraction = 0.0;
   // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", session 9): after verification, every query line
   // is matched again against the chosen view's model lines (and those of the views within the
-  // verification radius) under the hypothesis, its position and yaw first refitted to the inliers'
-  // azimuths: LocateResult::guided_matches. Several query lines may take one model line (an edge
+  // verification radius) under the hypothesis, its position and yaw refitted to the matches'
+  // azimuths (from the inliers', a few rounds): LocateResult::guided_matches. Several query lines may take one model line (an edge
   // broken by furniture is two lines). Reported only: the pose, its acceptance and the candidates
   // are the same with or without it.
   bool guided_matches = false;
