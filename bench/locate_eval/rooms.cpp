@@ -14,6 +14,7 @@
 #include "eval.hpp"
 #include "line_misses.hpp"
 #include "nees.hpp"
+#include "rooms_funnel.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -404,11 +405,13 @@ void printTable(const char* name, const MethodStats& s) {
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
   double spacing = 1.5;
+  bool funnel = false;
   io::LocateFramesOptions frame_options;
   for (int i = 1; i + 1 < argc; i += 2) {
     (void)parseLineOption(argv[i], argv[i + 1], &frame_options);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--funnel") funnel = std::atoi(argv[i + 1]) != 0;
   }
   std::mt19937_64 rng(2026);
   io::SimScene scene;
@@ -554,6 +557,7 @@ int runRooms(int argc, char** argv) {
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   MethodStats stats[2];
   std::vector<double> features_ms;  // the query lines of a sweep's 8 frames
+  MatchFunnel funnels[2];
   const char* names[2] = {"conventional", "enhanced"};
   for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
     const Sweep& sw = sweeps[sweep_index];
@@ -575,6 +579,10 @@ int runRooms(int argc, char** argv) {
         if (diagnose_misses && !diagnoseSweep(int(sweep_index), sw, q, scene, missed, &raster, &misses)) return 1;
       }
       MethodStats& s = stats[method];
+      if (funnel)
+        funnels[method].add(q, db.db, locator.localizer().config(),
+                            method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, out.result,
+                            view_room, sw.room, truth, level_R_model);
       ++s.queries;
       s.ms.push_back(out.locate_ms);
       if (method == 0) features_ms.push_back(out.features_ms);
@@ -592,7 +600,10 @@ int runRooms(int argc, char** argv) {
       std::vector<std::uint32_t> correct_queries;
       std::vector<int> per_view(db.db.views.size(), 0);
       int false_count = 0;
-      for (const LineCorrespondence& c : out.result.candidates) {
+      // With --guided-matches 1 the table counts the matches under the verified hypothesis instead
+      // of the hashing's candidates.
+      const bool guided = frame_options.localizer.guided_matches;
+      for (const LineCorrespondence& c : guided ? out.result.guided_matches : out.result.candidates) {
         const std::uint32_t view = db.db.viewOfLine(c.line);
         ++per_view[view];
         const int room = view_room[view];
@@ -668,7 +679,10 @@ int runRooms(int argc, char** argv) {
   std::printf("rooms: query lines per sweep (8 frames) median %.1f ms, max %.1f ms\n",
               features_ms[features_ms.size() / 2], features_ms.back());
   if (diagnose_misses) misses.print();
+  if (frame_options.localizer.guided_matches)
+    std::printf("\nrooms: --guided-matches 1: the tables count the guided matches, not the candidates\n");
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
+  for (int method = 0; funnel && method < 2; ++method) funnels[method].print(names[method]);
   return 0;
 }
 
