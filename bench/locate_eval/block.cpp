@@ -125,7 +125,7 @@ struct Stats {
   int queries = 0, place_ok = 0, located = 0, right = 0, wrong = 0, ambiguous = 0;
   int twins = 0;  // the runner-up (a distinct pose) has >= 80 % of the best's inliers
   int true_found = 0, true_total = 0, false_found = 0;
-  std::vector<double> pos_err, rot_err, ms;
+  std::vector<double> pos_err, rot_err, ms, vote_entries;
   void print(const char* name) const;
 };
 
@@ -144,8 +144,13 @@ void Stats::print(const char* name) const {
     std::printf(", true matches found %d/%d (%.0f %%), false matches %d", true_found, true_total,
                 100.0 * true_found / true_total, false_found);
   }
-  std::printf("; pose error median %.3f m / %.2f deg; locate median %.2f ms, max %.2f ms\n", median(pos_err),
+  std::printf("; pose error median %.3f m / %.2f deg; locate median %.2f ms, max %.2f ms", median(pos_err),
               median(rot_err), median(ms), ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()));
+  if (!vote_entries.empty() && *std::max_element(vote_entries.begin(), vote_entries.end()) > 0) {
+    std::printf("; vote entries median %.1f M, max %.1f M", 1e-6 * median(vote_entries),
+                1e-6 * *std::max_element(vote_entries.begin(), vote_entries.end()));
+  }
+  std::printf("\n");
 }
 
 struct Renderer {
@@ -189,6 +194,7 @@ bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
 void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
+  s->vote_entries.push_back(double(out.result.vote_entries));
   if (std::string(out.result.reason).rfind("ambiguous", 0) == 0) ++s->ambiguous;
   if (out.result.inliers > 0 && out.result.runner_up >= 0.8 * out.result.inliers) ++s->twins;
   if (!ok(out.result.status)) return;

@@ -64,6 +64,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->lines = value == "segments" ? io::QueryLineSource::kGravitySegments
                      : value == "both"   ? io::QueryLineSource::kBoth
                                          : io::QueryLineSource::kCornerFeatures;
+  else if (key == "--bases-per-line")  // conventional: each query line in at most N voted bases (0: no cap)
+    options->localizer.max_bases_per_query_line = std::uint32_t(x);
   else if (key == "--classify")
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")

@@ -99,6 +99,21 @@ double basisScore(const HashLine& a, const HashLine& b) {
   return std::min(a.length(), b.length()) * std::abs(b.mid().x() - a.mid().x());
 }
 
+std::size_t spreadBasesOverLines(Span<QueryBasis> ranked, std::size_t limit, std::uint32_t max_per_line,
+                                 Span<std::uint8_t> uses) {
+  for (std::uint8_t& u : uses) u = 0;
+  const auto cap = std::uint8_t(std::min<std::uint32_t>(max_per_line, 255));
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < ranked.size() && kept < limit; ++i) {
+    const QueryBasis q = ranked[i];
+    if (q.a >= uses.size() || q.b >= uses.size() || uses[q.a] >= cap || uses[q.b] >= cap) continue;
+    ++uses[q.a];
+    ++uses[q.b];
+    ranked[kept++] = q;
+  }
+  return kept;
+}
+
 std::int32_t conventionalBinsPerAxis(const HashConfig& config) {
   return std::int32_t(std::lround(2.0 * config.conventional_range / config.conventional_bin));
 }

@@ -15,11 +15,6 @@ std::size_t maxEdge(const LocateDb& db) {
   return e;
 }
 
-struct BasisPick {
-  double score = 0;
-  std::uint32_t a = 0, b = 0;
-};
-
 struct VoteCandidate {
   std::uint32_t votes = 0, basis = 0;
 };
@@ -84,7 +79,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
          SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
-         2 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
+         3 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
          (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
          28 * 64;
@@ -105,6 +100,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   stamps_ = arena->allocate<std::uint32_t>(db.bases.size());
   touched_ = arena->allocate<std::uint32_t>(db.bases.size());
   hash_lines_ = arena->allocate<HashLine>(q);
+  basis_line_uses_ = arena->allocate<std::uint8_t>(q);
   query_series_ = arena->allocate<std::uint8_t>(q * 2 * db.hash.enhanced_bins);
   ncc_ = arena->allocate<float>(m * q + 2 * q);
   candidates_ = arena->allocate<LineCorrespondence>(config.max_candidates);
@@ -189,7 +185,8 @@ Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateRe
   best_ = runner_ = Hypothesis();
   view_best_.clear();
   verified_.clear();
-  hypotheses_ = 0;
+  hypotheses_ = bases_voted_ = 0;
+  vote_entries_ = 0;
   out_of_time_ = false;
   start_us_ = config_.clock_us != nullptr ? config_.clock_us() : 0;
   for (std::size_t i = 0; i < query.lines.size(); ++i) hash_lines_[i] = hashLine(query.lines[i]);
@@ -203,23 +200,32 @@ Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateRe
     return Status::kOk;
   }
   finish(query, result);
+  result->bases_voted = bases_voted_;
+  result->vote_entries = vote_entries_;
   return Status::kOk;
 }
 
 void Localizer::conventional(const LocateQuery& query) {
-  FixedVector<BasisPick, 256> picks;
+  FixedVector<QueryBasis, kQueryBasisPool> picks;
   const std::size_t limit = std::min<std::size_t>(config_.max_query_bases, picks.capacity());
+  const bool spread = config_.max_bases_per_query_line > 0;
+  const std::size_t pool = spread ? picks.capacity() : limit;  // the cap chooses beyond the best `limit`
   const std::size_t n = query.lines.size();
   for (std::uint32_t i = 0; i < n; ++i) {
     for (std::uint32_t j = 0; j < n; ++j) {
       if (i == j || !isBasisPair(db_.hash, hash_lines_[i], hash_lines_[j])) continue;
-      keepBest(&picks, limit, BasisPick{basisScore(hash_lines_[i], hash_lines_[j]), i, j},
-               [](const BasisPick& x, const BasisPick& y) { return x.score > y.score; });
+      keepBest(&picks, pool, QueryBasis{basisScore(hash_lines_[i], hash_lines_[j]), i, j},
+               [](const QueryBasis& x, const QueryBasis& y) { return x.score > y.score; });
     }
   }
-  for (const BasisPick& p : picks) {
+  const std::size_t count =
+      spread ? spreadBasesOverLines(picks.span(), limit, config_.max_bases_per_query_line,
+                                    Span<std::uint8_t>(basis_line_uses_.data(), n))
+             : picks.size();
+  for (std::size_t k = 0; k < count; ++k) {
     if (overBudget()) return;
-    voteBasis(query, p.a, p.b);
+    ++bases_voted_;
+    voteBasis(query, picks[k].a, picks[k].b);
   }
 }
 
@@ -252,6 +258,7 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
       for (std::int32_t yy = std::max(0, by - r); yy <= std::min(bins - 1, by + r); ++yy) {
         for (std::int32_t xx = std::max(0, bx - r); xx <= std::min(bins - 1, bx + r); ++xx) {
           const auto key = std::size_t(key0 + yy * bins + xx);
+          vote_entries_ += db_.key_offsets[key + 1] - db_.key_offsets[key];
           for (std::uint32_t e = db_.key_offsets[key]; e < db_.key_offsets[key + 1]; ++e) {
             const std::uint32_t basis = db_.entries[e];
             if (stamps_[basis] == stamp_) continue;

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/rotation.hpp"
@@ -85,6 +86,34 @@ TEST_CASE("conventional keys keep Left and Right apart and refuse points outside
   CHECK(conventionalBin(config, toFixed(-2.0)) == 0);
   CHECK(conventionalBin(config, toFixed(-2.0) - 1) == -1);
   CHECK(conventionalBin(config, toFixed(-1.95)) == 1);
+}
+
+// Session 9 (docs/LOCALIZATION.md section 7, "Outdoor block"): the best-scored query bases of a
+// block frame share one long line; the cap keeps score order and hands the slots to other lines.
+TEST_CASE("spreading query bases over lines: each line in at most the cap, score order kept, up to the limit") {
+  std::vector<QueryBasis> ranked = {{0.9, 0, 1}, {0.8, 0, 2}, {0.7, 0, 3}, {0.6, 1, 2},
+                                    {0.5, 3, 4}, {0.4, 2, 4}, {0.3, 5, 6}, {0.2, 5, 7}};
+  std::vector<std::uint8_t> uses(8, 9);  // stale counts from a previous query are cleared
+  std::vector<QueryBasis> one = ranked;
+  const std::size_t kept = spreadBasesOverLines(Span<QueryBasis>(one), 8, 1, Span<std::uint8_t>(uses));
+  REQUIRE(kept == 3);
+  const std::uint32_t expected_one[3][2] = {{0, 1}, {3, 4}, {5, 6}};
+  for (std::size_t k = 0; k < kept; ++k) {
+    CHECK(one[k].a == expected_one[k][0]);
+    CHECK(one[k].b == expected_one[k][1]);
+  }
+  CHECK(uses[0] == 1);
+  CHECK(uses[2] == 0);
+  CHECK(uses[7] == 0);
+  // Cap 2: line 0 in two bases, then (1, 2) ... in score order; the limit stops at 4.
+  std::vector<QueryBasis> two = ranked;
+  REQUIRE(spreadBasesOverLines(Span<QueryBasis>(two), 4, 2, Span<std::uint8_t>(uses)) == 4);
+  const double expected_two[4] = {0.9, 0.8, 0.6, 0.5};
+  for (std::size_t k = 0; k < 4; ++k) CHECK(two[k].score == expected_two[k]);
+  // A basis naming a line outside the counts is never kept; a cap above 255 counts to 255.
+  std::vector<QueryBasis> outside = {{1.0, 0, 9}, {0.5, 0, 1}};
+  REQUIRE(spreadBasesOverLines(Span<QueryBasis>(outside), 2, 1000, Span<std::uint8_t>(uses)) == 1);
+  CHECK(outside[0].b == 1);
 }
 
 TEST_CASE("enhanced series: a panorama turned by any yaw gives the same series, NCC ranks them") {

@@ -38,7 +38,20 @@ struct Fixture {
     REQUIRE(io::buildLocateDb(scene, o, &data, &error));
     bytes = io::serializeLocateDb(data);
   }
+  void bind(io::LoadedLocateDb* db) const {
+    std::string error;
+    REQUIRE(io::bindLocateDbBytes(bytes, db, &error));
+  }
 };
+
+// Locates the query, counting the heap allocations the locate makes.
+std::size_t locateCounted(Localizer* localizer, const LocateQuery& query, LocateResult* result) {
+  test::AllocationScope scope;
+  const Status s = localizer->locate(query, LocateMethod::kConventional, result);
+  const std::size_t allocations = scope.count();
+  REQUIRE(ok(s));
+  return allocations;
+}
 
 std::int64_t fakeClockUs() {
   static std::int64_t now_us = 0;
@@ -129,8 +142,7 @@ TEST_CASE("tiles: names and the tiles around a position") {
 TEST_CASE("conventional localization of an unseen view of a block, with no allocation") {
   Fixture f;
   io::LoadedLocateDb db;
-  std::string error;
-  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  f.bind(&db);
   const Pose truth = test::nearBestView(db.db);
   const test::ModelQuery model_query(f.scene, truth);
   const auto& lines = model_query.lines;
@@ -142,14 +154,7 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
   Localizer localizer;
   REQUIRE(ok(localizer.init(config, db.db, &locate_arena)));
   LocateResult result;
-  std::size_t allocations = 0;
-  {
-    test::AllocationScope scope;
-    const Status s = localizer.locate(query, LocateMethod::kConventional, &result);
-    allocations = scope.count();
-    REQUIRE(ok(s));
-  }
-  CHECK(allocations == 0);
+  CHECK(locateCounted(&localizer, query, &result) == 0);
   INFO("reason: " << std::string(result.reason) << ", inliers " << result.inliers << "/" << result.expected << ", runner-up " << result.runner_up << ", hypotheses " << result.hypotheses << ", query lines " << lines.size());
   REQUIRE(ok(result.status));
   // Not exact: some query end points are where the image border or an occluder cuts a line, not the
@@ -215,6 +220,41 @@ TEST_CASE("conventional localization: a reused localizer decides as a fresh one"
     REQUIRE(again.camera_T_model.translation == first.camera_T_model.translation);
     REQUIRE(again.camera_T_model.rotation == first.camera_T_model.rotation);
   }
+}
+
+// Session 9 (docs/LOCALIZATION.md section 7, "Outdoor block"): with each query line in one voted
+// basis at most, the vote reads fewer table entries and the frame is still located at the same
+// pose, without allocating.
+TEST_CASE("conventional localization: bases spread over the query lines read fewer entries, same pose") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  f.bind(&db);
+  const Pose truth = test::nearBestView(db.db);
+  const test::ModelQuery model_query(f.scene, truth);
+  const LocateQuery& query = model_query.query;
+  REQUIRE(query.lines.size() >= 6);
+  LocateResult results[2];
+  for (const std::uint32_t cap : {0u, 1u}) {
+    LocalizerConfig config;
+    config.max_bases_per_query_line = cap;
+    std::vector<unsigned char> memory(Localizer::arenaBytes(config, db.db));
+    Arena arena(memory.data(), memory.size());
+    Localizer localizer;
+    REQUIRE(ok(localizer.init(config, db.db, &arena)));
+    LocateResult& result = results[cap];
+    CHECK(locateCounted(&localizer, query, &result) == 0);
+    INFO("cap " << cap << ": " << std::string(result.reason) << ", bases " << result.bases_voted << ", entries "
+                << result.vote_entries);
+    REQUIRE(ok(result.status));
+    CHECK(positionError(result.camera_T_model, truth) < 0.05);
+    CHECK(rotationErrorRad(result.camera_T_model, truth) < 0.0017);
+  }
+  // Uncapped, the best-scored bases repeat their lines: more bases than half the lines.
+  CHECK(results[0].bases_voted > query.lines.size() / 2);
+  CHECK(results[1].bases_voted <= query.lines.size() / 2);
+  CHECK(results[1].bases_voted > 0);
+  CHECK(results[1].vote_entries < results[0].vote_entries);
+  CHECK(results[1].vote_entries > 0);
 }
 
 TEST_CASE("the default verification radius comes from the database's view spacing (single frames only)") {

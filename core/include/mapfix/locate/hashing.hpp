@@ -59,6 +59,19 @@ bool toCanonical(const Eigen::Matrix3d& canonical_H_view, const Eigen::Vector2d&
 bool isBasisPair(const HashConfig& config, const HashLine& a, const HashLine& b);
 double basisScore(const HashLine& a, const HashLine& b);
 
+// A query basis: lines a (left) and b (right) and its basisScore.
+struct QueryBasis {
+  double score = 0;
+  std::uint32_t a = 0, b = 0;
+};
+// Keeps, in order, the bases of `ranked` (best first) whose two lines are each in fewer than
+// max_per_line bases kept before, until `limit` are kept; returns how many (they are moved to the
+// front). uses[i] counts line i's bases (zeroed here; one entry per query line). The best-scored
+// bases share their lines (a long line pairs with every other), so an uncapped list reads the
+// table again and again for correspondences of the same few lines.
+std::size_t spreadBasesOverLines(Span<QueryBasis> ranked, std::size_t limit, std::uint32_t max_per_line,
+                                 Span<std::uint8_t> uses);
+
 // Conventional table: the number of keys, and the key of a hashed point (-1 outside the table).
 std::uint32_t conventionalKeyCount(const HashConfig& config);
 std::int32_t conventionalKey(const HashConfig& config, VlfSide a, VlfSide b, VlfSide point, Fixed x, Fixed y);

@@ -50,6 +50,12 @@ struct LocalizerConfig {
   double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
   std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
+  // Bases per query line (0: no cap, the default). With a cap the max_query_bases are taken in
+  // score order from the Localizer::kQueryBasisPool best, each query line in at most this many
+  // (spreadBasesOverLines, hashing.hpp): the table is read for more distinct lines instead of
+  // the same long line paired with every other. Opt-in: docs/LOCALIZATION.md section 7
+  // "Outdoor block", "Session 9 (vote)".
+  std::uint32_t max_bases_per_query_line = 0;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
   // Coverage defaults from the rooms evaluation (docs/LOCALIZATION.md section 7): scored above the
@@ -256,6 +262,10 @@ struct LocateResult {
   LevelPose runner_up_pose;          // its pose and view (when runner_up > 0): the rival the
   std::uint32_t runner_up_view = 0;  // ambiguity rule weighed against the best
   std::uint32_t hypotheses = 0;
+  // Conventional: the query bases voted and the table entries they read (the vote's cost, which
+  // the wall-clock time on a shared machine hides).
+  std::uint32_t bases_voted = 0;
+  std::uint64_t vote_entries = 0;
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
@@ -287,6 +297,8 @@ class Localizer {
   static constexpr std::size_t kMaxVerifiedViews = 16;
   // The voting counts in 16 bits, two votes per query line at most (Localizer::init refuses more).
   static constexpr std::uint32_t kMaxQueryLines = 32767;
+  // With max_bases_per_query_line, the best-scored bases the cap chooses from.
+  static constexpr std::size_t kQueryBasisPool = 256;
   static std::size_t arenaBytes(const LocalizerConfig& config, const LocateDb& db);
   [[nodiscard]] Status init(const LocalizerConfig& config, const LocateDb& db, Arena* arena);
   [[nodiscard]] Status locate(const LocateQuery& query, LocateMethod method, LocateResult* result);
@@ -361,6 +373,7 @@ class Localizer {
   Span<std::uint32_t> stamps_;
   Span<std::uint32_t> touched_;
   Span<HashLine> hash_lines_;
+  Span<std::uint8_t> basis_line_uses_;  // max_bases_per_query_line: bases per query line
   Span<std::uint8_t> query_series_;  // smoothed series (NCC) or counts (coverage), per query line
   Span<std::uint8_t> model_counts_;  // coverage: the database's series as counts
   Span<double> query_chance_;        // coverage: per query line, the chance coverage per class
@@ -394,6 +407,8 @@ class Localizer {
   FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
   FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;
+  std::uint32_t bases_voted_ = 0;
+  std::uint64_t vote_entries_ = 0;
   std::int64_t start_us_ = 0;
   bool out_of_time_ = false;
   bool initialized_ = false;
