@@ -7,6 +7,10 @@
 // rebound too): `sync` = AutoStart::moveTo on it (mapfix-track), `loader` = mapfix-node's
 // io::TileLoader (request, then a poll every millisecond until the swap; the load runs on the
 // loader thread). Per reload and median / max at the end.
+// mapfix-bench-tile-reload --db TILES --startup warm|cold [--radius R]: the start-up alone (init's
+// wall time, peak RSS, the set's pages in the page cache), `cold` after evicting the set's pages.
+// mapfix-bench-tile-reload --generate STEM --tiles N [--tile-size T] [--index yes|no]: writes a
+// synthetic set of about N tiny tiles with holes (and its index) for the start-up scaling runs.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +23,8 @@
 #include "alloc_count.hpp"
 #include "mapfix/io/tile_loader.hpp"
 #include "mapfix/io/tile_reloader.hpp"
+#include "startup.hpp"
+#include "synthetic_tiles.hpp"
 
 namespace {
 
@@ -44,7 +50,9 @@ std::string allocatingLoad(const std::string& db, double n, double e, double rad
 
 int usage() {
   std::fprintf(stderr, "usage: mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K] "
-               "[--frame-thread sync|loader]\n");
+               "[--frame-thread sync|loader]\n       mapfix-bench-tile-reload --db TILES --startup warm|cold "
+               "[--radius R]\n       mapfix-bench-tile-reload --generate STEM --tiles N [--tile-size T] "
+               "[--index yes|no]\n");
   return 2;
 }
 
@@ -128,7 +136,9 @@ int main(int argc, char** argv) {
   std::string& db = walk.db;
   double &n0 = walk.n0, &e0 = walk.e0, &n1 = walk.n1, &e1 = walk.e1, &radius = walk.radius;
   int& steps = walk.steps;
-  std::string frame_thread;
+  std::string frame_thread, startup, generate, index = "yes";
+  int generate_tiles = 0;
+  double tile_size = 25.0;
   bool from = false, to = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--db") == 0) db = argv[i + 1];
@@ -137,7 +147,23 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--to") == 0) to = point(argv[i + 1], &n1, &e1);
     else if (std::strcmp(argv[i], "--radius") == 0) radius = std::atof(argv[i + 1]);
     else if (std::strcmp(argv[i], "--steps") == 0) steps = std::atoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--startup") == 0) startup = argv[i + 1];
+    else if (std::strcmp(argv[i], "--generate") == 0) generate = argv[i + 1];
+    else if (std::strcmp(argv[i], "--tiles") == 0) generate_tiles = std::atoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--tile-size") == 0) tile_size = std::atof(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--index") == 0) index = argv[i + 1];
     else return usage();
+  }
+  std::string error;
+  if (!generate.empty()) {
+    if (generate_tiles < 1 || !(tile_size > 0) || (index != "yes" && index != "no")) return usage();
+    if (!mapfix::bench::writeSyntheticTiles(generate, generate_tiles, tile_size, index == "yes", &error))
+      return std::fprintf(stderr, "mapfix-bench-tile-reload: %s\n", error.c_str()), 1;
+    return 0;
+  }
+  if (!startup.empty()) {
+    if (db.empty() || (startup != "warm" && startup != "cold")) return usage();
+    return mapfix::bench::startupRun(db, radius, startup == "cold");
   }
   if (db.empty() || !from || !to || steps < 1) return usage();
   if (!frame_thread.empty()) {
@@ -145,7 +171,6 @@ int main(int argc, char** argv) {
     return frameThreadRun(walk, frame_thread == "loader");
   }
   mapfix::io::TileReloader tiles;
-  std::string error;
   if (!tiles.init(db, radius, mapfix::LocalizerConfig(), &error))
     return std::fprintf(stderr, "mapfix-bench-tile-reload: %s\n", error.c_str()), 1;
   std::printf("start-up: %s\n", tiles.sizing().c_str());
