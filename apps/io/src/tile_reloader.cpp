@@ -18,6 +18,7 @@
 #include <filesystem>
 
 #include "mapfix/io/locate_tile_index.hpp"
+#include "mapfix/io/tile_windows.hpp"
 
 namespace mapfix::io {
 
@@ -171,24 +172,14 @@ bool TileReloader::readIndex(const std::string& index_path, const std::string& s
 void TileReloader::sizeForWindows(const std::vector<std::size_t>& arena) {
   // Tiles per axis within a radius: floor((x + r) / T) - floor((x - r) / T) + 1 <= ceil(2r / T) + 1.
   window_edge_ = std::int32_t(std::ceil(2.0 * radius_m_ / tile_size_m_ - 1e-9)) + 1;
-  std::size_t most_bytes = 0, most_views = 0, most_bases = 0;
-  localizer_bytes_ = 0;
-  const std::int32_t w = window_edge_;
-  for (const Tile& corner : tiles_) {
-    for (std::int32_t n0 = corner.north - w + 1; n0 <= corner.north; ++n0) {
-      for (std::int32_t e0 = corner.east - w + 1; e0 <= corner.east; ++e0) {
-        std::size_t bytes = 0, views = 0, bases = 0, arena_sum = 0;
-        for (std::size_t i = 0; i < tiles_.size(); ++i) {
-          const Tile& t = tiles_[i];
-          if (t.north < n0 || t.north >= n0 + w || t.east < e0 || t.east >= e0 + w) continue;
-          bytes += padded(t.bytes), views += t.views, bases += t.bases, arena_sum += arena[i];
-        }
-        most_bytes = std::max(most_bytes, bytes), most_views = std::max(most_views, views);
-        most_bases = std::max(most_bases, bases), localizer_bytes_ = std::max(localizer_bytes_, arena_sum);
-      }
-    }
+  std::vector<TileTerms> terms(tiles_.size());
+  for (std::size_t i = 0; i < tiles_.size(); ++i) {
+    const Tile& t = tiles_[i];
+    terms[i] = TileTerms{t.north, t.east, padded(t.bytes), t.views, t.bases, arena[i]};
   }
-  sizeFor(std::size_t(w) * std::size_t(w), most_views, most_bases, most_bytes);
+  const TileWindowSums most = largestTileWindow(terms, window_edge_);
+  localizer_bytes_ = most.arena;
+  sizeFor(std::size_t(window_edge_) * std::size_t(window_edge_), most.views, most.bases, most.bytes);
 }
 
 void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes) {

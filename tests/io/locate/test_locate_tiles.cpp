@@ -22,6 +22,7 @@
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
 #include "temp_dir.hpp"
+#include "tile_windows_reference.hpp"
 
 using namespace mapfix;
 
@@ -577,6 +578,38 @@ TEST_CASE("tile-set index: round trip; start-up reads only the index, sized as f
   io::TileReloader by_dir;
   REQUIRE_MESSAGE(by_dir.init(dir.path, radius_m, LocalizerConfig(), &error), error);
   CHECK(by_dir.initFilesRead() == std::vector<std::string>{io::locateTileIndexPath(stem)});
+}
+
+TEST_CASE("io::TileReloader: its buffers are sized for the windows the quadratic scan found, on the block's tiles") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  std::vector<io::TileTerms> terms;  // what the scan before session 9 summed, from the files
+  std::string error;
+  for (const auto& [n, e] : keys) {
+    io::LoadedLocateDb tile;
+    REQUIRE_MESSAGE(io::loadLocateDb(io::locateTilePath(stem, n, e), &tile, &error), error);
+    io::TileTerms t;
+    t.north = n, t.east = e, t.bytes = (tile.bytes + 7) & ~std::size_t(7), t.views = tile.db.views.size();
+    t.bases = tile.db.bases.size(), t.arena = Localizer::arenaBytes(LocalizerConfig(), tile.db);
+    terms.push_back(t);
+  }
+  for (const bool indexed : {false, true}) {
+    if (indexed) writeIndexOf(stem);
+    for (const double radius_m : {0.0, 5.0, 6.0, 7.0, 13.0, 30.0}) {
+      CAPTURE(indexed);
+      CAPTURE(radius_m);
+      io::TileReloader r;
+      REQUIRE_MESSAGE(r.init(stem, radius_m, LocalizerConfig(), &error), error);
+      CHECK(r.indexed() == indexed);
+      const auto edge = std::int32_t(std::ceil(2.0 * radius_m / 12.0 - 1e-9)) + 1;
+      const io::TileWindowSums want = test::quadraticLargestTileWindow(terms, edge);
+      CHECK(r.mergedCapacityBytes() == want.bytes);
+      CHECK(r.readCapacityBytes() == want.bytes);
+      CHECK(r.localizerBytes() == want.arena);
+      CHECK(io::largestTileWindow(terms, edge) == want);
+    }
+  }
 }
 
 TEST_CASE("tile-set index: a corrupt, truncated or other-version index is refused by name") {
