@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <utility>
+
+#include "mapfix/io/locate_tile_index.hpp"
 
 namespace mapfix::io {
 
@@ -77,6 +80,54 @@ bool readHeader(const std::string& path, LocateDbHeader* h, std::string* error) 
 
 }  // namespace
 
+namespace {
+
+// A set's tiles by key, from its index when it has one (rows: the index's, to check each loaded
+// tile against) or else from the file names (rows empty), and the tile size (the index's, or the
+// first tile header's).
+struct TileSetFiles {
+  std::map<TileKey, std::string> files;
+  std::vector<LocateTileIndexRow> rows;  // sorted by key; empty without an index
+  double tile_size_m = 0.0;
+};
+
+bool listTileSet(const std::string& path, TileSetFiles* out, std::string* error) {
+  std::string index_path, stem;
+  if (findLocateTileIndex(path, &index_path, &stem)) {
+    LocateTileIndex index;
+    if (!readLocateTileIndex(index_path, &index, error)) return false;  // refused by name, not replaced
+    for (const LocateTileIndexRow& r : index.rows) out->files[{r.north, r.east}] = locateTilePath(stem, r.north, r.east);
+    out->rows = std::move(index.rows);
+    out->tile_size_m = index.tile_size_m;
+    return true;
+  }
+  LocateDbHeader header{};
+  if (!findLocateTiles(path, &out->files, error) || !readHeader(out->files.begin()->second, &header, error))
+    return false;
+  out->tile_size_m = header.tile_size_m;
+  return true;
+}
+
+const LocateTileIndexRow* rowOf(const std::vector<LocateTileIndexRow>& rows, const TileKey& key) {
+  const auto it = std::lower_bound(rows.begin(), rows.end(), key, [](const LocateTileIndexRow& r, const TileKey& k) {
+    return TileKey(r.north, r.east) < k;
+  });
+  return it != rows.end() && it->north == key.first && it->east == key.second ? &*it : nullptr;
+}
+
+// A loaded tile against its index row (as io::TileReloader checks it): false with *error.
+bool matchesRow(const std::string& path, const LoadedLocateDb& tile, const LocateTileIndexRow* row,
+                std::string* error) {
+  if (row == nullptr) return true;
+  const LocateTileIndexRow got = locateTileIndexRow(tile);
+  if (got.bytes != row->bytes) return *error = path + ": refused: its size is not the tile index's", false;
+  if (got.payload_crc32 != row->payload_crc32)
+    return *error = path + ": refused: its CRC is not the tile index's (a tile of another build?)", false;
+  return true;
+}
+
+}  // namespace
+
 const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b) {
   if (a.up != b.up) return "up axis";
   if (a.tile_size_m != b.tile_size_m) return "tile size";
@@ -137,14 +188,19 @@ void appendViews(const LocateDb& db, std::set<std::vector<std::uint8_t>>* seen, 
   }
 }
 
-// The files into *out: one as it is, several merged.
-bool loadTiles(const LocateDbSource& source, const std::vector<std::string>& paths, LoadedLocateDb* out,
-               std::size_t* duplicate_views, std::string* error) {
-  if (paths.size() == 1) return loadLocateDb(paths[0], out, error) || (*error += " (refused)", false);
+// The files into *out: one as it is, several merged; each checked against its index row (rows[i],
+// nullptr without an index).
+bool loadTiles(const LocateDbSource& source, const std::vector<std::string>& paths,
+               const std::vector<const LocateTileIndexRow*>& rows, LoadedLocateDb* out, std::size_t* duplicate_views,
+               std::string* error) {
+  if (paths.size() == 1)
+    return (loadLocateDb(paths[0], out, error) || (*error += " (refused)", false)) &&
+           matchesRow(paths[0], *out, rows[0], error);
   std::vector<LoadedLocateDb> tiles(paths.size());
   std::vector<const LocateDb*> dbs;
   for (std::size_t i = 0; i < paths.size(); ++i) {
     if (!loadLocateDb(paths[i], &tiles[i], error)) return *error += " (refused)", false;
+    if (!matchesRow(paths[i], tiles[i], rows[i], error)) return false;
     dbs.push_back(&tiles[i].db);
   }
   LocateDbData merged;
@@ -227,13 +283,19 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
 }
 
 bool hasLocateTileAround(const LocateDbSource& source, std::string* error) {
+  std::string index_path, stem;
+  LocateTileIndex index;
   std::map<TileKey, std::string> files;
   LocateDbHeader header{};
-  if (!findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error)) return false;
-  if (!(header.tile_size_m > 0)) return *error = files.begin()->second + ": not a tile (tile size 0)", false;
-  const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * header.tile_size_m;
-  for (const TileKey& key : locateTilesAround(source.north_m, source.east_m, header.tile_size_m, radius)) {
-    if (files.count(key) != 0) return true;
+  const bool indexed = findLocateTileIndex(source.path, &index_path, &stem);
+  if (indexed ? !readLocateTileIndex(index_path, &index, error)
+              : !findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
+    return false;
+  const double tile_size_m = indexed ? index.tile_size_m : header.tile_size_m;
+  if (!(tile_size_m > 0)) return *error = files.begin()->second + ": not a tile (tile size 0)", false;
+  const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * tile_size_m;
+  for (const TileKey& key : locateTilesAround(source.north_m, source.east_m, tile_size_m, radius)) {
+    if (indexed ? rowOf(index.rows, key) != nullptr : files.count(key) != 0) return true;
   }
   *error = source.path + ": no tile within the radius of the position estimate";
   return false;
@@ -256,25 +318,29 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
     report->load_ms = elapsed_ms();
     return true;
   }
-  std::map<TileKey, std::string> files;
-  LocateDbHeader header{};
-  if (!findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
-    return false;
+  TileSetFiles set;
+  if (!listTileSet(source.path, &set, error)) return false;
+  const std::map<TileKey, std::string>& files = set.files;
   report->tiled = true;
-  report->tile_size_m = header.tile_size_m;
+  report->tile_size_m = set.tile_size_m;
   std::vector<std::string> paths;
+  std::vector<const LocateTileIndexRow*> rows;
+  const auto take = [&](const std::pair<const TileKey, std::string>& kv) {
+    paths.push_back(kv.second);
+    rows.push_back(set.rows.empty() ? nullptr : rowOf(set.rows, kv.first));
+  };
   if (!source.near_set) {
-    for (const auto& kv : files) paths.push_back(kv.second);
+    for (const auto& kv : files) take(kv);
   } else {
-    if (!(header.tile_size_m > 0))
+    if (!(set.tile_size_m > 0))
       return *error = files.begin()->second + ": not a tile (tile size 0)", false;
-    const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * header.tile_size_m;
+    const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * set.tile_size_m;
     const std::string stem = fs::is_directory(source.path, ec) ? "" : source.path;
-    report->around = locateTilesAround(source.north_m, source.east_m, header.tile_size_m, radius);
+    report->around = locateTilesAround(source.north_m, source.east_m, set.tile_size_m, radius);
     for (const TileKey& key : report->around) {
       const auto it = files.find(key);
       if (it != files.end())
-        paths.push_back(it->second);
+        take(*it);
       else
         report->missing.push_back(stem.empty() ? "tile n" + std::to_string(key.first) + " e" +
                                                      std::to_string(key.second)
@@ -286,7 +352,7 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
       return false;
     }
   }
-  if (!loadTiles(source, paths, out, &report->duplicate_views, error)) return false;
+  if (!loadTiles(source, paths, rows, out, &report->duplicate_views, error)) return false;
   report->loaded = paths;
   report->views = out->db.views.size();
   report->bytes = out->bytes;

@@ -694,3 +694,77 @@ TEST_CASE("tile-set index: a tile that disagrees with the index is refused at it
   writeBytes(victim, original);
   CHECK(reload(&r, centre(keys[1]).first, centre(keys[1]).second) == 0);
 }
+
+namespace {
+
+io::LocateDbSource nearSource(const std::string& path, double north_m, double east_m, double radius_m) {
+  io::LocateDbSource s;
+  s.path = path, s.near_set = true, s.north_m = north_m, s.east_m = east_m, s.radius_m = radius_m;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("tile-set index: mapfix-locate's load and the GPS fix's tile check read it; without one, the names") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  REQUIRE(keys.size() >= 4);
+  const auto [n0, e0] = keys[0];
+  const double north = n0 * 12.0 + 6.0, east = e0 * 12.0 + 6.0;
+  std::string error;
+  const std::vector<std::uint8_t> from_names = mergedImage(nearSource(stem, north, east, 7.0));
+  // An older tile of the prefix, not one the index lists (far off the map: its own window).
+  const std::string stray = io::locateTilePath(stem, 50, 50);
+  writeBytes(stray, fileBytes(io::locateTilePath(stem, n0, e0)));
+  CHECK(io::hasLocateTileAround(nearSource(stem, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error));  // no index: names
+  std::filesystem::remove(stray);
+  writeIndexOf(stem);
+  writeBytes(stray, fileBytes(io::locateTilePath(stem, n0, e0)));  // listed by no index row
+  const std::string dirs[] = {stem, dir.path};
+  for (const std::string& path : dirs) {
+    CAPTURE(path);
+    CHECK(io::hasLocateTileAround(nearSource(path, north, east, 0.0), &error));
+    CHECK_FALSE(io::hasLocateTileAround(nearSource(path, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error));
+    CHECK(error.find("no tile within the radius") != std::string::npos);
+    CHECK(mergedImage(nearSource(path, north, east, 7.0)) == from_names);  // the same merge
+    io::LocateDbSource all;
+    all.path = path;
+    io::LoadedLocateDb db;
+    io::LocateTileReport report;
+    REQUIRE_MESSAGE(io::loadLocateDbSource(all, &db, &report, &error), error);
+    CHECK(report.loaded.size() == keys.size());  // the index's tiles, not the stray one
+    CHECK(std::find(report.loaded.begin(), report.loaded.end(), stray) == report.loaded.end());
+  }
+  // A tile the index lists but whose file is gone: the check trusts the index, the load names it.
+  const std::string gone = io::locateTilePath(stem, n0, e0);
+  const std::vector<std::uint8_t> gone_bytes = fileBytes(gone);
+  std::filesystem::remove(gone);
+  CHECK(io::hasLocateTileAround(nearSource(stem, north, east, 0.0), &error));
+  CHECK(loadError(nearSource(stem, north, east, 0.0)).find(gone) == 0);
+  // A tile that is not its row's: refused by name.
+  writeBytes(gone, fileBytes(io::locateTilePath(stem, keys[1].first, keys[1].second)));
+  REQUIRE(std::filesystem::file_size(gone) != gone_bytes.size());
+  CHECK(loadError(nearSource(stem, north, east, 0.0)) == gone + ": refused: its size is not the tile index's");
+  writeBytes(gone, gone_bytes);
+  CHECK(loadError(nearSource(stem, north, east, 0.0)) == "loaded");
+}
+
+TEST_CASE("tile-set index: a bad index is refused by name by mapfix-locate's load and the GPS fix's check") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  writeIndexOf(stem);
+  const std::string path = io::locateTileIndexPath(stem);
+  std::vector<std::uint8_t> bytes = fileBytes(path);
+  bytes[sizeof(io::LocateTileIndexHeader) + 9] ^= 0x40;  // a row's size
+  writeBytes(path, bytes);
+  const io::LocateDbSource s = nearSource(stem, keys[0].first * 12.0 + 6.0, keys[0].second * 12.0 + 6.0, 7.0);
+  std::string error;
+  CHECK_FALSE(io::hasLocateTileAround(s, &error));
+  CHECK(error == path + ": tile index refused: checksum mismatch (rewrite it: mapfix-db --tile-size)");
+  CHECK(loadError(s) == error);  // not silently read from the tiles
+  io::LocateDbSource all;
+  all.path = dir.path;
+  CHECK(loadError(all) == error);
+}

@@ -48,6 +48,9 @@ bool parseLocateNear(const std::string& text, LocateDbSource* source, std::strin
 // (false, "FILE: reason") a truncated, corrupted or other-version tile, and a tile whose hashing
 // parameters, up axis or tile size differ from the first one loaded. No tile found at all, or none
 // around the estimate, is an error too; a missing neighbour is only listed in report->missing.
+// A set with an index (locate_tile_index.hpp) is listed from it (not from the directory): its
+// tiles only, each refused when its size or header CRC is not its row's; a bad index is refused
+// by name (not replaced by the file names). Without one: the file names and the first header.
 bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, LocateTileReport* report,
                         std::string* error);
 
@@ -60,8 +63,9 @@ bool findLocateTiles(const std::string& path, std::map<std::pair<std::int32_t, s
 // disagree on, or nullptr: such tiles cannot be merged.
 const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b);
 
-// Whether a tile of the set lies within the radius of source's estimate, from the file names and
-// one header (cheap: no tile is read); false with *error otherwise (also for no tile set at all).
+// Whether a tile of the set lies within the radius of source's estimate, from the set's index
+// when it has one (a bad index: false, named), else from the file names and one header (cheap:
+// no tile is read); false with *error otherwise (also for no tile set at all).
 bool hasLocateTileAround(const LocateDbSource& source, std::string* error);
 
 // The views of several databases as one: a view two tiles both hold (within both margins) is kept
