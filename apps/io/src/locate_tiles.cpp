@@ -282,15 +282,17 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
   return true;
 }
 
-bool hasLocateTileAround(const LocateDbSource& source, std::string* error) {
+bool hasLocateTileAround(const LocateDbSource& source, std::string* error, bool* refused) {
   std::string index_path, stem;
   LocateTileIndex index;
   std::map<TileKey, std::string> files;
   LocateDbHeader header{};
   const bool indexed = findLocateTileIndex(source.path, &index_path, &stem);
+  if (refused != nullptr) *refused = indexed;  // until the index is read
   if (indexed ? !readLocateTileIndex(index_path, &index, error)
               : !findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
     return false;
+  if (refused != nullptr) *refused = false;
   const double tile_size_m = indexed ? index.tile_size_m : header.tile_size_m;
   if (!(tile_size_m > 0)) return *error = files.begin()->second + ": not a tile (tile size 0)", false;
   const double radius = source.radius_m >= 0 ? source.radius_m : 0.5 * tile_size_m;

@@ -104,10 +104,12 @@ bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
   db.near_set = true;
   db.north_m = gps_start_->north_m = ned.x(), db.east_m = gps_start_->east_m = ned.y();
   std::string error;
-  // Off the map: checked from the file names (and one header), so a retry does not read the tiles.
-  if (!io::hasLocateTileAround(db, &error)) {
+  // Off the map: checked from the set's index (or the file names and one header), so a retry does
+  // not read the tiles; a bad index is said as a refusal, not as the edge of the map.
+  bool refused = false;
+  if (!io::hasLocateTileAround(db, &error, &refused)) {
     retryAtGps(error, t_ns);
-    notice_ = "mapfix: no tiles at the GPS fix, retrying";
+    notice_ = refused ? "mapfix: tiles at the GPS fix refused, retrying" : "mapfix: no tiles at the GPS fix, retrying";
     return false;
   }
   std::fprintf(stderr, "mapfix-node: the first GPS fix (north %.2f, east %.2f m) is the position estimate: loading "

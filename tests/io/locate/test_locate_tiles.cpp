@@ -725,7 +725,9 @@ TEST_CASE("tile-set index: mapfix-locate's load and the GPS fix's tile check rea
   for (const std::string& path : dirs) {
     CAPTURE(path);
     CHECK(io::hasLocateTileAround(nearSource(path, north, east, 0.0), &error));
-    CHECK_FALSE(io::hasLocateTileAround(nearSource(path, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error));
+    bool refused = true;
+    CHECK_FALSE(io::hasLocateTileAround(nearSource(path, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error, &refused));
+    CHECK_FALSE(refused);
     CHECK(error.find("no tile within the radius") != std::string::npos);
     CHECK(mergedImage(nearSource(path, north, east, 7.0)) == from_names);  // the same merge
     io::LocateDbSource all;
@@ -761,7 +763,9 @@ TEST_CASE("tile-set index: a bad index is refused by name by mapfix-locate's loa
   writeBytes(path, bytes);
   const io::LocateDbSource s = nearSource(stem, keys[0].first * 12.0 + 6.0, keys[0].second * 12.0 + 6.0, 7.0);
   std::string error;
-  CHECK_FALSE(io::hasLocateTileAround(s, &error));
+  bool refused = false;
+  CHECK_FALSE(io::hasLocateTileAround(s, &error, &refused));
+  CHECK(refused);  // said as a refusal, not as the edge of the map
   CHECK(error == path + ": tile index refused: checksum mismatch (rewrite it: mapfix-db --tile-size)");
   CHECK(loadError(s) == error);  // not silently read from the tiles
   io::LocateDbSource all;

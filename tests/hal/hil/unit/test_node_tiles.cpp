@@ -6,12 +6,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "castle_locate_db.hpp"
 #include "mapfix/geometry/geodetic.hpp"
 #include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_tile_index.hpp"
+#include "mapfix/io/locate_tiles.hpp"
 #include "node_config.hpp"
 #include "node_tiles_fixture.hpp"
 #include "node_setup.hpp"
@@ -91,6 +95,33 @@ TEST_CASE("pose.db tiles: around pose.near at start-up, around the first GPS fix
     NodeParts parts;
     CHECK_FALSE(makeNodeParts(c.cfg, &parts, &error));
     CHECK(error.find("pose.db " + dir.path + "/nothing: no database file and no tiles") != std::string::npos);
+  }
+  SUBCASE("model.origin, an index that fails its check: the GPS fix's tiles refused (said so), nothing loaded") {
+    std::map<std::pair<std::int32_t, std::int32_t>, std::string> files;
+    io::LocateTileIndex index;
+    REQUIRE_MESSAGE(io::findLocateTiles(stem, &files, &error), error);
+    REQUIRE_MESSAGE(io::indexLocateTiles(files, &index, &error), error);
+    REQUIRE_MESSAGE(io::writeLocateTileIndex(io::locateTileIndexPath(stem), index, &error), error);
+    std::FILE* f = std::fopen(io::locateTileIndexPath(stem).c_str(), "r+b");  // a row's byte changed: its CRC fails
+    REQUIRE(f != nullptr);
+    const long at = long(sizeof(io::LocateTileIndexHeader)) + 9;
+    std::fseek(f, at, SEEK_SET);
+    const int byte = std::fgetc(f);
+    std::fseek(f, at, SEEK_SET);
+    std::fputc(byte ^ 0x40, f);
+    std::fclose(f);
+    c.setOrigin();
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(c.cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    io::SimAhrs ahrs(7, 30.0, 0.5, 40.0);
+    PoseEstimate est;
+    AutopilotState ap = autopilotAttitude(ahrs.next(c.truth[0].camera_T_model.rotation, UpAxis::kPosY), parts.frames,
+                                          c.slot(0, 0).t_capture_ns);
+    c.setGpsFix(c.level(0), c.slot(1, 1).t_capture_ns, &ap);  // on the map: a tile is there
+    REQUIRE(source->process(c.slot(1, 1), ap, &est) == 0);
+    CHECK(source->autoStart() == nullptr);
+    CHECK(std::string(source->takeNotice()) == "mapfix: tiles at the GPS fix refused, retrying");
   }
   SUBCASE("neither pose.near nor model.origin: every tile") {
     NodeParts parts;

@@ -65,8 +65,9 @@ const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b);
 
 // Whether a tile of the set lies within the radius of source's estimate, from the set's index
 // when it has one (a bad index: false, named), else from the file names and one header (cheap:
-// no tile is read); false with *error otherwise (also for no tile set at all).
-bool hasLocateTileAround(const LocateDbSource& source, std::string* error);
+// no tile is read); false with *error otherwise (also for no tile set at all). *refused (when
+// given) says whether the set itself was refused (a bad index) rather than holding no tile there.
+bool hasLocateTileAround(const LocateDbSource& source, std::string* error, bool* refused = nullptr);
 
 // The views of several databases as one: a view two tiles both hold (within both margins) is kept
 // once; the table is rebuilt over all bases. false with *error when their configurations differ
