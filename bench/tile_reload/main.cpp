@@ -9,6 +9,7 @@
 // loader thread). Per reload and median / max at the end.
 // mapfix-bench-tile-reload --db TILES --startup warm|cold [--radius R]: the start-up alone (init's
 // wall time, peak RSS, the set's pages in the page cache), `cold` after evicting the set's pages.
+// mapfix-bench-tile-reload --db TILES --around N,E [--radius R]: the GPS fix's tile check alone.
 // mapfix-bench-tile-reload --generate STEM --tiles N [--tile-size T] [--index yes|no]: writes a
 // synthetic set of about N tiny tiles with holes (and its index) for the start-up scaling runs.
 #include <algorithm>
@@ -51,7 +52,8 @@ std::string allocatingLoad(const std::string& db, double n, double e, double rad
 int usage() {
   std::fprintf(stderr, "usage: mapfix-bench-tile-reload --db TILES --from N,E --to N,E [--radius R] [--steps K] "
                "[--frame-thread sync|loader]\n       mapfix-bench-tile-reload --db TILES --startup warm|cold "
-               "[--radius R]\n       mapfix-bench-tile-reload --generate STEM --tiles N [--tile-size T] "
+               "[--radius R]\n       mapfix-bench-tile-reload --db TILES --around N,E [--radius R]\n"
+               "       mapfix-bench-tile-reload --generate STEM --tiles N [--tile-size T] "
                "[--index yes|no]\n");
   return 2;
 }
@@ -139,7 +141,8 @@ int main(int argc, char** argv) {
   std::string frame_thread, startup, generate, index = "yes";
   int generate_tiles = 0;
   double tile_size = 25.0;
-  bool from = false, to = false;
+  bool from = false, to = false, around = false;
+  double around_n = 0, around_e = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--db") == 0) db = argv[i + 1];
     else if (std::strcmp(argv[i], "--frame-thread") == 0) frame_thread = argv[i + 1];
@@ -148,6 +151,7 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--radius") == 0) radius = std::atof(argv[i + 1]);
     else if (std::strcmp(argv[i], "--steps") == 0) steps = std::atoi(argv[i + 1]);
     else if (std::strcmp(argv[i], "--startup") == 0) startup = argv[i + 1];
+    else if (std::strcmp(argv[i], "--around") == 0) around = point(argv[i + 1], &around_n, &around_e);
     else if (std::strcmp(argv[i], "--generate") == 0) generate = argv[i + 1];
     else if (std::strcmp(argv[i], "--tiles") == 0) generate_tiles = std::atoi(argv[i + 1]);
     else if (std::strcmp(argv[i], "--tile-size") == 0) tile_size = std::atof(argv[i + 1]);
@@ -161,6 +165,7 @@ int main(int argc, char** argv) {
       return std::fprintf(stderr, "mapfix-bench-tile-reload: %s\n", error.c_str()), 1;
     return 0;
   }
+  if (around) return db.empty() ? usage() : mapfix::bench::aroundRun(db, around_n, around_e, radius);
   if (!startup.empty()) {
     if (db.empty() || (startup != "warm" && startup != "cold")) return usage();
     return mapfix::bench::startupRun(db, radius, startup == "cold");

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
 
 namespace mapfix::bench {
@@ -101,6 +102,23 @@ int startupRun(const std::string& db, double radius_m, bool evict_first) {
               "%zu / %zu before, %zu after (%zu files)\n",
               evict_first ? " (set evicted)" : "", tiles.sizing().c_str(), ms, maxRssKb() / 1024.0,
               rss_before / 1024.0, before.resident, before.total, after.resident, files.size());
+  return 0;
+}
+
+int aroundRun(const std::string& db, double north_m, double east_m, double radius_m) {
+  io::LocateDbSource source;
+  source.path = db, source.near_set = true, source.north_m = north_m, source.east_m = east_m, source.radius_m = radius_m;
+  double fastest = 1e30, slowest = 0;
+  bool found = false;
+  std::string error;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    found = io::hasLocateTileAround(source, &error);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    fastest = ms < fastest ? ms : fastest, slowest = ms > slowest ? ms : slowest;
+  }
+  std::printf("hasLocateTileAround: %s; %.2f-%.2f ms (5 calls)\n", found ? "a tile there" : error.c_str(), fastest,
+              slowest);
   return 0;
 }
 
