@@ -22,6 +22,7 @@
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
 #include "temp_dir.hpp"
+#include "tile_windows_reference.hpp"
 
 using namespace mapfix;
 
@@ -579,6 +580,38 @@ TEST_CASE("tile-set index: round trip; start-up reads only the index, sized as f
   CHECK(by_dir.initFilesRead() == std::vector<std::string>{io::locateTileIndexPath(stem)});
 }
 
+TEST_CASE("io::TileReloader: its buffers are sized for the windows the quadratic scan found, on the block's tiles") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  std::vector<io::TileTerms> terms;  // what the scan before session 9 summed, from the files
+  std::string error;
+  for (const auto& [n, e] : keys) {
+    io::LoadedLocateDb tile;
+    REQUIRE_MESSAGE(io::loadLocateDb(io::locateTilePath(stem, n, e), &tile, &error), error);
+    io::TileTerms t;
+    t.north = n, t.east = e, t.bytes = (tile.bytes + 7) & ~std::size_t(7), t.views = tile.db.views.size();
+    t.bases = tile.db.bases.size(), t.arena = Localizer::arenaBytes(LocalizerConfig(), tile.db);
+    terms.push_back(t);
+  }
+  for (const bool indexed : {false, true}) {
+    if (indexed) writeIndexOf(stem);
+    for (const double radius_m : {0.0, 5.0, 6.0, 7.0, 13.0, 30.0}) {
+      CAPTURE(indexed);
+      CAPTURE(radius_m);
+      io::TileReloader r;
+      REQUIRE_MESSAGE(r.init(stem, radius_m, LocalizerConfig(), &error), error);
+      CHECK(r.indexed() == indexed);
+      const auto edge = std::int32_t(std::ceil(2.0 * radius_m / 12.0 - 1e-9)) + 1;
+      const io::TileWindowSums want = test::quadraticLargestTileWindow(terms, edge);
+      CHECK(r.mergedCapacityBytes() == want.bytes);
+      CHECK(r.readCapacityBytes() == want.bytes);
+      CHECK(r.localizerBytes() == want.arena);
+      CHECK(io::largestTileWindow(terms, edge) == want);
+    }
+  }
+}
+
 TEST_CASE("tile-set index: a corrupt, truncated or other-version index is refused by name") {
   TileDir dir;
   const std::string stem = dir.path + "/g";
@@ -660,4 +693,82 @@ TEST_CASE("tile-set index: a tile that disagrees with the index is refused at it
   CHECK(activeImage(r) == before);  // the loaded tile stays in use
   writeBytes(victim, original);
   CHECK(reload(&r, centre(keys[1]).first, centre(keys[1]).second) == 0);
+}
+
+namespace {
+
+io::LocateDbSource nearSource(const std::string& path, double north_m, double east_m, double radius_m) {
+  io::LocateDbSource s;
+  s.path = path, s.near_set = true, s.north_m = north_m, s.east_m = east_m, s.radius_m = radius_m;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("tile-set index: mapfix-locate's load and the GPS fix's tile check read it; without one, the names") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  REQUIRE(keys.size() >= 4);
+  const auto [n0, e0] = keys[0];
+  const double north = n0 * 12.0 + 6.0, east = e0 * 12.0 + 6.0;
+  std::string error;
+  const std::vector<std::uint8_t> from_names = mergedImage(nearSource(stem, north, east, 7.0));
+  // An older tile of the prefix, not one the index lists (far off the map: its own window).
+  const std::string stray = io::locateTilePath(stem, 50, 50);
+  writeBytes(stray, fileBytes(io::locateTilePath(stem, n0, e0)));
+  CHECK(io::hasLocateTileAround(nearSource(stem, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error));  // no index: names
+  std::filesystem::remove(stray);
+  writeIndexOf(stem);
+  writeBytes(stray, fileBytes(io::locateTilePath(stem, n0, e0)));  // listed by no index row
+  const std::string dirs[] = {stem, dir.path};
+  for (const std::string& path : dirs) {
+    CAPTURE(path);
+    CHECK(io::hasLocateTileAround(nearSource(path, north, east, 0.0), &error));
+    bool refused = true;
+    CHECK_FALSE(io::hasLocateTileAround(nearSource(path, 50 * 12.0 + 6.0, 50 * 12.0 + 6.0, 0.0), &error, &refused));
+    CHECK_FALSE(refused);
+    CHECK(error.find("no tile within the radius") != std::string::npos);
+    CHECK(mergedImage(nearSource(path, north, east, 7.0)) == from_names);  // the same merge
+    io::LocateDbSource all;
+    all.path = path;
+    io::LoadedLocateDb db;
+    io::LocateTileReport report;
+    REQUIRE_MESSAGE(io::loadLocateDbSource(all, &db, &report, &error), error);
+    CHECK(report.loaded.size() == keys.size());  // the index's tiles, not the stray one
+    CHECK(std::find(report.loaded.begin(), report.loaded.end(), stray) == report.loaded.end());
+  }
+  // A tile the index lists but whose file is gone: the check trusts the index, the load names it.
+  const std::string gone = io::locateTilePath(stem, n0, e0);
+  const std::vector<std::uint8_t> gone_bytes = fileBytes(gone);
+  std::filesystem::remove(gone);
+  CHECK(io::hasLocateTileAround(nearSource(stem, north, east, 0.0), &error));
+  CHECK(loadError(nearSource(stem, north, east, 0.0)).find(gone) == 0);
+  // A tile that is not its row's: refused by name.
+  writeBytes(gone, fileBytes(io::locateTilePath(stem, keys[1].first, keys[1].second)));
+  REQUIRE(std::filesystem::file_size(gone) != gone_bytes.size());
+  CHECK(loadError(nearSource(stem, north, east, 0.0)) == gone + ": refused: its size is not the tile index's");
+  writeBytes(gone, gone_bytes);
+  CHECK(loadError(nearSource(stem, north, east, 0.0)) == "loaded");
+}
+
+TEST_CASE("tile-set index: a bad index is refused by name by mapfix-locate's load and the GPS fix's check") {
+  TileDir dir;
+  const std::string stem = dir.path + "/g";
+  const auto keys = writeGridTiles(stem);
+  writeIndexOf(stem);
+  const std::string path = io::locateTileIndexPath(stem);
+  std::vector<std::uint8_t> bytes = fileBytes(path);
+  bytes[sizeof(io::LocateTileIndexHeader) + 9] ^= 0x40;  // a row's size
+  writeBytes(path, bytes);
+  const io::LocateDbSource s = nearSource(stem, keys[0].first * 12.0 + 6.0, keys[0].second * 12.0 + 6.0, 7.0);
+  std::string error;
+  bool refused = false;
+  CHECK_FALSE(io::hasLocateTileAround(s, &error, &refused));
+  CHECK(refused);  // said as a refusal, not as the edge of the map
+  CHECK(error == path + ": tile index refused: checksum mismatch (rewrite it: mapfix-db --tile-size)");
+  CHECK(loadError(s) == error);  // not silently read from the tiles
+  io::LocateDbSource all;
+  all.path = dir.path;
+  CHECK(loadError(all) == error);
 }
