@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "block_corners.hpp"
 #include "block_truth.hpp"
 #include "eval.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -100,6 +101,24 @@ int buildingHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& dir) {
     }
   }
   return best;
+}
+
+// The true block's vertical edges: each building's four corners and each pilaster's four edges.
+std::vector<TrueEdge> trueEdges() {
+  std::vector<TrueEdge> edges;
+  for (std::size_t k = 0; k < buildings().size(); ++k) {
+    const Building& b = buildings()[k];
+    const int twin = k == 0 ? 2 : k == 2 ? 0 : -1;
+    const auto add = [&](double x, double y) {
+      edges.push_back(TrueEdge{{x, y, 0.0}, {x, y, b.height}, int(k), twin, x - b.x0});
+    };
+    for (double y : {lo(b).y(), hi(b).y()}) add(b.x0, y), add(b.x1, y);
+    for (double x : b.pilasters) {
+      const double y0 = b.north_side ? kNorthFacadeY - 0.4 : kSouthFacadeY;
+      for (double y : {y0, y0 + 0.4}) add(b.x0 + x - 0.3, y), add(b.x0 + x + 0.3, y);
+    }
+  }
+  return edges;
 }
 
 Eigen::Vector3d centreOf(const Pose& camera_T_model) {
@@ -277,8 +296,9 @@ int runBlock(int argc, char** argv) {
   scene.rendered = scene.tracker_model;
   if (clutter) addClutter(&scene.rendered, ground, window);
   scene.lighting.to_light_model = Eigen::Vector3d(0.45, -0.25, 0.85);  // both sides of the street lit
-  const io::SceneData map =
-      sceneData(io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, 11), "block");
+  const io::SimMesh map_mesh = io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, 11);
+  const io::SceneData map = sceneData(map_mesh, "block");
+  const std::vector<TrueEdge> true_edges = trueEdges();
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosZ;
   o.intrinsics = evalIntrinsics();
@@ -446,6 +466,14 @@ int runBlock(int argc, char** argv) {
         if (out.result.hypotheses > 0 && out.result.inliers > 0)
           debugSweep(db.db, lq, out.result, truth, level_R_model);
         if (ok(out.result.status)) debugPosedFrames(out, q);
+        std::vector<CornerVerdict> verdicts;
+        for (const SweepControlPoint& c : locator.localizer().sweepControlPoints()) {
+          verdicts.push_back(classifyCorner(c, lq.camera, q.truth[c.frame], true_edges, map_mesh.vertices,
+                                            scene.tracker_model.vertices));
+        }
+        if (!verdicts.empty())
+          printCornerClasses(ok(out.result.status) ? "(located)" : "(refused)", verdicts,
+                             std::getenv("MAPFIX_LOCATE_DEBUG2") != nullptr);
       }
     }
   }

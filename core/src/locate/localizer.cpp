@@ -185,7 +185,7 @@ Status Localizer::locate(const LocateQuery& query, LocateMethod method, LocateRe
     }
   }
   *result = LocateResult();
-  candidate_count_ = inlier_count_ = 0;
+  candidate_count_ = inlier_count_ = sweep_point_count_ = 0;
   best_ = runner_ = Hypothesis();
   view_best_.clear();
   verified_.clear();

@@ -565,6 +565,7 @@ bool Localizer::poseFixedFrames(const LocateQuery& query, LocateResult* result) 
 void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   result->reference_frame = referenceFrame(query);
   const std::size_t n = sweepControlPoints(query, result->inlier_matches);
+  sweep_point_count_ = n;
   if (n < 4) {
     result->reason = "too few control points for the resection";
     return;

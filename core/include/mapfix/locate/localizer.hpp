@@ -297,6 +297,11 @@ class Localizer {
     return kind == ViewKind::kPerspective ? spacing_radius_m_ : 0.0;
   }
   const LocalizerConfig& config() const { return config_; }
+  // The control points of the last sweep's all-frames resection (empty if none ran): for
+  // diagnosis against a truth (the block eval's corner classes).
+  Span<const SweepControlPoint> sweepControlPoints() const {
+    return Span<const SweepControlPoint>(sweep_points_.data(), sweep_point_count_);
+  }
 
  private:
   struct Hypothesis {
@@ -380,6 +385,7 @@ class Localizer {
   Span<PointObservation> observations_;
   SweepPose sweep_;
   Span<SweepControlPoint> sweep_points_;
+  std::size_t sweep_point_count_ = 0;  // of the last finishSweep
   Span<SweepLineObservation> sweep_lines_;
   std::size_t sweep_line_count_ = 0;
   Span<SweepDirectionObservation> sweep_directions_;
