@@ -38,7 +38,7 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --views-to-verify N; sweeps: --sweep-resection all|one, --sweep-tilt-deg D,
 // --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --sweep-lines 0|1, --sweep-vp 0|1, --sweep-vp-min-px PX, --sweep-vp-gate-deg D, --sweep-max-rotation-std-deg D,
 // --unfixed-frames refuse|unposed, --verify-frame-yaw 0|1, --verify-frame-yaw-sigmas K,
-// --verify-frame-yaw-lines N, --sweep-tolerance-scale K,
+// --verify-frame-yaw-lines N, --sweep-tolerance-scale K, --sweep-unique-corners 0|1,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 

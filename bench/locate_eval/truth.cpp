@@ -147,6 +147,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.sweep_same_place_ambiguity_ratio = x;
   else if (key == "--sweep-lofo")  // metres: refuse a sweep that one frame left out moves this far
     options->localizer.sweep_lofo_max_shift_m = x;
+  else if (key == "--sweep-unique-corners")  // 1: a frame line whose corner end fits two model edges is no control point
+    options->localizer.sweep_unique_corners = x != 0;
   else
     return false;
   return true;

@@ -518,6 +518,10 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
                                        midAzimuthGap(lines[i], merged) < gap)
                                     : i == match.query;
       if (!same) continue;
+      if (config_.sweep_unique_corners && ambiguousCorners(query, lines[i], match.line)) {
+        line_used_[i] = 1;  // folded into this match, and says nothing certain: not another's either
+        continue;
+      }
       int corners = 0;
       (void)useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
                              config_.end_tolerance, [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {

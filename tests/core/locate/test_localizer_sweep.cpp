@@ -428,3 +428,87 @@ TEST_CASE("localizer: initialized again without sweep_verify_frame_yaw, it keeps
   CHECK(again.inliers == fresh.result.inliers);
   CHECK(ok(again.status));
 }
+
+namespace {
+
+constexpr std::uint32_t kShadowEvery = 4;
+constexpr double kShadowM = 0.06;
+
+// Seed 1's database with a short second model edge (0.3 m, too short for the enhanced series, as
+// buildDb's high edges) whose top corner is 6 cm beside the top corner of every fourth edge: a few
+// pixels away in the frames, inside the end tolerance, as the block's pilaster edges seen along the
+// facade. shadowed(): a corner of such an edge's matched partner.
+bool shadowed(const test::SweepScene& s, const Eigen::Vector3d& p_model) {
+  for (std::uint32_t e = 0; e < s.edges.size(); e += kShadowEvery) {
+    if ((p_model - s.edges[e].top).norm() < 1e-9 || (p_model - s.edges[e].bottom).norm() < 1e-9) return true;
+  }
+  return false;
+}
+
+void buildShadowedDb(const test::SweepScene& s, const Eigen::Vector3d& centre, PanoramaDb* p) {
+  for (std::uint32_t e = 0; e < s.edges.size(); ++e) p->lines.push_back(test::panoramaLine(s.edges[e], e, centre));
+  for (std::uint32_t e = 0; e < s.edges.size(); e += kShadowEvery) {
+    const Eigen::Vector3d radial = (s.edges[e].bottom - s.centre).normalized();
+    const Eigen::Vector3d top = s.edges[e].top + kShadowM * Eigen::Vector3d(-radial.y(), radial.x(), 0.0);
+    const test::SweepEdge shadow{top, top - Eigen::Vector3d(0, 0, 0.3), s.edges[e].side};
+    p->lines.push_back(test::panoramaLine(shadow, std::uint32_t(s.edges.size() + e), centre));
+  }
+  bindPanorama(centre, p);
+  p->db.up = UpAxis::kPosZ;
+}
+
+struct CornerRun {
+  LocateResult result;
+  std::size_t points = 0, shadowed_points = 0, misplaced_points = 0, allocations = 0;
+};
+
+// Each control point of the last sweep against the truth: a corner of a shadowed pair, or one
+// whose model point does not project (under the truth) within 2 px of its image point.
+CornerRun locateCounting(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config) {
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  SweepLines lines;
+  const LocateQuery q = sweepQuery(s, nullptr, true, &lines);
+  CornerRun run;
+  {
+    mapfix::test::AllocationScope scope;
+    REQUIRE(ok(localizer.locate(q, LocateMethod::kEnhanced, &run.result)));
+    run.allocations = scope.count();
+  }
+  for (const SweepControlPoint& c : localizer.sweepControlPoints()) {
+    ++run.points;
+    run.shadowed_points += shadowed(s, c.p_model) ? 1 : 0;
+    Eigen::Vector2d uv;
+    const bool projects = s.camera.project(s.truth[c.frame].apply(c.p_model), &uv, 0.1);
+    run.misplaced_points += !projects || (uv - c.uv_px).norm() > 2.0 ? 1 : 0;
+  }
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("localizer: sweep_unique_corners takes no corner end that a second model edge's corner lies next to") {
+  const test::SweepScene s = test::makeSweepScene(1, 0.3);
+  PanoramaDb p;
+  buildShadowedDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  const CornerRun all = locateCounting(s, p, config);
+  config.sweep_unique_corners = true;
+  const CornerRun unique = locateCounting(s, p, config);
+  MESSAGE("all corners: " << std::string(all.result.reason) << ", " << all.points << " points, " << all.shadowed_points
+                          << " of shadowed edges, " << all.misplaced_points << " misplaced; unique: "
+                          << std::string(unique.result.reason) << ", " << unique.points << " points, "
+                          << unique.shadowed_points << " of shadowed edges, " << unique.misplaced_points << " misplaced");
+  // Without the option the resection takes the shadowed edges' ends and some of the short edges'
+  // corners for them (6 cm off: misplaced); with it neither, and it keeps every other point.
+  CHECK(all.shadowed_points > 0);
+  CHECK(all.misplaced_points > 0);
+  CHECK(unique.shadowed_points == 0);
+  CHECK(unique.misplaced_points == 0);
+  CHECK(unique.points + all.shadowed_points + all.misplaced_points >= all.points);
+  CHECK(ok(unique.result.status));
+  CHECK(unique.allocations == 0);
+  CHECK(all.allocations == 0);
+}

@@ -183,6 +183,12 @@ struct LocalizerConfig {
   // centre more than this, or leaves too few points to resect (the position rests on one frame).
   // Measured on the block it does not separate wrong sweeps from right ones (section 7, lofo).
   double sweep_lofo_max_shift_m = 0.0;
+  // Opt-in (docs/LOCALIZATION.md section 7, "Session 9 (corners)"): with sweep_all_frames, a frame
+  // line is no control point (neither its corner ends nor its line) when one of its corner ends
+  // lies within end_tolerance of a corner of another model edge of the view under the hypothesis:
+  // the end could be either, and on the block most wrong control points are such ends (another
+  // edge of the same pilaster, 0.4-0.7 m away, or the next pilaster).
+  bool sweep_unique_corners = false;
   // With sweep_all_frames, also fit each frame's image segments of horizontal structure
   // (LocateQuery::segments, sweep_pose.hpp SweepDirectionObservation): a segment points at the
   // vanishing point of its model direction, which fixes the frame's pitch without a corner. The
@@ -354,6 +360,7 @@ class Localizer {
                                 std::size_t directions, const SweepPoseOptions& options);
   std::size_t sweepControlPoints(const LocateQuery& query, Span<const LineCorrespondence> inliers);
   bool addSweepLine(const LocateQuery& query, const QueryLine& ql, const DbLine& ml);
+  bool ambiguousCorners(const LocateQuery& query, const QueryLine& ql, std::uint32_t line) const;
   std::size_t sweepDirections(const LocateQuery& query);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
