@@ -266,6 +266,23 @@ void debugPosedFrames(const io::LocateOutcome& out, const Query& q) {
   std::printf("\n");
 }
 
+// MAPFIX_LOCATE_DEBUG: a located sweep's corner hits under its poses and under the truth.
+void debugCornerHits(const LocateDb& db, const LocateQuery& lq, const io::LocateOutcome& out, const Query& q) {
+  std::vector<Pose> poses;
+  std::vector<char> posed;
+  for (std::size_t f = 0; f < q.truth.size(); ++f) {
+    poses.push_back(out.frame_poses[f]);
+    posed.push_back(out.result.framePosed(f) ? 1 : 0);
+  }
+  std::printf("  corner hits (located / truth):");
+  for (const double px : {2.0, 4.0, 8.0}) {
+    const CornerHits a = cornerHits(db, out.result.view, lq.frame_lines, lq.camera, poses, posed, px);
+    const CornerHits t = cornerHits(db, out.result.view, lq.frame_lines, lq.camera, q.truth, posed, px);
+    std::printf(" %.0f px %d/%d / %d/%d;", px, a.hits, a.ends, t.hits, t.ends);
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int runBlock(int argc, char** argv) {
@@ -474,6 +491,7 @@ int runBlock(int argc, char** argv) {
         if (!verdicts.empty())
           printCornerClasses(ok(out.result.status) ? "(located)" : "(refused)", verdicts,
                              std::getenv("MAPFIX_LOCATE_DEBUG2") != nullptr);
+        if (ok(out.result.status)) debugCornerHits(db.db, lq, out, q);
       }
     }
   }

@@ -136,4 +136,27 @@ void printCornerClasses(const char* label, const std::vector<CornerVerdict>& v, 
                 cornerClassName(c.kind), c.px, c.m, c.pilaster_gap_m);
 }
 
+CornerHits cornerHits(const LocateDb& db, std::uint32_t view, Span<const QueryLine> frame_lines, const Camera& camera,
+                      const std::vector<Pose>& poses, const std::vector<char>& posed, double px) {
+  CornerHits h;
+  const Span<const DbLine> lines = db.viewLines(view);
+  for (const QueryLine& q : frame_lines) {
+    if (!posed[q.frame]) continue;
+    const Eigen::Vector2d ends_px[2] = {q.top_px, q.bottom_px};
+    for (int e = 0; e < 2; ++e) {
+      if ((q.corner_ends & (1u << e)) == 0) continue;
+      ++h.ends;
+      bool hit = false;
+      for (const DbLine& l : lines) {
+        const double* m = e == 0 ? l.top_model : l.bottom_model;
+        Eigen::Vector2d uv;
+        hit = hit || (camera.project(poses[q.frame].apply(Eigen::Vector3d(m[0], m[1], m[2])), &uv, 0.1) &&
+                      (uv - ends_px[e]).norm() < px);
+      }
+      h.hits += hit ? 1 : 0;
+    }
+  }
+  return h;
+}
+
 }  // namespace mapfix::locate_eval

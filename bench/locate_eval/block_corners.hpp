@@ -9,6 +9,8 @@
 
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/pose.hpp"
+#include "mapfix/locate/locate_db.hpp"
+#include "mapfix/locate/localizer.hpp"
 #include "mapfix/locate/sweep_pose.hpp"
 
 namespace mapfix::locate_eval {
@@ -45,5 +47,14 @@ CornerVerdict classifyCorner(const SweepControlPoint& c, const Camera& camera, c
 // Prints one line per sweep: the count of each class and the wrong ones' px / m (median, max);
 // with `detail` one line per point.
 void printCornerClasses(const char* label, const std::vector<CornerVerdict>& v, bool detail);
+
+// A truth-free score of a sweep's poses: of its frame lines' corner ends (frames with a pose),
+// how many lie within `px` of a model corner of `view` (any edge) under `poses` (camera_T_model per
+// frame; posed[f] == 0: skipped).
+struct CornerHits {
+  int ends = 0, hits = 0;
+};
+CornerHits cornerHits(const LocateDb& db, std::uint32_t view, Span<const QueryLine> frame_lines, const Camera& camera,
+                      const std::vector<Pose>& poses, const std::vector<char>& posed, double px);
 
 }  // namespace mapfix::locate_eval
