@@ -84,6 +84,7 @@ CornerVerdict classifyCorner(const SweepControlPoint& c, const Camera& camera, c
   const int matched = edgeOfCorner(edges, corner);
   if (matched < 0) return v;
   v.top = (edges[std::size_t(matched)].top - corner).norm() < 1e-6;
+  v.building = edges[std::size_t(matched)].building;
   const Eigen::Vector3d corner_camera = truth.apply(corner);
   Eigen::Vector2d uv;
   const bool projects = camera.project(corner_camera, &uv, 0.1);
@@ -129,7 +130,14 @@ void printCornerClasses(const char* label, const std::vector<CornerVerdict>& v, 
               px.empty() ? 0.0 : *std::max_element(px.begin(), px.end()), median(m),
               m.empty() ? 0.0 : *std::max_element(m.begin(), m.end()));
   if (!gaps.empty()) std::printf(", pilaster gap median %.2f m", median(gaps));
-  std::printf("\n");
+  // The map's error is one shift per building: how many independent ones the points carry.
+  int per_building[16] = {};
+  for (const CornerVerdict& c : v) {
+    if (c.building >= 0 && c.building < 16) ++per_building[c.building];
+  }
+  int buildings = 0, largest = 0;
+  for (int b : per_building) buildings += b > 0 ? 1 : 0, largest = std::max(largest, b);
+  std::printf("; buildings %d, the largest's share %.0f %%\n", buildings, v.empty() ? 0.0 : 100.0 * largest / double(v.size()));
   if (!detail) return;
   for (const CornerVerdict& c : v)
     std::printf("    frame %u %s: %s %.1f px %.2f m gap %.2f m\n", c.frame, c.top ? "top" : "bottom",

@@ -37,6 +37,7 @@ struct CornerVerdict {
   double pilaster_gap_m = 0.0;  // kPilaster: horizontal distance between the two edges
   std::uint32_t frame = 0;
   bool top = false;             // the model corner is its edge's top end
+  int building = -1;            // the matched model corner's building (the map's, no truth)
 };
 
 // `map_vertices` / `true_vertices`: the database's (perturbed) mesh and the true one, index for index.
