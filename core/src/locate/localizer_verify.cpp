@@ -506,6 +506,10 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
                                        midAzimuthGap(lines[i], merged) < gap)
                                     : i == match.query;
       if (!same) continue;
+      if (config_.sweep_unique_corners && ambiguousCorners(query, lines[i], match.line)) {
+        line_used_[i] = 1;  // folded into this match, and says nothing certain: not another's either
+        continue;
+      }
       int corners = 0;
       (void)useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
                              config_.end_tolerance, [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
@@ -553,6 +557,7 @@ bool Localizer::poseFixedFrames(const LocateQuery& query, LocateResult* result) 
 void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   result->reference_frame = referenceFrame(query);
   const std::size_t n = sweepControlPoints(query, result->inlier_matches);
+  sweep_point_count_ = n;
   if (n < 4) {
     result->reason = "too few control points for the resection";
     return;
