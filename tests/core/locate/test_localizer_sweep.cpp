@@ -488,6 +488,8 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
     CHECK(config_wins.result.covariance.topLeftCorner<3, 3>().trace() >
           after.result.covariance.topLeftCorner<3, 3>().trace());
   }
+}
+
 namespace {
 
 constexpr std::uint32_t kShadowEvery = 4;
