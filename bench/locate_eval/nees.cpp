@@ -58,6 +58,7 @@ void NeesStats::add(const io::LocateOutcome& out, const std::vector<Pose>& truth
 }
 
 std::string NeesStats::summary() const {
+  if (position_.empty()) return "NEES: no located pose";  // not a mean of 0 that reads as over-cautious
   char s[256];
   std::snprintf(s, sizeof s,
                 "NEES position mean %.1f median %.1f (> 7.8: %d), rotation mean %.1f median %.1f (> 7.8: %d) over %zu "
