@@ -23,6 +23,7 @@ const char* kUsage =
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
+    "                     [--bases-per-line 0|1]\n"
     "                     --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -48,7 +49,10 @@ const char* kUsage =
     "  room's fixed frames were 7 cm off, docs/LOCALIZATION.md section 7).\n"
     "  --map-sigma M: the model's error in metres in the reported covariance (the CSV's std columns):\n"
     "  the seen block moved rigidly by M per axis and turned by M over twice the control points'\n"
-    "  spread, which the resection's residuals cannot show. 0 (default): the resection's own.\n";
+    "  spread, which the resection's residuals cannot show. 0 (default): the resection's own.\n"
+    "  --bases-per-line 0|1: the conventional method's query bases: the best-scored 48 whatever their\n"
+    "  lines (0, default) or each image line in at most one (1: 5x cheaper, more places in the evals,\n"
+    "  but one confident wrong start through mapfix-track; docs/LOCALIZATION.md section 7).\n";
 
 struct Options {
   std::string frames, ahrs, out;
@@ -105,6 +109,14 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         *error = "--map-accuracy wants metres >= 0";
         return false;
       }
+    }
+    else if (k == "--bases-per-line") {
+      const int n = std::atoi(v.c_str());
+      if (v != "0" && v != "1") {
+        *error = "--bases-per-line wants 0 (no cap, the default) or 1 (each image line in one query basis)";
+        return false;
+      }
+      o->locate.localizer.max_bases_per_query_line = std::uint32_t(n);
     }
     else if (k == "--map-sigma") {
       o->locate.localizer.covariance_map_sigma_m = std::atof(v.c_str());

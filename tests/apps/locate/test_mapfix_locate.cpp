@@ -223,6 +223,9 @@ TEST_CASE("mapfix-locate refuses unknown words for its two-word sweep flags, nam
   out.clear();
   CHECK(run(exe("mapfix-locate") + " --sweep-resection some", &out) == 2);
   CHECK(out.find("--sweep-resection wants one or all") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --bases-per-line 2", &out) == 2);
+  CHECK(out.find("--bases-per-line wants 0 (no cap, the default) or 1") != std::string::npos);
 }
 
 }  // namespace mapfix

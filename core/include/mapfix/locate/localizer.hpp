@@ -50,11 +50,13 @@ struct LocalizerConfig {
   double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
   std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
-  // Bases per query line (0: no cap, the default). With a cap the max_query_bases are taken in
-  // score order from the Localizer::kQueryBasisPool best, each query line in at most this many
+  // Bases per query line (0: no cap). With a cap the max_query_bases are taken in score order
+  // from the Localizer::kQueryBasisPool best, each query line in at most this many
   // (spreadBasesOverLines, hashing.hpp): the table is read for more distinct lines instead of
-  // the same long line paired with every other. Opt-in: docs/LOCALIZATION.md section 7
-  // "Outdoor block", "Session 9 (vote)".
+  // the same long line paired with every other. Opt-in: in the evals 1 gives more places and
+  // poses with the corner lines and a 5x cheaper block vote, 0 wrong, but through mapfix-track
+  // --init auto on Castle tiles it started the tracker 0.61 m off (and 2-4 gave the block a
+  // confident wrong frame): docs/LOCALIZATION.md section 7 "Session 9 (cap as a default)".
   std::uint32_t max_bases_per_query_line = 0;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
