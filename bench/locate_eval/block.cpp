@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "block_corners.hpp"
+#include "block_map_error.hpp"
 #include "block_truth.hpp"
 #include "eval.hpp"
 #include "nees.hpp"
@@ -293,10 +294,44 @@ void debugCornerHits(const LocateDb& db, const LocateQuery& lq, const io::Locate
   std::printf("\n");
 }
 
+// MAPFIX_LOCATE_DEBUG: a located sweep's rival (share, and its pose against the best's) and the error
+// its control points' map corners alone imply (block_map_error.hpp) against its own.
+void debugRivalAndMap(const Localizer& localizer, const LocateQuery& lq, const io::LocateOutcome& out,
+                      const Query& q, const std::vector<Eigen::Vector3d>& map_vertices,
+                      const std::vector<Eigen::Vector3d>& true_vertices, const std::vector<std::uint32_t>& vertex_group,
+                      double map_error_m) {
+  const LocateResult& r = out.result;
+  const Eigen::Matrix3d& level_R_model = localizer.levelRModel();
+  std::vector<char> posed;
+  double error_m = 0.0, std_m = 0.0;
+  for (std::size_t f = 0; f < q.truth.size(); ++f) {
+    posed.push_back(r.framePosed(f) ? 1 : 0);
+    if (!r.framePosed(f)) continue;
+    error_m = std::max(error_m, positionError(out.frame_poses[f], q.truth[f]));
+    if (!r.frame_covariances.empty()) std_m = std::max(std_m, centreStd(out.frame_poses[f], r.frame_covariances[f]));
+  }
+  const MapImpliedError m = mapImpliedError(localizer.sweepControlPoints(), lq.camera, lq.frames, level_R_model,
+                                            q.truth, posed, map_vertices, true_vertices, vertex_group, map_error_m);
+  const Eigen::Vector3d e = r.level_pose.centreModel(level_R_model) - centreOf(q.truth[0]);
+  std::printf("  map alone: %s, %.2f m worst frame (centre %.2f m, horizontal %.2f m) from %zu points; located "
+              "%.2f m worst frame (level centre off by %.2f, %.2f, %.2f m), reported std %.2f m\n",
+              m.solved ? "solved" : "not solved", m.worst_frame_m, m.centre_m, m.horizontal_m, m.points, error_m,
+              e.x(), e.y(), e.z(), std_m);
+  std::printf("  map alone, one shift of %.2f m per building: std %.2f m (horizontal %.2f m) over %d buildings\n",
+              map_error_m, m.building_std_m, m.building_std_horizontal_m, m.buildings);
+  if (r.runner_up == 0) return;
+  const Eigen::Vector3d d = r.runner_up_pose.centreModel(level_R_model) - r.level_pose.centreModel(level_R_model);
+  std::printf("  rival: share %.2f (%u/%u), view %u (best %u), %.2f m (dx %.2f, dy %.2f) / %.1f deg from the best\n",
+              double(r.runner_up) / std::max(1u, r.inliers), r.runner_up, r.inliers, r.runner_up_view, r.view,
+              d.head<2>().norm(), d.x(), d.y(), std::abs(std::remainder(r.runner_up_pose.yaw_rad - r.level_pose.yaw_rad, kTwoPi)) / kDeg);
+}
+
 }  // namespace
 
 int runBlock(int argc, char** argv) {
   int singles = 24, sweeps = 12;
+  std::uint64_t seed = 77;      // the queries' draws
+  std::uint64_t map_seed = 11;  // the map's error (io::perturbMesh)
   double map_error_m = 0.2;
   bool clutter = true;
   HashConfig hash;
@@ -308,8 +343,10 @@ int runBlock(int argc, char** argv) {
     if (std::string(argv[i]) == "--map-error") map_error_m = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--clutter") clutter = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--sweeps") sweeps = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::string(argv[i]) == "--map-seed") map_seed = std::strtoull(argv[i + 1], nullptr, 10);
   }
-  std::mt19937_64 rng(77);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> n(0.0, 1.0);
   io::SimScene scene;
@@ -323,7 +360,7 @@ int runBlock(int argc, char** argv) {
   scene.rendered = scene.tracker_model;
   if (clutter) addClutter(&scene.rendered, ground, window);
   scene.lighting.to_light_model = Eigen::Vector3d(0.45, -0.25, 0.85);  // both sides of the street lit
-  const io::SimMesh map_mesh = io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, 11);
+  const io::SimMesh map_mesh = io::perturbMesh(scene.tracker_model, map_error_m, 0.25 * map_error_m, map_seed);
   const io::SceneData map = sceneData(map_mesh, "block");
   const std::vector<TrueEdge> true_edges = trueEdges();
   io::LocateDbBuildOptions o;
@@ -502,6 +539,9 @@ int runBlock(int argc, char** argv) {
           printCornerClasses(ok(out.result.status) ? "(located)" : "(refused)", verdicts,
                              std::getenv("MAPFIX_LOCATE_DEBUG2") != nullptr);
         if (ok(out.result.status)) debugCornerHits(db.db, lq, out, q);
+        if (ok(out.result.status))
+          debugRivalAndMap(locator.localizer(), lq, out, q, map_mesh.vertices, scene.tracker_model.vertices,
+                           map_mesh.vertex_group, map_error_m);
       }
     }
   }

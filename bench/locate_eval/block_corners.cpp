@@ -14,16 +14,6 @@ constexpr double kOnEdgePx = 3.0;    // a point this near a true edge's image li
 constexpr double kTwinAlongM = 0.05;
 constexpr double kSamePilasterM = 0.75;  // a pilaster's diagonal is 0.72 m
 
-int nearestVertex(const std::vector<Eigen::Vector3d>& vertices, const Eigen::Vector3d& p, double* distance) {
-  int best = -1;
-  *distance = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const double d = (vertices[i] - p).norm();
-    if (d < *distance) *distance = d, best = int(i);
-  }
-  return best;
-}
-
 int edgeOfCorner(const std::vector<TrueEdge>& edges, const Eigen::Vector3d& corner) {
   for (std::size_t e = 0; e < edges.size(); ++e) {
     if ((edges[e].bottom - corner).norm() < 1e-6 || (edges[e].top - corner).norm() < 1e-6) return int(e);
@@ -65,6 +55,16 @@ double median(std::vector<double> v) {
 }
 
 }  // namespace
+
+int nearestVertex(const std::vector<Eigen::Vector3d>& vertices, const Eigen::Vector3d& p, double* distance) {
+  int best = -1;
+  *distance = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const double d = (vertices[i] - p).norm();
+    if (d < *distance) *distance = d, best = int(i);
+  }
+  return best;
+}
 
 const char* cornerClassName(CornerClass c) {
   static const char* names[] = {"right", "end-outside", "end-inside", "same-pilaster", "pilaster", "twin", "other", "clutter",

@@ -40,6 +40,9 @@ struct CornerVerdict {
   int building = -1;            // the matched model corner's building (the map's, no truth)
 };
 
+// The index of the vertex nearest to p (-1: none) and its distance.
+int nearestVertex(const std::vector<Eigen::Vector3d>& vertices, const Eigen::Vector3d& p, double* distance);
+
 // `map_vertices` / `true_vertices`: the database's (perturbed) mesh and the true one, index for index.
 CornerVerdict classifyCorner(const SweepControlPoint& c, const Camera& camera, const Pose& truth_camera_T_model,
                              const std::vector<TrueEdge>& edges, const std::vector<Eigen::Vector3d>& map_vertices,

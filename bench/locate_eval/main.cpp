@@ -26,6 +26,6 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D]\n"
                "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M] [--funnel 0|1]\n"
-               "       mapfix-locate-eval block [--frames N] [--sweeps N]\n");
+               "       mapfix-locate-eval block [--frames N] [--sweeps N] [--seed S] [--map-seed S]\n");
   return 2;
 }
