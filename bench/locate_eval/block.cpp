@@ -271,7 +271,7 @@ void debugPosedFrames(const io::LocateOutcome& out, const Query& q) {
   std::printf("  posed frames:");
   for (std::size_t f = 0; f < q.truth.size(); ++f) {
     if (!out.result.framePosed(f)) continue;
-    std::printf(" %zu %.2f m / %.1f deg;", f, positionError(out.frame_poses[f], q.truth[f]),
+    std::printf(" %zu %.2f m / %.2f deg;", f, positionError(out.frame_poses[f], q.truth[f]),
                 rotationErrorRad(out.frame_poses[f], q.truth[f]) / kDeg);
   }
   std::printf("\n");
