@@ -121,6 +121,12 @@ void MatchFunnel::add(const LocateQuery& q, const LocateDb& db, const LocalizerC
     }
   }
   if (!enhanced) conventionalHashed(h, db, config, is_true, &is_hashed);
+  if (enhanced && config.similarity == SeriesSimilarity::kCoverage) {
+    std::vector<char> failing(nq, 0);
+    for (std::size_t r = 0; r < nq; ++r) failing[r] = is_hashed[r] && !is_voted[r];
+    causes.add(q, db, config, is_true, failing, [&score](std::uint32_t l, std::size_t r) { return score(l, r); },
+               truth, level_R_model);
+  }
   for (const LineCorrespondence& c : result.candidates) {
     const bool t = is_true[c.query * n + c.line] != 0;
     false_candidates += t ? 0 : 1;
@@ -205,6 +211,7 @@ void MatchFunnel::print(const char* name) const {
       pct(inlier), false_candidates, false_inliers, lost_taken, lost_near, lost_far);
   std::printf("%s funnel: guided matches (--guided-matches 1) %d (%.0f %%), false %d\n", name, guided_true,
               pct(guided_true), false_guided);
+  causes.print(name);
 }
 
 }  // namespace mapfix::locate_eval

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "mapfix/locate/localizer.hpp"
+#include "similarity_causes.hpp"
 
 namespace mapfix::locate_eval {
 
@@ -20,6 +21,7 @@ struct MatchFunnel {
   int false_candidates = 0, false_inliers = 0, sweeps = 0, right_view = 0;
   int guided_true = 0, false_guided = 0;  // LocateResult::guided_matches (LocalizerConfig::guided_matches)
   int lost_taken = 0, lost_near = 0, lost_far = 0;  // true in the chosen view, not an inlier: why
+  SimilarityCauses causes;                          // enhanced: hashed, not voted: why
   void add(const LocateQuery& query, const LocateDb& db, const LocalizerConfig& config, LocateMethod method,
            const LocateResult& result, const std::vector<int>& view_room, int room, const LevelPose& truth,
            const Eigen::Matrix3d& level_R_model);
