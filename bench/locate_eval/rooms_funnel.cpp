@@ -122,9 +122,9 @@ void MatchFunnel::add(const LocateQuery& q, const LocateDb& db, const LocalizerC
   }
   if (!enhanced) conventionalHashed(h, db, config, is_true, &is_hashed);
   if (enhanced && config.similarity == SeriesSimilarity::kCoverage) {
-    std::vector<char> failing(nq, 0);
-    for (std::size_t r = 0; r < nq; ++r) failing[r] = is_hashed[r] && !is_voted[r];
-    causes.add(q, db, config, is_true, failing, [&score](std::uint32_t l, std::size_t r) { return score(l, r); },
+    std::vector<char> failing(nq, 0), passing(nq, 0);
+    for (std::size_t r = 0; r < nq; ++r) failing[r] = is_hashed[r] && !is_voted[r], passing[r] = is_voted[r];
+    causes.add(q, db, config, is_true, failing, passing, [&score](std::uint32_t l, std::size_t r) { return score(l, r); },
                truth, level_R_model);
   }
   for (const LineCorrespondence& c : result.candidates) {

@@ -46,12 +46,24 @@ Eigen::Vector3d viewCentre(const DbView& v) {
   return -(R.transpose() * Eigen::Vector3d(T[3], T[7], T[11]));
 }
 
+// Of the views with a true pair of query line r (both lines long enough), the nearest's distance.
+double nearestTrueView(const LocateDb& db, const std::vector<char>& is_true, std::size_t r, const Eigen::Vector3d& at) {
+  double nearest = -1;
+  for (std::uint32_t l = 0; l < db.lines.size(); ++l) {
+    if (!is_true[r * db.lines.size() + l] || hashLine(db.lines[l]).length() < db.hash.min_series_length) continue;
+    const double d = (viewCentre(db.views[db.viewOfLine(l)]) - at).head<2>().norm();
+    nearest = nearest < 0 ? d : std::min(nearest, d);
+  }
+  return nearest;
+}
+
 double aboveChance(double coverage, double chance) { return chance < 1.0 ? (coverage - chance) / (1.0 - chance) : 0.0; }
 
 }  // namespace
 
 void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const LocalizerConfig& config,
-                           const std::vector<char>& is_true, const std::vector<char>& failing, const Score& score,
+                           const std::vector<char>& is_true, const std::vector<char>& failing,
+                           const std::vector<char>& passing, const Score& score,
                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
   const std::size_t n = db.lines.size(), nq = q.lines.size();
   const HashConfig& hash = db.hash;
@@ -59,7 +71,11 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
   for (const QueryLine& l : q.lines) h.push_back(hashLine(l));
   const bool debug = std::getenv("MAPFIX_SIMILARITY_DEBUG") != nullptr;
   for (std::size_t r = 0; r < nq; ++r) {
-    if (!failing[r]) continue;
+    if (!failing[r]) {
+      const double d = passing[r] ? nearestTrueView(db, is_true, r, truth.centreModel(level_R_model)) : -1;
+      if (d >= 0) ++passing_distance[std::min(3, int(d / 0.25))];
+      continue;
+    }
     // The true pair in the grid view nearest the true position: the one that should pass.
     const Eigen::Vector3d at = truth.centreModel(level_R_model);
     std::uint32_t best = 0;
@@ -158,16 +174,17 @@ void SimilarityCauses::print(const char* name) const {
   for (const auto& row : by_reach) std::printf(" [%d %d %d]", row[0], row[1], row[2]);
   std::printf("\n");
   std::printf(
-      "%s similarity causes (%d hashed true query lines below the least, best true pair each; mean score %.2f, mean "
+      "%s similarity causes (%d hashed true query lines below the least, the pair in the nearest view each; mean score %.2f, mean "
       "chance %.2f): model series lines: same bin %d, 1 bin off %d, 2+ bins off %d, short in the query %d, other class "
       "only %d, not in the query %d; query series lines: covering %d, model line short %d, other view's line %d, "
       "clutter %d; dominant cause per line: 1 bin %d, 2+ bins %d, short %d, class %d, missing %d; would pass with "
-      "offsets credited %d, over the seen model lines %d, without the chance %d; bin offsets 0-5+: %d %d %d %d %d %d; nearest view 0-0.25-0.5-0.75- m: %d %d %d %d\n",
+      "offsets credited %d, over the seen model lines %d, without the chance %d; bin offsets 0-5+: %d %d %d %d %d %d; nearest view 0-0.25-0.5-0.75- m: %d %d %d %d (the lines that pass: %d %d %d %d)\n",
       name, lines, sum_score / lines, sum_chance / lines, model[kSameBin], model[kOffset1], model[kOffset2],
       model[kShortInQuery], model[kOtherClass], model[kMissing], query[kCovering], query[kModelShort],
       query[kOtherView], query[kClutter], dominant[kOffset1], dominant[kOffset2], dominant[kShortInQuery],
       dominant[kOtherClass], dominant[kMissing], pass_offsets, pass_seen, pass_no_chance, offsets[0], offsets[1],
-      offsets[2], offsets[3], offsets[4], offsets[5], distance[0], distance[1], distance[2], distance[3]);
+      offsets[2], offsets[3], offsets[4], offsets[5], distance[0], distance[1], distance[2], distance[3], passing_distance[0], passing_distance[1], passing_distance[2],
+      passing_distance[3]);
 }
 
 }  // namespace mapfix::locate_eval

@@ -18,6 +18,7 @@ struct SimilarityCauses {
   int offsets[6] = {};    // the covered model lines by bin offset 0, 1, ..., 5+
   int distance[4] = {};   // the failing lines by their nearest grid view: < 0.25, 0.5, 0.75, more m
   int by_reach[3][3] = {};  // covered model lines: bins from the basis (0-3, 4-7, 8-12) x offset (0, 1, 2+)
+  int passing_distance[4] = {};  // the same for the hashed lines that pass
   int lines = 0;          // failing query lines analysed
   int dominant[kModelKinds] = {};  // per failing line, the most frequent cause among its uncovered model lines
   // The failing lines' pairs in the nearest view would pass (>= the least) if: offsets of 1-2 bins got full credit; the score were over the model
@@ -27,9 +28,9 @@ struct SimilarityCauses {
 
   using Score = std::function<double(std::uint32_t line, std::size_t r)>;
   // is_true as MatchFunnel's (query line r x database line); failing[r]: hashed and not voted;
-  // score: the localizer's similarity of database line `line` with query line r.
+  // passing[r]: hashed and voted (only its nearest view's distance is counted); score: the localizer's similarity of database line `line` with query line r.
   void add(const LocateQuery& q, const LocateDb& db, const LocalizerConfig& config, const std::vector<char>& is_true,
-           const std::vector<char>& failing, const Score& score, const LevelPose& truth,
+           const std::vector<char>& failing, const std::vector<char>& passing, const Score& score, const LevelPose& truth,
            const Eigen::Matrix3d& level_R_model);
   void print(const char* name) const;
 };
