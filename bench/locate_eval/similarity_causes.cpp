@@ -122,6 +122,8 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
                                        : kMissing;
       ++mine[kind];
       if (offset >= 0) ++offsets[std::min(offset, 5)];
+      // Across the seam: the parallax carried the line past the basis (bin 0 <-> bin 24).
+      if (offset >= 5 && int(hash.enhanced_bins) - offset <= 2) ++across_seam;
       const int from_basis = std::min(m.bin, int(hash.enhanced_bins) - 1 - m.bin);  // in bins, either side
       if (offset >= 0) ++by_reach[std::min(from_basis / 4, 2)][std::min(offset, 2)];
     }
@@ -178,12 +180,12 @@ void SimilarityCauses::print(const char* name) const {
       "chance %.2f): model series lines: same bin %d, 1 bin off %d, 2+ bins off %d, short in the query %d, other class "
       "only %d, not in the query %d; query series lines: covering %d, model line short %d, other view's line %d, "
       "clutter %d; dominant cause per line: 1 bin %d, 2+ bins %d, short %d, class %d, missing %d; would pass with "
-      "offsets credited %d, over the seen model lines %d, without the chance %d; bin offsets 0-5+: %d %d %d %d %d %d; nearest view 0-0.25-0.5-0.75- m: %d %d %d %d (the lines that pass: %d %d %d %d)\n",
+      "offsets credited %d, over the seen model lines %d, without the chance %d; bin offsets 0-5+: %d %d %d %d %d %d; (across the basis, 1-2 bins: %d); nearest view 0-0.25-0.5-0.75- m: %d %d %d %d (the lines that pass: %d %d %d %d)\n",
       name, lines, sum_score / lines, sum_chance / lines, model[kSameBin], model[kOffset1], model[kOffset2],
       model[kShortInQuery], model[kOtherClass], model[kMissing], query[kCovering], query[kModelShort],
       query[kOtherView], query[kClutter], dominant[kOffset1], dominant[kOffset2], dominant[kShortInQuery],
       dominant[kOtherClass], dominant[kMissing], pass_offsets, pass_seen, pass_no_chance, offsets[0], offsets[1],
-      offsets[2], offsets[3], offsets[4], offsets[5], distance[0], distance[1], distance[2], distance[3], passing_distance[0], passing_distance[1], passing_distance[2],
+      offsets[2], offsets[3], offsets[4], offsets[5], across_seam, distance[0], distance[1], distance[2], distance[3], passing_distance[0], passing_distance[1], passing_distance[2],
       passing_distance[3]);
 }
 

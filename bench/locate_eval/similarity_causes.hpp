@@ -16,6 +16,7 @@ struct SimilarityCauses {
   enum Query { kCovering, kModelShort, kOtherView, kClutter, kQueryKinds };
   int model[kModelKinds] = {}, query[kQueryKinds] = {};
   int offsets[6] = {};    // the covered model lines by bin offset 0, 1, ..., 5+
+  int across_seam = 0;    // of the 5+: 1-2 bins apart across the basis (bin 0 and the last bin)
   int distance[4] = {};   // the failing lines by their nearest grid view: < 0.25, 0.5, 0.75, more m
   int by_reach[3][3] = {};  // covered model lines: bins from the basis (0-3, 4-7, 8-12) x offset (0, 1, 2+)
   int passing_distance[4] = {};  // the same for the hashed lines that pass
