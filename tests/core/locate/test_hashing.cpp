@@ -366,3 +366,81 @@ TEST_CASE("level pose: two vertical lines give the exact 4-DoF pose of a tilted 
   LevelPose pose;
   CHECK_FALSE(solveLevelPose(Span<const BearingPoint>(few, 2), level_R_model, &pose));
 }
+
+TEST_CASE("aligned coverage: lines bent 2 bins by parallax are covered, lines out of order are not") {
+  constexpr std::uint32_t bins = 25;
+  std::vector<std::uint8_t> model(2 * bins, 0), bent(2 * bins, 0);
+  for (std::uint32_t b : {2u, 8u, 12u, 16u, 22u}) model[b] = 1;
+  // The parallax is 0 at the basis and its duplicate (both ends) and largest in between.
+  for (std::uint32_t b : {2u, 10u, 14u, 18u, 22u}) bent[b] = 1;
+  CHECK(seriesCoverage(model.data(), bent.data(), bins, 0.5) == doctest::Approx(2.0 / 5.0));
+  CHECK(seriesAlignedCoverage(model.data(), bent.data(), bins, 2) == doctest::Approx(1.0));
+  CHECK(seriesAlignedCoverage(model.data(), bent.data(), bins, 1) == doctest::Approx(2.0 / 5.0));
+  // Order: a Left line at 10 and a Right at 12 against a query with the Right at 10 and the Left
+  // at 12: each has a line of its class 2 bins away, but not both in azimuth order.
+  std::vector<std::uint8_t> pair(2 * bins, 0), crossed(2 * bins, 0);
+  pair[10] = pair[bins + 12] = 1;
+  crossed[12] = crossed[bins + 10] = 1;
+  CHECK(seriesAlignedCoverage(pair.data(), crossed.data(), bins, 2) == doctest::Approx(0.5));
+  std::vector<std::uint8_t> in_order(2 * bins, 0);
+  in_order[8] = in_order[bins + 13] = 1;
+  CHECK(seriesAlignedCoverage(pair.data(), in_order.data(), bins, 2) == doctest::Approx(1.0));
+  // Never across the classes, and nothing for an empty model.
+  std::vector<std::uint8_t> right(2 * bins, 0);
+  right[bins + 2] = 1;
+  CHECK(seriesAlignedCoverage(model.data(), right.data(), bins, 2) == 0.0);
+  const std::vector<std::uint8_t> empty(2 * bins, 0);
+  CHECK(seriesAlignedCoverage(empty.data(), bent.data(), bins, 2) == 0.0);
+}
+
+namespace {
+
+// The aligned coverage by its definition: the largest set of (model bin, query bin) pairs, each
+// bin in one pair, in the same order on both sides, at most `band` apart, each pair worth the
+// lines of each class both bins hold; a full table, no rolling rows.
+double alignedByDefinition(const std::vector<std::uint8_t>& model, const std::vector<std::uint8_t>& query,
+                           std::uint32_t bins, std::uint32_t band) {
+  std::vector<std::vector<double>> best(bins + 1, std::vector<double>(bins + 1, 0.0));
+  double total = 0;
+  for (std::uint8_t m : model) total += m;
+  for (std::uint32_t i = 1; i <= bins; ++i) {
+    for (std::uint32_t j = 1; j <= bins; ++j) {
+      best[i][j] = std::max(best[i - 1][j], best[i][j - 1]);
+      if ((i > j ? i - j : j - i) > band) continue;
+      const double same = std::min(model[i - 1], query[j - 1]) + std::min(model[bins + i - 1], query[bins + j - 1]);
+      best[i][j] = std::max(best[i][j], best[i - 1][j - 1] + same);
+    }
+  }
+  return total > 0 ? best[bins][bins] / total : 0.0;
+}
+
+}  // namespace
+
+TEST_CASE("aligned coverage equals its definition on random series; above chance it pays less in a crowd") {
+  std::mt19937 rng(11);
+  for (const std::uint32_t bins : {5u, 25u, 40u}) {
+    for (const int density : {1, 3}) {
+      std::uniform_int_distribution<int> count(-2 * density, density);
+      for (int trial = 0; trial < 100; ++trial) {
+        std::vector<std::uint8_t> model(2 * bins), query(2 * bins);
+        for (std::uint8_t& m : model) m = std::uint8_t(std::max(0, count(rng)));
+        for (std::uint8_t& q : query) q = std::uint8_t(std::max(0, count(rng)));
+        for (const std::uint32_t band : {1u, 2u, 3u}) {
+          CHECK(seriesAlignedCoverage(model.data(), query.data(), bins, band) ==
+                doctest::Approx(alignedByDefinition(model, query, bins, band)));
+        }
+      }
+    }
+  }
+  // Above chance (the query turned around): the model's own lines score 1 in a sparse query; the
+  // same lines among clutter in every other bin score less.
+  constexpr std::uint32_t bins = 25;
+  std::vector<std::uint8_t> model(2 * bins, 0);
+  model[3] = model[7] = model[bins + 15] = 1;
+  std::vector<std::uint8_t> crowded = model;
+  for (std::uint32_t b = 0; b < 2 * bins; b += 2) crowded[b] = std::max<std::uint8_t>(crowded[b], 1);
+  const double sparse_score = seriesAlignedCoverageAboveChance(model.data(), model.data(), bins, 2);
+  const double crowded_score = seriesAlignedCoverageAboveChance(model.data(), crowded.data(), bins, 2);
+  CHECK(seriesAlignedCoverage(model.data(), crowded.data(), bins, 2) == doctest::Approx(1.0));
+  CHECK(crowded_score < sparse_score - 0.3);
+}
