@@ -83,7 +83,9 @@ struct EnhancedScorer {
     if (config.similarity == SeriesSimilarity::kNcc) return normalizedCrossCorrelation(series, q, 2 * bins);
     std::uint8_t model[2 * kMaxEnhancedBins];
     (void)unsmoothSeries(series, bins, model);
-    return coverageSimilarity(config, bins, model, q, chance.data() + 2 * r);
+    if (config.coverage_above_chance)
+      return seriesCoverageAboveChance(model, q, bins, config.coverage_neighbour_credit, chance.data() + 2 * r);
+    return seriesCoverage(model, q, bins, config.coverage_neighbour_credit);
   }
 };
 

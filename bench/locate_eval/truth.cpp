@@ -99,8 +99,6 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.runner_up_ratio = x;
   else if (key == "--coverage-runner-up")
     options->localizer.coverage_runner_up_ratio = x;
-  else if (key == "--alignment-band")  // > 0: coverage in azimuth order within this many bins
-    options->localizer.coverage_alignment_band = std::uint32_t(x);
   else if (key == "--above-chance")
     options->localizer.coverage_above_chance = x != 0;
   else if (key == "--tall-line-extent")

@@ -275,57 +275,6 @@ double seriesCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* 
   return (seriesCoverage(model, query, bins, neighbour_credit) - by_chance) / (1.0 - by_chance);
 }
 
-namespace {
-
-// A banded longest common subsequence over the bins: best[j] after model bin i is the most model
-// lines matched with model bins <= i and query bins <= j (|i - j| <= band), in order. Cells outside
-// the band read 0 (an alignment starting there: still a valid, smaller one). `Turned` reads the
-// query backwards (the chance).
-template <bool Turned>
-unsigned alignedMatches(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins, std::uint32_t band) {
-  std::uint32_t row[2][kMaxEnhancedBins + 1];  // row[.][j + 1]: query bin j; row[.][lo]: bin lo - 1
-  for (std::uint32_t j = 0; j <= std::min(bins, band); ++j) row[0][j] = 0;  // what model bin 0 reads
-  const std::uint8_t* ml = model;
-  const std::uint8_t* mr = model + bins;
-  for (std::uint32_t i = 0; i < bins; ++i) {
-    const std::uint32_t* above = row[i & 1u];
-    std::uint32_t* here = row[(i + 1) & 1u];
-    const std::uint32_t lo = i > band ? i - band : 0, hi = std::min(bins - 1, i + band);
-    here[lo] = 0;  // column lo - 1 (index lo) of this row: outside the band
-    for (std::uint32_t j = lo; j <= hi; ++j) {
-      const std::uint32_t k = Turned ? bins - 1 - j : j;
-      const unsigned same = unsigned(std::min(ml[i], query[k])) + std::min(mr[i], query[bins + k]);
-      const unsigned diagonal = above[j] + same;
-      const unsigned up = j + 1 <= i + band ? above[j + 1] : 0;  // above[j + 1]: cell (i - 1, j)
-      here[j + 1] = std::max({diagonal, up, unsigned(here[j])});
-    }
-  }
-  return row[bins & 1u][bins];
-}
-
-unsigned seriesLines(const std::uint8_t* series, std::uint32_t bins) {
-  unsigned total = 0;
-  for (std::uint32_t i = 0; i < 2 * bins; ++i) total += series[i];
-  return total;
-}
-
-}  // namespace
-
-double seriesAlignedCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
-                             std::uint32_t band) {
-  const unsigned total = seriesLines(model, bins);
-  return total > 0 ? double(alignedMatches<false>(model, query, bins, band)) / total : 0.0;
-}
-
-double seriesAlignedCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
-                                        std::uint32_t band) {
-  const unsigned total = seriesLines(model, bins);
-  if (total == 0) return 0.0;
-  const double by_chance = double(alignedMatches<true>(model, query, bins, band)) / total;
-  if (!(by_chance < 1.0)) return 0.0;
-  return (double(alignedMatches<false>(model, query, bins, band)) / total - by_chance) / (1.0 - by_chance);
-}
-
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
   double sa = 0, sb = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -386,19 +386,12 @@ float Localizer::similarity(std::uint32_t view, std::uint32_t line_in_view, std:
   if (config_.similarity == SeriesSimilarity::kNcc)
     return float(normalizedCrossCorrelation(db_.lineSeries(view, line_in_view), query, bins2));
   const std::uint8_t* model = model_counts_.data() + (db_.lineSeries(view, line_in_view) - db_.series.data());
-  return float(coverageSimilarity(config_, db_.hash.enhanced_bins, model, query, query_chance_.data() + 2 * query_line));
-}
-
-double coverageSimilarity(const LocalizerConfig& config, std::uint32_t bins, const std::uint8_t* model,
-                          const std::uint8_t* query, const double* query_chance) {
-  const std::uint32_t band = config.coverage_alignment_band;
-  if (band > 0) {
-    return config.coverage_above_chance ? seriesAlignedCoverageAboveChance(model, query, bins, band)
-                                        : seriesAlignedCoverage(model, query, bins, band);
+  if (config_.coverage_above_chance) {
+    return float(seriesCoverageAboveChance(model, query, db_.hash.enhanced_bins,
+                                           config_.coverage_neighbour_credit,
+                                           query_chance_.data() + 2 * query_line));
   }
-  if (config.coverage_above_chance)
-    return seriesCoverageAboveChance(model, query, bins, config.coverage_neighbour_credit, query_chance);
-  return seriesCoverage(model, query, bins, config.coverage_neighbour_credit);
+  return float(seriesCoverage(model, query, db_.hash.enhanced_bins, config_.coverage_neighbour_credit));
 }
 
 void Localizer::ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first,

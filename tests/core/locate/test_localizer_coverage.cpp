@@ -51,10 +51,9 @@ struct Run {
 };
 
 Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std::vector<int>& truth,
-               SeriesSimilarity similarity, std::uint32_t alignment_band = 0) {
+               SeriesSimilarity similarity) {
   LocalizerConfig config;
   config.similarity = similarity;
-  config.coverage_alignment_band = alignment_band;
   std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
   Arena arena(memory.data(), memory.size());
   Localizer localizer;
@@ -80,22 +79,6 @@ Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std
 }
 
 }  // namespace
-
-// The query lines sorted by azimuth, and their truth with them.
-void sortByAzimuth(std::vector<QueryLine>* query, std::vector<int>* truth) {
-  std::vector<std::size_t> order(query->size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return (*query)[a].top_view.x() < (*query)[b].top_view.x(); });
-  std::vector<QueryLine> sorted;
-  std::vector<int> sorted_truth;
-  for (std::size_t i : order) {
-    sorted.push_back((*query)[i]);
-    sorted_truth.push_back((*truth)[i]);
-  }
-  *query = sorted;
-  *truth = sorted_truth;
-}
 
 TEST_CASE("enhanced candidates: coverage finds the turned panorama's lines among clutter, NCC does not") {
   std::mt19937 rng(17);
@@ -169,39 +152,4 @@ TEST_CASE("a localizer sized for more query lines than its 16-bit votes can coun
     const bool accepted = ok(localizer.init(config, p.db, &arena));
     CHECK(accepted == (lines <= Localizer::kMaxQueryLines));
   }
-}
-
-TEST_CASE("enhanced candidates: the aligned coverage on a query bent by parallax, without allocations") {
-  // A query some way from the view sees each line moved by the parallax: smoothly along the turn,
-  // here by 0.22 sin(azimuth - 0.4) rad, up to 0.44 rad (~1.8 bins of 0.25 rad) between two lines, the rooms' situation (docs/LOCALIZATION.md section
-  // 7, "Session 10 (similarity)"); and 12 clutter lines.
-  std::mt19937 rng(23);
-  std::uniform_real_distribution<double> az(0.0, kTwoPi), top(-0.5, -0.3), bottom(0.2, 0.45);
-  std::vector<QueryLine> model;
-  for (int i = 0; i < 14; ++i) model.push_back(queryLine(az(rng), top(rng), bottom(rng), VlfSide(i % 2)));
-  std::sort(model.begin(), model.end(),
-            [](const QueryLine& a, const QueryLine& b) { return a.top_view.x() < b.top_view.x(); });
-  Panorama p;
-  buildPanorama(model, &p);
-  const double yaw = 0.7;
-  std::vector<QueryLine> query;
-  std::vector<int> truth;
-  for (std::size_t i = 0; i < model.size(); ++i) {
-    const double a = model[i].top_view.x();
-    query.push_back(queryLine(std::fmod(a + yaw + 0.22 * std::sin(a - 0.4) + kTwoPi, kTwoPi), model[i].top_view.y(),
-                              model[i].bottom_view.y(), model[i].side));
-    truth.push_back(int(i));
-  }
-  for (int i = 0; i < 12; ++i) {
-    query.push_back(queryLine(az(rng), top(rng), bottom(rng), VlfSide(i % 2)));
-    truth.push_back(-1);
-  }
-  sortByAzimuth(&query, &truth);
-  const Run coverage = candidates(p, query, truth, SeriesSimilarity::kCoverage);
-  const Run aligned = candidates(p, query, truth, SeriesSimilarity::kCoverage, 2);
-  // Measured: both 7 true pairs (the neighbour credit already spans a bin), the aligned one with
-  // 3 false instead of 2: the tolerance does not make the pairs stand out in their rows and columns.
-  CHECK(aligned.true_pairs >= 6);
-  CHECK(coverage.true_pairs >= 6);
-  CHECK(aligned.allocations == 0);
 }

@@ -101,19 +101,6 @@ bool unsmoothSeries(const std::uint8_t* series, std::uint32_t bins, std::uint8_t
 enum class SeriesSimilarity : std::uint8_t { kNcc, kCoverage };
 // Normalized cross-correlation of two count series; 0 when either is constant.
 double normalizedCrossCorrelation(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
-// Aligned coverage (LocalizerConfig::coverage_alignment_band > 0): the share of the model series'
-// lines matched, one to one and in azimuth order, to query lines of their class at most `band` bins
-// away. Why: a query off the grid point sees every line shifted by the parallax, smoothly along
-// the turn and zero at the basis and its duplicate (both series' ends); in the rooms (1.5 m grid)
-// the hashed true pairs that fail coverage have 48 % of their found lines 2 or more bins off
-// (docs/LOCALIZATION.md section 7, "Session 10 (similarity)"). The order keeps what a wider
-// neighbour credit alone would give every crowded query.
-double seriesAlignedCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
-                             std::uint32_t band);
-// The same above chance: the chance is the aligned coverage of the model by the query turned
-// around (bin b read as bins - 1 - b): the same lines per class and bin density, no true order.
-double seriesAlignedCoverageAboveChance(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,
-                                        std::uint32_t band);
 // Coverage of the model counts by the query counts (2 * bins values each, from enhancedCounts or
 // unsmoothSeries); 0 for an empty model series.
 double seriesCoverage(const std::uint8_t* model, const std::uint8_t* query, std::uint32_t bins,

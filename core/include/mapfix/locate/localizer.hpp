@@ -69,12 +69,6 @@ struct LocalizerConfig {
   double coverage_neighbour_credit = 0.5;
   bool coverage_above_chance = true;
   double coverage_runner_up_ratio = 1.1;
-  // > 0: coverage is the aligned coverage (seriesAlignedCoverage, hashing.hpp): model lines matched
-  // in azimuth order to query lines up to this many bins away, above the chance of the query turned
-  // around (with coverage_above_chance; coverage_neighbour_credit is then unused). The parallax of a
-  // query off the grid point moves lines by 2+ bins (docs/LOCALIZATION.md section 7, "Session 10
-  // (similarity)"). 0 (default): the bin and neighbour coverage.
-  std::uint32_t coverage_alignment_band = 0;
   double runner_up_ratio = 1.0;  // 1.2: "20 % above the runner-up in row and column"
   // Panorama views (ranked by candidates) whose candidates go to RANSAC; at most 16. Session 7: 4 -> 16
   // found the right room for 13/18 rooms sweeps with coverage (was 10/18) and one more block sweep,
@@ -253,11 +247,6 @@ struct LocateQuery {
 // both ends in the same image: a Vertical Line Feature needs both corners in one frame, so a line
 // no frame covers (a sweep's: above or below all of them) cannot be found and is not expected.
 bool insideOneFrame(const LocateQuery& query, const Eigen::Vector3d& top, const Eigen::Vector3d& bottom);
-
-// The enhanced coverage score (LocalizerConfig::similarity kCoverage and its options) of a model
-// line's bin counts against a query line's; query_chance: its seriesChance (2 values).
-double coverageSimilarity(const LocalizerConfig& config, std::uint32_t bins, const std::uint8_t* model,
-                          const std::uint8_t* query, const double* query_chance);
 
 struct LineCorrespondence {
   std::uint32_t query = 0;  // index into LocateQuery::lines
