@@ -76,7 +76,7 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
       if (d >= 0) ++passing_distance[std::min(3, int(d / 0.25))];
       continue;
     }
-    // The true pair in the grid view nearest the true position: the one that should pass.
+    // The true pair in the nearest grid view that has one: the pair that should pass.
     const Eigen::Vector3d at = truth.centreModel(level_R_model);
     std::uint32_t best = 0;
     double best_score = -2, nearest = 1e9;

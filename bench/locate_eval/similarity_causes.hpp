@@ -1,7 +1,7 @@
 #pragma once
 // Why hashed true pairs fail the enhanced similarity test (`rooms --funnel 1`, coverage): for each
 // query line whose true pairs all score below the least, its best-scoring true pair is taken apart
-// against the truth, in the grid view nearest the true position (docs/LOCALIZATION.md section 7, "Rooms", session 10).
+// against the truth, in the nearest grid view that has one (both lines long enough) (docs/LOCALIZATION.md section 7, "Rooms", session 10).
 #include <functional>
 #include <vector>
 
