@@ -57,6 +57,72 @@ double nearestTrueView(const LocateDb& db, const std::vector<char>& is_true, std
   return nearest;
 }
 
+// The true pair of query line r in the nearest grid view that has one (both lines long enough for a
+// series): the pair that should pass. score < -1 when there is none.
+struct NearestPair {
+  std::uint32_t line = 0;
+  double score = -2, distance = 1e9;
+};
+NearestPair nearestTruePair(const LocateDb& db, const std::vector<char>& is_true, std::size_t r,
+                            const Eigen::Vector3d& at, const SimilarityCauses::Score& score) {
+  NearestPair best;
+  for (std::uint32_t l = 0; l < db.lines.size(); ++l) {
+    if (!is_true[r * db.lines.size() + l] || hashLine(db.lines[l]).length() < db.hash.min_series_length) continue;
+    const double d = (viewCentre(db.views[db.viewOfLine(l)]) - at).head<2>().norm();
+    if (d > best.distance + 1e-9 || (d > best.distance - 1e-9 && score(l, r) <= best.score)) continue;
+    best = NearestPair{l, score(l, r), d};
+  }
+  return best;
+}
+
+// What the query (basis r, series qs) has for model series line m: the least bin offset of its true
+// query lines in the series (*offset, -1 if none; they are marked in *covering), else a true line
+// too short for the series, else a line of the other class on it, else nothing.
+SimilarityCauses::Model lookUp(const LocateQuery& q, const LocateDb& db, const std::vector<char>& is_true,
+                               std::size_t r, const SeriesLine& m, const std::vector<SeriesLine>& qs,
+                               const LevelPose& truth, const Eigen::Matrix3d& level_R_model, int* offset,
+                               std::vector<char>* covering) {
+  const std::size_t n = db.lines.size();
+  bool any_same = false, other = false;
+  for (std::size_t s = 0; s < q.lines.size(); ++s) {
+    if (s == r) continue;
+    if (is_true[s * n + m.index]) {
+      any_same = true;
+      for (const SeriesLine& x : qs) {
+        if (x.index != s) continue;
+        const int d = std::abs(x.bin - m.bin);
+        *offset = *offset < 0 ? d : std::min(*offset, d);
+        (*covering)[s] = 1;
+      }
+    } else {
+      QueryLine flipped = q.lines[s];
+      flipped.side = flipped.side == VlfSide::kLeft ? VlfSide::kRight : VlfSide::kLeft;
+      other = other || trueMatch(flipped, db.lines[m.index], truth, level_R_model);
+    }
+  }
+  using C = SimilarityCauses;
+  return *offset == 0 ? C::kSameBin
+         : *offset == 1 ? C::kOffset1
+         : *offset >= 2 ? C::kOffset2
+         : any_same     ? C::kShortInQuery
+         : other        ? C::kOtherClass
+                        : C::kMissing;
+}
+
+// A query series line that covers no model series line: the true match of a line of the view (too
+// short for the series), of another view's line only, or clutter.
+SimilarityCauses::Query queryKind(const LocateDb& db, const std::vector<char>& is_true, const DbView& view,
+                                  std::uint32_t s, bool covering) {
+  bool in_view = false, in_room = false;
+  for (std::uint32_t l = 0; l < db.lines.size(); ++l) {
+    if (!is_true[s * db.lines.size() + l]) continue;
+    in_room = true;
+    in_view = in_view || (l >= view.first_line && l < view.first_line + view.line_count);
+  }
+  using C = SimilarityCauses;
+  return covering ? C::kCovering : in_view ? C::kModelShort : in_room ? C::kOtherView : C::kClutter;
+}
+
 double aboveChance(double coverage, double chance) { return chance < 1.0 ? (coverage - chance) / (1.0 - chance) : 0.0; }
 
 }  // namespace
@@ -65,7 +131,7 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
                            const std::vector<char>& is_true, const std::vector<char>& failing,
                            const std::vector<char>& passing, const Score& score,
                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
-  const std::size_t n = db.lines.size(), nq = q.lines.size();
+  const std::size_t nq = q.lines.size();
   const HashConfig& hash = db.hash;
   std::vector<HashLine> h;
   for (const QueryLine& l : q.lines) h.push_back(hashLine(l));
@@ -76,16 +142,9 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
       if (d >= 0) ++passing_distance[std::min(3, int(d / 0.25))];
       continue;
     }
-    // The true pair in the nearest grid view that has one: the pair that should pass.
-    const Eigen::Vector3d at = truth.centreModel(level_R_model);
-    std::uint32_t best = 0;
-    double best_score = -2, nearest = 1e9;
-    for (std::uint32_t l = 0; l < n; ++l) {
-      if (!is_true[r * n + l] || hashLine(db.lines[l]).length() < hash.min_series_length) continue;
-      const double d = (viewCentre(db.views[db.viewOfLine(l)]) - at).head<2>().norm();
-      if (d > nearest + 1e-9 || (d > nearest - 1e-9 && score(l, r) <= best_score)) continue;
-      nearest = d, best = l, best_score = score(l, r);
-    }
+    const NearestPair pair = nearestTruePair(db, is_true, r, truth.centreModel(level_R_model), score);
+    const std::uint32_t best = pair.line;
+    const double best_score = pair.score, nearest = pair.distance;
     if (best_score < -1) continue;
     ++distance[std::min(3, int(nearest / 0.25))];
     const DbView& view = db.views[db.viewOfLine(best)];
@@ -97,29 +156,7 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
     int mine[kModelKinds] = {};
     for (const SeriesLine& m : ms) {
       int offset = -1;
-      bool any_same = false, other = false;
-      for (std::size_t s = 0; s < nq; ++s) {
-        if (s == r) continue;
-        if (is_true[s * n + m.index]) {
-          any_same = true;
-          for (const SeriesLine& x : qs) {
-            if (x.index != s) continue;
-            const int d = std::abs(x.bin - m.bin);
-            offset = offset < 0 ? d : std::min(offset, d);
-            covering[s] = 1;
-          }
-        } else {
-          QueryLine flipped = q.lines[s];
-          flipped.side = flipped.side == VlfSide::kLeft ? VlfSide::kRight : VlfSide::kLeft;
-          other = other || trueMatch(flipped, db.lines[m.index], truth, level_R_model);
-        }
-      }
-      const Model kind = offset == 0   ? kSameBin
-                         : offset == 1 ? kOffset1
-                         : offset >= 2 ? kOffset2
-                         : any_same    ? kShortInQuery
-                         : other       ? kOtherClass
-                                       : kMissing;
+      const Model kind = lookUp(q, db, is_true, r, m, qs, truth, level_R_model, &offset, &covering);
       ++mine[kind];
       if (offset >= 0) ++offsets[std::min(offset, 5)];
       // Across the seam: the parallax carried the line past the basis (bin 0 <-> bin 24).
@@ -127,15 +164,7 @@ void SimilarityCauses::add(const LocateQuery& q, const LocateDb& db, const Local
       const int from_basis = std::min(m.bin, int(hash.enhanced_bins) - 1 - m.bin);  // in bins, either side
       if (offset >= 0) ++by_reach[std::min(from_basis / 4, 2)][std::min(offset, 2)];
     }
-    for (const SeriesLine& x : qs) {
-      bool in_view = false, in_room = false;
-      for (std::uint32_t l = 0; l < n; ++l) {
-        if (!is_true[x.index * n + l]) continue;
-        in_room = true;
-        in_view = in_view || (l >= view.first_line && l < view.first_line + view.line_count);
-      }
-      ++query[covering[x.index] ? kCovering : in_view ? kModelShort : in_room ? kOtherView : kClutter];
-    }
+    for (const SeriesLine& x : qs) ++query[queryKind(db, is_true, view, x.index, covering[x.index] != 0)];
     // The coverage and the chance the localizer scored, recomputed from the two series.
     std::uint8_t mc[2 * kMaxEnhancedBins], qc[2 * kMaxEnhancedBins];
     enhancedCounts(hash, Span<const HashLine>(vh), best - view.first_line, mc);
