@@ -213,14 +213,14 @@ bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
   return true;
 }
 
-// Scores a located (or refused) query against its truth.
-void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
+// Scores a located (or refused) query against its truth; true when it is located right.
+bool score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
   s->vote_entries.push_back(double(out.result.vote_entries));
   if (std::string(out.result.reason).rfind("ambiguous", 0) == 0) ++s->ambiguous;
   if (out.result.inliers > 0 && out.result.runner_up >= 0.8 * out.result.inliers) ++s->twins;
-  if (!ok(out.result.status)) return;
+  if (!ok(out.result.status)) return false;
   ++s->located;
   double worst_pos = 0, worst_rot = 0;
   for (std::size_t f = 0; f < q.truth.size(); ++f) {
@@ -231,11 +231,9 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   s->pos_err.push_back(worst_pos);
   s->rot_err.push_back(worst_rot);
   s->nees.add(out, q.truth);
-  if (worst_pos <= 0.5 && worst_rot <= 2.0) {
-    ++s->right;
-  } else {
-    ++s->wrong;
-  }
+  const bool right = worst_pos <= 0.5 && worst_rot <= 2.0;
+  ++(right ? s->right : s->wrong);
+  return right;
 }
 
 // MAPFIX_LOCATE_DEBUG: a sweep's best and runner-up hypotheses against the truth, and where their
@@ -440,11 +438,13 @@ int runBlock(int argc, char** argv) {
     io::LocateOutcome out;
     if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
     traceOutcome("single", i, out);
-    score(out, q, &single);
+    // A pose located right proves the place, whichever view carried it.
+    bool place = score(out, q, &single);
     if (out.result.hypotheses > 0 && out.result.inliers > 0) {
       const Pose v = viewPose(db.db.views[out.result.view]);
-      if (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0) ++single.place_ok;
+      place = place || (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0);
     }
+    single.place_ok += place ? 1 : 0;
     if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
       std::printf("single %d: looks at %s, %zu lines, view %u, inliers %u/%u runner %u, position std %.2f m: "
                   "%s\n",
@@ -491,7 +491,7 @@ int runBlock(int argc, char** argv) {
       }
       Stats& s = sweep[method];
       traceOutcome(method == 0 ? "sweep-conv" : "sweep-enh", i, out);
-      score(out, q, &s);
+      const bool located_right = score(out, q, &s);
       const LocateQuery& lq = locator.query();
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
       // True matches available: query lines with a consistent line in a panorama within 7 m.
@@ -518,7 +518,9 @@ int runBlock(int argc, char** argv) {
         s.false_found += is_true ? 0 : 1;
       }
       s.true_found += int(found.size());
-      if (out.result.hypotheses > 0 && out.result.inliers > 0 && near[out.result.view]) ++s.place_ok;
+      // A sweep located right from a panorama over 7 m away still found the place.
+      if (located_right || (out.result.hypotheses > 0 && out.result.inliers > 0 && near[out.result.view]))
+        ++s.place_ok;
       if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
         std::printf(
             "sweep %d %s: %zu lines, %zu candidates, view %u (near %d), inliers %u/%u runner %u, "
