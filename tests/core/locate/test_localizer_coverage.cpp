@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix_test.hpp"
 #include "panorama_db.hpp"
@@ -54,10 +55,8 @@ Run candidates(const Panorama& p, const std::vector<QueryLine>& query, const std
                SeriesSimilarity similarity) {
   LocalizerConfig config;
   config.similarity = similarity;
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  test::InitializedLocalizer located(config, p.db);
+  Localizer& localizer = located.localizer;
   const QueryFrame frame;
   LocateQuery q;
   q.kind = ViewKind::kPanorama;

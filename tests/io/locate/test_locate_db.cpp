@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/io/trajectory.hpp"
@@ -42,6 +43,20 @@ struct Fixture {
     std::string error;
     REQUIRE(io::bindLocateDbBytes(bytes, db, &error));
   }
+};
+
+// The fixture with its database bound (a base, so that members of a derived struct can use `db`).
+struct BoundFixture : Fixture {
+  io::LoadedLocateDb db;
+  BoundFixture() { bind(&db); }
+};
+
+// The model's query seen from near the best view: a pose no database view has.
+struct UnseenViewQuery : BoundFixture {
+  Pose truth = test::nearBestView(db.db);
+  test::ModelQuery model{scene, truth};
+  const LocateQuery& query = model.query;
+  UnseenViewQuery() { REQUIRE(query.lines.size() >= 6); }
 };
 
 // Locates the query, counting the heap allocations the locate makes.
@@ -164,22 +179,17 @@ TEST_CASE("tiles: names and the tiles around a position") {
 }
 
 TEST_CASE("conventional localization of an unseen view of a block, with no allocation") {
-  Fixture f;
-  io::LoadedLocateDb db;
-  f.bind(&db);
-  const Pose truth = test::nearBestView(db.db);
-  const test::ModelQuery model_query(f.scene, truth);
-  const auto& lines = model_query.lines;
-  const LocateQuery& query = model_query.query;
-  REQUIRE(lines.size() >= 6);
+  const UnseenViewQuery u;
+  const Pose& truth = u.truth;
+  const LocateQuery& query = u.query;
   LocalizerConfig config;
-  std::vector<unsigned char> locate_memory(Localizer::arenaBytes(config, db.db));
-  Arena locate_arena(locate_memory.data(), locate_memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, db.db, &locate_arena)));
+  test::InitializedLocalizer located(config, u.db.db);
+  Localizer& localizer = located.localizer;
   LocateResult result;
   CHECK(locateCounted(&localizer, query, &result) == 0);
-  INFO("reason: " << std::string(result.reason) << ", inliers " << result.inliers << "/" << result.expected << ", runner-up " << result.runner_up << ", hypotheses " << result.hypotheses << ", query lines " << lines.size());
+  INFO("reason: " << std::string(result.reason) << ", inliers " << result.inliers << "/" << result.expected
+                  << ", runner-up " << result.runner_up << ", hypotheses " << result.hypotheses
+                  << ", query lines " << query.lines.size());
   REQUIRE(ok(result.status));
   // Not exact: some query end points are where the image border or an occluder cuts a line, not the
   // model corner (measured 1.5 cm, 0.02 deg at about 30 m).
@@ -195,8 +205,8 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
   config.clock_us = fakeClockUs;
   for (const double budget_ms : {3.0, 100000.0}) {
     config.time_budget_ms = budget_ms;
-    Arena budget_arena(locate_memory.data(), locate_memory.size());
-    REQUIRE(ok(localizer.init(config, db.db, &budget_arena)));
+    Arena budget_arena(located.memory.data(), located.memory.size());
+    REQUIRE(ok(localizer.init(config, u.db.db, &budget_arena)));
     LocateResult timed;
     REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &timed)));
     const bool short_budget = budget_ms < 10.0;
@@ -212,20 +222,11 @@ TEST_CASE("conventional localization of an unseen view of a block, with no alloc
 // as a fresh one, candidate for candidate and bit for bit (the time work of session 8 compares runs
 // by MAPFIX_LOCATE_TRACE on this premise).
 TEST_CASE("conventional localization: a reused localizer decides as a fresh one") {
-  Fixture f;
-  io::LoadedLocateDb db;
-  std::string error;
-  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
-  const test::ModelQuery model_query(f.scene, test::nearBestView(db.db));
-  const LocateQuery& query = model_query.query;
-  REQUIRE(query.lines.size() >= 6);
-  LocalizerConfig config;
-  std::vector<unsigned char> fresh_memory(Localizer::arenaBytes(config, db.db));
-  std::vector<unsigned char> reused_memory(fresh_memory.size());
-  Arena fresh_arena(fresh_memory.data(), fresh_memory.size()), reused_arena(reused_memory.data(), reused_memory.size());
-  Localizer fresh, reused;
-  REQUIRE(ok(fresh.init(config, db.db, &fresh_arena)));
-  REQUIRE(ok(reused.init(config, db.db, &reused_arena)));
+  const UnseenViewQuery u;
+  const LocateQuery& query = u.query;
+  const LocalizerConfig config;
+  test::InitializedLocalizer fresh_on(config, u.db.db), reused_on(config, u.db.db);
+  Localizer &fresh = fresh_on.localizer, &reused = reused_on.localizer;
   LocateResult first;
   REQUIRE(ok(fresh.locate(query, LocateMethod::kConventional, &first)));
   REQUIRE(ok(first.status));
@@ -250,23 +251,16 @@ TEST_CASE("conventional localization: a reused localizer decides as a fresh one"
 // basis at most, the vote reads fewer table entries and the frame is still located at the same
 // pose, without allocating.
 TEST_CASE("conventional localization: bases spread over the query lines read fewer entries, same pose") {
-  Fixture f;
-  io::LoadedLocateDb db;
-  f.bind(&db);
-  const Pose truth = test::nearBestView(db.db);
-  const test::ModelQuery model_query(f.scene, truth);
-  const LocateQuery& query = model_query.query;
-  REQUIRE(query.lines.size() >= 6);
+  const UnseenViewQuery u;
+  const Pose& truth = u.truth;
+  const LocateQuery& query = u.query;
   LocateResult results[2];
   for (const std::uint32_t cap : {0u, 1u}) {
     LocalizerConfig config;
     config.max_bases_per_query_line = cap;
-    std::vector<unsigned char> memory(Localizer::arenaBytes(config, db.db));
-    Arena arena(memory.data(), memory.size());
-    Localizer localizer;
-    REQUIRE(ok(localizer.init(config, db.db, &arena)));
+    test::InitializedLocalizer located(config, u.db.db);
     LocateResult& result = results[cap];
-    CHECK(locateCounted(&localizer, query, &result) == 0);
+    CHECK(locateCounted(&located.localizer, query, &result) == 0);
     INFO("cap " << cap << ": " << std::string(result.reason) << ", bases " << result.bases_voted << ", entries "
                 << result.vote_entries);
     REQUIRE(ok(result.status));
@@ -282,10 +276,8 @@ TEST_CASE("conventional localization: bases spread over the query lines read few
 }
 
 TEST_CASE("the default verification radius comes from the database's view spacing (single frames only)") {
-  Fixture f;
-  io::LoadedLocateDb db;
-  std::string error;
-  REQUIRE(io::bindLocateDbBytes(f.bytes, &db, &error));
+  const BoundFixture f;
+  const io::LoadedLocateDb& db = f.db;
   // The median over views of the distance to the nearest other view, computed here independently.
   std::vector<Eigen::Vector3d> centres;
   for (const DbView& v : db.db.views) {
@@ -305,14 +297,12 @@ TEST_CASE("the default verification radius comes from the database's view spacin
   const double spacing = nearest[nearest.size() / 2];
   REQUIRE(spacing > 0.1);
   LocalizerConfig config;
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, db.db, &arena)));
+  test::InitializedLocalizer located(config, db.db);
+  Localizer& localizer = located.localizer;
   CHECK(localizer.verifyRadius(ViewKind::kPerspective) == doctest::Approx(2.0 * spacing));
   CHECK(localizer.verifyRadius(ViewKind::kPanorama) == 0.0);
   config.verify_radius_m = 3.5;  // an explicit radius holds for both
-  Arena arena2(memory.data(), memory.size());
+  Arena arena2(located.memory.data(), located.memory.size());
   REQUIRE(ok(localizer.init(config, db.db, &arena2)));
   CHECK(localizer.verifyRadius(ViewKind::kPerspective) == 3.5);
   CHECK(localizer.verifyRadius(ViewKind::kPanorama) == 3.5);

@@ -8,6 +8,7 @@
 
 #include "alloc_counter.hpp"
 #include "block_query.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/io/trajectory.hpp"
@@ -39,13 +40,10 @@ struct Run {
 };
 
 Run locate(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, db, &arena)));
+  test::InitializedLocalizer located(config, db);
   Run run;
   test::AllocationScope scope;
-  REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &run.result)));
+  REQUIRE(ok(located.localizer.locate(query, LocateMethod::kConventional, &run.result)));
   run.allocations = scope.count();
   return run;
 }
