@@ -142,8 +142,8 @@ enum class Built { kWritten, kNoView, kFailed };
 
 // kNoView: no viewpoint of this tile sees enough vertical lines (open ground); with skip_empty no
 // file is written and that is not an error: a board treats the tile as missing, as at the map's edge.
-Built buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path, bool quiet,
-               bool skip_empty) {
+Built buildOne(const io::SceneData& scene, io::LocateDbBuildOptions build, const std::string& path,
+               bool quiet, bool skip_empty) {
   const bool tty = !quiet && isatty(2);
   build.progress = [tty, &path](std::size_t done, std::size_t total) {
     if (tty) std::fprintf(stderr, "\rmapfix-db: %s: view %zu/%zu", path.c_str(), done, total);
@@ -186,7 +186,8 @@ int writeIndex(const std::string& stem, const TileFiles& files) {
 int indexExisting(const std::string& stem) {
   TileFiles files;
   std::string error;
-  if (!io::findLocateTiles(stem, &files, &error)) return std::fprintf(stderr, "mapfix-db: %s\n", error.c_str()), 1;
+  if (!io::findLocateTiles(stem, &files, &error))
+    return std::fprintf(stderr, "mapfix-db: %s\n", error.c_str()), 1;
   return writeIndex(stem, files);
 }
 
@@ -209,7 +210,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-db: model: %s\n", le.toString().c_str());
     return 1;
   }
-  if (!o.all_tiles) return buildOne(scene, o.build, o.out, o.quiet, o.build.tile_size_m > 0) == Built::kFailed ? 1 : 0;
+  if (!o.all_tiles)
+    return buildOne(scene, o.build, o.out, o.quiet, o.build.tile_size_m > 0) == Built::kFailed ? 1 : 0;
   // Every tile that holds a viewpoint, each its own file (viewpoints stand outside the buildings,
   // so the model's own extent is not enough).
   int failures = 0;

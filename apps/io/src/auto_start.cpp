@@ -54,7 +54,8 @@ const Row kRows[] = {
      nullptr,
      &LocalizerConfig::max_bases_per_query_line},
     {{"covariance_map_sigma_m", 0, 100, false,
-      "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's own)"},
+      "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
+      "own)"},
      &LocalizerConfig::covariance_map_sigma_m,
      nullptr},
 };

@@ -124,9 +124,8 @@ bool CaoParser::nextIndex(std::uint64_t limit, std::uint32_t* index, const char*
   std::uint64_t v = 0;
   if (!nextCount(&v, what)) return false;
   if (v >= limit) {
-    *error_ = LoadError{SourceRef{path_, line},
-                        std::string(what) + " " + std::to_string(v) + " out of range (" + std::to_string(limit) +
-                            " defined)"};
+    *error_ = LoadError{SourceRef{path_, line}, std::string(what) + " " + std::to_string(v) +
+                                                    " out of range (" + std::to_string(limit) + " defined)"};
     return false;
   }
   *index = std::uint32_t(v);
@@ -140,7 +139,8 @@ bool CaoParser::nextDouble(double* v, const char* what) {
   char* end = nullptr;
   *v = std::strtod(t.c_str(), &end);
   if (end != t.c_str() + t.size() || !std::isfinite(*v)) {
-    *error_ = LoadError{SourceRef{path_, line}, std::string("expected a finite ") + what + ", got '" + t + "'"};
+    *error_ =
+        LoadError{SourceRef{path_, line}, std::string("expected a finite ") + what + ", got '" + t + "'"};
     return false;
   }
   return true;
@@ -233,7 +233,8 @@ bool parseIncludePlacement(const std::string& args, Eigen::Matrix4d* file_T_incl
     const bool is_tu = item.compare(0, 4, "tu=[") == 0, is_t = item.compare(0, 3, "t=[") == 0;
     if (is_t || is_tu) {
       const std::size_t open = is_tu ? 4 : 3, close = item.find(']');
-      if (close == std::string::npos || !parseTriple(item.substr(open, close - open), is_tu, is_tu ? &tu : &t)) {
+      if (close == std::string::npos ||
+          !parseTriple(item.substr(open, close - open), is_tu, is_tu ? &tu : &t)) {
         return false;
       }
     }
@@ -248,7 +249,8 @@ bool CaoParser::parseInclude(const std::string& text) {
   const std::size_t q1 = q0 == std::string::npos ? q0 : text.find('"', q0 + 1);
   if (q1 == std::string::npos || q1 == q0 + 1) return fail("malformed load(\"...\")");
   Eigen::Matrix4d file_T_included;
-  if (!parseIncludePlacement(text.substr(q1 + 1), &file_T_included)) return fail("malformed t=[] or tu=[] in load()");
+  if (!parseIncludePlacement(text.substr(q1 + 1), &file_T_included))
+    return fail("malformed t=[] or tu=[] in load()");
   const std::string path = resolveIncludePath(path_, text.substr(q0 + 1, q1 - q0 - 1));
   if (std::find(open_files_->begin(), open_files_->end(), path) != open_files_->end()) {
     return fail("include cycle: " + path + " is already being loaded");
@@ -276,7 +278,8 @@ bool CaoParser::parsePoints() {
     }
     if (version_two_) {  // V2 adds the point's image coordinates (ignored)
       double ignored = 0;
-      if (!nextDouble(&ignored, "image coordinate") || !nextDouble(&ignored, "image coordinate")) return false;
+      if (!nextDouble(&ignored, "image coordinate") || !nextDouble(&ignored, "image coordinate"))
+        return false;
     }
     restOfRecordName();
     builder_->addVertex(r * p + t);
@@ -291,7 +294,8 @@ bool CaoParser::parseSegments() {
   restOfRecordName();
   for (std::uint64_t k = 0; k < n; ++k) {
     std::uint32_t a = 0, b = 0;
-    if (!nextIndex(point_count_, &a, "segment point index") || !nextIndex(point_count_, &b, "segment point index")) {
+    if (!nextIndex(point_count_, &a, "segment point index") ||
+        !nextIndex(point_count_, &b, "segment point index")) {
       return false;
     }
     restOfRecordName();

@@ -125,7 +125,8 @@ std::vector<double> wallAzimuths(const SceneData& scene, UpAxis up_axis) {
     if (!(w > 0.0) || w < 0.1 * top) break;
     top = std::max(top, w);
     azimuths.push_back(mean);
-    for (int k = -kApart; k <= kApart; ++k) weight[(best + k + kBins) % kBins] = sum[(best + k + kBins) % kBins] = 0.0;
+    for (int k = -kApart; k <= kApart; ++k)
+      weight[(best + k + kBins) % kBins] = sum[(best + k + kBins) % kBins] = 0.0;
   }
   return azimuths;
 }
@@ -548,8 +549,8 @@ std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData
   return {tiles.begin(), tiles.end()};
 }
 
-bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out, std::string* error,
-                   bool* no_view) {
+bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out,
+                   std::string* error, bool* no_view) {
   if (no_view != nullptr) *no_view = false;
   if (!o.intrinsics.isValid()) {
     *error = "the database camera needs fx, fy, cx, cy and an image size";

@@ -66,7 +66,8 @@ bool bindLocateDbBytes(const std::vector<std::uint8_t>& bytes, LoadedLocateDb* o
   if (!bytes.empty()) std::memcpy(out->storage.data(), bytes.data(), bytes.size());
   out->bytes = bytes.size();
   const char* reason = "";
-  const Span<const std::uint8_t> view(static_cast<const std::uint8_t*>(static_cast<const void*>(out->storage.data())), bytes.size());
+  const Span<const std::uint8_t> view(
+      static_cast<const std::uint8_t*>(static_cast<const void*>(out->storage.data())), bytes.size());
   if (!ok(bindLocateDb(view, &out->db, &reason))) {
     *error = reason;
     return false;
@@ -82,7 +83,8 @@ bool loadLocateDb(const std::string& path, LoadedLocateDb* out, std::string* err
   }
   std::vector<std::uint8_t> bytes;
   std::uint8_t chunk[65536];
-  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;) bytes.insert(bytes.end(), chunk, chunk + n);
+  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
+    bytes.insert(bytes.end(), chunk, chunk + n);
   std::fclose(f);
   std::string why;
   if (!bindLocateDbBytes(bytes, out, &why)) {
@@ -105,8 +107,8 @@ TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, d
   return w;
 }
 
-std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m, double tile_size_m,
-                                                                      double radius_m) {
+std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m,
+                                                                     double tile_size_m, double radius_m) {
   const TileWindow w = tileWindowAround(north_m, east_m, tile_size_m, radius_m);
   std::vector<std::pair<std::int32_t, std::int32_t>> tiles;
   for (std::int32_t n = w.n0; n <= w.n1; ++n) {

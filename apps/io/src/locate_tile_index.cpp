@@ -19,8 +19,8 @@ constexpr const char* kIndexExtension = ".mfxtiles";
 std::uint32_t indexCrc(LocateTileIndexHeader h, const std::vector<LocateTileIndexRow>& rows) {
   h.crc32 = 0;
   const std::uint32_t crc = mapfix::crc32(reinterpret_cast<const std::uint8_t*>(&h), sizeof h);
-  return mapfix::crc32(reinterpret_cast<const std::uint8_t*>(rows.data()), rows.size() * sizeof(LocateTileIndexRow),
-                       crc);
+  return mapfix::crc32(reinterpret_cast<const std::uint8_t*>(rows.data()),
+                       rows.size() * sizeof(LocateTileIndexRow), crc);
 }
 
 bool byKey(const LocateTileIndexRow& a, const LocateTileIndexRow& b) {
@@ -32,7 +32,8 @@ bool readWhole(const std::string& path, std::vector<std::uint8_t>* bytes) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) return false;
   std::uint8_t chunk[65536];
-  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;) bytes->insert(bytes->end(), chunk, chunk + n);
+  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
+    bytes->insert(bytes->end(), chunk, chunk + n);
   const bool read = std::ferror(f) == 0;
   std::fclose(f);
   return read;
@@ -51,7 +52,8 @@ bool findLocateTileIndex(const std::string& set_path, std::string* index_path, s
   }
   std::vector<fs::path> found;
   for (const fs::directory_entry& entry : fs::directory_iterator(set_path, ec)) {
-    if (entry.is_regular_file(ec) && entry.path().extension() == kIndexExtension) found.push_back(entry.path());
+    if (entry.is_regular_file(ec) && entry.path().extension() == kIndexExtension)
+      found.push_back(entry.path());
   }
   if (found.size() != 1) return false;  // none: an old set; several: findLocateTiles says which
   *index_path = found[0].string();
@@ -83,8 +85,10 @@ bool indexLocateTiles(const std::map<std::pair<std::int32_t, std::int32_t>, std:
     LoadedLocateDb& into = out->rows.empty() ? first : tile;
     if (!loadLocateDb(kv.second, &into, error)) return *error += " (not indexed)", false;
     if (!(into.db.tile_size_m > 0)) return *error = kv.second + ": not a tile (tile size 0)", false;
-    if (const char* what = locateDbConfigDifference(first.db, into.db))
-      return *error = kv.second + ": its " + what + " differs from " + files.begin()->second + "'s (not indexed)", false;
+    if (const char* what = locateDbConfigDifference(first.db, into.db)) {
+      *error = kv.second + ": its " + what + " differs from " + files.begin()->second + "'s (not indexed)";
+      return false;
+    }
     if (into.db.tile_north != kv.first.first || into.db.tile_east != kv.first.second)
       return *error = kv.second + ": its header's tile key is not its name's (not indexed)", false;
     out->rows.push_back(locateTileIndexRow(into));
@@ -108,7 +112,8 @@ bool writeLocateTileIndex(const std::string& path, const LocateTileIndex& index,
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) return *error = path + ": cannot write", false;
   bool written = std::fwrite(&h, sizeof h, 1, f) == 1;
-  written = written && (rows.empty() || std::fwrite(rows.data(), sizeof rows[0], rows.size(), f) == rows.size());
+  written =
+      written && (rows.empty() || std::fwrite(rows.data(), sizeof rows[0], rows.size(), f) == rows.size());
   written = std::fclose(f) == 0 && written;
   if (!written) *error = path + ": write failed";
   return written;
@@ -117,7 +122,9 @@ bool writeLocateTileIndex(const std::string& path, const LocateTileIndex& index,
 bool readLocateTileIndex(const std::string& path, LocateTileIndex* out, std::string* error) {
   std::vector<std::uint8_t> bytes;
   if (!readWhole(path, &bytes)) return *error = path + ": cannot read the tile index", false;
-  const auto refuse = [&](const std::string& why) { return *error = path + ": tile index refused: " + why, false; };
+  const auto refuse = [&](const std::string& why) {
+    return *error = path + ": tile index refused: " + why, false;
+  };
   LocateTileIndexHeader h{};
   if (bytes.size() < sizeof h) return refuse("truncated (no header)");
   std::memcpy(&h, bytes.data(), sizeof h);
@@ -127,8 +134,9 @@ bool readLocateTileIndex(const std::string& path, LocateTileIndex* out, std::str
     return refuse("version " + std::to_string(h.version) + ", this program reads version " +
                   std::to_string(kLocateTileIndexVersion));
   if (bytes.size() != sizeof h + std::size_t(h.tile_count) * sizeof(LocateTileIndexRow))
-    return refuse(bytes.size() < sizeof h + std::size_t(h.tile_count) * sizeof(LocateTileIndexRow) ? "truncated"
-                                                                                                  : "longer than its rows");
+    return refuse(bytes.size() < sizeof h + std::size_t(h.tile_count) * sizeof(LocateTileIndexRow)
+                      ? "truncated"
+                      : "longer than its rows");
   std::vector<LocateTileIndexRow> rows(h.tile_count);
   if (!rows.empty()) std::memcpy(rows.data(), bytes.data() + sizeof h, rows.size() * sizeof rows[0]);
   if (indexCrc(h, rows) != h.crc32) return refuse("checksum mismatch (rewrite it: mapfix-db --tile-size)");

@@ -96,7 +96,8 @@ bool listTileSet(const std::string& path, TileSetFiles* out, std::string* error)
   if (findLocateTileIndex(path, &index_path, &stem)) {
     LocateTileIndex index;
     if (!readLocateTileIndex(index_path, &index, error)) return false;  // refused by name, not replaced
-    for (const LocateTileIndexRow& r : index.rows) out->files[{r.north, r.east}] = locateTilePath(stem, r.north, r.east);
+    for (const LocateTileIndexRow& r : index.rows)
+      out->files[{r.north, r.east}] = locateTilePath(stem, r.north, r.east);
     out->rows = std::move(index.rows);
     out->tile_size_m = index.tile_size_m;
     return true;
@@ -109,9 +110,9 @@ bool listTileSet(const std::string& path, TileSetFiles* out, std::string* error)
 }
 
 const LocateTileIndexRow* rowOf(const std::vector<LocateTileIndexRow>& rows, const TileKey& key) {
-  const auto it = std::lower_bound(rows.begin(), rows.end(), key, [](const LocateTileIndexRow& r, const TileKey& k) {
-    return TileKey(r.north, r.east) < k;
-  });
+  const auto it = std::lower_bound(
+      rows.begin(), rows.end(), key,
+      [](const LocateTileIndexRow& r, const TileKey& k) { return TileKey(r.north, r.east) < k; });
   return it != rows.end() && it->north == key.first && it->east == key.second ? &*it : nullptr;
 }
 
@@ -191,8 +192,8 @@ void appendViews(const LocateDb& db, std::set<std::vector<std::uint8_t>>* seen, 
 // The files into *out: one as it is, several merged; each checked against its index row (rows[i],
 // nullptr without an index).
 bool loadTiles(const LocateDbSource& source, const std::vector<std::string>& paths,
-               const std::vector<const LocateTileIndexRow*>& rows, LoadedLocateDb* out, std::size_t* duplicate_views,
-               std::string* error) {
+               const std::vector<const LocateTileIndexRow*>& rows, LoadedLocateDb* out,
+               std::size_t* duplicate_views, std::string* error) {
   if (paths.size() == 1)
     return (loadLocateDb(paths[0], out, error) || (*error += " (refused)", false)) &&
            matchesRow(paths[0], *out, rows[0], error);
@@ -291,7 +292,8 @@ bool hasLocateTileAround(const LocateDbSource& source, std::string* error, bool*
   const bool indexed = findLocateTileIndex(source.path, &index_path, &stem);
   if (refused != nullptr) *refused = indexed;  // until the index is read
   if (indexed ? !readLocateTileIndex(index_path, &index, error)
-              : !findLocateTiles(source.path, &files, error) || !readHeader(files.begin()->second, &header, error))
+              : !findLocateTiles(source.path, &files, error) ||
+                    !readHeader(files.begin()->second, &header, error))
     return false;
   if (refused != nullptr) *refused = false;
   const double tile_size_m = indexed ? index.tile_size_m : header.tile_size_m;

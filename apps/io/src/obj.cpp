@@ -21,8 +21,13 @@ struct ObjFace {
 
 class ObjParser {
  public:
-  ObjParser(const std::string& path, const Eigen::Matrix4d& placement, SceneBuilder* builder, LoadError* error)
-      : path_(path), placement_(placement), builder_(builder), error_(error), first_vertex_(builder->vertexCount()) {}
+  ObjParser(const std::string& path, const Eigen::Matrix4d& placement, SceneBuilder* builder,
+            LoadError* error)
+      : path_(path),
+        placement_(placement),
+        builder_(builder),
+        error_(error),
+        first_vertex_(builder->vertexCount()) {}
 
   bool parse(const std::string& text);
   std::vector<ObjFace>& faces() { return faces_; }
@@ -92,7 +97,8 @@ bool ObjParser::parseLine(const std::vector<std::string>& tokens) {
     for (std::size_t i = 1; i < tokens.size(); ++i) name_ += (i > 1 ? " " : "") + tokens[i];
     return true;
   }
-  static const char* const kSkipped[] = {"vt", "vn", "vp", "s", "usemtl", "mtllib", "maplib", "usemap", "lod"};
+  static const char* const kSkipped[] = {"vt",     "vn",     "vp",     "s",  "usemtl",
+                                         "mtllib", "maplib", "usemap", "lod"};
   for (const char* k : kSkipped) {
     if (key == k) return true;
   }
@@ -114,7 +120,8 @@ bool ObjParser::parseVertex(const std::vector<std::string>& tokens) {
     char* end = nullptr;
     const std::string& t = tokens[std::size_t(i) + 1];
     p[i] = std::strtod(t.c_str(), &end);
-    if (end != t.c_str() + t.size() || !std::isfinite(p[i])) return fail("vertex coordinate '" + t + "' is not a finite number");
+    if (end != t.c_str() + t.size() || !std::isfinite(p[i]))
+      return fail("vertex coordinate '" + t + "' is not a finite number");
   }
   builder_->addVertex(placement_.topLeftCorner<3, 3>() * p + placement_.topRightCorner<3, 1>());
   ++vertex_count_;
@@ -123,17 +130,20 @@ bool ObjParser::parseVertex(const std::vector<std::string>& tokens) {
 
 bool ObjParser::parseReferences(const std::vector<std::string>& tokens, std::size_t min_count,
                                 std::vector<std::uint32_t>* out) {
-  if (tokens.size() < min_count + 1) return fail("'" + tokens[0] + "' needs at least " + std::to_string(min_count) + " vertices");
+  if (tokens.size() < min_count + 1)
+    return fail("'" + tokens[0] + "' needs at least " + std::to_string(min_count) + " vertices");
   for (std::size_t i = 1; i < tokens.size(); ++i) {
     const std::string& t = tokens[i];
     const std::size_t slash = std::min(t.find('/'), t.size());
     std::int64_t v = 0;
     const auto r = std::from_chars(t.data(), t.data() + slash, v);
-    if (r.ec != std::errc() || r.ptr != t.data() + slash || v == 0) return fail("bad vertex reference '" + t + "'");
+    if (r.ec != std::errc() || r.ptr != t.data() + slash || v == 0)
+      return fail("bad vertex reference '" + t + "'");
     // Negative references count back from the most recent vertex (-1 is the last one).
     const std::int64_t index = v > 0 ? v - 1 : std::int64_t(vertex_count_) + v;
     if (index < 0 || index >= std::int64_t(vertex_count_)) {
-      return fail("vertex reference " + std::to_string(v) + " out of range (" + std::to_string(vertex_count_) + " vertices so far)");
+      return fail("vertex reference " + std::to_string(v) + " out of range (" +
+                  std::to_string(vertex_count_) + " vertices so far)");
     }
     out->push_back(first_vertex_ + std::uint32_t(index));
   }
@@ -164,7 +174,8 @@ bool addMerged(const std::vector<ObjFace>& faces, const std::string& path, const
     std::vector<std::uint32_t> flat;
     for (std::uint32_t t : p.triangles) flat.insert(flat.end(), tris[t].begin(), tris[t].end());
     const ObjFace& first = faces[tri_face[p.triangles[0]]];
-    if (!builder->addFaceWithTriangles(p.loops, flat, p.normal, first.name, SourceRef{path, first.line}, error)) {
+    if (!builder->addFaceWithTriangles(p.loops, flat, p.normal, first.name, SourceRef{path, first.line},
+                                       error)) {
       return false;
     }
   }

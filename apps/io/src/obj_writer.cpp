@@ -9,7 +9,8 @@ namespace {
 
 // OBJ separates several group names by blanks: one block is one name.
 std::string groupName(const SimMesh& mesh, std::uint32_t group) {
-  std::string name = group < mesh.group_names.size() ? mesh.group_names[group] : "group_" + std::to_string(group);
+  std::string name =
+      group < mesh.group_names.size() ? mesh.group_names[group] : "group_" + std::to_string(group);
   for (char& c : name) {
     if (c == ' ' || c == '\t') c = '_';
   }

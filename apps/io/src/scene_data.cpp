@@ -6,13 +6,16 @@
 
 namespace mapfix::io {
 
-std::string LoadError::toString() const { return where.file + ":" + std::to_string(where.line) + ": " + message; }
+std::string LoadError::toString() const {
+  return where.file + ":" + std::to_string(where.line) + ": " + message;
+}
 
 SceneView SceneData::view() const {
   return SceneView{vertices, loop_indices, loops, faces, triangles, edges};  // spans over the vectors
 }
 
-Eigen::Vector3d loopAreaVector(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& loop) {
+Eigen::Vector3d loopAreaVector(const std::vector<Eigen::Vector3d>& vertices,
+                               const std::vector<std::uint32_t>& loop) {
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   if (loop.empty()) return n;
   const Eigen::Vector3d& origin = vertices[loop[0]];  // about a vertex: large coordinates cancel
@@ -26,7 +29,8 @@ namespace {
 
 // Loop in 2D, projected along the normal's dominant axis and flipped so it is counter-clockwise.
 std::vector<Eigen::Vector2d> projectLoop(const std::vector<Eigen::Vector3d>& vertices,
-                                         const std::vector<std::uint32_t>& loop, const Eigen::Vector3d& normal) {
+                                         const std::vector<std::uint32_t>& loop,
+                                         const Eigen::Vector3d& normal) {
   int axis = 0;
   normal.cwiseAbs().maxCoeff(&axis);
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
@@ -117,9 +121,11 @@ bool SceneBuilder::addPolygon(const std::vector<std::uint32_t>& loop_in, const s
     loop.push_back(i);
   }
   while (loop.size() > 1 && data_.vertices[loop.front()] == data_.vertices[loop.back()]) loop.pop_back();
-  const Eigen::Vector3d area = loop.size() >= 3 ? loopAreaVector(data_.vertices, loop) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d area =
+      loop.size() >= 3 ? loopAreaVector(data_.vertices, loop) : Eigen::Vector3d::Zero();
   double extent = 0;
-  for (std::uint32_t i : loop) extent = std::max(extent, (data_.vertices[i] - data_.vertices[loop[0]]).norm());
+  for (std::uint32_t i : loop)
+    extent = std::max(extent, (data_.vertices[i] - data_.vertices[loop[0]]).norm());
   if (loop.size() < 3 || !(area.norm() > 1e-9 * extent * extent) || !area.allFinite()) {
     *error = LoadError{where, "degenerate face (fewer than 3 distinct vertices or zero area)"};
     return false;

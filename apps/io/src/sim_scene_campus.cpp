@@ -27,9 +27,12 @@ std::vector<Building> campusBuildings() {
   return {
       {"library_L", shifted({V(0, 0), V(30, 0), V(30, 12), V(12, 12), V(12, 26), V(0, 26)}, -42, -34), 18.0},
       {"tower", shifted({V(0, 0), V(14, 0), V(14, 14), V(0, 14)}, -4, -6), 45.0},
-      {"hall_T", shifted({V(0, 0), V(12, 0), V(12, 14), V(22, 14), V(22, 24), V(-10, 24), V(-10, 14), V(0, 14)}, 22, -36),
+      {"hall_T",
+       shifted({V(0, 0), V(12, 0), V(12, 14), V(22, 14), V(22, 24), V(-10, 24), V(-10, 14), V(0, 14)}, 22,
+               -36),
        24.0},
-      {"lab_U", shifted({V(0, 0), V(34, 0), V(34, 20), V(24, 20), V(24, 9), V(10, 9), V(10, 20), V(0, 20)}, -40, 14),
+      {"lab_U",
+       shifted({V(0, 0), V(34, 0), V(34, 20), V(24, 20), V(24, 9), V(10, 9), V(10, 20), V(0, 20)}, -40, 14),
        12.0},
       {"office_L", shifted({V(0, 0), V(10, 0), V(10, 22), V(26, 22), V(26, 32), V(0, 32)}, 18, 2), 30.0},
       {"annex", shifted({V(0, 0), V(9, 0), V(9, 8), V(0, 8)}, -2, -22), 12.0},
@@ -50,7 +53,8 @@ void addWindows(SimMesh* mesh, const Building& b, std::uint16_t glass) {
     for (int bay = 0; bay < bays; ++bay) {
       const double s = (len - bays * 3.5) / 2 + 3.5 * (bay + 0.5);
       for (double z = 1.2; z + 1.8 < b.height_m - 0.8; z += 3.5) {
-        const Eigen::Vector3d centre = Eigen::Vector3d(a.x(), a.y(), 0) + x * s + out * 0.08 + Eigen::Vector3d(0, 0, z + 0.9);
+        const Eigen::Vector3d centre =
+            Eigen::Vector3d(a.x(), a.y(), 0) + x * s + out * 0.08 + Eigen::Vector3d(0, 0, z + 0.9);
         mesh->addOrientedBox(centre, axes, Eigen::Vector3d(0.7, 0.9, 0.06), glass);
       }
     }
@@ -70,9 +74,10 @@ bool insideAny(const std::vector<Building>& buildings, const Eigen::Vector2d& p,
 }
 
 // A tree: square trunk and a double hexagonal pyramid crown (closed, 12 triangles).
-void addTree(SimMesh* mesh, const Eigen::Vector2d& at, double height, std::uint16_t trunk, std::uint16_t crown) {
-  mesh->addBox(Eigen::Vector3d(at.x() - 0.2, at.y() - 0.2, 0), Eigen::Vector3d(at.x() + 0.2, at.y() + 0.2, height * 0.45),
-               trunk);
+void addTree(SimMesh* mesh, const Eigen::Vector2d& at, double height, std::uint16_t trunk,
+             std::uint16_t crown) {
+  mesh->addBox(Eigen::Vector3d(at.x() - 0.2, at.y() - 0.2, 0),
+               Eigen::Vector3d(at.x() + 0.2, at.y() + 0.2, height * 0.45), trunk);
   const double r = height * 0.3, zm = height * 0.55;
   const std::uint32_t top = mesh->addVertex(Eigen::Vector3d(at.x(), at.y(), height));
   const std::uint32_t bottom = mesh->addVertex(Eigen::Vector3d(at.x(), at.y(), height * 0.3));

@@ -67,7 +67,8 @@ class CellGrid {
   // Faces between air and solid cells, counter-clockwise seen from the air (normal into the air).
   // Each face goes to the survey block of the air box it bounds: blockOf(box, axis, dir).
   template <class BlockOf>
-  void emit(SimMesh* mesh, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall, const BlockOf& blockOf) {
+  void emit(SimMesh* mesh, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall,
+            const BlockOf& blockOf) {
     int c[3];
     for (c[0] = 0; c[0] + 1 < int(split_[0].size()); ++c[0])
       for (c[1] = 0; c[1] + 1 < int(split_[1].size()); ++c[1])
@@ -93,7 +94,8 @@ class CellGrid {
     for (int a = 0; a < 3; ++a) {
       if (c[a] < 0 || c[a] + 1 >= int(split_[a].size())) return -1;
     }
-    const Eigen::Vector3d centre((split_[0][c[0]] + split_[0][c[0] + 1]) / 2, (split_[1][c[1]] + split_[1][c[1] + 1]) / 2,
+    const Eigen::Vector3d centre((split_[0][c[0]] + split_[0][c[0] + 1]) / 2,
+                                 (split_[1][c[1]] + split_[1][c[1] + 1]) / 2,
                                  (split_[2][c[2]] + split_[2][c[2] + 1]) / 2);
     for (std::size_t i = 0; i < boxes_.size(); ++i) {
       const AirBox& b = boxes_[i];
@@ -174,9 +176,11 @@ void addRoomFurniture(SimScene* s, const std::vector<Door>& ds, std::uint64_t se
     const double open = (i % 3 == 2) ? 0.0 : 0.6 + 0.9 * random.uniform01();  // every third door shut
     addDoorLeaf(&m, d, open, leaf);
     const double y_mid = d.side * (kHalfWidth + kWall + kRoomDepth / 2);
-    addTable(&m, Eigen::Vector3d(d.x + 0.8 * (random.uniform01() - 0.5), y_mid, 0), 0.3 * (random.uniform01() - 0.5), wood);
+    addTable(&m, Eigen::Vector3d(d.x + 0.8 * (random.uniform01() - 0.5), y_mid, 0),
+             0.3 * (random.uniform01() - 0.5), wood);
     const double y_back = d.side * (kHalfWidth + kWall + kRoomDepth - 0.25);
-    m.addBox(Eigen::Vector3d(d.x + 1.0, y_back - 0.22, 0), Eigen::Vector3d(d.x + 2.2, y_back + 0.22, 1.9), cabinet);
+    m.addBox(Eigen::Vector3d(d.x + 1.0, y_back - 0.22, 0), Eigen::Vector3d(d.x + 2.2, y_back + 0.22, 1.9),
+             cabinet);
   }
 }
 
@@ -187,16 +191,20 @@ void addCorridorClutter(SimScene* s, std::uint64_t seed) {
   SimRandom random(seed ^ 0x5151);
   m.beginGroup("corridor_lights");
   for (double x = 2.0; x < kLength - 1; x += 4.0) {
-    m.addBox(Eigen::Vector3d(x - 0.6, -0.15, kHeight - 0.02), Eigen::Vector3d(x + 0.6, 0.15, kHeight - 0.005), lamp);
+    m.addBox(Eigen::Vector3d(x - 0.6, -0.15, kHeight - 0.02), Eigen::Vector3d(x + 0.6, 0.15, kHeight - 0.005),
+             lamp);
   }
   m.beginGroup("corridor_pictures");
   for (double x = 4.5; x < kLength - 2; x += 6.0) {
     const double z = 1.3 + 0.3 * random.uniform01();
-    m.addBox(Eigen::Vector3d(x - 0.4, kHalfWidth - 0.02, z), Eigen::Vector3d(x + 0.4, kHalfWidth - 0.003, z + 0.6), frame);
-    m.addBox(Eigen::Vector3d(x + 1.1, -kHalfWidth + 0.003, z), Eigen::Vector3d(x + 1.7, -kHalfWidth + 0.02, z + 0.8), frame);
+    m.addBox(Eigen::Vector3d(x - 0.4, kHalfWidth - 0.02, z),
+             Eigen::Vector3d(x + 0.4, kHalfWidth - 0.003, z + 0.6), frame);
+    m.addBox(Eigen::Vector3d(x + 1.1, -kHalfWidth + 0.003, z),
+             Eigen::Vector3d(x + 1.7, -kHalfWidth + 0.02, z + 0.8), frame);
   }
   m.beginGroup("corridor_benches");
-  m.addBox(Eigen::Vector3d(13.5, -kHalfWidth + 0.02, 0), Eigen::Vector3d(15.0, -kHalfWidth + 0.42, 0.45), bench);
+  m.addBox(Eigen::Vector3d(13.5, -kHalfWidth + 0.02, 0), Eigen::Vector3d(15.0, -kHalfWidth + 0.42, 0.45),
+           bench);
   m.addBox(Eigen::Vector3d(20.6, kHalfWidth - 0.35, 0), Eigen::Vector3d(21.4, kHalfWidth - 0.02, 1.0), bench);
 }
 

@@ -131,7 +131,8 @@ std::vector<std::uint32_t> coplanarRoots(const SimMesh& model, const std::vector
 
 PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) {
   std::vector<Plane> plane(model.polygons.size());
-  for (std::uint32_t p = 0; p < model.polygons.size(); ++p) plane[p] = planeOf(model.vertices, model.polygons[p]);
+  for (std::uint32_t p = 0; p < model.polygons.size(); ++p)
+    plane[p] = planeOf(model.vertices, model.polygons[p]);
   const std::vector<std::uint32_t> root = coplanarRoots(model, weld, plane);
   PlaneSet s;
   std::map<std::uint32_t, std::uint32_t> ids;
@@ -143,7 +144,8 @@ PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) 
       block_area.emplace_back();
     }
     s.polygon_plane.push_back(it->second);
-    block_area[it->second][model.polygon_group[p]] += loopAreaVector(model.vertices, model.polygons[p]).norm();
+    block_area[it->second][model.polygon_group[p]] +=
+        loopAreaVector(model.vertices, model.polygons[p]).norm();
   }
   for (const auto& areas : block_area) {
     const auto most = std::max_element(areas.begin(), areas.end(),
@@ -156,8 +158,8 @@ PlaneSet planesOf(const SimMesh& model, const std::vector<std::uint32_t>& weld) 
 // Each plane moved with its block, then shifted along its normal by plane_sigma and tilted
 // about its centroid by plane_sigma / (2 radius) about a random in-plane axis (its rim moves by
 // about half the offset again).
-void perturbPlanes(const SimMesh& model, const std::vector<Pose>& block, double plane_sigma_m, SimRandom* random,
-                   PlaneSet* set) {
+void perturbPlanes(const SimMesh& model, const std::vector<Pose>& block, double plane_sigma_m,
+                   SimRandom* random, PlaneSet* set) {
   std::vector<std::vector<Eigen::Vector3d>> points(set->planes.size());
   for (std::size_t p = 0; p < model.polygons.size(); ++p) {
     for (std::uint32_t v : model.polygons[p]) points[set->polygon_plane[p]].push_back(model.vertices[v]);

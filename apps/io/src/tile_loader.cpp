@@ -24,8 +24,8 @@ void TileLoader::start(AutoStart* auto_start) {
   launch();
 }
 
-void TileLoader::startWithInit(AutoStart* auto_start, const LocateDbSource& source, const Intrinsics& intrinsics,
-                               const AutoStartOptions& options) {
+void TileLoader::startWithInit(AutoStart* auto_start, const LocateDbSource& source,
+                               const Intrinsics& intrinsics, const AutoStartOptions& options) {
   stop();
   auto_start_ = auto_start;
   {

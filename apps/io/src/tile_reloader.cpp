@@ -85,13 +85,15 @@ bool TileReloader::init(const std::string& path, double radius_m, const Localize
   const auto t0 = std::chrono::steady_clock::now();
   path_ = path;
   std::error_code ec;
-  stem_ = std::filesystem::is_directory(path, ec) ? "" : path;  // names missing tiles as loadLocateDbSource does
+  // The stem names missing tiles as loadLocateDbSource does.
+  stem_ = std::filesystem::is_directory(path, ec) ? "" : path;
   tiles_.clear();
   init_files_.clear();
   std::vector<std::size_t> arena;  // Localizer::arenaBytes of each tile
   std::string index_path, stem;
   indexed_ = findLocateTileIndex(path, &index_path, &stem);
-  if (!(indexed_ ? readIndex(index_path, stem, localizer, &arena, error) : readEveryTile(localizer, &arena, error)))
+  if (!(indexed_ ? readIndex(index_path, stem, localizer, &arena, error)
+                 : readEveryTile(localizer, &arena, error)))
     return false;
   radius_m_ = radius_m >= 0 ? radius_m : 0.5 * tile_size_m_;
   sizeForWindows(arena);
@@ -109,10 +111,13 @@ bool TileReloader::readEveryTile(const LocalizerConfig& localizer, std::vector<s
     init_files_.push_back(kv.second);
     if (!loadLocateDb(kv.second, &into, error)) return *error += " (refused)", false;
     if (!(into.db.tile_size_m > 0)) return *error = kv.second + ": not a tile (tile size 0)", false;
-    if (const char* what = locateDbConfigDifference(first.db, into.db))
-      return *error = kv.second + ": refused, its " + what + " differs from " + tiles_.front().path + "'s", false;
-    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes, std::uint32_t(into.db.views.size()),
-                          std::uint32_t(into.db.bases.size()), locateTileIndexRow(into).payload_crc32});
+    if (const char* what = locateDbConfigDifference(first.db, into.db)) {
+      *error = kv.second + ": refused, its " + what + " differs from " + tiles_.front().path + "'s";
+      return false;
+    }
+    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes,
+                          std::uint32_t(into.db.views.size()), std::uint32_t(into.db.bases.size()),
+                          locateTileIndexRow(into).payload_crc32});
     arena->push_back(Localizer::arenaBytes(localizer, into.db));
   }
   tile_size_m_ = first.db.tile_size_m;
@@ -134,7 +139,8 @@ struct ArenaStandIn {
     if (v->size() < n) v->resize(n);
     return Span<const T>(v->data(), n);
   }
-  std::size_t arenaBytes(const LocalizerConfig& config, const LocateTileIndexRow& row, std::uint32_t enhanced_bins) {
+  std::size_t arenaBytes(const LocalizerConfig& config, const LocateTileIndexRow& row,
+                         std::uint32_t enhanced_bins) {
     LocateDb db;
     db.views = first(&views, row.views);
     db.lines = first(&lines, row.lines);
@@ -152,15 +158,16 @@ struct ArenaStandIn {
 
 }  // namespace
 
-bool TileReloader::readIndex(const std::string& index_path, const std::string& stem, const LocalizerConfig& localizer,
-                             std::vector<std::size_t>* arena, std::string* error) {
+bool TileReloader::readIndex(const std::string& index_path, const std::string& stem,
+                             const LocalizerConfig& localizer, std::vector<std::size_t>* arena,
+                             std::string* error) {
   LocateTileIndex index;
   init_files_.push_back(index_path);
   if (!readLocateTileIndex(index_path, &index, error)) return false;
   ArenaStandIn stand_in;
   for (const LocateTileIndexRow& row : index.rows) {
-    tiles_.push_back(Tile{row.north, row.east, locateTilePath(stem, row.north, row.east), std::size_t(row.bytes),
-                          row.views, row.bases, row.payload_crc32});
+    tiles_.push_back(Tile{row.north, row.east, locateTilePath(stem, row.north, row.east),
+                          std::size_t(row.bytes), row.views, row.bases, row.payload_crc32});
     arena->push_back(stand_in.arenaBytes(localizer, row, index.enhanced_bins));
   }
   tile_size_m_ = index.tile_size_m;
@@ -182,7 +189,8 @@ void TileReloader::sizeForWindows(const std::vector<std::size_t>& arena) {
   sizeFor(std::size_t(window_edge_) * std::size_t(window_edge_), most.views, most.bases, most.bytes);
 }
 
-void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes) {
+void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases,
+                           std::size_t bytes) {
   read_storage_.assign(bytes / 8, 0);
   merged_capacity_ = bytes;
   for (Side& s : side_) {
@@ -214,16 +222,18 @@ bool TileReloader::readTile(const Tile& tile, std::uint64_t* buffer, std::size_t
     done += read_all ? std::size_t(n) : 0;
   }
   ::close(fd);
-  if (!read_all)
-    return *error = tile.path + (indexed_ ? ": refused: its size is not the tile index's (or it cannot be read)"
-                                          : ": refused: its size changed since start-up (or it cannot be read)"),
-           false;
+  if (!read_all) {
+    *error = tile.path + (indexed_ ? ": refused: its size is not the tile index's (or it cannot be read)"
+                                   : ": refused: its size changed since start-up (or it cannot be read)");
+    return false;
+  }
   std::uint32_t crc = 0;  // the header's: the tile's own check (bindLocateDb) is against it
   std::memcpy(&crc, at + offsetof(LocateDbHeader, payload_crc32), sizeof crc);
-  if (crc != tile.payload_crc32)
-    return *error = tile.path + (indexed_ ? ": refused: its CRC is not the tile index's (a tile of another build?)"
-                                          : ": refused: it changed since start-up"),
-           false;
+  if (crc != tile.payload_crc32) {
+    *error = tile.path + (indexed_ ? ": refused: its CRC is not the tile index's (a tile of another build?)"
+                                   : ": refused: it changed since start-up");
+    return false;
+  }
   const char* reason = "";
   if (!ok(bindLocateDb(Span<const std::uint8_t>(at, tile.bytes), db, &reason)))
     return *error = tile.path + ": " + reason + " (refused)", false;
@@ -287,8 +297,8 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
     if (const char* what = locateDbConfigDifference(first, db))
       return *error = tiles_[side->loaded[d]].path + ": refused, its " + what + " differs", false;
     basis_base_[d] = map_at;
-    std::fill(basis_map_.begin() + std::ptrdiff_t(map_at), basis_map_.begin() + std::ptrdiff_t(map_at + db.bases.size()),
-              UINT32_MAX);
+    std::fill(basis_map_.begin() + std::ptrdiff_t(map_at),
+              basis_map_.begin() + std::ptrdiff_t(map_at + db.bases.size()), UINT32_MAX);
     for (const DbView& v : db.views) {
       const DbView** slot = findSlot(v, &view_slots_);
       if (*slot != nullptr) {
@@ -318,7 +328,8 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
       nv.first_line = std::uint32_t(lines);
       nv.first_basis = std::uint32_t(bases);
       nv.first_series = db.series_length == 0 ? 0 : std::uint32_t(series);
-      std::memcpy(out + at.lines + lines * sizeof(DbLine), &db.lines[v.first_line], v.line_count * sizeof(DbLine));
+      std::memcpy(out + at.lines + lines * sizeof(DbLine), &db.lines[v.first_line],
+                  v.line_count * sizeof(DbLine));
       for (std::uint32_t b = 0; b < v.basis_count; ++b) {
         DbBasis nb = db.bases[v.first_basis + b];
         nb.view = std::uint32_t(views);
@@ -364,11 +375,12 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
 
 std::string TileReloader::sizing() const {
   char text[200];
-  std::snprintf(text, sizeof text,
-                "buffers for up to %d x %d tiles: 2 x %.2f MB merged, %.2f MB read, %.2f MB localizer; %zu tiles "
-                "%s in %.1f ms",
-                window_edge_, window_edge_, double(merged_capacity_) / 1e6, double(readCapacityBytes()) / 1e6,
-                double(localizer_bytes_) / 1e6, tiles_.size(), indexed_ ? "from the index" : "checked", init_ms_);
+  std::snprintf(
+      text, sizeof text,
+      "buffers for up to %d x %d tiles: 2 x %.2f MB merged, %.2f MB read, %.2f MB localizer; %zu tiles "
+      "%s in %.1f ms",
+      window_edge_, window_edge_, double(merged_capacity_) / 1e6, double(readCapacityBytes()) / 1e6,
+      double(localizer_bytes_) / 1e6, tiles_.size(), indexed_ ? "from the index" : "checked", init_ms_);
   return text;
 }
 

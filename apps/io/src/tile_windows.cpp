@@ -10,7 +10,9 @@ namespace mapfix::io {
 
 namespace {
 
-bool byKey(const TileTerms& a, const TileTerms& b) { return a.north != b.north ? a.north < b.north : a.east < b.east; }
+bool byKey(const TileTerms& a, const TileTerms& b) {
+  return a.north != b.north ? a.north < b.north : a.east < b.east;
+}
 
 void keepLargest(const TileWindowSums& w, TileWindowSums* most) {
   most->bytes = std::max(most->bytes, w.bytes), most->views = std::max(most->views, w.views);
@@ -28,9 +30,8 @@ TileWindowSums largestTileWindow(const std::vector<TileTerms>& tiles, std::int32
   std::int64_t next_n0 = INT64_MIN;  // the first row start not yet scanned
   for (const TileTerms& row : sorted) {
     for (std::int64_t n0 = std::max(next_n0, std::int64_t(row.north) - edge + 1); n0 <= row.north; ++n0) {
-      const auto first = std::lower_bound(sorted.begin(), sorted.end(), n0, [](const TileTerms& t, std::int64_t n) {
-        return t.north < n;
-      });
+      const auto first = std::lower_bound(sorted.begin(), sorted.end(), n0,
+                                          [](const TileTerms& t, std::int64_t n) { return t.north < n; });
       band.clear();
       for (auto t = first; t != sorted.end() && t->north < n0 + edge; ++t) {
         for (std::int64_t e0 = std::int64_t(t->east) - edge + 1; e0 <= t->east; ++e0) {

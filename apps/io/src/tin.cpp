@@ -39,8 +39,8 @@ Mesh buildMesh(const std::vector<Eigen::Vector3d>& v, const std::vector<std::arr
 }
 
 // Region growing from `seed` (iterative: a recursive version overflows the stack on big TINs).
-std::vector<std::uint32_t> growRegion(const Mesh& m, std::uint32_t seed, double cos_tol, std::vector<int>* group,
-                                      int id) {
+std::vector<std::uint32_t> growRegion(const Mesh& m, std::uint32_t seed, double cos_tol,
+                                      std::vector<int>* group, int id) {
   std::vector<std::uint32_t> members{seed}, stack{seed};
   (*group)[seed] = id;
   while (!stack.empty()) {
@@ -60,7 +60,8 @@ std::vector<std::uint32_t> growRegion(const Mesh& m, std::uint32_t seed, double 
 }
 
 // Directed boundary edges of a group: those its triangles use once, oriented about the seed.
-std::multimap<std::uint32_t, std::uint32_t> boundaryEdges(const Mesh& m, const std::vector<std::uint32_t>& members) {
+std::multimap<std::uint32_t, std::uint32_t> boundaryEdges(const Mesh& m,
+                                                          const std::vector<std::uint32_t>& members) {
   std::map<EdgeKey, int> count;
   for (std::uint32_t t : members) {
     for (int k = 0; k < 3; ++k) ++count[std::minmax(m.tris[t][k], m.tris[t][(k + 1) % 3])];
@@ -99,7 +100,8 @@ std::vector<std::vector<std::uint32_t>> orderLoops(std::multimap<std::uint32_t, 
   return loops;
 }
 
-std::vector<std::uint32_t> dropCollinear(const std::vector<Eigen::Vector3d>& v, const std::vector<std::uint32_t>& loop) {
+std::vector<std::uint32_t> dropCollinear(const std::vector<Eigen::Vector3d>& v,
+                                         const std::vector<std::uint32_t>& loop) {
   std::vector<std::uint32_t> out;
   const std::size_t n = loop.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -110,10 +112,12 @@ std::vector<std::uint32_t> dropCollinear(const std::vector<Eigen::Vector3d>& v, 
   return out.size() >= 3 ? out : loop;
 }
 
-TinPolygon polygonOf(const std::vector<Eigen::Vector3d>& v, const Mesh& m, std::vector<std::uint32_t> members) {
+TinPolygon polygonOf(const std::vector<Eigen::Vector3d>& v, const Mesh& m,
+                     std::vector<std::uint32_t> members) {
   TinPolygon p;
   const Eigen::Vector3d& ref = m.normals[members[0]];
-  for (std::uint32_t t : members) p.normal += m.normals[t] * (m.normals[t].dot(ref) < 0 ? -m.areas[t] : m.areas[t]);
+  for (std::uint32_t t : members)
+    p.normal += m.normals[t] * (m.normals[t].dot(ref) < 0 ? -m.areas[t] : m.areas[t]);
   p.normal.normalize();
   for (const auto& loop : orderLoops(boundaryEdges(m, members))) p.loops.push_back(dropCollinear(v, loop));
   // The outline is the loop enclosing the largest area counter-clockwise; holes run clockwise.
@@ -128,7 +132,8 @@ TinPolygon polygonOf(const std::vector<Eigen::Vector3d>& v, const Mesh& m, std::
 }  // namespace
 
 TinResult tinToPolygons(const std::vector<Eigen::Vector3d>& vertices,
-                        const std::vector<std::array<std::uint32_t, 3>>& triangles, const TinOptions& options) {
+                        const std::vector<std::array<std::uint32_t, 3>>& triangles,
+                        const TinOptions& options) {
   const Mesh m = buildMesh(vertices, triangles);
   const double cos_tol = std::cos(options.angle_tolerance_rad);
   std::vector<int> group(triangles.size(), -1);

@@ -72,7 +72,8 @@ bool hasExtension(const std::string& path, const char* ext) {
   const std::size_t n = std::strlen(ext);
   if (path.size() < n) return false;
   std::string tail = path.substr(path.size() - n);
-  std::transform(tail.begin(), tail.end(), tail.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(tail.begin(), tail.end(), tail.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   return tail == ext;
 }
 
@@ -96,7 +97,8 @@ bool validPattern(const std::string& pattern) {
       continue;
     }
     std::size_t j = i + 1;
-    while (j < pattern.size() && (std::isdigit(static_cast<unsigned char>(pattern[j])) || pattern[j] == '0')) ++j;
+    while (j < pattern.size() && (std::isdigit(static_cast<unsigned char>(pattern[j])) || pattern[j] == '0'))
+      ++j;
     if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i')) return false;
     ++conversions;
     i = j;
@@ -151,12 +153,12 @@ bool loadCameraFile(const std::string& path, Intrinsics* out, std::string* error
   std::string text;
   if (!readFile(path, &text, error)) return false;
   Intrinsics k;
-  const bool visp = findNumber(text, "px", &k.fx) && findNumber(text, "py", &k.fy) && findNumber(text, "u0", &k.cx) &&
-                    findNumber(text, "v0", &k.cy);
+  const bool visp = findNumber(text, "px", &k.fx) && findNumber(text, "py", &k.fy) &&
+                    findNumber(text, "u0", &k.cx) && findNumber(text, "v0", &k.cy);
   if (visp) {
     (void)findNumber(text, "kud", &k.distortion.k1);
-  } else if (!(findNumber(text, "fx", &k.fx) && findNumber(text, "fy", &k.fy) && findNumber(text, "cx", &k.cx) &&
-               findNumber(text, "cy", &k.cy))) {
+  } else if (!(findNumber(text, "fx", &k.fx) && findNumber(text, "fy", &k.fy) &&
+               findNumber(text, "cx", &k.cx) && findNumber(text, "cy", &k.cy))) {
     *error = path + ": no camera found (want ViSP <px> <py> <u0> <v0>, or fx, fy, cx, cy keys)";
     return false;
   }
@@ -203,7 +205,9 @@ bool loadInitPose(const std::string& path, Pose* camera_T_model, std::string* er
       return false;
     }
   } else {
-    *error = path + (pos ? ": a .pos file holds 6 numbers (tx ty tz, theta-u)" : ": want 16 numbers (a 4x4 camera_T_model)") +
+    *error = path +
+             (pos ? ": a .pos file holds 6 numbers (tx ty tz, theta-u)"
+                  : ": want 16 numbers (a 4x4 camera_T_model)") +
              ", found " + std::to_string(v.size());
     return false;
   }
@@ -231,7 +235,9 @@ bool readCsvRows(const std::string& path, std::vector<CsvRow>* rows, std::string
   rows->clear();
   while (std::getline(in, line)) {
     ++line_no;
-    if (line.empty() || line[0] == '#' || line == "\r" || (line_no == 1 && line.find("frame") != std::string::npos)) continue;
+    if (line.empty() || line[0] == '#' || line == "\r" ||
+        (line_no == 1 && line.find("frame") != std::string::npos))
+      continue;
     CsvRow row;
     row.line = line_no;
     if (!parseNumberList(line, &row.values)) row.values.clear();
@@ -240,7 +246,9 @@ bool readCsvRows(const std::string& path, std::vector<CsvRow>* rows, std::string
   return true;
 }
 
-std::string where(const std::string& path, const CsvRow& row) { return path + ":" + std::to_string(row.line) + ": "; }
+std::string where(const std::string& path, const CsvRow& row) {
+  return path + ":" + std::to_string(row.line) + ": ";
+}
 
 }  // namespace
 
@@ -274,7 +282,8 @@ bool loadGpsCsv(const std::string& path, std::vector<GpsSample>* out, std::strin
       return false;
     }
     if (!(v[4] > 0 && v[5] > 0)) {
-      *error = where(path, r) + "sigma_h_m and sigma_v_m must be positive (a fix without a sigma cannot be weighed)";
+      *error = where(path, r) +
+               "sigma_h_m and sigma_v_m must be positive (a fix without a sigma cannot be weighed)";
       return false;
     }
     if (!out->empty() && int(v[0]) <= out->back().frame) {
@@ -287,7 +296,8 @@ bool loadGpsCsv(const std::string& path, std::vector<GpsSample>* out, std::strin
   return true;
 }
 
-bool listFrames(const std::string& pattern, int first, int last, std::vector<FrameRef>* out, std::string* error) {
+bool listFrames(const std::string& pattern, int first, int last, std::vector<FrameRef>* out,
+                std::string* error) {
   out->clear();
   if (isDirectory(pattern)) {
     if (!listDirectory(pattern, out, error)) return false;
@@ -299,7 +309,8 @@ bool listFrames(const std::string& pattern, int first, int last, std::vector<Fra
     return !out->empty() || (*error = pattern + ": no frames in the requested range", false);
   }
   if (!validPattern(pattern)) {
-    *error = "--frames '" + pattern + "' is neither a directory nor a pattern with one integer conversion (e.g. Image_%04d.pgm)";
+    *error = "--frames '" + pattern +
+             "' is neither a directory nor a pattern with one integer conversion (e.g. Image_%04d.pgm)";
     return false;
   }
   for (int n = first; last < 0 || n <= last; ++n) {

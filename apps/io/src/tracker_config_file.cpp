@@ -44,7 +44,9 @@ std::string expected(const TrackerConfigKey& key) {
   switch (key.kind) {
     case ConfigValueKind::kBool: return "true or false";
     case ConfigValueKind::kLoss: return "none, huber or tukey";
-    case ConfigValueKind::kReal: std::snprintf(buf, sizeof buf, "a number in [%g, %g]", key.min, key.max); break;
+    case ConfigValueKind::kReal:
+      std::snprintf(buf, sizeof buf, "a number in [%g, %g]", key.min, key.max);
+      break;
     default: std::snprintf(buf, sizeof buf, "a whole number in [%.0f, %.0f]", key.min, key.max); break;
   }
   return buf;
@@ -128,8 +130,8 @@ bool loadTrackerConfig(const std::string& path, TrackerConfig* config, AutoStart
 std::string describeTrackerConfig(const TrackerConfig& defaults) {
   std::string out;
   for (const TrackerConfigKey& key : trackerConfigKeys()) {
-    out += std::string(key.name) + " = " + formatValue(key, trackerConfigValue(defaults, key)) + "  # " + key.help +
-           "; " + expected(key) + "\n";
+    out += std::string(key.name) + " = " + formatValue(key, trackerConfigValue(defaults, key)) + "  # " +
+           key.help + "; " + expected(key) + "\n";
   }
   return out;
 }

@@ -73,8 +73,8 @@ struct LocateDbData {
 
 // False with *error when it cannot be built; *no_view (when given) then says whether the reason is
 // that no viewpoint sees enough vertical lines (a tile of open ground: mapfix-db leaves it out).
-bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& options, LocateDbData* out, std::string* error,
-                   bool* no_view = nullptr);
+bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& options, LocateDbData* out,
+                   std::string* error, bool* no_view = nullptr);
 // The tiles (north, east) of options.tile_size_m that hold at least one viewpoint's camera centre
 // within options.tile_margin_m of their square: what mapfix-db --tile-size builds. Empty when untiled.
 std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
@@ -103,7 +103,7 @@ struct TileWindow {
   bool operator!=(const TileWindow& o) const { return !(*this == o); }
 };
 TileWindow tileWindowAround(double north_m, double east_m, double tile_size_m, double radius_m);
-std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m, double tile_size_m,
-                                                                      double radius_m);
+std::vector<std::pair<std::int32_t, std::int32_t>> locateTilesAround(double north_m, double east_m,
+                                                                     double tile_size_m, double radius_m);
 
 }  // namespace mapfix::io

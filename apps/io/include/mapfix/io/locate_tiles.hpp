@@ -56,8 +56,8 @@ bool loadLocateDbSource(const LocateDbSource& source, LoadedLocateDb* out, Locat
 
 // The tile files of a prefix or a directory of one tile set, by (north, east) key; false with
 // *error when there is none, or when a directory holds several sets.
-bool findLocateTiles(const std::string& path, std::map<std::pair<std::int32_t, std::int32_t>, std::string>* tiles,
-                     std::string* error);
+bool findLocateTiles(const std::string& path,
+                     std::map<std::pair<std::int32_t, std::int32_t>, std::string>* tiles, std::string* error);
 
 // Which configuration field (up axis, tile size, hashing parameters) two tiles of one set
 // disagree on, or nullptr: such tiles cannot be merged.

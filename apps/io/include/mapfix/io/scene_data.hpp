@@ -66,8 +66,9 @@ class SceneBuilder {
                   LoadError* error);
   // A face whose triangulation is known (a TIN group): outline first, then holes.
   bool addFaceWithTriangles(const std::vector<std::vector<std::uint32_t>>& loops,
-                            const std::vector<std::uint32_t>& triangle_vertices, const Eigen::Vector3d& normal,
-                            const std::string& name, const SourceRef& where, LoadError* error);
+                            const std::vector<std::uint32_t>& triangle_vertices,
+                            const Eigen::Vector3d& normal, const std::string& name, const SourceRef& where,
+                            LoadError* error);
   // A free line that belongs to no face (ViSP segments, OBJ `l`).
   void addSegment(std::uint32_t a, std::uint32_t b);
   void addUnsupported(const UnsupportedPrimitive& u) { data_.unsupported.push_back(u); }
@@ -84,7 +85,8 @@ class SceneBuilder {
 
 // Area vector of a closed loop (Newell): its direction is the normal of a counter-clockwise
 // loop, its length twice the area.
-Eigen::Vector3d loopAreaVector(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& loop);
+Eigen::Vector3d loopAreaVector(const std::vector<Eigen::Vector3d>& vertices,
+                               const std::vector<std::uint32_t>& loop);
 
 // Ear-clipping triangulation of a simple planar polygon; appends vertex-index triples.
 void triangulatePolygon(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& loop,
@@ -96,7 +98,8 @@ namespace mapfix::io {
 // The line model of a scene's faces plus free segments (pairs of vertex indices): edges between
 // non-coplanar faces and outline edges, classified against options.up. Vertices at the same
 // position are one vertex here, so files that repeat vertices per face still share edges.
-void buildLineModel(const std::vector<std::uint32_t>& segment_pairs, const SceneOptions& options, SceneData* scene);
+void buildLineModel(const std::vector<std::uint32_t>& segment_pairs, const SceneOptions& options,
+                    SceneData* scene);
 
 // Canonical index per vertex: the first vertex with exactly the same coordinates.
 std::vector<std::uint32_t> weldVertices(const std::vector<Eigen::Vector3d>& vertices);

@@ -57,11 +57,13 @@ struct SimScene {
   Lighting lighting;
   SimMesh tracker_model;
   SimMesh rendered;
-  double map_sigma_m = 0.25;  // block sigma of the perturbed map: default map error for this kind of scene (outdoor 10-40 cm, indoor 2-5 cm)
+  // Block sigma of the perturbed map: the default map error for this kind of scene (outdoor 10-40 cm,
+  // indoor 2-5 cm).
+  double map_sigma_m = 0.25;
 
   MaterialView materialView() const;
-  std::uint16_t addMaterial(std::uint8_t albedo, TextureKind texture = TextureKind::kNone, double scale_m = 1.0,
-                            std::uint8_t contrast = 30);
+  std::uint16_t addMaterial(std::uint8_t albedo, TextureKind texture = TextureKind::kNone,
+                            double scale_m = 1.0, std::uint8_t contrast = 30);
 };
 
 // A z-up scene with no meshes or materials yet: its name, default map error and light.

@@ -90,7 +90,8 @@ class TileReloader {
   void sizeForWindows(const std::vector<std::size_t>& arena);
   const Tile* find(std::int32_t north, std::int32_t east) const;
   // Reads the tile into buffer (capacity bytes, 8-byte aligned) and binds it as *db.
-  bool readTile(const Tile& tile, std::uint64_t* buffer, std::size_t capacity, LocateDb* db, std::string* error);
+  bool readTile(const Tile& tile, std::uint64_t* buffer, std::size_t capacity, LocateDb* db,
+                std::string* error);
   bool mergeInto(std::size_t count, Side* side, std::string* error);
   void sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes);
 

@@ -32,6 +32,7 @@ struct TinResult {
 
 // Vertices at identical positions are treated as one (TIN exports often repeat them).
 TinResult tinToPolygons(const std::vector<Eigen::Vector3d>& vertices,
-                        const std::vector<std::array<std::uint32_t, 3>>& triangles, const TinOptions& options);
+                        const std::vector<std::array<std::uint32_t, 3>>& triangles,
+                        const TinOptions& options);
 
 }  // namespace mapfix::io

@@ -47,6 +47,7 @@ struct FrameRef {
 };
 // A printf pattern with one integer conversion (dir/Image_%04d.pgm) over [first, last] (last < 0:
 // until the first missing file), or a directory of .pgm/.png files in name order.
-bool listFrames(const std::string& pattern, int first, int last, std::vector<FrameRef>* out, std::string* error);
+bool listFrames(const std::string& pattern, int first, int last, std::vector<FrameRef>* out,
+                std::string* error);
 
 }  // namespace mapfix::io

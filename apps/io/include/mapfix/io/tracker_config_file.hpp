@@ -1,7 +1,7 @@
 #pragma once
-// A tracker configuration file (mapfix-track --config FILE, the node's tracker.config): `key = value` lines setting TrackerConfig through the key table of
-// core/track/tracker_config.hpp; `#` starts a comment. Every key, its unit and default:
-// `mapfix-track --config-keys` (and docs/TRACKER.md).
+// A tracker configuration file (mapfix-track --config FILE, the node's tracker.config): `key = value` lines
+// setting TrackerConfig through the key table of core/track/tracker_config.hpp; `#` starts a comment. Every
+// key, its unit and default: `mapfix-track --config-keys` (and docs/TRACKER.md).
 #include <string>
 
 #include "mapfix/io/auto_start.hpp"
