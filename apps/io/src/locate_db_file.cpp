@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/locate/hashing.hpp"
 
@@ -76,17 +77,12 @@ bool bindLocateDbBytes(const std::vector<std::uint8_t>& bytes, LoadedLocateDb* o
 }
 
 bool loadLocateDb(const std::string& path, LoadedLocateDb* out, std::string* error) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    *error = path + ": cannot open";
+  std::vector<std::uint8_t> bytes;
+  std::string why;
+  if (!readFileBytes(path, &bytes, &why)) {
+    *error = path + ": cannot open";  // the wording the tile refusals and the tests expect
     return false;
   }
-  std::vector<std::uint8_t> bytes;
-  std::uint8_t chunk[65536];
-  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
-    bytes.insert(bytes.end(), chunk, chunk + n);
-  std::fclose(f);
-  std::string why;
   if (!bindLocateDbBytes(bytes, out, &why)) {
     *error = path + ": " + why;
     return false;

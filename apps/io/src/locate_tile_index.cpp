@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <filesystem>
 
+#include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_tiles.hpp"
 
 namespace mapfix::io {
@@ -25,18 +26,6 @@ std::uint32_t indexCrc(LocateTileIndexHeader h, const std::vector<LocateTileInde
 
 bool byKey(const LocateTileIndexRow& a, const LocateTileIndexRow& b) {
   return a.north != b.north ? a.north < b.north : a.east < b.east;
-}
-
-// The file into *bytes; false when it cannot be opened or read.
-bool readWhole(const std::string& path, std::vector<std::uint8_t>* bytes) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return false;
-  std::uint8_t chunk[65536];
-  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
-    bytes->insert(bytes->end(), chunk, chunk + n);
-  const bool read = std::ferror(f) == 0;
-  std::fclose(f);
-  return read;
 }
 
 }  // namespace
@@ -121,7 +110,8 @@ bool writeLocateTileIndex(const std::string& path, const LocateTileIndex& index,
 
 bool readLocateTileIndex(const std::string& path, LocateTileIndex* out, std::string* error) {
   std::vector<std::uint8_t> bytes;
-  if (!readWhole(path, &bytes)) return *error = path + ": cannot read the tile index", false;
+  std::string unread;  // the refusal says what the file is instead of the system's reason
+  if (!readFileBytes(path, &bytes, &unread)) return *error = path + ": cannot read the tile index", false;
   const auto refuse = [&](const std::string& why) {
     return *error = path + ": tile index refused: " + why, false;
   };
