@@ -529,6 +529,50 @@ std::vector<ViewSpec> viewSpecs(const SceneData& scene, const LocateDbBuildOptio
   return all;
 }
 
+// Every view's lines rendered and hashed (at most 65535 lines a view: the 16-bit basis indices), on
+// o.threads threads that take the next view as they finish one, each with its own renderer.
+std::vector<ViewBuild> buildViews(const SceneData& scene, const LocateDbBuildOptions& o,
+                                  const std::vector<ViewSpec>& specs) {
+  std::vector<ViewBuild> built(specs.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex progress_mutex;
+  auto work = [&]() {
+    ViewRenderer renderer(scene, o);
+    for (std::size_t i = next++; i < specs.size(); i = next++) {
+      built[i].spec = specs[i];
+      if (specs[i].kind == ViewKind::kPanorama)
+        renderer.panoramaLines(specs[i], &built[i].lines);
+      else
+        renderer.perspectiveLines(specs[i], &built[i].lines);
+      if (built[i].lines.size() > 65535) built[i].lines.resize(65535);
+      hashView(o.hash, &built[i]);
+      const std::size_t d = ++done;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        o.progress(d, specs.size());
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::max(1, o.threads); ++t) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  return built;
+}
+
+// The database's fields that come from the options and the scene, before its views are merged in.
+LocateDbData emptyLocateDb(const SceneData& scene, const LocateDbBuildOptions& o) {
+  LocateDbData db;
+  db.hash = o.hash;
+  db.up = o.up;
+  db.tile_north = o.tile_north;
+  db.tile_east = o.tile_east;
+  db.tile_size_m = o.tile_size_m;
+  db.wall_azimuth_rad = wallAzimuths(scene, o.up);
+  db.map_sigma_m = o.map_sigma_m;
+  return db;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
@@ -560,38 +604,8 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   for (const ViewSpec& v : viewSpecs(scene, o)) {
     if (inTile(v, o)) specs.push_back(v);
   }
-  std::vector<ViewBuild> built(specs.size());
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex progress_mutex;
-  auto work = [&]() {
-    ViewRenderer renderer(scene, o);
-    for (std::size_t i = next++; i < specs.size(); i = next++) {
-      built[i].spec = specs[i];
-      if (specs[i].kind == ViewKind::kPanorama)
-        renderer.panoramaLines(specs[i], &built[i].lines);
-      else
-        renderer.perspectiveLines(specs[i], &built[i].lines);
-      if (built[i].lines.size() > 65535) built[i].lines.resize(65535);
-      hashView(o.hash, &built[i]);
-      const std::size_t d = ++done;
-      if (o.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        o.progress(d, specs.size());
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < std::max(1, o.threads); ++t) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  *out = LocateDbData();
-  out->hash = o.hash;
-  out->up = o.up;
-  out->tile_north = o.tile_north;
-  out->tile_east = o.tile_east;
-  out->tile_size_m = o.tile_size_m;
-  out->wall_azimuth_rad = wallAzimuths(scene, o.up);
-  out->map_sigma_m = o.map_sigma_m;
+  std::vector<ViewBuild> built = buildViews(scene, o, specs);
+  *out = emptyLocateDb(scene, o);
   mergeViews(built, o, out);
   if (out->views.empty()) {
     if (no_view != nullptr) *no_view = true;
