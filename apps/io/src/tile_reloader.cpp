@@ -69,6 +69,35 @@ Layout layoutFor(const LocateDbCounts& c) {
   return l;
 }
 
+// Where the next kept view of a merge goes: the counts of views, lines, bases and series written.
+struct MergeCursor {
+  std::size_t views = 0, lines = 0, bases = 0, series = 0;
+};
+
+// The kept view v of db written at the cursor with its lines, bases (pointing at it) and panorama
+// series, its first indices re-pointed at the merged sections; the cursor advanced past it.
+void copyView(const LocateDb& db, const DbView& v, const Layout& at, std::uint8_t* out, MergeCursor* c) {
+  DbView nv = v;
+  nv.first_line = std::uint32_t(c->lines);
+  nv.first_basis = std::uint32_t(c->bases);
+  nv.first_series = db.series_length == 0 ? 0 : std::uint32_t(c->series);
+  std::memcpy(out + at.lines + c->lines * sizeof(DbLine), &db.lines[v.first_line],
+              v.line_count * sizeof(DbLine));
+  for (std::uint32_t b = 0; b < v.basis_count; ++b) {
+    DbBasis nb = db.bases[v.first_basis + b];
+    nb.view = std::uint32_t(c->views);
+    std::memcpy(out + at.bases + (c->bases + b) * sizeof(DbBasis), &nb, sizeof nb);
+  }
+  if (ViewKind(v.kind) == ViewKind::kPanorama) {
+    std::memcpy(out + at.series + c->series * db.series_length,
+                db.series.data() + std::size_t(v.first_series) * db.series_length,
+                std::size_t(v.line_count) * db.series_length);
+    c->series += v.line_count;
+  }
+  std::memcpy(out + at.views + c->views * sizeof(DbView), &nv, sizeof nv);
+  ++c->views, c->lines += v.line_count, c->bases += v.basis_count;
+}
+
 }  // namespace
 
 TileWindow TileReloader::windowAround(double north_m, double east_m) const {
@@ -284,12 +313,12 @@ bool TileReloader::load(double north_m, double east_m, std::string* error) {
   return true;
 }
 
-bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) {
+// Pass 1 of a merge: which views stay (the first copy of each), the merged basis of every kept
+// basis, and the merged counts; refuses a tile whose configuration differs from the first's.
+bool TileReloader::countKept(std::size_t count, Side* side, LocateDbCounts* c, std::string* error) {
   const LocateDb& first = read_dbs_[0];
-  LocateDbCounts c;
-  c.keys = std::uint32_t(first.key_offsets.size() - 1);
-  c.series_length = 2 * first.hash.enhanced_bins;
-  // Pass 1: which views stay (the first copy of each), the merged basis of every kept basis, counts.
+  c->keys = std::uint32_t(first.key_offsets.size() - 1);
+  c->series_length = 2 * first.hash.enhanced_bins;
   std::fill(view_slots_.begin(), view_slots_.end(), nullptr);
   std::size_t map_at = 0;
   for (std::size_t d = 0; d < count; ++d) {
@@ -306,50 +335,23 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
         continue;
       }
       *slot = &v;
-      for (std::uint32_t b = 0; b < v.basis_count; ++b) basis_map_[map_at + v.first_basis + b] = c.bases++;
-      ++c.views;
-      c.lines += v.line_count;
-      if (ViewKind(v.kind) == ViewKind::kPanorama) c.series += v.line_count;
+      for (std::uint32_t b = 0; b < v.basis_count; ++b) basis_map_[map_at + v.first_basis + b] = c->bases++;
+      ++c->views;
+      c->lines += v.line_count;
+      if (ViewKind(v.kind) == ViewKind::kPanorama) c->series += v.line_count;
     }
-    for (const std::uint32_t e : db.entries) c.entries += basis_map_[map_at + e] != UINT32_MAX;
+    for (const std::uint32_t e : db.entries) c->entries += basis_map_[map_at + e] != UINT32_MAX;
     map_at += db.bases.size();
   }
-  const Layout at = layoutFor(c);
-  if (at.end > merged_capacity_) return *error = "merged tiles larger than sized at start-up", false;
-  auto* out = reinterpret_cast<std::uint8_t*>(side->storage.data());
-  std::memset(out, 0, at.end);  // the padding too: the CRC covers it
-  // Pass 2: the kept views with their lines, bases and series, re-indexed.
-  std::size_t views = 0, lines = 0, bases = 0, series = 0;
-  for (std::size_t d = 0; d < count; ++d) {
-    const LocateDb& db = read_dbs_[d];
-    for (const DbView& v : db.views) {
-      if (*findSlot(v, &view_slots_) != &v) continue;  // a later copy
-      DbView nv = v;
-      nv.first_line = std::uint32_t(lines);
-      nv.first_basis = std::uint32_t(bases);
-      nv.first_series = db.series_length == 0 ? 0 : std::uint32_t(series);
-      std::memcpy(out + at.lines + lines * sizeof(DbLine), &db.lines[v.first_line],
-                  v.line_count * sizeof(DbLine));
-      for (std::uint32_t b = 0; b < v.basis_count; ++b) {
-        DbBasis nb = db.bases[v.first_basis + b];
-        nb.view = std::uint32_t(views);
-        std::memcpy(out + at.bases + (bases + b) * sizeof(DbBasis), &nb, sizeof nb);
-      }
-      if (ViewKind(v.kind) == ViewKind::kPanorama) {
-        std::memcpy(out + at.series + series * db.series_length,
-                    db.series.data() + std::size_t(v.first_series) * db.series_length,
-                    std::size_t(v.line_count) * db.series_length);
-        series += v.line_count;
-      }
-      std::memcpy(out + at.views + views * sizeof(DbView), &nv, sizeof nv);
-      ++views, lines += v.line_count, bases += v.basis_count;
-    }
-  }
-  // The conventional table in CSR form: per key, the tiles' entries in tile order (mergeLocateDbs' order).
-  auto* offsets = reinterpret_cast<std::uint32_t*>(out + at.keys);
-  auto* entries = reinterpret_cast<std::uint32_t*>(out + at.entries);
+  return true;
+}
+
+// The conventional table in CSR form: per key, the tiles' entries in tile order (mergeLocateDbs'
+// order), each as its merged basis; the entries of dropped bases left out.
+void TileReloader::mergeTable(std::size_t count, std::uint32_t keys, std::uint32_t* offsets,
+                              std::uint32_t* entries) const {
   std::uint32_t n = 0;
-  for (std::uint32_t k = 0; k < c.keys; ++k) {
+  for (std::uint32_t k = 0; k < keys; ++k) {
     offsets[k] = n;
     for (std::size_t d = 0; d < count; ++d) {
       const LocateDb& db = read_dbs_[d];
@@ -359,7 +361,27 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
       }
     }
   }
-  offsets[c.keys] = n;
+  offsets[keys] = n;
+}
+
+bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) {
+  LocateDbCounts c;
+  if (!countKept(count, side, &c, error)) return false;
+  const Layout at = layoutFor(c);
+  if (at.end > merged_capacity_) return *error = "merged tiles larger than sized at start-up", false;
+  auto* out = reinterpret_cast<std::uint8_t*>(side->storage.data());
+  std::memset(out, 0, at.end);  // the padding too: the CRC covers it
+  // Pass 2: the kept views with their lines, bases and series, re-indexed.
+  MergeCursor cursor;
+  for (std::size_t d = 0; d < count; ++d) {
+    for (const DbView& v : read_dbs_[d].views) {
+      if (*findSlot(v, &view_slots_) != &v) continue;  // a later copy
+      copyView(read_dbs_[d], v, at, out, &cursor);
+    }
+  }
+  mergeTable(count, c.keys, reinterpret_cast<std::uint32_t*>(out + at.keys),
+             reinterpret_cast<std::uint32_t*>(out + at.entries));
+  const LocateDb& first = read_dbs_[0];
   LocateDbHeader h = makeLocateDbHeader(c, first.hash, first.up);
   h.tile_north = first.tile_north, h.tile_east = first.tile_east, h.tile_size_m = first.tile_size_m;
   setWallDirections(&h, first.wall_azimuth_rad, first.wall_direction_count);

@@ -92,7 +92,11 @@ class TileReloader {
   // Reads the tile into buffer (capacity bytes, 8-byte aligned) and binds it as *db.
   bool readTile(const Tile& tile, std::uint64_t* buffer, std::size_t capacity, LocateDb* db,
                 std::string* error);
+  // The first count read tiles merged into side's storage, bound as side->db.
   bool mergeInto(std::size_t count, Side* side, std::string* error);
+  bool countKept(std::size_t count, Side* side, LocateDbCounts* c, std::string* error);
+  void mergeTable(std::size_t count, std::uint32_t keys, std::uint32_t* offsets,
+                  std::uint32_t* entries) const;
   void sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes);
 
   std::string path_, stem_;
