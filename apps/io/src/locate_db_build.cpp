@@ -125,7 +125,8 @@ std::vector<double> wallAzimuths(const SceneData& scene, UpAxis up_axis) {
     if (!(w > 0.0) || w < 0.1 * top) break;
     top = std::max(top, w);
     azimuths.push_back(mean);
-    for (int k = -kApart; k <= kApart; ++k) weight[(best + k + kBins) % kBins] = sum[(best + k + kBins) % kBins] = 0.0;
+    for (int k = -kApart; k <= kApart; ++k)
+      weight[(best + k + kBins) % kBins] = sum[(best + k + kBins) % kBins] = 0.0;
   }
   return azimuths;
 }
@@ -528,37 +529,10 @@ std::vector<ViewSpec> viewSpecs(const SceneData& scene, const LocateDbBuildOptio
   return all;
 }
 
-}  // namespace
-
-std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
-                                                                 const LocateDbBuildOptions& o) {
-  std::set<std::pair<std::int32_t, std::int32_t>> tiles;
-  if (o.tile_size_m <= 0) return {};
-  const double size = o.tile_size_m, margin = std::max(0.0, o.tile_margin_m);
-  for (const ViewSpec& v : viewSpecs(scene, o)) {
-    const Eigen::Vector3d c = levelCentre(v, o.up);
-    // Every tile whose square grown by the margin holds the centre (as inTile() decides).
-    for (auto n = std::int32_t(std::floor((c.x() - margin) / size));
-         n <= std::int32_t(std::floor((c.x() + margin) / size)); ++n) {
-      for (auto e = std::int32_t(std::floor((c.y() - margin) / size));
-           e <= std::int32_t(std::floor((c.y() + margin) / size)); ++e)
-        tiles.emplace(n, e);
-    }
-  }
-  return {tiles.begin(), tiles.end()};
-}
-
-bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out, std::string* error,
-                   bool* no_view) {
-  if (no_view != nullptr) *no_view = false;
-  if (!o.intrinsics.isValid()) {
-    *error = "the database camera needs fx, fy, cx, cy and an image size";
-    return false;
-  }
-  std::vector<ViewSpec> specs;
-  for (const ViewSpec& v : viewSpecs(scene, o)) {
-    if (inTile(v, o)) specs.push_back(v);
-  }
+// Every view's lines rendered and hashed (at most 65535 lines a view: the 16-bit basis indices), on
+// o.threads threads that take the next view as they finish one, each with its own renderer.
+std::vector<ViewBuild> buildViews(const SceneData& scene, const LocateDbBuildOptions& o,
+                                  const std::vector<ViewSpec>& specs) {
   std::vector<ViewBuild> built(specs.size());
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex progress_mutex;
@@ -583,14 +557,55 @@ bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, Locate
   for (int t = 1; t < std::max(1, o.threads); ++t) threads.emplace_back(work);
   work();
   for (std::thread& t : threads) t.join();
-  *out = LocateDbData();
-  out->hash = o.hash;
-  out->up = o.up;
-  out->tile_north = o.tile_north;
-  out->tile_east = o.tile_east;
-  out->tile_size_m = o.tile_size_m;
-  out->wall_azimuth_rad = wallAzimuths(scene, o.up);
-  out->map_sigma_m = o.map_sigma_m;
+  return built;
+}
+
+// The database's fields that come from the options and the scene, before its views are merged in.
+LocateDbData emptyLocateDb(const SceneData& scene, const LocateDbBuildOptions& o) {
+  LocateDbData db;
+  db.hash = o.hash;
+  db.up = o.up;
+  db.tile_north = o.tile_north;
+  db.tile_east = o.tile_east;
+  db.tile_size_m = o.tile_size_m;
+  db.wall_azimuth_rad = wallAzimuths(scene, o.up);
+  db.map_sigma_m = o.map_sigma_m;
+  return db;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::int32_t, std::int32_t>> locateDbTiles(const SceneData& scene,
+                                                                 const LocateDbBuildOptions& o) {
+  std::set<std::pair<std::int32_t, std::int32_t>> tiles;
+  if (o.tile_size_m <= 0) return {};
+  const double size = o.tile_size_m, margin = std::max(0.0, o.tile_margin_m);
+  for (const ViewSpec& v : viewSpecs(scene, o)) {
+    const Eigen::Vector3d c = levelCentre(v, o.up);
+    // Every tile whose square grown by the margin holds the centre (as inTile() decides).
+    for (auto n = std::int32_t(std::floor((c.x() - margin) / size));
+         n <= std::int32_t(std::floor((c.x() + margin) / size)); ++n) {
+      for (auto e = std::int32_t(std::floor((c.y() - margin) / size));
+           e <= std::int32_t(std::floor((c.y() + margin) / size)); ++e)
+        tiles.emplace(n, e);
+    }
+  }
+  return {tiles.begin(), tiles.end()};
+}
+
+bool buildLocateDb(const SceneData& scene, const LocateDbBuildOptions& o, LocateDbData* out,
+                   std::string* error, bool* no_view) {
+  if (no_view != nullptr) *no_view = false;
+  if (!o.intrinsics.isValid()) {
+    *error = "the database camera needs fx, fy, cx, cy and an image size";
+    return false;
+  }
+  std::vector<ViewSpec> specs;
+  for (const ViewSpec& v : viewSpecs(scene, o)) {
+    if (inTile(v, o)) specs.push_back(v);
+  }
+  std::vector<ViewBuild> built = buildViews(scene, o, specs);
+  *out = emptyLocateDb(scene, o);
   mergeViews(built, o, out);
   if (out->views.empty()) {
     if (no_view != nullptr) *no_view = true;

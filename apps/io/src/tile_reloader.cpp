@@ -69,6 +69,35 @@ Layout layoutFor(const LocateDbCounts& c) {
   return l;
 }
 
+// Where the next kept view of a merge goes: the counts of views, lines, bases and series written.
+struct MergeCursor {
+  std::size_t views = 0, lines = 0, bases = 0, series = 0;
+};
+
+// The kept view v of db written at the cursor with its lines, bases (pointing at it) and panorama
+// series, its first indices re-pointed at the merged sections; the cursor advanced past it.
+void copyView(const LocateDb& db, const DbView& v, const Layout& at, std::uint8_t* out, MergeCursor* c) {
+  DbView nv = v;
+  nv.first_line = std::uint32_t(c->lines);
+  nv.first_basis = std::uint32_t(c->bases);
+  nv.first_series = db.series_length == 0 ? 0 : std::uint32_t(c->series);
+  std::memcpy(out + at.lines + c->lines * sizeof(DbLine), &db.lines[v.first_line],
+              v.line_count * sizeof(DbLine));
+  for (std::uint32_t b = 0; b < v.basis_count; ++b) {
+    DbBasis nb = db.bases[v.first_basis + b];
+    nb.view = std::uint32_t(c->views);
+    std::memcpy(out + at.bases + (c->bases + b) * sizeof(DbBasis), &nb, sizeof nb);
+  }
+  if (ViewKind(v.kind) == ViewKind::kPanorama) {
+    std::memcpy(out + at.series + c->series * db.series_length,
+                db.series.data() + std::size_t(v.first_series) * db.series_length,
+                std::size_t(v.line_count) * db.series_length);
+    c->series += v.line_count;
+  }
+  std::memcpy(out + at.views + c->views * sizeof(DbView), &nv, sizeof nv);
+  ++c->views, c->lines += v.line_count, c->bases += v.basis_count;
+}
+
 }  // namespace
 
 TileWindow TileReloader::windowAround(double north_m, double east_m) const {
@@ -85,13 +114,15 @@ bool TileReloader::init(const std::string& path, double radius_m, const Localize
   const auto t0 = std::chrono::steady_clock::now();
   path_ = path;
   std::error_code ec;
-  stem_ = std::filesystem::is_directory(path, ec) ? "" : path;  // names missing tiles as loadLocateDbSource does
+  // The stem names missing tiles as loadLocateDbSource does.
+  stem_ = std::filesystem::is_directory(path, ec) ? "" : path;
   tiles_.clear();
   init_files_.clear();
   std::vector<std::size_t> arena;  // Localizer::arenaBytes of each tile
   std::string index_path, stem;
   indexed_ = findLocateTileIndex(path, &index_path, &stem);
-  if (!(indexed_ ? readIndex(index_path, stem, localizer, &arena, error) : readEveryTile(localizer, &arena, error)))
+  if (!(indexed_ ? readIndex(index_path, stem, localizer, &arena, error)
+                 : readEveryTile(localizer, &arena, error)))
     return false;
   radius_m_ = radius_m >= 0 ? radius_m : 0.5 * tile_size_m_;
   sizeForWindows(arena);
@@ -109,10 +140,13 @@ bool TileReloader::readEveryTile(const LocalizerConfig& localizer, std::vector<s
     init_files_.push_back(kv.second);
     if (!loadLocateDb(kv.second, &into, error)) return *error += " (refused)", false;
     if (!(into.db.tile_size_m > 0)) return *error = kv.second + ": not a tile (tile size 0)", false;
-    if (const char* what = locateDbConfigDifference(first.db, into.db))
-      return *error = kv.second + ": refused, its " + what + " differs from " + tiles_.front().path + "'s", false;
-    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes, std::uint32_t(into.db.views.size()),
-                          std::uint32_t(into.db.bases.size()), locateTileIndexRow(into).payload_crc32});
+    if (const char* what = locateDbConfigDifference(first.db, into.db)) {
+      *error = kv.second + ": refused, its " + what + " differs from " + tiles_.front().path + "'s";
+      return false;
+    }
+    tiles_.push_back(Tile{kv.first.first, kv.first.second, kv.second, into.bytes,
+                          std::uint32_t(into.db.views.size()), std::uint32_t(into.db.bases.size()),
+                          locateTileIndexRow(into).payload_crc32});
     arena->push_back(Localizer::arenaBytes(localizer, into.db));
   }
   tile_size_m_ = first.db.tile_size_m;
@@ -134,7 +168,8 @@ struct ArenaStandIn {
     if (v->size() < n) v->resize(n);
     return Span<const T>(v->data(), n);
   }
-  std::size_t arenaBytes(const LocalizerConfig& config, const LocateTileIndexRow& row, std::uint32_t enhanced_bins) {
+  std::size_t arenaBytes(const LocalizerConfig& config, const LocateTileIndexRow& row,
+                         std::uint32_t enhanced_bins) {
     LocateDb db;
     db.views = first(&views, row.views);
     db.lines = first(&lines, row.lines);
@@ -152,15 +187,16 @@ struct ArenaStandIn {
 
 }  // namespace
 
-bool TileReloader::readIndex(const std::string& index_path, const std::string& stem, const LocalizerConfig& localizer,
-                             std::vector<std::size_t>* arena, std::string* error) {
+bool TileReloader::readIndex(const std::string& index_path, const std::string& stem,
+                             const LocalizerConfig& localizer, std::vector<std::size_t>* arena,
+                             std::string* error) {
   LocateTileIndex index;
   init_files_.push_back(index_path);
   if (!readLocateTileIndex(index_path, &index, error)) return false;
   ArenaStandIn stand_in;
   for (const LocateTileIndexRow& row : index.rows) {
-    tiles_.push_back(Tile{row.north, row.east, locateTilePath(stem, row.north, row.east), std::size_t(row.bytes),
-                          row.views, row.bases, row.payload_crc32});
+    tiles_.push_back(Tile{row.north, row.east, locateTilePath(stem, row.north, row.east),
+                          std::size_t(row.bytes), row.views, row.bases, row.payload_crc32});
     arena->push_back(stand_in.arenaBytes(localizer, row, index.enhanced_bins));
   }
   tile_size_m_ = index.tile_size_m;
@@ -182,7 +218,8 @@ void TileReloader::sizeForWindows(const std::vector<std::size_t>& arena) {
   sizeFor(std::size_t(window_edge_) * std::size_t(window_edge_), most.views, most.bases, most.bytes);
 }
 
-void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases, std::size_t bytes) {
+void TileReloader::sizeFor(std::size_t window_tiles, std::size_t views, std::size_t bases,
+                           std::size_t bytes) {
   read_storage_.assign(bytes / 8, 0);
   merged_capacity_ = bytes;
   for (Side& s : side_) {
@@ -214,16 +251,18 @@ bool TileReloader::readTile(const Tile& tile, std::uint64_t* buffer, std::size_t
     done += read_all ? std::size_t(n) : 0;
   }
   ::close(fd);
-  if (!read_all)
-    return *error = tile.path + (indexed_ ? ": refused: its size is not the tile index's (or it cannot be read)"
-                                          : ": refused: its size changed since start-up (or it cannot be read)"),
-           false;
+  if (!read_all) {
+    *error = tile.path + (indexed_ ? ": refused: its size is not the tile index's (or it cannot be read)"
+                                   : ": refused: its size changed since start-up (or it cannot be read)");
+    return false;
+  }
   std::uint32_t crc = 0;  // the header's: the tile's own check (bindLocateDb) is against it
   std::memcpy(&crc, at + offsetof(LocateDbHeader, payload_crc32), sizeof crc);
-  if (crc != tile.payload_crc32)
-    return *error = tile.path + (indexed_ ? ": refused: its CRC is not the tile index's (a tile of another build?)"
-                                          : ": refused: it changed since start-up"),
-           false;
+  if (crc != tile.payload_crc32) {
+    *error = tile.path + (indexed_ ? ": refused: its CRC is not the tile index's (a tile of another build?)"
+                                   : ": refused: it changed since start-up");
+    return false;
+  }
   const char* reason = "";
   if (!ok(bindLocateDb(Span<const std::uint8_t>(at, tile.bytes), db, &reason)))
     return *error = tile.path + ": " + reason + " (refused)", false;
@@ -274,12 +313,12 @@ bool TileReloader::load(double north_m, double east_m, std::string* error) {
   return true;
 }
 
-bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) {
+// Pass 1 of a merge: which views stay (the first copy of each), the merged basis of every kept
+// basis, and the merged counts; refuses a tile whose configuration differs from the first's.
+bool TileReloader::countKept(std::size_t count, Side* side, LocateDbCounts* c, std::string* error) {
   const LocateDb& first = read_dbs_[0];
-  LocateDbCounts c;
-  c.keys = std::uint32_t(first.key_offsets.size() - 1);
-  c.series_length = 2 * first.hash.enhanced_bins;
-  // Pass 1: which views stay (the first copy of each), the merged basis of every kept basis, counts.
+  c->keys = std::uint32_t(first.key_offsets.size() - 1);
+  c->series_length = 2 * first.hash.enhanced_bins;
   std::fill(view_slots_.begin(), view_slots_.end(), nullptr);
   std::size_t map_at = 0;
   for (std::size_t d = 0; d < count; ++d) {
@@ -287,8 +326,8 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
     if (const char* what = locateDbConfigDifference(first, db))
       return *error = tiles_[side->loaded[d]].path + ": refused, its " + what + " differs", false;
     basis_base_[d] = map_at;
-    std::fill(basis_map_.begin() + std::ptrdiff_t(map_at), basis_map_.begin() + std::ptrdiff_t(map_at + db.bases.size()),
-              UINT32_MAX);
+    std::fill(basis_map_.begin() + std::ptrdiff_t(map_at),
+              basis_map_.begin() + std::ptrdiff_t(map_at + db.bases.size()), UINT32_MAX);
     for (const DbView& v : db.views) {
       const DbView** slot = findSlot(v, &view_slots_);
       if (*slot != nullptr) {
@@ -296,49 +335,23 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
         continue;
       }
       *slot = &v;
-      for (std::uint32_t b = 0; b < v.basis_count; ++b) basis_map_[map_at + v.first_basis + b] = c.bases++;
-      ++c.views;
-      c.lines += v.line_count;
-      if (ViewKind(v.kind) == ViewKind::kPanorama) c.series += v.line_count;
+      for (std::uint32_t b = 0; b < v.basis_count; ++b) basis_map_[map_at + v.first_basis + b] = c->bases++;
+      ++c->views;
+      c->lines += v.line_count;
+      if (ViewKind(v.kind) == ViewKind::kPanorama) c->series += v.line_count;
     }
-    for (const std::uint32_t e : db.entries) c.entries += basis_map_[map_at + e] != UINT32_MAX;
+    for (const std::uint32_t e : db.entries) c->entries += basis_map_[map_at + e] != UINT32_MAX;
     map_at += db.bases.size();
   }
-  const Layout at = layoutFor(c);
-  if (at.end > merged_capacity_) return *error = "merged tiles larger than sized at start-up", false;
-  auto* out = reinterpret_cast<std::uint8_t*>(side->storage.data());
-  std::memset(out, 0, at.end);  // the padding too: the CRC covers it
-  // Pass 2: the kept views with their lines, bases and series, re-indexed.
-  std::size_t views = 0, lines = 0, bases = 0, series = 0;
-  for (std::size_t d = 0; d < count; ++d) {
-    const LocateDb& db = read_dbs_[d];
-    for (const DbView& v : db.views) {
-      if (*findSlot(v, &view_slots_) != &v) continue;  // a later copy
-      DbView nv = v;
-      nv.first_line = std::uint32_t(lines);
-      nv.first_basis = std::uint32_t(bases);
-      nv.first_series = db.series_length == 0 ? 0 : std::uint32_t(series);
-      std::memcpy(out + at.lines + lines * sizeof(DbLine), &db.lines[v.first_line], v.line_count * sizeof(DbLine));
-      for (std::uint32_t b = 0; b < v.basis_count; ++b) {
-        DbBasis nb = db.bases[v.first_basis + b];
-        nb.view = std::uint32_t(views);
-        std::memcpy(out + at.bases + (bases + b) * sizeof(DbBasis), &nb, sizeof nb);
-      }
-      if (ViewKind(v.kind) == ViewKind::kPanorama) {
-        std::memcpy(out + at.series + series * db.series_length,
-                    db.series.data() + std::size_t(v.first_series) * db.series_length,
-                    std::size_t(v.line_count) * db.series_length);
-        series += v.line_count;
-      }
-      std::memcpy(out + at.views + views * sizeof(DbView), &nv, sizeof nv);
-      ++views, lines += v.line_count, bases += v.basis_count;
-    }
-  }
-  // The conventional table in CSR form: per key, the tiles' entries in tile order (mergeLocateDbs' order).
-  auto* offsets = reinterpret_cast<std::uint32_t*>(out + at.keys);
-  auto* entries = reinterpret_cast<std::uint32_t*>(out + at.entries);
+  return true;
+}
+
+// The conventional table in CSR form: per key, the tiles' entries in tile order (mergeLocateDbs'
+// order), each as its merged basis; the entries of dropped bases left out.
+void TileReloader::mergeTable(std::size_t count, std::uint32_t keys, std::uint32_t* offsets,
+                              std::uint32_t* entries) const {
   std::uint32_t n = 0;
-  for (std::uint32_t k = 0; k < c.keys; ++k) {
+  for (std::uint32_t k = 0; k < keys; ++k) {
     offsets[k] = n;
     for (std::size_t d = 0; d < count; ++d) {
       const LocateDb& db = read_dbs_[d];
@@ -348,7 +361,27 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
       }
     }
   }
-  offsets[c.keys] = n;
+  offsets[keys] = n;
+}
+
+bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) {
+  LocateDbCounts c;
+  if (!countKept(count, side, &c, error)) return false;
+  const Layout at = layoutFor(c);
+  if (at.end > merged_capacity_) return *error = "merged tiles larger than sized at start-up", false;
+  auto* out = reinterpret_cast<std::uint8_t*>(side->storage.data());
+  std::memset(out, 0, at.end);  // the padding too: the CRC covers it
+  // Pass 2: the kept views with their lines, bases and series, re-indexed.
+  MergeCursor cursor;
+  for (std::size_t d = 0; d < count; ++d) {
+    for (const DbView& v : read_dbs_[d].views) {
+      if (*findSlot(v, &view_slots_) != &v) continue;  // a later copy
+      copyView(read_dbs_[d], v, at, out, &cursor);
+    }
+  }
+  mergeTable(count, c.keys, reinterpret_cast<std::uint32_t*>(out + at.keys),
+             reinterpret_cast<std::uint32_t*>(out + at.entries));
+  const LocateDb& first = read_dbs_[0];
   LocateDbHeader h = makeLocateDbHeader(c, first.hash, first.up);
   h.tile_north = first.tile_north, h.tile_east = first.tile_east, h.tile_size_m = first.tile_size_m;
   setWallDirections(&h, first.wall_azimuth_rad, first.wall_direction_count);
@@ -364,11 +397,12 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
 
 std::string TileReloader::sizing() const {
   char text[200];
-  std::snprintf(text, sizeof text,
-                "buffers for up to %d x %d tiles: 2 x %.2f MB merged, %.2f MB read, %.2f MB localizer; %zu tiles "
-                "%s in %.1f ms",
-                window_edge_, window_edge_, double(merged_capacity_) / 1e6, double(readCapacityBytes()) / 1e6,
-                double(localizer_bytes_) / 1e6, tiles_.size(), indexed_ ? "from the index" : "checked", init_ms_);
+  std::snprintf(
+      text, sizeof text,
+      "buffers for up to %d x %d tiles: 2 x %.2f MB merged, %.2f MB read, %.2f MB localizer; %zu tiles "
+      "%s in %.1f ms",
+      window_edge_, window_edge_, double(merged_capacity_) / 1e6, double(readCapacityBytes()) / 1e6,
+      double(localizer_bytes_) / 1e6, tiles_.size(), indexed_ ? "from the index" : "checked", init_ms_);
   return text;
 }
 
