@@ -130,7 +130,9 @@ TEST_CASE(
   CHECK(out.find("loaded  " + tiles + "_n") != std::string::npos);
   const std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
   REQUIRE(rows.size() == 3);
-  CHECK(rows.front().status == "tracked");
+  // An `init` row has no pose: its identity matrix is 0.61 m from this truth (|t|), which read as a
+  // start 0.61 m off (docs/LOCALIZATION.md section 7, "Session 10 (chance pose)"); stop here instead.
+  REQUIRE(rows.front().status == "tracked");
   REQUIRE(rows.front().has_pose);
   CHECK(positionError(rows.front().camera_T_model, truth[0].camera_T_model) < 0.02);
   // Without --near, the first GPS fix is the estimate: the same tiles, the same first pose.
@@ -142,6 +144,7 @@ TEST_CASE(
   CHECK(out.find("loaded  " + tiles + "_n") != std::string::npos);
   const std::vector<test::PoseRow> gps_rows = test::readPoseRows(dir.path + "/track.csv");
   REQUIRE(gps_rows.size() == 3);
+  REQUIRE(gps_rows.front().status == "tracked");
   REQUIRE(gps_rows.front().has_pose);
   CHECK(positionError(gps_rows.front().camera_T_model, truth[0].camera_T_model) < 0.02);
   // 256 agreeing lines: no frame is located, nothing is tracked.
