@@ -52,7 +52,7 @@ const char* kUsage =
     "  spread, which the resection's residuals cannot show. 0 (default): the resection's own.\n"
     "  --bases-per-line 0|1: the conventional method's query bases: the best-scored 48 whatever their\n"
     "  lines (0, default) or each image line in at most one (1: 5x cheaper, more places in the evals,\n"
-    "  but one confident wrong start through mapfix-track; docs/LOCALIZATION.md section 7).\n";
+    "  but the poses it adds are ones whose rival it never tried; docs/LOCALIZATION.md section 7).\n";
 
 struct Options {
   std::string frames, ahrs, out;

@@ -66,6 +66,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
                                          : io::QueryLineSource::kCornerFeatures;
   else if (key == "--bases-per-line")  // conventional: each query line in at most N voted bases (0: no cap)
     options->localizer.max_bases_per_query_line = std::uint32_t(x);
+  else if (key == "--bases-plus-best")  // 1: with the cap, also the best-scored bases it left out
+    options->localizer.cap_adds_best_bases = x != 0;
   else if (key == "--classify")
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")

@@ -33,6 +33,19 @@ void keepBest(IVector<T>* list, std::size_t limit, const T& item, Better better)
     std::swap((*list)[i], (*list)[i - 1]);
 }
 
+// Appends to the first `count` bases of *picks those of `extra` not among them (in extra's order,
+// while there is room); returns the new count. The cap's bases then the uncapped ones it left out.
+std::size_t appendMissingBases(Span<const QueryBasis> extra, std::size_t count, IVector<QueryBasis>* picks) {
+  const auto same = [](const QueryBasis& x, const QueryBasis& y) { return x.a == y.a && x.b == y.b; };
+  for (const QueryBasis& e : extra) {
+    if (count >= picks->size()) break;
+    bool kept = false;
+    for (std::size_t k = 0; k < count && !kept; ++k) kept = same((*picks)[k], e);
+    if (!kept) (*picks)[count++] = e;
+  }
+  return count;
+}
+
 // Median over views of the distance to the nearest other view (0 with fewer than two views).
 double medianViewSpacing(Span<const Eigen::Vector3d> centres, Span<double> scratch) {
   const std::size_t n = std::min(centres.size(), scratch.size());
@@ -225,10 +238,15 @@ void Localizer::conventional(const LocateQuery& query) {
                [](const QueryBasis& x, const QueryBasis& y) { return x.score > y.score; });
     }
   }
-  const std::size_t count =
+  FixedVector<QueryBasis, kQueryBasisPool> best;  // cap_adds_best_bases: the uncapped choice
+  if (spread && config_.cap_adds_best_bases) {
+    for (std::size_t k = 0; k < picks.size() && k < limit; ++k) (void)best.push_back(picks[k]);
+  }
+  std::size_t count =
       spread ? spreadBasesOverLines(picks.span(), limit, config_.max_bases_per_query_line,
                                     Span<std::uint8_t>(basis_line_uses_.data(), n))
              : picks.size();
+  count = appendMissingBases(best.span(), count, &picks);
   for (std::size_t k = 0; k < count; ++k) {
     if (overBudget()) return;
     ++bases_voted_;

@@ -135,3 +135,39 @@ TEST_CASE("a map off by decimetres: the position test refuses the pose its contr
   CHECK(std::string(with_map.result.reason) == "the position is not fixed by its control points");
   CHECK(with_map.allocations == 0);
 }
+
+// One basis per query line (LocalizerConfig::max_bases_per_query_line = 1) on the frame above with
+// the 0.2 m tolerance: the capped vote never tries the rival's hypothesis (9 of 15 lines, its
+// centre 1.25 m from the truth's), so the ambiguity rule has nothing to weigh. With the bases the cap left out voted too (cap_adds_best_bases),
+// every hypothesis of the uncapped vote is tried and the frame is refused as ambiguous again
+// (docs/LOCALIZATION.md section 7, "Session 10 (chance pose)").
+TEST_CASE("one basis per query line loses the ambiguity rule's rival; the bases it left out bring it back") {
+  const double block_sigma_m = 0.2, plane_sigma_m = 0.05;
+  const MapDb map(io::perturbMesh(test::blockMesh(), block_sigma_m, plane_sigma_m, 11));
+  const Pose truth = test::nearBestView(map.db.db);
+  const test::ModelQuery model_query(test::blockScene(), truth);
+  LocalizerConfig config;
+  config.map_sigma_m = block_sigma_m;
+  const Run uncapped = locate(map.db.db, model_query.query, config);
+  config.max_bases_per_query_line = 1;
+  const Run capped = locate(map.db.db, model_query.query, config);
+  config.cap_adds_best_bases = true;
+  const Run both = locate(map.db.db, model_query.query, config);
+  MESSAGE("uncapped: " << summary(uncapped) << "; cap 1: " << summary(capped) << " ("
+                       << positionError(capped.result.camera_T_model, truth) << " m); cap 1 + best: "
+                       << summary(both));
+  const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
+  const Eigen::Vector3d centre = truth.rotation.transpose() * -truth.translation;
+  MESSAGE("the uncapped rival's centre is "
+          << (uncapped.result.runner_up_pose.centreModel(level_R_model) - centre).norm() << " m from the truth's");
+  REQUIRE(std::string(uncapped.result.reason).rfind("ambiguous", 0) == 0);
+  CHECK(capped.result.runner_up < uncapped.result.runner_up);
+  // Without the rival the cap accepts the frame: the true facade's pose with the map's error in it
+  // (0.66 m; the fixed tolerance's 0.61 m above), not the rival's; outside the issue's 0.5 m.
+  CHECK(ok(capped.result.status));
+  CHECK(positionError(capped.result.camera_T_model, truth) < 1.0);
+  CHECK(std::string(both.result.reason).rfind("ambiguous", 0) == 0);
+  CHECK(both.result.runner_up >= uncapped.result.runner_up);
+  CHECK(both.result.bases_voted > capped.result.bases_voted);
+  CHECK(both.allocations == 0);
+}

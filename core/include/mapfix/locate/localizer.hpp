@@ -53,11 +53,17 @@ struct LocalizerConfig {
   // Bases per query line (0: no cap). With a cap the max_query_bases are taken in score order
   // from the Localizer::kQueryBasisPool best, each query line in at most this many
   // (spreadBasesOverLines, hashing.hpp): the table is read for more distinct lines instead of
-  // the same long line paired with every other. Opt-in: in the evals 1 gives more places and
-  // poses with the corner lines and a 5x cheaper block vote, 0 wrong, but through mapfix-track
-  // --init auto on Castle tiles it started the tracker 0.61 m off (and 2-4 gave the block a
-  // confident wrong frame): docs/LOCALIZATION.md section 7 "Session 9 (cap as a default)".
+  // the same long line paired with every other. Opt-in: in the evals 1 gives more poses and a 5x
+  // cheaper block vote, 0 wrong, but every Castle-simu pose it adds is one the uncapped vote refuses
+  // as ambiguous (a rival 0.5-0.8 m away, the castle turned 90 or 180 degrees): the cap never tries
+  // the rival, so the ambiguity rule cannot weigh it; it also loses Castle's frame 1 (2-4 gave the
+  // block a confident wrong frame): docs/LOCALIZATION.md section 7 "Session 10 (chance pose)".
   std::uint32_t max_bases_per_query_line = 0;
+  // With max_bases_per_query_line, also vote the best-scored max_query_bases that the cap left out
+  // (after the capped ones): every hypothesis of the uncapped vote is tried too, so no place and no
+  // rival of the ambiguity rule is lost to the cap. Opt-in: it locates what the uncapped vote does
+  // (2 more block segment places) for 10-20 % more table entries (section 7 "Session 10").
+  bool cap_adds_best_bases = false;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
   // Coverage defaults from the rooms evaluation (docs/LOCALIZATION.md section 7): scored above the
