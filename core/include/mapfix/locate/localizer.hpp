@@ -62,7 +62,7 @@ struct LocalizerConfig {
   // With max_bases_per_query_line, also vote the best-scored max_query_bases that the cap left out
   // (after the capped ones): every hypothesis of the uncapped vote is tried too, so no place and no
   // rival of the ambiguity rule is lost to the cap. Opt-in: it locates what the uncapped vote does
-  // (2 more block segment places) for 10-20 % more table entries (section 7 "Session 10").
+  // (2 more block segment places) for 7-15 % more table entries (section 7 "Session 10").
   bool cap_adds_best_bases = false;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
