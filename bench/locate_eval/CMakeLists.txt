@@ -1,6 +1,6 @@
 # Absolute localization evaluation (docs/LOCALIZATION.md): Castle-simu with no prior pose, and the
 # truth tables of seed 7.10/7.11 on generated rooms and an outdoor block.
-add_executable(mapfix-locate-eval main.cpp castle.cpp rooms.cpp rooms_funnel.cpp block.cpp block_corners.cpp block_truth.cpp
+add_executable(mapfix-locate-eval main.cpp castle.cpp castle_funnel.cpp rooms.cpp rooms_funnel.cpp block.cpp block_corners.cpp block_truth.cpp
   truth.cpp trace.cpp line_misses.cpp nees.cpp)
 target_link_libraries(mapfix-locate-eval PRIVATE mapfix::core mapfix_io mapfix_warnings)
 target_compile_definitions(mapfix-locate-eval PRIVATE MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}"

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "castle_funnel.hpp"
 #include "eval.hpp"
 #include "nees.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -48,11 +49,28 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
   return io::bindLocateDbBytes(io::serializeLocateDb(data), db, error);
 }
 
+void printFunnel(const CastleFrameFunnel& f, int (&losses)[6]) {
+  ++losses[int(f.loss)];
+  std::printf(
+      "  funnel %-18s true lines %2u, truth support %2u (view %2u), true candidates %3u in %u views, nearest "
+      "verified %.3f m %.1f deg, best %.3f m %.1f deg, rival %.3f m %.1f deg\n",
+      castleLossName(f.loss), f.true_lines, f.support, f.support_view, f.true_candidates, f.candidate_views,
+      f.nearest_m, f.nearest_deg, f.best_m, f.best_deg, f.rival_m, f.rival_deg);
+}
+
+void printFunnelSummary(const int (&losses)[6]) {
+  std::printf("castle-simu funnel:");
+  for (int i = 0; i < 6; ++i) std::printf(" %s %d", castleLossName(CastleLoss(i)), losses[i]);
+  std::printf("\n");
+}
+
 }  // namespace
 
 int runCastle(int argc, char** argv) {
   std::string db_path, ahrs_out;
   double noise_deg = 1.0;
+  double yaw_offset_rad = 0.7;  // the AHRS yaw's offset (--yaw-offset-deg): unknown, or a compass's error
+  bool funnel = false;  // --funnel 1: where each frame is lost, against the truth (castle_funnel.hpp)
   io::LocateFramesOptions options;
   // Castle-simu's facade views hold 5-8 lines each: verify against the views within 1 m of a
   // hypothesis, and ask for 5 agreeing lines (4 let two wrong poses through).
@@ -70,6 +88,10 @@ int runCastle(int argc, char** argv) {
       options.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines")
       options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
+    else if (k == "--yaw-offset-deg")
+      yaw_offset_rad = std::atof(v.c_str()) * 3.14159265358979 / 180.0;
+    else if (k == "--funnel")
+      funnel = std::atoi(v.c_str()) != 0;
     else if (k == "--time-budget")
       options.localizer.time_budget_ms = std::atof(v.c_str());
     else
@@ -100,6 +122,7 @@ int runCastle(int argc, char** argv) {
   int located = 0, good = 0, wrong = 0;
   std::vector<double> ms, pos_err, rot_err;
   NeesStats nees;
+  int losses[6] = {};
   for (const io::TrajectoryRow& row : truth) {
     char path[512];
     std::snprintf(path, sizeof path, "%s/Images/Image_%04d.pgm", kCastle.c_str(), int(row.frame));
@@ -108,7 +131,7 @@ int runCastle(int argc, char** argv) {
       std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
       return 1;
     }
-    const RollPitchYaw ahrs = simulatedAhrs(row.camera_T_model, UpAxis::kPosY, noise_deg, 0.7, &rng);
+    const RollPitchYaw ahrs = simulatedAhrs(row.camera_T_model, UpAxis::kPosY, noise_deg, yaw_offset_rad, &rng);
     if (ahrs_file != nullptr) {
       const double d = 180.0 / 3.14159265358979;
       std::fprintf(ahrs_file, "%d,%.6f,%.6f,%.6f\n", int(row.frame), ahrs.roll_rad * d, ahrs.pitch_rad * d,
@@ -139,7 +162,9 @@ int runCastle(int argc, char** argv) {
         int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view,
         out.result.inliers, out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot,
         out.locate_ms, out.result.reason);
+    if (funnel) printFunnel(castleFunnel(locator, db.db, out, row.camera_T_model, e_pos <= 0.02 && e_rot <= 2.0), losses);
   }
+  if (funnel) printFunnelSummary(losses);
   if (ahrs_file != nullptr) std::fclose(ahrs_file);
   std::sort(ms.begin(), ms.end());
   std::sort(pos_err.begin(), pos_err.end());
