@@ -40,7 +40,8 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --unfixed-frames refuse|unposed, --verify-frame-yaw 0|1, --verify-frame-yaw-sigmas K,
 // --verify-frame-yaw-lines N, --sweep-tolerance-scale K, --sweep-unique-corners 0|1,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K; the map's
-// error in the reported covariance --covariance-map-sigma M. False: not one of them.
+// error in the reported covariance --covariance-map-sigma M; the AHRS yaw as a compass
+// --heading-window-deg D. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 // With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp).

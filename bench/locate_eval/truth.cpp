@@ -86,6 +86,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->features.canny.high_threshold = int(x);
   else if (key == "--min-line-px")
     options->min_line_px = x;
+  else if (key == "--heading-window-deg")  // > 0: the AHRS yaw as a compass to this window
+    options->localizer.heading_window_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--similarity")
     options->localizer.similarity =
         value == "coverage" ? SeriesSimilarity::kCoverage : SeriesSimilarity::kNcc;

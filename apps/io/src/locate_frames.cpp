@@ -222,6 +222,9 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
   s.query.frame_lines = Span<const QueryLine>(s.frame_line_storage.data(), frame_lines);
   s.query.segments = Span<const QuerySegment>(s.segment_storage.data(), s.segment_count);
   s.query.camera = s.camera;
+  // The AHRS yaw as a compass: the localizer uses it only with heading_window_rad > 0.
+  s.query.heading_known = true;
+  s.query.heading_rad = ahrs[0].yaw_rad;
   const Status st = s.localizer.locate(s.query, method, &out->result);
   const auto t2 = std::chrono::steady_clock::now();
   if (!ok(st)) {

@@ -81,7 +81,9 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   }
   Hypothesis h;
   h.view = view;
-  if (!solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model_, &h.pose)) return;
+  if (!solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model_, &h.pose) ||
+      !withinHeadingWindow(query, h.pose))
+    return;
   ++hypotheses_;
   // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
   // at the tight tolerance, which chance alignments rarely survive.

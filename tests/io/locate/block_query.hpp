@@ -1,10 +1,14 @@
 #pragma once
 // What the database and tile tests share: a synthetic block of buildings and a localization query
 // whose lines come from the model at a given pose (the localizer's input without image noise).
+#include <string>
 #include <vector>
+
+#include "alloc_counter.hpp"
 
 #include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix/locate/query_builder.hpp"
@@ -35,6 +39,45 @@ inline io::SceneData sceneOf(const io::SimMesh& mesh) {
 inline io::SceneData blockScene() { return sceneOf(blockMesh()); }
 
 inline Intrinsics blockCamera() { return pinhole640(500); }
+
+// The database of a z-up mesh, seen by blockCamera(), bound from its serialized bytes.
+struct MapDb {
+  std::vector<std::uint8_t> bytes;
+  io::LoadedLocateDb db;
+  explicit MapDb(const io::SimMesh& map) {
+    io::LocateDbBuildOptions o;
+    o.up = UpAxis::kPosZ;
+    o.intrinsics = blockCamera();
+    io::LocateDbData data;
+    std::string error;
+    REQUIRE(io::buildLocateDb(sceneOf(map), o, &data, &error));
+    bytes = io::serializeLocateDb(data);
+    REQUIRE(io::bindLocateDbBytes(bytes, &db, &error));
+  }
+};
+
+// One conventional locate by a fresh localizer, with the heap allocations the locate made.
+struct LocateRun {
+  LocateResult result;
+  std::size_t allocations = 0;
+};
+
+inline LocateRun locateOnce(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
+  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
+  Arena arena(memory.data(), memory.size());
+  Localizer localizer;
+  REQUIRE(ok(localizer.init(config, db, &arena)));
+  LocateRun run;
+  AllocationScope scope;
+  REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &run.result)));
+  run.allocations = scope.count();
+  return run;
+}
+
+inline std::string summary(const LocateRun& r) {
+  return std::string(r.result.reason) + ", inliers " + std::to_string(r.result.inliers) + "/" +
+         std::to_string(r.result.expected) + ", runner-up " + std::to_string(r.result.runner_up);
+}
 
 inline Pose viewPose(const LocateDb& db, std::size_t view) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();

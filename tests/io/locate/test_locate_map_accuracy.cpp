@@ -18,47 +18,18 @@ using namespace mapfix;
 
 namespace {
 
-struct MapDb {
-  std::vector<std::uint8_t> bytes;
-  io::LoadedLocateDb db;
-  explicit MapDb(const io::SimMesh& map) {
-    io::LocateDbBuildOptions o;
-    o.up = UpAxis::kPosZ;
-    o.intrinsics = test::blockCamera();
-    io::LocateDbData data;
-    std::string error;
-    REQUIRE(io::buildLocateDb(test::sceneOf(map), o, &data, &error));
-    bytes = io::serializeLocateDb(data);
-    REQUIRE(io::bindLocateDbBytes(bytes, &db, &error));
-  }
-};
-
-struct Run {
-  LocateResult result;
-  std::size_t allocations = 0;
-};
+using test::MapDb;
+using Run = test::LocateRun;
+using test::summary;
 
 Run locate(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, db, &arena)));
-  Run run;
-  test::AllocationScope scope;
-  REQUIRE(ok(localizer.locate(query, LocateMethod::kConventional, &run.result)));
-  run.allocations = scope.count();
-  return run;
+  return test::locateOnce(db, query, config);
 }
 
 Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
   LocalizerConfig config;
   config.map_sigma_m = map_sigma_m;
   return locate(db, query, config);
-}
-
-std::string summary(const Run& r) {
-  return std::string(r.result.reason) + ", inliers " + std::to_string(r.result.inliers) + "/" +
-         std::to_string(r.result.expected) + ", runner-up " + std::to_string(r.result.runner_up);
 }
 
 }  // namespace

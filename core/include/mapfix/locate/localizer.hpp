@@ -120,6 +120,15 @@ struct LocalizerConfig {
   // panorama view in front, also those above or below all its frames.
   bool expect_in_sweep_frames = false;
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
+  // Opt-in (> 0, radians; docs/LOCALIZATION.md section 7 "Castle-simu", session 10): a compass. A
+  // hypothesis whose frame-0 heading (the AHRS yaw, level_frame.hpp) is further than this from
+  // LocateQuery::heading_rad is not tried, so it is neither the best nor the ambiguity rule's
+  // rival: a near-symmetric building turned by 90 or 180 degrees (Castle-simu's tower, 13 of its 24
+  // frames refused as ambiguous) is told apart by where the camera faces (seed 8, future work).
+  // The window must hold the compass's whole error: beyond it the right pose is never tried and a
+  // turned twin can be located instead. 0 (default): the heading is unknown (the evals' AHRS yaw
+  // carries an unknown offset).
+  double heading_window_rad = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -241,6 +250,10 @@ struct LocateQuery {
   // Sweeps (optional, sweep_vanishing_points): every frame's straight image segments.
   Span<const QuerySegment> segments;
   Camera camera;                  // all frames share it; its width/height bound the field of view
+  // A compass's heading of frame 0 (AHRS yaw, level_frame.hpp), used with
+  // LocalizerConfig::heading_window_rad; unknown unless heading_known.
+  bool heading_known = false;
+  double heading_rad = 0.0;
 };
 
 // Whether a model line, its ends in the query's level frame, lies inside one frame of the query,
@@ -369,6 +382,9 @@ class Localizer {
                            double tolerance, std::uint32_t* expected, bool record, ViewEvidence* evidence);
   bool fitFrameYaws(const LocateQuery& query);
   void keepViewBest(const Hypothesis& h);
+  // LocalizerConfig::heading_window_rad: whether the pose faces where the query's compass says
+  // (true when either is unset).
+  bool withinHeadingWindow(const LocateQuery& query, const LevelPose& pose) const;
   bool chooseViewByFraction(ViewKind kind);
   // Whether two hypotheses are rival places for the ambiguity rule (sweep_same_place_m).
   bool rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const;
