@@ -23,7 +23,7 @@ const char* kUsage =
     "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
-    "                     [--bases-per-line 0|1]\n"
+    "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -52,7 +52,11 @@ const char* kUsage =
     "  spread, which the resection's residuals cannot show. 0 (default): the resection's own.\n"
     "  --bases-per-line 0|1: the conventional method's query bases: the best-scored 48 whatever their\n"
     "  lines (0, default) or each image line in at most one (1: 5x cheaper, more places in the evals,\n"
-    "  but one confident wrong start through mapfix-track; docs/LOCALIZATION.md section 7).\n";
+    "  but one confident wrong start through mapfix-track; docs/LOCALIZATION.md section 7).\n"
+    "  --heading-window DEG: the AHRS yaw is a compass good to DEG degrees: poses facing further from\n"
+    "  it are not tried (a building turned by 90 or 180 degrees is then no rival). 0 (default): the yaw\n"
+    "  is not used. A compass off by more than DEG gives confident wrong poses: the window must hold\n"
+    "  its whole error (docs/LOCALIZATION.md section 7, Castle-simu, session 10).\n";
 
 struct Options {
   std::string frames, ahrs, out;
@@ -109,6 +113,14 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         *error = "--map-accuracy wants metres >= 0";
         return false;
       }
+    }
+    else if (k == "--heading-window") {
+      const double deg = std::atof(v.c_str());
+      if (!(deg >= 0 && deg <= 180)) {
+        *error = "--heading-window wants degrees in [0, 180] (0: no compass)";
+        return false;
+      }
+      o->locate.localizer.heading_window_rad = deg * 3.14159265358979 / 180.0;
     }
     else if (k == "--bases-per-line") {
       const int n = std::atoi(v.c_str());

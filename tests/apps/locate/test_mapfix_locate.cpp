@@ -226,6 +226,42 @@ TEST_CASE("mapfix-locate refuses unknown words for its two-word sweep flags, nam
   out.clear();
   CHECK(run(exe("mapfix-locate") + " --bases-per-line 2", &out) == 2);
   CHECK(out.find("--bases-per-line wants 0 (no cap, the default) or 1") != std::string::npos);
+  out.clear();
+  CHECK(run(exe("mapfix-locate") + " --heading-window 200", &out) == 2);
+  CHECK(out.find("--heading-window wants degrees in [0, 180] (0: no compass)") != std::string::npos);
+}
+
+// Castle-simu frames 18-21 see the tower from a side whose turn by 180 degrees explains all but one
+// of their lines: refused as ambiguous without a heading; the AHRS yaw (40 degrees off) as a
+// compass good to 60 degrees leaves the turned tower out and they are located, each within 2 cm
+// (docs/LOCALIZATION.md section 7, "Castle-simu", session 10).
+TEST_CASE("mapfix-locate --heading-window: the AHRS yaw as a compass tells the castle tower's sides apart") {
+  REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-locate first");
+  test::TempDir dir;
+  const std::string db = dir.path + "/castle.mfxdb";
+  std::string out;
+  REQUIRE(run(exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --out " + db, &out) == 0);
+  std::vector<io::TrajectoryRow> truth;
+  std::string error;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  test::writeCastleAhrs(truth, 21, dir.path + "/ahrs.csv");
+  const std::string csv = dir.path + "/located.csv";
+  const std::string locate = exe("mapfix-locate") + " --db " + db + " --intrinsics 700,700,320,240 --frames " +
+                             test::castleDir() + "/Images/Image_%04d.pgm --first 18 --last 21 --ahrs " + dir.path +
+                             "/ahrs.csv --verify-radius 1 --min-lines 5 --out " + csv;
+  for (const char* window : {"0", "60"}) {
+    out.clear();
+    REQUIRE(run(locate + " --heading-window " + window, &out) == 0);
+    const std::vector<test::PoseRow> rows = test::readPoseRows(csv);
+    REQUIRE(rows.size() == 4);
+    const bool compass = std::string(window) != "0";
+    for (const test::PoseRow& row : rows) {
+      INFO("window " << window << ", frame " << row.frame << ": " << row.status);
+      CHECK((row.status == "located") == compass);
+      if (row.status == "located")
+        CHECK(positionError(row.camera_T_model, truth[std::size_t(row.frame - 1)].camera_T_model) < 0.02);
+    }
+  }
 }
 
 }  // namespace mapfix

@@ -124,7 +124,7 @@ struct LocalizerConfig {
   // hypothesis whose frame-0 heading (the AHRS yaw, level_frame.hpp) is further than this from
   // LocateQuery::heading_rad is not tried, so it is neither the best nor the ambiguity rule's
   // rival: a near-symmetric building turned by 90 or 180 degrees (Castle-simu's tower, 13 of its 24
-  // frames refused as ambiguous) is told apart by where the camera faces (seed 8, future work).
+  // frames refused as ambiguous) is told apart by where the camera faces (seed 7.5, future work).
   // The window must hold the compass's whole error: beyond it the right pose is never tried and a
   // turned twin can be located instead. 0 (default): the heading is unknown (the evals' AHRS yaw
   // carries an unknown offset).
