@@ -4,6 +4,7 @@
 add_executable(mapfix-locate-eval
   main.cpp
   castle.cpp
+  castle_funnel.cpp
   rooms.cpp
   rooms_funnel.cpp
   similarity_causes.cpp
