@@ -212,8 +212,8 @@ bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
   return true;
 }
 
-// Scores a located (or refused) query against its truth.
-void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
+// Scores a located (or refused) query against its truth; `points`: its all-frames resection's.
+void score(const io::LocateOutcome& out, const Query& q, Span<const SweepControlPoint> points, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
   s->vote_entries.push_back(double(out.result.vote_entries));
@@ -229,7 +229,7 @@ void score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   }
   s->pos_err.push_back(worst_pos);
   s->rot_err.push_back(worst_rot);
-  s->nees.add(out, q.truth);
+  s->nees.add(out, q.truth, points);
   if (worst_pos <= 0.5 && worst_rot <= 2.0) {
     ++s->right;
   } else {
@@ -403,7 +403,7 @@ int runBlock(int argc, char** argv) {
     io::LocateOutcome out;
     if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
     traceOutcome("single", i, out);
-    score(out, q, &single);
+    score(out, q, locator.localizer().sweepControlPoints(), &single);
     if (out.result.hypotheses > 0 && out.result.inliers > 0) {
       const Pose v = viewPose(db.db.views[out.result.view]);
       if (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0) ++single.place_ok;
@@ -454,7 +454,7 @@ int runBlock(int argc, char** argv) {
       }
       Stats& s = sweep[method];
       traceOutcome(method == 0 ? "sweep-conv" : "sweep-enh", i, out);
-      score(out, q, &s);
+      score(out, q, locator.localizer().sweepControlPoints(), &s);
       const LocateQuery& lq = locator.query();
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
       // True matches available: query lines with a consistent line in a panorama within 7 m.

@@ -29,9 +29,16 @@ int above95(const std::vector<double>& v) {
   return int(std::count_if(v.begin(), v.end(), [](double x) { return x > kChi2Of3At95; }));
 }
 
+std::string rotationSummary(const std::vector<double>& v) {
+  if (v.empty()) return "none";
+  char s[128];
+  std::snprintf(s, sizeof s, "mean %.1f median %.1f (> 7.8: %d) over %zu", mean(v), median(v), above95(v), v.size());
+  return s;
+}
+
 }  // namespace
 
-void NeesStats::addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth) {
+void NeesStats::addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth, bool corners) {
   // Camera centre C = -R^T t: Cov(C) = R^T Cov(dt) R (resection/types.hpp).
   const Eigen::Matrix3d r = estimate.rotation;
   const Eigen::Vector3d e = -(r.transpose() * estimate.translation) + truth.rotation.transpose() * truth.translation;
@@ -42,17 +49,22 @@ void NeesStats::addPose(const Pose& estimate, const Matrix6d& covariance, const 
   const Eigen::Matrix3d cov_w = covariance.bottomRightCorner<3, 3>();
   position_.push_back(e.dot(cov_c.inverse() * e));
   rotation_.push_back(dw.dot(cov_w.inverse() * dw));
+  (corners ? rotation_with_corners_ : rotation_without_corners_).push_back(rotation_.back());
 }
 
-void NeesStats::add(const io::LocateOutcome& out, const std::vector<Pose>& truth) {
+void NeesStats::add(const io::LocateOutcome& out, const std::vector<Pose>& truth,
+                    Span<const SweepControlPoint> points) {
   if (!ok(out.result.status)) return;
   const LocateResult& r = out.result;
+  const auto has_corner = [&](std::size_t f) {
+    return std::any_of(points.begin(), points.end(), [f](const SweepControlPoint& c) { return c.frame == f; });
+  };
   for (std::size_t f = 0; f < truth.size() && f < out.frame_poses.size(); ++f) {
     if (!r.framePosed(f)) continue;
     if (!r.frame_covariances.empty()) {
-      addPose(out.frame_poses[f], r.frame_covariances[f], truth[f]);
+      addPose(out.frame_poses[f], r.frame_covariances[f], truth[f], has_corner(f));
     } else if (f == r.reference_frame) {
-      addPose(out.frame_poses[f], r.covariance, truth[f]);
+      addPose(out.frame_poses[f], r.covariance, truth[f], true);  // a P2P: its rotation is fitted
     }
   }
 }
@@ -65,7 +77,8 @@ std::string NeesStats::summary() const {
                 "poses",
                 mean(position_), median(position_), above95(position_), mean(rotation_), median(rotation_),
                 above95(rotation_), position_.size());
-  return s;
+  return std::string(s) + "; rotation of frames with corners " + rotationSummary(rotation_with_corners_) + ", without " +
+         rotationSummary(rotation_without_corners_);
 }
 
 }  // namespace mapfix::locate_eval

@@ -7,6 +7,7 @@
 
 #include "mapfix/geometry/pose.hpp"
 #include "mapfix/io/locate_frames.hpp"
+#include "mapfix/locate/sweep_pose.hpp"
 #include "mapfix/resection/types.hpp"
 
 namespace mapfix::locate_eval {
@@ -14,14 +15,19 @@ namespace mapfix::locate_eval {
 class NeesStats {
  public:
   // Every posed frame of a located outcome that has a covariance (all frames of an all-frames sweep,
-  // else the reference frame), against its truth.
-  void add(const io::LocateOutcome& out, const std::vector<Pose>& truth);
-  // "NEES position mean M median D (>7.8: K), rotation mean ... over N poses".
+  // else the reference frame), against its truth. `points` (Localizer::sweepControlPoints() of that
+  // all-frames sweep) splits the rotation's NEES: a frame without a corner has its attitude from its
+  // lines, vanishing points and the AHRS prior; one with corners (and every P2P pose) from the fit.
+  void add(const io::LocateOutcome& out, const std::vector<Pose>& truth,
+           Span<const SweepControlPoint> points = Span<const SweepControlPoint>());
+  // "NEES position mean M median D (>7.8: K), rotation mean ... over N poses", then the rotation's of
+  // the frames with and without corners.
   std::string summary() const;
 
  private:
-  void addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth);
+  void addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth, bool corners);
   std::vector<double> position_, rotation_;
+  std::vector<double> rotation_with_corners_, rotation_without_corners_;
 };
 
 }  // namespace mapfix::locate_eval

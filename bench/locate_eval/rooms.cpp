@@ -360,6 +360,17 @@ int viewsAbove(const std::vector<int>& per_view, int count) {
   return int(std::count_if(per_view.begin(), per_view.end(), [count](int c) { return c > count; }));
 }
 
+// MAPFIX_LOCATE_DEBUG: a frame's rotation error and standard deviation about the model's axes
+// (x, y: tilt; z, up: yaw), to tell an error all frames share (the sweep's yaw) from a frame's own.
+void printRotationAxes(const Pose& estimate, const Matrix6d& covariance, const Pose& truth) {
+  const Eigen::AngleAxisd aa(truth.rotation * estimate.rotation.transpose());
+  const Eigen::Vector3d error = estimate.rotation.transpose() * (aa.angle() * aa.axis()) / kDeg;
+  const Eigen::Matrix3d cov = estimate.rotation.transpose() * covariance.bottomRightCorner<3, 3>() * estimate.rotation;
+  const Eigen::Vector3d sd = cov.diagonal().cwiseSqrt() / kDeg;
+  std::printf("    model axes x y z: error %+.2f %+.2f %+.2f deg, std %.2f %.2f %.2f deg\n", error.x(), error.y(),
+              error.z(), sd.x(), sd.y(), sd.z());
+}
+
 struct MethodStats {
   int queries = 0, place_ok = 0, located = 0, confident_wrong = 0, true_found = 0, true_total = 0,
       false_found = 0;
@@ -654,7 +665,7 @@ int runRooms(int argc, char** argv) {
         }
         s.pos_err.push_back(worst_pos);
         s.rot_err.push_back(worst_rot);
-        s.nees.add(out, sw.truth);
+        s.nees.add(out, sw.truth, locator.localizer().sweepControlPoints());
         if (worst_pos > 0.05 || worst_rot > 2.0) ++s.confident_wrong;
         if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
           std::printf("%s room %d located: worst frame %.3f m / %.2f deg off; reference frame %u %.3f m / %.2f deg\n",
@@ -669,6 +680,7 @@ int runRooms(int argc, char** argv) {
                         positionError(out.frame_poses[f], sw.truth[f]),
                         rotationErrorRad(out.frame_poses[f], sw.truth[f]) / kDeg, sd.position_3d_m,
                         sd.rotation_camera_rad.norm() / kDeg);
+            printRotationAxes(out.frame_poses[f], out.result.frame_covariances[f], sw.truth[f]);
           }
         }
       }

@@ -153,6 +153,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_position_std_m = x;
   else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance
     options->localizer.covariance_map_sigma_m = x;
+  else if (key == "--covariance-ahrs")  // 0: all-frames sweeps report the AHRS priors scaled by sigma0^2
+    options->localizer.covariance_ahrs_own_sigma = x != 0;
+  else if (key == "--covariance-point-sigma")  // metres: each corner's own map error, all-frames sweeps' report
+    options->localizer.covariance_map_point_sigma_m = x;
   else if (key == "--position-map-sigma")  // metres: the map accuracy the position test assumes
     options->localizer.position_map_sigma_m = x;
   else if (key == "--ambiguity-ratio")  // refuse when a distinct pose scores this share of the best

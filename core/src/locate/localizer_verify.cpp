@@ -533,8 +533,10 @@ bool Localizer::poseFixedFrames(const LocateQuery& query, LocateResult* result) 
   double least_std = std::numeric_limits<double>::infinity();
   for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
     frame_poses_[f] = sweep_.framePose(f);
-    frame_covariances_[f] = sweep_.frameCovariance(f);
-    const double rotation_std = poseStdDev(frame_poses_[f], frame_covariances_[f]).rotation_camera_rad.norm();
+    const double rotation_std = poseStdDev(frame_poses_[f], sweep_.frameCovariance(f)).rotation_camera_rad.norm();
+    // What is reported, copied now: leaving one frame out solves sweep_ again.
+    frame_covariances_[f] =
+        config_.covariance_ahrs_own_sigma ? sweep_.frameReportedCovariance(f) : sweep_.frameCovariance(f);
     frame_posed_[f] = rotation_std <= config_.sweep_max_rotation_std_rad ? 1 : 0;  // NaN: not fixed
     if (!frame_posed_[f] && !config_.sweep_unfixed_frames_unposed) {
       result->reason = "a frame's attitude is not fixed by its corners";
@@ -568,6 +570,7 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   options.yaw_sigma_rad = config_.sweep_yaw_sigma_rad;
   options.estimate_tilt = config_.sweep_frame_tilt;
   options.estimate_yaw = config_.sweep_frame_yaw;
+  options.report_map_point_sigma_m = config_.covariance_map_point_sigma_m;
   const std::size_t directions = sweepDirections(query);
   const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
                                          query.frames, level_R_model_, best_.pose, options,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -110,17 +111,28 @@ void SweepPose::pointJacobians(const Problem& p, std::uint32_t f, const Eigen::V
 
 template <int R>
 void SweepPose::accumulate(const Problem& p, std::uint32_t f, const Eigen::Matrix<double, R, 1>& r,
-                           const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd) {
+                           const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd,
+                           double map_variance) {
   FrameState& s = frames_[f];
   const double sq = r.squaredNorm();
-  const double weight = robustWeight(RobustLoss::kHuber, p.o.huber_threshold, sq);
+  const double robust = robustWeight(RobustLoss::kHuber, p.o.huber_threshold, sq);
   cost_ += robustLoss(RobustLoss::kHuber, p.o.huber_threshold, sq);
-  weighted_sq_ += weight * sq;
+  weighted_sq_ += robust * sq;
+  // 1 while solving (the same bits as without it); reportFrames(): sigma0^2 and the map's share.
+  const double weight = reporting_ ? robust / (report_sigma0_sq_ + map_variance) : robust;
   a_.noalias() += weight * jx.transpose() * jx;
   b_.noalias() += weight * jx.transpose() * r;
   s.b.noalias() += weight * jd.transpose() * jd;
   s.w.noalias() += weight * jx.transpose() * jd;
   s.g.noalias() += weight * jd.transpose() * r;
+}
+
+// A model point off by the map's own error (report_map_point_sigma_m, across the ray) at this depth,
+// in the squared units of a residual whitened by 1 / inv_sigma.
+double SweepPose::mapVariance(const Problem& p, double depth_m, double inv_sigma) const {
+  if (!(p.o.report_map_point_sigma_m > 0.0) || !(depth_m > 0.0)) return 0.0;
+  const double map = p.pinhole.fx * p.o.report_map_point_sigma_m / depth_m * inv_sigma;
+  return map * map;
 }
 
 bool SweepPose::addPoint(const Problem& p, const SweepControlPoint& c) {
@@ -137,7 +149,7 @@ bool SweepPose::addPoint(const Problem& p, const SweepControlPoint& c) {
   Matrix34d d_pc_d_x;
   Eigen::Matrix3d d_pc_d_delta;
   pointJacobians(p, c.frame, rq, u, &d_pc_d_x, &d_pc_d_delta);
-  accumulate<2>(p, c.frame, r, inv_sigma * jp * d_pc_d_x, inv_sigma * jp * d_pc_d_delta);
+  accumulate<2>(p, c.frame, r, inv_sigma * jp * d_pc_d_x, inv_sigma * jp * d_pc_d_delta, mapVariance(p, z, inv_sigma));
   return true;
 }
 
@@ -152,7 +164,9 @@ bool SweepPose::addLine(const Problem& p, const SweepLineObservation& l) {
   Eigen::Vector2d r;
   Eigen::Matrix<double, 2, 4> jx;
   Eigen::Matrix<double, 2, 3> jd;
+  double nearest_m = std::numeric_limits<double>::infinity();
   for (int e = 0; e < 2; ++e) {
+    nearest_m = std::min(nearest_m, camera_T_model.apply(ends[e]).z());
     Eigen::Matrix<double, 1, 6> j;
     if (!lineDistanceResidual(p.pinhole, camera_T_model, ends[e], l.image_line, p.o.min_depth_m, &r[e], &j))
       return false;
@@ -164,7 +178,7 @@ bool SweepPose::addLine(const Problem& p, const SweepLineObservation& l) {
     jx.row(e) = d_r_d_pc * d_pc_d_x;
     jd.row(e) = d_r_d_pc * d_pc_d_delta;
   }
-  accumulate<2>(p, l.frame, Eigen::Vector2d(inv_sigma * r), jx, jd);
+  accumulate<2>(p, l.frame, Eigen::Vector2d(inv_sigma * r), jx, jd, mapVariance(p, nearest_m, inv_sigma));
   return true;
 }
 
@@ -192,7 +206,7 @@ bool SweepPose::addDirection(const Problem& p, const SweepDirectionObservation& 
     if (!residual(pose_.yaw_rad, delta + step, &plus) || !residual(pose_.yaw_rad, delta - step, &minus)) return false;
     jd[a] = inv_sigma * (plus - minus) / (2.0 * kStep);
   }
-  accumulate<1>(p, o.frame, Eigen::Matrix<double, 1, 1>(inv_sigma * r), jx, jd);
+  accumulate<1>(p, o.frame, Eigen::Matrix<double, 1, 1>(inv_sigma * r), jx, jd, 0.0);  // a direction: no point
   return true;
 }
 
@@ -335,41 +349,67 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
   result.rms_px = std::sqrt(sigma0_sq) * options.sigma_px;
   result.pose = pose_;
   finishFrames(p, s, sigma0_sq);
+  reportFrames(p, sigma0_sq);
   return result;
 }
 
-// Every frame's camera_T_model, and its covariance: the marginal of (yaw, t, delta_f) from the
-// Schur complement's inverse (scaled by sigma0^2), mapped to the P2P's camera-frame delta (dt, dw):
-//   yaw:   dw = C D z,  dt = -dw x t_c;   t: dt = -C D dt_level;   delta_f: dw = C D Jr(delta_f) d.
+// The covariance a filter is told: the images' information over sigma0^2 (they fit as well as their
+// residuals say) plus each point's map error (options.report_map_point_sigma_m), and the AHRS priors
+// at their own sigma, which the images' residuals do not scale.
+// The solve scales both by sigma0^2, so a sweep that fits to a fraction of a pixel reports an
+// attitude the AHRS alone fixes (a frame without a corner) more certain than the AHRS is.
+void SweepPose::reportFrames(const Problem& p, double sigma0_sq) {
+  Matrix4d s;
+  Vector4d dx;
+  reporting_ = true;
+  report_sigma0_sq_ = sigma0_sq;
+  const bool solved = sigma0_sq > 0.0 && linearize(p) && reducedSystem(p, 0.0, &s, &dx);
+  reporting_ = false;
+  for (std::size_t f = 0; f < p.frames.size(); ++f) {
+    FrameState& fs = frames_[f];
+    fs.reported_covariance = solved ? frameCovarianceOf(p, f, s, 1.0) : fs.covariance;
+  }
+}
+
+// Every frame's camera_T_model, and its covariance (frameCovarianceOf).
 void SweepPose::finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq) {
   const Eigen::Matrix3d level_R = rotZ(pose_.yaw_rad) * p.level_R_model;
-  const Eigen::Vector3d sigma = p.prior_sigma();
   for (std::size_t f = 0; f < p.frames.size(); ++f) {
     FrameState& fs = frames_[f];
     const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(fs.delta);
     fs.pose = Pose(cd * level_R, -(cd * pose_.t));
-    const Matrix43d cross = -cov_x * fs.w * fs.b_inverse;
-    Eigen::Matrix<double, 7, 7> cov;
-    cov.topLeftCorner<4, 4>() = cov_x;
-    cov.topRightCorner<4, 3>() = cross;
-    cov.bottomLeftCorner<3, 4>() = cross.transpose();
-    cov.bottomRightCorner<3, 3>() = fs.b_inverse + fs.b_inverse * fs.w.transpose() * cov_x * fs.w * fs.b_inverse;
-    const Eigen::Vector3d axis = cd.col(2);
-    Eigen::Matrix<double, 6, 7> g = Eigen::Matrix<double, 6, 7>::Zero();
-    g.block<3, 1>(0, 0) = -axis.cross(fs.pose.translation);
-    g.block<3, 1>(3, 0) = axis;
-    g.block<3, 3>(0, 1) = -cd;
-    g.block<3, 3>(3, 4) = cd * rightJacobianSO3(fs.delta);
-    // An axis not estimated carries the AHRS error itself, unscaled and uncorrelated.
-    Eigen::Matrix<double, 7, 1> ahrs_variance = Eigen::Matrix<double, 7, 1>::Zero();
-    for (int a = 0; a < 3; ++a) {
-      if (p.estimated(a)) continue;
-      cov.row(4 + a).setZero();
-      cov.col(4 + a).setZero();
-      ahrs_variance[4 + a] = sigma[a] * sigma[a];
-    }
-    fs.covariance = sigma0_sq * (g * cov * g.transpose()) + g * ahrs_variance.asDiagonal() * g.transpose();
+    fs.covariance = frameCovarianceOf(p, f, cov_x, sigma0_sq);
   }
+}
+
+// Frame f's covariance (its pose set): the marginal of (yaw, t, delta_f) from the Schur complement's
+// inverse cov_x (scaled by sigma0_sq), mapped to the P2P's camera-frame delta (dt, dw):
+//   yaw:   dw = C D z,  dt = -dw x t_c;   t: dt = -C D dt_level;   delta_f: dw = C D Jr(delta_f) d.
+Matrix6d SweepPose::frameCovarianceOf(const Problem& p, std::size_t f, const Matrix4d& cov_x, double sigma0_sq) const {
+  const FrameState& fs = frames_[f];
+  const Eigen::Vector3d sigma = p.prior_sigma();
+  const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(fs.delta);
+  const Matrix43d cross = -cov_x * fs.w * fs.b_inverse;
+  Eigen::Matrix<double, 7, 7> cov;
+  cov.topLeftCorner<4, 4>() = cov_x;
+  cov.topRightCorner<4, 3>() = cross;
+  cov.bottomLeftCorner<3, 4>() = cross.transpose();
+  cov.bottomRightCorner<3, 3>() = fs.b_inverse + fs.b_inverse * fs.w.transpose() * cov_x * fs.w * fs.b_inverse;
+  const Eigen::Vector3d axis = cd.col(2);
+  Eigen::Matrix<double, 6, 7> g = Eigen::Matrix<double, 6, 7>::Zero();
+  g.block<3, 1>(0, 0) = -axis.cross(fs.pose.translation);
+  g.block<3, 1>(3, 0) = axis;
+  g.block<3, 3>(0, 1) = -cd;
+  g.block<3, 3>(3, 4) = cd * rightJacobianSO3(fs.delta);
+  // An axis not estimated carries the AHRS error itself, unscaled and uncorrelated.
+  Eigen::Matrix<double, 7, 1> ahrs_variance = Eigen::Matrix<double, 7, 1>::Zero();
+  for (int a = 0; a < 3; ++a) {
+    if (p.estimated(a)) continue;
+    cov.row(4 + a).setZero();
+    cov.col(4 + a).setZero();
+    ahrs_variance[4 + a] = sigma[a] * sigma[a];
+  }
+  return sigma0_sq * (g * cov * g.transpose()) + g * ahrs_variance.asDiagonal() * g.transpose();
 }
 
 }  // namespace mapfix

@@ -490,6 +490,40 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
   }
 }
 
+// covariance_ahrs_own_sigma and covariance_map_point_sigma_m (SweepPose::frameReportedCovariance):
+// only the reported frame covariances change; the pose, its reason and which frames are posed (the
+// frame-attitude refusal reads the sigma0-scaled covariance) stay bit for bit. No allocation.
+TEST_CASE("localizer: the reported sweep covariance's AHRS and point terms change nothing else") {
+  const test::SweepScene s = test::makeSweepScene(3, 0.3);
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig scaled = sweepConfig(true);
+  scaled.covariance_ahrs_own_sigma = false;
+  const SweepRun before = locateSweep(s, p, scaled, true);
+  LocalizerConfig own = sweepConfig(true), points = sweepConfig(true);
+  points.covariance_map_point_sigma_m = 0.03;
+  REQUIRE(own.covariance_ahrs_own_sigma);  // the default
+  for (const LocalizerConfig& config : {own, points}) {
+    const SweepRun after = locateSweep(s, p, config, true);
+    REQUIRE(ok(before.result.status));
+    REQUIRE(ok(after.result.status));
+    CHECK(after.allocations == 0);
+    CHECK(std::string(after.result.reason) == std::string(before.result.reason));
+    CHECK(after.result.reference_frame == before.result.reference_frame);
+    CHECK(after.posed_frames == before.posed_frames);
+    CHECK(after.result.camera_T_model.rotation == before.result.camera_T_model.rotation);
+    CHECK(after.result.camera_T_model.translation == before.result.camera_T_model.translation);
+    REQUIRE(after.frame_covariances.size() == before.frame_covariances.size());
+    CHECK(after.frame_covariances != before.frame_covariances);
+    CHECK(after.result.covariance == after.frame_covariances[after.result.reference_frame]);
+  }
+  const SweepRun with_points = locateSweep(s, p, points, true), without = locateSweep(s, p, own, true);
+  for (std::size_t f = 0; f < with_points.frame_covariances.size(); ++f) {
+    CHECK(with_points.frame_covariances[f].topLeftCorner<3, 3>().trace() >
+          without.frame_covariances[f].topLeftCorner<3, 3>().trace());
+  }
+}
+
 namespace {
 
 constexpr std::uint32_t kShadowEvery = 4;

@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "alloc_counter.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/so3.hpp"
@@ -86,6 +88,18 @@ struct Solver {
     return sweep.solve(camera, Span<const SweepControlPoint>(s.points.data(), s.points.size()),
                        Span<const QueryFrame>(s.frames.data(), s.frames.size()), level_R_model, initial, options);
   }
+  // The same, checking that it allocates nothing (the reported covariance's second pass included).
+  SweepPoseResult solveWithoutAllocating(const Sweep& s, const LevelPose& initial, const SweepPoseOptions& options) {
+    SweepPoseResult r;
+    std::size_t allocations = 0;
+    {
+      mapfix::test::AllocationScope scope;
+      r = solve(s, initial, options);
+      allocations = scope.count();
+    }
+    CHECK(allocations == 0);
+    return r;
+  }
   std::vector<unsigned char> memory;
   Arena arena;
   SweepPose sweep;
@@ -104,16 +118,8 @@ TEST_CASE("sweep pose: all frames' corners fit every frame's pose where the one-
     CAPTURE(seed);
     const Sweep s = makeSweep(seed);
     const LevelPose initial = linearPose(s, camera, level_R_model);
-    const SweepPoseOptions options;
-    SweepPoseResult r;
-    std::size_t allocations = 0;
-    {
-      mapfix::test::AllocationScope scope;
-      r = solver.solve(s, initial, options);
-      allocations = scope.count();
-    }
+    const SweepPoseResult r = solver.solveWithoutAllocating(s, initial, SweepPoseOptions());
     REQUIRE(r.status == Status::kOk);
-    CHECK(allocations == 0);
     CHECK(r.rms_px < 1.0);  // 0.5 px noise: the model explains the corners
     FrameErrors all, linear;
     for (std::size_t f = 0; f < s.frames.size(); ++f) {
@@ -374,4 +380,96 @@ TEST_CASE("sweep pose: the vanishing-point residual is zero on the direction's i
   CHECK(std::abs(r) < 1e-9);
   REQUIRE(vanishingResidual(k, Eigen::Vector3d(1.0, 0.05, 0.0).normalized(), o, &r));
   CHECK(std::abs(r) > 1.0);
+}
+
+namespace {
+
+// The rotation's normalized estimation error squared of a frame (3 degrees of freedom: 3 on average
+// when the covariance is honest).
+double rotationNees(const Pose& estimate, const Matrix6d& covariance, const Pose& truth) {
+  const Eigen::Vector3d dw = poseDifference(estimate, truth).tail<3>();
+  return dw.dot(covariance.bottomRightCorner<3, 3>().inverse() * dw);
+}
+
+// A sweep whose frames 1, 4 and 6 have no corner at all: their attitude is the AHRS's.
+Sweep makeCornerlessSweep(unsigned seed) {
+  Sweep s = makeSweep(seed);
+  s.points.erase(std::remove_if(s.points.begin(), s.points.end(),
+                                [](const SweepControlPoint& c) { return LineSweep::cornerless(c.frame); }),
+                 s.points.end());
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("sweep pose: the reported covariance of frames without corners holds the AHRS's own sigma") {
+  // 40 sweeps, each with its own AHRS errors (1 deg per tilt axis, 1 deg per yaw difference, as the
+  // priors assume) and 0.5 px corner noise, which the fit's sigma0 (~0.5 of the 1 px sigma) reads.
+  Solver solver(8);
+  const SweepPose& sweep = solver.sweep;
+  double reported_nees = 0.0, fitted_nees = 0.0, with_corners_nees = 0.0;
+  double error_sq = 0.0, reported_var = 0.0;
+  int cornerless = 0, with_corners = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const Sweep s = makeCornerlessSweep(seed);
+    const LevelPose initial = linearPose(s, solver.camera, solver.level_R_model);
+    REQUIRE(solver.solveWithoutAllocating(s, initial, SweepPoseOptions()).status == Status::kOk);
+    for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+      const Pose& pose = sweep.framePose(f);
+      const Matrix6d& reported = sweep.frameReportedCovariance(f);
+      CHECK((reported - reported.transpose()).norm() < 1e-12 * reported.norm());
+      const double nees = rotationNees(pose, reported, s.truth[f]);
+      if (!LineSweep::cornerless(f)) {
+        with_corners_nees += nees, ++with_corners;
+        continue;
+      }
+      reported_nees += nees, ++cornerless;
+      fitted_nees += rotationNees(pose, sweep.frameCovariance(f), s.truth[f]);
+      error_sq += poseDifference(pose, s.truth[f]).tail<3>().squaredNorm();
+      reported_var += reported.bottomRightCorner<3, 3>().trace();
+    }
+  }
+  reported_nees /= cornerless, fitted_nees /= cornerless, with_corners_nees /= with_corners;
+  const double scatter_over_std = std::sqrt(error_sq / reported_var);
+  MESSAGE(cornerless << " cornerless frames: rotation NEES " << reported_nees << " (the sigma0-scaled covariance "
+                     << fitted_nees << "), rotation scatter / reported std " << scatter_over_std << "; "
+                     << with_corners << " frames with corners: NEES " << with_corners_nees);
+  // 120 draws of a chi-square with 3 degrees of freedom: the mean is within 3 +- 0.9 (3 sigma).
+  CHECK(reported_nees > 2.1);
+  CHECK(reported_nees < 3.9);
+  CHECK(scatter_over_std > 0.8);
+  CHECK(scatter_over_std < 1.25);
+  // Scaled by sigma0^2 (~0.25) the AHRS's sigma reads half what it is.
+  CHECK(fitted_nees > 2.0 * reported_nees);
+  CHECK(with_corners_nees < 3.9);
+}
+
+TEST_CASE("sweep pose: a point's own map error enters the reported covariance only") {
+  Solver solver(8);
+  const SweepPose& sweep = solver.sweep;
+  const Sweep s = makeCornerlessSweep(7);
+  const LevelPose initial = linearPose(s, solver.camera, solver.level_R_model);
+  SweepPoseOptions options;
+  REQUIRE(solver.solve(s, initial, options).status == Status::kOk);
+  std::vector<Pose> poses;
+  std::vector<Matrix6d> fitted, reported;
+  for (std::size_t f = 0; f < s.frames.size(); ++f) {
+    poses.push_back(sweep.framePose(f));
+    fitted.push_back(sweep.frameCovariance(f));
+    reported.push_back(sweep.frameReportedCovariance(f));
+  }
+  options.report_map_point_sigma_m = 0.03;
+  REQUIRE(solver.solve(s, initial, options).status == Status::kOk);
+  for (std::size_t f = 0; f < s.frames.size(); ++f) {
+    CAPTURE(f);
+    CHECK(sweep.framePose(f).rotation == poses[f].rotation);  // bit for bit: the solve ignores it
+    CHECK(sweep.framePose(f).translation == poses[f].translation);
+    CHECK(sweep.frameCovariance(f) == fitted[f]);
+    // 3 cm at 3-5 m is ~3 px at f = 400: every frame's rotation and position less certain.
+    const Matrix6d grown = sweep.frameReportedCovariance(f) - reported[f];
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (grown + grown.transpose()));
+    CHECK(eigen.eigenvalues().minCoeff() > -1e-12 * reported[f].norm());
+    CHECK(grown.topLeftCorner<3, 3>().trace() > 0.0);
+    if (!LineSweep::cornerless(f)) CHECK(grown.bottomRightCorner<3, 3>().trace() > 0.0);
+  }
 }

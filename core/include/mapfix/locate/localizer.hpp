@@ -200,6 +200,17 @@ struct LocalizerConfig {
   // frame-attitude and position refusals stay as they were. Its own key, not position_map_sigma_m:
   // that one tunes a refusal (its threshold was measured with it), this one what a filter is told.
   double covariance_map_sigma_m = 0.0;
+  // All-frames sweeps (sweep_all_frames): true: the reported frame covariances hold the AHRS priors
+  // (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad) at their own sigma and only the images' part scaled
+  // by the fit's sigma0^2 (SweepPose::frameReportedCovariance); false: both scaled, as the
+  // frame-attitude refusal reads them (which it still does either way: only the report changes).
+  bool covariance_ahrs_own_sigma = true;
+  // Opt-in (> 0, metres; with covariance_ahrs_own_sigma): all-frames sweeps' reported frame
+  // covariances take each control point (and line end) as off by this much across the ray, its own
+  // error apart from the map's shared one (a surveyed wall's offset and tilt: the rooms' simulated
+  // maps 1 cm, the block's 5 cm). A frame's two or three corners fix its attitude exactly whatever
+  // their error, so the residuals do not show it (docs/LOCALIZATION.md section 7, "Session 10").
+  double covariance_map_point_sigma_m = 0.0;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's

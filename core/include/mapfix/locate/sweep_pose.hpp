@@ -77,6 +77,10 @@ struct SweepPoseOptions {
   // Frames fixed by a line or two and the pitch prior converge slowly (rooms: 16-200 iterations).
   int max_iterations = 300;
   double min_depth_m = 1e-3;
+  // The reported covariance only (frameReportedCovariance; the solve and frameCovariance ignore it):
+  // each control point's and line end's own map error across the ray (metres; 0: none). A frame's
+  // few corners fix its rotation exactly, whatever their error, so its residuals cannot show it.
+  double report_map_point_sigma_m = 0.0;
 };
 
 struct SweepPoseResult {
@@ -104,8 +108,14 @@ class SweepPose {
   // camera_T_model of frame f, with its fitted rotation correction.
   const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
   // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
-  // i.e. what Tracker::start takes.
+  // i.e. what Tracker::start takes. Both the images' and the AHRS priors' parts scaled by the fit's
+  // sigma0^2 (what the frame-attitude refusal was measured with).
   const Matrix6d& frameCovariance(std::size_t f) const { return frames_[f].covariance; }
+  // The same with only the images' part scaled by sigma0^2 (and each point's map error,
+  // report_map_point_sigma_m, added to its sigma) and the AHRS priors at their own sigma
+  // (tilt_sigma_rad, yaw_sigma_rad): the AHRS error does not shrink when the images fit well, and a
+  // frame whose pitch only the prior fixes keeps the AHRS's sigma. What a filter should be told.
+  const Matrix6d& frameReportedCovariance(std::size_t f) const { return frames_[f].reported_covariance; }
   // The fitted rotation correction of frame f (level axes, radians).
   const Eigen::Vector3d& frameCorrection(std::size_t f) const { return frames_[f].delta; }
 
@@ -122,7 +132,7 @@ class SweepPose {
     Eigen::Matrix3d b_inverse = Eigen::Matrix3d::Zero();  // of the (damped) block, for back-substitution
     Eigen::Vector3d step = Eigen::Vector3d::Zero();
     Pose pose;
-    Matrix6d covariance = Matrix6d::Zero();
+    Matrix6d covariance = Matrix6d::Zero(), reported_covariance = Matrix6d::Zero();
   };
   struct Problem;
 
@@ -136,7 +146,8 @@ class SweepPose {
   // R whitened residuals of frame f, one Huber weight, into the arrow normal equations.
   template <int R>
   void accumulate(const Problem& p, std::uint32_t f, const Eigen::Matrix<double, R, 1>& r,
-                  const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd);
+                  const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd, double map_variance);
+  double mapVariance(const Problem& p, double depth_m, double inv_sigma) const;
   void addPriors(const Problem& p);
   // The frames eliminated: S = A - sum W B^-1 W^T (damped by lambda) into *s, the step of (yaw, t)
   // into *dx and every frame's step; false when S is singular.
@@ -144,11 +155,16 @@ class SweepPose {
   void saveState(const Problem& p, LevelPose* saved);
   void applyStep(const Problem& p, const Vector4d& dx, double sign);
   void finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq);
+  Matrix6d frameCovarianceOf(const Problem& p, std::size_t f, const Matrix4d& cov_x, double sigma0_sq) const;
+  // Linearises again with the images' information over sigma0_sq: frameReportedCovariance().
+  void reportFrames(const Problem& p, double sigma0_sq);
 
   Span<FrameState> frames_;
   Matrix4d a_ = Matrix4d::Zero();  // (yaw, t) block
   Vector4d b_ = Vector4d::Zero();
   double cost_ = 0.0, weighted_sq_ = 0.0;
+  bool reporting_ = false;  // reportFrames(): the images' residuals weighted as reported
+  double report_sigma0_sq_ = 1.0;
   LevelPose pose_;
 };
 
