@@ -207,9 +207,10 @@ struct LocalizerConfig {
   bool covariance_ahrs_own_sigma = true;
   // Opt-in (> 0, metres; with covariance_ahrs_own_sigma): all-frames sweeps' reported frame
   // covariances take each control point (and line end) as off by this much across the ray, its own
-  // error apart from the map's shared one (a surveyed wall's offset and tilt: the rooms' simulated
-  // maps 1 cm, the block's 5 cm). A frame's two or three corners fix its attitude exactly whatever
-  // their error, so the residuals do not show it (docs/LOCALIZATION.md section 7, "Session 10").
+  // error apart from the map's shared one (a wall's offset, a pillar surveyed as its own block: the
+  // rooms eval's pillars 3 cm, its walls 1 cm). A frame's two or three corners fix its attitude
+  // exactly whatever their error, so the residuals do not show it (docs/LOCALIZATION.md section 7,
+  // "Session 10 (rotation covariance)": rooms at 0.03 rotation NEES 9.9 -> 6.5 and 2.1 -> 1.2).
   double covariance_map_point_sigma_m = 0.0;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
