@@ -230,6 +230,18 @@ void score(const io::LocateOutcome& out, const Query& q, Span<const SweepControl
   s->pos_err.push_back(worst_pos);
   s->rot_err.push_back(worst_rot);
   s->nees.add(out, q.truth, points);
+  // Which position refusal (max_position_std_m) would take it: the information form's std (the
+  // one the refusal reads) against the reported covariance's (the reference frame's, and the most
+  // doubtful posed frame's).
+  double reported_max = 0.0;
+  for (std::size_t f = 0; f < out.result.frame_covariances.size(); ++f) {
+    if (out.result.framePosed(f))
+      reported_max = std::max(reported_max, std::sqrt(out.result.frame_covariances[f].topLeftCorner<3, 3>().trace()));
+  }
+  std::printf("block located: worst frame %.3f m / %.2f deg off; position std: refusal's %.3f m, reported %.3f m "
+              "(reference frame), %.3f m (worst frame)\n",
+              worst_pos, worst_rot, out.result.position_std_m, std::sqrt(out.result.covariance.topLeftCorner<3, 3>().trace()),
+              std::max(reported_max, std::sqrt(out.result.covariance.topLeftCorner<3, 3>().trace())));
   if (worst_pos <= 0.5 && worst_rot <= 2.0) {
     ++s->right;
   } else {
