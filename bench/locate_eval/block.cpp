@@ -213,8 +213,9 @@ bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
   return true;
 }
 
-// Scores a located (or refused) query against its truth; true when it is located right.
-bool score(const io::LocateOutcome& out, const Query& q, Stats* s) {
+// Scores a located (or refused) query against its truth; `points`: its all-frames resection's.
+// True when it is located right.
+bool score(const io::LocateOutcome& out, const Query& q, Span<const SweepControlPoint> points, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
   s->vote_entries.push_back(double(out.result.vote_entries));
@@ -230,7 +231,21 @@ bool score(const io::LocateOutcome& out, const Query& q, Stats* s) {
   }
   s->pos_err.push_back(worst_pos);
   s->rot_err.push_back(worst_rot);
-  s->nees.add(out, q.truth);
+  s->nees.add(out, q.truth, points);
+  if (std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr) {
+    // Which position refusal (max_position_std_m) would take it: the information form's std (the
+    // one the refusal reads) against the reported covariance's (the reference frame's, and the most
+    // doubtful posed frame's).
+    const double reference = std::sqrt(out.result.covariance.topLeftCorner<3, 3>().trace());
+    double reported_max = reference;
+    for (std::size_t f = 0; f < out.result.frame_covariances.size(); ++f) {
+      if (out.result.framePosed(f))
+        reported_max = std::max(reported_max, std::sqrt(out.result.frame_covariances[f].topLeftCorner<3, 3>().trace()));
+    }
+    std::printf("block located: worst frame %.3f m / %.2f deg off; position std: refusal's %.3f m, reported %.3f m "
+                "(reference frame), %.3f m (worst frame)\n",
+                worst_pos, worst_rot, out.result.position_std_m, reference, reported_max);
+  }
   const bool right = worst_pos <= 0.5 && worst_rot <= 2.0;
   ++(right ? s->right : s->wrong);
   return right;
@@ -439,7 +454,7 @@ int runBlock(int argc, char** argv) {
     if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
     traceOutcome("single", i, out);
     // A pose located right proves the place, whichever view carried it.
-    bool place = score(out, q, &single);
+    bool place = score(out, q, locator.localizer().sweepControlPoints(), &single);
     if (out.result.hypotheses > 0 && out.result.inliers > 0) {
       const Pose v = viewPose(db.db.views[out.result.view]);
       place = place || (buildingHit(centreOf(v), axisOf(v)) == q.building && q.building >= 0);
@@ -491,7 +506,7 @@ int runBlock(int argc, char** argv) {
       }
       Stats& s = sweep[method];
       traceOutcome(method == 0 ? "sweep-conv" : "sweep-enh", i, out);
-      const bool located_right = score(out, q, &s);
+      const bool located_right = score(out, q, locator.localizer().sweepControlPoints(), &s);
       const LocateQuery& lq = locator.query();
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
       // True matches available: query lines with a consistent line in a panorama within 7 m.

@@ -215,6 +215,18 @@ struct LocalizerConfig {
   // frame-attitude and position refusals stay as they were. Its own key, not position_map_sigma_m:
   // that one tunes a refusal (its threshold was measured with it), this one what a filter is told.
   double covariance_map_sigma_m = 0.0;
+  // All-frames sweeps (sweep_all_frames): true: the reported frame covariances hold the AHRS priors
+  // (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad) at their own sigma and only the images' part scaled
+  // by the fit's sigma0^2 (SweepPose::frameReportedCovariance); false: both scaled, as the
+  // frame-attitude refusal reads them (which it still does either way: only the report changes).
+  bool covariance_ahrs_own_sigma = true;
+  // Opt-in (> 0, metres; with covariance_ahrs_own_sigma): all-frames sweeps' reported frame
+  // covariances take each control point (and line end) as off by this much across the ray, its own
+  // error apart from the map's shared one (a wall's offset, a pillar surveyed as its own block: the
+  // rooms eval's pillars 3 cm, its walls 1 cm). A frame's two or three corners fix its attitude
+  // exactly whatever their error, so the residuals do not show it (docs/LOCALIZATION.md section 7,
+  // "Session 10 (rotation covariance)": rooms at 0.03 rotation NEES 9.9 -> 6.5 and 2.1 -> 1.2).
+  double covariance_map_point_sigma_m = 0.0;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's
