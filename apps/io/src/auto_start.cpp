@@ -53,6 +53,11 @@ const Row kRows[] = {
       "conventional query bases per image line (0: no cap, the default; 1: spread over the lines)"},
      nullptr,
      &LocalizerConfig::max_bases_per_query_line},
+    {{"heading_window_rad", 0, 3.14159265358979, false,
+      "the AHRS yaw is a compass good to this (radians): poses facing further from it are not tried "
+      "(0: the yaw is not used, the default; a compass off by more gives confident wrong poses)"},
+     &LocalizerConfig::heading_window_rad,
+     nullptr},
     {{"covariance_map_sigma_m", 0, 100, false,
       "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
       "own)"},

@@ -162,6 +162,42 @@ TEST_CASE(
   CHECK(out.find("typo.cfg:1: locate.min_inlier: not a localizer key") != std::string::npos);
 }
 
+TEST_CASE(
+    "mapfix-track --init auto: locate.heading_window_rad lets a compass settle the castle's turned rival") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0,
+                  "build mapfix-db and mapfix-track first");
+  test::TempDir dir;
+  std::vector<io::TrajectoryRow> truth;
+  const std::string tiles = castleTiles(dir, " --tile-margin 0.2", &truth);
+  // The AHRS yaw is the truth's plus 40 degrees: a compass 40 degrees off.
+  test::writeCastleAhrs(truth, truth.size(), dir.path + "/ahrs.csv");
+  // Frame 18: the tower turned by 180 degrees fits nearly as well (docs/LOCALIZATION.md section 7,
+  // "Session 10 (funnel, defaults)"), so without a heading it is refused as ambiguous.
+  constexpr int kFirst = 18;
+  const Pose& first_truth = truth[kFirst - 1].camera_T_model;
+  const Eigen::Vector3d p = levelRModel(UpAxis::kPosY) * first_truth.originOfInverse();
+  const std::string track = test::exe("mapfix-track") + test::castleModelArgs() + " --frames " +
+                            test::castleDir() + "/Images/Image_%04d.pgm --first " + std::to_string(kFirst) +
+                            " --last " + std::to_string(kFirst + 2) + " --init auto --db " + tiles + " --near " +
+                            std::to_string(p.x()) + "," + std::to_string(p.y()) + ",0.5 --ahrs " + dir.path +
+                            "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
+  std::string out;
+  REQUIRE(test::run(track, &out) == 0);
+  INFO(out);
+  std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows.front().status != "tracked");
+  // A 60-degree window holds the compass's 40-degree error and leaves the turned tower out.
+  const std::string window = writeConfig(dir, "window.cfg", "locate.heading_window_rad = 1.05\n");
+  out.clear();
+  REQUIRE(test::run(track + " --config " + window, &out) == 0);
+  rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(rows.size() == 3);
+  REQUIRE(rows.front().status == "tracked");
+  CHECK(positionError(rows.front().camera_T_model, first_truth) < 0.02);
+  CHECK(rotationErrorRad(rows.front().camera_T_model, first_truth) < 2 * 0.0174533);
+}
+
 }  // namespace mapfix
 
 namespace mapfix {
