@@ -186,7 +186,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   return true;
 }
 
-// `index`: the frame's place in its sweep; its own covariance when the sweep resection gave one.
+// `index`: the frame's place in its sweep; its own covariance when the localizer gave one (every
+// located sweep by default, LocalizerConfig::sweep_frame_covariances), else the reference frame's.
 void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose, std::size_t index) {
   std::fprintf(out, "%d,%s", frame, pose != nullptr ? "located" : "rejected");
   // A frame of a located sweep left without a pose (--unfixed-frames unposed) says why.

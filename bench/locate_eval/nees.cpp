@@ -59,13 +59,15 @@ void NeesStats::add(const io::LocateOutcome& out, const std::vector<Pose>& truth
   const auto has_corner = [&](std::size_t f) {
     return std::any_of(points.begin(), points.end(), [f](const SweepControlPoint& c) { return c.frame == f; });
   };
+  // A one-frame-resection sweep (no frame_poses): only the reference frame is fitted (a P2P, with
+  // corners); the others keep their AHRS attitude.
+  const bool one_frame = r.frame_poses.empty();
   for (std::size_t f = 0; f < truth.size() && f < out.frame_poses.size(); ++f) {
     if (!r.framePosed(f)) continue;
-    if (!r.frame_covariances.empty()) {
-      addPose(out.frame_poses[f], r.frame_covariances[f], truth[f], has_corner(f));
-    } else if (f == r.reference_frame) {
-      addPose(out.frame_poses[f], r.covariance, truth[f], true);  // a P2P: its rotation is fitted
-    }
+    const bool corners = one_frame ? f == r.reference_frame : has_corner(f);
+    // Without frame covariances (sweep_frame_covariances off) every frame is scored against the
+    // reference's, as mapfix-locate's CSV then reports it for each.
+    addPose(out.frame_poses[f], r.frame_covariances.empty() ? r.covariance : r.frame_covariances[f], truth[f], corners);
   }
 }
 

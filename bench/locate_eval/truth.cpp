@@ -159,6 +159,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.covariance_map_sigma_m = x;
   else if (key == "--covariance-ahrs")  // 0: all-frames sweeps report the AHRS priors scaled by sigma0^2
     options->localizer.covariance_ahrs_own_sigma = x != 0;
+  else if (key == "--frame-covariances")  // 0: one-frame sweeps report only the reference frame's
+    options->localizer.sweep_frame_covariances = x != 0;
   else if (key == "--covariance-point-sigma")  // metres: each corner's own map error, all-frames sweeps' report
     options->localizer.covariance_map_point_sigma_m = x;
   else if (key == "--position-map-sigma")  // metres: the map accuracy the position test assumes

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/frame_covariance.hpp"
 #include "mapfix/locate/position_uncertainty.hpp"
 #include "localizer_nearby.hpp"
 
@@ -486,8 +487,27 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                    controlPointSpread(Span<const PointObservation>(observations_.data(), n)),
                    covarianceMapSigma(), Span<Matrix6d>(&result->covariance, 1));
   result->level_pose = resected;
+  if (query.kind == ViewKind::kPanorama && config_.sweep_frame_covariances) reportFrameCovariances(query, result);
   result->status = Status::kOk;
   result->reason = "located";
+}
+
+// A one-frame-resection sweep's other frames take the reference's level pose under their own AHRS
+// attitude: their covariance is the reference's carried through that, plus both AHRS errors
+// (frame_covariance.hpp). After every test: the report only.
+void Localizer::reportFrameCovariances(const LocateQuery& query, LocateResult* result) {
+  SweepFrameAttitudes attitudes;
+  attitudes.level_R_model = level_R_model_;
+  attitudes.reference_camera_R_level = query.frames[result->reference_frame].camera_R_level;
+  attitudes.ahrs_sigma_rad =
+      Eigen::Vector3d(config_.sweep_tilt_sigma_rad, config_.sweep_tilt_sigma_rad, config_.sweep_yaw_sigma_rad);
+  for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
+    attitudes.frame_camera_R_level = query.frames[f].camera_R_level;
+    frame_covariances_[f] = f == result->reference_frame
+                                ? result->covariance
+                                : sweepFrameCovariance(result->camera_T_model, result->covariance, attitudes);
+  }
+  result->frame_covariances = Span<const Matrix6d>(frame_covariances_.data(), query.frames.size());
 }
 
 // The control points of a sweep: the corner ends of every consistent line and, when the query keeps

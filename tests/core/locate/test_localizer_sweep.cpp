@@ -148,6 +148,48 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
   }
 }
 
+// The one-frame resection's other frames (frame_covariance.hpp): each gets its own covariance,
+// holding its AHRS attitude; off, the report before (none); the decisions and poses the same.
+TEST_CASE("localizer: a one-frame sweep reports every frame's covariance (sweep_frame_covariances)") {
+  int located = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    CAPTURE(seed);
+    const test::SweepScene s = test::makeSweepScene(seed, 0.3);
+    PanoramaDb p;
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+    const LocalizerConfig config = sweepConfig(false);
+    REQUIRE(config.sweep_frame_covariances);  // the default
+    LocalizerConfig reference_only = config;
+    reference_only.sweep_frame_covariances = false;
+    const SweepRun one = locateSweep(s, p, config, true);
+    const SweepRun old = locateSweep(s, p, reference_only, true);
+    CHECK(one.allocations == 0);
+    CHECK(std::string(one.result.reason) == std::string(old.result.reason));
+    CHECK(one.result.camera_T_model.rotation == old.result.camera_T_model.rotation);
+    CHECK(one.result.camera_T_model.translation == old.result.camera_T_model.translation);
+    CHECK(one.result.covariance == old.result.covariance);
+    CHECK(old.frame_covariances.empty());
+    if (!ok(one.result.status)) continue;
+    ++located;
+    REQUIRE(one.frame_covariances.size() == s.frames.size());
+    for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+      const Matrix6d& c = one.frame_covariances[f];
+      if (f == one.result.reference_frame) {
+        CHECK(c == one.result.covariance);
+        continue;
+      }
+      // The frame's own AHRS tilt (1 deg per axis) and the yaw difference: more than the tilt sigma
+      // about each level axis, more than the reference's std.
+      const Eigen::Matrix3d level_w = s.frames[f].camera_R_level.transpose() * c.bottomRightCorner<3, 3>() *
+                                      s.frames[f].camera_R_level;
+      CHECK(level_w.diagonal().minCoeff() >= config.sweep_tilt_sigma_rad * config.sweep_tilt_sigma_rad * 0.999);
+      CHECK(c.bottomRightCorner<3, 3>().trace() > 10.0 * one.result.covariance.bottomRightCorner<3, 3>().trace());
+    }
+  }
+  MESSAGE("one-frame sweeps located: " << located << " of 5");
+  CHECK(located > 0);
+}
+
 TEST_CASE("localizer: without each frame's own lines, a sweep frame left without corners is refused") {
   // Seed 4 of the scene above: the merged lines leave some frame no corner of its own, so it keeps
   // its AHRS attitude and the sweep is refused. (Its run with the frames' own lines is located since

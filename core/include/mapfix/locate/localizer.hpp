@@ -227,6 +227,11 @@ struct LocalizerConfig {
   // exactly whatever their error, so the residuals do not show it (docs/LOCALIZATION.md section 7,
   // "Session 10 (rotation covariance)": rooms at 0.03 rotation NEES 9.9 -> 6.5 and 2.1 -> 1.2).
   double covariance_map_point_sigma_m = 0.0;
+  // One-frame-resection sweeps (not sweep_all_frames): true: frame_covariances holds every frame's,
+  // the reference's P2P covariance carried through framePose() plus the reference's and the frame's
+  // own AHRS errors (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad; frame_covariance.hpp); false: empty,
+  // only the reference's (LocateResult::covariance). Only the report changes, never a decision.
+  bool sweep_frame_covariances = true;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's
@@ -337,8 +342,10 @@ struct LocateResult {
   Span<const LineCorrespondence> guided_matches;
   LevelPose guided_pose;  // the pose they are matched under (reported only, never the result's pose)
   Span<const ViewEvidence> verified;  // per view that gave a hypothesis (at most kMaxVerifiedViews)
-  // Sweeps solved over all frames: every frame's pose and covariance (else empty: framePose()).
+  // Sweeps solved over all frames: every frame's pose (else empty: framePose()).
   Span<const Pose> frame_poses;
+  // Every frame's covariance: all-frames sweeps; one-frame-resection sweeps with
+  // LocalizerConfig::sweep_frame_covariances (the reference's = covariance). Else empty.
   Span<const Matrix6d> frame_covariances;
   // Per frame of such a sweep, 1 when it has a pose (LocalizerConfig::sweep_unfixed_frames_unposed);
   // empty: every frame has one.
@@ -424,6 +431,7 @@ class Localizer {
   void finish(const LocateQuery& query, LocateResult* result);
   std::uint32_t referenceFrame(const LocateQuery& query) const;
   void finishSingle(const LocateQuery& query, LocateResult* result);
+  void reportFrameCovariances(const LocateQuery& query, LocateResult* result);
   void finishSweep(const LocateQuery& query, LocateResult* result);
   bool poseFixedFrames(const LocateQuery& query, LocateResult* result);
   bool agreesWithoutEachFrame(const LocateQuery& query, const LevelPose& pose, std::size_t points,
