@@ -42,11 +42,7 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // tilt error: 1 degree at 125 m is 2 m.)
 LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
                          const Eigen::Matrix3d& camera_R_level) {
-  LevelPose pose = levelPoseFrom(truth, level_R_model, camera_R_level);
-  const Eigen::Vector3d centre = -(truth.rotation.transpose() * truth.translation);
-  pose.t =
-      Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * (level_R_model * centre);
-  return pose;
+  return levelPoseKeepingCentre(truth, level_R_model, camera_R_level);
 }
 
 Intrinsics evalIntrinsics() {
@@ -159,6 +155,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.covariance_map_sigma_m = x;
   else if (key == "--covariance-ahrs")  // 0: all-frames sweeps report the AHRS priors scaled by sigma0^2
     options->localizer.covariance_ahrs_own_sigma = x != 0;
+  else if (key == "--level-keeps-centre")  // 1: a one-frame sweep's level pose keeps the resected centre
+    options->localizer.sweep_level_pose_keeps_centre = x != 0;
   else if (key == "--frame-covariances")  // 0: one-frame sweeps report only the reference frame's
     options->localizer.sweep_frame_covariances = x != 0;
   else if (key == "--covariance-point-sigma")  // metres: each corner's own map error, all-frames sweeps' report

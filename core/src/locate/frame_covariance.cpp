@@ -16,7 +16,9 @@ Pose framePoseUnder(const Pose& reference, const SweepFrameAttitudes& a, const V
   const Pose resected = retract(reference, x.head<6>());
   const Eigen::Matrix3d reference_level = a.reference_camera_R_level * expSO3(x.segment<3>(6));
   const Eigen::Matrix3d frame_level = a.frame_camera_R_level * expSO3(x.segment<3>(9));
-  return levelPoseFrom(resected, a.level_R_model, reference_level).cameraTModel(a.level_R_model, frame_level);
+  const LevelPose level = a.keeps_centre ? levelPoseKeepingCentre(resected, a.level_R_model, reference_level)
+                                         : levelPoseFrom(resected, a.level_R_model, reference_level);
+  return level.cameraTModel(a.level_R_model, frame_level);
 }
 
 }  // namespace

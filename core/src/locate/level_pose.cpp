@@ -92,4 +92,12 @@ LevelPose levelPoseFrom(const Pose& camera_T_model, const Eigen::Matrix3d& level
   return pose;
 }
 
+LevelPose levelPoseKeepingCentre(const Pose& camera_T_model, const Eigen::Matrix3d& level_R_model,
+                                 const Eigen::Matrix3d& camera_R_level) {
+  LevelPose pose = levelPoseFrom(camera_T_model, level_R_model, camera_R_level);
+  const Eigen::Vector3d centre = -(camera_T_model.rotation.transpose() * camera_T_model.translation);
+  pose.t = rotZ(pose.yaw_rad) * (level_R_model * centre);
+  return pose;
+}
+
 }  // namespace mapfix

@@ -471,8 +471,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
   // all frames, else the control points were chance matches or cut ends and the sweep is refused,
   // not guessed. (A single frame's output is the resected pose itself, with its own tilt; its
   // level pose under the AHRS tilt is no test of it.)
-  const LevelPose resected =
-      levelPoseFrom(r.camera_T_model, level_R_model_, query.frames[best_frame].camera_R_level);
+  const Eigen::Matrix3d& reference_level = query.frames[best_frame].camera_R_level;
+  const LevelPose resected = config_.sweep_level_pose_keeps_centre
+                                 ? levelPoseKeepingCentre(r.camera_T_model, level_R_model_, reference_level)
+                                 : levelPoseFrom(r.camera_T_model, level_R_model_, reference_level);
   if (query.kind == ViewKind::kPanorama && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";
     return;
@@ -501,6 +503,7 @@ void Localizer::reportFrameCovariances(const LocateQuery& query, LocateResult* r
   attitudes.reference_camera_R_level = query.frames[result->reference_frame].camera_R_level;
   attitudes.ahrs_sigma_rad =
       Eigen::Vector3d(config_.sweep_tilt_sigma_rad, config_.sweep_tilt_sigma_rad, config_.sweep_yaw_sigma_rad);
+  attitudes.keeps_centre = config_.sweep_level_pose_keeps_centre;
   for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
     attitudes.frame_camera_R_level = query.frames[f].camera_R_level;
     frame_covariances_[f] = f == result->reference_frame

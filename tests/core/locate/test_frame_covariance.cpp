@@ -44,14 +44,24 @@ struct Scatter {
 
 }  // namespace
 
-TEST_CASE("frame covariance: a one-frame sweep's other frames report their AHRS attitude") {
+namespace {
+
+struct FrameScatter {
+  Scatter now, before, reference;
+  std::size_t allocations = 0;
+};
+
+// 150 sweeps resected from their frame with most corners, as Localizer::finishSingle does; the
+// other frames from the level pose (levelPoseFrom, or levelPoseKeepingCentre).
+FrameScatter scatterOverSweeps(bool keeps_centre) {
   const Camera camera(test::sweepIntrinsics());
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   ResectionOptions options;
   P2pResection p2p;
   REQUIRE(ok(p2p.init(64, options)));
-  Scatter now, before, reference;
-  std::size_t allocations = 0;
+  FrameScatter out;
+  Scatter &now = out.now, &before = out.before, &reference = out.reference;
+  std::size_t& allocations = out.allocations;
   for (unsigned seed = 1; seed <= 150; ++seed) {
     CAPTURE(seed);
     const test::SweepScene s = test::makeSweepScene(seed);  // AHRS roll, pitch, yaw each off by 1 deg
@@ -67,12 +77,15 @@ TEST_CASE("frame covariance: a one-frame sweep's other frames report their AHRS 
     if (obs.size() < 4) continue;
     const ResectionResult r = p2p.solve(camera, Span<const PointObservation>(obs.data(), obs.size()), s.truth[ref]);
     REQUIRE(r.ok());
-    const LevelPose level = levelPoseFrom(r.camera_T_model, level_R_model, s.frames[ref].camera_R_level);
+    const LevelPose level = keeps_centre
+                                ? levelPoseKeepingCentre(r.camera_T_model, level_R_model, s.frames[ref].camera_R_level)
+                                : levelPoseFrom(r.camera_T_model, level_R_model, s.frames[ref].camera_R_level);
     reference.add(poseDifference(s.truth[ref], r.camera_T_model), r.camera_T_model, r.covariance);
     SweepFrameAttitudes attitudes;
     attitudes.level_R_model = level_R_model;
     attitudes.reference_camera_R_level = s.frames[ref].camera_R_level;
     attitudes.ahrs_sigma_rad = Eigen::Vector3d::Constant(test::kSweepDeg);
+    attitudes.keeps_centre = keeps_centre;
     for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
       if (f == ref) continue;
       attitudes.frame_camera_R_level = s.frames[f].camera_R_level;
@@ -89,6 +102,15 @@ TEST_CASE("frame covariance: a one-frame sweep's other frames report their AHRS 
       before.add(error, estimate, r.covariance);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("frame covariance: a one-frame sweep's other frames report their AHRS attitude") {
+  const FrameScatter out = scatterOverSweeps(false);
+  const Scatter &now = out.now, &before = out.before, &reference = out.reference;
+  const std::size_t allocations = out.allocations;
   MESSAGE("other frames (" << now.frames << "): rotation RMS error / RMS std " << now.rotationRatio() << " (before "
                            << before.rotationRatio() << "), NEES " << now.meanRotationNees() << " (before "
                            << before.meanRotationNees() << "); position " << now.positionRatio() << " (before "
@@ -109,6 +131,24 @@ TEST_CASE("frame covariance: a one-frame sweep's other frames report their AHRS 
   CHECK(now.positionRatio() > 1.0 / 1.5);
   CHECK(now.positionRatio() < 1.5);
   CHECK(before.positionRatio() > 1.5);
+}
+
+// With levelPoseKeepingCentre the other frames share the reference's centre: the reference's
+// position std is theirs (same scatter, honest), the rotation as above.
+TEST_CASE("frame covariance: a level pose keeping the resected centre gives the frames its position") {
+  const FrameScatter out = scatterOverSweeps(true);
+  MESSAGE("keeping the centre: rotation " << out.now.rotationRatio() << " (before " << out.before.rotationRatio()
+                                          << "), position " << out.now.positionRatio() << " (before "
+                                          << out.before.positionRatio() << ")");
+  CHECK(out.allocations == 0);
+  CHECK(out.now.rotationRatio() > 1.0 / 1.5);
+  CHECK(out.now.rotationRatio() < 1.5);
+  CHECK(out.now.positionRatio() > 1.0 / 1.5);
+  CHECK(out.now.positionRatio() < 1.5);
+  CHECK(out.now.position_variance == doctest::Approx(out.before.position_variance).epsilon(1e-6));
+  // Every sweep has 8 frames: its 7 others are off by exactly the reference's centre error.
+  CHECK(out.now.position_sq == doctest::Approx(out.reference.position_sq * double(out.now.frames) /
+                                               double(out.reference.frames)).epsilon(1e-6));
 }
 
 TEST_CASE("frame covariance: with no AHRS error a frame at the reference's attitude is the reference") {

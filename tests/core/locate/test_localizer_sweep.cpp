@@ -150,8 +150,9 @@ TEST_CASE("localizer: a sweep's pose from all its frames puts every frame within
 
 // The one-frame resection's other frames (frame_covariance.hpp): each gets its own covariance,
 // holding its AHRS attitude; off, the report before (none); the decisions and poses the same.
+// With sweep_level_pose_keeps_centre the level pose is at the resected frame's centre.
 TEST_CASE("localizer: a one-frame sweep reports every frame's covariance (sweep_frame_covariances)") {
-  int located = 0;
+  int located = 0, kept_located = 0;
   for (unsigned seed = 1; seed <= 5; ++seed) {
     CAPTURE(seed);
     const test::SweepScene s = test::makeSweepScene(seed, 0.3);
@@ -163,6 +164,16 @@ TEST_CASE("localizer: a one-frame sweep reports every frame's covariance (sweep_
     reference_only.sweep_frame_covariances = false;
     const SweepRun one = locateSweep(s, p, config, true);
     const SweepRun old = locateSweep(s, p, reference_only, true);
+    LocalizerConfig keeping = config;  // sweep_level_pose_keeps_centre: the level pose at the P2P's centre
+    keeping.sweep_level_pose_keeps_centre = true;
+    const SweepRun kept = locateSweep(s, p, keeping, true);
+    CHECK(kept.allocations == 0);
+    if (ok(kept.result.status)) {
+      const Pose& resected = kept.result.camera_T_model;
+      const Eigen::Vector3d centre = -(resected.rotation.transpose() * resected.translation);
+      CHECK((kept.result.level_pose.centreModel(levelRModel(p.db.up)) - centre).norm() < 1e-9);
+      ++kept_located;
+    }
     CHECK(one.allocations == 0);
     CHECK(std::string(one.result.reason) == std::string(old.result.reason));
     CHECK(one.result.camera_T_model.rotation == old.result.camera_T_model.rotation);
@@ -186,9 +197,11 @@ TEST_CASE("localizer: a one-frame sweep reports every frame's covariance (sweep_
       CHECK(c.bottomRightCorner<3, 3>().trace() > 10.0 * one.result.covariance.bottomRightCorner<3, 3>().trace());
     }
   }
-  MESSAGE("one-frame sweeps located: " << located << " of 5");
+  MESSAGE("one-frame sweeps located: " << located << " of 5, keeping the centre " << kept_located);
   CHECK(located > 0);
+  CHECK(kept_located > 0);
 }
+
 
 TEST_CASE("localizer: without each frame's own lines, a sweep frame left without corners is refused") {
   // Seed 4 of the scene above: the merged lines leave some frame no corner of its own, so it keeps

@@ -23,6 +23,9 @@ struct SweepFrameAttitudes {
   Eigen::Matrix3d frame_camera_R_level = Eigen::Matrix3d::Identity();
   // Of each frame's AHRS error about its level frame's x, y (tilt) and z (yaw difference), radians.
   Eigen::Vector3d ahrs_sigma_rad = Eigen::Vector3d::Zero();
+  // The level pose as the localizer takes it (LocalizerConfig::sweep_level_pose_keeps_centre):
+  // levelPoseKeepingCentre, else levelPoseFrom.
+  bool keeps_centre = false;
 };
 
 // Frame f's 6x6 covariance of the delta (dt, dw) of its pose (resection/types.hpp), from the

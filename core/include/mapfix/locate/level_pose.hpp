@@ -38,5 +38,10 @@ bool solveLevelPose(Span<const BearingPoint> points, const Eigen::Matrix3d& leve
 // The yaw-free inverse: from a full camera_T_model, the LevelPose of a query frame.
 LevelPose levelPoseFrom(const Pose& camera_T_model, const Eigen::Matrix3d& level_R_model,
                         const Eigen::Matrix3d& camera_R_level);
+// The same yaw, and t from camera_T_model's own centre. levelPoseFrom takes t as the translation
+// seen in the AHRS level frame: where the pose's tilt and camera_R_level's differ by d, its centre
+// is camera_T_model's turned by d about the model's origin (1 deg at 60 m: 1 m).
+LevelPose levelPoseKeepingCentre(const Pose& camera_T_model, const Eigen::Matrix3d& level_R_model,
+                                 const Eigen::Matrix3d& camera_R_level);
 
 }  // namespace mapfix

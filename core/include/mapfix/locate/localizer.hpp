@@ -232,6 +232,11 @@ struct LocalizerConfig {
   // own AHRS errors (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad; frame_covariance.hpp); false: empty,
   // only the reference's (LocateResult::covariance). Only the report changes, never a decision.
   bool sweep_frame_covariances = true;
+  // One-frame-resection sweeps: true: the level pose the other frames and the agreement test take
+  // from the resected frame keeps its camera centre (levelPoseKeepingCentre); false: levelPoseFrom,
+  // whose centre the reference's P2P-vs-AHRS tilt turns about the model's origin (~1 m on the
+  // block, docs/LOCALIZATION.md section 7, "Session 10 (frame covariances)").
+  bool sweep_level_pose_keeps_centre = false;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's
