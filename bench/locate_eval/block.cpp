@@ -437,7 +437,7 @@ int runBlock(int argc, char** argv) {
     if (!renderQuery(&renderer, scene, &q)) return 1;
     io::LocateOutcome out;
     if (!locator.locate({q.images[0].view()}, q.ahrs, LocateMethod::kConventional, &out, &error)) return 1;
-    traceOutcome("single", i, out);
+    traceOutcome("single", i, out, &q.truth[0], level_R_model);
     // A pose located right proves the place, whichever view carried it.
     bool place = score(out, q, &single);
     if (out.result.hypotheses > 0 && out.result.inliers > 0) {

@@ -119,7 +119,7 @@ int runCastle(int argc, char** argv) {
       std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
       return 1;
     }
-    traceOutcome("castle", int(row.frame), out);
+    traceOutcome("castle", int(row.frame), out, &row.camera_T_model, locator.localizer().levelRModel());
     ms.push_back(out.locate_ms);
     const bool is_located = ok(out.result.status);
     double e_pos = 0, e_rot = 0;

@@ -43,8 +43,11 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // error in the reported covariance --covariance-map-sigma M. False: not one of them.
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
-// With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp).
-void traceOutcome(const char* label, int index, const io::LocateOutcome& out);
+// With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp);
+// with the query's truth (its first frame's camera_T_model) also how far the best and the rival
+// hypotheses' centres are from the true one.
+void traceOutcome(const char* label, int index, const io::LocateOutcome& out, const Pose* truth = nullptr,
+                  const Eigen::Matrix3d& level_R_model = Eigen::Matrix3d::Identity());
 
 int runCastle(int argc, char** argv);
 int runRooms(int argc, char** argv);

@@ -9,7 +9,18 @@
 
 namespace mapfix::locate_eval {
 
-void traceOutcome(const char* label, int index, const io::LocateOutcome& out) {
+namespace {
+
+// The hypothesis's centre distance from the true one (the yaw error would need the query's level frame).
+void traceTruth(const char* name, const LevelPose& pose, const Pose& truth, const Eigen::Matrix3d& level_R_model) {
+  std::fprintf(stderr, " %s from truth %.2f m |", name,
+               (pose.centreModel(level_R_model) - truth.originOfInverse()).norm());
+}
+
+}  // namespace
+
+void traceOutcome(const char* label, int index, const io::LocateOutcome& out, const Pose* truth,
+                  const Eigen::Matrix3d& level_R_model) {
   static const bool on = std::getenv("MAPFIX_LOCATE_TRACE") != nullptr;
   if (!on) return;
   const LocateResult& r = out.result;
@@ -22,6 +33,14 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out) {
     const double d = (r.runner_up_pose.centreModel(any) - r.level_pose.centreModel(any)).norm();
     const double gap = std::remainder(r.runner_up_pose.yaw_rad - r.level_pose.yaw_rad, 6.283185307179586);
     std::fprintf(stderr, " rival %.2f m %.1f deg |", d, gap * 57.29577951308232);
+    if (r.runner_up_rms_px > 0 || r.runner_up_resected > 0)
+      std::fprintf(stderr, " rival resected %u lines rms %.2f px%s best resected %u lines rms %.2f px |",
+                   r.runner_up_resected, r.runner_up_rms_px, r.runner_up_moved ? " MOVED" : "", r.resected_inliers,
+                   r.rms_px);
+  }
+  if (truth != nullptr) {
+    traceTruth("best", r.level_pose, *truth, level_R_model);
+    if (r.runner_up > 0) traceTruth("rival", r.runner_up_pose, *truth, level_R_model);
   }
   for (const ViewEvidence& e : r.verified) std::fprintf(stderr, " %u:%u/%u", e.view, e.inliers, e.expected);
   std::fprintf(stderr, " | yaw %a t %a %a %a | cam %a %a %a rms %a\n", r.level_pose.yaw_rad, r.level_pose.t.x(),

@@ -68,6 +68,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_bases_per_query_line = std::uint32_t(x);
   else if (key == "--bases-plus-best")  // 1: with the cap, also the best-scored bases it left out
     options->localizer.cap_adds_best_bases = x != 0;
+  else if (key == "--rival-rms-ratio")  // > 0: a single frame's rival whose resection fits R x worse than the best's is none
+    options->localizer.rival_rms_ratio = x;
   else if (key == "--classify")
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")

@@ -377,8 +377,11 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     result->reason = "too few of the view's lines found";
     return;
   }
-  if (fraction_ambiguous ||
-      (runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers))) {
+  bool ambiguous =
+      runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers);
+  if (ambiguous && config_.rival_rms_ratio > 0 && query.kind == ViewKind::kPerspective)
+    ambiguous = rivalSurvivesResection(query, result);
+  if (fraction_ambiguous || ambiguous) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
   }
@@ -434,20 +437,26 @@ double midAzimuthGap(const QueryLine& a, const QueryLine& b) {
 
 }  // namespace
 
-void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
-  const std::uint32_t best_frame = referenceFrame(query);
-  result->reference_frame = best_frame;
-  const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[best_frame].camera_R_level);
+std::size_t Localizer::singleControlPoints(const LocateQuery& query, std::uint32_t frame, const LevelPose& pose,
+                                           Span<const LineCorrespondence> matches) {
   std::size_t n = 0;
-  for (const LineCorrespondence& match : result->inlier_matches) {
+  for (const LineCorrespondence& match : matches) {
     const QueryLine& ql = query.lines[match.query];
-    if (ql.frame != best_frame) continue;
-    (void)useControlPoints(query, ql, db_.lines[match.line], best_.pose, level_R_model_, config_.end_tolerance,
+    if (ql.frame != frame) continue;
+    (void)useControlPoints(query, ql, db_.lines[match.line], pose, level_R_model_, config_.end_tolerance,
                            [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
                              if (n < observations_.size())
                                observations_[n++] = PointObservation{p_model, px, config_.control_sigma_px};
                            });
   }
+  return n;
+}
+
+void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
+  const std::uint32_t best_frame = referenceFrame(query);
+  result->reference_frame = best_frame;
+  const Pose initial = best_.pose.cameraTModel(level_R_model_, query.frames[best_frame].camera_R_level);
+  const std::size_t n = singleControlPoints(query, best_frame, best_.pose, result->inlier_matches);
   if (n < 4) {
     result->reason = "too few control points for the resection";
     return;

@@ -6,9 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "block_query.hpp"
-#include "initialized_localizer.hpp"
+#include "located_run.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/io/trajectory.hpp"
@@ -34,18 +33,10 @@ struct MapDb {
   }
 };
 
-struct Run {
-  LocateResult result;
-  std::size_t allocations = 0;
-};
+using Run = test::LocatedRun;
 
 Run locate(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
-  test::InitializedLocalizer located(config, db);
-  Run run;
-  test::AllocationScope scope;
-  REQUIRE(ok(located.localizer.locate(query, LocateMethod::kConventional, &run.result)));
-  run.allocations = scope.count();
-  return run;
+  return test::locateOnce(db, query, config);
 }
 
 Run locate(const LocateDb& db, const LocateQuery& query, double map_sigma_m) {
@@ -96,6 +87,16 @@ TEST_CASE("a map off by decimetres: the map-accuracy tolerance widens the count,
   CHECK(rival.t.norm() > 0);
   CHECK(followed.result.runner_up_view < map.db.db.views.size());
   CHECK((rival_centre - truth.rotation.transpose() * -truth.translation).norm() < 100.0);
+  // Weighing the rival by its own resection (rival_rms_ratio, session 10) does not pass it: the
+  // twin facade's corners fit as well as the best's.
+  LocalizerConfig weighed;
+  weighed.map_sigma_m = block_sigma_m;
+  weighed.rival_rms_ratio = 1.5;
+  const Run rival_fit = locate(map.db.db, model_query.query, weighed);
+  MESSAGE("rival_rms_ratio 1.5: " << summary(rival_fit) << ", rival rms " << rival_fit.result.runner_up_rms_px
+                                  << " px, best rms " << rival_fit.result.rms_px << " px");
+  CHECK(std::string(rival_fit.result.reason).rfind("ambiguous", 0) == 0);
+  CHECK(rival_fit.allocations == 0);
   CHECK(floor.result.inliers == fixed.result.inliers);
   CHECK(floor.result.runner_up == fixed.result.runner_up);
   CHECK(positionError(floor.result.camera_T_model, fixed.result.camera_T_model) < 1e-9);

@@ -126,6 +126,12 @@ struct LocalizerConfig {
   // panorama view in front, also those above or below all its frames.
   bool expect_in_sweep_frames = false;
   double ambiguity_ratio = 0.8;      // refuse when a distinct pose scores this close to the best
+  // Opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", session 10 rival's resection): a
+  // single frame's runner-up that comes within ambiguity_ratio is resected as the best is (its
+  // control points, P2P); it is no rival when its resection stays at its pose but fits its control
+  // points worse than this x the best's RMS. A rival whose resection fails,
+  // has too few control points or leaves its pose stays a rival. LocateResult::runner_up_rms_px.
+  double rival_rms_ratio = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -290,6 +296,13 @@ struct LocateResult {
   std::uint32_t runner_up = 0;  // inliers of the best hypothesis with a distinct pose
   LevelPose runner_up_pose;          // its pose and view (when runner_up > 0): the rival the
   std::uint32_t runner_up_view = 0;  // ambiguity rule weighed against the best
+  // LocalizerConfig::rival_rms_ratio, when the runner-up came within the ambiguity ratio: its lines
+  // kept under its resected level pose (0: too few control points or the resection failed), its RMS,
+  // whether the resection left its pose; the best's kept lines (its RMS in rms_px).
+  std::uint32_t runner_up_resected = 0;
+  double runner_up_rms_px = 0.0;
+  bool runner_up_moved = false;
+  std::uint32_t resected_inliers = 0;
   std::uint32_t hypotheses = 0;
   // Conventional: the query bases voted and the table entries they read (the vote's cost, which
   // the wall-clock time on a shared machine hides).
@@ -407,6 +420,19 @@ class Localizer {
   bool ambiguousCorners(const LocateQuery& query, const QueryLine& ql, std::uint32_t line) const;
   std::size_t sweepDirections(const LocateQuery& query);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
+  // The control points of a single frame's resection (observations_): the corner ends of `matches`
+  // in `frame` near their model corners under `pose`.
+  std::size_t singleControlPoints(const LocateQuery& query, std::uint32_t frame, const LevelPose& pose,
+                                  Span<const LineCorrespondence> matches);
+  // LocalizerConfig::rival_rms_ratio (localizer_rival.cpp).
+  struct HypothesisFit {
+    bool resected = false;      // >= 4 control points and the resection converged
+    bool moved = false;         // the resected level pose is a distinct pose from the hypothesis's
+    std::uint32_t kept = 0;     // its lines consistent under the resected level pose
+    double rms_px = 0.0;
+  };
+  HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
+  bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
   void guidedMatches(const LocateQuery& query, LocateResult* result);

@@ -1,0 +1,62 @@
+// LocalizerConfig::rival_rms_ratio: the ambiguity rule's runner-up resected as the best would be.
+// On Castle-simu the runner-ups of right frames are the castle turned 90 or 180 degrees: they
+// explain 4-6 lines at the hypothesis's tolerances, and the question is whether their corners also
+// fit one camera (docs/LOCALIZATION.md section 7 "Castle-simu", session 10 rival's resection).
+#include <algorithm>
+#include <cmath>
+
+#include "mapfix/locate/localizer.hpp"
+
+namespace mapfix {
+
+// The hypothesis's consistent lines, their corner ends as control points in the reference frame,
+// the P2P resection from the hypothesis's pose, and its lines counted again under the resected
+// level pose (the AHRS tilt of that frame): finishSingle's path, without accepting anything.
+// Overwrites inliers_ (the caller records the best's again).
+Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, const Hypothesis& h) {
+  HypothesisFit fit;
+  const double tolerance = scaled(query, config_.refined_tolerance);
+  std::uint32_t expected = 0;
+  (void)consistency(query, h.view, h.pose, tolerance, &expected, true);
+  const std::uint32_t frame = referenceFrame(query);
+  const std::size_t n =
+      singleControlPoints(query, frame, h.pose, Span<const LineCorrespondence>(inliers_.data(), inlier_count_));
+  if (n < 4) return fit;
+  const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;
+  const ResectionResult r = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n),
+                                       h.pose.cameraTModel(level_R_model_, camera_R_level));
+  fit.rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
+  if (!r.ok()) return fit;
+  fit.resected = true;
+  const LevelPose resected = levelPoseFrom(r.camera_T_model, level_R_model_, camera_R_level);
+  fit.moved = rivalPoses(query.kind, resected, h.pose);
+  fit.kept = consistency(query, h.view, resected, tolerance, &expected, false);
+  return fit;
+}
+
+// Whether the runner-up, which came within the ambiguity ratio of the best by its lines, is still
+// a rival once both are resected. The lines each keeps under its resected level pose do not tell
+// them apart (a single frame's level pose under the AHRS tilt is no test: the right best loses as
+// many, measured on Castle-simu), nor does a moved rival (the block's wrong best had one); what
+// does is how well the corners fit one camera: a rival at several times the best's RMS is a
+// chance alignment of lines. Anything less certain (no resection, a moved one) keeps the rival.
+bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
+  const HypothesisFit rival = resectHypothesis(query, runner_);
+  const HypothesisFit best = resectHypothesis(query, best_);
+  result->runner_up_resected = rival.resected ? rival.kept : 0;
+  result->runner_up_rms_px = rival.rms_px;
+  result->runner_up_moved = rival.moved;
+  result->resected_inliers = best.resected ? best.kept : 0;
+  result->rms_px = best.rms_px;  // finishSingle resects the best again if it is accepted
+  // The best's lines and matches again: the result's inlier_matches point into inliers_.
+  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
+                                &result->expected, true);
+  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
+  if (!rival.resected || !best.resected || rival.moved) return true;
+  // Relative to the best's RMS only: a rival over max_rms_px is no proof when the best fits as
+  // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
+  // at 3.1 px, which finishSingle then refuses).
+  return !(rival.rms_px > config_.rival_rms_ratio * best.rms_px);
+}
+
+}  // namespace mapfix
