@@ -34,9 +34,9 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
     const double gap = std::remainder(r.runner_up_pose.yaw_rad - r.level_pose.yaw_rad, 6.283185307179586);
     std::fprintf(stderr, " rival %.2f m %.1f deg |", d, gap * 57.29577951308232);
     if (r.runner_up_rms_px > 0 || r.runner_up_resected > 0)
-      std::fprintf(stderr, " rival resected %u lines rms %.2f px%s best resected %u lines rms %.2f px |",
-                   r.runner_up_resected, r.runner_up_rms_px, r.runner_up_moved ? " MOVED" : "", r.resected_inliers,
-                   r.rms_px);
+      std::fprintf(stderr, " rival resected %u lines rms %.2f px%s points %u best resected %u lines rms %.2f px points %u |",
+                   r.runner_up_resected, r.runner_up_rms_px, r.runner_up_moved ? " MOVED" : "",
+                   r.runner_up_control_points, r.resected_inliers, r.rms_px, r.control_points);
   }
   if (truth != nullptr) {
     traceTruth("best", r.level_pose, *truth, level_R_model);

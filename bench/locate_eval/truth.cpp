@@ -70,6 +70,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.cap_adds_best_bases = x != 0;
   else if (key == "--rival-rms-ratio")  // > 0: a single frame's rival whose resection fits R x worse than the best's is none
     options->localizer.rival_rms_ratio = x;
+  else if (key == "--rival-min-points")  // with --rival-rms-ratio: control points both resections need
+    options->localizer.rival_min_control_points = std::uint32_t(x);
   else if (key == "--classify")
     options->vertical_lines.classify = x != 0;
   else if (key == "--border-px")

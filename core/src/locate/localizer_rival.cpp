@@ -21,6 +21,7 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   const std::uint32_t frame = referenceFrame(query);
   const std::size_t n =
       singleControlPoints(query, frame, h.pose, Span<const LineCorrespondence>(inliers_.data(), inlier_count_));
+  fit.points = std::uint32_t(n);
   if (n < 4) return fit;
   const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;
   const ResectionResult r = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n),
@@ -39,7 +40,8 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
 // them apart (a single frame's level pose under the AHRS tilt is no test: the right best loses as
 // many, measured on Castle-simu), nor does a moved rival (the block's wrong best had one); what
 // does is how well the corners fit one camera: a rival at several times the best's RMS is a
-// chance alignment of lines. Anything less certain (no resection, a moved one) keeps the rival.
+// chance alignment of lines. Anything less certain (no resection, a moved one, too few control
+// points to weigh an RMS) keeps the rival.
 bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
   const HypothesisFit rival = resectHypothesis(query, runner_);
   const HypothesisFit best = resectHypothesis(query, best_);
@@ -47,12 +49,15 @@ bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* r
   result->runner_up_rms_px = rival.rms_px;
   result->runner_up_moved = rival.moved;
   result->resected_inliers = best.resected ? best.kept : 0;
+  result->runner_up_control_points = rival.points;
+  result->control_points = best.points;
   result->rms_px = best.rms_px;  // finishSingle resects the best again if it is accepted
   // The best's lines and matches again: the result's inlier_matches point into inliers_.
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
                                 &result->expected, true);
   result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
   if (!rival.resected || !best.resected || rival.moved) return true;
+  if (std::min(rival.points, best.points) < config_.rival_min_control_points) return true;
   // Relative to the best's RMS only: a rival over max_rms_px is no proof when the best fits as
   // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
   // at 3.1 px, which finishSingle then refuses).

@@ -2,7 +2,8 @@
 // rival's resection): Castle-simu's frame 36 under an exact AHRS has the castle turned 90 degrees
 // 0.53 m away as its runner-up (4 lines to the best's 5: refused as ambiguous by default); resected
 // as the best is, its corners fit one camera at 1.3 px where the right best's fit at 0.6 px, so
-// with a ratio of 1.5 it is no rival and the frame is located at the truth. Through the real
+// with a ratio of 1.5 it is no rival and the frame is located at the truth (both resections have
+// the 8 control points the comparison needs; asked for more, the frame stays refused). Through the real
 // pipeline (corner features of ViSP's image), then the localizer alone on that query, which must
 // not allocate.
 #include <fstream>
@@ -84,6 +85,9 @@ TEST_CASE("rival_rms_ratio: a runner-up whose corners fit one camera far worse t
   const Run plain = locate(db.db, locator.query(), config);
   config.rival_rms_ratio = 1.5;
   const Run weighed = locate(db.db, locator.query(), config);
+  // Its RMS weighed only with enough control points on both sides (the rival has 8).
+  config.rival_min_control_points = weighed.result.runner_up_control_points + 1;
+  const Run too_few = locate(db.db, locator.query(), config);
   MESSAGE("default: " << std::string(plain.result.reason) << ", " << plain.result.inliers << " lines, runner-up "
                       << plain.result.runner_up << "; ratio 1.5: " << std::string(weighed.result.reason) << ", rival rms "
                       << weighed.result.runner_up_rms_px << " px, best rms " << weighed.result.rms_px << " px");
@@ -95,6 +99,9 @@ TEST_CASE("rival_rms_ratio: a runner-up whose corners fit one camera far worse t
   CHECK(!weighed.result.runner_up_moved);
   CHECK(positionError(weighed.result.camera_T_model, row.camera_T_model) < 0.02);
   CHECK(rotationErrorRad(weighed.result.camera_T_model, row.camera_T_model) < 2.0 * 3.14159265358979 / 180.0);
+  CHECK(weighed.result.runner_up_control_points >= LocalizerConfig().rival_min_control_points);
+  CHECK(weighed.result.control_points >= LocalizerConfig().rival_min_control_points);
+  CHECK(std::string(too_few.result.reason).rfind("ambiguous", 0) == 0);
   CHECK(plain.allocations == 0);
   CHECK(weighed.allocations == 0);
 }

@@ -132,6 +132,10 @@ struct LocalizerConfig {
   // points worse than this x the best's RMS. A rival whose resection fails,
   // has too few control points or leaves its pose stays a rival. LocateResult::runner_up_rms_px.
   double rival_rms_ratio = 0.0;
+  // Both resections need this many control points for their RMS to be compared (8: 10 degrees of
+  // freedom each); a best fitted exactly by 4 points (block segments, seed 1, frame 42: 0.00 px,
+  // 0.79 m off) says nothing about its rival's 1.3 px.
+  std::uint32_t rival_min_control_points = 8;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -303,6 +307,7 @@ struct LocateResult {
   double runner_up_rms_px = 0.0;
   bool runner_up_moved = false;
   std::uint32_t resected_inliers = 0;
+  std::uint32_t runner_up_control_points = 0, control_points = 0;  // of the two resections
   std::uint32_t hypotheses = 0;
   // Conventional: the query bases voted and the table entries they read (the vote's cost, which
   // the wall-clock time on a shared machine hides).
@@ -429,6 +434,7 @@ class Localizer {
     bool resected = false;      // >= 4 control points and the resection converged
     bool moved = false;         // the resected level pose is a distinct pose from the hypothesis's
     std::uint32_t kept = 0;     // its lines consistent under the resected level pose
+    std::uint32_t points = 0;   // control points
     double rms_px = 0.0;
   };
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
