@@ -4,8 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "alloc_counter.hpp"
-#include "initialized_localizer.hpp"
+#include "located_run.hpp"
 
 #include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/geometry/level_frame.hpp"
@@ -57,22 +56,7 @@ struct MapDb {
   }
 };
 
-// One conventional locate by a fresh localizer, with the heap allocations the locate made.
-struct LocateRun {
-  LocateResult result;
-  std::size_t allocations = 0;
-};
-
-inline LocateRun locateOnce(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
-  InitializedLocalizer located(config, db);
-  LocateRun run;
-  AllocationScope scope;
-  REQUIRE(ok(located.localizer.locate(query, LocateMethod::kConventional, &run.result)));
-  run.allocations = scope.count();
-  return run;
-}
-
-inline std::string summary(const LocateRun& r) {
+inline std::string summary(const LocatedRun& r) {
   return std::string(r.result.reason) + ", inliers " + std::to_string(r.result.inliers) + "/" +
          std::to_string(r.result.expected) + ", runner-up " + std::to_string(r.result.runner_up);
 }

@@ -27,7 +27,7 @@ io::SimMesh twinBlocks() {
   return town;
 }
 
-using Run = test::LocateRun;
+using Run = test::LocatedRun;
 using test::summary;
 
 Run locate(const LocateDb& db, const LocateQuery& query, double window_rad) {

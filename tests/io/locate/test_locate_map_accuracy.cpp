@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "alloc_counter.hpp"
 #include "block_query.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/sim_scene.hpp"
@@ -19,7 +18,7 @@ using namespace mapfix;
 namespace {
 
 using test::MapDb;
-using Run = test::LocateRun;
+using Run = test::LocatedRun;
 using test::summary;
 
 Run locate(const LocateDb& db, const LocateQuery& query, const LocalizerConfig& config) {
@@ -69,6 +68,16 @@ TEST_CASE("a map off by decimetres: the map-accuracy tolerance widens the count,
   CHECK(rival.t.norm() > 0);
   CHECK(followed.result.runner_up_view < map.db.db.views.size());
   CHECK((rival_centre - truth.rotation.transpose() * -truth.translation).norm() < 100.0);
+  // Weighing the rival by its own resection (rival_rms_ratio, session 10) does not pass it: the
+  // twin facade's corners fit as well as the best's.
+  LocalizerConfig weighed;
+  weighed.map_sigma_m = block_sigma_m;
+  weighed.rival_rms_ratio = 1.5;
+  const Run rival_fit = locate(map.db.db, model_query.query, weighed);
+  MESSAGE("rival_rms_ratio 1.5: " << summary(rival_fit) << ", rival rms " << rival_fit.result.runner_up_rms_px
+                                  << " px, best rms " << rival_fit.result.rms_px << " px");
+  CHECK(std::string(rival_fit.result.reason).rfind("ambiguous", 0) == 0);
+  CHECK(rival_fit.allocations == 0);
   CHECK(floor.result.inliers == fixed.result.inliers);
   CHECK(floor.result.runner_up == fixed.result.runner_up);
   CHECK(positionError(floor.result.camera_T_model, fixed.result.camera_T_model) < 1e-9);
