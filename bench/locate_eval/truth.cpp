@@ -153,13 +153,13 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.map_sigma_scale = x;
   else if (key == "--sweep-same-place")  // metres: sweep hypotheses this close are one place, not rivals
     options->localizer.sweep_same_place_m = x;
-  else if (key == "--max-position-std")  // metres: refuse a pose whose control points do not fix it so
+  else if (key == "--max-position-std")  // metres (0.5; 0: off): refuse a pose its points do not fix
     options->localizer.max_position_std_m = x;
   else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance
     options->localizer.covariance_map_sigma_m = x;
   else if (key == "--covariance-ahrs")  // 0: all-frames sweeps report the AHRS priors scaled by sigma0^2
     options->localizer.covariance_ahrs_own_sigma = x != 0;
-  else if (key == "--level-keeps-centre")  // 1: a one-frame sweep's level pose keeps the resected centre
+  else if (key == "--level-keeps-centre")  // 1 (default): one-frame sweeps keep the resected centre
     options->localizer.sweep_level_pose_keeps_centre = x != 0;
   else if (key == "--frame-covariances")  // 0: one-frame sweeps report only the reference frame's
     options->localizer.sweep_frame_covariances = x != 0;

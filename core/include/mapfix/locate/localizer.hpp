@@ -214,8 +214,13 @@ struct LocalizerConfig {
   // control points, each point's image sigma the resection's RMS (at least control_sigma_px) combined
   // with what a map off by position_map_sigma_m (metres) moves it at its depth. A resection that
   // absorbs the map's error fits well and reports a small covariance of its own; this one does not
-  // shrink with the residuals.
-  double max_position_std_m = 0.0;
+  // shrink with the residuals. Default 0.5 m since session 10 (docs/LOCALIZATION.md section 7,
+  // "Outdoor block", "Session 10 (lead, position test)"): on further random block sets the pixels-only
+  // std refuses every confident wrong single frame the defaults located (15.5 and 20.6 m off, std
+  // 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu millimetres); a
+  // pose whose std is over the outdoor 0.5 m start is not good enough to start the tracker anyway.
+  // 0: no position test.
+  double max_position_std_m = 0.5;
   double position_map_sigma_m = 0.0;
   // > 0 (metres): the reported covariance (LocateResult::covariance, frame_covariances) holds the
   // map's error the residuals cannot show: the seen block moved rigidly by this much per axis and
@@ -245,8 +250,10 @@ struct LocalizerConfig {
   // One-frame-resection sweeps: true: the level pose the other frames and the agreement test take
   // from the resected frame keeps its camera centre (levelPoseKeepingCentre); false: levelPoseFrom,
   // whose centre the reference's P2P-vs-AHRS tilt turns about the model's origin (~1 m on the
-  // block, docs/LOCALIZATION.md section 7, "Session 10 (frame covariances)").
-  bool sweep_level_pose_keeps_centre = false;
+  // block, docs/LOCALIZATION.md section 7, "Session 10 (frame covariances)"). Default since session
+  // 10: the same decisions on every default eval, and the block's one-frame sweep 1.67 m off with
+  // --sweep-same-place 3 is refused instead of located.
+  bool sweep_level_pose_keeps_centre = true;
   // Opt-in (> 0, metres; docs/LOCALIZATION.md section 1, "Leave one frame out"): a sweep solved
   // over all frames is resected again without each frame that has control points (its points,
   // lines and vanishing directions); it is refused when leaving one out moves the level pose's
