@@ -15,6 +15,7 @@
 #include "line_misses.hpp"
 #include "nees.hpp"
 #include "rooms_funnel.hpp"
+#include "rooms_order.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -416,13 +417,20 @@ void printTable(const char* name, const MethodStats& s) {
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
   double spacing = 1.5;
-  bool funnel = false;
+  bool funnel = false, order = false;
+  // rooms --order 1: the order diagnosis (rooms_order.hpp), its settings and score (0 chain, 1 above
+  // the turned-around query's, 2 per expected line).
+  std::string order_settings = "0.7:0.5,2:0.5,3:1,5:0.7,5:1,10:1,5:1.5,30:1";
+  int order_score = 0;
   io::LocateFramesOptions frame_options;
   for (int i = 1; i + 1 < argc; i += 2) {
     (void)parseLineOption(argv[i], argv[i + 1], &frame_options);
     if (std::string(argv[i]) == "--sweeps") sweeps_per_room = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--funnel") funnel = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--order") order = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--order-settings") order_settings = argv[i + 1];
+    if (std::string(argv[i]) == "--order-score") order_score = std::atoi(argv[i + 1]);
   }
   std::mt19937_64 rng(2026);
   io::SimScene scene;
@@ -569,6 +577,7 @@ int runRooms(int argc, char** argv) {
   MethodStats stats[2];
   std::vector<double> features_ms;  // the query lines of a sweep's 8 frames
   MatchFunnel funnels[2];
+  OrderDiagnosis order_diagnosis(order_settings, OrderScore(std::min(2, std::max(0, order_score))));
   const char* names[2] = {"conventional", "enhanced"};
   for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
     const Sweep& sw = sweeps[sweep_index];
@@ -594,6 +603,10 @@ int runRooms(int argc, char** argv) {
         funnels[method].add(q, db.db, locator.localizer().config(),
                             method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, out.result,
                             view_room, sw.room, truth, level_R_model);
+      if (order)
+        order_diagnosis.add(method, int(sweep_index), q, db.db, out.result,
+                            locator.localizer().verifyRadius(ViewKind::kPanorama), view_room, sw.room, truth,
+                            level_R_model);
       ++s.queries;
       s.ms.push_back(out.locate_ms);
       if (method == 0) features_ms.push_back(out.features_ms);
@@ -695,6 +708,7 @@ int runRooms(int argc, char** argv) {
     std::printf("\nrooms: --guided-matches 1: the tables count the guided matches, not the candidates\n");
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
   for (int method = 0; funnel && method < 2; ++method) funnels[method].print(names[method]);
+  if (order) order_diagnosis.print();
   return 0;
 }
 
