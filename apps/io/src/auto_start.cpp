@@ -17,52 +17,73 @@ LocateFramesOptions AutoStartOptions::strictLocateOptions() {
 
 namespace {
 
-// Each key with its LocalizerConfig field (a real or a whole number).
+// Each key with its LocalizerConfig field (a real, a whole number or a flag: one of the three set).
 struct Row {
   AutoStartKey key;
   double LocalizerConfig::*real;
   std::uint32_t LocalizerConfig::*whole;
+  bool LocalizerConfig::*flag;
 };
 
+constexpr AutoStartKind kNumber = AutoStartKind::kNumber, kWhole = AutoStartKind::kWhole,
+                        kFlag = AutoStartKind::kFlag;
+
+Row real(AutoStartKey key, double LocalizerConfig::*field) { return {key, field, nullptr, nullptr}; }
+Row whole(AutoStartKey key, std::uint32_t LocalizerConfig::*field) { return {key, nullptr, field, nullptr}; }
+Row flag(AutoStartKey key, bool LocalizerConfig::*field) { return {key, nullptr, nullptr, field}; }
+
 const Row kRows[] = {
-    {{"min_inliers", 3, 256, true, "agreeing lines a pose needs (a single frame)"},
-     nullptr,
-     &LocalizerConfig::min_inliers},
-    {{"min_inlier_fraction", 0, 1, false, "share of the view's expected model lines found in the query"},
-     &LocalizerConfig::min_inlier_fraction,
-     nullptr},
-    {{"verify_radius_m", -1, 1000, false,
-      "verify against the database views this close to a hypothesis (0: its own view; -1: from the view "
-      "spacing)"},
-     &LocalizerConfig::verify_radius_m,
-     nullptr},
-    {{"time_budget_ms", 0, 60000, false,
-      "the search stops and refuses the frame after this long (0: no budget)"},
-     &LocalizerConfig::time_budget_ms,
-     nullptr},
-    {{"ambiguity_ratio", 0, 1, false, "refuse when a distinct pose scores this close to the best"},
-     &LocalizerConfig::ambiguity_ratio,
-     nullptr},
-    {{"max_rms_px", 0.01, 100, false, "largest reprojection rms of an accepted pose"},
-     &LocalizerConfig::max_rms_px,
-     nullptr},
-    {{"max_query_lines", 16, 4096, true, "image lines a query keeps (sizes buffers)"},
-     nullptr,
-     &LocalizerConfig::max_query_lines},
-    {{"max_bases_per_query_line", 0, 1, true,
-      "conventional query bases per image line (0: no cap, the default; 1: spread over the lines)"},
-     nullptr,
-     &LocalizerConfig::max_bases_per_query_line},
-    {{"heading_window_rad", 0, 3.14159265358979, false,
-      "the AHRS yaw is a compass good to this (radians): poses facing further from it are not tried "
-      "(0: the yaw is not used, the default; a compass off by more gives confident wrong poses)"},
-     &LocalizerConfig::heading_window_rad,
-     nullptr},
-    {{"covariance_map_sigma_m", 0, 100, false,
-      "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
-      "own)"},
-     &LocalizerConfig::covariance_map_sigma_m,
-     nullptr},
+    whole({"min_inliers", 3, 256, kWhole, "agreeing lines a pose needs (a single frame)"},
+          &LocalizerConfig::min_inliers),
+    real({"min_inlier_fraction", 0, 1, kNumber, "share of the view's expected model lines found in the query"},
+         &LocalizerConfig::min_inlier_fraction),
+    real({"verify_radius_m", -1, 1000, kNumber,
+          "verify against the database views this close to a hypothesis (0: its own view; -1: from the view "
+          "spacing)"},
+         &LocalizerConfig::verify_radius_m),
+    real({"time_budget_ms", 0, 60000, kNumber,
+          "the search stops and refuses the frame after this long (0: no budget)"},
+         &LocalizerConfig::time_budget_ms),
+    real({"ambiguity_ratio", 0, 1, kNumber, "refuse when a distinct pose scores this close to the best"},
+         &LocalizerConfig::ambiguity_ratio),
+    real({"max_rms_px", 0.01, 100, kNumber, "largest reprojection rms of an accepted pose"},
+         &LocalizerConfig::max_rms_px),
+    whole({"max_query_lines", 16, 4096, kWhole, "image lines a query keeps (sizes buffers)"},
+          &LocalizerConfig::max_query_lines),
+    whole({"max_bases_per_query_line", 0, 1, kWhole,
+           "conventional query bases per image line (0: no cap, the default; 1: spread over the lines)"},
+          &LocalizerConfig::max_bases_per_query_line),
+    flag({"cap_adds_best_bases", 0, 1, kFlag,
+          "with max_bases_per_query_line 1, also vote the best bases the cap left out, so that the "
+          "ambiguity rule still sees every rival of the uncapped vote (0: not, the default)"},
+         &LocalizerConfig::cap_adds_best_bases),
+    real({"heading_window_rad", 0, 3.14159265358979, kNumber,
+          "the AHRS yaw is a compass good to this (radians): poses facing further from it are not tried "
+          "(0: the yaw is not used, the default; a compass off by more gives confident wrong poses)"},
+         &LocalizerConfig::heading_window_rad),
+    real({"rival_rms_ratio", 0, 100, kNumber,
+          "the runner-up within the ambiguity ratio is resected too, and is no rival when it stays at "
+          "its pose and fits its control points worse than this x the best's rms (0: off, the default)"},
+         &LocalizerConfig::rival_rms_ratio),
+    whole({"rival_min_control_points", 4, 4096, kWhole,
+           "control points both resections need before rival_rms_ratio compares their rms"},
+          &LocalizerConfig::rival_min_control_points),
+    real({"max_position_std_m", 0, 1000, kNumber,
+          "refuse a pose whose position its control points fix less well than this standard deviation "
+          "(metres; 0: no test)"},
+         &LocalizerConfig::max_position_std_m),
+    real({"position_map_sigma_m", 0, 100, kNumber,
+          "the map's error (metres) the position test adds to each control point (0: the pixels only, "
+          "the default, which max_position_std_m was measured with)"},
+         &LocalizerConfig::position_map_sigma_m),
+    real({"covariance_map_sigma_m", 0, 100, kNumber,
+          "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
+          "own)"},
+         &LocalizerConfig::covariance_map_sigma_m),
+    real({"covariance_map_point_sigma_m", 0, 100, kNumber,
+          "each control point's own map error (metres) in the reported covariance of sweeps solved over "
+          "all frames only (a single frame's start does not read it; 0: none)"},
+         &LocalizerConfig::covariance_map_point_sigma_m),
 };
 
 std::size_t keyIndex(const std::string& name) {
@@ -80,9 +101,10 @@ std::string keyList() {
 }
 
 std::string range(const AutoStartKey& k) {
+  if (k.kind == kFlag) return "0 or 1";
   char buf[96];
-  std::snprintf(buf, sizeof buf, k.whole ? "a whole number in [%.0f, %.0f]" : "a number in [%g, %g]", k.min,
-                k.max);
+  std::snprintf(buf, sizeof buf, k.kind == kWhole ? "a whole number in [%.0f, %.0f]" : "a number in [%g, %g]",
+                k.min, k.max);
   return buf;
 }
 
@@ -101,7 +123,9 @@ double autoStartOption(const AutoStartOptions& options, const AutoStartKey& key)
   const std::size_t i = keyIndex(key.name);
   if (i == autoStartKeys().size()) return std::nan("");
   const Row& f = kRows[i];
-  return f.real ? options.locate.localizer.*f.real : double(options.locate.localizer.*f.whole);
+  const LocalizerConfig& c = options.locate.localizer;
+  if (f.real) return c.*f.real;
+  return f.whole ? double(c.*f.whole) : (c.*f.flag ? 1.0 : 0.0);
 }
 
 bool setAutoStartOption(const std::string& name, double value, AutoStartOptions* options,
@@ -109,15 +133,19 @@ bool setAutoStartOption(const std::string& name, double value, AutoStartOptions*
   const std::size_t i = keyIndex(name);
   if (i == autoStartKeys().size()) return *error = name + ": not a localizer key (" + keyList() + ")", false;
   const AutoStartKey& k = autoStartKeys()[i];
-  if (!(value >= k.min && value <= k.max) || (k.whole && value != std::floor(value))) {
+  if (!(value >= k.min && value <= k.max) || (k.kind != kNumber && value != std::floor(value))) {
     char got[32];
     std::snprintf(got, sizeof got, "%g", value);
     return *error = std::string(k.name) + " " + got + ": want " + range(k), false;
   }
-  if (kRows[i].real)
-    options->locate.localizer.*kRows[i].real = value;
+  const Row& f = kRows[i];
+  LocalizerConfig& c = options->locate.localizer;
+  if (f.real)
+    c.*f.real = value;
+  else if (f.whole)
+    c.*f.whole = std::uint32_t(value);
   else
-    options->locate.localizer.*kRows[i].whole = std::uint32_t(value);
+    c.*f.flag = value != 0;
   return true;
 }
 

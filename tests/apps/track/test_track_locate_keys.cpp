@@ -79,10 +79,53 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   CHECK(refusal(dir, "locate.min_inliers = 5\nlocate.min_inliers = 6\n") ==
         bad + "2: 'locate.min_inliers' is given twice");
   CHECK(refusal(dir, "locate.max_rms_px = 1.5\n") == "accepted");
+  // The opt-ins' ranges; a flag takes 0 or 1 only.
+  const char* const kOutOfRange[][2] = {
+      {"cap_adds_best_bases = 2", "cap_adds_best_bases 2: want 0 or 1"},
+      {"cap_adds_best_bases = 0.5", "cap_adds_best_bases 0.5: want 0 or 1"},
+      {"rival_rms_ratio = -1", "rival_rms_ratio -1: want a number in [0, 100]"},
+      {"rival_min_control_points = 3", "rival_min_control_points 3: want a whole number in [4, 4096]"},
+      {"max_position_std_m = -0.1", "max_position_std_m -0.1: want a number in [0, 1000]"},
+      {"position_map_sigma_m = 101", "position_map_sigma_m 101: want a number in [0, 100]"},
+      {"covariance_map_point_sigma_m = -1", "covariance_map_point_sigma_m -1: want a number in [0, 100]"}};
+  for (const auto& line : kOutOfRange)
+    CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
   // knows no locate.* key.
   CHECK_FALSE(io::loadTrackerConfig(path, &config, &error));
   CHECK(error.find("unknown key 'locate.min_inliers'") != std::string::npos);
+}
+
+TEST_CASE("locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test") {
+  test::TempDir dir;
+  const std::string path = writeConfig(dir, "opt_in.cfg",
+                                       "locate.rival_rms_ratio = 1.5\nlocate.rival_min_control_points = 10\n"
+                                       "locate.cap_adds_best_bases = 1\nlocate.max_position_std_m = 0.25\n"
+                                       "locate.position_map_sigma_m = 0.02\n"
+                                       "locate.covariance_map_point_sigma_m = 0.03\n");
+  TrackerConfig config;
+  io::AutoStartOptions locate;
+  std::string error;
+  REQUIRE_MESSAGE(io::loadTrackerConfig(path, &config, &locate, &error), error);
+  const LocalizerConfig& c = locate.locate.localizer;
+  CHECK(c.rival_rms_ratio == 1.5);
+  CHECK(c.rival_min_control_points == 10u);
+  CHECK(c.cap_adds_best_bases);
+  CHECK(c.max_position_std_m == 0.25);
+  CHECK(c.position_map_sigma_m == 0.02);
+  CHECK(c.covariance_map_point_sigma_m == 0.03);
+  // A flag goes back to false with 0, and reads back as 0 / 1.
+  const io::AutoStartOptions defaults;
+  CHECK_FALSE(defaults.locate.localizer.cap_adds_best_bases);
+  REQUIRE(io::setAutoStartOption("cap_adds_best_bases", 0, &locate, &error));
+  CHECK_FALSE(locate.locate.localizer.cap_adds_best_bases);
+  for (const io::AutoStartKey& key : io::autoStartKeys()) {
+    if (std::string(key.name) != "cap_adds_best_bases") continue;
+    CHECK(key.kind == io::AutoStartKind::kFlag);
+    CHECK(io::autoStartOption(locate, key) == 0.0);
+    REQUIRE(io::setAutoStartOption("cap_adds_best_bases", 1, &locate, &error));
+    CHECK(io::autoStartOption(locate, key) == 1.0);
+  }
 }
 
 TEST_CASE(
@@ -97,6 +140,14 @@ TEST_CASE(
     INFO(line.str());
     CHECK(out.find(line.str()) != std::string::npos);
   }
+  // The opt-ins a board may want are among them, at their (off) defaults.
+  for (const char* line : {"\nlocate.rival_rms_ratio = 0  # ", "\nlocate.rival_min_control_points = 8  # ",
+                           "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
+                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # "})
+    CHECK_MESSAGE(out.find(line) != std::string::npos, line);
+  CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
+                 "left out") != std::string::npos);
+  CHECK(out.find("; 0 or 1\n") != std::string::npos);
   test::TempDir dir;
   TrackerConfig config;
   io::AutoStartOptions locate;
@@ -150,6 +201,13 @@ TEST_CASE(
   // 256 agreeing lines: no frame is located, nothing is tracked.
   out.clear();
   REQUIRE(test::run(track + near + " --config " + strict, &out) == 0);
+  CHECK(out.find("3 frames sent to the localizer, 0 located") != std::string::npos);
+  // The position test's key reaches the localizer: 0.1 mm refuses the frames the default 0.5 m
+  // takes (Castle-simu's position std is millimetres).
+  out.clear();
+  REQUIRE(test::run(track + near + " --config " +
+                        writeConfig(dir, "position.cfg", "locate.max_position_std_m = 0.0001\n"),
+                    &out) == 0);
   CHECK(out.find("3 frames sent to the localizer, 0 located") != std::string::npos);
   // --near belongs to --init auto; a bad key is refused before any frame.
   out.clear();

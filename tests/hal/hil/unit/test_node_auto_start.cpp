@@ -192,6 +192,9 @@ TEST_CASE("pose.locate: the localizer's options, their defaults and their errors
   const std::string keys = io::describeAutoStartOptions(defaults, "pose.locate.");
   CHECK(keys.find("pose.locate.min_inliers = 5  #") != std::string::npos);
   CHECK(keys.find("pose.locate.time_budget_ms = 0  #") != std::string::npos);
+  CHECK(keys.find("pose.locate.rival_rms_ratio = 0  #") != std::string::npos);
+  CHECK(keys.find("pose.locate.cap_adds_best_bases = 0  #") != std::string::npos);
+  CHECK(keys.find("pose.locate.max_position_std_m = 0.5  #") != std::string::npos);
   // The JSON section and --locate set them; the command line wins.
   const std::string path = "/tmp/mapfix_node_locate_cfg.json";
   {
@@ -210,6 +213,15 @@ TEST_CASE("pose.locate: the localizer's options, their defaults and their errors
   CHECK(cfg.locate.locate.localizer.time_budget_ms == 12.0);
   CHECK(cfg.locate_budget_given);
   CHECK(localizerOptions(cfg).locate.localizer.time_budget_ms == 12.0);
+  // The opt-ins: the rival check, the capped vote's best bases (a flag, 0 or 1), the position test.
+  NodeConfig opt;
+  const char* opt_args[] = {"mapfix-node", "--locate", "rival_rms_ratio=1.5", "--locate", "cap_adds_best_bases=1",
+                            "--locate", "position_map_sigma_m=0.02", "--locate", "rival_min_control_points=10"};
+  REQUIRE_MESSAGE(parseCommandLine(9, const_cast<char**>(opt_args), &opt, &error, &help), error);
+  CHECK(opt.locate.locate.localizer.rival_rms_ratio == 1.5);
+  CHECK(opt.locate.locate.localizer.cap_adds_best_bases);
+  CHECK(opt.locate.locate.localizer.position_map_sigma_m == 0.02);
+  CHECK(opt.locate.locate.localizer.rival_min_control_points == 10u);
   // No budget given: half the frame period of a paced camera, none for a replay at fps 0.
   NodeConfig paced;
   paced.capture.fps = 30;
@@ -221,11 +233,15 @@ TEST_CASE("pose.locate: the localizer's options, their defaults and their errors
                             "{ \"pose\": { \"locate\": { \"min_inliers\": 5.5 } } }",
                             "{ \"pose\": { \"locate\": { \"verify_radius_m\": \"far\" } } }",
                             "{ \"pose\": { \"locate\": { \"min_lines\": 5 } } }",
-                            "{ \"pose\": { \"locate\": { \"verify_radius_m\": -2 } } }"};
+                            "{ \"pose\": { \"locate\": { \"verify_radius_m\": -2 } } }",
+                            "{ \"pose\": { \"locate\": { \"cap_adds_best_bases\": 2 } } }",
+                            "{ \"pose\": { \"locate\": { \"max_position_std_m\": -1 } } }"};
   const char* named[] = {"pose.locate.min_inliers 2: want a whole number in [3, 256]",
                          "pose.locate.min_inliers 5.5: want a whole number", "pose.locate.verify_radius_m must be a number",
-                         "pose.locate.min_lines: not a localizer key (min_inliers,", "pose.locate.verify_radius_m -2: want"};
-  for (int i = 0; i < 5; ++i) {
+                         "pose.locate.min_lines: not a localizer key (min_inliers,", "pose.locate.verify_radius_m -2: want",
+                         "pose.locate.cap_adds_best_bases 2: want 0 or 1",
+                         "pose.locate.max_position_std_m -1: want a number in [0, 1000]"};
+  for (int i = 0; i < 7; ++i) {
     std::FILE* f = std::fopen(path.c_str(), "w");
     REQUIRE(f != nullptr);
     std::fputs(bad_json[i], f);

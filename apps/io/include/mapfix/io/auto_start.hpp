@@ -28,10 +28,12 @@ struct AutoStartOptions {
 
 // The keys a configuration may set, named after LocalizerConfig's fields (mapfix-node:
 // pose.locate.KEY; mapfix-track --config: locate.KEY).
+// A flag is a bool field, set by 0 or 1.
+enum class AutoStartKind { kNumber, kWhole, kFlag };
 struct AutoStartKey {
   const char* name;
   double min, max;
-  bool whole;  // a whole number
+  AutoStartKind kind;
   const char* help;
 };
 const std::vector<AutoStartKey>& autoStartKeys();
