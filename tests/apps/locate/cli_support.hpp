@@ -64,12 +64,22 @@ inline void writeCastleAhrs(const std::vector<io::TrajectoryRow>& truth, std::si
 }
 
 // One CSV row of mapfix-locate or mapfix-track: frame, status, then the 3x4 camera_T_model.
+// has_pose: the row's status is one that carries a pose and its 12 numbers were read. Every row
+// has the 12 columns, but an `init` row (mapfix-track before its first pose) and a `rejected` one
+// (mapfix-locate) write the identity there: read as a pose, an init row's identity was once taken
+// for a start 0.61 m off (docs/LOCALIZATION.md section 7, "Session 10 (chance pose)").
 struct PoseRow {
   int frame = 0;
   std::string status;
   Pose camera_T_model;
   bool has_pose = false;
 };
+
+// The statuses whose matrix is an estimate: mapfix-track's tracked, predicted and lost (the
+// filter's, however uncertain), mapfix-locate's located. Any other (init, rejected, unknown): none.
+inline bool statusHasPose(const std::string& status) {
+  return status == "tracked" || status == "predicted" || status == "lost" || status == "located";
+}
 
 inline std::vector<PoseRow> readPoseRows(const std::string& csv) {
   std::vector<PoseRow> rows;
@@ -89,7 +99,7 @@ inline std::vector<PoseRow> readPoseRows(const std::string& csv) {
       if (cell.empty()) break;
       m(read / 4, read % 4) = std::atof(cell.c_str());
     }
-    row.has_pose = read == 12;
+    row.has_pose = read == 12 && statusHasPose(row.status);
     if (row.has_pose) row.camera_T_model = Pose::fromMatrix(m);
     rows.push_back(row);
   }

@@ -193,6 +193,7 @@ TEST_CASE(
     CHECK(a[i].status == b[i].status);  // every tile merged = the whole database
     if (b[i].status != "located") continue;
     ++located;
+    REQUIRE(b[i].has_pose);
     CHECK(positionError(b[i].camera_T_model, truth[i].camera_T_model) < 0.02);
   }
   CHECK(located >= 1);
@@ -258,9 +259,30 @@ TEST_CASE("mapfix-locate --heading-window: the AHRS yaw as a compass tells the c
     for (const test::PoseRow& row : rows) {
       INFO("window " << window << ", frame " << row.frame << ": " << row.status);
       CHECK((row.status == "located") == compass);
-      if (row.status == "located")
+      CHECK(row.has_pose == compass);
+      if (row.has_pose)
         CHECK(positionError(row.camera_T_model, truth[std::size_t(row.frame - 1)].camera_T_model) < 0.02);
     }
+  }
+}
+
+TEST_CASE("test::readPoseRows: only a status that carries a pose has one, not an init row's identity") {
+  test::TempDir dir;
+  const std::string csv = dir.path + "/rows.csv";
+  const std::string identity = ",1,0,0,0,0,1,0,0,0,0,1,0";
+  const std::string moved = ",1,0,0,0.1,0,1,0,0.2,0,0,1,0.3";
+  std::ofstream(csv) << "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,score\n"
+                     << "1,init" << identity << ",0\n2,tracked" << moved << ",0\n3,predicted" << moved
+                     << ",0\n4,lost" << moved << ",0\n5,located" << moved << ",0\n6,rejected" << identity
+                     << ",0\n7,tracked,1,0,0\n";
+  const std::vector<test::PoseRow> rows = test::readPoseRows(csv);
+  REQUIRE(rows.size() == 7);
+  const bool posed[] = {false, true, true, true, true, false, false};  // 7: a cut row
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    INFO("frame " << rows[i].frame << ": " << rows[i].status);
+    CHECK(rows[i].frame == int(i) + 1);
+    CHECK(rows[i].has_pose == posed[i]);
+    if (rows[i].has_pose) CHECK(rows[i].camera_T_model.translation.isApprox(Eigen::Vector3d(0.1, 0.2, 0.3)));
   }
 }
 

@@ -202,6 +202,12 @@ TEST_CASE(
   out.clear();
   REQUIRE(test::run(track + near + " --config " + strict, &out) == 0);
   CHECK(out.find("3 frames sent to the localizer, 0 located") != std::string::npos);
+  const std::vector<test::PoseRow> strict_rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(strict_rows.size() == 3);
+  for (const test::PoseRow& r : strict_rows) {
+    CHECK(r.status == "init");
+    CHECK_FALSE(r.has_pose);  // its identity matrix is no pose
+  }
   // The position test's key reaches the localizer: 0.1 mm refuses the frames the default 0.5 m
   // takes (Castle-simu's position std is millimetres).
   out.clear();
@@ -252,6 +258,7 @@ TEST_CASE(
   rows = test::readPoseRows(dir.path + "/track.csv");
   REQUIRE(rows.size() == 3);
   REQUIRE(rows.front().status == "tracked");
+  REQUIRE(rows.front().has_pose);
   CHECK(positionError(rows.front().camera_T_model, first_truth) < 0.02);
   CHECK(rotationErrorRad(rows.front().camera_T_model, first_truth) < 2 * 0.0174533);
 }
