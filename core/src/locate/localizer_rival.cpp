@@ -24,8 +24,9 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   fit.points = std::uint32_t(n);
   if (n < 4) return fit;
   const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;
-  const ResectionResult r = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n),
-                                       h.pose.cameraTModel(level_R_model_, camera_R_level));
+  fit.resection = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n),
+                             h.pose.cameraTModel(level_R_model_, camera_R_level));
+  const ResectionResult& r = fit.resection;
   fit.rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
   if (!r.ok()) return fit;
   fit.resected = true;
@@ -45,13 +46,17 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
 bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
   const HypothesisFit rival = resectHypothesis(query, runner_);
   const HypothesisFit best = resectHypothesis(query, best_);
+  if (best.points >= 4) {
+    best_resection_ = best.resection;
+    best_resection_points_ = best.points;
+  }
   result->runner_up_resected = rival.resected ? rival.kept : 0;
   result->runner_up_rms_px = rival.rms_px;
   result->runner_up_moved = rival.moved;
   result->resected_inliers = best.resected ? best.kept : 0;
   result->runner_up_control_points = rival.points;
   result->control_points = best.points;
-  result->rms_px = best.rms_px;  // finishSingle resects the best again if it is accepted
+  result->rms_px = best.rms_px;  // finishSingle takes best_resection_ if the best is accepted
   // The best's lines and matches again: the result's inlier_matches point into inliers_.
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
                                 &result->expected, true);
@@ -62,6 +67,11 @@ bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* r
   // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
   // at 3.1 px, which finishSingle then refuses).
   return !(rival.rms_px > config_.rival_rms_ratio * best.rms_px);
+}
+
+ResectionResult Localizer::resectBest(const LocateQuery& query, std::size_t n, const Pose& initial) {
+  if (best_resection_points_ == n) return best_resection_;
+  return p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
 }
 
 }  // namespace mapfix

@@ -349,6 +349,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->hypotheses = hypotheses_;
   result->status = Status::kNotFound;
   result->out_of_time = out_of_time_;
+  best_resection_points_ = 0;
   if (out_of_time_) {
     result->reason = "time budget spent";
     return;
@@ -464,8 +465,7 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "too few control points for the resection";
     return;
   }
-  const ResectionResult r =
-      p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
+  const ResectionResult r = resectBest(query, n, initial);
   result->rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
   if (!r.ok()) {
     result->reason = "the resection failed";

@@ -484,9 +484,13 @@ class Localizer {
     std::uint32_t kept = 0;     // its lines consistent under the resected level pose
     std::uint32_t points = 0;   // control points
     double rms_px = 0.0;
+    ResectionResult resection;  // the P2P's, when it ran (points >= 4)
   };
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
   bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
+  // The best's P2P from `n` control points: the rival check's (best_resection_) when it resected
+  // the same points, else solved here from observations_.
+  ResectionResult resectBest(const LocateQuery& query, std::size_t n, const Pose& initial);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
   void guidedMatches(const LocateQuery& query, LocateResult* result);
@@ -535,6 +539,10 @@ class Localizer {
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;
   Hypothesis best_, runner_;
+  // rival_rms_ratio: the best's resection of this query's rival check, so that finishSingle does
+  // not solve it again (same control points, same start: the same result). Reset by finish().
+  ResectionResult best_resection_;
+  std::size_t best_resection_points_ = 0;  // 0: none kept
   FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
   FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;
