@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/localizer.hpp"
@@ -75,10 +76,8 @@ GuidedRun run(const test::PanoramaDb& p, const LocateQuery& q, bool guided) {
   config.sweep_all_frames = true;
   config.max_frames = 8;
   config.guided_matches = guided;
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  test::InitializedLocalizer initialized(config, p.db);
+  Localizer& localizer = initialized.localizer;
   GuidedRun r;
   {
     mapfix::test::AllocationScope scope;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "panorama_db.hpp"
 #include "sweep_query.hpp"
@@ -67,10 +68,8 @@ struct RoomRun {
 };
 
 RoomRun locateIn(const test::SweepScene& s, const TwoRooms& rooms, const LocalizerConfig& config) {
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, rooms.db.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, rooms.db.db, &arena)));
+  test::InitializedLocalizer initialized(config, rooms.db.db);
+  Localizer& localizer = initialized.localizer;
   FixedVector<QueryLine, 256> lines;
   test::sweepQueryLines(s, &lines, nullptr);
   LocateQuery q;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "initialized_localizer.hpp"
 #include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/localizer.hpp"
@@ -76,10 +77,8 @@ LocateQuery sweepQuery(const test::SweepScene& s, bool (*cornerless)(std::uint32
 SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config,
                      bool with_frame_lines, bool (*cornerless)(std::uint32_t) = nullptr,
                      Span<const QuerySegment> segments = Span<const QuerySegment>()) {
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  test::InitializedLocalizer initialized(config, p.db);
+  Localizer& localizer = initialized.localizer;
   SweepLines lines;
   LocateQuery q = sweepQuery(s, cornerless, with_frame_lines, &lines);
   q.segments = segments;
@@ -615,10 +614,8 @@ struct CornerRun {
 // Each control point of the last sweep against the truth: a corner of a shadowed pair, or one
 // whose model point does not project (under the truth) within 2 px of its image point.
 CornerRun locateCounting(const test::SweepScene& s, const PanoramaDb& p, const LocalizerConfig& config) {
-  std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
-  Arena arena(memory.data(), memory.size());
-  Localizer localizer;
-  REQUIRE(ok(localizer.init(config, p.db, &arena)));
+  test::InitializedLocalizer initialized(config, p.db);
+  Localizer& localizer = initialized.localizer;
   SweepLines lines;
   const LocateQuery q = sweepQuery(s, nullptr, true, &lines);
   CornerRun run;
