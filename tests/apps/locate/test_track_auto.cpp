@@ -67,19 +67,24 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
   CHECK(restart->frame == kBlankLast + 1);
   CHECK(restart->status == "tracked");
   REQUIRE(restart->has_pose);
-  CHECK(positionError(restart->camera_T_model, truth[std::size_t(restart->frame - 1)].camera_T_model) < 0.02);
+  // The localizer's P2P pose: 0.16 mm measured (session 11), asserted with a margin.
+  CHECK(positionError(restart->camera_T_model, truth[std::size_t(restart->frame - 1)].camera_T_model) < 0.002);
   // From the restart on every frame is tracked on the truth, the first ones after it included: the
   // camera moves 19 mm (27 px) a frame there, and a filter that took the velocity for zero
   // predicted frame 17 at frame 16's pose, where a wrong match fitted well (tracked 15, 30 mm off,
   // then lost again). The velocity is unknown until two poses are tracked, and the frame after a
-  // (re)start runs the hypothesis search as after predicted frames.
+  // (re)start runs the hypothesis search as after predicted frames. Measured (session 11): frame
+  // 17 1.34 mm / 0.18 deg, 18-40 0.16-0.58 mm; asserted with a margin for the hypothesis search's
+  // time budget on a loaded machine.
   CHECK(last_lost == restart->frame - 1);
   for (const test::PoseRow& r : rows) {
     if (r.frame < restart->frame) continue;
     INFO("frame " << r.frame);
     CHECK(r.status == "tracked");
     REQUIRE(r.has_pose);
-    CHECK(positionError(r.camera_T_model, truth[std::size_t(r.frame - 1)].camera_T_model) < 0.005);
+    const Pose& t = truth[std::size_t(r.frame - 1)].camera_T_model;
+    CHECK(positionError(r.camera_T_model, t) < 0.005);
+    CHECK(rotationErrorRad(r.camera_T_model, t) < 0.5 * 0.0174533);
   }
   const std::size_t at = out.find(" (re)starts");
   REQUIRE(at != std::string::npos);
