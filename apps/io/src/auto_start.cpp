@@ -28,62 +28,71 @@ struct Row {
 constexpr AutoStartKind kNumber = AutoStartKind::kNumber, kWhole = AutoStartKind::kWhole,
                         kFlag = AutoStartKind::kFlag;
 
-Row real(AutoStartKey key, double LocalizerConfig::*field) { return {key, field, nullptr, nullptr}; }
-Row whole(AutoStartKey key, std::uint32_t LocalizerConfig::*field) { return {key, nullptr, field, nullptr}; }
-Row flag(AutoStartKey key, bool LocalizerConfig::*field) { return {key, nullptr, nullptr, field}; }
+Row realKey(const char* name, double min, double max, const char* help, double LocalizerConfig::*field) {
+  return {{name, min, max, kNumber, help}, field, nullptr, nullptr};
+}
+Row wholeKey(const char* name, double min, double max, const char* help,
+             std::uint32_t LocalizerConfig::*field) {
+  return {{name, min, max, kWhole, help}, nullptr, field, nullptr};
+}
+Row flagKey(const char* name, const char* help, bool LocalizerConfig::*field) {
+  return {{name, 0, 1, kFlag, help}, nullptr, nullptr, field};
+}
 
 const Row kRows[] = {
-    whole({"min_inliers", 3, 256, kWhole, "agreeing lines a pose needs (a single frame)"},
-          &LocalizerConfig::min_inliers),
-    real({"min_inlier_fraction", 0, 1, kNumber, "share of the view's expected model lines found in the query"},
-         &LocalizerConfig::min_inlier_fraction),
-    real({"verify_radius_m", -1, 1000, kNumber,
-          "verify against the database views this close to a hypothesis (0: its own view; -1: from the view "
-          "spacing)"},
-         &LocalizerConfig::verify_radius_m),
-    real({"time_budget_ms", 0, 60000, kNumber,
-          "the search stops and refuses the frame after this long (0: no budget)"},
-         &LocalizerConfig::time_budget_ms),
-    real({"ambiguity_ratio", 0, 1, kNumber, "refuse when a distinct pose scores this close to the best"},
-         &LocalizerConfig::ambiguity_ratio),
-    real({"max_rms_px", 0.01, 100, kNumber, "largest reprojection rms of an accepted pose"},
-         &LocalizerConfig::max_rms_px),
-    whole({"max_query_lines", 16, 4096, kWhole, "image lines a query keeps (sizes buffers)"},
-          &LocalizerConfig::max_query_lines),
-    whole({"max_bases_per_query_line", 0, 1, kWhole,
-           "conventional query bases per image line (0: no cap, the default; 1: spread over the lines)"},
-          &LocalizerConfig::max_bases_per_query_line),
-    flag({"cap_adds_best_bases", 0, 1, kFlag,
-          "with max_bases_per_query_line 1, also vote the best bases the cap left out, so that the "
-          "ambiguity rule still sees every rival of the uncapped vote (0: not, the default)"},
-         &LocalizerConfig::cap_adds_best_bases),
-    real({"heading_window_rad", 0, 3.14159265358979, kNumber,
-          "the AHRS yaw is a compass good to this (radians): poses facing further from it are not tried "
-          "(0: the yaw is not used, the default; a compass off by more gives confident wrong poses)"},
-         &LocalizerConfig::heading_window_rad),
-    real({"rival_rms_ratio", 0, 100, kNumber,
-          "the runner-up within the ambiguity ratio is resected too, and is no rival when it stays at "
-          "its pose and fits its control points worse than this x the best's rms (0: off, the default)"},
-         &LocalizerConfig::rival_rms_ratio),
-    whole({"rival_min_control_points", 4, 4096, kWhole,
-           "control points both resections need before rival_rms_ratio compares their rms"},
-          &LocalizerConfig::rival_min_control_points),
-    real({"max_position_std_m", 0, 1000, kNumber,
-          "refuse a pose whose position its control points fix less well than this standard deviation "
-          "(metres; 0: no test)"},
-         &LocalizerConfig::max_position_std_m),
-    real({"position_map_sigma_m", 0, 100, kNumber,
-          "the map's error (metres) the position test adds to each control point (0: the pixels only, "
-          "the default, which max_position_std_m was measured with)"},
-         &LocalizerConfig::position_map_sigma_m),
-    real({"covariance_map_sigma_m", 0, 100, kNumber,
-          "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
-          "own)"},
-         &LocalizerConfig::covariance_map_sigma_m),
-    real({"covariance_map_point_sigma_m", 0, 100, kNumber,
-          "each control point's own map error (metres) in the reported covariance of sweeps solved over "
-          "all frames only (a single frame's start does not read it; 0: none)"},
-         &LocalizerConfig::covariance_map_point_sigma_m),
+    wholeKey("min_inliers", 3, 256, "agreeing lines a pose needs (a single frame)",
+             &LocalizerConfig::min_inliers),
+    realKey("min_inlier_fraction", 0, 1, "share of the view's expected model lines found in the query",
+            &LocalizerConfig::min_inlier_fraction),
+    realKey(
+        "verify_radius_m", -1, 1000,
+        "verify against the database views this close to a hypothesis (0: its own view; -1: from the view "
+        "spacing)",
+        &LocalizerConfig::verify_radius_m),
+    realKey("time_budget_ms", 0, 60000,
+            "the search stops and refuses the frame after this long (0: no budget)",
+            &LocalizerConfig::time_budget_ms),
+    realKey("ambiguity_ratio", 0, 1, "refuse when a distinct pose scores this close to the best",
+            &LocalizerConfig::ambiguity_ratio),
+    realKey("max_rms_px", 0.01, 100, "largest reprojection rms of an accepted pose",
+            &LocalizerConfig::max_rms_px),
+    wholeKey("max_query_lines", 16, 4096, "image lines a query keeps (sizes buffers)",
+             &LocalizerConfig::max_query_lines),
+    wholeKey("max_bases_per_query_line", 0, 1,
+             "conventional query bases per image line (0: no cap, the default; 1: spread over the lines)",
+             &LocalizerConfig::max_bases_per_query_line),
+    flagKey("cap_adds_best_bases",
+            "with max_bases_per_query_line 1, also vote the best bases the cap left out, so that the "
+            "ambiguity rule still sees every rival of the uncapped vote (0: not, the default)",
+            &LocalizerConfig::cap_adds_best_bases),
+    realKey("heading_window_rad", 0, 3.14159265358979,
+            "the AHRS yaw is a compass good to this (radians): poses facing further from it are not tried "
+            "(0: the yaw is not used, the default; a compass off by more gives confident wrong poses)",
+            &LocalizerConfig::heading_window_rad),
+    realKey("rival_rms_ratio", 0, 100,
+            "the runner-up within the ambiguity ratio is resected too, and is no rival when it stays at "
+            "its pose and fits its control points worse than this x the best's rms (0: off, the default)",
+            &LocalizerConfig::rival_rms_ratio),
+    wholeKey("rival_min_control_points", 4, 4096,
+             "control points both resections need before rival_rms_ratio compares their rms",
+             &LocalizerConfig::rival_min_control_points),
+    realKey("max_position_std_m", 0, 1000,
+            "refuse a pose whose position its control points fix less well than this standard deviation "
+            "(metres; 0: no test)",
+            &LocalizerConfig::max_position_std_m),
+    realKey("position_map_sigma_m", 0, 100,
+            "the map's error (metres) the position test adds to each control point (0: the pixels only, "
+            "the default, which max_position_std_m was measured with)",
+            &LocalizerConfig::position_map_sigma_m),
+    realKey(
+        "covariance_map_sigma_m", 0, 100,
+        "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
+        "own)",
+        &LocalizerConfig::covariance_map_sigma_m),
+    realKey("covariance_map_point_sigma_m", 0, 100,
+            "each control point's own map error (metres) in the reported covariance of sweeps solved over "
+            "all frames only (a single frame's start does not read it; 0: none)",
+            &LocalizerConfig::covariance_map_point_sigma_m),
 };
 
 std::size_t keyIndex(const std::string& name) {
