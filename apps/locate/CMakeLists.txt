@@ -1,2 +1,2 @@
-add_executable(mapfix-locate main.cpp)
+add_executable(mapfix-locate main.cpp locate_overlay.cpp)
 target_link_libraries(mapfix-locate PRIVATE mapfix_io mapfix::core mapfix_warnings)

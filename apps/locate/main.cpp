@@ -11,6 +11,7 @@
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/track_inputs.hpp"
+#include "locate_overlay.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ const char* kUsage =
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
-    "                     --out FILE.csv\n"
+    "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
     "  (default half a tile) of that position estimate, merged into one database; without it every tile.\n"
@@ -56,10 +57,13 @@ const char* kUsage =
     "  --heading-window DEG: the AHRS yaw is a compass good to DEG degrees: poses facing further from\n"
     "  it are not tried (a building turned by 90 or 180 degrees is then no rival). 0 (default): the yaw\n"
     "  is not used. A compass off by more than DEG gives confident wrong poses: the window must hold\n"
-    "  its whole error (docs/LOCALIZATION.md section 7, Castle-simu, session 10).\n";
+    "  its whole error (docs/LOCALIZATION.md section 7, Castle-simu, session 10).\n"
+    "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
+    "  magenta), the model's lines at the pose (found green, expected but not found red), a rejected\n"
+    "  frame's best hypothesis in yellow; border green (located), yellow or red (rejected).\n";
 
 struct Options {
-  std::string frames, ahrs, out;
+  std::string frames, ahrs, out, overlay_dir;
   io::LocateDbSource db;
   Intrinsics intrinsics;
   int first = 1, last = -1, sweep = 1;
@@ -101,6 +105,7 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     else if (k == "--frames") o->frames = v;
     else if (k == "--ahrs") o->ahrs = v;
     else if (k == "--out") o->out = v;
+    else if (k == "--overlay") o->overlay_dir = v;
     else if (k == "--first") o->first = std::atoi(v.c_str());
     else if (k == "--last") o->last = std::atoi(v.c_str());
     else if (k == "--sweep") o->sweep = std::atoi(v.c_str());
@@ -206,6 +211,14 @@ void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose*
                r.result.rms_px);
 }
 
+bool writeOverlay(const std::string& dir, int number, ConstImageU8 image, std::uint32_t frame,
+                  const io::FrameLocator& locator, const LocateDb& db, const io::LocateOutcome& r, const Pose* pose,
+                  std::string* error) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/overlay_%04d.png", number);
+  return apps::writeLocateOverlay(dir + name, image, frame, locator, db, r, pose, error);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -215,6 +228,10 @@ int main(int argc, char** argv) {
     if (!error.empty()) std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
     std::fprintf(stderr, "%s", kUsage);
     return error.empty() ? 0 : 2;
+  }
+  if (!o.overlay_dir.empty() && !apps::prepareOverlayDir(o.overlay_dir, &error)) {
+    std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
+    return 1;
   }
   io::LoadedLocateDb db;
   io::LocateTileReport tiles;
@@ -269,6 +286,12 @@ int main(int argc, char** argv) {
       const bool posed = ok(r.result.status) && r.result.framePosed(i);
       writeRow(out, frames[s + i].number, r, posed ? &r.frame_poses[i] : nullptr, i);
       (posed ? located : rejected) += 1;
+      if (!o.overlay_dir.empty() && !writeOverlay(o.overlay_dir, frames[s + i].number, views[i], std::uint32_t(i),
+                                                  locator, db.db, r, posed ? &r.frame_poses[i] : nullptr, &error)) {
+        std::fprintf(stderr, "mapfix-locate: frame %d: --overlay: %s\n", frames[s + i].number, error.c_str());
+        std::fclose(out);
+        return 1;
+      }
     }
   }
   std::fclose(out);

@@ -1,9 +1,9 @@
 #include "sim_overlay.hpp"
 
-#include <cmath>
 #include <vector>
 
 #include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/io/overlay_canvas.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/model/visible_lines.hpp"
 
@@ -45,38 +45,12 @@ bool LineOverlay::init(const io::SimMesh& model, UpAxis up, const Intrinsics& in
   return true;
 }
 
-namespace {
-
-void plot(io::Image* im, int x, int y) {
-  if (x < 0 || y < 0 || x >= im->width || y >= im->height) return;
-  const std::size_t i = (std::size_t(y) * std::size_t(im->width) + std::size_t(x)) * 3;
-  im->samples[i] = 255;
-  im->samples[i + 1] = 40;
-  im->samples[i + 2] = 40;
-}
-
-void drawLine(io::Image* im, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const int steps = int(std::ceil((b - a).cwiseAbs().maxCoeff())) + 1;
-  for (int s = 0; s <= steps; ++s) {
-    const Eigen::Vector2d p = a + (b - a) * (double(s) / steps);
-    plot(im, int(std::lround(p.x())), int(std::lround(p.y())));
-  }
-}
-
-}  // namespace
-
 int LineOverlay::draw(const io::GreyImage& frame, const Pose& camera_T_model, io::Image* out) {
-  out->width = frame.width;
-  out->height = frame.height;
-  out->channels = 3;
-  out->maxval = 255;
-  out->samples.assign(frame.pixels.size() * 3, 0);
-  for (std::size_t i = 0; i < frame.pixels.size(); ++i) {
-    for (int c = 0; c < 3; ++c) out->samples[i * 3 + std::size_t(c)] = frame.pixels[i];
-  }
+  io::OverlayCanvas canvas(frame.view(), false);
   // A full buffer keeps what fit: the picture then shows fewer lines, which is still truthful.
   (void)state_->lines.compute(state_->scene.view(), camera_T_model, &state_->segments);
-  for (const VisibleSegment& s : state_->segments) drawLine(out, s.uv[0], s.uv[1]);
+  for (const VisibleSegment& s : state_->segments) canvas.line(s.uv[0], s.uv[1], io::Rgb{255, 40, 40});
+  *out = canvas.image();
   return int(state_->segments.size());
 }
 

@@ -96,4 +96,25 @@ inline std::vector<PoseRow> readPoseRows(const std::string& csv) {
   return rows;
 }
 
+// Castle-simu's frames 18-21 (the tower, whose sides only a compass tells apart): a 640x480
+// database in dir/castle.mfxdb, AHRS rows of frames 1-21, and the mapfix-locate command that
+// writes dir/located.csv (add --heading-window and more). False when mapfix-db fails (*output says).
+struct CastleTower {
+  std::string db, csv, locate;
+  std::vector<io::TrajectoryRow> truth;
+};
+
+inline bool castleTower(const std::string& dir, CastleTower* tower, std::string* output) {
+  tower->db = dir + "/castle.mfxdb";
+  tower->csv = dir + "/located.csv";
+  if (run(exe("mapfix-db") + castleModelArgs() + " --size 640x480 --quiet --out " + tower->db, output) != 0)
+    return false;
+  if (!io::readTrajectoryCsv(testData("castle_simu/gt.csv"), &tower->truth, output)) return false;
+  writeCastleAhrs(tower->truth, 21, dir + "/ahrs.csv");
+  tower->locate = exe("mapfix-locate") + " --db " + tower->db + " --intrinsics 700,700,320,240 --frames " +
+                  castleDir() + "/Images/Image_%04d.pgm --first 18 --last 21 --ahrs " + dir +
+                  "/ahrs.csv --verify-radius 1 --min-lines 5 --out " + tower->csv;
+  return true;
+}
+
 }  // namespace mapfix::test

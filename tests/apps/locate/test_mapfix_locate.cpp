@@ -238,17 +238,12 @@ TEST_CASE("mapfix-locate refuses unknown words for its two-word sweep flags, nam
 TEST_CASE("mapfix-locate --heading-window: the AHRS yaw as a compass tells the castle tower's sides apart") {
   REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-locate first");
   test::TempDir dir;
-  const std::string db = dir.path + "/castle.mfxdb";
   std::string out;
-  REQUIRE(run(exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --out " + db, &out) == 0);
-  std::vector<io::TrajectoryRow> truth;
-  std::string error;
-  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
-  test::writeCastleAhrs(truth, 21, dir.path + "/ahrs.csv");
-  const std::string csv = dir.path + "/located.csv";
-  const std::string locate = exe("mapfix-locate") + " --db " + db + " --intrinsics 700,700,320,240 --frames " +
-                             test::castleDir() + "/Images/Image_%04d.pgm --first 18 --last 21 --ahrs " + dir.path +
-                             "/ahrs.csv --verify-radius 1 --min-lines 5 --out " + csv;
+  test::CastleTower tower;
+  REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
+  const std::vector<io::TrajectoryRow>& truth = tower.truth;
+  const std::string& csv = tower.csv;
+  const std::string& locate = tower.locate;
   for (const char* window : {"0", "60"}) {
     out.clear();
     REQUIRE(run(locate + " --heading-window " + window, &out) == 0);
