@@ -13,8 +13,8 @@ using io::Rgb;
 
 namespace {
 
-constexpr Rgb kLeftLine{60, 140, 255}, kRightLine{255, 60, 230};
-constexpr Rgb kFound{40, 230, 40}, kHypothesis{255, 220, 0}, kMissing{255, 40, 40};
+constexpr Rgb kLeftLine{50, 90, 255}, kRightLine{255, 60, 230};
+constexpr Rgb kFound{40, 230, 40}, kHypothesis{255, 220, 0}, kMissing{255, 40, 40}, kRival{0, 235, 235};
 
 // The model line's image under `camera_T_model`; false when an end is behind the camera.
 bool projectLine(const Camera& camera, const Pose& camera_T_model, const DbLine& line, Eigen::Vector2d* top,
@@ -55,32 +55,49 @@ void forEachNearbyLine(const LocateDb& db, std::uint32_t view, const Eigen::Vect
   }
 }
 
-// The expected model lines with both ends in the frame that no query line matched (`kMissing`),
-// then over them the matched ones (`found`: a fold's other side, expected and missed, lies under
-// its found one). Lines of one model edge and side seen from several views count once.
+// The model lines a hypothesis (`view`, level pose `level`) expects with both ends in the frame,
+// drawn at `pose` in `colour`, but for those whose (edge, side) is in *drawn (which gets theirs).
+void drawExpectedLines(const LocateDb& db, const io::FrameLocator& locator, std::uint32_t view,
+                       const LevelPose& level, const Pose& pose, Rgb colour, std::vector<std::uint64_t>* drawn,
+                       io::OverlayCanvas* canvas) {
+  if (view >= db.views.size()) return;
+  const Camera& camera = locator.query().camera;
+  const Eigen::Vector3d centre = level.centreModel(locator.localizer().levelRModel());
+  forEachNearbyLine(db, view, centre, locator.localizer().verifyRadius(locator.query().kind), [&](const DbLine& line) {
+    if (std::find(drawn->begin(), drawn->end(), edgeKey(line)) != drawn->end()) return;
+    drawn->push_back(edgeKey(line));
+    Eigen::Vector2d top, bottom;
+    if (projectLine(camera, pose, line, &top, &bottom) && insideImage(camera.intrinsics(), top) &&
+        insideImage(camera.intrinsics(), bottom))
+      canvas->line(top, bottom, colour);
+  });
+}
+
+// The expected model lines no query line matched (`kMissing`), then over them the matched ones
+// (`found`: a fold's other side, expected and missed, lies under its found one). Lines of one
+// model edge and side seen from several views count once.
 void drawModelLines(const LocateDb& db, const LocateResult& result, const io::FrameLocator& locator,
                     const Pose& pose, Rgb found, io::OverlayCanvas* canvas) {
-  const Camera& camera = locator.query().camera;
   std::vector<std::uint64_t> drawn;
   for (const LineCorrespondence& m : result.inlier_matches) {
     if (m.line < db.lines.size()) drawn.push_back(edgeKey(db.lines[m.line]));
   }
+  drawExpectedLines(db, locator, result.view, result.level_pose, pose, kMissing, &drawn, canvas);
   Eigen::Vector2d top, bottom;
-  if (result.view < db.views.size()) {
-    const Eigen::Vector3d centre = result.level_pose.centreModel(locator.localizer().levelRModel());
-    forEachNearbyLine(db, result.view, centre, locator.localizer().verifyRadius(locator.query().kind),
-                      [&](const DbLine& line) {
-                        if (std::find(drawn.begin(), drawn.end(), edgeKey(line)) != drawn.end()) return;
-                        drawn.push_back(edgeKey(line));
-                        if (projectLine(camera, pose, line, &top, &bottom) && insideImage(camera.intrinsics(), top) &&
-                            insideImage(camera.intrinsics(), bottom))
-                          canvas->line(top, bottom, kMissing);
-                      });
-  }
   for (const LineCorrespondence& m : result.inlier_matches) {
-    if (m.line < db.lines.size() && projectLine(camera, pose, db.lines[m.line], &top, &bottom))
+    if (m.line < db.lines.size() && projectLine(locator.query().camera, pose, db.lines[m.line], &top, &bottom))
       canvas->line(top, bottom, found);
   }
+}
+
+// A refused frame's runner-up (the rival the ambiguity rule weighed): its expected lines at its
+// pose, under the best's (the result keeps no matches of it).
+void drawRival(const LocateDb& db, const LocateResult& result, const io::FrameLocator& locator,
+               const Eigen::Matrix3d& camera_R_level, io::OverlayCanvas* canvas) {
+  if (result.runner_up == 0) return;
+  const Pose at = result.runner_up_pose.cameraTModel(locator.localizer().levelRModel(), camera_R_level);
+  std::vector<std::uint64_t> drawn;
+  drawExpectedLines(db, locator, result.runner_up_view, result.runner_up_pose, at, kRival, &drawn, canvas);
 }
 
 }  // namespace
@@ -117,8 +134,9 @@ bool writeLocateOverlay(const std::string& path, ConstImageU8 image, std::uint32
   if (pose != nullptr) {
     drawModelLines(db, result, locator, *pose, kFound, &canvas);
   } else if (hypothesis) {
-    const Pose at = result.level_pose.cameraTModel(locator.localizer().levelRModel(),
-                                                   query.frames[frame].camera_R_level);
+    const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;
+    drawRival(db, result, locator, camera_R_level, &canvas);
+    const Pose at = result.level_pose.cameraTModel(locator.localizer().levelRModel(), camera_R_level);
     drawModelLines(db, result, locator, at, kHypothesis, &canvas);
   }
   canvas.border(4, pose != nullptr ? kFound : hypothesis ? kHypothesis : kMissing);

@@ -2,8 +2,9 @@
 // --overlay DIR: one PNG per frame of what the localizer saw and decided, for bring-up by eye
 // (docs/LOCALIZATION.md section 5): the frame in grey; the query's vertical lines (Left blue,
 // Right magenta); over them the hypothesis's model lines projected at its pose: found ones green
-// on a located frame, yellow on a rejected one, expected ones not found red; a border green
-// (located), yellow (rejected with a hypothesis) or red (rejected, no hypothesis).
+// on a located frame, yellow on a rejected one, expected ones not found red; under them a rejected
+// frame's runner-up's expected lines in cyan; a border green (located), yellow (rejected with a
+// hypothesis) or red (rejected, no hypothesis).
 #include <cstdint>
 #include <string>
 

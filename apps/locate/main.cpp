@@ -60,7 +60,8 @@ const char* kUsage =
     "  its whole error (docs/LOCALIZATION.md section 7, Castle-simu, session 10).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
     "  magenta), the model's lines at the pose (found green, expected but not found red), a rejected\n"
-    "  frame's best hypothesis in yellow; border green (located), yellow or red (rejected).\n";
+    "  frame's best hypothesis in yellow, its runner-up in cyan; border green (located), yellow or\n"
+    "  red (rejected).\n";
 
 struct Options {
   std::string frames, ahrs, out, overlay_dir;

@@ -1,6 +1,6 @@
 // mapfix-locate --overlay DIR: one PNG per frame, the image's size, the located frames' model lines
-// in green where the located pose projects them, the rejected ones without green; an unusable DIR
-// refused before any frame.
+// in green where the located pose projects them, the rejected ones without green but with their
+// hypothesis (yellow) and its rival (cyan); an unusable DIR refused before any frame.
 #include <unistd.h>
 
 #include <filesystem>
@@ -24,6 +24,10 @@ bool isGreen(const io::Image& im, int x, int y) {
 
 bool isYellow(const io::Image& im, int x, int y) {
   return im.at(x, y, 0) > 200 && im.at(x, y, 1) > 200 && im.at(x, y, 2) < 80;
+}
+
+bool isCyan(const io::Image& im, int x, int y) {  // the runner-up's lines
+  return im.at(x, y, 0) < 40 && im.at(x, y, 1) > 200 && im.at(x, y, 2) > 200;
 }
 
 // Pixels of colour `is` inside the 4-pixel status border.
@@ -104,6 +108,7 @@ TEST_CASE("mapfix-locate --overlay: a PNG per frame, the located model lines gre
         CHECK(countInside(im, isGreen) == 0);
         CHECK(isYellow(im, 1, 1));  // refused as ambiguous: it had a hypothesis
         CHECK(countInside(im, isYellow) > 200);
+        CHECK(countInside(im, isCyan) > 100);  // the rival that made it ambiguous
         continue;
       }
       CHECK(countInside(im, isGreen) > 300);
