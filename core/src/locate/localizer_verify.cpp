@@ -562,12 +562,17 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
 // Every frame's pose and covariance from the all-frames resection. A frame whose attitude it does
 // not fix (no corner, too few lines and segments: the AHRS's ~1 deg stays) refuses the sweep, or
 // with sweep_unfixed_frames_unposed gets no pose; then the reference frame is the best fixed one.
+// The test reads the AHRS at its own sigma (SweepPose::frameAttitudeCovariance), whatever
+// covariance_ahrs_own_sigma reports: scaled by sigma0^2, a sweep fitting to 0.05 px made a frame
+// resting on the AHRS alone look fixed to 0.09 deg and posed it 1.6 deg off (session 11,
+// test_localizer_sweep.cpp).
 bool Localizer::poseFixedFrames(const LocateQuery& query, LocateResult* result) {
   std::uint32_t least_doubt = 0;
   double least_std = std::numeric_limits<double>::infinity();
   for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
     frame_poses_[f] = sweep_.framePose(f);
-    const double rotation_std = poseStdDev(frame_poses_[f], sweep_.frameCovariance(f)).rotation_camera_rad.norm();
+    const double rotation_std =
+        poseStdDev(frame_poses_[f], sweep_.frameAttitudeCovariance(f)).rotation_camera_rad.norm();
     // What is reported, copied now: leaving one frame out solves sweep_ again.
     frame_covariances_[f] =
         config_.covariance_ahrs_own_sigma ? sweep_.frameReportedCovariance(f) : sweep_.frameCovariance(f);

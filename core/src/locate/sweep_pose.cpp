@@ -130,7 +130,7 @@ void SweepPose::accumulate(const Problem& p, std::uint32_t f, const Eigen::Matri
 // A model point off by the map's own error (report_map_point_sigma_m, across the ray) at this depth,
 // in the squared units of a residual whitened by 1 / inv_sigma.
 double SweepPose::mapVariance(const Problem& p, double depth_m, double inv_sigma) const {
-  if (!(p.o.report_map_point_sigma_m > 0.0) || !(depth_m > 0.0)) return 0.0;
+  if (!report_map_points_ || !(p.o.report_map_point_sigma_m > 0.0) || !(depth_m > 0.0)) return 0.0;
   const double map = p.pinhole.fx * p.o.report_map_point_sigma_m / depth_m * inv_sigma;
   return map * map;
 }
@@ -358,7 +358,20 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
 // at their own sigma, which the images' residuals do not scale.
 // The solve scales both by sigma0^2, so a sweep that fits to a fraction of a pixel reports an
 // attitude the AHRS alone fixes (a frame without a corner) more certain than the AHRS is.
+// The frame-attitude refusal's copy leaves the points' map error out: a report option must not
+// move a test (its limit was measured without it).
 void SweepPose::reportFrames(const Problem& p, double sigma0_sq) {
+  reportInto(p, sigma0_sq, &FrameState::reported_covariance);
+  if (p.o.report_map_point_sigma_m > 0.0) {
+    report_map_points_ = false;
+    reportInto(p, sigma0_sq, &FrameState::attitude_covariance);
+    report_map_points_ = true;
+    return;
+  }
+  for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].attitude_covariance = frames_[f].reported_covariance;
+}
+
+void SweepPose::reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance) {
   Matrix4d s;
   Vector4d dx;
   reporting_ = true;
@@ -367,7 +380,7 @@ void SweepPose::reportFrames(const Problem& p, double sigma0_sq) {
   reporting_ = false;
   for (std::size_t f = 0; f < p.frames.size(); ++f) {
     FrameState& fs = frames_[f];
-    fs.reported_covariance = solved ? frameCovarianceOf(p, f, s, 1.0) : fs.covariance;
+    fs.*covariance = solved ? frameCovarianceOf(p, f, s, 1.0) : fs.covariance;
   }
 }
 

@@ -2,7 +2,8 @@
 // A yaw sweep for the localizer's tests: a room's vertical edges (z up) seen from one spot in 8
 // frames 45 deg apart, each frame's AHRS roll/pitch off by ~1 deg per axis and its yaw difference by
 // yaw_noise_deg (the sweep's yaw offset unknown), corners observed with 0.5 px noise. f = 400 px,
-// 640 x 480.
+// 640 x 480. ahrs_noise_deg and corner_noise_px scale the roll/pitch and corner noise (the defaults:
+// the draws above, bit for bit) for sweeps that fit far better than the localizer's 1 px sigma.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -47,7 +48,8 @@ inline Intrinsics sweepIntrinsics() {
 }
 
 // 16 edges, floor to 2.8 m, 3-5 m around the centre.
-inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
+inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0, double ahrs_noise_deg = 1.0,
+                                 double corner_noise_px = 0.5) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -63,7 +65,8 @@ inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
     const RollPitchYaw truth{2.0 * kSweepDeg * n(rng), 4.0 * kSweepDeg * n(rng), yaw0 + f * 45.0 * kSweepDeg};
     const Eigen::Matrix3d r = cameraRModel(truth, UpAxis::kPosZ);
     s.truth.push_back(Pose(r, -(r * s.centre)));
-    const RollPitchYaw ahrs{truth.roll_rad + kSweepDeg * n(rng), truth.pitch_rad + kSweepDeg * n(rng),
+    const double ahrs_rad = ahrs_noise_deg * kSweepDeg;
+    const RollPitchYaw ahrs{truth.roll_rad + ahrs_rad * n(rng), truth.pitch_rad + ahrs_rad * n(rng),
                             truth.yaw_rad + offset + yaw_noise_deg * kSweepDeg * n(rng)};
     QueryFrame frame;
     frame.camera_R_level = cameraRLevel(ahrs);
@@ -77,7 +80,7 @@ inline SweepScene makeSweepScene(unsigned seed, double yaw_noise_deg = 1.0) {
         // (GCC draws these two in opposite orders on x86 and aarch64).
         const double noise_x = n(rng);
         const double noise_y = n(rng);
-        s.corners.push_back(SweepCorner{f, e, top, uv + 0.5 * Eigen::Vector2d(noise_x, noise_y)});
+        s.corners.push_back(SweepCorner{f, e, top, uv + corner_noise_px * Eigen::Vector2d(noise_x, noise_y)});
       }
     }
   }

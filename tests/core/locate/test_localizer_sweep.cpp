@@ -47,6 +47,9 @@ struct SweepRun {
   std::size_t posed_frames = 0;
   bool reference_posed = false;  // read here: the result's spans point into the localizer's arena
   std::vector<Matrix6d> frame_covariances;  // likewise copied
+  std::vector<bool> frame_posed;              // likewise
+  std::vector<double> frame_rotation_std_deg;  // each frame's, from its reported covariance
+  std::vector<double> frame_rotation_error_deg;  // each posed frame's (0 if not posed)
 };
 
 LocalizerConfig sweepConfig(bool all_frames) {
@@ -91,13 +94,22 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
     REQUIRE(ok(status));
   }
   if (ok(run.result.status)) {
+    run.frame_covariances.assign(run.result.frame_covariances.begin(), run.result.frame_covariances.end());
     for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
-      if (!run.result.framePosed(f)) continue;  // sweep_unfixed_frames_unposed: that frame has no pose
-      run.errors.add(run.result.framePose(q, f, localizer.levelRModel()), s.truth[f]);
+      run.frame_posed.push_back(run.result.framePosed(f));
+      run.frame_rotation_error_deg.push_back(0.0);
+      const Pose pose = run.result.framePose(q, f, localizer.levelRModel());
+      if (f < run.frame_covariances.size())
+        run.frame_rotation_std_deg.push_back(poseStdDev(pose, run.frame_covariances[f]).rotation_camera_rad.norm() /
+                                             test::kSweepDeg);
+      if (!run.frame_posed.back()) continue;  // sweep_unfixed_frames_unposed: that frame has no pose
+      test::FrameErrors one;
+      one.add(pose, s.truth[f]);
+      run.frame_rotation_error_deg.back() = one.rotation_deg;
+      run.errors.add(pose, s.truth[f]);
       ++run.posed_frames;
     }
     run.reference_posed = run.result.framePosed(run.result.reference_frame);
-    run.frame_covariances.assign(run.result.frame_covariances.begin(), run.result.frame_covariances.end());
   }
   // More frames than the localizer was sized for are refused, not overrun.
   std::vector<QueryFrame> many(9);
@@ -547,7 +559,8 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
 
 // covariance_ahrs_own_sigma and covariance_map_point_sigma_m (SweepPose::frameReportedCovariance):
 // only the reported frame covariances change; the pose, its reason and which frames are posed (the
-// frame-attitude refusal reads the sigma0-scaled covariance) stay bit for bit. No allocation.
+// frame-attitude refusal reads neither option: SweepPose::frameAttitudeCovariance) stay bit for bit.
+// No allocation.
 TEST_CASE("localizer: the reported sweep covariance's AHRS and point terms change nothing else") {
   const test::SweepScene s = test::makeSweepScene(3, 0.3);
   PanoramaDb p;
@@ -577,6 +590,49 @@ TEST_CASE("localizer: the reported sweep covariance's AHRS and point terms chang
     CHECK(with_points.frame_covariances[f].topLeftCorner<3, 3>().trace() >
           without.frame_covariances[f].topLeftCorner<3, 3>().trace());
   }
+}
+
+// Session 11: the frame-attitude refusal (sweep_max_rotation_std_rad) reads the covariance that is
+// reported, the AHRS at its own sigma. A sweep that fits to a tenth of a pixel (corners 0.05 px off,
+// the AHRS 0.1 deg) whose frames 1, 4 and 6 have no corner and no line in the resection (corner
+// ends only): their attitude is the AHRS's alone, and frame 4's AHRS pitch is 1.5 deg off. The
+// sigma0^2-scaled covariance (sigma0 ~0.1) put those frames' rotation std at a tenth of the AHRS's,
+// under the 0.57 deg limit, and the sweep was located with frame 4 1.5 deg off.
+TEST_CASE("localizer: a sweep frame whose attitude only the AHRS gives is not fixed however well the sweep fits") {
+  const auto cornerless = [](std::uint32_t f) { return f == 1 || f == 4 || f == 6; };
+  test::SweepScene s = test::makeSweepScene(1, 0.1, 0.1, 0.05);
+  constexpr std::uint32_t kOff = 4;
+  const Eigen::Matrix3d pitch_off = Eigen::AngleAxisd(1.5 * test::kSweepDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  s.frames[kOff].camera_R_level = pitch_off * s.frames[kOff].camera_R_level;
+  PanoramaDb p;
+  buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+  LocalizerConfig config = sweepConfig(true);
+  config.sweep_line_residuals = false;
+  const SweepRun refused = locateSweep(s, p, config, true, cornerless);
+  config.sweep_unfixed_frames_unposed = true;
+  const SweepRun unposed = locateSweep(s, p, config, true, cornerless);
+  config.covariance_ahrs_own_sigma = false;  // reports the sigma0^2-scaled covariance: the refusal's before
+  const SweepRun scaled = locateSweep(s, p, config, true, cornerless);
+  REQUIRE(ok(unposed.result.status));
+  REQUIRE(unposed.frame_rotation_std_deg.size() == s.frames.size());
+  REQUIRE(scaled.frame_rotation_std_deg.size() == s.frames.size());
+  MESSAGE("sigma0 " << unposed.result.rms_px / config.control_sigma_px << "; refusing: " << std::string(refused.result.reason)
+                    << "; unposed: " << unposed.posed_frames << " of 8 frames posed, worst "
+                    << unposed.errors.rotation_deg << " deg; frame 4 std " << unposed.frame_rotation_std_deg[kOff]
+                    << " deg (sigma0-scaled " << scaled.frame_rotation_std_deg[kOff] << "), error "
+                    << scaled.frame_rotation_error_deg[kOff] << " deg, posed " << unposed.frame_posed[kOff]);
+  CHECK(unposed.result.rms_px < 0.2 * config.control_sigma_px);
+  CHECK(scaled.frame_rotation_std_deg[kOff] < 0.57);  // the hole: the scaled std passed the limit
+  CHECK(unposed.frame_rotation_std_deg[kOff] > 1.0);  // the AHRS's own ~1 deg per axis
+  CHECK(std::string(refused.result.reason) == "a frame's attitude is not fixed by its corners");
+  for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+    CAPTURE(f);
+    CHECK(unposed.frame_posed[f] == !cornerless(f));
+    CHECK(scaled.frame_posed[f] == unposed.frame_posed[f]);  // the report's choice does not move the refusal
+  }
+  CHECK(unposed.errors.rotation_deg < 0.3);
+  CHECK(refused.allocations == 0);
+  CHECK(unposed.allocations == 0);
 }
 
 namespace {

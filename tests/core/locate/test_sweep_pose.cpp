@@ -227,7 +227,7 @@ TEST_CASE("sweep pose: a frame's lines without corners fix its attitude; corner 
     REQUIRE(solver.solve(s, initial, options).status == Status::kOk);
     for (std::size_t f = 0; f < s.frames.size(); ++f) {
       corners_only.add(sweep.framePose(f), s.truth[f]);
-      corners_only_std = std::max(corners_only_std, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+      corners_only_std = std::max(corners_only_std, poseStdDev(sweep.framePose(f), sweep.frameAttitudeCovariance(f)).rotation_camera_rad.norm());
     }
     SweepPoseResult r;
     std::size_t allocations = 0;
@@ -244,7 +244,7 @@ TEST_CASE("sweep pose: a frame's lines without corners fix its attitude; corner 
     CHECK(r.rms_px < 1.0);
     for (std::size_t f = 0; f < s.frames.size(); ++f) {
       with_lines.add(sweep.framePose(f), s.truth[f]);
-      with_lines_std = std::max(with_lines_std, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+      with_lines_std = std::max(with_lines_std, poseStdDev(sweep.framePose(f), sweep.frameAttitudeCovariance(f)).rotation_camera_rad.norm());
     }
     MESSAGE("seed " << seed << ": " << s.lines.size() << " lines in 3 cornerless frames; with lines " << with_lines.position_m
                     << " m / " << with_lines.rotation_deg << " deg (worst rotation std " << with_lines_std
@@ -327,7 +327,7 @@ TEST_CASE("sweep pose: horizontal segments' vanishing points fix the pitch of fr
       double std_rad = 0.0;
       for (std::size_t f = 0; f < s.frames.size(); ++f) {
         e->add(sweep.framePose(f), s.truth[f]);
-        std_rad = std::max(std_rad, poseStdDev(sweep.framePose(f), sweep.frameCovariance(f)).rotation_camera_rad.norm());
+        std_rad = std::max(std_rad, poseStdDev(sweep.framePose(f), sweep.frameAttitudeCovariance(f)).rotation_camera_rad.norm());
       }
       return std_rad;
     };
@@ -444,6 +444,7 @@ TEST_CASE("sweep pose: the reported covariance of frames without corners holds t
   CHECK(with_corners_nees < 3.9);
 }
 
+// ... and not the frame-attitude refusal's (frameAttitudeCovariance: the reported one without it).
 TEST_CASE("sweep pose: a point's own map error enters the reported covariance only") {
   Solver solver(8);
   const SweepPose& sweep = solver.sweep;
@@ -457,6 +458,7 @@ TEST_CASE("sweep pose: a point's own map error enters the reported covariance on
     poses.push_back(sweep.framePose(f));
     fitted.push_back(sweep.frameCovariance(f));
     reported.push_back(sweep.frameReportedCovariance(f));
+    CHECK(sweep.frameAttitudeCovariance(f) == reported[f]);
   }
   options.report_map_point_sigma_m = 0.03;
   REQUIRE(solver.solve(s, initial, options).status == Status::kOk);
@@ -465,6 +467,7 @@ TEST_CASE("sweep pose: a point's own map error enters the reported covariance on
     CHECK(sweep.framePose(f).rotation == poses[f].rotation);  // bit for bit: the solve ignores it
     CHECK(sweep.framePose(f).translation == poses[f].translation);
     CHECK(sweep.frameCovariance(f) == fitted[f]);
+    CHECK(sweep.frameAttitudeCovariance(f) == reported[f]);
     // 3 cm at 3-5 m is ~3 px at f = 400: every frame's rotation and position less certain.
     const Matrix6d grown = sweep.frameReportedCovariance(f) - reported[f];
     const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (grown + grown.transpose()));

@@ -192,7 +192,9 @@ struct LocalizerConfig {
   // with sweep_line_residuals, lines) to this rotation standard deviation (from its covariance;
   // ~0.57 deg, a third of the 2-degree target). A frame with none keeps the AHRS tilt, ~1 deg
   // per axis, 2+ deg 1 time in 7; lines without a corner fix its yaw and roll, not its pitch (rooms
-  // eval, docs/LOCALIZATION.md section 7).
+  // eval, docs/LOCALIZATION.md section 7). The covariance read has the AHRS priors at their own sigma
+  // (SweepPose::frameAttitudeCovariance; session 11: scaled by a sigma0 of 0.05 a frame resting on
+  // the AHRS alone passed at 0.09 deg and was posed 1.6 deg off).
   double sweep_max_rotation_std_rad = 0.01;
   // Opt-in (docs/LOCALIZATION.md section 7, "Rooms", session 8): a frame of a sweep whose attitude is
   // not fixed so gets no pose (LocateResult::framePosed) instead of refusing the whole sweep; the
@@ -232,8 +234,9 @@ struct LocalizerConfig {
   double covariance_map_sigma_m = 0.0;
   // All-frames sweeps (sweep_all_frames): true: the reported frame covariances hold the AHRS priors
   // (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad) at their own sigma and only the images' part scaled
-  // by the fit's sigma0^2 (SweepPose::frameReportedCovariance); false: both scaled, as the
-  // frame-attitude refusal reads them (which it still does either way: only the report changes).
+  // by the fit's sigma0^2 (SweepPose::frameReportedCovariance); false: both scaled, the report before
+  // session 10. Only the report changes: the frame-attitude refusal reads the AHRS at its own sigma
+  // either way (since session 11).
   bool covariance_ahrs_own_sigma = true;
   // Opt-in (> 0, metres; with covariance_ahrs_own_sigma): all-frames sweeps' reported frame
   // covariances take each control point (and line end) as off by this much across the ray, its own
@@ -241,6 +244,7 @@ struct LocalizerConfig {
   // rooms eval's pillars 3 cm, its walls 1 cm). A frame's two or three corners fix its attitude
   // exactly whatever their error, so the residuals do not show it (docs/LOCALIZATION.md section 7,
   // "Session 10 (rotation covariance)": rooms at 0.03 rotation NEES 9.9 -> 6.5 and 2.1 -> 1.2).
+  // Only the report: the frame-attitude refusal leaves it out.
   double covariance_map_point_sigma_m = 0.0;
   // One-frame-resection sweeps (not sweep_all_frames): true: frame_covariances holds every frame's,
   // the reference's P2P covariance carried through framePose() plus the reference's and the frame's

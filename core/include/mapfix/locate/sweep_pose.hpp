@@ -109,13 +109,16 @@ class SweepPose {
   const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
   // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
   // i.e. what Tracker::start takes. Both the images' and the AHRS priors' parts scaled by the fit's
-  // sigma0^2 (what the frame-attitude refusal was measured with).
+  // sigma0^2 (what the frame-attitude refusal read until session 11).
   const Matrix6d& frameCovariance(std::size_t f) const { return frames_[f].covariance; }
   // The same with only the images' part scaled by sigma0^2 (and each point's map error,
   // report_map_point_sigma_m, added to its sigma) and the AHRS priors at their own sigma
   // (tilt_sigma_rad, yaw_sigma_rad): the AHRS error does not shrink when the images fit well, and a
   // frame whose pitch only the prior fixes keeps the AHRS's sigma. What a filter should be told.
   const Matrix6d& frameReportedCovariance(std::size_t f) const { return frames_[f].reported_covariance; }
+  // The same without report_map_point_sigma_m (that one tunes the report, not a test): what the
+  // localizer's frame-attitude refusal reads. frameReportedCovariance() when that is 0.
+  const Matrix6d& frameAttitudeCovariance(std::size_t f) const { return frames_[f].attitude_covariance; }
   // The fitted rotation correction of frame f (level axes, radians).
   const Eigen::Vector3d& frameCorrection(std::size_t f) const { return frames_[f].delta; }
 
@@ -133,6 +136,7 @@ class SweepPose {
     Eigen::Vector3d step = Eigen::Vector3d::Zero();
     Pose pose;
     Matrix6d covariance = Matrix6d::Zero(), reported_covariance = Matrix6d::Zero();
+    Matrix6d attitude_covariance = Matrix6d::Zero();
   };
   struct Problem;
 
@@ -156,14 +160,17 @@ class SweepPose {
   void applyStep(const Problem& p, const Vector4d& dx, double sign);
   void finishFrames(const Problem& p, const Matrix4d& cov_x, double sigma0_sq);
   Matrix6d frameCovarianceOf(const Problem& p, std::size_t f, const Matrix4d& cov_x, double sigma0_sq) const;
-  // Linearises again with the images' information over sigma0_sq: frameReportedCovariance().
+  // Linearises again with the images' information over sigma0_sq: frameReportedCovariance() and
+  // frameAttitudeCovariance() (once more without the points' map error when it is set).
   void reportFrames(const Problem& p, double sigma0_sq);
+  void reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance);
 
   Span<FrameState> frames_;
   Matrix4d a_ = Matrix4d::Zero();  // (yaw, t) block
   Vector4d b_ = Vector4d::Zero();
   double cost_ = 0.0, weighted_sq_ = 0.0;
   bool reporting_ = false;  // reportFrames(): the images' residuals weighted as reported
+  bool report_map_points_ = true;  // reportFrames(): with report_map_point_sigma_m
   double report_sigma0_sq_ = 1.0;
   LevelPose pose_;
 };
