@@ -359,19 +359,23 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
 // The solve scales both by sigma0^2, so a sweep that fits to a fraction of a pixel reports an
 // attitude the AHRS alone fixes (a frame without a corner) more certain than the AHRS is.
 // The frame-attitude refusal's copy leaves the points' map error out: a report option must not
-// move a test (its limit was measured without it).
+// move a test (its limit was measured without it). When it cannot be solved (sigma0 0, singular) it
+// is infinite, not the sigma0^2-scaled fallback the report keeps: that one is the hole it closes.
 void SweepPose::reportFrames(const Problem& p, double sigma0_sq) {
-  reportInto(p, sigma0_sq, &FrameState::reported_covariance);
+  bool solved = reportInto(p, sigma0_sq, &FrameState::reported_covariance);
   if (p.o.report_map_point_sigma_m > 0.0) {
     report_map_points_ = false;
-    reportInto(p, sigma0_sq, &FrameState::attitude_covariance);
+    solved = reportInto(p, sigma0_sq, &FrameState::attitude_covariance);
     report_map_points_ = true;
-    return;
+  } else {
+    for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].attitude_covariance = frames_[f].reported_covariance;
   }
-  for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].attitude_covariance = frames_[f].reported_covariance;
+  if (solved) return;
+  for (std::size_t f = 0; f < p.frames.size(); ++f)
+    frames_[f].attitude_covariance = Matrix6d::Constant(std::numeric_limits<double>::infinity());
 }
 
-void SweepPose::reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance) {
+bool SweepPose::reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance) {
   Matrix4d s;
   Vector4d dx;
   reporting_ = true;
@@ -382,6 +386,7 @@ void SweepPose::reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameSta
     FrameState& fs = frames_[f];
     fs.*covariance = solved ? frameCovarianceOf(p, f, s, 1.0) : fs.covariance;
   }
+  return solved;
 }
 
 // Every frame's camera_T_model, and its covariance (frameCovarianceOf).

@@ -49,7 +49,6 @@ struct SweepRun {
   std::vector<Matrix6d> frame_covariances;  // likewise copied
   std::vector<bool> frame_posed;              // likewise
   std::vector<double> frame_rotation_std_deg;  // each frame's, from its reported covariance
-  std::vector<double> frame_rotation_error_deg;  // each posed frame's (0 if not posed)
 };
 
 LocalizerConfig sweepConfig(bool all_frames) {
@@ -97,15 +96,11 @@ SweepRun locateSweep(const test::SweepScene& s, const PanoramaDb& p, const Local
     run.frame_covariances.assign(run.result.frame_covariances.begin(), run.result.frame_covariances.end());
     for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
       run.frame_posed.push_back(run.result.framePosed(f));
-      run.frame_rotation_error_deg.push_back(0.0);
       const Pose pose = run.result.framePose(q, f, localizer.levelRModel());
       if (f < run.frame_covariances.size())
         run.frame_rotation_std_deg.push_back(poseStdDev(pose, run.frame_covariances[f]).rotation_camera_rad.norm() /
                                              test::kSweepDeg);
       if (!run.frame_posed.back()) continue;  // sweep_unfixed_frames_unposed: that frame has no pose
-      test::FrameErrors one;
-      one.add(pose, s.truth[f]);
-      run.frame_rotation_error_deg.back() = one.rotation_deg;
       run.errors.add(pose, s.truth[f]);
       ++run.posed_frames;
     }
@@ -592,47 +587,73 @@ TEST_CASE("localizer: the reported sweep covariance's AHRS and point terms chang
   }
 }
 
-// Session 11: the frame-attitude refusal (sweep_max_rotation_std_rad) reads the covariance that is
-// reported, the AHRS at its own sigma. A sweep that fits to a tenth of a pixel (corners 0.05 px off,
-// the AHRS 0.1 deg) whose frames 1, 4 and 6 have no corner and no line in the resection (corner
-// ends only): their attitude is the AHRS's alone, and frame 4's AHRS pitch is 1.5 deg off. The
-// sigma0^2-scaled covariance (sigma0 ~0.1) put those frames' rotation std at a tenth of the AHRS's,
-// under the 0.57 deg limit, and the sweep was located with frame 4 1.5 deg off.
-TEST_CASE("localizer: a sweep frame whose attitude only the AHRS gives is not fixed however well the sweep fits") {
-  const auto cornerless = [](std::uint32_t f) { return f == 1 || f == 4 || f == 6; };
-  test::SweepScene s = test::makeSweepScene(1, 0.1, 0.1, 0.05);
-  constexpr std::uint32_t kOff = 4;
+namespace {
+
+constexpr std::uint32_t kAhrsOff = 4;
+
+bool cornerless146(std::uint32_t f) { return f == 1 || f == 4 || f == 6; }
+
+// Seed 1 with the given AHRS / yaw-difference (deg) and corner (px) noise, frame kAhrsOff's AHRS
+// pitch 1.5 deg off; frames 1, 4, 6 without corners and, with corner ends only, nothing but the AHRS
+// holding their attitude.
+struct AhrsOnlyRuns {
+  SweepRun refused, unposed, scaled;  // default; sweep_unfixed_frames_unposed; that, reporting scaled
+};
+
+AhrsOnlyRuns locateAhrsOnlyFrames(double ahrs_deg, double corner_px) {
+  test::SweepScene s = test::makeSweepScene(1, ahrs_deg, ahrs_deg, corner_px);
   const Eigen::Matrix3d pitch_off = Eigen::AngleAxisd(1.5 * test::kSweepDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  s.frames[kOff].camera_R_level = pitch_off * s.frames[kOff].camera_R_level;
+  s.frames[kAhrsOff].camera_R_level = pitch_off * s.frames[kAhrsOff].camera_R_level;
   PanoramaDb p;
   buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
   LocalizerConfig config = sweepConfig(true);
   config.sweep_line_residuals = false;
-  const SweepRun refused = locateSweep(s, p, config, true, cornerless);
+  AhrsOnlyRuns runs;
+  runs.refused = locateSweep(s, p, config, true, cornerless146);
   config.sweep_unfixed_frames_unposed = true;
-  const SweepRun unposed = locateSweep(s, p, config, true, cornerless);
+  runs.unposed = locateSweep(s, p, config, true, cornerless146);
   config.covariance_ahrs_own_sigma = false;  // reports the sigma0^2-scaled covariance: the refusal's before
-  const SweepRun scaled = locateSweep(s, p, config, true, cornerless);
-  REQUIRE(ok(unposed.result.status));
-  REQUIRE(unposed.frame_rotation_std_deg.size() == s.frames.size());
-  REQUIRE(scaled.frame_rotation_std_deg.size() == s.frames.size());
-  MESSAGE("sigma0 " << unposed.result.rms_px / config.control_sigma_px << "; refusing: " << std::string(refused.result.reason)
-                    << "; unposed: " << unposed.posed_frames << " of 8 frames posed, worst "
-                    << unposed.errors.rotation_deg << " deg; frame 4 std " << unposed.frame_rotation_std_deg[kOff]
-                    << " deg (sigma0-scaled " << scaled.frame_rotation_std_deg[kOff] << "), error "
-                    << scaled.frame_rotation_error_deg[kOff] << " deg, posed " << unposed.frame_posed[kOff]);
-  CHECK(unposed.result.rms_px < 0.2 * config.control_sigma_px);
-  CHECK(scaled.frame_rotation_std_deg[kOff] < 0.57);  // the hole: the scaled std passed the limit
-  CHECK(unposed.frame_rotation_std_deg[kOff] > 1.0);  // the AHRS's own ~1 deg per axis
-  CHECK(std::string(refused.result.reason) == "a frame's attitude is not fixed by its corners");
-  for (std::uint32_t f = 0; f < s.frames.size(); ++f) {
+  runs.scaled = locateSweep(s, p, config, true, cornerless146);
+  return runs;
+}
+
+}  // namespace
+
+// Session 11: the frame-attitude refusal (sweep_max_rotation_std_rad) reads the AHRS at its own sigma
+// (SweepPose::frameAttitudeCovariance). A sweep that fits to a twentieth of a pixel (corners 0.05 px
+// off, the AHRS 0.1 deg): the sigma0^2-scaled covariance (sigma0 0.05) put the AHRS-only frames'
+// rotation std at a twentieth of the AHRS's, under the 0.57 deg limit, and the sweep was located with
+// frame 4 1.5 deg off. With exact data (sigma0 ~1e-14) the covariance cannot be computed: refused.
+TEST_CASE("localizer: a sweep frame whose attitude only the AHRS gives is not fixed however well the sweep fits") {
+  const AhrsOnlyRuns fine = locateAhrsOnlyFrames(0.1, 0.05);
+  REQUIRE(ok(fine.unposed.result.status));
+  REQUIRE(fine.unposed.frame_rotation_std_deg.size() == 8);
+  REQUIRE(fine.scaled.frame_rotation_std_deg.size() == 8);
+  MESSAGE("sigma0 " << fine.unposed.result.rms_px << "; refusing: " << std::string(fine.refused.result.reason)
+                    << "; unposed: " << fine.unposed.posed_frames << " of 8 frames posed, worst "
+                    << fine.unposed.errors.rotation_deg << " deg; frame 4 std " << fine.unposed.frame_rotation_std_deg[kAhrsOff]
+                    << " deg (sigma0-scaled " << fine.scaled.frame_rotation_std_deg[kAhrsOff] << "), posed "
+                    << fine.unposed.frame_posed[kAhrsOff]);
+  CHECK(fine.unposed.result.rms_px < 0.2);  // control_sigma_px 1: sigma0 < 0.2
+  CHECK(fine.scaled.frame_rotation_std_deg[kAhrsOff] < 0.57);  // the hole: the scaled std passed the limit
+  CHECK(fine.unposed.frame_rotation_std_deg[kAhrsOff] > 1.0);  // the AHRS's own ~1 deg per axis
+  CHECK(std::string(fine.refused.result.reason) == "a frame's attitude is not fixed by its corners");
+  for (std::uint32_t f = 0; f < 8; ++f) {
     CAPTURE(f);
-    CHECK(unposed.frame_posed[f] == !cornerless(f));
-    CHECK(scaled.frame_posed[f] == unposed.frame_posed[f]);  // the report's choice does not move the refusal
+    CHECK(fine.unposed.frame_posed[f] == !cornerless146(f));
+    CHECK(fine.scaled.frame_posed[f] == fine.unposed.frame_posed[f]);  // the report's choice does not move it
   }
-  CHECK(unposed.errors.rotation_deg < 0.3);
-  CHECK(refused.allocations == 0);
-  CHECK(unposed.allocations == 0);
+  CHECK(fine.unposed.errors.rotation_deg < 0.3);
+  CHECK(fine.refused.allocations == 0);
+  CHECK(fine.unposed.allocations == 0);
+
+  const AhrsOnlyRuns exact = locateAhrsOnlyFrames(0.0, 0.0);
+  MESSAGE("exact: rms " << exact.unposed.result.rms_px << " px, " << std::string(exact.refused.result.reason) << "; unposed: "
+                        << std::string(exact.unposed.result.reason));
+  CHECK(std::string(exact.refused.result.reason) == "a frame's attitude is not fixed by its corners");
+  CHECK(std::string(exact.unposed.result.reason) == "no frame's attitude is fixed by its corners");
+  CHECK(exact.unposed.result.rms_px < 1e-9);
+  CHECK(exact.unposed.allocations == 0);
 }
 
 namespace {

@@ -117,7 +117,8 @@ class SweepPose {
   // frame whose pitch only the prior fixes keeps the AHRS's sigma. What a filter should be told.
   const Matrix6d& frameReportedCovariance(std::size_t f) const { return frames_[f].reported_covariance; }
   // The same without report_map_point_sigma_m (that one tunes the report, not a test): what the
-  // localizer's frame-attitude refusal reads. frameReportedCovariance() when that is 0.
+  // localizer's frame-attitude refusal reads. frameReportedCovariance() when that is 0; infinite when
+  // it cannot be solved (sigma0 0), where the report falls back to frameCovariance().
   const Matrix6d& frameAttitudeCovariance(std::size_t f) const { return frames_[f].attitude_covariance; }
   // The fitted rotation correction of frame f (level axes, radians).
   const Eigen::Vector3d& frameCorrection(std::size_t f) const { return frames_[f].delta; }
@@ -163,7 +164,7 @@ class SweepPose {
   // Linearises again with the images' information over sigma0_sq: frameReportedCovariance() and
   // frameAttitudeCovariance() (once more without the points' map error when it is set).
   void reportFrames(const Problem& p, double sigma0_sq);
-  void reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance);
+  bool reportInto(const Problem& p, double sigma0_sq, Matrix6d FrameState::*covariance);  // false: not solved
 
   Span<FrameState> frames_;
   Matrix4d a_ = Matrix4d::Zero();  // (yaw, t) block
