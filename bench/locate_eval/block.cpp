@@ -431,6 +431,10 @@ int runBlock(int argc, char** argv) {
     std::fprintf(stderr, "block: %s\n", error.c_str());
     return 1;
   }
+  if (options.localizer.edge_check_ratio > 0 && !locator.useScene(map.view(), &error)) {
+    std::fprintf(stderr, "block: %s\n", error.c_str());
+    return 1;
+  }
   std::printf("block: verification radius %.1f m\n", locator.localizer().verifyRadius(ViewKind::kPerspective));
   const Eigen::Matrix3d level_R_model = levelRModel(UpAxis::kPosZ);
   // Single frames looking at a facade from the street.

@@ -22,7 +22,8 @@ namespace {
 
 const std::string kCastle = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-simu";
 
-bool castleDb(io::LoadedLocateDb* db, std::string* error) {
+// The database and the model it was built from (the edge check's scene).
+bool castleDb(io::LoadedLocateDb* db, io::SceneData* scene, std::string* error) {
   io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
   io::ModelFile cube{kCastle + "/Models/cube.cao"};
   Pose placement;
@@ -31,9 +32,8 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
   cube.model_T_file = placement.matrix();
   io::ModelLoadOptions load;
   load.scene.up = upVector(UpAxis::kPosY);
-  io::SceneData scene;
   io::LoadError le;
-  if (!io::loadModel({chateau, cube}, load, &scene, &le)) {
+  if (!io::loadModel({chateau, cube}, load, scene, &le)) {
     *error = le.toString();
     return false;
   }
@@ -43,7 +43,7 @@ bool castleDb(io::LoadedLocateDb* db, std::string* error) {
   o.intrinsics.width = 640;
   o.intrinsics.height = 480;
   io::LocateDbData data;
-  if (!io::buildLocateDb(scene, o, &data, error)) return false;
+  if (!io::buildLocateDb(*scene, o, &data, error)) return false;
   std::printf("database: %zu views, %zu lines, %zu bases, %zu entries, %zu bytes\n", data.views.size(),
               data.lines.size(), data.bases.size(), data.entries.size(), io::serializeLocateDb(data).size());
   return io::bindLocateDbBytes(io::serializeLocateDb(data), db, error);
@@ -99,7 +99,9 @@ int runCastle(int argc, char** argv) {
   }
   std::string error;
   io::LoadedLocateDb db;
-  const bool loaded = db_path.empty() ? castleDb(&db, &error) : io::loadLocateDb(db_path, &db, &error);
+  io::SceneData scene;
+  // The model is loaded either way: the edge check needs it with a database file too.
+  const bool loaded = castleDb(&db, &scene, &error) && (db_path.empty() || io::loadLocateDb(db_path, &db, &error));
   std::vector<io::TrajectoryRow> truth;
   if (!loaded ||
       !io::readTrajectoryCsv(std::string(MAPFIX_TEST_DATA) + "/castle_simu/gt.csv", &truth, &error)) {
@@ -112,6 +114,10 @@ int runCastle(int argc, char** argv) {
   k.height = 480;
   io::FrameLocator locator;
   if (!locator.init(db.db, k, options, &error)) {
+    std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
+    return 1;
+  }
+  if (options.localizer.edge_check_ratio > 0 && !locator.useScene(scene.view(), &error)) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }

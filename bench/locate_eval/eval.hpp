@@ -41,7 +41,10 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --verify-frame-yaw-lines N, --sweep-tolerance-scale K, --sweep-unique-corners 0|1,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K; the map's
 // error in the reported covariance --covariance-map-sigma M; the AHRS yaw as a compass
-// --heading-window-deg D. False: not one of them.
+// --heading-window-deg D; the edge check --edge-check 0|1 (kEdgeCheckRatio), --edge-check-ratio R
+// (1e9: never decides, only reports the supports), --edge-check-min-share S. False: not one of them.
+// --edge-check 1: LocalizerConfig::edge_check_ratio (docs/LOCALIZATION.md section 7, session 11).
+constexpr double kEdgeCheckRatio = 1.5;
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 // With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp);

@@ -38,6 +38,11 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
                    r.runner_up_resected, r.runner_up_rms_px, r.runner_up_moved ? " MOVED" : "",
                    r.runner_up_control_points, r.resected_inliers, r.rms_px, r.control_points);
   }
+  if (r.edge_support.segments > 0 || r.runner_up_edge_support.segments > 0)
+    std::fprintf(stderr, " edge support best %.3f (%u of %u, %u pieces) rival %.3f (%u of %u, %u pieces) |",
+                 r.edge_support.share(), r.edge_support.hits, r.edge_support.samples, r.edge_support.segments,
+                 r.runner_up_edge_support.share(), r.runner_up_edge_support.hits, r.runner_up_edge_support.samples,
+                 r.runner_up_edge_support.segments);
   if (truth != nullptr) {
     traceTruth("best", r.level_pose, *truth, level_R_model);
     if (r.runner_up > 0) traceTruth("rival", r.runner_up_pose, *truth, level_R_model);

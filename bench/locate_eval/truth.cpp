@@ -88,6 +88,12 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->features.canny.high_threshold = int(x);
   else if (key == "--min-line-px")
     options->min_line_px = x;
+  else if (key == "--edge-check")  // the ambiguity rule's rival weighed by the image's edges
+    options->localizer.edge_check_ratio = x != 0 ? kEdgeCheckRatio : 0.0;
+  else if (key == "--edge-check-ratio")
+    options->localizer.edge_check_ratio = x;
+  else if (key == "--edge-check-min-share")
+    options->localizer.edge_check_min_share = x;
   else if (key == "--heading-window-deg")  // > 0: the AHRS yaw as a compass to this window
     options->localizer.heading_window_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--similarity")

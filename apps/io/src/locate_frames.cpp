@@ -36,6 +36,24 @@ bool usesPlumbLines(const LocateFramesOptions& options) {
   return options.plumb_lines && options.lines != QueryLineSource::kCornerFeatures;
 }
 
+// The frame's answer to the localizer's edge check: the line features' Canny edges of the last frame.
+class FrameEdgeSupport final : public PoseImageSupport {
+ public:
+  void bind(const SceneView* scene, EdgeSupport* scorer, const LineFeatureExtractor* features) {
+    scene_ = scene;
+    scorer_ = scorer;
+    features_ = features;
+  }
+  bool support(const Pose& camera_T_model, EdgeSupportScore* score) override {
+    return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score));
+  }
+
+ private:
+  const SceneView* scene_ = nullptr;
+  EdgeSupport* scorer_ = nullptr;
+  const LineFeatureExtractor* features_ = nullptr;
+};
+
 }  // namespace
 
 struct FrameLocator::State {
@@ -59,6 +77,12 @@ struct FrameLocator::State {
   std::size_t segment_count = 0;
   std::vector<QueryFrame> frames;
   LocateQuery query;
+  // useScene: the model and the edge check's own memory (apart from the arena sized in init).
+  SceneView scene;
+  std::vector<unsigned char> edge_memory;
+  EdgeSupport edge_scorer;
+  FrameEdgeSupport edge_support;
+  bool has_scene = false;
 };
 
 // A sweep's frame segments for the resection's vanishing points, while the storage sized at init
@@ -154,6 +178,20 @@ bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
   return true;
 }
 
+bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
+  State& s = *state_;
+  s.edge_memory.assign(EdgeSupport::arenaBytes(s.camera.intrinsics(), s.options.edge_support), 0);
+  Arena arena(s.edge_memory.data(), s.edge_memory.size());
+  if (!ok(s.edge_scorer.init(s.camera, s.options.edge_support, &arena))) {
+    *error = "locate: edge-check settings are invalid";
+    return false;
+  }
+  s.scene = scene;
+  s.edge_support.bind(&s.scene, &s.edge_scorer, &s.features);
+  s.has_scene = true;
+  return true;
+}
+
 // The segments the vertical-line extractor gets: the image's, and with plumb_lines the plumb scan's
 // after them (a frame the scan cannot take, looking straight up or down, keeps the image's).
 Span<const LineSegment> FrameLocator::frameSegments(ConstImageU8 image, const Eigen::Matrix3d& camera_R_level) {
@@ -225,6 +263,8 @@ bool FrameLocator::locate(const std::vector<ConstImageU8>& images, const std::ve
   // The AHRS yaw as a compass: the localizer uses it only with heading_window_rad > 0.
   s.query.heading_known = true;
   s.query.heading_rad = ahrs[0].yaw_rad;
+  // The edge map is the last frame's: a single frame's own.
+  s.query.image_support = s.has_scene && !sweep ? &s.edge_support : nullptr;
   const Status st = s.localizer.locate(s.query, method, &out->result);
   const auto t2 = std::chrono::steady_clock::now();
   if (!ok(st)) {

@@ -29,10 +29,33 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   fit.rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
   if (!r.ok()) return fit;
   fit.resected = true;
+  fit.camera_T_model = r.camera_T_model;
   const LevelPose resected = levelPoseFrom(r.camera_T_model, level_R_model_, camera_R_level);
   fit.moved = rivalPoses(query.kind, resected, h.pose);
   fit.kept = consistency(query, h.view, resected, tolerance, &expected, false);
   return fit;
+}
+
+// Resects the runner-up and the best, reports both fits in the result and restores the best's lines
+// and matches (resectHypothesis overwrote inliers_, which the result's inlier_matches point into).
+// True when the comparison of the two can be trusted: both resected from rival_min_control_points,
+// the rival's resection stayed at its pose.
+bool Localizer::resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best,
+                                  LocateResult* result) {
+  *rival = resectHypothesis(query, runner_);
+  *best = resectHypothesis(query, best_);
+  result->runner_up_resected = rival->resected ? rival->kept : 0;
+  result->runner_up_rms_px = rival->rms_px;
+  result->runner_up_moved = rival->moved;
+  result->resected_inliers = best->resected ? best->kept : 0;
+  result->runner_up_control_points = rival->points;
+  result->control_points = best->points;
+  result->rms_px = best->rms_px;  // finishSingle resects the best again if it is accepted
+  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
+                                &result->expected, true);
+  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
+  if (!rival->resected || !best->resected || rival->moved) return false;
+  return std::min(rival->points, best->points) >= config_.rival_min_control_points;
 }
 
 // Whether the runner-up, which came within the ambiguity ratio of the best by its lines, is still
@@ -43,21 +66,8 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
 // chance alignment of lines. Anything less certain (no resection, a moved one, too few control
 // points to weigh an RMS) keeps the rival.
 bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
-  const HypothesisFit rival = resectHypothesis(query, runner_);
-  const HypothesisFit best = resectHypothesis(query, best_);
-  result->runner_up_resected = rival.resected ? rival.kept : 0;
-  result->runner_up_rms_px = rival.rms_px;
-  result->runner_up_moved = rival.moved;
-  result->resected_inliers = best.resected ? best.kept : 0;
-  result->runner_up_control_points = rival.points;
-  result->control_points = best.points;
-  result->rms_px = best.rms_px;  // finishSingle resects the best again if it is accepted
-  // The best's lines and matches again: the result's inlier_matches point into inliers_.
-  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
-                                &result->expected, true);
-  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
-  if (!rival.resected || !best.resected || rival.moved) return true;
-  if (std::min(rival.points, best.points) < config_.rival_min_control_points) return true;
+  HypothesisFit rival, best;
+  if (!resectBothCertain(query, &rival, &best, result)) return true;
   // Relative to the best's RMS only: a rival over max_rms_px is no proof when the best fits as
   // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
   // at 3.1 px, which finishSingle then refuses).

@@ -384,6 +384,9 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
       runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers);
   if (ambiguous && config_.rival_rms_ratio > 0 && query.kind == ViewKind::kPerspective)
     ambiguous = rivalSurvivesResection(query, result);
+  if (ambiguous && config_.edge_check_ratio > 0 && query.kind == ViewKind::kPerspective &&
+      query.image_support != nullptr)
+    ambiguous = rivalSurvivesEdgeCheck(query, result);
   if (fraction_ambiguous || ambiguous) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;

@@ -31,6 +31,7 @@
 #include "mapfix/base/span.hpp"
 #include "mapfix/base/status.hpp"
 #include "mapfix/geometry/camera.hpp"
+#include "mapfix/locate/edge_support.hpp"
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/level_pose.hpp"
 #include "mapfix/locate/locate_db.hpp"
@@ -145,6 +146,19 @@ struct LocalizerConfig {
   // freedom each); a best fitted exactly by 4 points (block segments, seed 1, frame 42: 0.00 px,
   // 0.79 m off) says nothing about its rival's 1.3 px.
   std::uint32_t rival_min_control_points = 8;
+  // Opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", session 11 edge check): a single
+  // frame's runner-up that comes within ambiguity_ratio is no rival when, both resected (their
+  // control points, P2P), the image's edges lie along this many times as much of the best's visible
+  // model outline as of the rival's (every model edge, all directions, hidden lines removed:
+  // LocateQuery::image_support, edge_support.hpp), and along at least edge_check_min_share of the
+  // best's own. Needs the image: without image_support nothing changes. A rival whose resection
+  // fails, leaves its pose or has fewer than rival_min_control_points stays a rival.
+  // LocateResult::edge_support, runner_up_edge_support.
+  double edge_check_ratio = 0.0;
+  // The share of the best's visible outline the image must show for the edge check to speak: a
+  // pose whose own outline the image mostly lacks explains nothing (the block's wrong single 9:
+  // 0.20, Castle-simu's right bests 0.81-0.90).
+  double edge_check_min_share = 0.5;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -299,6 +313,9 @@ struct LocateQuery {
   // LocalizerConfig::heading_window_rad; unknown unless heading_known.
   bool heading_known = false;
   double heading_rad = 0.0;
+  // The frame's answer to "how much of this pose's model outline does the image show"
+  // (LocalizerConfig::edge_check_ratio; single frames only). Null: not asked.
+  PoseImageSupport* image_support = nullptr;
 };
 
 // Whether a model line, its ends in the query's level frame, lies inside one frame of the query,
@@ -350,6 +367,9 @@ struct LocateResult {
   bool runner_up_moved = false;
   std::uint32_t resected_inliers = 0;
   std::uint32_t runner_up_control_points = 0, control_points = 0;  // of the two resections
+  // LocalizerConfig::edge_check_ratio, when it was asked: how much of the resected best's and
+  // rival's visible model outline the image shows (segments 0: not asked, or that pose not resected).
+  EdgeSupportScore edge_support, runner_up_edge_support;
   std::uint32_t hypotheses = 0;
   // Conventional: the query bases voted and the table entries they read (the vote's cost, which
   // the wall-clock time on a shared machine hides).
@@ -484,9 +504,13 @@ class Localizer {
     std::uint32_t kept = 0;     // its lines consistent under the resected level pose
     std::uint32_t points = 0;   // control points
     double rms_px = 0.0;
+    Pose camera_T_model;        // the resected pose (when resected)
   };
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
+  bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best, LocateResult* result);
   bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
+  // LocalizerConfig::edge_check_ratio (localizer_edge_check.cpp).
+  bool rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
   void guidedMatches(const LocateQuery& query, LocateResult* result);

@@ -15,6 +15,7 @@
 #include "mapfix/base/image_view.hpp"
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/image/line_features.hpp"
+#include "mapfix/locate/edge_support.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "mapfix/locate/plumb_lines.hpp"
 #include "mapfix/locate/vertical_lines.hpp"
@@ -38,6 +39,9 @@ struct LocateFramesOptions {
   double min_line_px = 20.0;         // shorter image features are not used
   double sweep_merge_rad = 0.02;     // lines of overlapping sweep frames closer than this are one
   std::uint32_t max_frames = 64;
+  // LocalizerConfig::edge_check_ratio's scorer: the model's visible edges walked along the frame's
+  // Canny edges (the line features' own detector). Used only once a scene is attached (useScene).
+  EdgeSupportConfig edge_support;
 };
 
 struct LocateOutcome {
@@ -59,6 +63,10 @@ class FrameLocator {
   // Binds the localizer to another database in the memory init() sized (no allocation); false
   // with *error, the previous database still bound, when that memory is too small for it.
   bool rebind(const LocateDb& db, std::string* error);
+  // The model for LocalizerConfig::edge_check_ratio (its edges and faces, the database's frame): a
+  // single frame's ambiguous rival is then weighed by the image's edges. Sizes its memory here; the
+  // scene must outlive the locator. False with *error when the settings are invalid.
+  bool useScene(const SceneView& scene, std::string* error);
   // The localizer's settings init() uses: options.localizer with a clock for its time budget and
   // room for options.max_frames frame poses (size localizer_bytes with these).
   static LocalizerConfig localizerConfig(const LocateFramesOptions& options);

@@ -1,0 +1,64 @@
+#pragma once
+// How much of a pose's visible model outline the image shows: every model edge (all directions:
+// the roof's and walls' horizontals and slanted edges too, not only the verticals the hashing
+// uses) that the hidden-line test (model/visible_lines.hpp) keeps at the pose, walked along the
+// image's Canny edge map (image/edge_line_check.hpp: a sample hits on the line or one pixel
+// across it). The share is length-weighted: walk samples that hit over all walk samples.
+//
+// Used by LocalizerConfig::edge_check_ratio to tell a near-symmetric building (Castle-simu's
+// tower) from itself turned by 90 or 180 degrees: the turned pose puts the other edges of the
+// model where the image has none (docs/LOCALIZATION.md section 7 "Castle-simu", session 11).
+// init() carves every buffer from the arena; score() never allocates.
+#include <cstddef>
+#include <cstdint>
+
+#include "mapfix/base/arena.hpp"
+#include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/base/image_view.hpp"
+#include "mapfix/base/status.hpp"
+#include "mapfix/geometry/camera.hpp"
+#include "mapfix/geometry/pose.hpp"
+#include "mapfix/model/scene.hpp"
+#include "mapfix/model/visible_lines.hpp"
+
+namespace mapfix {
+
+struct EdgeSupportConfig {
+  VisibleLinesConfig visible;
+  std::size_t max_segments = 2048;  // visible pieces scored per pose (the rest is left out)
+  double min_length_px = 10.0;      // shorter pieces are too short to walk
+  int end_margin_px = 3;            // samples skipped at each end (Canny rounds corners off)
+};
+
+struct EdgeSupportScore {
+  std::uint32_t segments = 0;  // visible pieces walked
+  std::uint32_t samples = 0;   // walk samples over all of them
+  std::uint32_t hits = 0;
+  double share() const { return samples > 0 ? double(hits) / double(samples) : 0.0; }
+};
+
+class EdgeSupport {
+ public:
+  static std::size_t arenaBytes(const Intrinsics& intrinsics, const EdgeSupportConfig& config);
+  [[nodiscard]] Status init(const Camera& camera, const EdgeSupportConfig& config, Arena* arena);
+  // `edges`: an EdgeDetector::edgeMap() of the frame (readable one pixel outside its bounds).
+  [[nodiscard]] Status score(const SceneView& scene, ImageView<const std::uint8_t> edges,
+                             const Pose& camera_T_model, EdgeSupportScore* out);
+
+ private:
+  EdgeSupportConfig config_;
+  VisibleLines visible_;
+  ExternalVector<VisibleSegment> segments_;
+  bool initialized_ = false;
+};
+
+// What the localizer asks of the image about a pose (LocateQuery::image_support): the caller owns
+// the frame's edge map and the model, core only the question.
+class PoseImageSupport {
+ public:
+  virtual ~PoseImageSupport() = default;
+  // How much of the pose's visible model outline the frame shows; false: unknown.
+  virtual bool support(const Pose& camera_T_model, EdgeSupportScore* score) = 0;
+};
+
+}  // namespace mapfix

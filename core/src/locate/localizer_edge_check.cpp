@@ -1,0 +1,32 @@
+// LocalizerConfig::edge_check_ratio: the ambiguity rule's runner-up weighed by the image's straight
+// edges, all of them. Hashing and verification see only vertical lines; a near-square tower turned
+// by 90 or 180 degrees shows the same verticals, but the rest of the model (roof and wall
+// horizontals, slanted edges, the other buildings) lands elsewhere under the turned pose
+// (docs/LOCALIZATION.md section 7 "Castle-simu", session 11 edge check).
+#include "mapfix/locate/localizer.hpp"
+
+namespace mapfix {
+
+// Both resected as finishSingle would (their corner ends, P2P), each resected pose asked of the
+// image. The rival is dropped only when everything is certain: both resected from enough control
+// points, the rival's resection stayed at its pose, the image answered for both, the image shows
+// most of the best's outline and edge_check_ratio times as much of it as of the rival's. Counted,
+// not shared: Castle-simu's 180-degree rivals see half the outline the best sees (11 pieces of 18)
+// and that half is the tower, which the image shows as well under either pose.
+bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result) {
+  HypothesisFit rival, best;
+  const bool certain = resectBothCertain(query, &rival, &best, result);
+  // Each scored when resected, for the report; the decision needs both.
+  const bool best_scored =
+      best.resected && query.image_support->support(best.camera_T_model, &result->edge_support);
+  const bool rival_scored =
+      rival.resected && query.image_support->support(rival.camera_T_model, &result->runner_up_edge_support);
+  if (!certain) return true;
+  if (!best_scored || !rival_scored) return true;
+  const EdgeSupportScore& b = result->edge_support;
+  const bool explains_more =
+      double(b.hits) >= config_.edge_check_ratio * double(result->runner_up_edge_support.hits);
+  return !(b.share() >= config_.edge_check_min_share && explains_more);
+}
+
+}  // namespace mapfix
