@@ -180,6 +180,7 @@ bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
 
 bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
   State& s = *state_;
+  s.has_scene = false;  // until the scorer is set up again in its new memory
   s.edge_memory.assign(EdgeSupport::arenaBytes(s.camera.intrinsics(), s.options.edge_support), 0);
   Arena arena(s.edge_memory.data(), s.edge_memory.size());
   if (!ok(s.edge_scorer.init(s.camera, s.options.edge_support, &arena))) {

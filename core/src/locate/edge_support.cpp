@@ -26,8 +26,8 @@ Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> 
                           const Pose& camera_T_model, EdgeSupportScore* out) {
   *out = EdgeSupportScore();
   if (!initialized_ || !edges.valid()) return Status::kInvalidArgument;
-  // A full buffer still scores what fits: more pieces than max_segments is a model the
-  // configuration was not sized for, and both poses of a comparison are cut alike.
+  // A full buffer still scores what fits (a model the configuration was not sized for: raise
+  // max_segments; the pieces kept are the first edges', whatever the pose).
   const Status visible = visible_.compute(scene, camera_T_model, &segments_);
   if (!ok(visible) && visible != Status::kCapacityExceeded) return visible;
   for (const VisibleSegment& s : segments_) {
