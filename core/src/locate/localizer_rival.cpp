@@ -36,6 +36,32 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   return fit;
 }
 
+// Resects the runner-up and the best, reports both fits in the result and restores the best's lines
+// and matches (resectHypothesis overwrote inliers_, which the result's inlier_matches point into).
+// True when the comparison of the two can be trusted: both resected from rival_min_control_points,
+// the rival's resection stayed at its pose.
+bool Localizer::resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best,
+                                  LocateResult* result) {
+  *rival = resectHypothesis(query, runner_);
+  *best = resectHypothesis(query, best_);
+  if (best->points >= 4) {  // finishSingle takes it if the best is accepted (resectBest)
+    best_resection_ = best->resection;
+    best_resection_points_ = best->points;
+  }
+  result->runner_up_resected = rival->resected ? rival->kept : 0;
+  result->runner_up_rms_px = rival->rms_px;
+  result->runner_up_moved = rival->moved;
+  result->resected_inliers = best->resected ? best->kept : 0;
+  result->runner_up_control_points = rival->points;
+  result->control_points = best->points;
+  result->rms_px = best->rms_px;
+  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
+                                &result->expected, true);
+  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
+  if (!rival->resected || !best->resected || rival->moved) return false;
+  return std::min(rival->points, best->points) >= config_.rival_min_control_points;
+}
+
 // Whether the runner-up, which came within the ambiguity ratio of the best by its lines, is still
 // a rival once both are resected. The lines each keeps under its resected level pose do not tell
 // them apart (a single frame's level pose under the AHRS tilt is no test: the right best loses as
@@ -44,25 +70,8 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
 // chance alignment of lines. Anything less certain (no resection, a moved one, too few control
 // points to weigh an RMS) keeps the rival.
 bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
-  const HypothesisFit rival = resectHypothesis(query, runner_);
-  const HypothesisFit best = resectHypothesis(query, best_);
-  if (best.points >= 4) {
-    best_resection_ = best.resection;
-    best_resection_points_ = best.points;
-  }
-  result->runner_up_resected = rival.resected ? rival.kept : 0;
-  result->runner_up_rms_px = rival.rms_px;
-  result->runner_up_moved = rival.moved;
-  result->resected_inliers = best.resected ? best.kept : 0;
-  result->runner_up_control_points = rival.points;
-  result->control_points = best.points;
-  result->rms_px = best.rms_px;  // finishSingle takes best_resection_ if the best is accepted
-  // The best's lines and matches again: the result's inlier_matches point into inliers_.
-  result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
-                                &result->expected, true);
-  result->inlier_matches = Span<const LineCorrespondence>(inliers_.data(), inlier_count_);
-  if (!rival.resected || !best.resected || rival.moved) return true;
-  if (std::min(rival.points, best.points) < config_.rival_min_control_points) return true;
+  HypothesisFit rival, best;
+  if (!resectBothCertain(query, &rival, &best, result)) return true;
   // Relative to the best's RMS only: a rival over max_rms_px is no proof when the best fits as
   // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
   // at 3.1 px, which finishSingle then refuses).
