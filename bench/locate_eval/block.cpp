@@ -17,6 +17,7 @@
 #include "block_truth.hpp"
 #include "eval.hpp"
 #include "nees.hpp"
+#include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -215,6 +216,15 @@ bool renderQuery(Renderer* r, const io::SimScene& scene, Query* q) {
 
 // Scores a located (or refused) query against its truth; `points`: its all-frames resection's.
 // True when it is located right.
+// How far (degrees) a resected frame's tilt is from its AHRS gravity: the level frame's vertical
+// under the resected rotation against the AHRS's (0 when the pose is the AHRS's up to a yaw).
+double tiltOffAhrsDeg(const Pose& camera_T_model, const Eigen::Matrix3d& camera_R_level,
+                      const Eigen::Matrix3d& level_R_model) {
+  const Eigen::Matrix3d level_turn = camera_R_level.transpose() * camera_T_model.rotation * level_R_model.transpose();
+  const double c = std::clamp((level_turn * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0);
+  return std::acos(c) / kDeg;
+}
+
 bool score(const io::LocateOutcome& out, const Query& q, Span<const SweepControlPoint> points, Stats* s) {
   ++s->queries;
   s->ms.push_back(out.locate_ms);
@@ -406,6 +416,12 @@ int runBlock(int argc, char** argv) {
   Renderer renderer;
   if (!renderer.init(o.intrinsics)) return 1;
   io::LocateFramesOptions options;
+  // --auto-start 1: the settings a board's start runs (io::AutoStartOptions, chosen on Castle-simu:
+  // 5 lines, verification within 1 m), the flags below on top of them.
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--auto-start" && std::atoi(argv[i + 1]) != 0)
+      options = io::AutoStartOptions().locate;
+  }
   // Repeated pilasters and windows let a wrong pose explain half a view's lines: the library's
   // default verifies against the lines of every database view within twice the view spacing of
   // a hypothesis (--verify-radius 0, only the hypothesis's view, gave one confident wrong pose of
@@ -419,6 +435,8 @@ int runBlock(int argc, char** argv) {
     if (std::string(argv[i]) == "--min-fraction")
       options.localizer.min_inlier_fraction = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--verify-radius") options.localizer.verify_radius_m = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--min-lines")  // agreeing lines a single frame needs (castle's flag)
+      options.localizer.min_inliers = std::uint32_t(std::atoi(argv[i + 1]));
     if (std::string(argv[i]) == "--time-budget") options.localizer.time_budget_ms = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--query-bases")
       options.localizer.max_query_bases = std::uint32_t(std::atoi(argv[i + 1]));
@@ -467,6 +485,10 @@ int runBlock(int argc, char** argv) {
                   out.result.view, out.result.inliers, out.result.expected, out.result.runner_up,
                   out.result.position_std_m, out.result.reason);
       const LocateQuery& lq = locator.query();
+      if (ok(out.result.status))
+        std::printf("  located: tilt %.2f deg off the AHRS, rms %.2f px\n",
+                    tiltOffAhrsDeg(out.result.camera_T_model, lq.frames[0].camera_R_level, level_R_model),
+                    out.result.rms_px);
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
       int best_view = -1;
       const TruthConsistency one = bestTruthView(db.db, lq, truth, level_R_model, 0.004, &best_view);

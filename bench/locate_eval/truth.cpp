@@ -153,6 +153,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.map_sigma_scale = x;
   else if (key == "--sweep-same-place")  // metres: sweep hypotheses this close are one place, not rivals
     options->localizer.sweep_same_place_m = x;
+  else if (key == "--max-rms")  // px: the largest reprojection rms of an accepted pose (2.5)
+    options->localizer.max_rms_px = x;
+  else if (key == "--single-agreement")  // 1: a single frame's resection must keep the lines' agreement
+    options->localizer.single_keeps_agreement = x != 0;
   else if (key == "--max-position-std")  // metres (0.5; 0: off): refuse a pose its points do not fix
     options->localizer.max_position_std_m = x;
   else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance

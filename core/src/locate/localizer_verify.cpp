@@ -336,6 +336,17 @@ double Localizer::ambiguityRatio(ViewKind kind) const {
                                                                     : config_.ambiguity_ratio;
 }
 
+void Localizer::reportResectionMove(const LocateQuery& query, const LevelPose& resected, LocateResult* result) {
+  result->resection_shift_m =
+      (resected.centreModel(level_R_model_) - best_.pose.centreModel(level_R_model_)).norm();
+  result->resection_turn_rad = std::abs(wrapPi(resected.yaw_rad - best_.pose.yaw_rad));
+  std::uint32_t expected = 0;
+  result->resection_kept =
+      consistency(query, best_.view, resected, scaled(query, config_.refined_tolerance), &expected, false);
+  result->resection_kept_wide =
+      consistency(query, best_.view, resected, scaled(query, config_.match_tolerance), &expected, false);
+}
+
 bool Localizer::keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers) {
   if (distinctPoses(resected, best_.pose, level_R_model_, config_)) return false;
   std::uint32_t expected = 0;
@@ -479,12 +490,16 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
   // AHRS tilt: that pose must stay with the one the lines agreed on and keep their agreement over
   // all frames, else the control points were chance matches or cut ends and the sweep is refused,
   // not guessed. (A single frame's output is the resected pose itself, with its own tilt; its
-  // level pose under the AHRS tilt is no test of it.)
+  // level pose under the AHRS tilt is no test of it: single_keeps_agreement, opt-in, tests it
+  // anyway; on Castle-simu it refuses right poses whose resected yaw under the AHRS tilt moved
+  // 0.2-2.2 deg, docs/LOCALIZATION.md section 7, "Session 11 (audit)".)
   const Eigen::Matrix3d& reference_level = query.frames[best_frame].camera_R_level;
   const LevelPose resected = config_.sweep_level_pose_keeps_centre
                                  ? levelPoseKeepingCentre(r.camera_T_model, level_R_model_, reference_level)
                                  : levelPoseFrom(r.camera_T_model, level_R_model_, reference_level);
-  if (query.kind == ViewKind::kPanorama && !keepsAgreement(query, resected, result->inliers)) {
+  reportResectionMove(query, resected, result);
+  const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
+  if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";
     return;
   }

@@ -172,6 +172,12 @@ struct LocalizerConfig {
   // Sweeps: the resected pose must keep all but this many of the hypothesis's consistent lines
   // (and stay within distinct_position_m / distinct_yaw_rad of it).
   std::uint32_t max_resection_loss = 1;
+  // Opt-in (docs/LOCALIZATION.md section 7, "Outdoor block", "Session 11 (audit)"): single frames
+  // pass that agreement test too (their resected centre and yaw under the AHRS tilt), so corner
+  // ends that pull the resection off the pose the lines agreed on refuse the frame, not guess it.
+  // Measured, not a default: it refuses most of the block's confident wrong single frames but
+  // right ones too (Castle-simu 16 -> 9 of 40: the AHRS tilt error moves the level pose's yaw).
+  bool single_keeps_agreement = false;
   double control_sigma_px = 1.0;
   // Sweeps: the final pose from the corner ends (and lines) of ALL frames (sweep_pose.hpp: 4-DoF pose
   // plus a rotation correction per frame, held to the AHRS by these sigmas); false (default): session
@@ -357,6 +363,11 @@ struct LocateResult {
   std::uint64_t vote_entries = 0;
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
+  // One-frame resections, once they fit: how far the resected level pose (under the AHRS tilt)
+  // left the hypothesis the lines agreed on, and how many of its consistent lines it keeps at the
+  // refined and at the match tolerance (what the agreement test reads; reported for every query).
+  double resection_shift_m = 0.0, resection_turn_rad = 0.0;
+  std::uint32_t resection_kept = 0, resection_kept_wide = 0;
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
   // the resection fits; 0 before.
   double position_std_m = 0.0;
@@ -473,6 +484,7 @@ class Localizer {
   bool ambiguousCorners(const LocateQuery& query, const QueryLine& ql, std::uint32_t line) const;
   std::size_t sweepDirections(const LocateQuery& query);
   bool keepsAgreement(const LocateQuery& query, const LevelPose& resected, std::uint32_t inliers);
+  void reportResectionMove(const LocateQuery& query, const LevelPose& resected, LocateResult* result);
   // The control points of a single frame's resection (observations_): the corner ends of `matches`
   // in `frame` near their model corners under `pose`.
   std::size_t singleControlPoints(const LocateQuery& query, std::uint32_t frame, const LevelPose& pose,
