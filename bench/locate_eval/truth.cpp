@@ -64,6 +64,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_bases_per_query_line = std::uint32_t(x);
   else if (key == "--bases-plus-best")  // 1: with the cap, also the best-scored bases it left out
     options->localizer.cap_adds_best_bases = x != 0;
+  else if (key == "--dilated-votes")  // 1: vote from the dilated table (same decisions, more memory)
+    options->localizer.vote_table_dilated = x != 0;
+  else if (key == "--bases-best")  // with --bases-plus-best 1: how many best-scored bases (0: --query-bases)
+    options->localizer.cap_best_bases = std::uint32_t(x);
   else if (key == "--rival-rms-ratio")  // > 0: a single frame's rival whose resection fits R x worse than the best's is none
     options->localizer.rival_rms_ratio = x;
   else if (key == "--rival-min-points")  // with --rival-rms-ratio: control points both resections need

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mapfix/base/fixed_vector.hpp"
+#include "mapfix/locate/dilated_votes.hpp"
 
 namespace mapfix {
 
@@ -61,6 +62,13 @@ double medianViewSpacing(Span<const Eigen::Vector3d> centres, Span<double> scrat
   return scratch[n / 2];
 }
 
+// The vote_table_dilated copy of the conventional table (offsets, entries before repeats removed).
+std::size_t dilatedTableBytes(const LocalizerConfig& c, const LocateDb& db) {
+  if (!c.vote_table_dilated) return 0;
+  return (std::size_t(conventionalKeyCount(db.hash)) + 1 + dilatedEntryBound(db, c.vote_radius_bins)) *
+             sizeof(std::uint32_t) + 2 * 64;
+}
+
 }  // namespace
 
 Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
@@ -99,7 +107,7 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          3 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
          (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
-         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + 29 * 64;
+         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) + 29 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -116,6 +124,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   votes_ = arena->allocate<std::uint16_t>(db.bases.size());
   stamps_ = arena->allocate<std::uint32_t>(db.bases.size());
   touched_ = arena->allocate<std::uint32_t>(db.bases.size());
+  if (!initDilatedTable(arena)) return Status::kCapacityExceeded;
   hash_lines_ = arena->allocate<HashLine>(q);
   basis_line_uses_ = arena->allocate<std::uint8_t>(q);
   query_series_ = arena->allocate<std::uint8_t>(q * 2 * db.hash.enhanced_bins);
@@ -240,7 +249,9 @@ void Localizer::conventional(const LocateQuery& query) {
   }
   FixedVector<QueryBasis, kQueryBasisPool> best;  // cap_adds_best_bases: the uncapped choice
   if (spread && config_.cap_adds_best_bases) {
-    for (std::size_t k = 0; k < picks.size() && k < limit; ++k) (void)best.push_back(picks[k]);
+    const std::size_t added =
+        config_.cap_best_bases > 0 ? std::min<std::size_t>(config_.cap_best_bases, limit) : limit;
+    for (std::size_t k = 0; k < picks.size() && k < added; ++k) (void)best.push_back(picks[k]);
   }
   std::size_t count =
       spread ? spreadBasesOverLines(picks.span(), limit, config_.max_bases_per_query_line,
@@ -265,7 +276,6 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
   Eigen::Matrix3d H;
   if (!basisHomography(hash_lines_[qa], hash_lines_[qb], &H)) return;
   const VlfSide sa = hash_lines_[qa].side, sb = hash_lines_[qb].side;
-  const auto r = std::int32_t(config_.vote_radius_bins);
   const std::int32_t bins = conventionalBinsPerAxis(db_.hash);
   std::size_t touched = 0;
   for (std::uint32_t k = 0; k < query.lines.size(); ++k) {
@@ -273,25 +283,11 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
     for (const Eigen::Vector2d& p : {hash_lines_[k].top, hash_lines_[k].bottom}) {
       Fixed x = 0, y = 0;
       if (!toCanonical(H, p, &x, &y)) continue;
-      if (++stamp_ == 0) {
-        for (std::uint32_t& s : stamps_) s = 0;
-        stamp_ = 1;
-      }
       const std::int32_t bx = conventionalBin(db_.hash, x), by = conventionalBin(db_.hash, y);
       if (bx < 0 || by < 0) continue;
       const std::int32_t key0 = conventionalKey(db_.hash, sa, sb, hash_lines_[k].side, x, y) - by * bins - bx;
-      for (std::int32_t yy = std::max(0, by - r); yy <= std::min(bins - 1, by + r); ++yy) {
-        for (std::int32_t xx = std::max(0, bx - r); xx <= std::min(bins - 1, bx + r); ++xx) {
-          const auto key = std::size_t(key0 + yy * bins + xx);
-          vote_entries_ += db_.key_offsets[key + 1] - db_.key_offsets[key];
-          for (std::uint32_t e = db_.key_offsets[key]; e < db_.key_offsets[key + 1]; ++e) {
-            const std::uint32_t basis = db_.entries[e];
-            if (stamps_[basis] == stamp_) continue;
-            stamps_[basis] = stamp_;
-            if (votes_[basis]++ == 0) touched_[touched++] = basis;
-          }
-        }
-      }
+      touched = dilated_entries_.empty() ? votePoint(key0, bx, by, touched)
+                                         : votePointDilated(key0, bx, by, touched);
     }
   }
   // Seed 7.4.1: a fraction of the votes the database basis can get (its view's other end points);
@@ -317,6 +313,63 @@ void Localizer::voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint3
     addCandidate(qb, m[1], float(c.votes));
     tryHypothesis(query, b.view, q, m);
   }
+}
+
+// One query point's votes: one per basis met in the bins around (bx, by) of the class sub-table at key0.
+std::size_t Localizer::votePoint(std::int32_t key0, std::int32_t bx, std::int32_t by, std::size_t touched) {
+  if (++stamp_ == 0) {
+    for (std::uint32_t& s : stamps_) s = 0;
+    stamp_ = 1;
+  }
+  const auto r = std::int32_t(config_.vote_radius_bins);
+  const std::int32_t bins = conventionalBinsPerAxis(db_.hash);
+  for (std::int32_t yy = std::max(0, by - r); yy <= std::min(bins - 1, by + r); ++yy) {
+    for (std::int32_t xx = std::max(0, bx - r); xx <= std::min(bins - 1, bx + r); ++xx) {
+      const auto key = std::size_t(key0 + yy * bins + xx);
+      vote_entries_ += db_.key_offsets[key + 1] - db_.key_offsets[key];
+      for (std::uint32_t e = db_.key_offsets[key]; e < db_.key_offsets[key + 1]; ++e) {
+        const std::uint32_t basis = db_.entries[e];
+        if (stamps_[basis] == stamp_) continue;
+        stamps_[basis] = stamp_;
+        if (votes_[basis]++ == 0) touched_[touched++] = basis;
+      }
+    }
+  }
+  return touched;
+}
+
+// The same votes from the dilated run of the point's own bin (its bases listed once already);
+// vote_entries_ still counts the table's entries the neighbourhood holds, as votePoint does.
+std::size_t Localizer::votePointDilated(std::int32_t key0, std::int32_t bx, std::int32_t by,
+                                        std::size_t touched) {
+  const auto r = std::int32_t(config_.vote_radius_bins);
+  const std::int32_t bins = conventionalBinsPerAxis(db_.hash);
+  for (std::int32_t yy = std::max(0, by - r); yy <= std::min(bins - 1, by + r); ++yy) {
+    const auto row = std::size_t(key0 + yy * bins);
+    vote_entries_ += db_.key_offsets[row + std::size_t(std::min(bins - 1, bx + r)) + 1] -
+                     db_.key_offsets[row + std::size_t(std::max(0, bx - r))];
+  }
+  const auto key = std::size_t(key0 + by * bins + bx);
+  const std::uint32_t end = dilated_offsets_[key + 1];
+  for (std::uint32_t e = dilated_offsets_[key]; e < end; ++e) {
+    const std::uint32_t basis = dilated_entries_[e];
+    if (votes_[basis]++ == 0) touched_[touched++] = basis;
+  }
+  return touched;
+}
+
+bool Localizer::initDilatedTable(Arena* arena) {
+  dilated_offsets_ = dilated_entries_ = Span<std::uint32_t>();  // nothing of an old arena is kept
+  if (!config_.vote_table_dilated) return true;
+  dilated_offsets_ = arena->allocate<std::uint32_t>(std::size_t(conventionalKeyCount(db_.hash)) + 1);
+  dilated_entries_ = arena->allocate<std::uint32_t>(dilatedEntryBound(db_, config_.vote_radius_bins));
+  if (arena->failed()) return false;
+  const std::size_t used =
+      buildDilatedTable(db_, config_.vote_radius_bins, stamps_, dilated_offsets_, dilated_entries_);
+  if (used == 0 && !db_.entries.empty()) return false;
+  dilated_entries_ = dilated_entries_.subspan(0, used);
+  stamp_ = 0;
+  return true;
 }
 
 void Localizer::enhanced(const LocateQuery& query) {

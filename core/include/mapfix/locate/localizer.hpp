@@ -50,6 +50,11 @@ struct LocalizerConfig {
   double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
   std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
+  // Vote from a copy of the table made at init whose keys hold their neighbours' bases already
+  // (dilated_votes.hpp): the same votes and decisions, one run read per point instead of
+  // (2 vote_radius_bins + 1)^2, no per-entry stamp; up to that factor more memory (the block:
+  // docs/LOCALIZATION.md section 7 "Session 11 (time)").
+  bool vote_table_dilated = false;
   // Bases per query line (0: no cap). With a cap the max_query_bases are taken in score order
   // from the Localizer::kQueryBasisPool best, each query line in at most this many
   // (spreadBasesOverLines, hashing.hpp): the table is read for more distinct lines instead of
@@ -64,6 +69,9 @@ struct LocalizerConfig {
   // rival of the ambiguity rule is lost to the cap. Opt-in: it locates what the uncapped vote does
   // (2 more block segment places) for 7-15 % more table entries (section 7 "Session 10").
   bool cap_adds_best_bases = false;
+  // With cap_adds_best_bases: how many of the best-scored bases are added (0: max_query_bases, as in
+  // session 10). Fewer read fewer entries, but a rival the later of them would vote is not tried.
+  std::uint32_t cap_best_bases = 0;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
   // Coverage defaults from the rooms evaluation (docs/LOCALIZATION.md section 7): scored above the
@@ -422,6 +430,9 @@ class Localizer {
 
   void conventional(const LocateQuery& query);
   void voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb);
+  std::size_t votePoint(std::int32_t key0, std::int32_t bx, std::int32_t by, std::size_t touched);
+  std::size_t votePointDilated(std::int32_t key0, std::int32_t bx, std::int32_t by, std::size_t touched);
+  [[nodiscard]] bool initDilatedTable(Arena* arena);
   void enhanced(const LocateQuery& query);
   std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
@@ -500,6 +511,8 @@ class Localizer {
   Span<std::uint16_t> votes_;
   Span<std::uint32_t> stamps_;
   Span<std::uint32_t> touched_;
+  Span<std::uint32_t> dilated_offsets_;  // vote_table_dilated: per key, its run in dilated_entries_
+  Span<std::uint32_t> dilated_entries_;
   Span<HashLine> hash_lines_;
   Span<std::uint8_t> basis_line_uses_;  // max_bases_per_query_line: bases per query line
   Span<std::uint8_t> query_series_;  // smoothed series (NCC) or counts (coverage), per query line
