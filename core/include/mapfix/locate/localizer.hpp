@@ -63,6 +63,7 @@ struct LocalizerConfig {
   // as ambiguous (a rival 0.5-0.8 m away, the castle turned 90 or 180 degrees): the cap never tries
   // the rival, so the ambiguity rule cannot weigh it; it also loses Castle's frame 1 (2-4 gave the
   // block a confident wrong frame): docs/LOCALIZATION.md section 7 "Session 10 (chance pose)".
+  // Session 11: 1 too locates 2 confident wrong block frames on five random sets of 48.
   std::uint32_t max_bases_per_query_line = 0;
   // With max_bases_per_query_line, also vote the best-scored max_query_bases that the cap left out
   // (after the capped ones): every hypothesis of the uncapped vote is tried too, so no place and no
