@@ -51,6 +51,11 @@ struct LocalizerConfig {
   double min_vote_fraction = 0.5;  // of the basis's expected votes (the seed: 70 %)
   std::uint32_t min_votes = 3;
   std::uint32_t vote_radius_bins = 1;  // also vote in the neighbouring bins (seed 7.4.1, Gavrila)
+  // Vote from a copy of the table made at init whose keys hold their neighbours' bases already
+  // (dilated_votes.hpp): the same votes and decisions, one run read per point instead of
+  // (2 vote_radius_bins + 1)^2, no per-entry stamp; up to that factor more memory (the block:
+  // docs/LOCALIZATION.md section 7 "Session 11 (time)").
+  bool vote_table_dilated = false;
   // Bases per query line (0: no cap). With a cap the max_query_bases are taken in score order
   // from the Localizer::kQueryBasisPool best, each query line in at most this many
   // (spreadBasesOverLines, hashing.hpp): the table is read for more distinct lines instead of
@@ -59,12 +64,16 @@ struct LocalizerConfig {
   // as ambiguous (a rival 0.5-0.8 m away, the castle turned 90 or 180 degrees): the cap never tries
   // the rival, so the ambiguity rule cannot weigh it; it also loses Castle's frame 1 (2-4 gave the
   // block a confident wrong frame): docs/LOCALIZATION.md section 7 "Session 10 (chance pose)".
+  // Session 11: 1 too locates 2 confident wrong block frames on five random sets of 48.
   std::uint32_t max_bases_per_query_line = 0;
   // With max_bases_per_query_line, also vote the best-scored max_query_bases that the cap left out
   // (after the capped ones): every hypothesis of the uncapped vote is tried too, so no place and no
   // rival of the ambiguity rule is lost to the cap. Opt-in: it locates what the uncapped vote does
   // (2 more block segment places) for 7-15 % more table entries (section 7 "Session 10").
   bool cap_adds_best_bases = false;
+  // With cap_adds_best_bases: how many of the best-scored bases are added (0: max_query_bases, as in
+  // session 10). Fewer read fewer entries, but a rival the later of them would vote is not tried.
+  std::uint32_t cap_best_bases = 0;
   // Enhanced matching: how a query line's series is compared with a panorama line's (hashing.hpp),
   // and the least similarity of a candidate (min_ncc for the seed's NCC, min_coverage else).
   // Coverage defaults from the rooms evaluation (docs/LOCALIZATION.md section 7): scored above the
@@ -457,6 +466,9 @@ class Localizer {
 
   void conventional(const LocateQuery& query);
   void voteBasis(const LocateQuery& query, std::uint32_t qa, std::uint32_t qb);
+  std::size_t votePoint(std::int32_t key0, std::int32_t bx, std::int32_t by, std::size_t touched);
+  std::size_t votePointDilated(std::int32_t key0, std::int32_t bx, std::int32_t by, std::size_t touched);
+  [[nodiscard]] bool initDilatedTable(Arena* arena);
   void enhanced(const LocateQuery& query);
   std::uint32_t matchView(const LocateQuery& query, std::uint32_t view);
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
@@ -543,6 +555,8 @@ class Localizer {
   Span<std::uint16_t> votes_;
   Span<std::uint32_t> stamps_;
   Span<std::uint32_t> touched_;
+  Span<std::uint32_t> dilated_offsets_;  // vote_table_dilated: per key, its run in dilated_entries_
+  Span<std::uint32_t> dilated_entries_;
   Span<HashLine> hash_lines_;
   Span<std::uint8_t> basis_line_uses_;  // max_bases_per_query_line: bases per query line
   Span<std::uint8_t> query_series_;  // smoothed series (NCC) or counts (coverage), per query line
