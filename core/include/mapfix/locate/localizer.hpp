@@ -240,12 +240,12 @@ struct LocalizerConfig {
   bool sweep_verify_frame_yaw = false;
   std::uint32_t sweep_verify_frame_yaw_lines = 2;
   double sweep_verify_frame_yaw_sigmas = 3.0;
-  // Opt-in (> 0; docs/LOCALIZATION.md section 1, session 8): refuse a located pose whose position is
-  // not fixed to this standard deviation (metres, sqrt of the trace; position_uncertainty.hpp) by its
-  // control points, each point's image sigma the resection's RMS (at least control_sigma_px) combined
-  // with what a map off by position_map_sigma_m (metres) moves it at its depth. A resection that
-  // absorbs the map's error fits well and reports a small covariance of its own; this one does not
-  // shrink with the residuals. Default 0.5 m since session 10 (docs/LOCALIZATION.md section 7,
+  // On by default (0.5 m, below; docs/LOCALIZATION.md section 1, session 8): refuse a located pose
+  // whose position is not fixed to this standard deviation (metres, sqrt of the trace;
+  // position_uncertainty.hpp) by its control points, each point's image sigma the resection's RMS
+  // (at least control_sigma_px) combined with what a map off by position_map_sigma_m (metres)
+  // moves it at its depth. A resection that absorbs the map's error fits well and reports a small
+  // covariance of its own; this one does not shrink with the residuals. Default 0.5 m since session 10 (docs/LOCALIZATION.md section 7,
   // "Outdoor block", "Session 10 (lead, position test)"): on further random block sets the pixels-only
   // std refuses every confident wrong single frame the defaults located (15.5 and 20.6 m off, std
   // 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu millimetres); a
