@@ -449,7 +449,7 @@ int runBlock(int argc, char** argv) {
     std::fprintf(stderr, "block: %s\n", error.c_str());
     return 1;
   }
-  if (options.localizer.edge_check_ratio > 0 && !locator.useScene(map.view(), &error)) {
+  if (needsScene(options.localizer) && !locator.useScene(map.view(), &error)) {
     std::fprintf(stderr, "block: %s\n", error.c_str());
     return 1;
   }

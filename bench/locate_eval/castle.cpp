@@ -117,7 +117,7 @@ int runCastle(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }
-  if (options.localizer.edge_check_ratio > 0 && !locator.useScene(scene.view(), &error)) {
+  if (needsScene(options.localizer) && !locator.useScene(scene.view(), &error)) {
     std::fprintf(stderr, "mapfix-locate-eval: %s\n", error.c_str());
     return 1;
   }

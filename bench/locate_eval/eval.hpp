@@ -42,9 +42,14 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K; the map's
 // error in the reported covariance --covariance-map-sigma M; the AHRS yaw as a compass
 // --heading-window-deg D; the edge check --edge-check 0|1 (kEdgeCheckRatio), --edge-check-ratio R
-// (1e9: never decides, only reports the supports), --edge-check-min-share S. False: not one of them.
+// (1e9: never decides, only reports the supports), --edge-check-min-share S; the located pose's
+// outline share --edge-share 0|1 (report only: the trace's "pose edge share"). False: not one of them.
 // --edge-check 1: LocalizerConfig::edge_check_ratio (docs/LOCALIZATION.md section 7, session 11).
 constexpr double kEdgeCheckRatio = 1.5;
+// Whether the settings ask the image about a pose (the evals then attach the model: useScene).
+inline bool needsScene(const LocalizerConfig& c) {
+  return c.edge_check_ratio > 0 || c.report_edge_share;
+}
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 // With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp);

@@ -43,6 +43,9 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
                  r.edge_support.share(), r.edge_support.hits, r.edge_support.samples, r.edge_support.segments,
                  r.runner_up_edge_support.share(), r.runner_up_edge_support.hits, r.runner_up_edge_support.samples,
                  r.runner_up_edge_support.segments);
+  if (r.pose_edge_support.segments > 0)
+    std::fprintf(stderr, " pose edge share %.3f (%u of %u, %u pieces) |", r.pose_edge_support.share(),
+                 r.pose_edge_support.hits, r.pose_edge_support.samples, r.pose_edge_support.segments);
   if (truth != nullptr) {
     traceTruth("best", r.level_pose, *truth, level_R_model);
     if (r.runner_up > 0) traceTruth("rival", r.runner_up_pose, *truth, level_R_model);

@@ -98,6 +98,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.edge_check_ratio = x;
   else if (key == "--edge-check-min-share")
     options->localizer.edge_check_min_share = x;
+  else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)
+    options->localizer.report_edge_share = x != 0;
   else if (key == "--heading-window-deg")  // > 0: the AHRS yaw as a compass to this window
     options->localizer.heading_window_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--similarity")

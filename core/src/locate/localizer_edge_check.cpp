@@ -29,4 +29,14 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
   return !(b.share() >= config_.edge_check_min_share && explains_more);
 }
 
+// The resected pose's own outline in the image, reported only: a pose made of another building's
+// lines (the block's far wrong singles) was expected to find little of its model's edges there, but
+// the block's right poses score as low as its wrong ones (docs/LOCALIZATION.md section 7 "Outdoor
+// block", session 11 edge share). Single frames only (a sweep's edge map would be one frame's).
+void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
+  if (!config_.report_edge_share || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return;
+  if (!query.image_support->support(camera_T_model, &result->pose_edge_support))
+    result->pose_edge_support = EdgeSupportScore();  // unknown: reported as not asked
+}
+
 }  // namespace mapfix

@@ -501,6 +501,7 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                                  ? levelPoseKeepingCentre(r.camera_T_model, level_R_model_, reference_level)
                                  : levelPoseFrom(r.camera_T_model, level_R_model_, reference_level);
   reportResectionMove(query, resected, result);
+  reportPoseEdgeSupport(query, r.camera_T_model, result);
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

@@ -168,6 +168,11 @@ struct LocalizerConfig {
   // pose whose own outline the image mostly lacks explains nothing (the block's wrong single 9:
   // 0.20, Castle-simu's right bests 0.81-0.90).
   double edge_check_min_share = 0.5;
+  // Report only (docs/LOCALIZATION.md section 7 "Outdoor block", session 11 edge share): a single
+  // frame's resected pose is asked of LocateQuery::image_support (the share of its visible model
+  // outline the image's edges show), LocateResult::pose_edge_support; no decision changes. No floor
+  // on it is a rule: on the block wrong poses score 0.17-0.67, right ones 0.30-0.77.
+  bool report_edge_share = false;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -389,6 +394,9 @@ struct LocateResult {
   // LocalizerConfig::edge_check_ratio, when it was asked: how much of the resected best's and
   // rival's visible model outline the image shows (segments 0: not asked, or that pose not resected).
   EdgeSupportScore edge_support, runner_up_edge_support;
+  // LocalizerConfig::report_edge_share: the same of the single frame's resected pose, once its
+  // resection fits (segments 0: not asked).
+  EdgeSupportScore pose_edge_support;
   std::uint32_t hypotheses = 0;
   // Conventional: the query bases voted and the table entries they read (the vote's cost, which
   // the wall-clock time on a shared machine hides).
@@ -495,6 +503,9 @@ class Localizer {
   // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
   // reason) when the pose is not fixed to it.
   bool positionFixed(double position_std_m, LocateResult* result) const;
+  // LocalizerConfig::report_edge_share (localizer_edge_check.cpp): the resected pose's outline
+  // share into result->pose_edge_support.
+  void reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
   // The map's error the reported covariance holds: the configuration's, else the database's.
   double covarianceMapSigma() const;
   void keepCandidatesOfViews(LocateResult* result);
