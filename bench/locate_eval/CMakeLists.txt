@@ -7,6 +7,7 @@ add_executable(mapfix-locate-eval
   castle_funnel.cpp
   rooms.cpp
   rooms_funnel.cpp
+  rooms_lost.cpp
   rooms_order.cpp
   similarity_causes.cpp
   block.cpp

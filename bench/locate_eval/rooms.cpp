@@ -15,6 +15,7 @@
 #include "line_misses.hpp"
 #include "nees.hpp"
 #include "rooms_funnel.hpp"
+#include "rooms_lost.hpp"
 #include "rooms_order.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
@@ -417,7 +418,7 @@ void printTable(const char* name, const MethodStats& s) {
 int runRooms(int argc, char** argv) {
   int sweeps_per_room = 3;
   double spacing = 1.5;
-  bool funnel = false, order = false;
+  bool funnel = false, order = false, lost = false;
   // rooms --order 1: the order diagnosis (rooms_order.hpp), its settings and score (0 chain, 1 above
   // the turned-around query's, 2 per expected line).
   std::string order_settings = "0.7:0.5,2:0.5,3:1,5:0.7,5:1,10:1,5:1.5,30:1";
@@ -429,6 +430,7 @@ int runRooms(int argc, char** argv) {
     if (std::string(argv[i]) == "--grid-spacing") spacing = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--funnel") funnel = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--order") order = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--lost") lost = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--order-settings") order_settings = argv[i + 1];
     if (std::string(argv[i]) == "--order-score") order_score = std::atoi(argv[i + 1]);
   }
@@ -577,6 +579,7 @@ int runRooms(int argc, char** argv) {
   MethodStats stats[2];
   std::vector<double> features_ms;  // the query lines of a sweep's 8 frames
   MatchFunnel funnels[2];
+  LostDiagnosis lost_diagnosis;  // rooms --lost 1: where the enhanced sweeps lose the true room
   OrderDiagnosis order_diagnosis(order_settings, OrderScore(std::min(2, std::max(0, order_score))));
   const char* names[2] = {"conventional", "enhanced"};
   for (std::size_t sweep_index = 0; sweep_index < sweeps.size(); ++sweep_index) {
@@ -603,6 +606,9 @@ int runRooms(int argc, char** argv) {
         funnels[method].add(q, db.db, locator.localizer().config(),
                             method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, out.result,
                             view_room, sw.room, truth, level_R_model);
+      if (lost && method == 1)
+        lost_diagnosis.add(int(sweep_index), q, db.db, locator.localizer().config(), out.result, view_room, sw.room,
+                           truth, level_R_model);
       if (order)
         order_diagnosis.add(method, int(sweep_index), q, db.db, out.result,
                             locator.localizer().verifyRadius(ViewKind::kPanorama), view_room, sw.room, truth,
@@ -709,6 +715,7 @@ int runRooms(int argc, char** argv) {
   for (int method = 0; method < 2; ++method) printTable(names[method], stats[method]);
   for (int method = 0; funnel && method < 2; ++method) funnels[method].print(names[method]);
   if (order) order_diagnosis.print();
+  if (lost) lost_diagnosis.print();
   return 0;
 }
 

@@ -12,22 +12,6 @@ namespace mapfix::locate_eval {
 
 namespace {
 
-// is_true[r * lines + l]: query line r and database line l (of a view of the true room) match.
-std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
-                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
-  const std::size_t n = db.lines.size();
-  std::vector<char> is_true(q.lines.size() * n, 0);
-  for (std::uint32_t v = 0; v < db.views.size(); ++v) {
-    if (view_room[v] != room) continue;
-    const DbView& view = db.views[v];
-    for (std::uint32_t i = view.first_line; i < view.first_line + view.line_count; ++i) {
-      for (std::size_t r = 0; r < q.lines.size(); ++r)
-        is_true[r * n + i] = trueMatch(q.lines[r], db.lines[i], truth, level_R_model) ? 1 : 0;
-    }
-  }
-  return is_true;
-}
-
 // Conventional: the query lines of the bases the localizer picks (its rule: isBasisPair, best
 // basisScore first, at most max_query_bases) whose database basis of the room has true matches at
 // both ends.
@@ -54,44 +38,53 @@ void conventionalHashed(const std::vector<HashLine>& h, const LocateDb& db, cons
   }
 }
 
-// Enhanced: the localizer's similarity of query line r's series with database line l's (recomputed
-// with the same functions and options).
-struct EnhancedScorer {
-  const LocateDb& db;
-  const LocalizerConfig& config;
-  std::vector<std::uint8_t> query;  // per query line: counts (coverage) or smoothed series (NCC)
-  std::vector<double> chance;
-  EnhancedScorer(const LocateDb& d, const LocalizerConfig& c, const std::vector<HashLine>& h) : db(d), config(c) {
-    const std::size_t bins2 = 2 * std::size_t(db.hash.enhanced_bins);
-    query.resize(h.size() * bins2);
-    chance.resize(2 * h.size());
-    for (std::size_t r = 0; r < h.size(); ++r) {
-      std::uint8_t* out = query.data() + r * bins2;
-      if (config.similarity == SeriesSimilarity::kCoverage) {
-        enhancedCounts(db.hash, Span<const HashLine>(h), r, out);
-        seriesChance(out, db.hash.enhanced_bins, config.coverage_neighbour_credit, chance.data() + 2 * r);
-      } else {
-        enhancedSeries(db.hash, Span<const HashLine>(h), r, out);
-      }
-    }
-  }
-  double operator()(std::uint32_t line, std::size_t r) const {
-    const std::uint32_t view = db.viewOfLine(line);
-    const std::uint8_t* series = db.lineSeries(view, line - db.views[view].first_line);
-    const std::uint32_t bins = db.hash.enhanced_bins;
-    const std::uint8_t* q = query.data() + r * 2 * bins;
-    if (config.similarity == SeriesSimilarity::kNcc) return normalizedCrossCorrelation(series, q, 2 * bins);
-    std::uint8_t model[2 * kMaxEnhancedBins];
-    (void)unsmoothSeries(series, bins, model);
-    if (config.coverage_above_chance)
-      return seriesCoverageAboveChance(model, q, bins, config.coverage_neighbour_credit, chance.data() + 2 * r);
-    return seriesCoverage(model, q, bins, config.coverage_neighbour_credit);
-  }
-};
-
 int count(const std::vector<char>& flags) { return int(std::count(flags.begin(), flags.end(), 1)); }
 
 }  // namespace
+
+std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
+                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+  const std::size_t n = db.lines.size();
+  std::vector<char> is_true(q.lines.size() * n, 0);
+  for (std::uint32_t v = 0; v < db.views.size(); ++v) {
+    if (view_room[v] != room) continue;
+    const DbView& view = db.views[v];
+    for (std::uint32_t i = view.first_line; i < view.first_line + view.line_count; ++i) {
+      for (std::size_t r = 0; r < q.lines.size(); ++r)
+        is_true[r * n + i] = trueMatch(q.lines[r], db.lines[i], truth, level_R_model) ? 1 : 0;
+    }
+  }
+  return is_true;
+}
+
+EnhancedScorer::EnhancedScorer(const LocateDb& d, const LocalizerConfig& c, const std::vector<HashLine>& h)
+    : db(d), config(c) {
+  const std::size_t bins2 = 2 * std::size_t(db.hash.enhanced_bins);
+  query.resize(h.size() * bins2);
+  chance.resize(2 * h.size());
+  for (std::size_t r = 0; r < h.size(); ++r) {
+    std::uint8_t* out = query.data() + r * bins2;
+    if (config.similarity == SeriesSimilarity::kCoverage) {
+      enhancedCounts(db.hash, Span<const HashLine>(h), r, out);
+      seriesChance(out, db.hash.enhanced_bins, config.coverage_neighbour_credit, chance.data() + 2 * r);
+    } else {
+      enhancedSeries(db.hash, Span<const HashLine>(h), r, out);
+    }
+  }
+}
+
+double EnhancedScorer::operator()(std::uint32_t line, std::size_t r) const {
+  const std::uint32_t view = db.viewOfLine(line);
+  const std::uint8_t* series = db.lineSeries(view, line - db.views[view].first_line);
+  const std::uint32_t bins = db.hash.enhanced_bins;
+  const std::uint8_t* q = query.data() + r * 2 * bins;
+  if (config.similarity == SeriesSimilarity::kNcc) return normalizedCrossCorrelation(series, q, 2 * bins);
+  std::uint8_t model[2 * kMaxEnhancedBins];
+  (void)unsmoothSeries(series, bins, model);
+  if (config.coverage_above_chance)
+    return seriesCoverageAboveChance(model, q, bins, config.coverage_neighbour_credit, chance.data() + 2 * r);
+  return seriesCoverage(model, q, bins, config.coverage_neighbour_credit);
+}
 
 void MatchFunnel::add(const LocateQuery& q, const LocateDb& db, const LocalizerConfig& config, LocateMethod method,
                       const LocateResult& result, const std::vector<int>& view_room, int room,

@@ -3,6 +3,7 @@
 // the query lines and the reported matches (docs/LOCALIZATION.md section 7, "Rooms", session 9).
 #include <vector>
 
+#include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/localizer.hpp"
 #include "similarity_causes.hpp"
 
@@ -16,6 +17,21 @@ namespace mapfix::locate_eval {
 // candidates), in view (the chosen view, when of the true room, has a true match of it), candidate
 // in view, inlier (LocateResult::inlier_matches, the final hypothesis's consistency test); and the
 // false pairs among the candidates and the inliers.
+// is_true[r * lines + l]: query line r and database line l (of a view of the true room) match.
+std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
+                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model);
+
+// Enhanced: the localizer's similarity of query line r's series with database line l's (recomputed
+// with the same functions and options).
+struct EnhancedScorer {
+  const LocateDb& db;
+  const LocalizerConfig& config;
+  std::vector<std::uint8_t> query;  // per query line: counts (coverage) or smoothed series (NCC)
+  std::vector<double> chance;
+  EnhancedScorer(const LocateDb& d, const LocalizerConfig& c, const std::vector<HashLine>& h);
+  double operator()(std::uint32_t line, std::size_t r) const;
+};
+
 struct MatchFunnel {
   int available = 0, hashed = 0, voted = -1, candidate = 0, in_view = 0, candidate_in_view = 0, inlier = 0;
   int false_candidates = 0, false_inliers = 0, sweeps = 0, right_view = 0;
