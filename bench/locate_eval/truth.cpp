@@ -125,8 +125,6 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.min_view_fraction = x;
   else if (key == "--guided-matches")  // 1: the rooms' truth table counts LocateResult::guided_matches
     options->localizer.guided_matches = x != 0;
-  else if (key == "--refit-azimuths")  // 1: a hypothesis short of corner ends refitted to its lines' azimuths
-    options->localizer.refit_cut_ends_by_azimuth = x != 0;
   else if (key == "--views-to-verify")
     options->localizer.views_to_verify = std::uint32_t(x);
   else if (key == "--sweep-resection")  // all: every frame's corner ends; one (default): session 5's P2P

@@ -89,10 +89,10 @@ void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, cons
   // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
   // at the tight tolerance, which chance alignments rarely survive.
   if (consistency(query, view, h.pose, scaled(query, config_.match_tolerance), &h.expected, true) < 3 ||
-      !refitOrAzimuths(query, &h.pose))
+      !refit(query, &h.pose))
     return;
   (void)consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, true);
-  (void)refitOrAzimuths(query, &h.pose);
+  (void)refit(query, &h.pose);
   h.inliers = consistency(query, view, h.pose, scaled(query, config_.refined_tolerance), &h.expected, false);
   h.valid = true;
   keepViewBest(h);
@@ -322,15 +322,6 @@ bool Localizer::refit(const LocateQuery& query, LevelPose* pose) {
     return false;
   *pose = refined;
   return true;
-}
-
-// The corner-end refit; with refit_cut_ends_by_azimuth, when it fails (fewer than 4 corner ends
-// near their corners, or a degenerate solve), the azimuths of the recorded consistent lines, cut
-// ends included (at least 4 lines: 3 azimuths fit any yaw and position exactly).
-bool Localizer::refitOrAzimuths(const LocateQuery& query, LevelPose* pose) {
-  if (refit(query, pose)) return true;
-  return config_.refit_cut_ends_by_azimuth &&
-         refitAzimuths(query, Span<const LineCorrespondence>(inliers_.data(), inlier_count_), pose);
 }
 
 bool Localizer::rivalPoses(ViewKind kind, const LevelPose& a, const LevelPose& b) const {

@@ -96,13 +96,6 @@ struct LocalizerConfig {
   double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
   double end_tolerance = 0.03;       // an end point is a control point only this close to its model corner
   double min_overlap = 0.5;          // vertical overlap / shorter line
-  // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", "Session 12 (lost rooms)"): a hypothesis whose
-  // consistent lines hold fewer than the 4 corner ends the refit needs is refitted to their
-  // azimuths instead (refitAzimuths: yaw and level x, y; at least 4 lines) rather than dropped. A
-  // sweep 1-2.3 m from a 2.9 m room's walls sees no floor or ceiling corner in a 62-degree-tall
-  // frame, every end is cut by the frame, and every hypothesis of its room was dropped; a cut end
-  // still lies on its edge, so its azimuth is exact where its elevation is not the corner's.
-  bool refit_cut_ends_by_azimuth = false;
   // The map's accuracy (metres; 0: exact, the tolerances above alone). A model line off by
   // map_sigma_m moves in the query by about map_sigma_m / depth view units (depth under the
   // hypothesis: along the view axis for a frame, horizontal for a panorama), so its consistency
@@ -518,7 +511,6 @@ class Localizer {
   void keepCandidatesOfViews(LocateResult* result);
   void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);
-  bool refitOrAzimuths(const LocateQuery& query, LevelPose* pose);
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
   double lineTolerance(ViewKind kind, double tolerance, const Eigen::Vector3d& top,
