@@ -125,8 +125,6 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.min_view_fraction = x;
   else if (key == "--guided-matches")  // 1: the rooms' truth table counts LocateResult::guided_matches
     options->localizer.guided_matches = x != 0;
-  else if (key == "--two-line-corners")  // 1: a hypothesis's two-line pose from its corner ends (3 or 4)
-    options->localizer.two_line_pose_corner_ends = x != 0;
   else if (key == "--views-to-verify")
     options->localizer.views_to_verify = std::uint32_t(x);
   else if (key == "--sweep-resection")  // all: every frame's corner ends; one (default): session 5's P2P

@@ -71,30 +71,20 @@ double Localizer::lineTolerance(ViewKind kind, double tolerance, const Eigen::Ve
   return std::max(tolerance, config_.map_sigma_scale * config_.map_sigma_m / std::max(depth, 1e-6));
 }
 
-// The level pose of two line correspondences from their ends (two_line_pose_corner_ends: the
-// corner ends only, when there are 3 or 4 of them).
-bool Localizer::twoLinePose(const LocateQuery& query, const std::uint32_t (&q)[2], const std::uint32_t (&m)[2],
-                            LevelPose* pose) const {
-  BearingPoint all[4], corners[4];
-  std::size_t n = 0;
+void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
+                              const std::uint32_t (&m)[2]) {
+  BearingPoint points[4];
   for (int i = 0; i < 2; ++i) {
     const QueryLine& ql = query.lines[q[i]];
     const DbLine& ml = db_.lines[m[i]];
-    all[2 * i] = BearingPoint{ql.top_ray, vec3(ml.top_model)};
-    all[2 * i + 1] = BearingPoint{ql.bottom_ray, vec3(ml.bottom_model)};
-    if ((ql.corner_ends & kTopCorner) != 0) corners[n++] = all[2 * i];
-    if ((ql.corner_ends & kBottomCorner) != 0) corners[n++] = all[2 * i + 1];
+    points[2 * i] = BearingPoint{ql.top_ray, vec3(ml.top_model)};
+    points[2 * i + 1] = BearingPoint{ql.bottom_ray, vec3(ml.bottom_model)};
   }
-  const bool from_corners = config_.two_line_pose_corner_ends && n >= 3;
-  return solveLevelPose(from_corners ? Span<const BearingPoint>(corners, n) : Span<const BearingPoint>(all, 4),
-                        level_R_model_, pose);
-}
-
-void Localizer::tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
-                              const std::uint32_t (&m)[2]) {
   Hypothesis h;
   h.view = view;
-  if (!twoLinePose(query, q, m, &h.pose) || !withinHeadingWindow(query, h.pose)) return;
+  if (!solveLevelPose(Span<const BearingPoint>(points, 4), level_R_model_, &h.pose) ||
+      !withinHeadingWindow(query, h.pose))
+    return;
   ++hypotheses_;
   // Loose tolerance for the two-line pose, then refits on what agrees; the count that decides is
   // at the tight tolerance, which chance alignments rarely survive.

@@ -96,12 +96,6 @@ struct LocalizerConfig {
   double refined_tolerance = 0.004;  // after the refits: what the hypothesis is scored by
   double end_tolerance = 0.03;       // an end point is a control point only this close to its model corner
   double min_overlap = 0.5;          // vertical overlap / shorter line
-  // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", "Session 12 (lost rooms)"): the two-line pose
-  // of a hypothesis from its corner ends only when they are at least 3 (solveLevelPose's least),
-  // else from all four ends as the seed's basis does. A cut end (the frame's edge, an occluder)
-  // lies on its edge's vertical line but not at its corner, so its elevation misplaces the distance;
-  // the refits and the resection already leave such ends out.
-  bool two_line_pose_corner_ends = false;
   // The map's accuracy (metres; 0: exact, the tolerances above alone). A model line off by
   // map_sigma_m moves in the query by about map_sigma_m / depth view units (depth under the
   // hypothesis: along the view axis for a frame, horizontal for a panorama), so its consistency
@@ -488,8 +482,6 @@ class Localizer {
   void ransacView(const LocateQuery& query, std::uint32_t view, std::uint32_t first, std::uint32_t count);
   void tryHypothesis(const LocateQuery& query, std::uint32_t view, const std::uint32_t (&q)[2],
                      const std::uint32_t (&m)[2]);
-  bool twoLinePose(const LocateQuery& query, const std::uint32_t (&q)[2], const std::uint32_t (&m)[2],
-                   LevelPose* pose) const;
   std::uint32_t consistency(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
                             double tolerance, std::uint32_t* expected, bool record,
                             ViewEvidence* evidence = nullptr);
