@@ -84,8 +84,11 @@ void LostDiagnosis::add(int sweep, const LocateQuery& q, const LocateDb& db, con
   std::vector<int> per_view(db.views.size(), 0);
   for (const LineCorrespondence& c : result.candidates) ++per_view[db.viewOfLine(c.line)];
   const bool chosen_ok = result.hypotheses > 0 && result.inliers > 0 && view_room[result.view] == room;
-  std::printf("lost sweep %d room %d: chosen view %u (room %d, %u/%u)%s\n", sweep, room + 1, result.view,
-              view_room[result.view] + 1, result.inliers, result.expected, chosen_ok ? " right" : " WRONG");
+  int line_corners[3] = {0, 0, 0};  // query lines with 0, 1, 2 corner ends
+  for (const QueryLine& l : q.lines) ++line_corners[cornerEnds(l)];
+  std::printf("lost sweep %d room %d: chosen view %u (room %d, %u/%u)%s; query lines with 0/1/2 corner ends %d/%d/%d\n",
+              sweep, room + 1, result.view, view_room[result.view] + 1, result.inliers, result.expected,
+              chosen_ok ? " right" : " WRONG", line_corners[0], line_corners[1], line_corners[2]);
   ++sweeps;
   bool close_all = false, close_corners = false;
   for (std::uint32_t v = 0; v < db.views.size(); ++v) {
