@@ -9,7 +9,9 @@
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/locate_scene.hpp"
 #include "mapfix/io/locate_tiles.hpp"
+#include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
 #include "locate_overlay.hpp"
 
@@ -25,6 +27,8 @@ const char* kUsage =
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
+    "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
+    "                     [--edge-check RATIO [--edge-check-min-share S]] [--dilated-votes]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -58,6 +62,16 @@ const char* kUsage =
     "  it are not tried (a building turned by 90 or 180 degrees is then no rival). 0 (default): the yaw\n"
     "  is not used. A compass off by more than DEG gives confident wrong poses: the window must hold\n"
     "  its whole error (docs/LOCALIZATION.md section 7, Castle-simu, session 10).\n"
+    "  --model FILE [--place 4x4FILE] ... [--up AXIS]: the model the database was built from, as given to\n"
+    "  mapfix-db (same files, order, placements; --up defaults to the database's, another is refused);\n"
+    "  checked against the database's lines (a model in another frame is refused, exit 1).\n"
+    "  --edge-check RATIO (needs --model; 0 = off, the default): a single frame refused as ambiguous is\n"
+    "  located when the image's edges show RATIO x more of the best pose's model outline than of its\n"
+    "  rival's, and at least --edge-check-min-share S (0.5) of the best's. 1.5 was measured on\n"
+    "  Castle-simu (16 -> 29 of 40 located, 0 wrong); it costs two depth renders and resections on\n"
+    "  ambiguous frames only (docs/LOCALIZATION.md section 7, session 11 edge check).\n"
+    "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
+    "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
     "  magenta), the model's lines at the pose (found green, expected but not found red), a rejected\n"
     "  frame's best hypothesis in yellow, its runner-up in cyan; border green (located), yellow or\n"
@@ -66,6 +80,9 @@ const char* kUsage =
 struct Options {
   std::string frames, ahrs, out, overlay_dir;
   io::LocateDbSource db;
+  std::vector<io::ModelFile> models;  // --model: the database's model (the edge check's outline)
+  bool up_set = false;
+  UpAxis up = UpAxis::kPosZ;
   Intrinsics intrinsics;
   int first = 1, last = -1, sweep = 1;
   io::LocateFramesOptions locate;
@@ -84,15 +101,62 @@ bool pickOne(const std::string& key, const std::string& v, const char* first, co
   return true;
 }
 
+// A number in [lo, hi] for `key`, the whole text read.
+bool parseNumber(const std::string& key, const std::string& v, double lo, double hi, double* out, std::string* error) {
+  char* end = nullptr;
+  *out = std::strtod(v.c_str(), &end);
+  if (end == v.c_str() || *end != '\0' || !(*out >= lo && *out <= hi)) {
+    char range[64];
+    std::snprintf(range, sizeof range, " wants a number in [%g, %g]", lo, hi);
+    *error = key + range + ", not '" + v + "'";
+    return false;
+  }
+  return true;
+}
+
+// The database's model and the edge check that walks its outline: --model, --place, --up,
+// --edge-check, --edge-check-min-share. *taken: k is one of them.
+bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken, std::string* error) {
+  *taken = true;
+  LocalizerConfig& c = o->locate.localizer;
+  if (k == "--model") {
+    o->models.push_back(io::ModelFile{v, Eigen::Matrix4d::Identity()});
+  } else if (k == "--place") {
+    Pose placement;
+    if (o->models.empty()) return *error = "--place must follow the --model it places", false;
+    if (!io::loadInitPose(v, &placement, error)) return false;
+    o->models.back().model_T_file = placement.matrix();
+  } else if (k == "--up") {
+    const Result<UpAxis> up = parseUpAxis(v.c_str());
+    if (!up) return *error = "--up wants one of +x -x +y -y +z -z", false;
+    o->up = *up;
+    o->up_set = true;
+  } else if (k == "--edge-check") {
+    return parseNumber(k, v, 0, 100, &c.edge_check_ratio, error);
+  } else if (k == "--edge-check-min-share") {
+    return parseNumber(k, v, 0, 1, &c.edge_check_min_share, error);
+  } else {
+    *taken = false;
+  }
+  return true;
+}
+
 bool parse(int argc, char** argv, Options* o, std::string* error) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     if (k == "--help" || k == "-h") return false;
+    if (k == "--dilated-votes") {  // a flag: no value
+      o->locate.localizer.vote_table_dilated = true;
+      continue;
+    }
     if (i + 1 >= argc) {
       *error = k + " needs a value";
       return false;
     }
     const std::string v = argv[++i];
+    bool taken = false;
+    if (!parseModelOption(k, v, o, &taken, error)) return false;
+    if (taken) continue;
     if (k == "--db") o->db.path = v;
     else if (k == "--near") {
       if (!io::parseLocateNear(v, &o->db, error)) return false;
@@ -188,6 +252,15 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     *error = "--sweep wants K >= 1";
     return false;
   }
+  if (io::needsScene(o->locate.localizer) && o->models.empty()) {
+    *error = "--edge-check needs --model FILE (the database's model, as given to mapfix-db: its outline is "
+             "what the check looks for in the image)";
+    return false;
+  }
+  if (o->models.empty() && o->up_set) {
+    *error = "--up is the up axis of --model FILE; give the model too";
+    return false;
+  }
   if (!o->method_set && o->sweep > 1) o->method = LocateMethod::kEnhanced;
   return true;
 }
@@ -220,6 +293,22 @@ bool writeOverlay(const std::string& dir, int number, ConstImageU8 image, std::u
   return apps::writeLocateOverlay(dir + name, image, frame, locator, db, r, pose, error);
 }
 
+// --model: loaded on the database's up axis (--up, when given, must be it) and checked against the
+// database's lines; attached to the locator when the settings ask the image about a pose.
+bool loadDatabaseModel(const Options& o, const LocateDb& db, io::SceneData* scene, std::string* error) {
+  if (o.up_set && o.up != db.up) {
+    *error = std::string("--up ") + upAxisString(o.up) + ": the database was built with --up " +
+             upAxisString(db.up) + " (leave --up out to take the database's)";
+    return false;
+  }
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(db.up);
+  io::LoadError le;
+  if (!io::loadModel(o.models, load, scene, &le)) return *error = "--model: " + le.toString(), false;
+  if (!io::checkSceneFitsDb(db, scene->view(), error)) return *error = "--model: " + *error, false;
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -248,8 +337,14 @@ int main(int argc, char** argv) {
   Intrinsics k = o.intrinsics;
   k.width = first.width;
   k.height = first.height;
+  io::SceneData scene;  // --model: outlives the locator, which sees it
+  if (!o.models.empty() && !loadDatabaseModel(o, db.db, &scene, &error)) {
+    std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
+    return 1;
+  }
   io::FrameLocator locator;
-  if (!locator.init(db.db, k, o.locate, &error)) {
+  if (!locator.init(db.db, k, o.locate, &error) ||
+      (io::needsScene(o.locate.localizer) && !locator.useScene(scene.view(), &error))) {
     std::fprintf(stderr, "mapfix-locate: %s\n", error.c_str());
     return 1;
   }

@@ -1,0 +1,30 @@
+#pragma once
+// The model a FrameLocator weighs poses against (FrameLocator::useScene: the edge check) must be the
+// one its database was built from, in the same frame: a model loaded with another placement, up
+// axis or file order would score every pose against the wrong outline. The database keeps, per
+// line, the index of the model edge it came from and the model points it shows (DbLine), so the
+// loaded model can be checked against it before it is attached.
+//
+//   if (io::needsScene(options.localizer) &&
+//       (!io::checkSceneFitsDb(db.db, scene.view(), &error) || !locator.useScene(scene.view(), &error)))
+//     fail(error);
+#include <string>
+
+#include "mapfix/locate/locate_db.hpp"
+#include "mapfix/locate/localizer.hpp"
+#include "mapfix/model/scene.hpp"
+
+namespace mapfix::io {
+
+// Whether the settings ask the image about a pose, which needs the model (useScene).
+inline bool needsScene(const LocalizerConfig& c) { return c.edge_check_ratio > 0 || c.report_edge_share; }
+
+// A database line lies off its model edge by more than this: the model is not the database's.
+constexpr double kSceneFitToleranceM = 1e-3;
+
+// True when every database line's model edge exists in `scene`, is vertical there (the database's up
+// axis) and holds the line's two model points within kSceneFitToleranceM. False with *error naming
+// the first line that does not, and how far off it is.
+bool checkSceneFitsDb(const LocateDb& db, const SceneView& scene, std::string* error);
+
+}  // namespace mapfix::io
