@@ -161,6 +161,7 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->period_us = std::int64_t(1e6 / o.fps);
   if (o.init_auto) {
     s->auto_start = std::make_unique<io::AutoStart>();
+    s->auto_start->setScene(run.scene.view());  // locate.edge_check_ratio: the tracker's model is the database's
     if (!s->auto_start->init(databaseSource(run), s->k, locate, error)) return false;
     const io::LocateTileReport& tiles = s->auto_start->tiles();
     if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "mapfix/io/locate_scene.hpp"
 #include "mapfix/track/tracker.hpp"
 
 namespace mapfix::io {
@@ -89,6 +90,20 @@ const Row kRows[] = {
         "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
         "own)",
         &LocalizerConfig::covariance_map_sigma_m),
+    realKey("edge_check_ratio", 0, 100,
+            "a single frame refused as ambiguous is located when the image's edges show this x more of the "
+            "best pose's model outline than of its rival's (0: off, the default; 1.5 measured on Castle-simu; "
+            "needs the tracker's model, the database's; costs two depth renders and resections on ambiguous "
+            "frames only)",
+            &LocalizerConfig::edge_check_ratio),
+    realKey("edge_check_min_share", 0, 1,
+            "with edge_check_ratio, the share of the best pose's model outline the image must show before the "
+            "check speaks",
+            &LocalizerConfig::edge_check_min_share),
+    flagKey("vote_table_dilated",
+            "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
+            "memory about 9x (0: not, the default)",
+            &LocalizerConfig::vote_table_dilated),
     realKey("covariance_map_point_sigma_m", 0, 100,
             "each control point's own map error (metres) in the reported covariance of sweeps solved over "
             "all frames only (a single frame's start does not read it; 0: none)",
@@ -180,7 +195,7 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
   if (!db.near_set || std::filesystem::is_regular_file(db.path, ec)) {
     reloader_.reset();
     if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
-    return locator_.init(db_.db, intrinsics, options.locate, error);
+    return locator_.init(db_.db, intrinsics, options.locate, error) && attachScene(db_.db, error);
   }
   reloader_ = std::make_unique<TileReloader>();
   if (!reloader_->init(db.path, db.radius_m, FrameLocator::localizerConfig(options.locate), error) ||
@@ -188,7 +203,15 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
     return false;
   reloader_->swap();
   tiles_stale_ = true;
-  return locator_.init(reloader_->active(), intrinsics, options.locate, error, reloader_->localizerBytes());
+  return locator_.init(reloader_->active(), intrinsics, options.locate, error, reloader_->localizerBytes()) &&
+         attachScene(reloader_->active(), error);
+}
+
+bool AutoStart::attachScene(const LocateDb& db, std::string* error) {
+  if (!needsScene(options_.locate.localizer)) return true;
+  if (!has_scene_) return *error = "edge_check_ratio needs the model (the tracker's, the database's)", false;
+  if (!checkSceneFitsDb(db, scene_, error)) return *error = "edge_check_ratio: " + *error, false;
+  return locator_.useScene(scene_, error);
 }
 
 const LocateTileReport& AutoStart::tiles() const {

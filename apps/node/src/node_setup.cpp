@@ -89,6 +89,7 @@ bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPose
     return true;
   }
   auto auto_start = std::make_unique<io::AutoStart>();
+  auto_start->setScene(source->scene().view());  // pose.locate.edge_check_ratio: the tracker's model
   if (!auto_start->init(db, configuredIntrinsics(cfg), localizerOptions(cfg), error))
     return *error = "pose.db " + cfg.database_file + ": " + *error, false;
   if (auto_start->tiles().tiled)

@@ -115,6 +115,7 @@ bool TrackerPoseSource::startAtGps(const AutopilotState& a, std::int64_t t_ns) {
   std::fprintf(stderr, "mapfix-node: the first GPS fix (north %.2f, east %.2f m) is the position estimate: loading "
                "its tiles on the loader thread\n", db.north_m, db.east_m);
   starting_ = std::make_unique<io::AutoStart>();
+  starting_->setScene(scene_.view());  // pose.locate.edge_check_ratio: the tracker's model
   tile_loader_.startWithInit(starting_.get(), db, gps_start_->intrinsics, gps_start_->options);
   notice_ = "mapfix: loading the tiles at the first GPS fix";
   state_ = kLoadingTiles;

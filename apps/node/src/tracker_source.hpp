@@ -46,6 +46,8 @@ class TrackerPoseSource final : public PoseSource {
             const TrackerConfig& config, std::string* error);
   // The settings the tracker runs with (pose.tracker_config applied, the model's up axis set).
   const TrackerConfig& trackerConfig() const { return config_; }
+  // The tracker's model: also the localizer's for pose.locate.edge_check_ratio (io::AutoStart::setScene).
+  const io::SceneData& scene() const { return scene_; }
   // (Re)starts from a pose at the next frame; every start after the first is a re-localization
   // (the ODOMETRY reset_counter increments on the first pose after it).
   void restart(const Pose& camera_T_model) {

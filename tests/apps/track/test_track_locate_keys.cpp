@@ -87,7 +87,10 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
       {"rival_min_control_points = 3", "rival_min_control_points 3: want a whole number in [4, 4096]"},
       {"max_position_std_m = -0.1", "max_position_std_m -0.1: want a number in [0, 1000]"},
       {"position_map_sigma_m = 101", "position_map_sigma_m 101: want a number in [0, 100]"},
-      {"covariance_map_point_sigma_m = -1", "covariance_map_point_sigma_m -1: want a number in [0, 100]"}};
+      {"covariance_map_point_sigma_m = -1", "covariance_map_point_sigma_m -1: want a number in [0, 100]"},
+      {"edge_check_ratio = -0.5", "edge_check_ratio -0.5: want a number in [0, 100]"},
+      {"edge_check_min_share = 1.5", "edge_check_min_share 1.5: want a number in [0, 1]"},
+      {"vote_table_dilated = 2", "vote_table_dilated 2: want 0 or 1"}};
   for (const auto& line : kOutOfRange)
     CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
@@ -96,13 +99,17 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   CHECK(error.find("unknown key 'locate.min_inliers'") != std::string::npos);
 }
 
-TEST_CASE("locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test") {
+TEST_CASE(
+    "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the edge "
+    "check, the dilated vote") {
   test::TempDir dir;
   const std::string path = writeConfig(dir, "opt_in.cfg",
                                        "locate.rival_rms_ratio = 1.5\nlocate.rival_min_control_points = 10\n"
                                        "locate.cap_adds_best_bases = 1\nlocate.max_position_std_m = 0.25\n"
                                        "locate.position_map_sigma_m = 0.02\n"
-                                       "locate.covariance_map_point_sigma_m = 0.03\n");
+                                       "locate.covariance_map_point_sigma_m = 0.03\n"
+                                       "locate.edge_check_ratio = 1.5\nlocate.edge_check_min_share = 0.6\n"
+                                       "locate.vote_table_dilated = 1\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -114,6 +121,9 @@ TEST_CASE("locate.* keys for the opt-ins: the rival check, the capped vote's bes
   CHECK(c.max_position_std_m == 0.25);
   CHECK(c.position_map_sigma_m == 0.02);
   CHECK(c.covariance_map_point_sigma_m == 0.03);
+  CHECK(c.edge_check_ratio == 1.5);
+  CHECK(c.edge_check_min_share == 0.6);
+  CHECK(c.vote_table_dilated);
   // A flag goes back to false with 0, and reads back as 0 / 1.
   const io::AutoStartOptions defaults;
   CHECK_FALSE(defaults.locate.localizer.cap_adds_best_bases);
@@ -143,7 +153,9 @@ TEST_CASE(
   // The opt-ins a board may want are among them, at their (off) defaults.
   for (const char* line : {"\nlocate.rival_rms_ratio = 0  # ", "\nlocate.rival_min_control_points = 8  # ",
                            "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
-                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # "})
+                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # ",
+                           "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
+                           "\nlocate.vote_table_dilated = 0  # "})
     CHECK_MESSAGE(out.find(line) != std::string::npos, line);
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);

@@ -13,6 +13,7 @@
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/tile_reloader.hpp"
+#include "mapfix/model/scene.hpp"
 
 namespace mapfix::io {
 
@@ -63,6 +64,14 @@ class AutoStart {
   bool init(const std::string& db_path, const Intrinsics& intrinsics, std::string* error) {
     return init(db_path, intrinsics, AutoStartOptions(), error);
   }
+  // The model for the options' edge check (edge_check_ratio > 0), set before init(): the tracker's,
+  // which must be the database's (init() checks it against the database's lines and refuses
+  // another). Its data must outlive the AutoStart. Without edge_check_ratio it is not used; with it
+  // and no model, init() fails.
+  void setScene(const SceneView& scene) {
+    scene_ = scene;
+    has_scene_ = true;
+  }
   // true with *camera_T_model and its covariance (the tracker's order: rotation, translation) when it is
   // located; false when it is rejected (the reason is lastReason()) or on an error (*error set).
   // No allocation after init() (the node's tests assert it).
@@ -110,6 +119,10 @@ class AutoStart {
   std::vector<RollPitchYaw> ahrs_;
   LocateOutcome outcome_;
   int attempts_ = 0, located_ = 0;
+  SceneView scene_;
+  bool has_scene_ = false;
+  // The model into the locator when the options ask for it (after its init).
+  bool attachScene(const LocateDb& db, std::string* error);
 };
 
 }  // namespace mapfix::io

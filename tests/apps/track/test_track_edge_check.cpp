@@ -1,0 +1,138 @@
+// locate.edge_check_ratio in the automatic start (io::AutoStart, mapfix-track --init auto): the
+// tracker's model goes to the localizer (AutoStart::setScene), so the castle tower's frame the
+// localizer refuses as ambiguous starts the tracker at its true pose; a model that is not the
+// database's, or none, is refused at start-up, and without the key nothing changes.
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../locate/cli_support.hpp"
+#include "alloc_counter.hpp"
+#include "mapfix/io/auto_start.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/track_inputs.hpp"
+
+namespace mapfix {
+namespace {
+
+constexpr double kDeg = 57.29577951308232;
+constexpr int kTower = 18;  // the tower, whose 180-degree turn explains all but one of its lines
+
+// Castle-simu's model as mapfix-db took it (test::castleModelArgs); `placed` false leaves the cube
+// at its file's origin.
+io::SceneData castleScene(bool placed) {
+  const std::string& c = test::castleDir();
+  io::ModelFile cube{c + "/Models/cube.cao"};
+  std::string error;
+  Pose placement;
+  REQUIRE(io::loadInitPose(test::testData("castle_simu/cube_placement.txt"), &placement, &error));
+  if (placed) cube.model_T_file = placement.matrix();
+  io::ModelLoadOptions load;
+  load.scene.up = upVector(UpAxis::kPosY);
+  io::SceneData scene;
+  io::LoadError le;
+  REQUIRE_MESSAGE(io::loadModel({io::ModelFile{c + "/Models/chateau.cao"}, cube}, load, &scene, &le), le.toString());
+  return scene;
+}
+
+std::string writeFile(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the tower's turned rival") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
+  test::TempDir dir;
+  std::string out, error;
+  test::CastleTower tower;  // the database, the truth
+  REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
+  const std::string& db = tower.db;
+  const Pose& tower_truth = tower.truth[kTower - 1].camera_T_model;
+  Intrinsics k;
+  REQUIRE(io::parseIntrinsics("700,700,320,240", &k, &error));
+  k.width = 640;
+  k.height = 480;
+  io::GreyImage image;
+  char name[32];
+  std::snprintf(name, sizeof name, "/Images/Image_%04d.pgm", kTower);
+  REQUIRE(io::readGrey(test::castleDir() + name, &image, &error));
+  const RollPitchYaw ahrs = ahrsFromCameraRModel(tower_truth.rotation, UpAxis::kPosY);
+  const io::SceneData scene = castleScene(true), misplaced = castleScene(false);
+  Pose pose;
+  Matrix6d cov;
+
+  io::AutoStart plain;  // the default: refused as ambiguous, the model set or not
+  plain.setScene(misplaced.view());
+  REQUIRE_MESSAGE(plain.init(db, k, &error), error);
+  CHECK_FALSE(plain.locate(image.view(), ahrs, &pose, &cov, &error));
+  CHECK(std::string(plain.lastReason()).find("ambiguous") != std::string::npos);
+
+  io::AutoStartOptions options;
+  REQUIRE(io::setAutoStartOption("edge_check_ratio", 1.5, &options, &error));
+  io::AutoStart no_model;
+  CHECK_FALSE(no_model.init(db, k, options, &error));
+  CHECK(error.find("edge_check_ratio needs the model") != std::string::npos);
+  io::AutoStart wrong_model;
+  wrong_model.setScene(misplaced.view());
+  error.clear();
+  CHECK_FALSE(wrong_model.init(db, k, options, &error));
+  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+
+  io::AutoStart checked;
+  checked.setScene(scene.view());
+  REQUIRE_MESSAGE(checked.init(db, k, options, &error), error);
+  bool located = false;
+  std::size_t allocations = 1;
+  {
+    test::AllocationScope scope;
+    located = checked.locate(image.view(), ahrs, &pose, &cov, &error);
+    allocations = scope.count();
+  }
+  REQUIRE_MESSAGE(located, checked.lastReason());
+  CHECK(allocations == 0);
+  CHECK(positionError(pose, tower_truth) < 0.02);
+  CHECK(rotationErrorRad(pose, tower_truth) * kDeg < 2.0);
+}
+
+TEST_CASE("mapfix-track --init auto: locate.edge_check_ratio starts the tracker on the tower frame") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-track first");
+  test::TempDir dir;
+  std::string out;
+  test::CastleTower tower;  // the database, the truth, the AHRS file of frames 1-21
+  REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
+  const std::string rest = " --frames " + test::castleDir() + "/Images/Image_%04d.pgm --first " +
+                           std::to_string(kTower) + " --last " + std::to_string(kTower + 2) + " --init auto --db " +
+                           tower.db + " --ahrs " + dir.path + "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
+  const std::string track = test::exe("mapfix-track") + test::castleModelArgs() + rest;
+  const std::string edge = " --config " + writeFile(dir.path + "/edge.cfg", "locate.edge_check_ratio = 1.5\n");
+  out.clear();
+  REQUIRE(test::run(track, &out) == 0);
+  INFO(out);
+  std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows.front().status == "init");  // refused as ambiguous: no start
+  out.clear();
+  REQUIRE(test::run(track + edge, &out) == 0);
+  rows = test::readPoseRows(dir.path + "/track.csv");
+  REQUIRE(rows.size() == 3);
+  REQUIRE(rows.front().status == "tracked");
+  REQUIRE(rows.front().has_pose);
+  const Pose& tower_truth = tower.truth[kTower - 1].camera_T_model;
+  CHECK(positionError(rows.front().camera_T_model, tower_truth) < 0.02);
+  CHECK(rotationErrorRad(rows.front().camera_T_model, tower_truth) * kDeg < 2.0);
+  // The cube without its placement: the tracker's model is not the database's; refused at start-up
+  // with the key, taken as before without it.
+  const std::string& c = test::castleDir();
+  const std::string unplaced = test::exe("mapfix-track") + " --model " + c + "/Models/chateau.cao --model " + c +
+                               "/Models/cube.cao --up +y --intrinsics 700,700,320,240" + rest;
+  out.clear();
+  CHECK(test::run(unplaced + edge, &out) == 1);
+  CHECK(out.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  out.clear();
+  CHECK(test::run(unplaced, &out) == 0);
+}
+
+}  // namespace mapfix
