@@ -1,0 +1,99 @@
+// mapfix-node's pose.locate.edge_check_ratio: the tracker's model reaches the localizer
+// (io::AutoStart::setScene), so Castle-simu's tower frame 18, which the localizer refuses as
+// ambiguous by default, starts the tracker; a tracker model that is not the database's is refused
+// when the node is set up.
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "castle_locate_db.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/trajectory.hpp"
+#include "mapfix_test.hpp"
+#include "node_setup.hpp"
+#include "tracker_source.hpp"
+
+using namespace mapfix;
+using namespace mapfix::node;
+
+namespace {
+
+constexpr int kTower = 18;
+
+// The simulator's Castle-simu (chateau and the placed cube: the database's model) on pose.init
+// auto; `edge_check` the pose.locate key. Empty parts.poses and *error when the node refuses.
+NodeConfig castleNode(const std::string& db_path, double edge_check, bool with_cube) {
+  NodeConfig cfg;
+  cfg.model_up = "+y";
+  cfg.sim.model_files = {kCastle + "/Models/chateau.cao"};
+  const std::string gt = MAPFIX_CASTLE_GT;
+  if (with_cube) {
+    cfg.sim.model_files.push_back(kCastle + "/Models/cube.cao");
+    cfg.sim.model_places = {"", gt.substr(0, gt.rfind('/')) + "/cube_placement.txt"};
+  }
+  cfg.sim.trajectory_file = gt;
+  cfg.pose_init = "auto";
+  cfg.database_file = db_path;
+  cfg.locate_budget_given = true;  // frames fed by hand: no time budget
+  std::string error;
+  REQUIRE(io::setAutoStartOption("edge_check_ratio", edge_check, &cfg.locate, &error));
+  return cfg;
+}
+
+// Frame kTower fed to the pose source with its true attitude: whether it was located.
+bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow>& truth, const OutputFrames& frames) {
+  io::GreyImage image;
+  std::string error;
+  char path[64];
+  std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", kTower);
+  REQUIRE_MESSAGE(io::readGrey(kCastle + path, &image, &error), error);
+  FrameSlot slot;
+  slot.luma = ImageU8(image.pixels.data(), 640, 480);
+  slot.t_capture_ns = slot.t_frame_ns = 1000000000;
+  const Pose& true_pose = truth[kTower - 1].camera_T_model;
+  const AutopilotState ap =
+      autopilotAttitude(ahrsFromCameraRModel(true_pose.rotation, UpAxis::kPosY), frames, slot.t_capture_ns);
+  PoseEstimate est;
+  REQUIRE(source->process(slot, ap, &est) >= 0);
+  MESSAGE("frame " << kTower << ": " << source->stats().located << " located, last refusal: "
+                   << std::string(source->lastLocateReason()));
+  return source->stats().located == 1;
+}
+
+}  // namespace
+
+TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle tower's turned rival") {
+  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
+    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
+    return;
+  }
+  char db_path[] = "/tmp/mapfix_node_edge_XXXXXX";
+  const int fd = ::mkstemp(db_path);
+  REQUIRE(fd >= 0);
+  ::close(fd);
+  std::string error;
+  REQUIRE_MESSAGE(writeCastleDb(db_path, &error), error);
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
+  bool located[2] = {true, false};
+  for (int with_check = 0; with_check < 2; ++with_check) {
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(castleNode(db_path, with_check ? 1.5 : 0.0, true), &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    REQUIRE(source != nullptr);
+    REQUIRE(source->autoStart() != nullptr);
+    CHECK(source->autoStart()->options().locate.localizer.edge_check_ratio == (with_check ? 1.5 : 0.0));
+    located[with_check] = locatesTower(source, truth, parts.frames);
+  }
+  CHECK_FALSE(located[0]);  // ambiguous by default
+  CHECK(located[1]);
+  // The chateau alone as the tracker's model: not the database's (its cube lines have no edge).
+  NodeParts parts;
+  CHECK_FALSE(makeNodeParts(castleNode(db_path, 1.5, false), &parts, &error));
+  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  NodeParts plain;  // without the key the same model is taken as before
+  CHECK_MESSAGE(makeNodeParts(castleNode(db_path, 0.0, false), &plain, &error), error);
+  ::unlink(db_path);
+}
