@@ -69,7 +69,8 @@ const char* kUsage =
     "  located when the image's edges show RATIO x more of the best pose's model outline than of its\n"
     "  rival's, and at least --edge-check-min-share S (0.5) of the best's. 1.5 was measured on\n"
     "  Castle-simu (16 -> 29 of 40 located, 0 wrong); it costs two depth renders and resections on\n"
-    "  ambiguous frames only (docs/LOCALIZATION.md section 7, session 11 edge check).\n"
+    "  ambiguous frames only (docs/LOCALIZATION.md section 7, session 11 edge check). The number is the\n"
+    "  ratio (mapfix-locate-eval's --edge-check 1 means 1.5); one below 1.5 is run with a warning.\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
@@ -89,6 +90,9 @@ struct Options {
   bool intrinsics_set = false, method_set = false;
   LocateMethod method = LocateMethod::kConventional;
 };
+
+// LocalizerConfig::edge_check_ratio as measured (docs/LOCALIZATION.md section 7, session 11 edge check).
+constexpr double kMeasuredEdgeCheckRatio = 1.5;
 
 // A flag with two words: *second is whether v is the second one.
 bool pickOne(const std::string& key, const std::string& v, const char* first, const char* second, bool* is_second,
@@ -309,6 +313,17 @@ bool loadDatabaseModel(const Options& o, const LocateDb& db, io::SceneData* scen
   return true;
 }
 
+// The evaluation's `--edge-check 1` means ratio 1.5; here the number is the ratio itself, and below
+// 1.5 it has not been measured to keep wrong poses out.
+void warnEdgeCheckRatio(double ratio) {
+  if (ratio > 0 && ratio < kMeasuredEdgeCheckRatio)
+    std::fprintf(stderr,
+                 "mapfix-locate: warning: --edge-check %g is below %g, the ratio measured on Castle-simu (a block "
+                 "frame at 1.48 is then located 0.39 m off, its covariance overconfident; "
+                 "mapfix-locate-eval's --edge-check 1 means %g)\n",
+                 ratio, kMeasuredEdgeCheckRatio, kMeasuredEdgeCheckRatio);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -334,6 +349,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (tiles.tiled) std::printf("mapfix-locate: %s\n", tiles.summary().c_str());
+  warnEdgeCheckRatio(o.locate.localizer.edge_check_ratio);
   Intrinsics k = o.intrinsics;
   k.width = first.width;
   k.height = first.height;

@@ -105,6 +105,9 @@ TEST_CASE("mapfix-locate --edge-check without --model, or a model in another fra
   out.clear();
   CHECK(run(tower.locate + chateau + cube + place + " --edge-check x", &out) == 2);
   CHECK(out.find("--edge-check wants a number in [0, 100], not 'x'") != std::string::npos);
+  out.clear();  // the evaluation's `--edge-check 1` is ratio 1.5: a 1 here is said to be unmeasured
+  CHECK(run(tower.locate + chateau + cube + place + " --edge-check 1", &out) == 0);
+  CHECK(out.find("warning: --edge-check 1 is below 1.5, the ratio measured on Castle-simu") != std::string::npos);
   out.clear();
   CHECK(run(tower.locate + chateau + cube + place + " --up +z --edge-check 1.5", &out) == 1);
   CHECK(out.find("--up +z: the database was built with --up +y") != std::string::npos);
@@ -118,9 +121,11 @@ TEST_CASE("mapfix-locate --edge-check without --model, or a model in another fra
   CHECK(run(tower.locate + cube + place + chateau + " --edge-check 1.5", &out) == 1);
   CHECK(out.find("the model is not the one the database was built from") != std::string::npos);
   // The chateau alone, in the database's frame, but without the cube's lines.
+  std::filesystem::remove(tower.csv);  // written by the --edge-check 1 run
   out.clear();
   CHECK(run(tower.locate + chateau + " --edge-check 1.5", &out) == 1);
   CHECK(out.find("the model is not the one the database was built from") != std::string::npos);
+  CHECK(out.find("is not in the model") != std::string::npos);
   CHECK(!std::filesystem::exists(tower.csv));  // refused before any frame
 }
 
