@@ -278,9 +278,12 @@ TEST_CASE(
 }  // namespace mapfix
 
 namespace mapfix {
+namespace {
 
-TEST_CASE(
-    "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
+// io::AutoStart::moveTo with these options (the defaults, or the dilated vote table, which the
+// spare buffer must hold too and the rebind must build without the heap). The localizer's memory
+// sized for the tiles.
+std::size_t checkMoveTo(const io::AutoStartOptions& options) {
   REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
   test::TempDir dir;
   std::string error;
@@ -311,7 +314,7 @@ TEST_CASE(
   REQUIRE(io::readGrey(test::castleDir() + "/Images/Image_0001.pgm", &image, &error));
   const RollPitchYaw ahrs = ahrsFromCameraRModel(truth1.rotation, UpAxis::kPosY);
   io::AutoStart start;
-  REQUIRE_MESSAGE(start.init(source, k, io::AutoStartOptions(), &error), error);
+  REQUIRE_MESSAGE(start.init(source, k, options, &error), error);
   REQUIRE(!start.tiles().loaded.empty());
   const std::vector<std::string> far_tiles = start.tiles().loaded;
   CHECK(far_tiles.size() == 1);
@@ -354,6 +357,21 @@ TEST_CASE(
   CHECK_FALSE(reloaded);
   CHECK(start.locate(image.view(), ahrs, &pose, &cov, &error));
   CHECK(positionError(pose, truth1) < 0.02);
+  return start.tileReloader() != nullptr ? start.tileReloader()->localizerBytes() : 0;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
+  const std::size_t plain = checkMoveTo(io::AutoStartOptions());
+  // vote_table_dilated: the same, its larger table sized for the spare set and rebuilt in place.
+  io::AutoStartOptions dilated;
+  std::string error;
+  REQUIRE(io::setAutoStartOption("vote_table_dilated", 1, &dilated, &error));
+  const std::size_t with_dilated = checkMoveTo(dilated);
+  MESSAGE("localizer memory for the tiles: " << plain << " bytes, " << with_dilated << " dilated");
+  CHECK(with_dilated > plain);
 }
 
 }  // namespace mapfix
