@@ -87,7 +87,10 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
       {"rival_min_control_points = 3", "rival_min_control_points 3: want a whole number in [4, 4096]"},
       {"max_position_std_m = -0.1", "max_position_std_m -0.1: want a number in [0, 1000]"},
       {"position_map_sigma_m = 101", "position_map_sigma_m 101: want a number in [0, 100]"},
-      {"covariance_map_point_sigma_m = -1", "covariance_map_point_sigma_m -1: want a number in [0, 100]"}};
+      {"covariance_map_point_sigma_m = -1", "covariance_map_point_sigma_m -1: want a number in [0, 100]"},
+      {"edge_check_ratio = -0.5", "edge_check_ratio -0.5: want a number in [0, 100]"},
+      {"edge_check_min_share = 1.5", "edge_check_min_share 1.5: want a number in [0, 1]"},
+      {"vote_table_dilated = 2", "vote_table_dilated 2: want 0 or 1"}};
   for (const auto& line : kOutOfRange)
     CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
@@ -96,13 +99,17 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   CHECK(error.find("unknown key 'locate.min_inliers'") != std::string::npos);
 }
 
-TEST_CASE("locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test") {
+TEST_CASE(
+    "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the edge "
+    "check, the dilated vote") {
   test::TempDir dir;
   const std::string path = writeConfig(dir, "opt_in.cfg",
                                        "locate.rival_rms_ratio = 1.5\nlocate.rival_min_control_points = 10\n"
                                        "locate.cap_adds_best_bases = 1\nlocate.max_position_std_m = 0.25\n"
                                        "locate.position_map_sigma_m = 0.02\n"
-                                       "locate.covariance_map_point_sigma_m = 0.03\n");
+                                       "locate.covariance_map_point_sigma_m = 0.03\n"
+                                       "locate.edge_check_ratio = 1.5\nlocate.edge_check_min_share = 0.6\n"
+                                       "locate.vote_table_dilated = 1\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -114,6 +121,9 @@ TEST_CASE("locate.* keys for the opt-ins: the rival check, the capped vote's bes
   CHECK(c.max_position_std_m == 0.25);
   CHECK(c.position_map_sigma_m == 0.02);
   CHECK(c.covariance_map_point_sigma_m == 0.03);
+  CHECK(c.edge_check_ratio == 1.5);
+  CHECK(c.edge_check_min_share == 0.6);
+  CHECK(c.vote_table_dilated);
   // A flag goes back to false with 0, and reads back as 0 / 1.
   const io::AutoStartOptions defaults;
   CHECK_FALSE(defaults.locate.localizer.cap_adds_best_bases);
@@ -143,7 +153,9 @@ TEST_CASE(
   // The opt-ins a board may want are among them, at their (off) defaults.
   for (const char* line : {"\nlocate.rival_rms_ratio = 0  # ", "\nlocate.rival_min_control_points = 8  # ",
                            "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
-                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # "})
+                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # ",
+                           "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
+                           "\nlocate.vote_table_dilated = 0  # "})
     CHECK_MESSAGE(out.find(line) != std::string::npos, line);
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);
@@ -266,9 +278,12 @@ TEST_CASE(
 }  // namespace mapfix
 
 namespace mapfix {
+namespace {
 
-TEST_CASE(
-    "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
+// io::AutoStart::moveTo with these options (the defaults, or the dilated vote table, which the
+// spare buffer must hold too and the rebind must build without the heap). The localizer's memory
+// sized for the tiles.
+std::size_t checkMoveTo(const io::AutoStartOptions& options) {
   REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
   test::TempDir dir;
   std::string error;
@@ -299,7 +314,7 @@ TEST_CASE(
   REQUIRE(io::readGrey(test::castleDir() + "/Images/Image_0001.pgm", &image, &error));
   const RollPitchYaw ahrs = ahrsFromCameraRModel(truth1.rotation, UpAxis::kPosY);
   io::AutoStart start;
-  REQUIRE_MESSAGE(start.init(source, k, io::AutoStartOptions(), &error), error);
+  REQUIRE_MESSAGE(start.init(source, k, options, &error), error);
   REQUIRE(!start.tiles().loaded.empty());
   const std::vector<std::string> far_tiles = start.tiles().loaded;
   CHECK(far_tiles.size() == 1);
@@ -342,6 +357,21 @@ TEST_CASE(
   CHECK_FALSE(reloaded);
   CHECK(start.locate(image.view(), ahrs, &pose, &cov, &error));
   CHECK(positionError(pose, truth1) < 0.02);
+  return start.tileReloader() != nullptr ? start.tileReloader()->localizerBytes() : 0;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "io::AutoStart::moveTo: a lost tracker's position brings the tiles around it, only when they change") {
+  const std::size_t plain = checkMoveTo(io::AutoStartOptions());
+  // vote_table_dilated: the same, its larger table sized for the spare set and rebuilt in place.
+  io::AutoStartOptions dilated;
+  std::string error;
+  REQUIRE(io::setAutoStartOption("vote_table_dilated", 1, &dilated, &error));
+  const std::size_t with_dilated = checkMoveTo(dilated);
+  MESSAGE("localizer memory for the tiles: " << plain << " bytes, " << with_dilated << " dilated");
+  CHECK(with_dilated > plain);
 }
 
 }  // namespace mapfix
