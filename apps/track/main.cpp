@@ -11,6 +11,7 @@
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "alloc_count.hpp"
@@ -120,6 +121,7 @@ struct Session {
   bool has_tracked = false;  // last_tracked is set (--init auto on a tile set follows it)
   Pose last_tracked;
   int gps_fused = 0, gps_refused = 0;  // --gps fixes the tracker fused / its gate refused
+  double noisy_ahrs_deg = 0.0;  // > 0: the --ahrs increments scatter past what the filter trusts
 };
 
 bool fail(const std::string& what) {
@@ -174,6 +176,43 @@ bool setUp(const Run& run, Session* s, std::string* error) {
     return false;
   }
   return true;
+}
+
+// The lowest and highest frame number of the run (a directory's frames need not be in order).
+std::pair<int, int> frameNumberRange(const std::vector<io::FrameRef>& frames) {
+  std::pair<int, int> range{frames.front().number, frames.front().number};
+  for (const io::FrameRef& f : frames) {
+    range.first = std::min(range.first, f.number);
+    range.second = std::max(range.second, f.number);
+  }
+  return range;
+}
+
+// With the default ekf.attitude_increment_window = 0 the prediction takes each AHRS increment as
+// good to ekf.attitude_increment_std_deg (0.15 degree). A log whose increments scatter by more
+// puts the predicted lines off by more than the gate allows, and right poses are refused: the
+// frames come out `predicted` with nothing else wrong (docs/TRACKER.md "Frames left predicted by
+// a noisy --ahrs": Castle-simu frames 1-5 with 1 degree of white AHRS noise, tracked 1, predicted
+// 4, streamed or preloaded alike). Said before the first frame and again in the summary, so that
+// it is not taken for a tracker or camera fault. The bound is twice the floor: Castle-simu's 40
+// frames track at a scatter of 0.28 degree (39 of 40) and not at 0.42 (16 of 40); the
+// simulator's campus flight scatters by 0.16 degree.
+void warnNoisyAhrs(const Run& run, Session* s) {
+  if (run.ahrs.empty() || s->config.ekf.attitude_increment_window > 0.0) return;
+  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  const std::pair<int, int> range = frameNumberRange(run.frames);
+  const io::AhrsIncrementScatter scatter = io::ahrsIncrementScatter(run.ahrs, range.first, range.second);
+  const double floor_deg = s->config.ekf.attitude_increment_std_rad * kRadToDeg;
+  const double scatter_deg = scatter.std_rad * kRadToDeg;
+  if (scatter.samples < 3 || scatter_deg <= 2.0 * floor_deg) return;
+  s->noisy_ahrs_deg = scatter_deg;
+  std::fprintf(stderr,
+               "mapfix-track: warning: --ahrs %s: its frame-to-frame attitude increments scatter by %.2f "
+               "degree per axis (%d samples), %.1f times the %.2f degree ekf.attitude_increment_std_deg the "
+               "prediction trusts them to: right poses are likely refused by the gate and left `predicted`. "
+               "Put `ekf.attitude_increment_window = 30` in a --config file (the filter then weighs the "
+               "increments by their measured noise; docs/TRACKER.md).\n",
+               run.options.ahrs.c_str(), scatter_deg, scatter.samples, scatter_deg / floor_deg, floor_deg);
 }
 
 bool preload(const Run& run, Session* s, std::string* error) {
@@ -286,6 +325,11 @@ void printSummary(const Run& run, const Session& s) {
   std::printf("mapfix-track: %zu frames: %s; track_ms median %.3f p99 %.3f; heap allocations while tracking: %zu -> %s\n",
               run.frames.size(), statusCounts(s.statuses).c_str(), percentile(s.times, 0.5), percentile(s.times, 0.99),
               s.allocations, run.options.out.c_str());
+  if (s.noisy_ahrs_deg > 0.0) {
+    std::printf("mapfix-track: --ahrs increments scatter by %.2f degree, past "
+                "ekf.attitude_increment_std_deg: see the warning above (ekf.attitude_increment_window)\n",
+                s.noisy_ahrs_deg);
+  }
   if (!run.options.gps.empty()) {
     std::printf("mapfix-track: --gps: %zu fixes read, %d fused, %d refused by the gate\n", run.gps.size(), s.gps_fused,
                 s.gps_refused);
@@ -304,6 +348,7 @@ int track(const Run& run) {
     std::fprintf(stderr, "mapfix-track: %s\n", error.c_str());
     return 1;
   }
+  warnNoisyAhrs(run, &s);
   if (!o.overlay_dir.empty() && ::mkdir(o.overlay_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "mapfix-track: --overlay %s: %s\n", o.overlay_dir.c_str(), std::strerror(errno));
     return 1;

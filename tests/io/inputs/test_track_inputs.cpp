@@ -1,7 +1,10 @@
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 #include "mapfix/io/track_inputs.hpp"
 #include "mapfix_test.hpp"
@@ -97,4 +100,42 @@ TEST_CASE("frame lists from a pattern or a directory") {
   CHECK_FALSE(io::listFrames("/tmp/frames_%d_%d.pgm", 0, -1, &f, &e));
   CHECK(e.find("one integer conversion") != std::string::npos);
   CHECK_FALSE(io::listFrames("/nonexistent/Image_%04d.pgm", 0, -1, &f, &e));
+}
+
+namespace {
+// A camera panning at a constant 0.5 degree per frame, level, with white noise of `noise_deg` on
+// each angle (uniform, so the same on every standard library; sigma noise_deg).
+std::vector<io::AhrsSample> panningAhrs(int frames, double noise_deg) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  std::uint64_t state = 12345;
+  auto noise = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double u = double(state >> 11) / double(1ULL << 53);  // [0, 1)
+    return (2.0 * u - 1.0) * std::sqrt(3.0) * noise_deg * kDeg;
+  };
+  std::vector<io::AhrsSample> out;
+  for (int i = 1; i <= frames; ++i) {
+    const double roll = noise(), pitch = noise(), yaw = noise();
+    out.push_back(io::AhrsSample{i, RollPitchYaw{roll, pitch, 0.5 * i * kDeg + yaw}});
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("AHRS increment scatter: a smooth pan scatters by nothing, white noise by sqrt(2) sigma") {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const io::AhrsIncrementScatter smooth = io::ahrsIncrementScatter(panningAhrs(40, 0.0), 1, 40);
+  CHECK(smooth.samples == 38);  // three consecutive frames a sample
+  CHECK(smooth.std_rad < 1e-9);
+  // 1 degree of white noise (the localizer eval's Castle-simu AHRS): increments of sqrt(2) degree.
+  const io::AhrsIncrementScatter noisy = io::ahrsIncrementScatter(panningAhrs(400, 1.0), 1, 400);
+  CHECK(noisy.std_rad / kDeg > 0.85 * std::sqrt(2.0));
+  CHECK(noisy.std_rad / kDeg < 1.15 * std::sqrt(2.0));
+  // Only the frames tracked count, and a gap in the frame numbers breaks the chain.
+  std::vector<io::AhrsSample> gappy = panningAhrs(10, 1.0);
+  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 3);  // (3,4,5) (4,5,6) (5,6,7)
+  gappy.erase(gappy.begin() + 4);                              // frame 5 missing
+  CHECK(io::ahrsIncrementScatter(gappy, 1, 10).samples == 2 + 3);  // 1-4 and 6-10
+  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 0);
+  CHECK(io::ahrsIncrementScatter({}, 1, 10).std_rad == 0.0);
 }

@@ -30,6 +30,19 @@ struct AhrsSample {
 // CSV `frame,roll_deg,pitch_deg,yaw_deg` with a header line.
 bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::string* error);
 
+// How much an AHRS log's frame-to-frame attitude increments scatter, per axis: the estimate the
+// tracker's ekf.attitude_increment_window makes from the stream (white noise of sigma gives
+// increments of variance 2 sigma^2 and second differences of 6 sigma^2; a third of the second
+// differences' mean square), over the whole log. mapfix-track compares it with the fixed
+// ekf.attitude_increment_std_deg before the first frame: a log noisier than that gets its right
+// poses refused by the gate. Only three consecutive frame numbers within [first, last] (the
+// frames tracked) make a sample.
+struct AhrsIncrementScatter {
+  double std_rad = 0.0;  // 0 without a sample
+  int samples = 0;
+};
+AhrsIncrementScatter ahrsIncrementScatter(const std::vector<AhrsSample>& samples, int first, int last);
+
 struct GpsSample {
   int frame = 0;
   Eigen::Vector3d p_level = Eigen::Vector3d::Zero();  // north, east, down (m) in the model's level frame
