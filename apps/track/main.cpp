@@ -196,7 +196,7 @@ std::pair<int, int> frameNumberRange(const std::vector<io::FrameRef>& frames) {
 // 4, streamed or preloaded alike). Said before the first frame and again in the summary, so that
 // it is not taken for a tracker or camera fault. The bound is twice the floor: Castle-simu's 40
 // frames track at a scatter of 0.28 degree (39 of 40) and not at 0.42 (16 of 40); the
-// simulator's campus flight scatters by 0.16 degree.
+// simulator's campus and corridor flights scatter by 0.16 degree.
 void warnNoisyAhrs(const Run& run, Session* s) {
   if (run.ahrs.empty() || s->config.ekf.attitude_increment_window > 0.0) return;
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;

@@ -33,10 +33,11 @@ bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::str
 // How much an AHRS log's frame-to-frame attitude increments scatter, per axis: the estimate the
 // tracker's ekf.attitude_increment_window makes from the stream (white noise of sigma gives
 // increments of variance 2 sigma^2 and second differences of 6 sigma^2; a third of the second
-// differences' mean square), over the whole log. mapfix-track compares it with the fixed
-// ekf.attitude_increment_std_deg before the first frame: a log noisier than that gets its right
-// poses refused by the gate. Only three consecutive frame numbers within [first, last] (the
-// frames tracked) make a sample.
+// differences' mean square), over the log before the first frame. mapfix-track compares it with
+// the fixed ekf.attitude_increment_std_deg: a log noisier than that gets its right poses refused
+// by the gate. A sample is three consecutive rows with consecutive frame numbers within [first,
+// last] (the frames tracked). The motion's own change of rate counts too (Castle-simu's exact
+// attitude: 0.04 degree).
 struct AhrsIncrementScatter {
   double std_rad = 0.0;  // 0 without a sample
   int samples = 0;
