@@ -222,7 +222,7 @@ void FilesCamera::close() {
   preloaded_ = 0;
 }
 
-int FilesCamera::acquirePreloaded(CameraFrame* out) {
+int FilesCamera::acquirePreloaded(std::int64_t t_capture_ns, CameraFrame* out) {
   std::uint64_t k = next_ - first_;
   if (k >= preloaded_) {
     if (!config_.loop) return -EPIPE;
@@ -230,7 +230,7 @@ int FilesCamera::acquirePreloaded(CameraFrame* out) {
     k = 0;
   }
   out->luma = ConstImageU8(preload_.data() + k * std::size_t(width_) * std::size_t(height_), width_, height_);
-  out->t_capture_ns = monotonicNs();
+  out->t_capture_ns = t_capture_ns;
   out->sequence = sequence_++;
   out->slot = -1;  // nothing to give back
   ++next_;
@@ -240,7 +240,11 @@ int FilesCamera::acquirePreloaded(CameraFrame* out) {
 int FilesCamera::acquire(int timeout_ms, CameraFrame* out) {
   if (!open_) return -EBADF;
   if (!slots_.pace(sequence_, config_.fps, timeout_ms)) return 0;
-  if (config_.preload) return acquirePreloaded(out);
+  // The frame is "captured" when it is due, before it is read: a read that takes milliseconds (an
+  // SD card, a PNG decode) stamped after it moved a streamed frame's time (the node's tracker
+  // predicts over it at camera.fps > 0) where a preloaded one's did not move.
+  const std::int64_t t_capture_ns = monotonicNs();
+  if (config_.preload) return acquirePreloaded(t_capture_ns, out);
   if (formatFrameName(pattern_.c_str(), next_, name_, sizeof(name_)) < 0) return -EINVAL;
   const int slot = slots_.take();
   if (slot < 0) return -EBUSY;
@@ -255,7 +259,7 @@ int FilesCamera::acquire(int timeout_ms, CameraFrame* out) {
     return r == -ENOENT ? -EPIPE : r;  // a missing next file ends the sequence
   }
   out->luma = dst;
-  out->t_capture_ns = monotonicNs();
+  out->t_capture_ns = t_capture_ns;
   out->sequence = sequence_++;
   out->slot = slot;
   ++next_;

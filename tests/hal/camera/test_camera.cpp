@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -233,6 +234,53 @@ TEST_CASE("files camera paces at the configured rate") {
   CHECK(ms >= 59.0);  // frames 0..3 due at 0, 20, 40, 60 ms
   CHECK(ms < 500.0);
   CHECK(cam.acquire(1000, &f) == -EPIPE);
+}
+
+namespace {
+// A decoder as slow as a frame read from an SD card or a PNG decode on the board: 30 ms a frame.
+class SlowDecoder final : public ImageFileDecoder {
+ public:
+  static constexpr int kDecodeMs = 30;
+  bool handles(const char* path) const override { return std::string(path).find(".slow") != std::string::npos; }
+  int size(const char*, int* width, int* height) override { return *width = 8, *height = 8, 0; }
+  int decode(const char*, ImageU8 dst) override {
+    ::usleep(kDecodeMs * 1000);
+    for (int y = 0; y < dst.height; ++y)
+      for (int x = 0; x < dst.width; ++x) dst.row(y)[x] = std::uint8_t(x + y);
+    return 0;
+  }
+};
+}  // namespace
+
+TEST_CASE("files camera: a frame is stamped when it is due, before a slow read, streamed as preloaded") {
+  TempDir dir;
+  for (int i = 0; i < 4; ++i) std::ofstream(dir.path + "/s" + std::to_string(i) + ".slow") << "frame";
+  SlowDecoder decoder;
+  for (const bool preload : {false, true}) {
+    INFO("preload " << preload);
+    FilesCamera cam(dir.path + "/s%d.slow", &decoder);
+    CameraConfig cfg;
+    cfg.fps = 0;
+    cfg.preload = preload;
+    REQUIRE(cam.open(cfg) == 0);
+    int early = 0;  // streamed frames stamped in the first half of their acquire() call
+    for (int i = 0; i < 4; ++i) {
+      CameraFrame f;
+      const std::int64_t before = monotonicNs();
+      REQUIRE(cam.acquire(1000, &f) == 1);
+      const std::int64_t after = monotonicNs();
+      REQUIRE(cam.release(f) == 0);
+      CHECK(f.t_capture_ns >= before);
+      CHECK(f.t_capture_ns <= after);
+      // Streamed, the call reads the frame (30 ms). Stamped after the read, the stamp sat at the
+      // call's end, 30 ms after the frame was due, where a preloaded frame's did not.
+      if (!preload) {
+        CHECK(after - before >= SlowDecoder::kDecodeMs * 1000000LL);
+        early += f.t_capture_ns - before <= after - f.t_capture_ns ? 1 : 0;
+      }
+    }
+    if (!preload) CHECK(early >= 3);  // one may lose the processor between the call and the stamp
+  }
 }
 
 TEST_CASE("files camera errors") {

@@ -56,7 +56,7 @@ class FilesCamera final : public CameraSource {
   int sizeOf(const char* path, int* w, int* h);
   int load(const char* path, ImageU8 dst);
   int preloadAll();
-  int acquirePreloaded(CameraFrame* out);
+  int acquirePreloaded(std::int64_t t_capture_ns, CameraFrame* out);
 
   std::string pattern_;
   ImageFileDecoder* decoder_;
