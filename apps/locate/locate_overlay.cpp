@@ -32,7 +32,8 @@ bool insideImage(const Intrinsics& k, const Eigen::Vector2d& p) {
 void drawQueryLines(const LocateQuery& query, std::uint32_t frame, io::OverlayCanvas* canvas) {
   const Span<const QueryLine> lines = query.frame_lines.empty() ? query.lines : query.frame_lines;
   for (const QueryLine& l : lines) {
-    if (l.frame == frame) canvas->line(l.top_px, l.bottom_px, l.side == VlfSide::kLeft ? kLeftLine : kRightLine);
+    if (l.frame == frame)
+      canvas->line(l.top_px, l.bottom_px, l.side == VlfSide::kLeft ? kLeftLine : kRightLine);
   }
 }
 
@@ -40,7 +41,8 @@ std::uint64_t edgeKey(const DbLine& line) { return (std::uint64_t(line.edge) << 
 
 Eigen::Vector3d viewCentre(const DbView& view) {
   const double* p = view.camera_T_model;  // row-major [R | t]
-  const Eigen::Matrix3d R = (Eigen::Matrix3d() << p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10]).finished();
+  const Eigen::Matrix3d R =
+      (Eigen::Matrix3d() << p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10]).finished();
   return -R.transpose() * Eigen::Vector3d(p[3], p[7], p[11]);
 }
 
@@ -58,19 +60,20 @@ void forEachNearbyLine(const LocateDb& db, std::uint32_t view, const Eigen::Vect
 // The model lines a hypothesis (`view`, level pose `level`) expects with both ends in the frame,
 // drawn at `pose` in `colour`, but for those whose (edge, side) is in *drawn (which gets theirs).
 void drawExpectedLines(const LocateDb& db, const io::FrameLocator& locator, std::uint32_t view,
-                       const LevelPose& level, const Pose& pose, Rgb colour, std::vector<std::uint64_t>* drawn,
-                       io::OverlayCanvas* canvas) {
+                       const LevelPose& level, const Pose& pose, Rgb colour,
+                       std::vector<std::uint64_t>* drawn, io::OverlayCanvas* canvas) {
   if (view >= db.views.size()) return;
   const Camera& camera = locator.query().camera;
   const Eigen::Vector3d centre = level.centreModel(locator.localizer().levelRModel());
-  forEachNearbyLine(db, view, centre, locator.localizer().verifyRadius(locator.query().kind), [&](const DbLine& line) {
-    if (std::find(drawn->begin(), drawn->end(), edgeKey(line)) != drawn->end()) return;
-    drawn->push_back(edgeKey(line));
-    Eigen::Vector2d top, bottom;
-    if (projectLine(camera, pose, line, &top, &bottom) && insideImage(camera.intrinsics(), top) &&
-        insideImage(camera.intrinsics(), bottom))
-      canvas->line(top, bottom, colour);
-  });
+  forEachNearbyLine(db, view, centre, locator.localizer().verifyRadius(locator.query().kind),
+                    [&](const DbLine& line) {
+                      if (std::find(drawn->begin(), drawn->end(), edgeKey(line)) != drawn->end()) return;
+                      drawn->push_back(edgeKey(line));
+                      Eigen::Vector2d top, bottom;
+                      if (projectLine(camera, pose, line, &top, &bottom) &&
+                          insideImage(camera.intrinsics(), top) && insideImage(camera.intrinsics(), bottom))
+                        canvas->line(top, bottom, colour);
+                    });
 }
 
 // The expected model lines no query line matched (`kMissing`), then over them the matched ones
@@ -85,7 +88,8 @@ void drawModelLines(const LocateDb& db, const LocateResult& result, const io::Fr
   drawExpectedLines(db, locator, result.view, result.level_pose, pose, kMissing, &drawn, canvas);
   Eigen::Vector2d top, bottom;
   for (const LineCorrespondence& m : result.inlier_matches) {
-    if (m.line < db.lines.size() && projectLine(locator.query().camera, pose, db.lines[m.line], &top, &bottom))
+    if (m.line < db.lines.size() &&
+        projectLine(locator.query().camera, pose, db.lines[m.line], &top, &bottom))
       canvas->line(top, bottom, found);
   }
 }

@@ -21,7 +21,8 @@ const char* kUsage =
     "usage: mapfix-locate --db DB [--near N,E[,R]] [--radius M] --intrinsics fx,fy,cx,cy[,...]\n"
     "                     --frames PATTERN [--first N] [--last N]\n"
     "                     --ahrs FILE [--sweep K] [--method conventional|enhanced] [--verify-radius M]\n"
-    "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] [--classify 0|1]\n"
+    "                     [--min-lines N] [--time-budget MS] [--lines corners|segments|both] "
+    "[--classify 0|1]\n"
     "                     [--similarity ncc|coverage] [--sweep-resection one|all] [--map-accuracy M]\n"
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
@@ -74,8 +75,8 @@ struct Options {
 };
 
 // A flag with two words: *second is whether v is the second one.
-bool pickOne(const std::string& key, const std::string& v, const char* first, const char* second, bool* is_second,
-             std::string* error) {
+bool pickOne(const std::string& key, const std::string& v, const char* first, const char* second,
+             bool* is_second, std::string* error) {
   if (v != first && v != second) {
     *error = key + " wants " + first + " or " + second;
     return false;
@@ -167,7 +168,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     } else if (k == "--sweep-vp") {
       if (!pickOne(k, v, "0", "1", &o->locate.localizer.sweep_vanishing_points, error)) return false;
     } else if (k == "--unfixed-frames") {
-      if (!pickOne(k, v, "refuse", "unposed", &o->locate.localizer.sweep_unfixed_frames_unposed, error)) return false;
+      if (!pickOne(k, v, "refuse", "unposed", &o->locate.localizer.sweep_unfixed_frames_unposed, error))
+        return false;
     } else if (k == "--method") {
       if (v != "conventional" && v != "enhanced") {
         *error = "--method wants conventional or enhanced";
@@ -197,7 +199,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
 void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose* pose, std::size_t index) {
   std::fprintf(out, "%d,%s", frame, pose != nullptr ? "located" : "rejected");
   // A frame of a located sweep left without a pose (--unfixed-frames unposed) says why.
-  const char* reason = ok(r.result.status) && pose == nullptr ? "the frame's attitude is not fixed" : r.result.reason;
+  const char* reason =
+      ok(r.result.status) && pose == nullptr ? "the frame's attitude is not fixed" : r.result.reason;
   const Pose p = pose != nullptr ? *pose : Pose();
   for (int row = 0; row < 3; ++row) {
     std::fprintf(out, ",%.10g,%.10g,%.10g,%.10g", p.rotation(row, 0), p.rotation(row, 1), p.rotation(row, 2),
@@ -207,14 +210,14 @@ void writeRow(std::FILE* out, int frame, const io::LocateOutcome& r, const Pose*
   const PoseStdDev sd =
       poseStdDev(p, index < frame_covariances.size() ? frame_covariances[index] : r.result.covariance);
   std::fprintf(out, ",%.4f,\"%s\",%u,%u,%u,%u,%zu,%.3f,%.3f,%.4g,%.4g,%.3f\n", r.result.score(), reason,
-               r.result.view, r.result.inliers, r.result.expected, r.result.runner_up, r.query_lines, r.features_ms,
-               r.locate_ms, sd.position_3d_m, sd.rotation_camera_rad.maxCoeff() * 180.0 / 3.14159265358979,
-               r.result.rms_px);
+               r.result.view, r.result.inliers, r.result.expected, r.result.runner_up, r.query_lines,
+               r.features_ms, r.locate_ms, sd.position_3d_m,
+               sd.rotation_camera_rad.maxCoeff() * 180.0 / 3.14159265358979, r.result.rms_px);
 }
 
 bool writeOverlay(const std::string& dir, int number, ConstImageU8 image, std::uint32_t frame,
-                  const io::FrameLocator& locator, const LocateDb& db, const io::LocateOutcome& r, const Pose* pose,
-                  std::string* error) {
+                  const io::FrameLocator& locator, const LocateDb& db, const io::LocateOutcome& r,
+                  const Pose* pose, std::string* error) {
   char name[32];
   std::snprintf(name, sizeof name, "/overlay_%04d.png", number);
   return apps::writeLocateOverlay(dir + name, image, frame, locator, db, r, pose, error);
@@ -240,7 +243,9 @@ int main(int argc, char** argv) {
   std::vector<io::AhrsSample> ahrs;
   io::GreyImage first;
   if (!io::loadLocateDbSource(o.db, &db, &tiles, &error) ||
-      !io::listFrames(o.frames, o.first, o.last, &frames, &error) || !io::loadAhrsCsv(o.ahrs, &ahrs, &error) || frames.empty() || !io::readGrey(frames[0].path, &first, &error)) {
+      !io::listFrames(o.frames, o.first, o.last, &frames, &error) ||
+      !io::loadAhrsCsv(o.ahrs, &ahrs, &error) || frames.empty() ||
+      !io::readGrey(frames[0].path, &first, &error)) {
     std::fprintf(stderr, "mapfix-locate: %s\n", error.empty() ? "no frames" : error.c_str());
     return 1;
   }
@@ -258,8 +263,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mapfix-locate: cannot write %s\n", o.out.c_str());
     return 1;
   }
-  std::fprintf(out, "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,score,reason,view,inliers,expected,"
-                    "runner_up,query_lines,features_ms,locate_ms,pos_std_m,rot_std_deg,rms_px\n");
+  std::fprintf(out,
+               "frame,status,r11,r12,r13,tx,r21,r22,r23,ty,r31,r32,r33,tz,score,reason,view,inliers,expected,"
+               "runner_up,query_lines,features_ms,locate_ms,pos_std_m,rot_std_deg,rms_px\n");
   int located = 0, rejected = 0;
   for (std::size_t s = 0; s < frames.size(); s += std::size_t(o.sweep)) {
     std::vector<io::GreyImage> images(std::min(frames.size() - s, std::size_t(o.sweep)));
@@ -270,7 +276,8 @@ int main(int argc, char** argv) {
       const io::AhrsSample* a = nullptr;
       for (const io::AhrsSample& sample : ahrs) a = sample.frame == f.number ? &sample : a;
       if (a == nullptr || !io::readGrey(f.path, &images[i], &error)) {
-        std::fprintf(stderr, "mapfix-locate: frame %d: %s\n", f.number, a == nullptr ? "no AHRS sample" : error.c_str());
+        std::fprintf(stderr, "mapfix-locate: frame %d: %s\n", f.number,
+                     a == nullptr ? "no AHRS sample" : error.c_str());
         std::fclose(out);
         return 1;
       }
@@ -287,8 +294,9 @@ int main(int argc, char** argv) {
       const bool posed = ok(r.result.status) && r.result.framePosed(i);
       writeRow(out, frames[s + i].number, r, posed ? &r.frame_poses[i] : nullptr, i);
       (posed ? located : rejected) += 1;
-      if (!o.overlay_dir.empty() && !writeOverlay(o.overlay_dir, frames[s + i].number, views[i], std::uint32_t(i),
-                                                  locator, db.db, r, posed ? &r.frame_poses[i] : nullptr, &error)) {
+      if (!o.overlay_dir.empty() &&
+          !writeOverlay(o.overlay_dir, frames[s + i].number, views[i], std::uint32_t(i), locator, db.db, r,
+                        posed ? &r.frame_poses[i] : nullptr, &error)) {
         std::fprintf(stderr, "mapfix-locate: frame %d: --overlay: %s\n", frames[s + i].number, error.c_str());
         std::fclose(out);
         return 1;
@@ -296,6 +304,7 @@ int main(int argc, char** argv) {
     }
   }
   std::fclose(out);
-  std::printf("mapfix-locate: %zu frames: located %d, rejected %d -> %s\n", frames.size(), located, rejected, o.out.c_str());
+  std::printf("mapfix-locate: %zu frames: located %d, rejected %d -> %s\n", frames.size(), located, rejected,
+              o.out.c_str());
   return 0;
 }

@@ -140,7 +140,8 @@ bool FrameLocator::init(const LocateDb& db, const Intrinsics& k, const LocateFra
       *error = "locate: plumb-line settings are invalid";
       return false;
     }
-    s.frame_segment_storage.resize(std::size_t(options.features.segments.max_segments) + options.plumb.max_segments);
+    s.frame_segment_storage.resize(std::size_t(options.features.segments.max_segments) +
+                                   options.plumb.max_segments);
     s.frame_segments.bind(Span<LineSegment>(s.frame_segment_storage.data(), s.frame_segment_storage.size()));
   }
   s.localizer_config = config;
@@ -195,7 +196,8 @@ bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
 
 // The segments the vertical-line extractor gets: the image's, and with plumb_lines the plumb scan's
 // after them (a frame the scan cannot take, looking straight up or down, keeps the image's).
-Span<const LineSegment> FrameLocator::frameSegments(ConstImageU8 image, const Eigen::Matrix3d& camera_R_level) {
+Span<const LineSegment> FrameLocator::frameSegments(ConstImageU8 image,
+                                                    const Eigen::Matrix3d& camera_R_level) {
   State& s = *state_;
   if (!usesPlumbLines(s.options)) return s.features.segments();
   s.frame_segments.clear();

@@ -12,7 +12,8 @@ template <typename Visit>
 void forNeighbours(std::int32_t n, std::int32_t r, std::size_t key, Visit visit) {
   const std::size_t area = std::size_t(n) * std::size_t(n);
   const std::size_t base = key / area * area;  // the class sub-table
-  const auto by = std::int32_t((key - base) / std::size_t(n)), bx = std::int32_t((key - base) % std::size_t(n));
+  const auto by = std::int32_t((key - base) / std::size_t(n)),
+             bx = std::int32_t((key - base) % std::size_t(n));
   for (std::int32_t yy = std::max(0, by - r); yy <= std::min(n - 1, by + r); ++yy) {
     for (std::int32_t xx = std::max(0, bx - r); xx <= std::min(n - 1, bx + r); ++xx)
       visit(base + std::size_t(yy) * std::size_t(n) + std::size_t(xx));

@@ -42,11 +42,13 @@ bool solveTranslation(Span<const BearingPoint> points, const Eigen::Matrix3d& le
 
 }  // namespace
 
-Eigen::Vector3d LevelPose::toQuery(const Eigen::Matrix3d& level_R_model, const Eigen::Vector3d& p_model) const {
+Eigen::Vector3d LevelPose::toQuery(const Eigen::Matrix3d& level_R_model,
+                                   const Eigen::Vector3d& p_model) const {
   return rotZ(yaw_rad) * (level_R_model * p_model) - t;
 }
 
-Pose LevelPose::cameraTModel(const Eigen::Matrix3d& level_R_model, const Eigen::Matrix3d& camera_R_level) const {
+Pose LevelPose::cameraTModel(const Eigen::Matrix3d& level_R_model,
+                             const Eigen::Matrix3d& camera_R_level) const {
   return Pose(camera_R_level * rotZ(yaw_rad) * level_R_model, -(camera_R_level * t));
 }
 

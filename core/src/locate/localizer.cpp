@@ -103,10 +103,13 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
-         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
-         3 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
+         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) +
+         q * sizeof(SweepLineObservation) + 3 * q +
+         (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
-         (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
+         (c.sweep_verify_frame_yaw
+              ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t))
+              : 0) +
          (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) + 29 * 64;
 }
 
@@ -152,8 +155,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
   sweep_lines_ = arena->allocate<SweepLineObservation>(q);
   line_used_ = arena->allocate<std::uint8_t>(q);
-  sweep_directions_ = config.sweep_vanishing_points ? arena->allocate<SweepDirectionObservation>(config.max_query_segments)
-                                                    : Span<SweepDirectionObservation>();
+  sweep_directions_ = config.sweep_vanishing_points
+                          ? arena->allocate<SweepDirectionObservation>(config.max_query_segments)
+                          : Span<SweepDirectionObservation>();
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
   frame_posed_ = arena->allocate<std::uint8_t>(config.max_frames);

@@ -19,8 +19,8 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
   // Each scored when resected, for the report; the decision needs both.
   const bool best_scored =
       best.resected && query.image_support->support(best.resection.camera_T_model, &result->edge_support);
-  const bool rival_scored =
-      rival.resected && query.image_support->support(rival.resection.camera_T_model, &result->runner_up_edge_support);
+  const bool rival_scored = rival.resected && query.image_support->support(rival.resection.camera_T_model,
+                                                                           &result->runner_up_edge_support);
   if (!certain) return true;
   if (!best_scored || !rival_scored) return true;
   const EdgeSupportScore& b = result->edge_support;
@@ -33,8 +33,10 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
 // lines (the block's far wrong singles) was expected to find little of its model's edges there, but
 // the block's right poses score as low as its wrong ones (docs/LOCALIZATION.md section 7 "Outdoor
 // block", session 11 edge share). Single frames only (a sweep's edge map would be one frame's).
-void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
-  if (!config_.report_edge_share || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return;
+void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model,
+                                      LocateResult* result) {
+  if (!config_.report_edge_share || query.kind != ViewKind::kPerspective || query.image_support == nullptr)
+    return;
   if (!query.image_support->support(camera_T_model, &result->pose_edge_support))
     result->pose_edge_support = EdgeSupportScore();  // unknown: reported as not asked
 }

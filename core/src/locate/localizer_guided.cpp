@@ -39,8 +39,8 @@ LevelPose moved(const LevelPose& pose, const Eigen::Vector3d& step) {
 }
 
 double modelAzimuth(const LevelPose& pose, const Eigen::Matrix3d& level_R_model, const DbLine& line) {
-  const Eigen::Vector3d mid =
-      0.5 * (pose.toQuery(level_R_model, point(line.top_model)) + pose.toQuery(level_R_model, point(line.bottom_model)));
+  const Eigen::Vector3d mid = 0.5 * (pose.toQuery(level_R_model, point(line.top_model)) +
+                                     pose.toQuery(level_R_model, point(line.bottom_model)));
   return std::atan2(mid.y(), mid.x());
 }
 
@@ -89,23 +89,27 @@ std::size_t Localizer::guidedPass(const LocateQuery& query, const LevelPose& pos
   const std::size_t nq = std::min(query.lines.size(), guided_.size());
   const double tolerance = scaled(query, config_.refined_tolerance);
   for (std::size_t r = 0; r < nq; ++r) guided_[r] = LineCorrespondence{std::uint32_t(r), kNoLine, 0.0f};
-  forEachNearbyLine(query, best_.view, pose, [&](std::uint32_t line, const DbLine& ml, const Eigen::Vector3d& top,
-                                                 const Eigen::Vector3d& bottom) {
-    HashLine m;
-    m.top = viewCoordinates(query.kind, top);
-    m.bottom = viewCoordinates(query.kind, bottom);
-    if (query.kind == ViewKind::kPanorama) m.bottom.x() = m.top.x() + wrapAzimuth(m.bottom.x() - m.top.x());
-    const double line_tolerance = lineTolerance(query.kind, tolerance, top, bottom);
-    for (std::size_t r = 0; r < nq; ++r) {
-      const HashLine& ql = hash_lines_[r];
-      if (std::uint32_t(ql.side) != ml.side) continue;
-      double dx = m.mid().x() - ql.mid().x();
-      if (query.kind == ViewKind::kPanorama) dx = wrapAzimuth(dx);
-      LineCorrespondence& g = guided_[r];
-      const bool nearer = g.line == kNoLine ? std::abs(dx) < line_tolerance : std::abs(dx) < double(g.score);
-      if (nearer && verticalOverlap(m, ql) >= config_.min_overlap) g = LineCorrespondence{g.query, line, float(std::abs(dx))};
-    }
-  });
+  forEachNearbyLine(
+      query, best_.view, pose,
+      [&](std::uint32_t line, const DbLine& ml, const Eigen::Vector3d& top, const Eigen::Vector3d& bottom) {
+        HashLine m;
+        m.top = viewCoordinates(query.kind, top);
+        m.bottom = viewCoordinates(query.kind, bottom);
+        if (query.kind == ViewKind::kPanorama)
+          m.bottom.x() = m.top.x() + wrapAzimuth(m.bottom.x() - m.top.x());
+        const double line_tolerance = lineTolerance(query.kind, tolerance, top, bottom);
+        for (std::size_t r = 0; r < nq; ++r) {
+          const HashLine& ql = hash_lines_[r];
+          if (std::uint32_t(ql.side) != ml.side) continue;
+          double dx = m.mid().x() - ql.mid().x();
+          if (query.kind == ViewKind::kPanorama) dx = wrapAzimuth(dx);
+          LineCorrespondence& g = guided_[r];
+          const bool nearer =
+              g.line == kNoLine ? std::abs(dx) < line_tolerance : std::abs(dx) < double(g.score);
+          if (nearer && verticalOverlap(m, ql) >= config_.min_overlap)
+            g = LineCorrespondence{g.query, line, float(std::abs(dx))};
+        }
+      });
   std::size_t count = 0;
   for (std::size_t r = 0; r < nq; ++r) {
     if (guided_[r].line == kNoLine) continue;

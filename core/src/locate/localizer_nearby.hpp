@@ -10,7 +10,8 @@ namespace mapfix {
 // each model edge once (a fold's Left and Right apart), those with both ends in front under `pose`:
 // visit(line index in LocateDb::lines, line, top and bottom in the query's level frame).
 template <typename Visit>
-void Localizer::forEachNearbyLine(const LocateQuery& query, std::uint32_t view, const LevelPose& pose, Visit visit) {
+void Localizer::forEachNearbyLine(const LocateQuery& query, std::uint32_t view, const LevelPose& pose,
+                                  Visit visit) {
   if (++edge_stamp_ == 0) {
     for (std::uint32_t& s : edge_stamps_) s = 0;
     edge_stamp_ = 1;
@@ -28,8 +29,8 @@ void Localizer::forEachNearbyLine(const LocateQuery& query, std::uint32_t view, 
       stamp = edge_stamp_;
       const Eigen::Vector3d top =
           pose.toQuery(level_R_model_, Eigen::Vector3d(ml.top_model[0], ml.top_model[1], ml.top_model[2]));
-      const Eigen::Vector3d bottom =
-          pose.toQuery(level_R_model_, Eigen::Vector3d(ml.bottom_model[0], ml.bottom_model[1], ml.bottom_model[2]));
+      const Eigen::Vector3d bottom = pose.toQuery(
+          level_R_model_, Eigen::Vector3d(ml.bottom_model[0], ml.bottom_model[1], ml.bottom_model[2]));
       if (!inFront(query.kind, top) || !inFront(query.kind, bottom)) continue;
       visit(i, ml, top, bottom);
     }

@@ -19,8 +19,8 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   std::uint32_t expected = 0;
   (void)consistency(query, h.view, h.pose, tolerance, &expected, true);
   const std::uint32_t frame = referenceFrame(query);
-  const std::size_t n =
-      singleControlPoints(query, frame, h.pose, Span<const LineCorrespondence>(inliers_.data(), inlier_count_));
+  const std::size_t n = singleControlPoints(query, frame, h.pose,
+                                            Span<const LineCorrespondence>(inliers_.data(), inlier_count_));
   fit.points = std::uint32_t(n);
   if (n < 4) return fit;
   const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;

@@ -27,7 +27,8 @@ bool Localizer::ambiguousCorners(const LocateQuery& query, const QueryLine& ql, 
     for (int e = 0; e < 2; ++e) {
       if ((ql.corner_ends & (1u << e)) == 0) continue;
       Eigen::Vector2d uv;
-      if (query.camera.project(camera_T_model.apply(ends[e]), &uv, 1e-6) && (uv - px[e]).norm() < tolerance_px)
+      if (query.camera.project(camera_T_model.apply(ends[e]), &uv, 1e-6) &&
+          (uv - px[e]).norm() < tolerance_px)
         return true;
     }
   }

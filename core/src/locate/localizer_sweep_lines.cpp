@@ -27,7 +27,8 @@ bool Localizer::addSweepLine(const LocateQuery& query, const QueryLine& ql, cons
   if (!lineDistanceResidual(pinhole, initial, top, image_line, 1e-6, &d[0], nullptr) ||
       !lineDistanceResidual(pinhole, initial, bottom, image_line, 1e-6, &d[1], nullptr))
     return false;
-  if (!(std::abs(d[0] + d[1]) < 2.0 * tolerance_px) || !(std::max(std::abs(d[0]), std::abs(d[1])) < 2.0 * tolerance_px))
+  if (!(std::abs(d[0] + d[1]) < 2.0 * tolerance_px) ||
+      !(std::max(std::abs(d[0]), std::abs(d[1])) < 2.0 * tolerance_px))
     return false;
   sweep_lines_[sweep_line_count_++] = SweepLineObservation{top, bottom, image_line, ql.frame};
   return true;

@@ -20,11 +20,12 @@ SweepPoseResult Localizer::resectWithout(const LocateQuery& query, std::uint32_t
   SweepDirectionObservation* d = sweep_directions_.data();
   const std::size_t kept_points = std::size_t(std::partition(p, p + points, other) - p);
   const std::size_t kept_lines = std::size_t(std::partition(l, l + sweep_line_count_, other) - l);
-  const std::size_t kept_directions = directions == 0 ? 0 : std::size_t(std::partition(d, d + directions, other) - d);
+  const std::size_t kept_directions =
+      directions == 0 ? 0 : std::size_t(std::partition(d, d + directions, other) - d);
   SweepPoseResult failed;
   if (kept_points < 4) return failed;  // status kInvalidArgument: the rest cannot be resected
-  return sweep_.solve(query.camera, Span<const SweepControlPoint>(p, kept_points), query.frames, level_R_model_,
-                      best_.pose, options, Span<const SweepLineObservation>(l, kept_lines),
+  return sweep_.solve(query.camera, Span<const SweepControlPoint>(p, kept_points), query.frames,
+                      level_R_model_, best_.pose, options, Span<const SweepLineObservation>(l, kept_lines),
                       Span<const SweepDirectionObservation>(d, kept_directions));
 }
 

@@ -336,7 +336,8 @@ double Localizer::ambiguityRatio(ViewKind kind) const {
                                                                     : config_.ambiguity_ratio;
 }
 
-void Localizer::reportResectionMove(const LocateQuery& query, const LevelPose& resected, LocateResult* result) {
+void Localizer::reportResectionMove(const LocateQuery& query, const LevelPose& resected,
+                                    LocateResult* result) {
   result->resection_shift_m =
       (resected.centreModel(level_R_model_) - best_.pose.centreModel(level_R_model_)).norm();
   result->resection_turn_rad = std::abs(wrapPi(resected.yaw_rad - best_.pose.yaw_rad));
@@ -450,13 +451,14 @@ bool useControlPoints(const LocateQuery& query, const QueryLine& ql, const DbLin
 }
 
 double midAzimuthGap(const QueryLine& a, const QueryLine& b) {
-  return std::abs(wrapPi(0.5 * (a.top_view.x() + a.bottom_view.x()) - 0.5 * (b.top_view.x() + b.bottom_view.x())));
+  return std::abs(
+      wrapPi(0.5 * (a.top_view.x() + a.bottom_view.x()) - 0.5 * (b.top_view.x() + b.bottom_view.x())));
 }
 
 }  // namespace
 
-std::size_t Localizer::singleControlPoints(const LocateQuery& query, std::uint32_t frame, const LevelPose& pose,
-                                           Span<const LineCorrespondence> matches) {
+std::size_t Localizer::singleControlPoints(const LocateQuery& query, std::uint32_t frame,
+                                           const LevelPose& pose, Span<const LineCorrespondence> matches) {
   std::size_t n = 0;
   for (const LineCorrespondence& match : matches) {
     const QueryLine& ql = query.lines[match.query];
@@ -517,7 +519,8 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                    controlPointSpread(Span<const PointObservation>(observations_.data(), n)),
                    covarianceMapSigma(), Span<Matrix6d>(&result->covariance, 1));
   result->level_pose = resected;
-  if (query.kind == ViewKind::kPanorama && config_.sweep_frame_covariances) reportFrameCovariances(query, result);
+  if (query.kind == ViewKind::kPanorama && config_.sweep_frame_covariances)
+    reportFrameCovariances(query, result);
   result->status = Status::kOk;
   result->reason = "located";
 }
@@ -529,8 +532,8 @@ void Localizer::reportFrameCovariances(const LocateQuery& query, LocateResult* r
   SweepFrameAttitudes attitudes;
   attitudes.level_R_model = level_R_model_;
   attitudes.reference_camera_R_level = query.frames[result->reference_frame].camera_R_level;
-  attitudes.ahrs_sigma_rad =
-      Eigen::Vector3d(config_.sweep_tilt_sigma_rad, config_.sweep_tilt_sigma_rad, config_.sweep_yaw_sigma_rad);
+  attitudes.ahrs_sigma_rad = Eigen::Vector3d(config_.sweep_tilt_sigma_rad, config_.sweep_tilt_sigma_rad,
+                                             config_.sweep_yaw_sigma_rad);
   attitudes.keeps_centre = config_.sweep_level_pose_keeps_centre;
   for (std::uint32_t f = 0; f < query.frames.size(); ++f) {
     attitudes.frame_camera_R_level = query.frames[f].camera_R_level;
@@ -565,13 +568,15 @@ std::size_t Localizer::sweepControlPoints(const LocateQuery& query, Span<const L
       }
       int corners = 0;
       (void)useControlPoints(query, lines[i], db_.lines[match.line], best_.pose, level_R_model_,
-                             config_.end_tolerance, [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
+                             config_.end_tolerance,
+                             [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
                                ++corners;
                                if (n < sweep_points_.size())
                                  sweep_points_[n++] = SweepControlPoint{p_model, px, lines[i].frame};
                              });
       // A line with both corners used says no more than they do; else its line also fits its frame.
-      const bool line = corners < 2 && config_.sweep_line_residuals && addSweepLine(query, lines[i], db_.lines[match.line]);
+      const bool line =
+          corners < 2 && config_.sweep_line_residuals && addSweepLine(query, lines[i], db_.lines[match.line]);
       line_used_[i] = corners > 0 || line ? 1 : 0;
     }
   }
@@ -630,10 +635,10 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   options.estimate_yaw = config_.sweep_frame_yaw;
   options.report_map_point_sigma_m = config_.covariance_map_point_sigma_m;
   const std::size_t directions = sweepDirections(query);
-  const SweepPoseResult r = sweep_.solve(query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n),
-                                         query.frames, level_R_model_, best_.pose, options,
-                                         Span<const SweepLineObservation>(sweep_lines_.data(), sweep_line_count_),
-                                         Span<const SweepDirectionObservation>(sweep_directions_.data(), directions));
+  const SweepPoseResult r = sweep_.solve(
+      query.camera, Span<const SweepControlPoint>(sweep_points_.data(), n), query.frames, level_R_model_,
+      best_.pose, options, Span<const SweepLineObservation>(sweep_lines_.data(), sweep_line_count_),
+      Span<const SweepDirectionObservation>(sweep_directions_.data(), directions));
   result->rms_px = r.rms_px;
   if (!ok(r.status)) {
     result->reason = "the resection failed";
@@ -653,7 +658,8 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
       Span<const SweepControlPoint>(sweep_points_.data(), n),
       std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
   if (!positionFixed(position_std, result)) return;
-  if (config_.sweep_lofo_max_shift_m > 0 && !agreesWithoutEachFrame(query, r.pose, n, directions, options, result))
+  if (config_.sweep_lofo_max_shift_m > 0 &&
+      !agreesWithoutEachFrame(query, r.pose, n, directions, options, result))
     return;
   addMapCovariance(Span<const Pose>(frame_poses_.data(), query.frames.size()),
                    controlPointSpread(Span<const SweepControlPoint>(sweep_points_.data(), n)),

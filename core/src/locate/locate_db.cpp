@@ -73,13 +73,18 @@ Status fail(const char** reason, const char* why, Status s = Status::kParseError
 
 bool hashConfigValid(const HashConfig& h) {
   const bool positive = h.conventional_bin > 0 && h.conventional_range > 0 && h.min_basis_length >= 0;
-  return positive && h.conventional_range / h.conventional_bin <= 4096 && h.enhanced_bins >= 2 && h.enhanced_bins <= 1024;
+  return positive && h.conventional_range / h.conventional_bin <= 4096 && h.enhanced_bins >= 2 &&
+         h.enhanced_bins <= 1024;
 }
 
 Status checkHeader(const LocateDbHeader& h, std::size_t size, const char** reason) {
-  if (std::memcmp(h.magic, kLocateDbMagic, sizeof kLocateDbMagic) != 0) return fail(reason, "not a mapfix localization database (bad magic)");
-  if (h.endian_marker != kLocateDbEndianMarker) return fail(reason, "written on a machine of the other byte order");
-  if (h.version != kLocateDbVersion) return fail(reason, "written by another version of mapfix-db (this program reads version 1)", Status::kUnsupported);
+  if (std::memcmp(h.magic, kLocateDbMagic, sizeof kLocateDbMagic) != 0)
+    return fail(reason, "not a mapfix localization database (bad magic)");
+  if (h.endian_marker != kLocateDbEndianMarker)
+    return fail(reason, "written on a machine of the other byte order");
+  if (h.version != kLocateDbVersion)
+    return fail(reason, "written by another version of mapfix-db (this program reads version 1)",
+                Status::kUnsupported);
   if (h.header_bytes != sizeof(LocateDbHeader)) return fail(reason, "header size does not match version 1");
   if (h.up_axis > std::uint32_t(UpAxis::kNegZ)) return fail(reason, "bad up axis in the header");
   // Counts bounded so the section arithmetic cannot wrap on a 32-bit board.
@@ -88,19 +93,24 @@ Status checkHeader(const LocateDbHeader& h, std::size_t size, const char** reaso
       h.entry_count > limit || h.series_count > limit || h.series_length > 4096) {
     return fail(reason, "implausible section sizes in the header");
   }
-  if (locateDbPayloadBytes(countsOf(h)) != h.payload_bytes) return fail(reason, "section sizes do not add up to the payload size");
-  if (size - sizeof(LocateDbHeader) < h.payload_bytes) return fail(reason, "truncated: the file is shorter than its header says");
-  if (size - sizeof(LocateDbHeader) > h.payload_bytes) return fail(reason, "trailing bytes after the payload");
+  if (locateDbPayloadBytes(countsOf(h)) != h.payload_bytes)
+    return fail(reason, "section sizes do not add up to the payload size");
+  if (size - sizeof(LocateDbHeader) < h.payload_bytes)
+    return fail(reason, "truncated: the file is shorter than its header says");
+  if (size - sizeof(LocateDbHeader) > h.payload_bytes)
+    return fail(reason, "trailing bytes after the payload");
   return Status::kOk;
 }
 
 bool viewsValid(const LocateDb& db) {
   for (const DbView& v : db.views) {
     const bool lines_ok = v.first_line <= db.lines.size() && v.line_count <= db.lines.size() - v.first_line;
-    const bool bases_ok = v.first_basis <= db.bases.size() && v.basis_count <= db.bases.size() - v.first_basis;
+    const bool bases_ok =
+        v.first_basis <= db.bases.size() && v.basis_count <= db.bases.size() - v.first_basis;
     const bool panorama = v.kind == std::uint32_t(ViewKind::kPanorama);
     const std::size_t series_count = db.series_length == 0 ? 0 : db.series.size() / db.series_length;
-    const bool series_ok = !panorama || (v.first_series <= series_count && v.line_count <= series_count - v.first_series);
+    const bool series_ok =
+        !panorama || (v.first_series <= series_count && v.line_count <= series_count - v.first_series);
     if (!lines_ok || !bases_ok || !series_ok || v.kind > 1u || v.line_count > 65535u) return false;
   }
   return true;
@@ -171,7 +181,8 @@ LocateDbHeader makeLocateDbHeader(const LocateDbCounts& c, const HashConfig& has
 void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::uint32_t count) {
   count = std::min(count, LocateDb::kMaxWallDirections);
   header->reserved[0] = double(count);
-  for (std::uint32_t i = 0; i < LocateDb::kMaxWallDirections; ++i) header->reserved[1 + i] = i < count ? azimuth_rad[i] : 0.0;
+  for (std::uint32_t i = 0; i < LocateDb::kMaxWallDirections; ++i)
+    header->reserved[1 + i] = i < count ? azimuth_rad[i] : 0.0;
 }
 
 void setMapSigma(LocateDbHeader* header, double map_sigma_m) { header->reserved[5] = map_sigma_m; }
@@ -183,24 +194,29 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   static const char* ignored = nullptr;
   if (reason == nullptr) reason = &ignored;
   if (db == nullptr) return fail(reason, "no database to bind", Status::kInvalidArgument);
-  if (reinterpret_cast<std::uintptr_t>(bytes.data()) % 8 != 0) return fail(reason, "buffer is not 8-byte aligned", Status::kInvalidArgument);
+  if (reinterpret_cast<std::uintptr_t>(bytes.data()) % 8 != 0)
+    return fail(reason, "buffer is not 8-byte aligned", Status::kInvalidArgument);
   if (bytes.size() < sizeof(LocateDbHeader)) return fail(reason, "truncated: shorter than the header");
   LocateDbHeader h;
   std::memcpy(&h, bytes.data(), sizeof h);
   Status s = checkHeader(h, bytes.size(), reason);
   if (!ok(s)) return s;
   const std::uint8_t* payload = bytes.data() + sizeof(LocateDbHeader);
-  if (crc32(payload, std::size_t(h.payload_bytes)) != h.payload_crc32) return fail(reason, "checksum mismatch: the file is corrupted");
+  if (crc32(payload, std::size_t(h.payload_bytes)) != h.payload_crc32)
+    return fail(reason, "checksum mismatch: the file is corrupted");
   LocateDb out;
   hashFields(h, out.hash, kIntoSecond);
   if (!hashConfigValid(out.hash)) return fail(reason, "bad hashing parameters in the header");
-  if (h.key_count != conventionalKeyCount(out.hash)) return fail(reason, "key count does not match the table size");
-  if (h.series_count > 0 && h.series_length != 2 * h.enhanced_bins) return fail(reason, "series length does not match the bins");
+  if (h.key_count != conventionalKeyCount(out.hash))
+    return fail(reason, "key count does not match the table size");
+  if (h.series_count > 0 && h.series_length != 2 * h.enhanced_bins)
+    return fail(reason, "series length does not match the bins");
   const Sections sec = sectionOffsets(countsOf(h));
   out.views = Span<const DbView>(recordsAt<DbView>(payload, sec.views), h.view_count);
   out.lines = Span<const DbLine>(recordsAt<DbLine>(payload, sec.lines), h.line_count);
   out.bases = Span<const DbBasis>(recordsAt<DbBasis>(payload, sec.bases), h.basis_count);
-  out.key_offsets = Span<const std::uint32_t>(recordsAt<std::uint32_t>(payload, sec.keys), std::size_t(h.key_count) + 1);
+  out.key_offsets =
+      Span<const std::uint32_t>(recordsAt<std::uint32_t>(payload, sec.keys), std::size_t(h.key_count) + 1);
   out.entries = Span<const std::uint32_t>(recordsAt<std::uint32_t>(payload, sec.entries), h.entry_count);
   out.series = Span<const std::uint8_t>(payload + sec.series, std::size_t(h.series_count) * h.series_length);
   out.series_length = h.series_length;
@@ -209,15 +225,18 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   out.tile_east = h.tile_east;
   out.tile_size_m = h.tile_size_m;
   const double directions = h.reserved[0];
-  if (!(directions >= 0.0 && directions <= LocateDb::kMaxWallDirections && directions == std::floor(directions)))
+  if (!(directions >= 0.0 && directions <= LocateDb::kMaxWallDirections &&
+        directions == std::floor(directions)))
     return fail(reason, "the wall directions' count is not 0 to 4");
   out.wall_direction_count = std::uint32_t(directions);
   for (std::uint32_t i = 0; i < out.wall_direction_count; ++i) {
     out.wall_azimuth_rad[i] = h.reserved[1 + i];
-    if (!(out.wall_azimuth_rad[i] >= 0.0 && out.wall_azimuth_rad[i] < 3.14159265358979323846)) return fail(reason, "a wall direction is not an azimuth in [0, pi)");
+    if (!(out.wall_azimuth_rad[i] >= 0.0 && out.wall_azimuth_rad[i] < 3.14159265358979323846))
+      return fail(reason, "a wall direction is not an azimuth in [0, pi)");
   }
   out.map_sigma_m = h.reserved[5];
-  if (!(out.map_sigma_m >= 0.0 && out.map_sigma_m <= kMaxMapSigmaM)) return fail(reason, "the map's sigma is not a length in [0, 1000] m");
+  if (!(out.map_sigma_m >= 0.0 && out.map_sigma_m <= kMaxMapSigmaM))
+    return fail(reason, "the map's sigma is not a length in [0, 1000] m");
   if (!viewsValid(out)) return fail(reason, "a view points outside the line, basis or series sections");
   if (!basesValid(out)) return fail(reason, "a basis points outside its view");
   if (!keysValid(out)) return fail(reason, "the hash table's offsets or entries are out of range");

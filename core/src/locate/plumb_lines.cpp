@@ -56,7 +56,8 @@ Status PlumbLineScanner::init(const PlumbScanConfig& config, const Intrinsics& i
   intrinsics_ = intrinsics;
   score_ = arena->allocate<float>(2 * config.max_bins);
   peaks_ = arena->allocate<std::uint32_t>(2 * config.max_bins);
-  if (score_.size() != 2 * config.max_bins || peaks_.size() != 2 * config.max_bins) return Status::kCapacityExceeded;
+  if (score_.size() != 2 * config.max_bins || peaks_.size() != 2 * config.max_bins)
+    return Status::kCapacityExceeded;
   return Status::kOk;
 }
 
@@ -96,7 +97,8 @@ int PlumbLineScanner::findPeaks() {
       const float v = sum3(base, b);
       if (double(v) < config_.min_score_px) continue;
       bool top = true;
-      for (std::uint32_t o = b - 2; o <= b + 2 && top; ++o) top = o == b || (o < b ? sum3(base, o) < v : sum3(base, o) <= v);
+      for (std::uint32_t o = b - 2; o <= b + 2 && top; ++o)
+        top = o == b || (o < b ? sum3(base, o) < v : sum3(base, o) <= v);
       if (top) peaks_[std::size_t(count++)] = base + b;
     }
   }
@@ -163,7 +165,8 @@ Status PlumbLineScanner::walkPeaks(ConstImageU8 image, const Geometry& g, int pe
   const std::size_t start = out->size();
   for (int i = 0; i < peaks && out->size() - start < config_.max_segments; ++i) {
     const std::uint32_t b = peaks_[std::size_t(i)] % bins_, base = peaks_[std::size_t(i)] - b;
-    const double w0 = double(score_[base + b - 1]), w1 = double(score_[base + b]), w2 = double(score_[base + b + 1]);
+    const double w0 = double(score_[base + b - 1]), w1 = double(score_[base + b]),
+                 w2 = double(score_[base + b + 1]);
     const double centre = b + 0.5 + (w2 - w0) / std::max(1e-6, w0 + w1 + w2);  // the weights' centroid
     const Eigen::Vector3d line = g.imageLine(g.key_min + centre * g.bin_width);
     if (std::abs(line.x()) < 1e-9) continue;
@@ -211,8 +214,9 @@ Status PlumbLineScanner::scan(ConstImageU8 image, const Camera& camera, const Ei
   g.vp = kk * (camera_R_level * Eigen::Vector3d::UnitZ());
   // The key's range over the frame (it is monotonic along each row, so the corners bound it).
   double lo = 1e9, hi = -1e9;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(k.width - 1, 0, 1),
-                                   Eigen::Vector3d(0, k.height - 1, 1), Eigen::Vector3d(k.width - 1, k.height - 1, 1)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(k.width - 1, 0, 1), Eigen::Vector3d(0, k.height - 1, 1),
+        Eigen::Vector3d(k.width - 1, k.height - 1, 1)}) {
     const double den = g.key_den.dot(p);
     if (den <= 0) return Status::kInvalidArgument;
     lo = std::min(lo, g.key_num.dot(p) / den);

@@ -26,8 +26,9 @@ Eigen::Matrix3d cameraRLevelHeadingFree(const RollPitchYaw& ahrs) {
   return cameraRLevel(level);
 }
 
-Status addFrameLines(Span<const LineFeature> features, const Camera& camera, const Eigen::Matrix3d& camera_R_level,
-                     std::uint16_t frame, ViewKind kind, double min_length_px, IVector<QueryLine>* out) {
+Status addFrameLines(Span<const LineFeature> features, const Camera& camera,
+                     const Eigen::Matrix3d& camera_R_level, std::uint16_t frame, ViewKind kind,
+                     double min_length_px, IVector<QueryLine>* out) {
   for (const LineFeature& f : features) {
     if (!isVertical(f.kind) || f.length() < min_length_px) continue;
     QueryLine q;
@@ -54,9 +55,12 @@ Status addFrameLines(Span<const LineFeature> features, const Camera& camera, con
 namespace {
 
 bool sameSweepLine(const QueryLine& a, const QueryLine& b, double tolerance_rad) {
-  double d = std::fmod(std::abs(0.5 * (a.top_view.x() + a.bottom_view.x()) - 0.5 * (b.top_view.x() + b.bottom_view.x())), kTwoPi);
+  double d = std::fmod(
+      std::abs(0.5 * (a.top_view.x() + a.bottom_view.x()) - 0.5 * (b.top_view.x() + b.bottom_view.x())),
+      kTwoPi);
   d = std::min(d, kTwoPi - d);
-  const double top = std::max(a.top_view.y(), b.top_view.y()), bottom = std::min(a.bottom_view.y(), b.bottom_view.y());
+  const double top = std::max(a.top_view.y(), b.top_view.y()),
+               bottom = std::min(a.bottom_view.y(), b.bottom_view.y());
   return a.side == b.side && d < tolerance_rad && bottom > top;
 }
 

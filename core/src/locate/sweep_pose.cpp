@@ -35,7 +35,8 @@ bool invertScaled(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N,
   const Eigen::Matrix<double, N, N> scaled = s.asDiagonal() * m * s.asDiagonal();
   const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(scaled);
   const Vec pivots = ldlt.vectorD().cwiseAbs();
-  if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > kRankTolerance * pivots.maxCoeff())) return false;
+  if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > kRankTolerance * pivots.maxCoeff()))
+    return false;
   *inverse = s.asDiagonal() * ldlt.solve(Eigen::Matrix<double, N, N>::Identity()) * s.asDiagonal();
   return inverse->allFinite();
 }
@@ -45,7 +46,8 @@ bool invertScaled(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N,
 bool vanishingResidual(const Intrinsics& pinhole, const Eigen::Vector3d& direction_camera,
                        const SweepDirectionObservation& o, double* residual_px) {
   const Eigen::Vector3d vp(pinhole.fx * direction_camera.x() + pinhole.cx * direction_camera.z(),
-                           pinhole.fy * direction_camera.y() + pinhole.cy * direction_camera.z(), direction_camera.z());
+                           pinhole.fy * direction_camera.y() + pinhole.cy * direction_camera.z(),
+                           direction_camera.z());
   const Eigen::Vector2d mid = 0.5 * (o.end_px[0] + o.end_px[1]);
   const Eigen::Vector3d line = Eigen::Vector3d(mid.x(), mid.y(), 1.0).cross(vp);
   const double norm = line.head<2>().norm();
@@ -63,7 +65,9 @@ struct SweepPose::Problem {
   const Eigen::Matrix3d& level_R_model;
   const SweepPoseOptions& o;
   Intrinsics pinhole;  // the camera without distortion: lines are in undistorted pixels
-  Eigen::Vector3d prior_sigma() const { return Eigen::Vector3d(o.tilt_sigma_rad, o.tilt_sigma_rad, o.yaw_sigma_rad); }
+  Eigen::Vector3d prior_sigma() const {
+    return Eigen::Vector3d(o.tilt_sigma_rad, o.tilt_sigma_rad, o.yaw_sigma_rad);
+  }
   bool estimated(int axis) const { return axis < 2 ? o.estimate_tilt : o.estimate_yaw; }
 };
 
@@ -100,8 +104,9 @@ bool SweepPose::linearize(const Problem& p) {
 
 // Frame f sees p_c = C D u with u = Rz(yaw) q - t: d p_c / d yaw = C D (z x Rz q), d p_c / d t = -C D,
 // d p_c / d delta_f = -C D [u]x Jr(delta_f).
-void SweepPose::pointJacobians(const Problem& p, std::uint32_t f, const Eigen::Vector3d& rq, const Eigen::Vector3d& u,
-                               Matrix34d* d_pc_d_x, Eigen::Matrix3d* d_pc_d_delta) const {
+void SweepPose::pointJacobians(const Problem& p, std::uint32_t f, const Eigen::Vector3d& rq,
+                               const Eigen::Vector3d& u, Matrix34d* d_pc_d_x,
+                               Eigen::Matrix3d* d_pc_d_delta) const {
   const Eigen::Vector3d& delta = frames_[f].delta;
   const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(delta);
   d_pc_d_x->col(0) = cd * Eigen::Vector3d(-rq.y(), rq.x(), 0.0);
@@ -149,7 +154,8 @@ bool SweepPose::addPoint(const Problem& p, const SweepControlPoint& c) {
   Matrix34d d_pc_d_x;
   Eigen::Matrix3d d_pc_d_delta;
   pointJacobians(p, c.frame, rq, u, &d_pc_d_x, &d_pc_d_delta);
-  accumulate<2>(p, c.frame, r, inv_sigma * jp * d_pc_d_x, inv_sigma * jp * d_pc_d_delta, mapVariance(p, z, inv_sigma));
+  accumulate<2>(p, c.frame, r, inv_sigma * jp * d_pc_d_x, inv_sigma * jp * d_pc_d_delta,
+                mapVariance(p, z, inv_sigma));
   return true;
 }
 
@@ -199,14 +205,17 @@ bool SweepPose::addDirection(const Problem& p, const SweepDirectionObservation& 
   Eigen::Matrix<double, 1, 4> jx = Eigen::Matrix<double, 1, 4>::Zero();
   Eigen::Matrix<double, 1, 3> jd;
   double plus = 0.0, minus = 0.0;
-  if (!residual(pose_.yaw_rad + kStep, delta, &plus) || !residual(pose_.yaw_rad - kStep, delta, &minus)) return false;
+  if (!residual(pose_.yaw_rad + kStep, delta, &plus) || !residual(pose_.yaw_rad - kStep, delta, &minus))
+    return false;
   jx[0] = inv_sigma * (plus - minus) / (2.0 * kStep);
   for (int a = 0; a < 3; ++a) {
     const Eigen::Vector3d step = kStep * Eigen::Vector3d::Unit(a);
-    if (!residual(pose_.yaw_rad, delta + step, &plus) || !residual(pose_.yaw_rad, delta - step, &minus)) return false;
+    if (!residual(pose_.yaw_rad, delta + step, &plus) || !residual(pose_.yaw_rad, delta - step, &minus))
+      return false;
     jd[a] = inv_sigma * (plus - minus) / (2.0 * kStep);
   }
-  accumulate<1>(p, o.frame, Eigen::Matrix<double, 1, 1>(inv_sigma * r), jx, jd, 0.0);  // a direction: no point
+  // A direction: no point.
+  accumulate<1>(p, o.frame, Eigen::Matrix<double, 1, 1>(inv_sigma * r), jx, jd, 0.0);
   return true;
 }
 
@@ -278,14 +287,15 @@ SweepPoseResult SweepPose::solve(const Camera& camera, Span<const SweepControlPo
   result.points = points.size();
   result.lines = lines.size();
   result.directions = directions.size();
-  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) || !(options.line_sigma_px > 0.0) ||
-      !(options.tilt_sigma_rad > 0.0) || !(options.yaw_sigma_rad > 0.0))
+  if (frames.empty() || frames.size() > frames_.size() || !(options.sigma_px > 0.0) ||
+      !(options.line_sigma_px > 0.0) || !(options.tilt_sigma_rad > 0.0) || !(options.yaw_sigma_rad > 0.0))
     return result;
   for (const SweepControlPoint& c : points) {
     if (c.frame >= frames.size()) return result;
   }
   for (const SweepLineObservation& l : lines) {
-    if (l.frame >= frames.size() || !l.image_line.allFinite() || std::abs(l.image_line.head<2>().norm() - 1.0) > 1e-6)
+    if (l.frame >= frames.size() || !l.image_line.allFinite() ||
+        std::abs(l.image_line.head<2>().norm() - 1.0) > 1e-6)
       return result;
   }
   for (const SweepDirectionObservation& d : directions) {
@@ -368,7 +378,8 @@ void SweepPose::reportFrames(const Problem& p, double sigma0_sq) {
     solved = reportInto(p, sigma0_sq, &FrameState::attitude_covariance);
     report_map_points_ = true;
   } else {
-    for (std::size_t f = 0; f < p.frames.size(); ++f) frames_[f].attitude_covariance = frames_[f].reported_covariance;
+    for (std::size_t f = 0; f < p.frames.size(); ++f)
+      frames_[f].attitude_covariance = frames_[f].reported_covariance;
   }
   if (solved) return;
   for (std::size_t f = 0; f < p.frames.size(); ++f)
@@ -403,7 +414,8 @@ void SweepPose::finishFrames(const Problem& p, const Matrix4d& cov_x, double sig
 // Frame f's covariance (its pose set): the marginal of (yaw, t, delta_f) from the Schur complement's
 // inverse cov_x (scaled by sigma0_sq), mapped to the P2P's camera-frame delta (dt, dw):
 //   yaw:   dw = C D z,  dt = -dw x t_c;   t: dt = -C D dt_level;   delta_f: dw = C D Jr(delta_f) d.
-Matrix6d SweepPose::frameCovarianceOf(const Problem& p, std::size_t f, const Matrix4d& cov_x, double sigma0_sq) const {
+Matrix6d SweepPose::frameCovarianceOf(const Problem& p, std::size_t f, const Matrix4d& cov_x,
+                                      double sigma0_sq) const {
   const FrameState& fs = frames_[f];
   const Eigen::Vector3d sigma = p.prior_sigma();
   const Eigen::Matrix3d cd = p.frames[f].camera_R_level * expSO3(fs.delta);
@@ -412,7 +424,8 @@ Matrix6d SweepPose::frameCovarianceOf(const Problem& p, std::size_t f, const Mat
   cov.topLeftCorner<4, 4>() = cov_x;
   cov.topRightCorner<4, 3>() = cross;
   cov.bottomLeftCorner<3, 4>() = cross.transpose();
-  cov.bottomRightCorner<3, 3>() = fs.b_inverse + fs.b_inverse * fs.w.transpose() * cov_x * fs.w * fs.b_inverse;
+  cov.bottomRightCorner<3, 3>() =
+      fs.b_inverse + fs.b_inverse * fs.w.transpose() * cov_x * fs.w * fs.b_inverse;
   const Eigen::Vector3d axis = cd.col(2);
   Eigen::Matrix<double, 6, 7> g = Eigen::Matrix<double, 6, 7>::Zero();
   g.block<3, 1>(0, 0) = -axis.cross(fs.pose.translation);

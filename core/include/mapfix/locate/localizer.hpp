@@ -126,9 +126,9 @@ struct LocalizerConfig {
   // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", session 9): after verification, every query line
   // is matched again against the chosen view's model lines (and those of the views within the
   // verification radius) under the hypothesis, its position and yaw refitted to the matches'
-  // azimuths (from the inliers', a few rounds): LocateResult::guided_matches. Several query lines may take one model line (an edge
-  // broken by furniture is two lines). Reported only: the pose, its acceptance and the candidates
-  // are the same with or without it.
+  // azimuths (from the inliers', a few rounds): LocateResult::guided_matches. Several query lines may take
+  // one model line (an edge broken by furniture is two lines). Reported only: the pose, its acceptance and
+  // the candidates are the same with or without it.
   bool guided_matches = false;
   // A single frame expects only the model lines inside its image. A sweep (panorama query) expects,
   // when this is set, only those inside one of its frames' images (both ends in the same frame,
@@ -250,12 +250,12 @@ struct LocalizerConfig {
   // position_uncertainty.hpp) by its control points, each point's image sigma the resection's RMS
   // (at least control_sigma_px) combined with what a map off by position_map_sigma_m (metres)
   // moves it at its depth. A resection that absorbs the map's error fits well and reports a small
-  // covariance of its own; this one does not shrink with the residuals. Default 0.5 m since session 10 (docs/LOCALIZATION.md section 7,
-  // "Outdoor block", "Session 10 (lead, position test)"): on further random block sets the pixels-only
-  // std refuses every confident wrong single frame the defaults located (15.5 and 20.6 m off, std
-  // 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu millimetres); a
-  // pose whose std is over the outdoor 0.5 m start is not good enough to start the tracker anyway.
-  // 0: no position test.
+  // covariance of its own; this one does not shrink with the residuals. Default 0.5 m since session 10
+  // (docs/LOCALIZATION.md section 7, "Outdoor block", "Session 10 (lead, position test)"): on further random
+  // block sets the pixels-only std refuses every confident wrong single frame the defaults located (15.5
+  // and 20.6 m off, std 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu
+  // millimetres); a pose whose std is over the outdoor 0.5 m start is not good enough to start the tracker
+  // anyway. 0: no position test.
   double max_position_std_m = 0.5;
   double position_map_sigma_m = 0.0;
   // > 0 (metres): the reported covariance (LocateResult::covariance, frame_covariances) holds the
@@ -546,7 +546,8 @@ class Localizer {
     ResectionResult resection;  // the P2P's, when it ran (points >= 4); its pose when resected
   };
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
-  bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best, LocateResult* result);
+  bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best,
+                         LocateResult* result);
   bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
   // The best's P2P from `n` control points: the rival check's (best_resection_) when it resected
   // the same points, else solved here from observations_.

@@ -21,8 +21,8 @@
 // the vanishing point K camera_R_model d, which moves with the pitch. Its residual is the distance of
 // one end point to the line through the segment's middle and the vanishing point (undistorted
 // pixels, homogeneous: a vanishing point at infinity is a direction), over line_sigma_px, Huber; it
-// fixes rotation only. The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are eliminated by
-// their Schur complement, so the solve is fixed-size whatever K, and nothing is allocated after
+// fixes rotation only. The normal matrix is an arrow (4 shared unknowns, 3 per frame): the frames are
+// eliminated by their Schur complement, so the solve is fixed-size whatever K, and nothing is allocated after
 // init().
 #include <cstddef>
 #include <cstdint>
@@ -86,7 +86,8 @@ struct SweepPoseOptions {
 struct SweepPoseResult {
   Status status = Status::kInvalidArgument;  // kOk: converged
   LevelPose pose;
-  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares (points, lines, directions and priors) / (2 n + 2 l + d - 4)
+  // sqrt(sigma0^2) * sigma_px, sigma0^2 = weighted squares (points, lines, directions and priors)
+  // / (2 n + 2 l + d - 4)
   double rms_px = 0.0;
   int iterations = 0;
   std::size_t points = 0, lines = 0, directions = 0;
@@ -100,11 +101,11 @@ class SweepPose {
 
   // Refines `initial` (the linear 4-DoF pose) on >= 4 control points and any lines; frames[f].camera_R_level
   // is frame f's AHRS attitude. After kOk, framePose() and frameCovariance() hold every frame's result.
-  SweepPoseResult solve(const Camera& camera, Span<const SweepControlPoint> points, Span<const QueryFrame> frames,
-                        const Eigen::Matrix3d& level_R_model, const LevelPose& initial,
-                        const SweepPoseOptions& options,
-                        Span<const SweepLineObservation> lines = Span<const SweepLineObservation>(),
-                        Span<const SweepDirectionObservation> directions = Span<const SweepDirectionObservation>());
+  SweepPoseResult solve(
+      const Camera& camera, Span<const SweepControlPoint> points, Span<const QueryFrame> frames,
+      const Eigen::Matrix3d& level_R_model, const LevelPose& initial, const SweepPoseOptions& options,
+      Span<const SweepLineObservation> lines = Span<const SweepLineObservation>(),
+      Span<const SweepDirectionObservation> directions = Span<const SweepDirectionObservation>());
   // camera_T_model of frame f, with its fitted rotation correction.
   const Pose& framePose(std::size_t f) const { return frames_[f].pose; }
   // Its covariance, parametrised as the P2P's (resection/types.hpp: delta = (dt, dw), camera frame),
@@ -151,7 +152,8 @@ class SweepPose {
   // R whitened residuals of frame f, one Huber weight, into the arrow normal equations.
   template <int R>
   void accumulate(const Problem& p, std::uint32_t f, const Eigen::Matrix<double, R, 1>& r,
-                  const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd, double map_variance);
+                  const Eigen::Matrix<double, R, 4>& jx, const Eigen::Matrix<double, R, 3>& jd,
+                  double map_variance);
   double mapVariance(const Problem& p, double depth_m, double inv_sigma) const;
   void addPriors(const Problem& p);
   // The frames eliminated: S = A - sum W B^-1 W^T (damped by lambda) into *s, the step of (yaw, t)

@@ -78,8 +78,8 @@ class VerticalLineExtractor {
     std::uint8_t arms;  // bit 0: an arm runs right (face on the right), bit 1: left
     std::uint8_t scanned_ends;  // bit 0: the top end is a plumb-scan segment's, bit 1: the bottom
   };
-  bool makePiece(const LineSegment& s, const Camera& camera, const Eigen::Matrix3d& camera_R_level, ViewKind kind,
-                 Piece* piece) const;
+  bool makePiece(const LineSegment& s, const Camera& camera, const Eigen::Matrix3d& camera_R_level,
+                 ViewKind kind, Piece* piece) const;
   std::uint8_t armsAt(Span<const LineSegment> segments, const Eigen::Vector2d& end_px,
                       const Eigen::Vector2d& down_px) const;
   void joinPieces();

@@ -58,8 +58,8 @@ class FrameLocator {
   ~FrameLocator();
   // `intrinsics` with the frames' width and height. localizer_bytes: the localizer's share of the
   // memory when it must hold more than db needs (a tile set's largest merged set: rebind()).
-  bool init(const LocateDb& db, const Intrinsics& intrinsics, const LocateFramesOptions& options, std::string* error,
-            std::size_t localizer_bytes = 0);
+  bool init(const LocateDb& db, const Intrinsics& intrinsics, const LocateFramesOptions& options,
+            std::string* error, std::size_t localizer_bytes = 0);
   // Binds the localizer to another database in the memory init() sized (no allocation); false
   // with *error, the previous database still bound, when that memory is too small for it.
   bool rebind(const LocateDb& db, std::string* error);
@@ -72,8 +72,8 @@ class FrameLocator {
   static LocalizerConfig localizerConfig(const LocateFramesOptions& options);
   // One frame (perspective query) or a sweep of frames (panorama query, needs their AHRS yaw
   // differences). ahrs: one per frame (roll and pitch are required: gravity).
-  bool locate(const std::vector<ConstImageU8>& frames, const std::vector<RollPitchYaw>& ahrs, LocateMethod method,
-              LocateOutcome* out, std::string* error);
+  bool locate(const std::vector<ConstImageU8>& frames, const std::vector<RollPitchYaw>& ahrs,
+              LocateMethod method, LocateOutcome* out, std::string* error);
   // The query of the last locate() (valid until the next one).
   const LocateQuery& query() const;
   const Localizer& localizer() const;
