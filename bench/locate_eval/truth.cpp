@@ -169,6 +169,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_rms_px = x;
   else if (key == "--single-agreement")  // 1: a single frame's resection must keep the lines' agreement
     options->localizer.single_keeps_agreement = x != 0;
+  else if (key == "--resection-move")  // 1: report the lines a single frame's resection keeps (trace)
+    options->localizer.report_resection_move = x != 0;
   else if (key == "--max-position-std")  // metres (0.5; 0: off): refuse a pose its points do not fix
     options->localizer.max_position_std_m = x;
   else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance

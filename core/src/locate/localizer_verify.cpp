@@ -341,6 +341,7 @@ void Localizer::reportResectionMove(const LocateQuery& query, const LevelPose& r
   result->resection_shift_m =
       (resected.centreModel(level_R_model_) - best_.pose.centreModel(level_R_model_)).norm();
   result->resection_turn_rad = std::abs(wrapPi(resected.yaw_rad - best_.pose.yaw_rad));
+  if (!config_.report_resection_move) return;  // the counts cost two consistency passes
   std::uint32_t expected = 0;
   result->resection_kept =
       consistency(query, best_.view, resected, scaled(query, config_.refined_tolerance), &expected, false);

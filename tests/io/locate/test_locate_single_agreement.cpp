@@ -42,7 +42,9 @@ TEST_CASE("a single frame whose resection leaves its lines' pose: located by def
   CHECK(clean_tested.allocations == 0);
 
   shiftCornerEnds(&model_query, 12.0);
-  const test::LocatedRun plain = test::locateOnce(map.db.db, model_query.query, LocalizerConfig());
+  LocalizerConfig reported;  // the default's decisions, the kept lines reported
+  reported.report_resection_move = true;
+  const test::LocatedRun plain = test::locateOnce(map.db.db, model_query.query, reported);
   const test::LocatedRun refused = test::locateOnce(map.db.db, model_query.query, tested);
   MESSAGE("corners 12 px off: default " << test::summary(plain) << ", turned "
                                         << rotationErrorRad(plain.result.camera_T_model, truth) / kDeg
@@ -54,4 +56,28 @@ TEST_CASE("a single frame whose resection leaves its lines' pose: located by def
   CHECK_FALSE(ok(refused.result.status));
   CHECK(std::string(refused.result.reason) == "the resection leaves the lines' pose");
   CHECK(refused.allocations == 0);
+}
+
+TEST_CASE("report_resection_move: the kept lines reported, nothing decided; off by default, none counted") {
+  const test::MapDb map(test::blockMesh());
+  const Pose truth = test::nearBestView(map.db.db);
+  test::ModelQuery model_query(test::blockScene(), truth);
+  shiftCornerEnds(&model_query, 12.0);  // a resection that leaves the lines' pose: kept < inliers
+  const test::LocatedRun plain = test::locateOnce(map.db.db, model_query.query, LocalizerConfig());
+  LocalizerConfig reported;
+  reported.report_resection_move = true;
+  const test::LocatedRun counted = test::locateOnce(map.db.db, model_query.query, reported);
+  REQUIRE(ok(plain.result.status));
+  REQUIRE(ok(counted.result.status));
+  CHECK(plain.result.resection_kept == 0);
+  CHECK(plain.result.resection_kept_wide == 0);
+  CHECK(counted.result.resection_kept_wide > 0);
+  CHECK(counted.result.resection_kept <= counted.result.resection_kept_wide);
+  // The move itself is reported either way (it costs nothing), the same.
+  CHECK(plain.result.resection_shift_m == counted.result.resection_shift_m);
+  CHECK(plain.result.resection_turn_rad == counted.result.resection_turn_rad);
+  CHECK(plain.result.camera_T_model.rotation == counted.result.camera_T_model.rotation);
+  CHECK(plain.result.camera_T_model.translation == counted.result.camera_T_model.translation);
+  CHECK(plain.result.inliers == counted.result.inliers);
+  CHECK(counted.allocations == 0);
 }

@@ -206,6 +206,11 @@ struct LocalizerConfig {
   // Measured, not a default: it refuses most of the block's confident wrong single frames but
   // right ones too (Castle-simu 16 -> 9 of 40: the AHRS tilt error moves the level pose's yaw).
   bool single_keeps_agreement = false;
+  // Report only: a single frame's resected level pose counted against the hypothesis's lines at
+  // the refined and the match tolerance (LocateResult::resection_kept, resection_kept_wide), what
+  // single_keeps_agreement would read. Two consistency passes per located frame, so off by default
+  // (session 12 tidy: they ran on every frame for the report alone, docs/LOCALIZATION.md section 7).
+  bool report_resection_move = false;
   double control_sigma_px = 1.0;
   // Sweeps: the final pose from the corner ends (and lines) of ALL frames (sweep_pose.hpp: 4-DoF pose
   // plus a rotation correction per frame, held to the AHRS by these sigmas); false (default): session
@@ -405,8 +410,9 @@ struct LocateResult {
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
   // One-frame resections, once they fit: how far the resected level pose (under the AHRS tilt)
-  // left the hypothesis the lines agreed on, and how many of its consistent lines it keeps at the
-  // refined and at the match tolerance (what the agreement test reads; reported for every query).
+  // left the hypothesis the lines agreed on, and, with LocalizerConfig::report_resection_move (else
+  // 0), how many of its consistent lines it keeps at the refined and at the match tolerance (what
+  // the agreement test reads).
   double resection_shift_m = 0.0, resection_turn_rad = 0.0;
   std::uint32_t resection_kept = 0, resection_kept_wide = 0;
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
