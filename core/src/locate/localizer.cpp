@@ -69,6 +69,9 @@ std::size_t dilatedTableBytes(const LocalizerConfig& c, const LocateDb& db) {
              sizeof(std::uint32_t) + 2 * 64;
 }
 
+// The rival checks (rival_rms_ratio, edge_check_ratio) resect the best hypothesis: a memo of it.
+bool rivalChecked(const LocalizerConfig& c) { return c.rival_rms_ratio > 0 || c.edge_check_ratio > 0; }
+
 }  // namespace
 
 Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
@@ -110,7 +113,8 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          (c.sweep_verify_frame_yaw
               ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t))
               : 0) +
-         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) + 29 * 64;
+         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) +
+         (rivalChecked(c) ? 2 * q * sizeof(PointObservation) + 64 : 0) + 29 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -174,6 +178,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   // Like the frame-yaw buffers: without the option nothing of an old arena is kept.
   guided_ = config.guided_matches ? arena->allocate<LineCorrespondence>(q) : Span<LineCorrespondence>();
   guided_count_ = 0;
+  // The rival checks' memo of the best's resection (resectBest); likewise nothing kept without them.
+  best_resection_.bind(rivalChecked(config) ? arena->allocate<PointObservation>(2 * q)
+                                             : Span<PointObservation>());
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

@@ -14,14 +14,14 @@ namespace mapfix {
 // not shared: Castle-simu's 180-degree rivals see half the outline the best sees (11 pieces of 18)
 // and that half is the tower, which the image shows as well under either pose.
 bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result) {
-  HypothesisFit rival, best;
-  const bool certain = resectBothCertain(query, &rival, &best, result);
+  const RivalFits& fits = rivalFits(query, result);  // with rival_rms_ratio on too: its resections
+  const HypothesisFit &rival = fits.rival, &best = fits.best;
   // Each scored when resected, for the report; the decision needs both.
   const bool best_scored =
       best.resected && query.image_support->support(best.resection.camera_T_model, &result->edge_support);
   const bool rival_scored = rival.resected && query.image_support->support(rival.resection.camera_T_model,
                                                                            &result->runner_up_edge_support);
-  if (!certain) return true;
+  if (!fits.certain) return true;
   if (!best_scored || !rival_scored) return true;
   const EdgeSupportScore& b = result->edge_support;
   const bool explains_more =

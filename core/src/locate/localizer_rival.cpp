@@ -24,8 +24,9 @@ Localizer::HypothesisFit Localizer::resectHypothesis(const LocateQuery& query, c
   fit.points = std::uint32_t(n);
   if (n < 4) return fit;
   const Eigen::Matrix3d& camera_R_level = query.frames[frame].camera_R_level;
-  fit.resection = p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n),
-                             h.pose.cameraTModel(level_R_model_, camera_R_level));
+  fit.initial = h.pose.cameraTModel(level_R_model_, camera_R_level);
+  fit.resection =
+      p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), fit.initial);
   const ResectionResult& r = fit.resection;
   fit.rms_px = std::sqrt(std::max(0.0, r.summary.sigma0_sq)) * config_.control_sigma_px;
   if (!r.ok()) return fit;
@@ -44,10 +45,9 @@ bool Localizer::resectBothCertain(const LocateQuery& query, HypothesisFit* rival
                                   LocateResult* result) {
   *rival = resectHypothesis(query, runner_);
   *best = resectHypothesis(query, best_);
-  if (best->points >= 4) {  // finishSingle takes it if the best is accepted (resectBest)
-    best_resection_ = best->resection;
-    best_resection_points_ = best->points;
-  }
+  if (best->points >= 4)  // finishSingle takes it if the best is accepted from these points (resectBest)
+    best_resection_.store(Span<const PointObservation>(observations_.data(), best->points), best->initial,
+                          best->resection);
   result->runner_up_resected = rival->resected ? rival->kept : 0;
   result->runner_up_rms_px = rival->rms_px;
   result->runner_up_moved = rival->moved;
@@ -70,17 +70,26 @@ bool Localizer::resectBothCertain(const LocateQuery& query, HypothesisFit* rival
 // chance alignment of lines. Anything less certain (no resection, a moved one, too few control
 // points to weigh an RMS) keeps the rival.
 bool Localizer::rivalSurvivesResection(const LocateQuery& query, LocateResult* result) {
-  HypothesisFit rival, best;
-  if (!resectBothCertain(query, &rival, &best, result)) return true;
+  const RivalFits& fits = rivalFits(query, result);
+  if (!fits.certain) return true;
   // Relative to the best's RMS only: a rival over max_rms_px is no proof when the best fits as
   // badly (Castle-simu frame 6 with an exact AHRS: the rival near the truth at 2.6 px, a wrong best
   // at 3.1 px, which finishSingle then refuses).
-  return !(rival.rms_px > config_.rival_rms_ratio * best.rms_px);
+  return !(fits.rival.rms_px > config_.rival_rms_ratio * fits.best.rms_px);
+}
+
+const Localizer::RivalFits& Localizer::rivalFits(const LocateQuery& query, LocateResult* result) {
+  if (!rival_fits_.done) {
+    rival_fits_.certain = resectBothCertain(query, &rival_fits_.rival, &rival_fits_.best, result);
+    rival_fits_.done = true;
+  }
+  return rival_fits_;
 }
 
 ResectionResult Localizer::resectBest(const LocateQuery& query, std::size_t n, const Pose& initial) {
-  if (best_resection_points_ == n) return best_resection_;
-  return p2p_.solve(query.camera, Span<const PointObservation>(observations_.data(), n), initial);
+  const Span<const PointObservation> points(observations_.data(), n);
+  if (const ResectionResult* known = best_resection_.find(points, initial)) return *known;
+  return p2p_.solve(query.camera, points, initial);
 }
 
 }  // namespace mapfix

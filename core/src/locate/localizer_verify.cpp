@@ -362,7 +362,8 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->hypotheses = hypotheses_;
   result->status = Status::kNotFound;
   result->out_of_time = out_of_time_;
-  best_resection_points_ = 0;
+  best_resection_.clear();
+  rival_fits_.done = false;
   if (out_of_time_) {
     result->reason = "time budget spent";
     return;

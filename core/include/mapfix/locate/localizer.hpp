@@ -35,6 +35,7 @@
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/level_pose.hpp"
 #include "mapfix/locate/locate_db.hpp"
+#include "mapfix/locate/resection_memo.hpp"
 #include "mapfix/locate/sweep_pose.hpp"
 #include "mapfix/resection/p2p.hpp"
 
@@ -549,14 +550,22 @@ class Localizer {
     std::uint32_t kept = 0;     // its lines consistent under the resected level pose
     std::uint32_t points = 0;   // control points
     double rms_px = 0.0;
+    Pose initial;               // the P2P's starting pose: the hypothesis's in the reference frame
     ResectionResult resection;  // the P2P's, when it ran (points >= 4); its pose when resected
   };
+  // Both rival checks weigh the same two resections: solved once per query (finish() clears it).
+  struct RivalFits {
+    bool done = false;
+    bool certain = false;  // resectBothCertain's answer
+    HypothesisFit rival, best;
+  };
+  const RivalFits& rivalFits(const LocateQuery& query, LocateResult* result);
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
   bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best,
                          LocateResult* result);
   bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
-  // The best's P2P from `n` control points: the rival check's (best_resection_) when it resected
-  // the same points, else solved here from observations_.
+  // The best's P2P from the first `n` control points of observations_: the rival check's
+  // (best_resection_) when it resected exactly these points from `initial`, else solved here.
   ResectionResult resectBest(const LocateQuery& query, std::size_t n, const Pose& initial);
   // LocalizerConfig::edge_check_ratio (localizer_edge_check.cpp).
   bool rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result);
@@ -610,10 +619,10 @@ class Localizer {
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;
   Hypothesis best_, runner_;
-  // rival_rms_ratio: the best's resection of this query's rival check, so that finishSingle does
-  // not solve it again (same control points, same start: the same result). Reset by finish().
-  ResectionResult best_resection_;
-  std::size_t best_resection_points_ = 0;  // 0: none kept
+  // The rival checks: the best's resection of this query's check, so that finishSingle does not
+  // solve it again (same control points, same start: the same result), and both fits. Reset by finish().
+  ResectionMemo best_resection_;
+  RivalFits rival_fits_;
   FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
   FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;
