@@ -658,7 +658,10 @@ void Localizer::finishSweep(const LocateQuery& query, LocateResult* result) {
   const double position_std = sweepPositionStd(
       query.camera, r.pose, level_R_model_, Span<const Pose>(frame_poses_.data(), query.frames.size()),
       Span<const SweepControlPoint>(sweep_points_.data(), n),
-      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
+      std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m,
+      config_.sweep_unfixed_frames_unposed
+          ? Span<const std::uint8_t>(frame_posed_.data(), query.frames.size())
+          : Span<const std::uint8_t>());
   if (!positionFixed(position_std, result)) return;
   if (config_.sweep_lofo_max_shift_m > 0 &&
       !agreesWithoutEachFrame(query, r.pose, n, directions, options, result))

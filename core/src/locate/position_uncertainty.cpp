@@ -63,7 +63,7 @@ double framePositionStd(const Camera& camera, const Pose& camera_T_model, Span<c
 
 double sweepPositionStd(const Camera& camera, const LevelPose& pose, const Eigen::Matrix3d& level_R_model,
                         Span<const Pose> frame_poses, Span<const SweepControlPoint> points, double sigma_px,
-                        double map_sigma_m) {
+                        double map_sigma_m, Span<const std::uint8_t> frame_posed) {
   const Intrinsics k = camera.pinhole();
   const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
   Eigen::Matrix3d rz;
@@ -72,6 +72,7 @@ double sweepPositionStd(const Camera& camera, const LevelPose& pose, const Eigen
   Eigen::Matrix4d information = Eigen::Matrix4d::Zero();
   for (const SweepControlPoint& o : points) {
     if (o.frame >= frame_poses.size()) return kInfinity;
+    if (!frame_posed.empty() && (o.frame >= frame_posed.size() || frame_posed[o.frame] == 0)) continue;
     const Pose& f = frame_poses[o.frame];
     const Eigen::Vector3d p = f.apply(o.p_model);
     Eigen::Matrix<double, 2, 3> jp;

@@ -116,6 +116,24 @@ TEST_CASE("position std: a sweep's corners all around fix the position better th
   MESSAGE("position std with a 0.2 m map: all frames " << sweep << " m, frame 0 alone " << one << " m");
   CHECK(std::isfinite(sweep));
   CHECK(sweep < 0.5 * one);
+  // Frames left without a pose (sweep_unfixed_frames_unposed) give no information: the std is the
+  // one of the other frames' points alone, larger; every frame posed is the same as no mask.
+  const Span<const Pose> frame_poses(s.truth.data(), s.truth.size());
+  const Span<const SweepControlPoint> all(points.data(), points.size());
+  std::vector<std::uint8_t> posed(s.truth.size(), 1);
+  CHECK(sweepPositionStd(s.camera, pose, level_R_model, frame_poses, all, 1.0, 0.2,
+                         Span<const std::uint8_t>(posed.data(), posed.size())) == sweep);
+  posed[1] = 0;
+  std::vector<SweepControlPoint> without_1;
+  for (const SweepControlPoint& p : points)
+    if (p.frame != 1) without_1.push_back(p);
+  REQUIRE(without_1.size() < points.size());
+  const double masked = sweepPositionStd(s.camera, pose, level_R_model, frame_poses, all, 1.0, 0.2,
+                                         Span<const std::uint8_t>(posed.data(), posed.size()));
+  CHECK(masked == sweepPositionStd(s.camera, pose, level_R_model, frame_poses,
+                                   Span<const SweepControlPoint>(without_1.data(), without_1.size()), 1.0,
+                                   0.2));
+  CHECK(masked > sweep);
   // A point of a frame the sweep has no pose for: refused, not read out of bounds.
   points.back().frame = std::uint32_t(s.truth.size());
   CHECK(std::isinf(sweepPositionStd(s.camera, pose, level_R_model,

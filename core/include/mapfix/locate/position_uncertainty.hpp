@@ -11,6 +11,8 @@
 // deviation even when its residuals are small: its pose can slide along the street.
 //
 // Pure functions: fixed-size Eigen only, nothing allocated.
+#include <cstdint>
+
 #include "mapfix/base/span.hpp"
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/pose.hpp"
@@ -28,10 +30,13 @@ double framePositionStd(const Camera& camera, const Pose& camera_T_model, Span<c
 
 // A sweep's 4-DoF level pose (yaw, t; each frame's rotation held where the all-frames resection
 // put it, an optimistic bound) from the control points of all its frames, frame_poses[f] the
-// camera_T_model of frame f: the level translation's standard deviation, likewise.
+// camera_T_model of frame f: the level translation's standard deviation, likewise. frame_posed
+// (empty: every frame) leaves out the points of frames with 0 (sweep_unfixed_frames_unposed): their
+// rotation is not fixed, so holding it would count their points as fixing the level pose alone.
 double sweepPositionStd(const Camera& camera, const LevelPose& pose, const Eigen::Matrix3d& level_R_model,
                         Span<const Pose> frame_poses, Span<const SweepControlPoint> points, double sigma_px,
-                        double map_sigma_m);
+                        double map_sigma_m,
+                        Span<const std::uint8_t> frame_posed = Span<const std::uint8_t>());
 
 // What the map's error adds to a resected pose's covariance (LocalizerConfig::covariance_map_sigma_m).
 // The resection's own covariance is scaled by its residuals (sigma0), so it already holds the part of
