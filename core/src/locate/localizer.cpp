@@ -69,6 +69,9 @@ std::size_t dilatedTableBytes(const LocalizerConfig& c, const LocateDb& db) {
              sizeof(std::uint32_t) + 2 * 64;
 }
 
+// The rival checks (rival_rms_ratio, edge_check_ratio) resect the best hypothesis: a memo of it.
+bool rivalChecked(const LocalizerConfig& c) { return c.rival_rms_ratio > 0 || c.edge_check_ratio > 0; }
+
 }  // namespace
 
 Pose LocateResult::framePose(const LocateQuery& query, std::uint32_t frame,
@@ -103,11 +106,15 @@ std::size_t Localizer::arenaBytes(const LocalizerConfig& c, const LocateDb& db) 
          db.views.size() * (sizeof(Eigen::Vector3d) + sizeof(double)) + q * sizeof(std::int32_t) +
          2 * q * (sizeof(BearingPoint) + sizeof(PointObservation)) +
          (c.similarity == SeriesSimilarity::kCoverage ? db.series.size() + 2 * q * sizeof(double) : 0) +
-         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) + q * sizeof(SweepLineObservation) +
-         3 * q + (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
+         SweepPose::arenaBytes(c.max_frames) + 2 * q * sizeof(SweepControlPoint) +
+         q * sizeof(SweepLineObservation) + 3 * q +
+         (c.sweep_vanishing_points ? c.max_query_segments * sizeof(SweepDirectionObservation) + 64 : 0) +
          std::size_t(c.max_frames) * (sizeof(Pose) + sizeof(Matrix6d) + 1) +
-         (c.sweep_verify_frame_yaw ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t)) : 0) +
-         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) + 29 * 64;
+         (c.sweep_verify_frame_yaw
+              ? q * sizeof(double) + c.max_frames * (sizeof(double) + sizeof(std::uint32_t))
+              : 0) +
+         (c.guided_matches ? q * sizeof(LineCorrespondence) : 0) + dilatedTableBytes(c, db) +
+         (rivalChecked(c) ? 2 * q * sizeof(PointObservation) + 64 : 0) + 29 * 64;
 }
 
 Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena* arena) {
@@ -152,8 +159,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   sweep_points_ = arena->allocate<SweepControlPoint>(2 * q);
   sweep_lines_ = arena->allocate<SweepLineObservation>(q);
   line_used_ = arena->allocate<std::uint8_t>(q);
-  sweep_directions_ = config.sweep_vanishing_points ? arena->allocate<SweepDirectionObservation>(config.max_query_segments)
-                                                    : Span<SweepDirectionObservation>();
+  sweep_directions_ = config.sweep_vanishing_points
+                          ? arena->allocate<SweepDirectionObservation>(config.max_query_segments)
+                          : Span<SweepDirectionObservation>();
   frame_poses_ = arena->allocate<Pose>(config.max_frames);
   frame_covariances_ = arena->allocate<Matrix6d>(config.max_frames);
   frame_posed_ = arena->allocate<std::uint8_t>(config.max_frames);
@@ -170,6 +178,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   // Like the frame-yaw buffers: without the option nothing of an old arena is kept.
   guided_ = config.guided_matches ? arena->allocate<LineCorrespondence>(q) : Span<LineCorrespondence>();
   guided_count_ = 0;
+  // The rival checks' memo of the best's resection (resectBest); likewise nothing kept without them.
+  best_resection_.bind(rivalChecked(config) ? arena->allocate<PointObservation>(2 * q)
+                                             : Span<PointObservation>());
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

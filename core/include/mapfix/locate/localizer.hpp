@@ -35,6 +35,7 @@
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/locate/level_pose.hpp"
 #include "mapfix/locate/locate_db.hpp"
+#include "mapfix/locate/resection_memo.hpp"
 #include "mapfix/locate/sweep_pose.hpp"
 #include "mapfix/resection/p2p.hpp"
 
@@ -126,9 +127,9 @@ struct LocalizerConfig {
   // Opt-in (docs/LOCALIZATION.md section 7 "Rooms", session 9): after verification, every query line
   // is matched again against the chosen view's model lines (and those of the views within the
   // verification radius) under the hypothesis, its position and yaw refitted to the matches'
-  // azimuths (from the inliers', a few rounds): LocateResult::guided_matches. Several query lines may take one model line (an edge
-  // broken by furniture is two lines). Reported only: the pose, its acceptance and the candidates
-  // are the same with or without it.
+  // azimuths (from the inliers', a few rounds): LocateResult::guided_matches. Several query lines may take
+  // one model line (an edge broken by furniture is two lines). Reported only: the pose, its acceptance and
+  // the candidates are the same with or without it.
   bool guided_matches = false;
   // A single frame expects only the model lines inside its image. A sweep (panorama query) expects,
   // when this is set, only those inside one of its frames' images (both ends in the same frame,
@@ -206,6 +207,11 @@ struct LocalizerConfig {
   // Measured, not a default: it refuses most of the block's confident wrong single frames but
   // right ones too (Castle-simu 16 -> 9 of 40: the AHRS tilt error moves the level pose's yaw).
   bool single_keeps_agreement = false;
+  // Report only: a single frame's resected level pose counted against the hypothesis's lines at
+  // the refined and the match tolerance (LocateResult::resection_kept, resection_kept_wide), what
+  // single_keeps_agreement would read. Two consistency passes per located frame, so off by default
+  // (session 12 tidy: they ran on every frame for the report alone, docs/LOCALIZATION.md section 7).
+  bool report_resection_move = false;
   double control_sigma_px = 1.0;
   // Sweeps: the final pose from the corner ends (and lines) of ALL frames (sweep_pose.hpp: 4-DoF pose
   // plus a rotation correction per frame, held to the AHRS by these sigmas); false (default): session
@@ -250,12 +256,12 @@ struct LocalizerConfig {
   // position_uncertainty.hpp) by its control points, each point's image sigma the resection's RMS
   // (at least control_sigma_px) combined with what a map off by position_map_sigma_m (metres)
   // moves it at its depth. A resection that absorbs the map's error fits well and reports a small
-  // covariance of its own; this one does not shrink with the residuals. Default 0.5 m since session 10 (docs/LOCALIZATION.md section 7,
-  // "Outdoor block", "Session 10 (lead, position test)"): on further random block sets the pixels-only
-  // std refuses every confident wrong single frame the defaults located (15.5 and 20.6 m off, std
-  // 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu millimetres); a
-  // pose whose std is over the outdoor 0.5 m start is not good enough to start the tracker anyway.
-  // 0: no position test.
+  // covariance of its own; this one does not shrink with the residuals. Default 0.5 m since session 10
+  // (docs/LOCALIZATION.md section 7, "Outdoor block", "Session 10 (lead, position test)"): on further random
+  // block sets the pixels-only std refuses every confident wrong single frame the defaults located (15.5
+  // and 20.6 m off, std 0.50 and 0.97 m) and keeps every right pose measured (block 0.39 m, Castle-simu
+  // millimetres); a pose whose std is over the outdoor 0.5 m start is not good enough to start the tracker
+  // anyway. 0: no position test.
   double max_position_std_m = 0.5;
   double position_map_sigma_m = 0.0;
   // > 0 (metres): the reported covariance (LocateResult::covariance, frame_covariances) holds the
@@ -405,8 +411,9 @@ struct LocateResult {
   bool out_of_time = false;  // the time budget ran out (then status is kNotFound)
   double rms_px = 0.0;
   // One-frame resections, once they fit: how far the resected level pose (under the AHRS tilt)
-  // left the hypothesis the lines agreed on, and how many of its consistent lines it keeps at the
-  // refined and at the match tolerance (what the agreement test reads; reported for every query).
+  // left the hypothesis the lines agreed on, and, with LocalizerConfig::report_resection_move (else
+  // 0), how many of its consistent lines it keeps at the refined and at the match tolerance (what
+  // the agreement test reads).
   double resection_shift_m = 0.0, resection_turn_rad = 0.0;
   std::uint32_t resection_kept = 0, resection_kept_wide = 0;
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
@@ -543,13 +550,22 @@ class Localizer {
     std::uint32_t kept = 0;     // its lines consistent under the resected level pose
     std::uint32_t points = 0;   // control points
     double rms_px = 0.0;
+    Pose initial;               // the P2P's starting pose: the hypothesis's in the reference frame
     ResectionResult resection;  // the P2P's, when it ran (points >= 4); its pose when resected
   };
+  // Both rival checks weigh the same two resections: solved once per query (finish() clears it).
+  struct RivalFits {
+    bool done = false;
+    bool certain = false;  // resectBothCertain's answer
+    HypothesisFit rival, best;
+  };
+  const RivalFits& rivalFits(const LocateQuery& query, LocateResult* result);
   HypothesisFit resectHypothesis(const LocateQuery& query, const Hypothesis& h);
-  bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best, LocateResult* result);
+  bool resectBothCertain(const LocateQuery& query, HypothesisFit* rival, HypothesisFit* best,
+                         LocateResult* result);
   bool rivalSurvivesResection(const LocateQuery& query, LocateResult* result);
-  // The best's P2P from `n` control points: the rival check's (best_resection_) when it resected
-  // the same points, else solved here from observations_.
+  // The best's P2P from the first `n` control points of observations_: the rival check's
+  // (best_resection_) when it resected exactly these points from `initial`, else solved here.
   ResectionResult resectBest(const LocateQuery& query, std::size_t n, const Pose& initial);
   // LocalizerConfig::edge_check_ratio (localizer_edge_check.cpp).
   bool rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result);
@@ -603,10 +619,10 @@ class Localizer {
   std::size_t inlier_count_ = 0;
   std::uint32_t stamp_ = 0;
   Hypothesis best_, runner_;
-  // rival_rms_ratio: the best's resection of this query's rival check, so that finishSingle does
-  // not solve it again (same control points, same start: the same result). Reset by finish().
-  ResectionResult best_resection_;
-  std::size_t best_resection_points_ = 0;  // 0: none kept
+  // The rival checks: the best's resection of this query's check, so that finishSingle does not
+  // solve it again (same control points, same start: the same result), and both fits. Reset by finish().
+  ResectionMemo best_resection_;
+  RivalFits rival_fits_;
   FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
   FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;
