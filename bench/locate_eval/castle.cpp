@@ -70,6 +70,9 @@ int runCastle(int argc, char** argv) {
   std::string db_path, ahrs_out;
   double noise_deg = 1.0;
   double yaw_offset_rad = 0.7;  // the AHRS yaw's offset (--yaw-offset-deg): unknown, or a compass's error
+  // --ahrs-seed: the simulated AHRS noise's draws. 7 is the set every Castle figure was tuned on; any
+  // other seed is a Castle set no rule has seen (the images and truth stay the same).
+  unsigned long long ahrs_seed = 7;
   bool funnel = false;  // --funnel 1: where each frame is lost, against the truth (castle_funnel.hpp)
   io::LocateFramesOptions options;
   // Castle-simu's facade views hold 5-8 lines each: verify against the views within 1 m of a
@@ -90,6 +93,8 @@ int runCastle(int argc, char** argv) {
       options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
     else if (k == "--yaw-offset-deg")
       yaw_offset_rad = std::atof(v.c_str()) * 3.14159265358979 / 180.0;
+    else if (k == "--ahrs-seed")
+      ahrs_seed = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--funnel")
       funnel = std::atoi(v.c_str()) != 0;
     else if (k == "--time-budget")
@@ -122,7 +127,7 @@ int runCastle(int argc, char** argv) {
     return 1;
   }
   std::printf("castle-simu: verification radius %.2f m\n", locator.localizer().verifyRadius(ViewKind::kPerspective));
-  std::mt19937_64 rng(7);
+  std::mt19937_64 rng(ahrs_seed);
   std::FILE* ahrs_file = ahrs_out.empty() ? nullptr : std::fopen(ahrs_out.c_str(), "w");
   if (ahrs_file != nullptr) std::fprintf(ahrs_file, "frame,roll_deg,pitch_deg,yaw_deg\n");
   int located = 0, good = 0, wrong = 0;

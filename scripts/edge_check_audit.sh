@@ -1,0 +1,53 @@
+#!/bin/sh
+# The edge check (--edge-check 1) out of sample (docs/LOCALIZATION.md section 7, session 12):
+# every set below run in one MODE, trace and output kept per set, resumable (a set already run is
+# skipped). scripts/edge_check_table.py joins the modes into the frames the check changes.
+#   MODE def: the defaults; chk: --edge-check 1 (ratio 1.5, share 0.5);
+#   all: every rival the check can weigh dropped (ratio 1e-6, share 0), so each checked frame's
+#        resected best is located and scored against the truth whatever its ratio and share.
+# usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|block|segments|more]...
+set -eu
+bin=$1 out=$2 mode=$3
+shift 3
+case $mode in
+  def) extra="" ;;
+  chk) extra="--edge-check 1" ;;
+  all) extra="--edge-check-ratio 1e-6 --edge-check-min-share 0" ;;
+  *) echo "mode: def|chk|all" >&2; exit 2 ;;
+esac
+mkdir -p "$out"
+
+run() {  # run LABEL ARGS...: one eval, its UTC and load in OUTDIR/log
+  label=$1
+  shift
+  [ -s "$out/$label.$mode.out" ] && return 0
+  echo "$(date -u +%H:%M:%S) $(cut -d' ' -f1 /proc/loadavg) $mode $label: $*" >>"$out/log"
+  # shellcheck disable=SC2086  # $extra is a list of flags
+  MAPFIX_LOCATE_DEBUG=1 MAPFIX_LOCATE_TRACE=1 nice "$bin" "$@" $extra \
+    >"$out/$label.$mode.out.tmp" 2>"$out/$label.$mode.err"
+  mv "$out/$label.$mode.out.tmp" "$out/$label.$mode.out"
+}
+
+for group in "$@"; do
+  case $group in
+    castle)  # seed 7 is the AHRS draw every Castle figure was set on; the others are unseen
+      run castle-s7 castle
+      run castle-n0 castle --noise-deg 0
+      run castle-both castle --lines both --classify 0
+      run castle-dil castle --dilated-votes 1
+      for s in $(seq 1 20); do
+        run "castle-s$s" castle --ahrs-seed "$s"
+        run "castle-both-s$s" castle --lines both --classify 0 --ahrs-seed "$s"
+      done
+      for n in 0.5 2; do
+        for s in 1 2 3 7; do run "castle-n$n-s$s" castle --noise-deg "$n" --ahrs-seed "$s"; done
+      done ;;
+    block)
+      for s in $(seq 6 60); do run "block-s$s" block --frames 48 --sweeps 0 --seed "$s"; done ;;
+    segments)
+      for s in $(seq 6 30); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
+    more)  # segments beyond the audit's seeds (session 11 edge share ran 32-60 for its share)
+      for s in $(seq 32 60); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
+    *) echo "group: castle|block|segments|more" >&2; exit 2 ;;
+  esac
+done
