@@ -5,7 +5,7 @@
 #   MODE def: the defaults; chk: --edge-check 1 (ratio 1.5, share 0.5);
 #   all: every rival the check can weigh dropped (ratio 1e-6, share 0), so each checked frame's
 #        resected best is located and scored against the truth whatever its ratio and share.
-# usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|block|segments|more]...
+# usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|castlemore|block|segments|more]...
 set -eu
 bin=$1 out=$2 mode=$3
 shift 3
@@ -33,7 +33,7 @@ for group in "$@"; do
     castle)  # seed 7 is the AHRS draw every Castle figure was set on; the others are unseen
       run castle-s7 castle
       run castle-n0 castle --noise-deg 0
-      run castle-both castle --lines both --classify 0
+      run castle-both-s7 castle --lines both --classify 0
       run castle-dil castle --dilated-votes 1
       for s in $(seq 1 20); do
         run "castle-s$s" castle --ahrs-seed "$s"
@@ -42,12 +42,17 @@ for group in "$@"; do
       for n in 0.5 2; do
         for s in 1 2 3 7; do run "castle-n$n-s$s" castle --noise-deg "$n" --ahrs-seed "$s"; done
       done ;;
+    castlemore)  # more unseen AHRS draws
+      for s in $(seq 21 50); do
+        run "castle-s$s" castle --ahrs-seed "$s"
+        run "castle-both-s$s" castle --lines both --classify 0 --ahrs-seed "$s"
+      done ;;
     block)
       for s in $(seq 6 60); do run "block-s$s" block --frames 48 --sweeps 0 --seed "$s"; done ;;
     segments)
       for s in $(seq 6 30); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
     more)  # segments beyond the audit's seeds (session 11 edge share ran 32-60 for its share)
       for s in $(seq 32 60); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
-    *) echo "group: castle|block|segments|more" >&2; exit 2 ;;
+    *) echo "group: castle|castlemore|block|segments|more" >&2; exit 2 ;;
   esac
 done
