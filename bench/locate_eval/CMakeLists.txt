@@ -16,6 +16,7 @@ add_executable(mapfix-locate-eval
   truth.cpp
   trace.cpp
   line_misses.cpp
+  matched_lines.cpp
   nees.cpp)
 target_link_libraries(mapfix-locate-eval PRIVATE mapfix::core mapfix_io mapfix_warnings)
 target_compile_definitions(mapfix-locate-eval PRIVATE MAPFIX_VISP_DATA="${MAPFIX_VISP_DATA}"

@@ -16,6 +16,7 @@
 #include "block_map_error.hpp"
 #include "block_truth.hpp"
 #include "eval.hpp"
+#include "matched_lines.hpp"
 #include "nees.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -493,6 +494,8 @@ int runBlock(int argc, char** argv) {
         std::printf("  located: tilt %.2f deg off the AHRS, rms %.2f px\n",
                     tiltOffAhrsDeg(out.result.camera_T_model, lq.frames[0].camera_R_level, level_R_model),
                     out.result.rms_px);
+      if (ok(out.result.status) && out.result.matched_visibility.lines > 0)
+        debugUnseenMatchedLines(map.view(), lq.camera, db.db, out.result);
       const LevelPose truth = truthLevelPose(q.truth[0], level_R_model, lq.frames[0].camera_R_level);
       int best_view = -1;
       const TruthConsistency one = bestTruthView(db.db, lq, truth, level_R_model, 0.004, &best_view);

@@ -43,12 +43,15 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // error in the reported covariance --covariance-map-sigma M; the AHRS yaw as a compass
 // --heading-window-deg D; the edge check --edge-check 0|1 (kEdgeCheckRatio), --edge-check-ratio R
 // (1e9: never decides, only reports the supports), --edge-check-min-share S; the located pose's
-// outline share --edge-share 0|1 (report only: the trace's "pose edge share"). False: not one of them.
+// outline share --edge-share 0|1 (report only: the trace's "pose edge share"); the located pose's matched
+// lines seen from it --visible-share 0|1 (report only: the trace's "matched visible"), --min-visible S
+// (LocalizerConfig::min_matched_visible_share), --visible-front-face 0|1 (the recheck's hidden-line
+// front-face rule). False: not one of them.
 // --edge-check 1: LocalizerConfig::edge_check_ratio (docs/LOCALIZATION.md section 7, session 11).
 constexpr double kEdgeCheckRatio = 1.5;
 // Whether the settings ask the image about a pose (the evals then attach the model: useScene).
 inline bool needsScene(const LocalizerConfig& c) {
-  return c.edge_check_ratio > 0 || c.report_edge_share;
+  return c.edge_check_ratio > 0 || c.report_edge_share || c.report_matched_visibility || c.min_matched_visible_share > 0;
 }
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 

@@ -46,6 +46,10 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
   if (r.pose_edge_support.segments > 0)
     std::fprintf(stderr, " pose edge share %.3f (%u of %u, %u pieces) |", r.pose_edge_support.share(),
                  r.pose_edge_support.hits, r.pose_edge_support.samples, r.pose_edge_support.segments);
+  const MatchedVisibility& mv = r.matched_visibility;
+  if (mv.lines > 0)
+    std::fprintf(stderr, " matched visible %.3f (%.1f of %.1f m, %u of %u lines) |", mv.share(), mv.visible_m,
+                 mv.length_m, mv.seen_lines, mv.lines);
   if (truth != nullptr) {
     traceTruth("best", r.level_pose, *truth, level_R_model);
     if (r.runner_up > 0) traceTruth("rival", r.runner_up_pose, *truth, level_R_model);

@@ -36,21 +36,29 @@ bool usesPlumbLines(const LocateFramesOptions& options) {
   return options.plumb_lines && options.lines != QueryLineSource::kCornerFeatures;
 }
 
-// The frame's answer to the localizer's edge check: the line features' Canny edges of the last frame.
+// The frame's answer to the localizer's edge check (the line features' Canny edges of the last frame)
+// and visibility recheck (the model's hidden lines at a pose).
 class FrameEdgeSupport final : public PoseImageSupport {
  public:
-  void bind(const SceneView* scene, EdgeSupport* scorer, const LineFeatureExtractor* features) {
+  void bind(const SceneView* scene, EdgeSupport* scorer, EdgeSupport* visibility, const LineFeatureExtractor* features) {
     scene_ = scene;
     scorer_ = scorer;
+    visibility_ = visibility;
     features_ = features;
   }
   bool support(const Pose& camera_T_model, EdgeSupportScore* score) override {
     return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score));
   }
+  // The model's hidden-line test at the pose (LocateFramesOptions::matched_visibility's).
+  bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines, Span<const LineCorrespondence> matches,
+                         MatchedVisibility* out) override {
+    return ok(visibility_->matchedVisibility(*scene_, camera_T_model, lines, matches, out));
+  }
 
  private:
   const SceneView* scene_ = nullptr;
   EdgeSupport* scorer_ = nullptr;
+  EdgeSupport* visibility_ = nullptr;
   const LineFeatureExtractor* features_ = nullptr;
 };
 
@@ -79,8 +87,8 @@ struct FrameLocator::State {
   LocateQuery query;
   // useScene: the model and the edge check's own memory (apart from the arena sized in init).
   SceneView scene;
-  std::vector<unsigned char> edge_memory;
-  EdgeSupport edge_scorer;
+  std::vector<unsigned char> edge_memory, visibility_memory;
+  EdgeSupport edge_scorer, visibility_scorer;
   FrameEdgeSupport edge_support;
   bool has_scene = false;
 };
@@ -178,17 +186,30 @@ bool FrameLocator::rebind(const LocateDb& db, std::string* error) {
   return true;
 }
 
+namespace {
+
+bool initScorer(const Camera& camera, const EdgeSupportConfig& config, std::vector<unsigned char>* memory,
+                EdgeSupport* scorer) {
+  memory->assign(EdgeSupport::arenaBytes(camera.intrinsics(), config), 0);
+  Arena arena(memory->data(), memory->size());
+  return ok(scorer->init(camera, config, &arena));
+}
+
+}  // namespace
+
 bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
   State& s = *state_;
-  s.has_scene = false;  // until the scorer is set up again in its new memory
-  s.edge_memory.assign(EdgeSupport::arenaBytes(s.camera.intrinsics(), s.options.edge_support), 0);
-  Arena arena(s.edge_memory.data(), s.edge_memory.size());
-  if (!ok(s.edge_scorer.init(s.camera, s.options.edge_support, &arena))) {
+  s.has_scene = false;  // until the scorers are set up again in their new memory
+  if (!initScorer(s.camera, s.options.edge_support, &s.edge_memory, &s.edge_scorer)) {
     *error = "locate: edge-check settings are invalid";
     return false;
   }
+  if (!initScorer(s.camera, s.options.matched_visibility, &s.visibility_memory, &s.visibility_scorer)) {
+    *error = "locate: matched-visibility settings are invalid";
+    return false;
+  }
   s.scene = scene;
-  s.edge_support.bind(&s.scene, &s.edge_scorer, &s.features);
+  s.edge_support.bind(&s.scene, &s.edge_scorer, &s.visibility_scorer, &s.features);
   s.has_scene = true;
   return true;
 }

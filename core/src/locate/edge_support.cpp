@@ -1,8 +1,34 @@
 #include "mapfix/locate/edge_support.hpp"
 
+#include <algorithm>
+
 #include "mapfix/image/edge_line_check.hpp"
 
 namespace mapfix {
+
+namespace {
+
+// Pieces of the hidden-line test are exact points of their model edge, as database lines are:
+// collinear within rounding. Further than this from the line is another edge.
+constexpr double kCollinearM = 1e-6;
+
+// The length of `piece` that lies along the line a-b within it (0 when not collinear).
+double overlapAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const VisibleSegment& piece) {
+  const Eigen::Vector3d d = b - a;
+  const double length = d.norm();
+  if (length <= 0) return 0.0;
+  const Eigen::Vector3d u = d / length;
+  double t[2];
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d r = piece.p_model[k] - a;
+    t[k] = r.dot(u);
+    if ((r - t[k] * u).norm() > kCollinearM) return 0.0;
+  }
+  const double lo = std::max(0.0, std::min(t[0], t[1])), hi = std::min(length, std::max(t[0], t[1]));
+  return std::max(0.0, hi - lo);
+}
+
+}  // namespace
 
 std::size_t EdgeSupport::arenaBytes(const Intrinsics& intrinsics, const EdgeSupportConfig& config) {
   return VisibleLines::arenaBytes(intrinsics, config.visible) + config.max_segments * sizeof(VisibleSegment) +
@@ -39,6 +65,30 @@ Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> 
     ++out->segments;
     out->samples += std::uint32_t(walk.samples);
     out->hits += std::uint32_t(walk.hits);
+  }
+  return Status::kOk;
+}
+
+// Every matched line against every visible piece: a few tens of lines by a few hundred pieces.
+// Pieces of one edge never overlap (the hidden-line test emits disjoint runs), so their overlaps add.
+Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera_T_model, Span<const DbLine> lines,
+                                      Span<const LineCorrespondence> matches, MatchedVisibility* out) {
+  *out = MatchedVisibility();
+  if (!initialized_) return Status::kInvalidArgument;
+  const Status visible = visible_.compute(scene, camera_T_model, &segments_);
+  if (!ok(visible) && visible != Status::kCapacityExceeded) return visible;
+  for (const LineCorrespondence& match : matches) {
+    if (match.line >= lines.size()) return Status::kInvalidArgument;
+    const DbLine& line = lines[match.line];
+    const Eigen::Vector3d a = Eigen::Map<const Eigen::Vector3d>(line.top_model),
+                          b = Eigen::Map<const Eigen::Vector3d>(line.bottom_model);
+    double seen = 0.0;
+    for (const VisibleSegment& piece : segments_) seen += overlapAlong(a, b, piece);
+    const double length = (b - a).norm();
+    ++out->lines;
+    out->seen_lines += seen > 0 ? 1u : 0u;
+    out->length_m += length;
+    out->visible_m += std::min(seen, length);
   }
   return Status::kOk;
 }

@@ -39,4 +39,21 @@ void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& came
     result->pose_edge_support = EdgeSupportScore();  // unknown: reported as not asked
 }
 
+// A hypothesis's lines are matched in its database view's coordinates; the resection then moves the
+// camera wherever their corner ends fit. Seed 7's verification implies those lines are seen from
+// there too: the block's frame 40 (seed 44) was located 52.8 m off from view 41's lines, of which its
+// own pose sees one outline piece (session 11, H8). Single frames only: a sweep's matches are spread
+// over frames with their own poses.
+bool Localizer::matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
+  const bool asked = config_.min_matched_visible_share > 0 || config_.report_matched_visibility;
+  if (!asked || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return true;
+  if (!query.image_support->matchedVisibility(camera_T_model, db_.lines, result->inlier_matches,
+                                              &result->matched_visibility)) {
+    result->matched_visibility = MatchedVisibility();  // unknown: reported as not asked
+    return true;
+  }
+  return config_.min_matched_visible_share <= 0 ||
+         result->matched_visibility.share() >= config_.min_matched_visible_share;
+}
+
 }  // namespace mapfix

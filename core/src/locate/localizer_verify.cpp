@@ -502,6 +502,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                                  : levelPoseFrom(r.camera_T_model, level_R_model_, reference_level);
   reportResectionMove(query, resected, result);
   reportPoseEdgeSupport(query, r.camera_T_model, result);
+  if (!matchedLinesVisible(query, r.camera_T_model, result)) {
+    result->reason = "the pose hides its own matched lines";
+    return;
+  }
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

@@ -93,3 +93,62 @@ TEST_CASE("edge support: the true pose's outline lies on the edges, a turned pos
   CHECK(unset.score(box.view(), edges.map(), truth, &nothing) == Status::kInvalidArgument);
   CHECK(nothing.samples == 0);
 }
+
+namespace {
+
+DbLine dbLine(const Eigen::Vector3d& top, const Eigen::Vector3d& bottom) {
+  DbLine l{};
+  for (int k = 0; k < 3; ++k) {
+    l.top_model[k] = top[k];
+    l.bottom_model[k] = bottom[k];
+  }
+  return l;
+}
+
+}  // namespace
+
+TEST_CASE("matched visibility: a pose sees the matched lines in front of it, not hidden or behind ones") {
+  test::TestScene box;
+  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));  // as above: front, left, bottom faces
+  box.deriveEdges(kUp);
+  const DbLine lines[] = {
+      // The front face's left edge runs off the top of the image above y = -1.92: its lower metre.
+      dbLine({0.5, -1.5, 4}, {0.5, -0.5, 4}),    // 0: 1 m of the front face's left edge, visible
+      dbLine({0.5, -1.0, 4}, {0.5, -0.5, 4}),    // 1: its lower half (a database view saw only that)
+      dbLine({2.5, -2.5, 6}, {2.5, -0.5, 6}),    // 2: the back right edge, 2 m, behind the box
+      dbLine({0.51, -1.5, 4}, {0.51, -0.5, 4}),  // 3: 1 cm beside line 0: no model edge, never visible
+  };
+  const Span<const DbLine> db(lines, 4);
+  const LineCorrespondence front[] = {{0, 0, 0.f}, {1, 1, 0.f}}, hidden[] = {{0, 2, 0.f}, {1, 3, 0.f}},
+                           mixed[] = {{0, 0, 0.f}, {1, 2, 0.f}}, bad[] = {{0, 4, 0.f}};
+  // The camera turned half round about its vertical: the box behind it.
+  const Pose away(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                  Eigen::Vector3d::Zero());
+  Scorer scorer;
+  MatchedVisibility seen, unseen, half, behind;
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(front, 2), &seen)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(hidden, 2), &unseen)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(mixed, 2), &half)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), away, db, Span<const LineCorrespondence>(front, 2), &behind)));
+    allocations = scope.count();
+  }
+  CHECK(seen.lines == 2);
+  CHECK(seen.seen_lines == 2);
+  CHECK(seen.length_m == doctest::Approx(1.5));
+  CHECK(seen.share() > 0.98);  // the hidden-line test's pieces reach the corners within a pixel
+  CHECK(unseen.lines == 2);
+  CHECK(unseen.seen_lines == 0);
+  CHECK(unseen.share() == 0.0);
+  CHECK(half.seen_lines == 1);
+  CHECK(half.share() == doctest::Approx(1.0 / 3.0).epsilon(0.02));  // length-weighted: 1 m of 3
+  CHECK(behind.lines == 2);
+  CHECK(behind.share() == 0.0);
+  CHECK(allocations == 0);
+  // A match outside the database lines is an error, not a zero.
+  MatchedVisibility none;
+  CHECK(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(bad, 1),
+                                         &none) == Status::kInvalidArgument);
+}

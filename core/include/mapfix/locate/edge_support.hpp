@@ -15,9 +15,11 @@
 #include "mapfix/base/arena.hpp"
 #include "mapfix/base/fixed_vector.hpp"
 #include "mapfix/base/image_view.hpp"
+#include "mapfix/base/span.hpp"
 #include "mapfix/base/status.hpp"
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/pose.hpp"
+#include "mapfix/locate/locate_types.hpp"
 #include "mapfix/model/scene.hpp"
 #include "mapfix/model/visible_lines.hpp"
 
@@ -37,6 +39,20 @@ struct EdgeSupportScore {
   double share() const { return samples > 0 ? double(hits) / double(samples) : 0.0; }
 };
 
+// How much of a hypothesis's own matched model lines (its inliers' database lines, their 3D end
+// points) a pose can see: the hidden-line test's visible pieces at the pose that lie along each
+// matched line (collinear in 3D), length-weighted. A database line is a piece of a model edge seen
+// from its view; a pose 50 m from that view (the block's far wrong singles) may see it from
+// behind a building, behind the camera or outside the image (docs/LOCALIZATION.md section 7
+// "Outdoor block", session 12 visibility recheck).
+struct MatchedVisibility {
+  std::uint32_t lines = 0;       // matched lines measured
+  std::uint32_t seen_lines = 0;  // of them, with a visible piece along them
+  double length_m = 0.0;         // their 3D length
+  double visible_m = 0.0;        // of it, visible at the pose
+  double share() const { return length_m > 0 ? visible_m / length_m : 0.0; }
+};
+
 class EdgeSupport {
  public:
   static std::size_t arenaBytes(const Intrinsics& intrinsics, const EdgeSupportConfig& config);
@@ -44,6 +60,9 @@ class EdgeSupport {
   // `edges`: an EdgeDetector::edgeMap() of the frame (readable one pixel outside its bounds).
   [[nodiscard]] Status score(const SceneView& scene, ImageView<const std::uint8_t> edges,
                              const Pose& camera_T_model, EdgeSupportScore* out);
+  // The visible share of `matches`' database lines (`lines`: LocateDb::lines) at the pose.
+  [[nodiscard]] Status matchedVisibility(const SceneView& scene, const Pose& camera_T_model, Span<const DbLine> lines,
+                                         Span<const LineCorrespondence> matches, MatchedVisibility* out);
 
  private:
   EdgeSupportConfig config_;
@@ -59,6 +78,12 @@ class PoseImageSupport {
   virtual ~PoseImageSupport() = default;
   // How much of the pose's visible model outline the frame shows; false: unknown.
   virtual bool support(const Pose& camera_T_model, EdgeSupportScore* score) = 0;
+  // How much of the matched database lines the pose sees through the caller's model (no image
+  // needed, the model is the caller's too); false: unknown (no model).
+  virtual bool matchedVisibility(const Pose& /*camera_T_model*/, Span<const DbLine> /*lines*/,
+                                 Span<const LineCorrespondence> /*matches*/, MatchedVisibility* /*out*/) {
+    return false;
+  }
 };
 
 }  // namespace mapfix

@@ -173,6 +173,15 @@ struct LocalizerConfig {
   // outline the image's edges show), LocateResult::pose_edge_support; no decision changes. No floor
   // on it is a rule: on the block wrong poses score 0.17-0.67, right ones 0.30-0.77.
   bool report_edge_share = false;
+  // Viewpoint consistency at the resected pose (docs/LOCALIZATION.md section 7 "Outdoor block",
+  // session 12 visibility recheck): the hypothesis's matched database lines, fitted from their
+  // view, asked again at the single frame's resected pose through the caller's model
+  // (LocateQuery::image_support, PoseImageSupport::matchedVisibility: the hidden-line test; in the
+  // image, in front of the camera, not occluded). Opt-in (> 0): a frame is refused when less than
+  // this share of the matched lines' length is visible there (unknown, no model: nothing changes).
+  // report_matched_visibility: reported only (LocateResult::matched_visibility).
+  double min_matched_visible_share = 0.0;
+  bool report_matched_visibility = false;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -347,12 +356,6 @@ struct LocateQuery {
 // no frame covers (a sweep's: above or below all of them) cannot be found and is not expected.
 bool insideOneFrame(const LocateQuery& query, const Eigen::Vector3d& top, const Eigen::Vector3d& bottom);
 
-struct LineCorrespondence {
-  std::uint32_t query = 0;  // index into LocateQuery::lines
-  std::uint32_t line = 0;   // index into LocateDb::lines
-  float score = 0.0f;       // series similarity (enhanced) or votes (conventional)
-};
-
 // The best hypothesis of one verified view and the evidence for it, at the refined tolerance
 // (LocateResult::verified: what the choice among views was made from).
 struct ViewEvidence {
@@ -397,6 +400,9 @@ struct LocateResult {
   // LocalizerConfig::report_edge_share: the same of the single frame's resected pose, once its
   // resection fits (segments 0: not asked).
   EdgeSupportScore pose_edge_support;
+  // min_matched_visible_share or report_matched_visibility: the single frame's matched lines seen
+  // from its resected pose, once its resection fits (lines 0: not asked or unknown).
+  MatchedVisibility matched_visibility;
   std::uint32_t hypotheses = 0;
   // Conventional: the query bases voted and the table entries they read (the vote's cost, which
   // the wall-clock time on a shared machine hides).
@@ -506,6 +512,9 @@ class Localizer {
   // LocalizerConfig::report_edge_share (localizer_edge_check.cpp): the resected pose's outline
   // share into result->pose_edge_support.
   void reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
+  // LocalizerConfig::min_matched_visible_share (localizer_edge_check.cpp): false when the pose hides
+  // too much of its own matched lines; reports result->matched_visibility.
+  bool matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
   // The map's error the reported covariance holds: the configuration's, else the database's.
   double covarianceMapSigma() const;
   void keepCandidatesOfViews(LocateResult* result);

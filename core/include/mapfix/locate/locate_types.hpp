@@ -30,6 +30,13 @@ struct DbLine {
 };
 static_assert(sizeof(DbLine) == 88, "DbLine is a file record");
 
+// A query line and the database line matched to it (hashing's candidates, a hypothesis's inliers).
+struct LineCorrespondence {
+  std::uint32_t query = 0;  // index into LocateQuery::lines
+  std::uint32_t line = 0;   // index into LocateDb::lines
+  float score = 0.0f;       // series similarity (enhanced) or votes (conventional)
+};
+
 // One database view (128 bytes): a facade view (kPerspective) or a panorama (kPanorama).
 struct DbView {
   double camera_T_model[12];  // row-major [R | t] of the view's level camera looking along its heading

@@ -42,6 +42,16 @@ struct LocateFramesOptions {
   // LocalizerConfig::edge_check_ratio's scorer: the model's visible edges walked along the frame's
   // Canny edges (the line features' own detector). Used only once a scene is attached (useScene).
   EdgeSupportConfig edge_support;
+  // LocalizerConfig::min_matched_visible_share's hidden-line test (its own scorer, same memory rule).
+  // Without the open-model front-face rule: Castle-simu's right poses see matched tower edges whose
+  // only faces turn their backs to the camera (.cao files omit faces nobody sees), and only faces
+  // should hide a line here (docs/LOCALIZATION.md section 7 "Outdoor block", session 12).
+  EdgeSupportConfig matched_visibility = openModelVisibility();
+  static EdgeSupportConfig openModelVisibility() {
+    EdgeSupportConfig c;
+    c.visible.require_front_face = false;
+    return c;
+  }
 };
 
 struct LocateOutcome {
@@ -64,7 +74,9 @@ class FrameLocator {
   // with *error, the previous database still bound, when that memory is too small for it.
   bool rebind(const LocateDb& db, std::string* error);
   // The model for LocalizerConfig::edge_check_ratio (its edges and faces, the database's frame): a
-  // single frame's ambiguous rival is then weighed by the image's edges. Sizes its memory here; the
+  // single frame's ambiguous rival is then weighed by the image's edges; and for
+  // min_matched_visible_share / report_matched_visibility (the matched lines' hidden-line recheck at
+  // the resected pose; the database must be built from this model). Sizes its memory here; the
   // scene must outlive the locator. False with *error when the settings are invalid.
   bool useScene(const SceneView& scene, std::string* error);
   // The localizer's settings init() uses: options.localizer with a clock for its time budget and
