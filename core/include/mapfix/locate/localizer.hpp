@@ -179,6 +179,9 @@ struct LocalizerConfig {
   // (LocateQuery::image_support, PoseImageSupport::matchedVisibility: the hidden-line test; in the
   // image, in front of the camera, not occluded). Opt-in (> 0): a frame is refused when less than
   // this share of the matched lines' length is visible there (unknown, no model: nothing changes).
+  // On the block a 0.5 floor refuses both confident wrong default frames (0.093, 0.000) and keeps
+  // every right pose measured (block 0.834-1.000, Castle-simu 0.664-1.000); the segments' sub-metre
+  // wrongs see their lines (0.829-1.000). Opt-in: Castle-simu and rooms are only unchanged.
   // report_matched_visibility: reported only (LocateResult::matched_visibility).
   double min_matched_visible_share = 0.0;
   bool report_matched_visibility = false;
