@@ -52,7 +52,7 @@ class FrameEdgeSupport final : public PoseImageSupport {
   // The model's hidden-line test at the pose (LocateFramesOptions::matched_visibility's).
   bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines, Span<const LineCorrespondence> matches,
                          MatchedVisibility* out) override {
-    return ok(visibility_->matchedVisibility(*scene_, camera_T_model, lines, matches, out));
+    return visibility_ != nullptr && ok(visibility_->matchedVisibility(*scene_, camera_T_model, lines, matches, out));
   }
 
  private:
@@ -204,12 +204,15 @@ bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
     *error = "locate: edge-check settings are invalid";
     return false;
   }
-  if (!initScorer(s.camera, s.options.matched_visibility, &s.visibility_memory, &s.visibility_scorer)) {
+  // The recheck's scorer (a depth buffer and a vertex cache, ~3 MiB) only when the settings ask it.
+  const LocalizerConfig& c = s.localizer_config;
+  const bool recheck = c.min_matched_visible_share > 0 || c.report_matched_visibility;
+  if (recheck && !initScorer(s.camera, s.options.matched_visibility, &s.visibility_memory, &s.visibility_scorer)) {
     *error = "locate: matched-visibility settings are invalid";
     return false;
   }
   s.scene = scene;
-  s.edge_support.bind(&s.scene, &s.edge_scorer, &s.visibility_scorer, &s.features);
+  s.edge_support.bind(&s.scene, &s.edge_scorer, recheck ? &s.visibility_scorer : nullptr, &s.features);
   s.has_scene = true;
   return true;
 }
