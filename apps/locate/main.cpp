@@ -29,7 +29,8 @@ const char* kUsage =
     "                     [--sweep-vp 0|1] [--unfixed-frames refuse|unposed] [--map-sigma M]\n"
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
-    "                     [--edge-check RATIO [--edge-check-min-share S]] [--dilated-votes]\n"
+    "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
+    "                     [--dilated-votes]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -72,6 +73,10 @@ const char* kUsage =
     "  Castle-simu (16 -> 29 of 40 located, 0 wrong); it costs two depth renders and resections on\n"
     "  ambiguous frames only (docs/LOCALIZATION.md section 7, session 11 edge check). The number is the\n"
     "  ratio (mapfix-locate-eval's --edge-check 1 means 1.5); one below 1.5 is run with a warning.\n"
+    "  --min-visible S (needs --model; 0 = off, the default): a single frame is refused when its\n"
+    "  resected pose sees less than S of its own matched model lines' length (the hidden-line test at\n"
+    "  the pose). 0.5 refuses the two far wrong block frames of session 11's audit (0.09 and 0.00) and\n"
+    "  kept every right pose measured (0.66-1.00; docs/LOCALIZATION.md section 7, session 12).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
@@ -120,7 +125,7 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 }
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
-// --edge-check, --edge-check-min-share. *taken: k is one of them.
+// --edge-check, --edge-check-min-share, --min-visible. *taken: k is one of them.
 bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken, std::string* error) {
   *taken = true;
   LocalizerConfig& c = o->locate.localizer;
@@ -140,6 +145,8 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
     return parseNumber(k, v, 0, 100, &c.edge_check_ratio, error);
   } else if (k == "--edge-check-min-share") {
     return parseNumber(k, v, 0, 1, &c.edge_check_min_share, error);
+  } else if (k == "--min-visible") {
+    return parseNumber(k, v, 0, 1, &c.min_matched_visible_share, error);
   } else {
     *taken = false;
   }
@@ -259,8 +266,9 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     return false;
   }
   if (io::needsScene(o->locate.localizer) && o->models.empty()) {
-    *error = "--edge-check needs --model FILE (the database's model, as given to mapfix-db: its outline is "
-             "what the check looks for in the image)";
+    *error = std::string(o->locate.localizer.edge_check_ratio > 0 ? "--edge-check" : "--min-visible") +
+             " needs --model FILE (the database's model, as given to mapfix-db: the check looks at it from "
+             "the pose)";
     return false;
   }
   if (o->models.empty() && o->up_set) {

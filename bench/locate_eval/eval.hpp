@@ -6,6 +6,7 @@
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
 #include "mapfix/io/locate_frames.hpp"
+#include "mapfix/io/locate_scene.hpp"
 #include "mapfix/io/scene_data.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/locate/hashing.hpp"
@@ -49,10 +50,8 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
 // front-face rule). False: not one of them.
 // --edge-check 1: LocalizerConfig::edge_check_ratio (docs/LOCALIZATION.md section 7, session 11).
 constexpr double kEdgeCheckRatio = 1.5;
-// Whether the settings ask the image about a pose (the evals then attach the model: useScene).
-inline bool needsScene(const LocalizerConfig& c) {
-  return c.edge_check_ratio > 0 || c.report_edge_share || c.report_matched_visibility || c.min_matched_visible_share > 0;
-}
+// Whether the evals attach the model (useScene): the programs' own rule.
+using io::needsScene;
 bool parseLineOption(const std::string& key, const std::string& value, io::LocateFramesOptions* options);
 
 // With MAPFIX_LOCATE_TRACE set: the query's decisions and pose, bit for bit, on stderr (trace.cpp);

@@ -100,6 +100,12 @@ const Row kRows[] = {
             "with edge_check_ratio, the share of the best pose's model outline the image must show before the "
             "check speaks",
             &LocalizerConfig::edge_check_min_share),
+    realKey("min_matched_visible_share", 0, 1,
+            "a single frame is refused when its pose sees less than this share of its own matched model "
+            "lines' length (0: off, the default; 0.5 refused the block's two far wrong frames and kept every "
+            "right pose measured; needs the tracker's model, the database's; one depth render per located "
+            "frame)",
+            &LocalizerConfig::min_matched_visible_share),
     flagKey("vote_table_dilated",
             "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
             "memory about 9x (0: not, the default)",
@@ -209,8 +215,11 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
 
 bool AutoStart::attachScene(const LocateDb& db, std::string* error) {
   if (!needsScene(options_.locate.localizer)) return true;
-  if (!has_scene_) return *error = "edge_check_ratio needs the model (the tracker's, the database's)", false;
-  if (!checkSceneFitsDb(db, scene_, error)) return *error = "edge_check_ratio: " + *error, false;
+  // Named after the key that asked for the model.
+  const std::string key =
+      options_.locate.localizer.edge_check_ratio > 0 ? "edge_check_ratio" : "min_matched_visible_share";
+  if (!has_scene_) return *error = key + " needs the model (the tracker's, the database's)", false;
+  if (!checkSceneFitsDb(db, scene_, error)) return *error = key + ": " + *error, false;
   return locator_.useScene(scene_, error);
 }
 

@@ -1,11 +1,12 @@
 // mapfix-locate --model --edge-check and --dilated-votes (docs/LOCALIZATION.md section 5): the
 // castle tower frames refused as ambiguous are located with the edge check at their true pose; a
 // model in another frame than the database's, or the check without a model, is refused by name;
-// the dilated vote table decides exactly as the plain one.
+// the dilated vote table decides exactly as the plain one; --min-visible's floor.
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,46 @@ TEST_CASE("mapfix-locate --model --edge-check: the castle tower's refused frames
     CHECK(plain.size() == 22);
     CHECK(rowsWithoutTimes(tower.csv) == plain);
   }
+}
+
+// --min-visible S: Castle's right poses see 0.66-0.83 of their matched lines' length (docs/LOCALIZATION.md
+// section 7, session 12 visibility recheck): 0.5 keeps every row, a floor above what any pose sees
+// refuses every located frame by its reason; without --model it is refused by name.
+TEST_CASE("mapfix-locate --min-visible: the matched lines' visibility recheck at the located pose") {
+  REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-locate first");
+  test::TempDir dir;
+  std::string out;
+  test::CastleTower tower;
+  REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
+  const std::string all = tower.locate + test::castleModelArgs() + " --first 1";
+  REQUIRE_MESSAGE(run(all, &out) == 0, out);
+  const std::vector<std::string> plain = rowsWithoutTimes(tower.csv);
+  const std::vector<test::PoseRow> plain_rows = test::readPoseRows(tower.csv);
+  out.clear();
+  REQUIRE_MESSAGE(run(all + " --min-visible 0.5", &out) == 0, out);
+  CHECK(rowsWithoutTimes(tower.csv) == plain);
+  out.clear();
+  REQUIRE_MESSAGE(run(all + " --min-visible 0.99", &out) == 0, out);
+  const std::vector<test::PoseRow> strict = test::readPoseRows(tower.csv);
+  REQUIRE(strict.size() == plain_rows.size());
+  int located_before = 0;
+  for (std::size_t i = 0; i < strict.size(); ++i) {
+    INFO("frame " << strict[i].frame << ": " << plain_rows[i].status << " -> " << strict[i].status);
+    located_before += plain_rows[i].status == "located";
+    CHECK(strict[i].status == "rejected");
+  }
+  CHECK(located_before >= 10);
+  std::ifstream csv(tower.csv);
+  std::stringstream text;
+  text << csv.rdbuf();
+  CHECK(text.str().find("the pose hides its own matched lines") != std::string::npos);
+
+  out.clear();
+  CHECK(run(tower.locate + " --min-visible 0.5", &out) == 2);
+  CHECK(out.find("--min-visible needs --model FILE") != std::string::npos);
+  out.clear();
+  CHECK(run(all + " --min-visible 2", &out) == 2);
+  CHECK(out.find("--min-visible wants a number in [0, 1], not '2'") != std::string::npos);
 }
 
 TEST_CASE("mapfix-locate --edge-check without --model, or a model in another frame, is refused by name") {

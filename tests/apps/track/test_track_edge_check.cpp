@@ -80,6 +80,13 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
   error.clear();
   CHECK_FALSE(wrong_model.init(db, k, options, &error));
   CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  // The visibility recheck asks for the model too, and is named in the message.
+  io::AutoStartOptions visible;
+  REQUIRE(io::setAutoStartOption("min_matched_visible_share", 0.5, &visible, &error));
+  io::AutoStart visible_no_model;
+  error.clear();
+  CHECK_FALSE(visible_no_model.init(db, k, visible, &error));
+  CHECK(error.find("min_matched_visible_share needs the model") != std::string::npos);
 
   io::AutoStart checked;
   checked.setScene(scene.view());

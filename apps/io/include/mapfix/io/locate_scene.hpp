@@ -1,6 +1,6 @@
 #pragma once
 // The model a FrameLocator weighs poses against (FrameLocator::useScene: the edge check) must be the
-// one its database was built from, in the same frame: a model loaded with another placement, up
+// one its database was built from (the edge check, the matched lines' visibility recheck), in the same frame: a model loaded with another placement, up
 // axis or file order would score every pose against the wrong outline. The database keeps, per
 // line, the index of the model edge it came from and the model points it shows (DbLine), so the
 // loaded model can be checked against it before it is attached.
@@ -16,8 +16,12 @@
 
 namespace mapfix::io {
 
-// Whether the settings ask the image about a pose, which needs the model (useScene).
-inline bool needsScene(const LocalizerConfig& c) { return c.edge_check_ratio > 0 || c.report_edge_share; }
+// Whether the settings ask the model about a pose (useScene): the edge check, the outline share, the
+// matched lines' visibility recheck.
+inline bool needsScene(const LocalizerConfig& c) {
+  return c.edge_check_ratio > 0 || c.report_edge_share || c.report_matched_visibility ||
+         c.min_matched_visible_share > 0;
+}
 
 // A database line lies off its model edge by more than this: the model is not the database's.
 constexpr double kSceneFitToleranceM = 1e-3;
