@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "locate_overlay.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -13,7 +14,6 @@
 #include "mapfix/io/locate_tiles.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
-#include "locate_overlay.hpp"
 
 namespace {
 
@@ -112,7 +112,8 @@ bool pickOne(const std::string& key, const std::string& v, const char* first, co
 }
 
 // A number in [lo, hi] for `key`, the whole text read.
-bool parseNumber(const std::string& key, const std::string& v, double lo, double hi, double* out, std::string* error) {
+bool parseNumber(const std::string& key, const std::string& v, double lo, double hi, double* out,
+                 std::string* error) {
   char* end = nullptr;
   *out = std::strtod(v.c_str(), &end);
   if (end == v.c_str() || *end != '\0' || !(*out >= lo && *out <= hi)) {
@@ -126,7 +127,8 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
 // --edge-check, --edge-check-min-share, --min-visible. *taken: k is one of them.
-bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken, std::string* error) {
+bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken,
+                      std::string* error) {
   *taken = true;
   LocalizerConfig& c = o->locate.localizer;
   if (k == "--model") {
@@ -328,11 +330,12 @@ bool loadDatabaseModel(const Options& o, const LocateDb& db, io::SceneData* scen
 // 1.5 it has not been measured to keep wrong poses out.
 void warnEdgeCheckRatio(double ratio) {
   if (ratio > 0 && ratio < kMeasuredEdgeCheckRatio)
-    std::fprintf(stderr,
-                 "mapfix-locate: warning: --edge-check %g is below %g, the ratio measured on Castle-simu (a block "
-                 "frame at 1.48 is then located 0.39 m off, its covariance overconfident; "
-                 "mapfix-locate-eval's --edge-check 1 means %g)\n",
-                 ratio, kMeasuredEdgeCheckRatio, kMeasuredEdgeCheckRatio);
+    std::fprintf(
+        stderr,
+        "mapfix-locate: warning: --edge-check %g is below %g, the ratio measured on Castle-simu (a block "
+        "frame at 1.48 is then located 0.39 m off, its covariance overconfident; "
+        "mapfix-locate-eval's --edge-check 1 means %g)\n",
+        ratio, kMeasuredEdgeCheckRatio, kMeasuredEdgeCheckRatio);
 }
 
 }  // namespace

@@ -1,26 +1,27 @@
 // mapfix-track: incremental model-based tracking of an image sequence against a 3D model.
 // See trackUsage() and docs/TRACKER.md.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
 #include "alloc_count.hpp"
-#include "mapfix/io/tracker_config_file.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/tracker_config_file.hpp"
 #include "mapfix/track/tracker.hpp"
 #include "overlay.hpp"
 #include "track_cli.hpp"
@@ -121,7 +122,7 @@ struct Session {
   bool has_tracked = false;  // last_tracked is set (--init auto on a tile set follows it)
   Pose last_tracked;
   int gps_fused = 0, gps_refused = 0;  // --gps fixes the tracker fused / its gate refused
-  double noisy_ahrs_deg = 0.0;  // > 0: the --ahrs increments scatter past what the filter trusts
+  double noisy_ahrs_deg = 0.0;         // > 0: the --ahrs increments scatter past what the filter trusts
 };
 
 bool fail(const std::string& what) {
@@ -163,7 +164,8 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->period_us = std::int64_t(1e6 / o.fps);
   if (o.init_auto) {
     s->auto_start = std::make_unique<io::AutoStart>();
-    s->auto_start->setScene(run.scene.view());  // locate.edge_check_ratio: the tracker's model is the database's
+    s->auto_start->setScene(
+        run.scene.view());  // locate.edge_check_ratio: the tracker's model is the database's
     if (!s->auto_start->init(databaseSource(run), s->k, locate, error)) return false;
     const io::LocateTileReport& tiles = s->auto_start->tiles();
     if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());
@@ -327,9 +329,10 @@ void printSummary(const Run& run, const Session& s) {
               run.frames.size(), statusCounts(s.statuses).c_str(), percentile(s.times, 0.5), percentile(s.times, 0.99),
               s.allocations, run.options.out.c_str());
   if (s.noisy_ahrs_deg > 0.0) {
-    std::printf("mapfix-track: --ahrs increments scatter by %.2f degree, past "
-                "ekf.attitude_increment_std_deg: see the warning above (ekf.attitude_increment_window)\n",
-                s.noisy_ahrs_deg);
+    std::printf(
+        "mapfix-track: --ahrs increments scatter by %.2f degree, past "
+        "ekf.attitude_increment_std_deg: see the warning above (ekf.attitude_increment_window)\n",
+        s.noisy_ahrs_deg);
   }
   if (!run.options.gps.empty()) {
     std::printf("mapfix-track: --gps: %zu fixes read, %d fused, %d refused by the gate\n", run.gps.size(), s.gps_fused,

@@ -16,14 +16,14 @@
 #include "block_map_error.hpp"
 #include "block_truth.hpp"
 #include "eval.hpp"
-#include "matched_lines.hpp"
-#include "nees.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix/sim/rasterizer.hpp"
+#include "matched_lines.hpp"
+#include "nees.hpp"
 
 namespace mapfix::locate_eval {
 

@@ -8,14 +8,14 @@
 
 #include "castle_funnel.hpp"
 #include "eval.hpp"
-#include "matched_lines.hpp"
-#include "nees.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/trajectory.hpp"
+#include "matched_lines.hpp"
+#include "nees.hpp"
 
 namespace mapfix::locate_eval {
 
@@ -174,7 +174,8 @@ int runCastle(int argc, char** argv) {
         int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view,
         out.result.inliers, out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot,
         out.locate_ms, out.result.reason);
-    if (is_located && std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr && out.result.matched_visibility.lines > 0)
+    if (is_located && std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr &&
+        out.result.matched_visibility.lines > 0)
       debugUnseenMatchedLines(scene.view(), locator.query().camera, db.db, out.result);
     if (funnel) printFunnel(castleFunnel(locator, db.db, out, row.camera_T_model, e_pos <= 0.02 && e_rot <= 2.0), losses);
   }

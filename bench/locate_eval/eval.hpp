@@ -34,10 +34,13 @@ bool trueMatch(const QueryLine& q, const DbLine& l, const LevelPose& truth,
                const Eigen::Matrix3d& level_R_model);
 
 // The query-line options the evaluations share: --lines corners|segments|both, --classify 0|1,
-// --border-px PX, --max-lean L, --plumb 0|1, --plumb-step N, --plumb-min-px PX, --canny-low N, --canny-high N, --min-line-px PX; and the enhanced
-// method's --similarity ncc|coverage, --min-coverage C, --neighbour-credit C, --min-ncc C,
-// --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --views-to-verify N, --guided-matches 0|1; sweeps: --sweep-resection all|one, --sweep-tilt-deg D,
-// --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --sweep-lines 0|1, --sweep-vp 0|1, --sweep-vp-min-px PX, --sweep-vp-gate-deg D, --sweep-max-rotation-std-deg D,
+// --border-px PX, --max-lean L, --plumb 0|1, --plumb-step N, --plumb-min-px PX, --canny-low N, --canny-high
+// N, --min-line-px PX; and the enhanced method's --similarity ncc|coverage, --min-coverage C,
+// --neighbour-credit C, --min-ncc C,
+// --runner-up R (NCC), --coverage-runner-up R, --above-chance 0|1, --views-to-verify N, --guided-matches 0|1;
+// sweeps: --sweep-resection all|one, --sweep-tilt-deg D,
+// --sweep-yaw-deg D, --sweep-frame-tilt 0|1, --sweep-frame-yaw 0|1, --sweep-lines 0|1, --sweep-vp 0|1,
+// --sweep-vp-min-px PX, --sweep-vp-gate-deg D, --sweep-max-rotation-std-deg D,
 // --unfixed-frames refuse|unposed, --verify-frame-yaw 0|1, --verify-frame-yaw-sigmas K,
 // --verify-frame-yaw-lines N, --sweep-tolerance-scale K, --sweep-unique-corners 0|1,
 // --expect-in-frames 0|1; the map's accuracy --map-accuracy M, --map-accuracy-scale K; the map's

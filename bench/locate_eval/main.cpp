@@ -23,9 +23,10 @@ int main(int argc, char** argv) {
   if (what == "castle") return mapfix::locate_eval::runCastle(argc - 1, argv + 1);
   if (what == "rooms") return mapfix::locate_eval::runRooms(argc - 1, argv + 1);
   if (what == "block") return mapfix::locate_eval::runBlock(argc - 1, argv + 1);
-  std::fprintf(stderr,
-               "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D] [--ahrs-seed S]\n"
-               "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M] [--funnel 0|1]\n"
-               "       mapfix-locate-eval block [--frames N] [--sweeps N] [--seed S] [--map-seed S]\n");
+  std::fprintf(
+      stderr,
+      "usage: mapfix-locate-eval castle [--db DB] [--ahrs-out FILE] [--noise-deg D] [--ahrs-seed S]\n"
+      "       mapfix-locate-eval rooms [--sweeps N] [--grid-spacing M] [--funnel 0|1]\n"
+      "       mapfix-locate-eval block [--frames N] [--sweeps N] [--seed S] [--map-seed S]\n");
   return 2;
 }

@@ -30,7 +30,8 @@ struct Scorer {
   }
   bool seen(const SceneView& scene, const LocateDb& db, const Pose& pose, const LineCorrespondence& match,
             MatchedVisibility* one) {
-    return ok(support.matchedVisibility(scene, pose, db.lines, Span<const LineCorrespondence>(&match, 1), one)) &&
+    return ok(support.matchedVisibility(scene, pose, db.lines, Span<const LineCorrespondence>(&match, 1),
+                                        one)) &&
            one->seen_lines > 0;
   }
 };

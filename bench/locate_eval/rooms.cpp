@@ -13,16 +13,16 @@
 
 #include "eval.hpp"
 #include "line_misses.hpp"
-#include "nees.hpp"
-#include "rooms_funnel.hpp"
-#include "rooms_lost.hpp"
-#include "rooms_order.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/sim_scene.hpp"
 #include "mapfix/locate/hashing.hpp"
 #include "mapfix/sim/rasterizer.hpp"
+#include "nees.hpp"
+#include "rooms_funnel.hpp"
+#include "rooms_lost.hpp"
+#include "rooms_order.hpp"
 
 namespace mapfix::locate_eval {
 
@@ -607,8 +607,8 @@ int runRooms(int argc, char** argv) {
                             method == 0 ? LocateMethod::kConventional : LocateMethod::kEnhanced, out.result,
                             view_room, sw.room, truth, level_R_model);
       if (lost && method == 1)
-        lost_diagnosis.add(int(sweep_index), q, db.db, locator.localizer().config(), out.result, view_room, sw.room,
-                           truth, level_R_model);
+        lost_diagnosis.add(int(sweep_index), q, db.db, locator.localizer().config(), out.result, view_room,
+                           sw.room, truth, level_R_model);
       if (order)
         order_diagnosis.add(method, int(sweep_index), q, db.db, out.result,
                             locator.localizer().verifyRadius(ViewKind::kPanorama), view_room, sw.room, truth,

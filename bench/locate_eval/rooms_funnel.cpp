@@ -42,8 +42,8 @@ int count(const std::vector<char>& flags) { return int(std::count(flags.begin(),
 
 }  // namespace
 
-std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
-                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
+std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room,
+                            int room, const LevelPose& truth, const Eigen::Matrix3d& level_R_model) {
   const std::size_t n = db.lines.size();
   std::vector<char> is_true(q.lines.size() * n, 0);
   for (std::uint32_t v = 0; v < db.views.size(); ++v) {

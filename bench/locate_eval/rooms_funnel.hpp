@@ -18,8 +18,8 @@ namespace mapfix::locate_eval {
 // in view, inlier (LocateResult::inlier_matches, the final hypothesis's consistency test); and the
 // false pairs among the candidates and the inliers.
 // is_true[r * lines + l]: query line r and database line l (of a view of the true room) match.
-std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room, int room,
-                            const LevelPose& truth, const Eigen::Matrix3d& level_R_model);
+std::vector<char> truePairs(const LocateQuery& q, const LocateDb& db, const std::vector<int>& view_room,
+                            int room, const LevelPose& truth, const Eigen::Matrix3d& level_R_model);
 
 // Enhanced: the localizer's similarity of query line r's series with database line l's (recomputed
 // with the same functions and options).

@@ -80,15 +80,18 @@ void LostDiagnosis::add(int sweep, const LocateQuery& q, const LocateDb& db, con
   std::vector<HashLine> h;
   for (const QueryLine& l : q.lines) h.push_back(hashLine(l));
   const EnhancedScorer score(db, config, h);
-  const double least = config.similarity == SeriesSimilarity::kCoverage ? config.min_coverage : config.min_ncc;
+  const double least =
+      config.similarity == SeriesSimilarity::kCoverage ? config.min_coverage : config.min_ncc;
   std::vector<int> per_view(db.views.size(), 0);
   for (const LineCorrespondence& c : result.candidates) ++per_view[db.viewOfLine(c.line)];
   const bool chosen_ok = result.hypotheses > 0 && result.inliers > 0 && view_room[result.view] == room;
   int line_corners[3] = {0, 0, 0};  // query lines with 0, 1, 2 corner ends
   for (const QueryLine& l : q.lines) ++line_corners[cornerEnds(l)];
-  std::printf("lost sweep %d room %d: chosen view %u (room %d, %u/%u)%s; query lines with 0/1/2 corner ends %d/%d/%d\n",
-              sweep, room + 1, result.view, view_room[result.view] + 1, result.inliers, result.expected,
-              chosen_ok ? " right" : " WRONG", line_corners[0], line_corners[1], line_corners[2]);
+  std::printf(
+      "lost sweep %d room %d: chosen view %u (room %d, %u/%u)%s; query lines with 0/1/2 corner ends "
+      "%d/%d/%d\n",
+      sweep, room + 1, result.view, view_room[result.view] + 1, result.inliers, result.expected,
+      chosen_ok ? " right" : " WRONG", line_corners[0], line_corners[1], line_corners[2]);
   ++sweeps;
   bool close_all = false, close_corners = false;
   for (std::uint32_t v = 0; v < db.views.size(); ++v) {
@@ -118,8 +121,8 @@ void LostDiagnosis::add(int sweep, const LocateQuery& q, const LocateDb& db, con
         ++false_candidates;
       }
     }
-    const int rank = 1 + int(std::count_if(per_view.begin(), per_view.end(),
-                                           [&](int k) { return k > per_view[v]; }));
+    const int rank =
+        1 + int(std::count_if(per_view.begin(), per_view.end(), [&](int k) { return k > per_view[v]; }));
     int corner_ends[3] = {0, 0, 0};  // true candidates' query lines with 0, 1, 2 corner ends
     for (const LineCorrespondence& c : true_candidates) ++corner_ends[cornerEnds(q.lines[c.query])];
     const LostStats ca = hypotheses(q, db, true_candidates, false, truth, level_R_model);
@@ -127,14 +130,16 @@ void LostDiagnosis::add(int sweep, const LocateQuery& q, const LocateDb& db, con
     const LostStats oa = hypotheses(q, db, true_pairs, false, truth, level_R_model);
     const LostStats oc = hypotheses(q, db, true_pairs, true, truth, level_R_model);
     std::printf(
-        "  view %u (%.2f m from the truth): %u lines, %d with a true query line; true pairs %zu, hashed %d, >= "
+        "  view %u (%.2f m from the truth): %u lines, %d with a true query line; true pairs %zu, hashed %d, "
+        ">= "
         "least %d, candidates %zu true (corner ends 0/1/2: %d/%d/%d) + %d false = %d (rank %d by count); "
-        "two-line poses within 0.5 m / 5 deg, true candidates: all ends %d/%d (best %.2f m), corner ends %d/%d; "
+        "two-line poses within 0.5 m / 5 deg, true candidates: all ends %d/%d (best %.2f m), corner ends "
+        "%d/%d; "
         "every true pair: all ends %d/%d, corner ends %d/%d\n",
         v, (viewCentre(view) - truth.centreModel(level_R_model)).norm(), view.line_count, model_seen,
-        true_pairs.size(), hashed, passing, true_candidates.size(), corner_ends[0], corner_ends[1], corner_ends[2],
-        false_candidates, per_view[v], rank, ca.close, ca.pairs, ca.pairs > 0 ? ca.best_m : 0.0, cc.close,
-        cc.pairs, oa.close, oa.pairs, oc.close, oc.pairs);
+        true_pairs.size(), hashed, passing, true_candidates.size(), corner_ends[0], corner_ends[1],
+        corner_ends[2], false_candidates, per_view[v], rank, ca.close, ca.pairs,
+        ca.pairs > 0 ? ca.best_m : 0.0, cc.close, cc.pairs, oa.close, oa.pairs, oc.close, oc.pairs);
     if (true_candidates.size() >= 2) {
       accumulate(ca, &candidates_all_ends);
       accumulate(cc, &candidates_corner_ends);
@@ -150,12 +155,15 @@ void LostDiagnosis::add(int sweep, const LocateQuery& q, const LocateDb& db, con
 
 void LostDiagnosis::print() const {
   std::printf(
-      "lost: %d enhanced sweeps; true-room two-line poses within 0.5 m / 5 deg of the truth: from the views' true "
-      "candidates, all ends %d/%d, corner ends only %d/%d (sweeps with one: %d, %d); from every true pair, all "
+      "lost: %d enhanced sweeps; true-room two-line poses within 0.5 m / 5 deg of the truth: from the views' "
+      "true "
+      "candidates, all ends %d/%d, corner ends only %d/%d (sweeps with one: %d, %d); from every true pair, "
+      "all "
       "ends %d/%d, corner ends only %d/%d\n",
       sweeps, candidates_all_ends.close, candidates_all_ends.pairs, candidates_corner_ends.close,
-      candidates_corner_ends.pairs, sweeps_with_close_candidate_pose, sweeps_with_close_candidate_pose_corners,
-      oracle_all_ends.close, oracle_all_ends.pairs, oracle_corner_ends.close, oracle_corner_ends.pairs);
+      candidates_corner_ends.pairs, sweeps_with_close_candidate_pose,
+      sweeps_with_close_candidate_pose_corners, oracle_all_ends.close, oracle_all_ends.pairs,
+      oracle_corner_ends.close, oracle_corner_ends.pairs);
 }
 
 }  // namespace mapfix::locate_eval

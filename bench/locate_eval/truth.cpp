@@ -100,11 +100,13 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.edge_check_min_share = x;
   else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)
     options->localizer.report_edge_share = x != 0;
-  else if (key == "--visible-share")  // 1: every resected single frame's matched lines' visible share (report only)
+  else if (key ==
+           "--visible-share")  // 1: every resected single frame's matched lines' visible share (report only)
     options->localizer.report_matched_visibility = x != 0;
   else if (key == "--min-visible")  // LocalizerConfig::min_matched_visible_share (0: off)
     options->localizer.min_matched_visible_share = x;
-  else if (key == "--visible-front-face")  // 1: the recheck hides edges whose faces all turn away (open models)
+  else if (key ==
+           "--visible-front-face")  // 1: the recheck hides edges whose faces all turn away (open models)
     options->matched_visibility.visible.require_front_face = x != 0;
   else if (key == "--heading-window-deg")  // > 0: the AHRS yaw as a compass to this window
     options->localizer.heading_window_rad = x * 3.14159265358979 / 180.0;

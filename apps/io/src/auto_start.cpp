@@ -90,26 +90,29 @@ const Row kRows[] = {
         "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
         "own)",
         &LocalizerConfig::covariance_map_sigma_m),
-    realKey("edge_check_ratio", 0, 100,
-            "a single frame refused as ambiguous is located when the image's edges show this x more of the "
-            "best pose's model outline than of its rival's (0: off, the default; 1.5 measured on Castle-simu; "
-            "needs the tracker's model, the database's; costs two depth renders and resections on ambiguous "
-            "frames only)",
-            &LocalizerConfig::edge_check_ratio),
-    realKey("edge_check_min_share", 0, 1,
-            "with edge_check_ratio, the share of the best pose's model outline the image must show before the "
-            "check speaks",
-            &LocalizerConfig::edge_check_min_share),
+    realKey(
+        "edge_check_ratio", 0, 100,
+        "a single frame refused as ambiguous is located when the image's edges show this x more of the "
+        "best pose's model outline than of its rival's (0: off, the default; 1.5 measured on Castle-simu; "
+        "needs the tracker's model, the database's; costs two depth renders and resections on ambiguous "
+        "frames only)",
+        &LocalizerConfig::edge_check_ratio),
+    realKey(
+        "edge_check_min_share", 0, 1,
+        "with edge_check_ratio, the share of the best pose's model outline the image must show before the "
+        "check speaks",
+        &LocalizerConfig::edge_check_min_share),
     realKey("min_matched_visible_share", 0, 1,
             "a single frame is refused when its pose sees less than this share of its own matched model "
             "lines' length (0: off, the default; 0.5 refused the block's two far wrong frames and kept every "
             "right pose measured; needs the tracker's model, the database's; one depth render per located "
             "frame)",
             &LocalizerConfig::min_matched_visible_share),
-    flagKey("vote_table_dilated",
-            "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
-            "memory about 9x (0: not, the default)",
-            &LocalizerConfig::vote_table_dilated),
+    flagKey(
+        "vote_table_dilated",
+        "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
+        "memory about 9x (0: not, the default)",
+        &LocalizerConfig::vote_table_dilated),
     realKey("covariance_map_point_sigma_m", 0, 100,
             "each control point's own map error (metres) in the reported covariance of sweeps solved over "
             "all frames only (a single frame's start does not read it; 0: none)",

@@ -40,7 +40,8 @@ bool usesPlumbLines(const LocateFramesOptions& options) {
 // and visibility recheck (the model's hidden lines at a pose).
 class FrameEdgeSupport final : public PoseImageSupport {
  public:
-  void bind(const SceneView* scene, EdgeSupport* scorer, EdgeSupport* visibility, const LineFeatureExtractor* features) {
+  void bind(const SceneView* scene, EdgeSupport* scorer, EdgeSupport* visibility,
+            const LineFeatureExtractor* features) {
     scene_ = scene;
     scorer_ = scorer;
     visibility_ = visibility;
@@ -50,9 +51,10 @@ class FrameEdgeSupport final : public PoseImageSupport {
     return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score));
   }
   // The model's hidden-line test at the pose (LocateFramesOptions::matched_visibility's).
-  bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines, Span<const LineCorrespondence> matches,
-                         MatchedVisibility* out) override {
-    return visibility_ != nullptr && ok(visibility_->matchedVisibility(*scene_, camera_T_model, lines, matches, out));
+  bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines,
+                         Span<const LineCorrespondence> matches, MatchedVisibility* out) override {
+    return visibility_ != nullptr &&
+           ok(visibility_->matchedVisibility(*scene_, camera_T_model, lines, matches, out));
   }
 
  private:
@@ -208,7 +210,8 @@ bool FrameLocator::useScene(const SceneView& scene, std::string* error) {
   // The recheck's scorer (a depth buffer and a vertex cache, ~3 MiB) only when the settings ask it.
   const LocalizerConfig& c = s.localizer_config;
   const bool recheck = c.min_matched_visible_share > 0 || c.report_matched_visibility;
-  if (recheck && !initScorer(s.camera, s.options.matched_visibility, &s.visibility_memory, &s.visibility_scorer)) {
+  if (recheck &&
+      !initScorer(s.camera, s.options.matched_visibility, &s.visibility_memory, &s.visibility_scorer)) {
     *error = "locate: matched-visibility settings are invalid";
     return false;
   }

@@ -27,11 +27,11 @@ std::string misfit(const LocateDb& db, std::uint32_t i, const SceneView& scene) 
     return "its model edge " + std::to_string(l.edge) + " is not in the model (" +
            std::to_string(scene.edges.size()) + " edges: another model, or a file missing)";
   const ModelEdge& e = scene.edges[l.edge];
-  const double off = std::max(distanceToSegment(Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2]),
-                                                e.p_model[0], e.p_model[1]),
-                              distanceToSegment(Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1],
-                                                                l.bottom_model[2]),
-                                                e.p_model[0], e.p_model[1]));
+  const double off =
+      std::max(distanceToSegment(Eigen::Vector3d(l.top_model[0], l.top_model[1], l.top_model[2]),
+                                 e.p_model[0], e.p_model[1]),
+               distanceToSegment(Eigen::Vector3d(l.bottom_model[0], l.bottom_model[1], l.bottom_model[2]),
+                                 e.p_model[0], e.p_model[1]));
   if (off > kSceneFitToleranceM) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.3g m", off);
@@ -50,9 +50,10 @@ bool checkSceneFitsDb(const LocateDb& db, const SceneView& scene, std::string* e
   for (std::uint32_t i = 0; i < db.lines.size(); ++i) {
     const std::string why = misfit(db, i, scene);
     if (why.empty()) continue;
-    *error = "the model is not the one the database was built from (mapfix-db's model files, in its order, "
-             "placement and up axis): database line " +
-             std::to_string(i) + " of view " + std::to_string(db.viewOfLine(i)) + ": " + why;
+    *error =
+        "the model is not the one the database was built from (mapfix-db's model files, in its order, "
+        "placement and up axis): database line " +
+        std::to_string(i) + " of view " + std::to_string(db.viewOfLine(i)) + ": " + why;
     return false;
   }
   return true;

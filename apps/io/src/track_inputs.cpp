@@ -1,15 +1,16 @@
 #include "mapfix/io/track_inputs.hpp"
 
+#include <dirent.h>
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/so3.hpp"

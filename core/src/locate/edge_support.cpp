@@ -71,8 +71,9 @@ Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> 
 
 // Every matched line against every visible piece: a few tens of lines by a few hundred pieces.
 // Pieces of one edge never overlap (the hidden-line test emits disjoint runs), so their overlaps add.
-Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera_T_model, Span<const DbLine> lines,
-                                      Span<const LineCorrespondence> matches, MatchedVisibility* out) {
+Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera_T_model,
+                                      Span<const DbLine> lines, Span<const LineCorrespondence> matches,
+                                      MatchedVisibility* out) {
   *out = MatchedVisibility();
   if (!initialized_) return Status::kInvalidArgument;
   const Status visible = visible_.compute(scene, camera_T_model, &segments_);

@@ -180,7 +180,7 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   guided_count_ = 0;
   // The rival checks' memo of the best's resection (resectBest); likewise nothing kept without them.
   best_resection_.bind(rivalChecked(config) ? arena->allocate<PointObservation>(2 * q)
-                                             : Span<PointObservation>());
+                                            : Span<PointObservation>());
   if (!ok(sweep_.init(config.max_frames, arena))) return Status::kCapacityExceeded;
   if (config.similarity == SeriesSimilarity::kCoverage) {
     model_counts_ = arena->allocate<std::uint8_t>(db.series.size());

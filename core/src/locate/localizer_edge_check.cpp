@@ -46,7 +46,8 @@ void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& came
 // there too: the block's frame 40 (seed 44) was located 52.8 m off from view 41's lines, of which its
 // own pose sees one outline piece (session 11, H8). Single frames only: a sweep's matches are spread
 // over frames with their own poses.
-bool Localizer::matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
+bool Localizer::matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model,
+                                    LocateResult* result) {
   const bool asked = config_.min_matched_visible_share > 0 || config_.report_matched_visibility;
   if (!asked || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return true;
   if (!query.image_support->matchedVisibility(camera_T_model, db_.lines, result->inlier_matches,

@@ -33,7 +33,8 @@ std::vector<std::string> rowsWithoutTimes(const std::string& csv) {
     std::size_t column = 0, start = 0;
     for (std::size_t end = 0; end != std::string::npos; start = end + 1, ++column) {
       end = line.find(',', start);
-      if (column != 21 && column != 22) kept += line.substr(start, end == std::string::npos ? end : end - start) + ",";
+      if (column != 21 && column != 22)
+        kept += line.substr(start, end == std::string::npos ? end : end - start) + ",";
     }
     rows.push_back(kept);
   }
@@ -134,7 +135,8 @@ TEST_CASE("mapfix-locate --edge-check without --model, or a model in another fra
   test::CastleTower tower;
   REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
   const std::string& c = test::castleDir();
-  const std::string chateau = " --model " + c + "/Models/chateau.cao", cube = " --model " + c + "/Models/cube.cao";
+  const std::string chateau = " --model " + c + "/Models/chateau.cao",
+                    cube = " --model " + c + "/Models/cube.cao";
   const std::string place = " --place " + test::testData("castle_simu/cube_placement.txt");
 
   out.clear();
@@ -148,7 +150,8 @@ TEST_CASE("mapfix-locate --edge-check without --model, or a model in another fra
   CHECK(out.find("--edge-check wants a number in [0, 100], not 'x'") != std::string::npos);
   out.clear();  // the evaluation's `--edge-check 1` is ratio 1.5: a 1 here is said to be unmeasured
   CHECK(run(tower.locate + chateau + cube + place + " --edge-check 1", &out) == 0);
-  CHECK(out.find("warning: --edge-check 1 is below 1.5, the ratio measured on Castle-simu") != std::string::npos);
+  CHECK(out.find("warning: --edge-check 1 is below 1.5, the ratio measured on Castle-simu") !=
+        std::string::npos);
   out.clear();
   CHECK(run(tower.locate + chateau + cube + place + " --up +z --edge-check 1.5", &out) == 1);
   CHECK(out.find("--up +z: the database was built with --up +y") != std::string::npos);

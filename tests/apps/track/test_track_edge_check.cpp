@@ -32,7 +32,8 @@ io::SceneData castleScene(bool placed) {
   load.scene.up = upVector(UpAxis::kPosY);
   io::SceneData scene;
   io::LoadError le;
-  REQUIRE_MESSAGE(io::loadModel({io::ModelFile{c + "/Models/chateau.cao"}, cube}, load, &scene, &le), le.toString());
+  REQUIRE_MESSAGE(io::loadModel({io::ModelFile{c + "/Models/chateau.cao"}, cube}, load, &scene, &le),
+                  le.toString());
   return scene;
 }
 
@@ -79,7 +80,8 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
   wrong_model.setScene(misplaced.view());
   error.clear();
   CHECK_FALSE(wrong_model.init(db, k, options, &error));
-  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") !=
+        std::string::npos);
   // The visibility recheck asks for the model too, and is named in the message.
   io::AutoStartOptions visible;
   REQUIRE(io::setAutoStartOption("min_matched_visible_share", 0.5, &visible, &error));
@@ -105,16 +107,19 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
 }
 
 TEST_CASE("mapfix-track --init auto: locate.edge_check_ratio starts the tracker on the tower frame") {
-  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db and mapfix-track first");
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0,
+                  "build mapfix-db and mapfix-track first");
   test::TempDir dir;
   std::string out;
   test::CastleTower tower;  // the database, the truth, the AHRS file of frames 1-21
   REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
   const std::string rest = " --frames " + test::castleDir() + "/Images/Image_%04d.pgm --first " +
-                           std::to_string(kTower) + " --last " + std::to_string(kTower + 2) + " --init auto --db " +
-                           tower.db + " --ahrs " + dir.path + "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
+                           std::to_string(kTower) + " --last " + std::to_string(kTower + 2) +
+                           " --init auto --db " + tower.db + " --ahrs " + dir.path +
+                           "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
   const std::string track = test::exe("mapfix-track") + test::castleModelArgs() + rest;
-  const std::string edge = " --config " + writeFile(dir.path + "/edge.cfg", "locate.edge_check_ratio = 1.5\n");
+  const std::string edge =
+      " --config " + writeFile(dir.path + "/edge.cfg", "locate.edge_check_ratio = 1.5\n");
   out.clear();
   REQUIRE(test::run(track, &out) == 0);
   INFO(out);
@@ -133,11 +138,12 @@ TEST_CASE("mapfix-track --init auto: locate.edge_check_ratio starts the tracker 
   // The cube without its placement: the tracker's model is not the database's; refused at start-up
   // with the key, taken as before without it.
   const std::string& c = test::castleDir();
-  const std::string unplaced = test::exe("mapfix-track") + " --model " + c + "/Models/chateau.cao --model " + c +
-                               "/Models/cube.cao --up +y --intrinsics 700,700,320,240" + rest;
+  const std::string unplaced = test::exe("mapfix-track") + " --model " + c + "/Models/chateau.cao --model " +
+                               c + "/Models/cube.cao --up +y --intrinsics 700,700,320,240" + rest;
   out.clear();
   CHECK(test::run(unplaced + edge, &out) == 1);
-  CHECK(out.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  CHECK(out.find("edge_check_ratio: the model is not the one the database was built from") !=
+        std::string::npos);
   out.clear();
   CHECK(test::run(unplaced, &out) == 0);
 }

@@ -101,16 +101,18 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
 }
 
 TEST_CASE(
-    "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the edge "
+    "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the "
+    "edge "
     "check, the dilated vote") {
   test::TempDir dir;
-  const std::string path = writeConfig(dir, "opt_in.cfg",
-                                       "locate.rival_rms_ratio = 1.5\nlocate.rival_min_control_points = 10\n"
-                                       "locate.cap_adds_best_bases = 1\nlocate.max_position_std_m = 0.25\n"
-                                       "locate.position_map_sigma_m = 0.02\n"
-                                       "locate.covariance_map_point_sigma_m = 0.03\n"
-                                       "locate.edge_check_ratio = 1.5\nlocate.edge_check_min_share = 0.6\n"
-                                       "locate.vote_table_dilated = 1\nlocate.min_matched_visible_share = 0.5\n");
+  const std::string path =
+      writeConfig(dir, "opt_in.cfg",
+                  "locate.rival_rms_ratio = 1.5\nlocate.rival_min_control_points = 10\n"
+                  "locate.cap_adds_best_bases = 1\nlocate.max_position_std_m = 0.25\n"
+                  "locate.position_map_sigma_m = 0.02\n"
+                  "locate.covariance_map_point_sigma_m = 0.03\n"
+                  "locate.edge_check_ratio = 1.5\nlocate.edge_check_min_share = 0.6\n"
+                  "locate.vote_table_dilated = 1\nlocate.min_matched_visible_share = 0.5\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -153,11 +155,12 @@ TEST_CASE(
     CHECK(out.find(line.str()) != std::string::npos);
   }
   // The opt-ins a board may want are among them, at their (off) defaults.
-  for (const char* line : {"\nlocate.rival_rms_ratio = 0  # ", "\nlocate.rival_min_control_points = 8  # ",
-                           "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
-                           "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # ",
-                           "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
-                           "\nlocate.vote_table_dilated = 0  # ", "\nlocate.min_matched_visible_share = 0  # "})
+  for (const char* line :
+       {"\nlocate.rival_rms_ratio = 0  # ", "\nlocate.rival_min_control_points = 8  # ",
+        "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
+        "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # ",
+        "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
+        "\nlocate.vote_table_dilated = 0  # ", "\nlocate.min_matched_visible_share = 0  # "})
     CHECK_MESSAGE(out.find(line) != std::string::npos, line);
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);

@@ -20,7 +20,8 @@ constexpr char kWarning[] = "mapfix-track: warning: --ahrs ";
 
 // The truth's attitude with white noise of `noise_deg` on roll, pitch and yaw (uniform, the same
 // on every standard library), yaw off by 40 degrees as writeCastleAhrs.
-void writeNoisyCastleAhrs(const std::vector<io::TrajectoryRow>& truth, double noise_deg, const std::string& path) {
+void writeNoisyCastleAhrs(const std::vector<io::TrajectoryRow>& truth, double noise_deg,
+                          const std::string& path) {
   std::uint64_t state = 7;
   auto noise = [&] {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -107,9 +108,7 @@ TEST_CASE("mapfix-track: streamed and preloaded frames track alike; a noisy --ah
 
   // What the warning advises: the increments weighed by their measured noise track more frames,
   // and the warning, now answered, is not repeated.
-  {
-    std::ofstream(dir.path + "/window.cfg") << "ekf.attitude_increment_window = 30\n";
-  }
+  { std::ofstream(dir.path + "/window.cfg") << "ekf.attitude_increment_window = 30\n"; }
   const TrackRun weighed = trackCastle(dir, " --ahrs " + noisy + " --config " + dir.path + "/window.cfg");
   INFO(weighed.output);
   CHECK(countStatus(weighed.rows, "tracked") > countStatus(streamed.rows, "tracked"));

@@ -109,7 +109,8 @@ DbLine dbLine(const Eigen::Vector3d& top, const Eigen::Vector3d& bottom) {
 
 TEST_CASE("matched visibility: a pose sees the matched lines in front of it, not hidden or behind ones") {
   test::TestScene box;
-  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));  // as above: front, left, bottom faces
+  box.box(Eigen::Vector3d(0.5, -2.5, 4),
+          Eigen::Vector3d(2.5, -0.5, 6));  // as above: front, left, bottom faces
   box.deriveEdges(kUp);
   const DbLine lines[] = {
       // The front face's left edge runs off the top of the image above y = -1.92: its lower metre.
@@ -129,10 +130,14 @@ TEST_CASE("matched visibility: a pose sees the matched lines in front of it, not
   std::size_t allocations = 0;
   {
     test::AllocationScope scope;
-    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(front, 2), &seen)));
-    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(hidden, 2), &unseen)));
-    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(mixed, 2), &half)));
-    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), away, db, Span<const LineCorrespondence>(front, 2), &behind)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db,
+                                                Span<const LineCorrespondence>(front, 2), &seen)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db,
+                                                Span<const LineCorrespondence>(hidden, 2), &unseen)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), Pose::identity(), db,
+                                                Span<const LineCorrespondence>(mixed, 2), &half)));
+    REQUIRE(ok(scorer.support.matchedVisibility(box.view(), away, db,
+                                                Span<const LineCorrespondence>(front, 2), &behind)));
     allocations = scope.count();
   }
   CHECK(seen.lines == 2);
@@ -149,6 +154,7 @@ TEST_CASE("matched visibility: a pose sees the matched lines in front of it, not
   CHECK(allocations == 0);
   // A match outside the database lines is an error, not a zero.
   MatchedVisibility none;
-  CHECK(scorer.support.matchedVisibility(box.view(), Pose::identity(), db, Span<const LineCorrespondence>(bad, 1),
+  CHECK(scorer.support.matchedVisibility(box.view(), Pose::identity(), db,
+                                         Span<const LineCorrespondence>(bad, 1),
                                          &none) == Status::kInvalidArgument);
 }

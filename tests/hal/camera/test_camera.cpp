@@ -241,7 +241,9 @@ namespace {
 class SlowDecoder final : public ImageFileDecoder {
  public:
   static constexpr int kDecodeMs = 30;
-  bool handles(const char* path) const override { return std::string(path).find(".slow") != std::string::npos; }
+  bool handles(const char* path) const override {
+    return std::string(path).find(".slow") != std::string::npos;
+  }
   int size(const char*, int* width, int* height) override { return *width = 8, *height = 8, 0; }
   int decode(const char*, ImageU8 dst) override {
     ::usleep(kDecodeMs * 1000);

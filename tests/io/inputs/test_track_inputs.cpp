@@ -1,9 +1,10 @@
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "mapfix/io/track_inputs.hpp"
@@ -133,8 +134,8 @@ TEST_CASE("AHRS increment scatter: a smooth pan scatters by nothing, white noise
   CHECK(noisy.std_rad / kDeg < 1.15 * std::sqrt(2.0));
   // Only the frames tracked count, and a gap in the frame numbers breaks the chain.
   std::vector<io::AhrsSample> gappy = panningAhrs(10, 1.0);
-  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 3);  // (3,4,5) (4,5,6) (5,6,7)
-  gappy.erase(gappy.begin() + 4);                              // frame 5 missing
+  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 3);       // (3,4,5) (4,5,6) (5,6,7)
+  gappy.erase(gappy.begin() + 4);                                  // frame 5 missing
   CHECK(io::ahrsIncrementScatter(gappy, 1, 10).samples == 2 + 3);  // 1-4 and 6-10
   CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 0);
   CHECK(io::ahrsIncrementScatter({}, 1, 10).std_rad == 0.0);

@@ -28,11 +28,13 @@ class ModelVisibility final : public PoseImageSupport {
     REQUIRE(ok(scorer_.init(Camera(test::blockCamera()), config, &arena)));
   }
   bool support(const Pose&, EdgeSupportScore*) override { return false; }  // no image
-  bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines, Span<const LineCorrespondence> matches,
-                         MatchedVisibility* out) override {
-    const Eigen::Matrix3d half_turn = Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    const Pose asked = turn_away_ ? Pose(half_turn * camera_T_model.rotation, half_turn * camera_T_model.translation)
-                                  : camera_T_model;
+  bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines,
+                         Span<const LineCorrespondence> matches, MatchedVisibility* out) override {
+    const Eigen::Matrix3d half_turn =
+        Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Pose asked = turn_away_
+                           ? Pose(half_turn * camera_T_model.rotation, half_turn * camera_T_model.translation)
+                           : camera_T_model;
     return ok(scorer_.matchedVisibility(scene_, asked, lines, matches, out));
   }
 
@@ -66,8 +68,8 @@ TEST_CASE("min_matched_visible_share: a pose that cannot see its own matched lin
   query.image_support = &away;
   const test::LocatedRun reported = test::locateOnce(map.db.db, query, off);
   const MatchedVisibility& v = right.result.matched_visibility;
-  MESSAGE("located: " << test::summary(right) << ", matched visible " << v.share() << " (" << v.seen_lines << " of "
-                      << v.lines << " lines); turned away: " << test::summary(refused));
+  MESSAGE("located: " << test::summary(right) << ", matched visible " << v.share() << " (" << v.seen_lines
+                      << " of " << v.lines << " lines); turned away: " << test::summary(refused));
 
   REQUIRE(ok(right.result.status));
   CHECK(positionError(right.result.camera_T_model, truth) < 0.05);

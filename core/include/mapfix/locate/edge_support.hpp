@@ -61,8 +61,9 @@ class EdgeSupport {
   [[nodiscard]] Status score(const SceneView& scene, ImageView<const std::uint8_t> edges,
                              const Pose& camera_T_model, EdgeSupportScore* out);
   // The visible share of `matches`' database lines (`lines`: LocateDb::lines) at the pose.
-  [[nodiscard]] Status matchedVisibility(const SceneView& scene, const Pose& camera_T_model, Span<const DbLine> lines,
-                                         Span<const LineCorrespondence> matches, MatchedVisibility* out);
+  [[nodiscard]] Status matchedVisibility(const SceneView& scene, const Pose& camera_T_model,
+                                         Span<const DbLine> lines, Span<const LineCorrespondence> matches,
+                                         MatchedVisibility* out);
 
  private:
   EdgeSupportConfig config_;

@@ -43,7 +43,8 @@ NodeConfig castleNode(const std::string& db_path, double edge_check, bool with_c
 }
 
 // Frame kTower fed to the pose source with its true attitude: whether it was located.
-bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow>& truth, const OutputFrames& frames) {
+bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow>& truth,
+                  const OutputFrames& frames) {
   io::GreyImage image;
   std::string error;
   char path[64];
@@ -57,8 +58,8 @@ bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow
       autopilotAttitude(ahrsFromCameraRModel(true_pose.rotation, UpAxis::kPosY), frames, slot.t_capture_ns);
   PoseEstimate est;
   REQUIRE(source->process(slot, ap, &est) >= 0);
-  MESSAGE("frame " << kTower << ": " << source->stats().located << " located, last refusal: "
-                   << std::string(source->lastLocateReason()));
+  MESSAGE("frame " << kTower << ": " << source->stats().located
+                   << " located, last refusal: " << std::string(source->lastLocateReason()));
   return source->stats().located == 1;
 }
 
@@ -92,7 +93,8 @@ TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle 
   // The chateau alone as the tracker's model: not the database's (its cube lines have no edge).
   NodeParts parts;
   CHECK_FALSE(makeNodeParts(castleNode(db_path, 1.5, false), &parts, &error));
-  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") != std::string::npos);
+  CHECK(error.find("edge_check_ratio: the model is not the one the database was built from") !=
+        std::string::npos);
   NodeParts plain;  // without the key the same model is taken as before
   CHECK_MESSAGE(makeNodeParts(castleNode(db_path, 0.0, false), &plain, &error), error);
   ::unlink(db_path);

@@ -1,17 +1,17 @@
 #pragma once
 // The model a FrameLocator weighs poses against (FrameLocator::useScene: the edge check) must be the
-// one its database was built from (the edge check, the matched lines' visibility recheck), in the same frame: a model loaded with another placement, up
-// axis or file order would score every pose against the wrong outline. The database keeps, per
-// line, the index of the model edge it came from and the model points it shows (DbLine), so the
-// loaded model can be checked against it before it is attached.
+// one its database was built from (the edge check, the matched lines' visibility recheck), in the same frame:
+// a model loaded with another placement, up axis or file order would score every pose against the wrong
+// outline. The database keeps, per line, the index of the model edge it came from and the model points it
+// shows (DbLine), so the loaded model can be checked against it before it is attached.
 //
 //   if (io::needsScene(options.localizer) &&
 //       (!io::checkSceneFitsDb(db.db, scene.view(), &error) || !locator.useScene(scene.view(), &error)))
 //     fail(error);
 #include <string>
 
-#include "mapfix/locate/locate_db.hpp"
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/locate_db.hpp"
 #include "mapfix/model/scene.hpp"
 
 namespace mapfix::io {
