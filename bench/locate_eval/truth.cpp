@@ -94,6 +94,10 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->min_line_px = x;
   else if (key == "--edge-check")  // the ambiguity rule's rival weighed by the image's edges
     options->localizer.edge_check_ratio = x != 0 ? kEdgeCheckRatio : 0.0;
+  else if (key == "--refit-tilt")  // 1: a single frame's best and runner-up re-fit their tilt before the count compare
+    options->localizer.refit_tilt_before_ranking = x != 0;
+  else if (key == "--refit-tilt-counts")  // with --refit-tilt 1: the re-fitted count also passes the line floors
+    options->localizer.refit_tilt_counts_lines = x != 0;
   else if (key == "--edge-check-ratio")
     options->localizer.edge_check_ratio = x;
   else if (key == "--edge-check-min-share")

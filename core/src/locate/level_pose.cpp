@@ -40,16 +40,31 @@ bool solveTranslation(Span<const BearingPoint> points, const Eigen::Matrix3d& le
   return t->allFinite();
 }
 
+// The tilt correction's turn: about level x by tilt.x(), then about level y by tilt.y().
+Eigen::Matrix3d tiltTurn(const Eigen::Vector2d& tilt) {
+  const double cx = std::cos(tilt.x()), sx = std::sin(tilt.x());
+  const double cy = std::cos(tilt.y()), sy = std::sin(tilt.y());
+  Eigen::Matrix3d rx, ry;
+  rx << 1, 0, 0, 0, cx, -sx, 0, sx, cx;
+  ry << cy, 0, sy, 0, 1, 0, -sy, 0, cy;
+  return ry * rx;
+}
+
+bool tilted(const Eigen::Vector2d& tilt) { return tilt.x() != 0.0 || tilt.y() != 0.0; }
+
 }  // namespace
 
 Eigen::Vector3d LevelPose::toQuery(const Eigen::Matrix3d& level_R_model,
                                    const Eigen::Vector3d& p_model) const {
-  return rotZ(yaw_rad) * (level_R_model * p_model) - t;
+  const Eigen::Vector3d p = rotZ(yaw_rad) * (level_R_model * p_model) - t;
+  return tilted(tilt_rad) ? Eigen::Vector3d(tiltTurn(tilt_rad) * p) : p;
 }
 
 Pose LevelPose::cameraTModel(const Eigen::Matrix3d& level_R_model,
                              const Eigen::Matrix3d& camera_R_level) const {
-  return Pose(camera_R_level * rotZ(yaw_rad) * level_R_model, -(camera_R_level * t));
+  if (!tilted(tilt_rad)) return Pose(camera_R_level * rotZ(yaw_rad) * level_R_model, -(camera_R_level * t));
+  const Eigen::Matrix3d turn = camera_R_level * tiltTurn(tilt_rad);
+  return Pose(turn * rotZ(yaw_rad) * level_R_model, -(turn * t));
 }
 
 Eigen::Vector3d LevelPose::centreModel(const Eigen::Matrix3d& level_R_model) const {

@@ -376,6 +376,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     return;
   }
   const bool fraction_ambiguous = config_.choose_view_by_fraction && chooseViewByFraction(query.kind);
+  refitTiltsBeforeRanking(query);
   result->view = best_.view;
   result->level_pose = best_.pose;
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
@@ -387,11 +388,11 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   if (config_.guided_matches) guidedMatches(query, result);
   const std::uint32_t min_inliers =
       query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
-  if (result->inliers < min_inliers) {
+  if (flooredInliers(*result) < min_inliers) {
     result->reason = "too few consistent lines";
     return;
   }
-  if (result->score() < config_.min_inlier_fraction) {
+  if (flooredScore(*result) < config_.min_inlier_fraction) {
     result->reason = "too few of the view's lines found";
     return;
   }

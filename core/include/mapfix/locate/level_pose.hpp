@@ -18,6 +18,10 @@ namespace mapfix {
 struct LevelPose {
   double yaw_rad = 0.0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  // A tilt correction (LocalizerConfig::refit_tilt_before_ranking): small turns (rad) about the
+  // query's level x and y axes applied after Rz q - t, for a hypothesis whose AHRS roll / pitch is
+  // off. Zero (default): the AHRS's 4-DoF pose, the terms above unchanged bit for bit.
+  Eigen::Vector2d tilt_rad = Eigen::Vector2d::Zero();
   // The model point in the query's level frame, relative to the camera centre.
   Eigen::Vector3d toQuery(const Eigen::Matrix3d& level_R_model, const Eigen::Vector3d& p_model) const;
   // camera_T_model of a frame whose camera_R_level is known (the query's level frame).

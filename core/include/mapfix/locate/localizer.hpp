@@ -169,6 +169,21 @@ struct LocalizerConfig {
   // pose whose own outline the image mostly lacks explains nothing (the block's wrong single 9:
   // 0.20, Castle-simu's right bests 0.81-0.90).
   double edge_check_min_share = 0.5;
+  // Opt-in (docs/LOCALIZATION.md section 7 "Castle-simu", session 12 tilt re-fit): before a single
+  // frame's best and runner-up are compared (the ambiguity rule) and the final count, each one's
+  // roll / pitch, which the AHRS fixed for every hypothesis, is let move (a Gauss-Newton over tilt,
+  // yaw and position on its consistent lines, the tilt held by a prior of refit_tilt_sigma_rad and
+  // bounded by refit_tilt_max_sigmas of it), and its lines are recounted; a re-fit that finds fewer
+  // lines is not kept. On the unseen AHRS draws the true pose came second, its lines lost to the
+  // draw's 1.3-3 deg tilt error, behind a turned twin (a confident wrong pose).
+  bool refit_tilt_before_ranking = false;
+  double refit_tilt_sigma_rad = 0.01745;  // the AHRS's stated roll / pitch sigma, ~1 deg
+  double refit_tilt_max_sigmas = 3.0;
+  // With refit_tilt_before_ranking: false (default), the re-fit only ranks (best, runner-up, the
+  // ambiguity rule) and min_inliers / min_inlier_fraction still weigh the chosen pose's lines under
+  // the AHRS tilt, so two more degrees of freedom cannot lift a pose over the floors; true: the
+  // re-fitted count passes them too (measured: more right, and a new wrong pose, s45 f5).
+  bool refit_tilt_counts_lines = false;
   // Report only (docs/LOCALIZATION.md section 7 "Outdoor block", session 11 edge share): a single
   // frame's resected pose is asked of LocateQuery::image_support (the share of its visible model
   // outline the image's edges show), LocateResult::pose_edge_support; no decision changes. No floor
@@ -484,6 +499,10 @@ class Localizer {
     std::uint32_t view = 0;
     std::uint32_t inliers = 0;
     std::uint32_t expected = 0;
+    // Under the AHRS tilt, before refitTilt (refit_tilt_before_ranking): what the line floors weigh
+    // unless refit_tilt_counts_lines.
+    std::uint32_t ahrs_inliers = 0;
+    std::uint32_t ahrs_expected = 0;
     bool valid = false;
   };
   struct Buffers;
@@ -530,6 +549,17 @@ class Localizer {
   void keepCandidatesOfViews(LocateResult* result);
   void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);
+  // LocalizerConfig::refit_tilt_before_ranking (localizer_tilt_refit.cpp).
+  void refitTiltsBeforeRanking(const LocateQuery& query);
+  void refitTilt(const LocateQuery& query, Hypothesis* h);
+  bool refit_tilt_ranked_ = false;  // this query's best and runner-up were re-fitted
+  // The count and expected lines the line floors weigh (refit_tilt_counts_lines).
+  std::uint32_t flooredInliers(const LocateResult& result) const;
+  double flooredScore(const LocateResult& result) const;
+  bool fitTilt(const LocateQuery& query, LevelPose* pose) const;
+  std::size_t tiltResiduals(const LocateQuery& query, const LineCorrespondence& match, const LevelPose& gate,
+                            const LevelPose& pose, double* out) const;
+  double tiltCost(const LocateQuery& query, const LevelPose& gate, const LevelPose& pose) const;
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
   double lineTolerance(ViewKind kind, double tolerance, const Eigen::Vector3d& top,
