@@ -49,8 +49,9 @@ struct CastleFrameQuery {
   io::TrajectoryRow row;  // the frame's truth
 
   // Frame `frame` (1-based) located once by the locator (with the scene for the edge check when
-  // use_scene); its query is then locator.query().
-  bool load(int frame, bool use_scene, std::string* error) {
+  // use_scene); its query is then locator.query(). `ahrs_error` (rad) is added to the exact
+  // AHRS: one of the eval's noisy draws (mapfix-locate-eval castle --ahrs-seed S --ahrs-out).
+  bool load(int frame, bool use_scene, std::string* error, const RollPitchYaw& ahrs_error = RollPitchYaw()) {
     std::vector<io::TrajectoryRow> truth;
     if (!castleDb(&db, &scene, error) ||
         !io::readTrajectoryCsv(testData("castle_simu/gt.csv"), &truth, error))
@@ -62,6 +63,9 @@ struct CastleFrameQuery {
     if (row.frame != frame || !io::readGrey(castleDir() + name, &image, error)) return false;
     RollPitchYaw ahrs = ahrsFromCameraRModel(row.camera_T_model.rotation, UpAxis::kPosY);
     ahrs.yaw_rad += 0.7;                      // the eval's unknown heading offset
+    ahrs.roll_rad += ahrs_error.roll_rad;
+    ahrs.pitch_rad += ahrs_error.pitch_rad;
+    ahrs.yaw_rad += ahrs_error.yaw_rad;
     options.localizer.verify_radius_m = 1.0;  // the eval's settings
     options.localizer.min_inliers = 5;
     Intrinsics k;
