@@ -63,6 +63,14 @@ double Localizer::flooredScore(const LocateResult& result) const {
   return best_.ahrs_expected > 0 ? double(best_.ahrs_inliers) / double(best_.ahrs_expected) : 0.0;
 }
 
+// Unless refit_tilt_counts_lines, the best must win under the AHRS tilt as well as re-fitted: a
+// decision that a tilt within the AHRS's error would turn is no decision. After a swap it never
+// does (the former best had the most lines under the AHRS tilt), so the re-fit only ever refuses.
+bool Localizer::ambiguousUnderAhrsTilt(ViewKind kind) const {
+  if (!refit_tilt_ranked_ || config_.refit_tilt_counts_lines || !runner_.valid) return false;
+  return double(runner_.ahrs_inliers) >= ambiguityRatio(kind) * double(best_.ahrs_inliers);
+}
+
 // Fit, recount, once more on the lines the re-fitted pose finds; a fit that loses lines is dropped
 // (the tilt then stays the AHRS's), so a hypothesis's count never falls.
 void Localizer::refitTilt(const LocateQuery& query, Hypothesis* h) {

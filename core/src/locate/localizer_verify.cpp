@@ -398,6 +398,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   bool ambiguous =
       runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers);
+  ambiguous = ambiguous || ambiguousUnderAhrsTilt(query.kind);
   if (ambiguous && config_.rival_rms_ratio > 0 && query.kind == ViewKind::kPerspective)
     ambiguous = rivalSurvivesResection(query, result);
   if (ambiguous && config_.edge_check_ratio > 0 && query.kind == ViewKind::kPerspective &&

@@ -179,10 +179,11 @@ struct LocalizerConfig {
   bool refit_tilt_before_ranking = false;
   double refit_tilt_sigma_rad = 0.01745;  // the AHRS's stated roll / pitch sigma, ~1 deg
   double refit_tilt_max_sigmas = 3.0;
-  // With refit_tilt_before_ranking: false (default), the re-fit only ranks (best, runner-up, the
-  // ambiguity rule) and min_inliers / min_inlier_fraction still weigh the chosen pose's lines under
-  // the AHRS tilt, so two more degrees of freedom cannot lift a pose over the floors; true: the
-  // re-fitted count passes them too (measured: more right, and a new wrong pose, s45 f5).
+  // With refit_tilt_before_ranking: false (default), the AHRS tilt's counts still decide too:
+  // min_inliers / min_inlier_fraction weigh the chosen pose's lines under the AHRS tilt, and the
+  // frame is ambiguous when the ambiguity rule fires under either tilt, so the re-fit only ever
+  // refuses (two more degrees of freedom lift chance lines too); true: the re-fitted counts alone
+  // decide (measured: more right, and new wrong poses: Castle s45 f5, block seeds 13, 15, 23, 41).
   bool refit_tilt_counts_lines = false;
   // Report only (docs/LOCALIZATION.md section 7 "Outdoor block", session 11 edge share): a single
   // frame's resected pose is asked of LocateQuery::image_support (the share of its visible model
@@ -553,6 +554,7 @@ class Localizer {
   void refitTiltsBeforeRanking(const LocateQuery& query);
   void refitTilt(const LocateQuery& query, Hypothesis* h);
   bool refit_tilt_ranked_ = false;  // this query's best and runner-up were re-fitted
+  bool ambiguousUnderAhrsTilt(ViewKind kind) const;
   // The count and expected lines the line floors weigh (refit_tilt_counts_lines).
   std::uint32_t flooredInliers(const LocateResult& result) const;
   double flooredScore(const LocateResult& result) const;
