@@ -46,37 +46,26 @@ LevelPose movedAlong(const LevelPose& pose, int axis, double step) {
 }  // namespace
 
 void Localizer::refitTiltsBeforeRanking(const LocateQuery& query) {
-  refit_tilt_ranked_ = config_.refit_tilt_before_ranking && query.kind == ViewKind::kPerspective;
-  if (!refit_tilt_ranked_) return;
+  refit_tilt_ambiguous_ = false;
+  if (!config_.refit_tilt_before_ranking || query.kind != ViewKind::kPerspective) return;
+  const Hypothesis best = best_, runner = runner_;
   refitTilt(query, &best_);
-  if (!runner_.valid) return;
-  refitTilt(query, &runner_);
-  if (runner_.inliers > best_.inliers) std::swap(best_, runner_);
-}
-
-std::uint32_t Localizer::flooredInliers(const LocateResult& result) const {
-  return refit_tilt_ranked_ && !config_.refit_tilt_counts_lines ? best_.ahrs_inliers : result.inliers;
-}
-
-double Localizer::flooredScore(const LocateResult& result) const {
-  if (!refit_tilt_ranked_ || config_.refit_tilt_counts_lines) return result.score();
-  return best_.ahrs_expected > 0 ? double(best_.ahrs_inliers) / double(best_.ahrs_expected) : 0.0;
-}
-
-// Unless refit_tilt_counts_lines, the best must win under the AHRS tilt as well as re-fitted: a
-// decision that a tilt within the AHRS's error would turn is no decision. After a swap it never
-// does (the former best had the most lines under the AHRS tilt), so the re-fit only ever refuses.
-bool Localizer::ambiguousUnderAhrsTilt(ViewKind kind) const {
-  if (!refit_tilt_ranked_ || config_.refit_tilt_counts_lines || !runner_.valid) return false;
-  return double(runner_.ahrs_inliers) >= ambiguityRatio(kind) * double(best_.ahrs_inliers);
+  if (runner_.valid) refitTilt(query, &runner_);
+  const bool swapped = runner_.valid && runner_.inliers > best_.inliers;
+  if (swapped) std::swap(best_, runner_);
+  if (config_.refit_tilt_counts_lines) return;
+  // A decision a tilt within the AHRS's error would turn is no decision: refuse it; otherwise go
+  // on exactly as without the re-fit (its extra freedom also lifts chance lines: see localizer.hpp).
+  refit_tilt_ambiguous_ =
+      swapped || (runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(best_.inliers));
+  best_ = best;
+  runner_ = runner;
 }
 
 // Fit, recount, once more on the lines the re-fitted pose finds; a fit that loses lines is dropped
 // (the tilt then stays the AHRS's), so a hypothesis's count never falls.
 void Localizer::refitTilt(const LocateQuery& query, Hypothesis* h) {
   const double tolerance = scaled(query, config_.refined_tolerance);
-  h->ahrs_inliers = h->inliers;
-  h->ahrs_expected = h->expected;
   for (int round = 0; round < 2; ++round) {
     std::uint32_t expected = 0;
     (void)consistency(query, h->view, h->pose, tolerance, &expected, true);

@@ -388,17 +388,17 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   if (config_.guided_matches) guidedMatches(query, result);
   const std::uint32_t min_inliers =
       query.kind == ViewKind::kPanorama ? config_.min_inliers_sweep : config_.min_inliers;
-  if (flooredInliers(*result) < min_inliers) {
+  if (result->inliers < min_inliers) {
     result->reason = "too few consistent lines";
     return;
   }
-  if (flooredScore(*result) < config_.min_inlier_fraction) {
+  if (result->score() < config_.min_inlier_fraction) {
     result->reason = "too few of the view's lines found";
     return;
   }
   bool ambiguous =
       runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers);
-  ambiguous = ambiguous || ambiguousUnderAhrsTilt(query.kind);
+  ambiguous = ambiguous || refit_tilt_ambiguous_;
   if (ambiguous && config_.rival_rms_ratio > 0 && query.kind == ViewKind::kPerspective)
     ambiguous = rivalSurvivesResection(query, result);
   if (ambiguous && config_.edge_check_ratio > 0 && query.kind == ViewKind::kPerspective &&

@@ -179,11 +179,13 @@ struct LocalizerConfig {
   bool refit_tilt_before_ranking = false;
   double refit_tilt_sigma_rad = 0.01745;  // the AHRS's stated roll / pitch sigma, ~1 deg
   double refit_tilt_max_sigmas = 3.0;
-  // With refit_tilt_before_ranking: false (default), the AHRS tilt's counts still decide too:
-  // min_inliers / min_inlier_fraction weigh the chosen pose's lines under the AHRS tilt, and the
-  // frame is ambiguous when the ambiguity rule fires under either tilt, so the re-fit only ever
-  // refuses (two more degrees of freedom lift chance lines too); true: the re-fitted counts alone
-  // decide (measured: more right, and new wrong poses: Castle s45 f5, block seeds 13, 15, 23, 41).
+  // With refit_tilt_before_ranking: false (default), the re-fit is a refusal test only: the frame
+  // is refused as ambiguous when the re-fitted pair ranks otherwise or comes within ambiguity_ratio,
+  // and everything else (the floors, the rule, the resection and its tests) runs on the hypotheses
+  // under the AHRS tilt, as without it. Two more degrees of freedom lift chance lines too: letting
+  // the re-fitted best go on located 4 new wrong poses on the block's default lines (15-75 m off:
+  // more matched lines, hence more control points and a smaller position std), the re-fitted count
+  // in the floors one on Castle (s45 f5). True: the re-fitted hypotheses go on (kept for the record).
   bool refit_tilt_counts_lines = false;
   // Report only (docs/LOCALIZATION.md section 7 "Outdoor block", session 11 edge share): a single
   // frame's resected pose is asked of LocateQuery::image_support (the share of its visible model
@@ -500,10 +502,6 @@ class Localizer {
     std::uint32_t view = 0;
     std::uint32_t inliers = 0;
     std::uint32_t expected = 0;
-    // Under the AHRS tilt, before refitTilt (refit_tilt_before_ranking): what the line floors weigh
-    // unless refit_tilt_counts_lines.
-    std::uint32_t ahrs_inliers = 0;
-    std::uint32_t ahrs_expected = 0;
     bool valid = false;
   };
   struct Buffers;
@@ -553,11 +551,9 @@ class Localizer {
   // LocalizerConfig::refit_tilt_before_ranking (localizer_tilt_refit.cpp).
   void refitTiltsBeforeRanking(const LocateQuery& query);
   void refitTilt(const LocateQuery& query, Hypothesis* h);
-  bool refit_tilt_ranked_ = false;  // this query's best and runner-up were re-fitted
-  bool ambiguousUnderAhrsTilt(ViewKind kind) const;
-  // The count and expected lines the line floors weigh (refit_tilt_counts_lines).
-  std::uint32_t flooredInliers(const LocateResult& result) const;
-  double flooredScore(const LocateResult& result) const;
+  // This query's re-fitted best and runner-up ranked otherwise than under the AHRS tilt, or came
+  // within the ambiguity ratio (refit_tilt_before_ranking without refit_tilt_counts_lines).
+  bool refit_tilt_ambiguous_ = false;
   bool fitTilt(const LocateQuery& query, LevelPose* pose) const;
   std::size_t tiltResiduals(const LocateQuery& query, const LineCorrespondence& match, const LevelPose& gate,
                             const LevelPose& pose, double* out) const;
