@@ -376,6 +376,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
     return;
   }
   const bool fraction_ambiguous = config_.choose_view_by_fraction && chooseViewByFraction(query.kind);
+  refitTiltsBeforeRanking(query);
   result->view = best_.view;
   result->level_pose = best_.pose;
   result->inliers = consistency(query, best_.view, best_.pose, scaled(query, config_.refined_tolerance),
@@ -397,6 +398,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   }
   bool ambiguous =
       runner_.valid && double(runner_.inliers) >= ambiguityRatio(query.kind) * double(result->inliers);
+  ambiguous = ambiguous || refit_tilt_ambiguous_;
   if (ambiguous && config_.rival_rms_ratio > 0 && query.kind == ViewKind::kPerspective)
     ambiguous = rivalSurvivesResection(query, result);
   if (ambiguous && config_.edge_check_ratio > 0 && query.kind == ViewKind::kPerspective &&

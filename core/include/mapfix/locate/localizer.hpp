@@ -169,6 +169,24 @@ struct LocalizerConfig {
   // pose whose own outline the image mostly lacks explains nothing (the block's wrong single 9:
   // 0.20, Castle-simu's right bests 0.81-0.90).
   double edge_check_min_share = 0.5;
+  // Opt-in (docs/LOCALIZATION.md section 7 "Castle-simu", session 12 tilt re-fit): before a single
+  // frame's best and runner-up are compared (the ambiguity rule) and the final count, each one's
+  // roll / pitch, which the AHRS fixed for every hypothesis, is let move (a Gauss-Newton over tilt,
+  // yaw and position on its consistent lines, the tilt held by a prior of refit_tilt_sigma_rad and
+  // bounded by refit_tilt_max_sigmas of it), and its lines are recounted; a re-fit that finds fewer
+  // lines is not kept. On the unseen AHRS draws the true pose came second, its lines lost to the
+  // draw's 1.3-3 deg tilt error, behind a turned twin (a confident wrong pose).
+  bool refit_tilt_before_ranking = false;
+  double refit_tilt_sigma_rad = 0.01745;  // the AHRS's stated roll / pitch sigma, ~1 deg
+  double refit_tilt_max_sigmas = 3.0;
+  // With refit_tilt_before_ranking: false (default), the re-fit is a refusal test only: the frame
+  // is refused as ambiguous when the re-fitted pair ranks otherwise or comes within ambiguity_ratio,
+  // and everything else (the floors, the rule, the resection and its tests) runs on the hypotheses
+  // under the AHRS tilt, as without it. Two more degrees of freedom lift chance lines too: letting
+  // the re-fitted best go on located 4 new wrong poses on the block's default lines (15-75 m off:
+  // more matched lines, hence more control points and a smaller position std), the re-fitted count
+  // in the floors one on Castle (s45 f5). True: the re-fitted hypotheses go on (kept for the record).
+  bool refit_tilt_counts_lines = false;
   // Report only (docs/LOCALIZATION.md section 7 "Outdoor block", session 11 edge share): a single
   // frame's resected pose is asked of LocateQuery::image_support (the share of its visible model
   // outline the image's edges show), LocateResult::pose_edge_support; no decision changes. No floor
@@ -530,6 +548,16 @@ class Localizer {
   void keepCandidatesOfViews(LocateResult* result);
   void weighViews(const LocateQuery& query);
   bool refit(const LocateQuery& query, LevelPose* pose);
+  // LocalizerConfig::refit_tilt_before_ranking (localizer_tilt_refit.cpp).
+  void refitTiltsBeforeRanking(const LocateQuery& query);
+  void refitTilt(const LocateQuery& query, Hypothesis* h);
+  // This query's re-fitted best and runner-up ranked otherwise than under the AHRS tilt, or came
+  // within the ambiguity ratio (refit_tilt_before_ranking without refit_tilt_counts_lines).
+  bool refit_tilt_ambiguous_ = false;
+  bool fitTilt(const LocateQuery& query, LevelPose* pose) const;
+  std::size_t tiltResiduals(const LocateQuery& query, const LineCorrespondence& match, const LevelPose& gate,
+                            const LevelPose& pose, double* out) const;
+  double tiltCost(const LocateQuery& query, const LevelPose& gate, const LevelPose& pose) const;
   bool overBudget();
   double scaled(const LocateQuery& query, double tolerance) const;
   double lineTolerance(ViewKind kind, double tolerance, const Eigen::Vector3d& top,
