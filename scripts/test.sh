@@ -8,36 +8,39 @@ jobs=${MAPFIX_JOBS:-$(nproc)}
 
 scripts/deps.sh build io data hal cross multiarch fuzz
 
+start=$SECONDS
+# Each stage's header carries the seconds since the start, so a slow CI run shows which stage cost it.
+stage() { echo "=== $* (at $((SECONDS - start)) s)"; }
+
 run_preset() {
   local preset=$1
-  echo "=== [$preset] configure + build"
+  stage "[$preset] configure + build"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
   if [[ ${2:-test} == test ]]; then
-    echo "=== [$preset] ctest"
+    stage "[$preset] ctest"
     ctest --preset "$preset" -j "$jobs"
   fi
 }
 
-start=$SECONDS
 run_preset release
 # The loader thread and the frame thread of mapfix-node's tile reloads under ThreadSanitizer: only
 # the code they share is instrumented (scripts/sanitize_tile_loader.sh), in about two minutes.
-echo "=== [release] tile loader threads under ThreadSanitizer"
+stage "[release] tile loader threads under ThreadSanitizer"
 scripts/sanitize_tile_loader.sh thread build/release build/tsan-tiles
 run_preset asan
 # aarch64-full: core, hal, apps and tests cross-built against Debian's arm64 multiarch packages,
 # without the libcamera backend, and run under qemu-aarch64 (scripts/qemu-aarch64.sh). aarch64-board builds the firmware
 # (mapfix-node) with libcamera, V4L2 and libgpiod, as a board runs it.
 run_preset aarch64-full build-only
-echo "=== [aarch64-full] ctest under qemu-aarch64: core, hal.mavlink, hal.gpio"
+stage "[aarch64-full] ctest under qemu-aarch64: core, hal.mavlink, hal.gpio"
 ctest --test-dir build/aarch64-full -L core -j "$jobs"
 ctest --test-dir build/aarch64-full -R '^hal\.(mavlink|gpio)$' -j "$jobs"
 # Two test cases stay native-only: qemu-user answers VIDIOC_QUERYCAP on /dev/null with ENOSYS (a
 # kernel says ENOTTY) and does not translate the termios speed bits (cfgetospeed reads 0). Every
 # whole-node run (two threads) runs under qemu too, since scripts/qemu-aarch64.sh pairs the loader
 # with the C library it loads (docs/HAL.md).
-echo "=== [aarch64-full] hal camera, uart and node tests under qemu-aarch64"
+stage "[aarch64-full] hal camera, uart and node tests under qemu-aarch64"
 qemu_run() { scripts/qemu-aarch64.sh "$@"; }
 qemu_run build/aarch64-full/bin/mapfix_test_hal_node --no-version
 qemu_run build/aarch64-full/bin/mapfix_test_hal_camera --no-version \
@@ -46,14 +49,16 @@ qemu_run build/aarch64-full/bin/mapfix_test_hal_uart --no-version \
   --test-case-exclude='the baud rate reaches the line settings'
 # The pipeline benchmark cross-built and run under qemu as a functional check (Castle-simu tracked,
 # zero allocations in track()); emulated times mean nothing, so none are compared.
-echo "=== [aarch64-full] mapfix-bench-pipeline --check under qemu-aarch64"
+stage "[aarch64-full] mapfix-bench-pipeline --check under qemu-aarch64"
 cmake --preset aarch64-full -DMAPFIX_BUILD_BENCH=ON >/dev/null
 cmake --build --preset aarch64-full --target mapfix-bench-pipeline -j "$jobs"
 qemu_run build/aarch64-full/bin/mapfix-bench-pipeline --sequences castle --max-frames 5 --reps 1 --no-node --check
 run_preset aarch64-board build-only
 run_preset armhf build-only
+stage "[install] consumer project"
 scripts/consumer.sh
 if [[ -x scripts/fuzz.sh ]]; then
+  stage "[fuzz] build + run"
   scripts/fuzz.sh
 fi
 echo "=== all test builds passed in $((SECONDS - start)) s"
