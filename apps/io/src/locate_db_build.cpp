@@ -570,6 +570,7 @@ LocateDbData emptyLocateDb(const SceneData& scene, const LocateDbBuildOptions& o
   db.tile_size_m = o.tile_size_m;
   db.wall_azimuth_rad = wallAzimuths(scene, o.up);
   db.map_sigma_m = o.map_sigma_m;
+  db.model_edge_count = std::uint32_t(scene.edges.size());
   return db;
 }
 

@@ -37,6 +37,7 @@ std::vector<std::uint8_t> serializeLocateDb(const LocateDbData& d) {
   h.tile_size_m = d.tile_size_m;
   setWallDirections(&h, d.wall_azimuth_rad.data(), std::uint32_t(d.wall_azimuth_rad.size()));
   setMapSigma(&h, d.map_sigma_m);
+  setModelEdgeCount(&h, d.model_edge_count);
   std::vector<std::uint8_t> bytes(sizeof h, 0);
   appendSection(d.views, &bytes);
   appendSection(d.lines, &bytes);

@@ -47,6 +47,14 @@ std::string misfit(const LocateDb& db, std::uint32_t i, const SceneView& scene) 
 }  // namespace
 
 bool checkSceneFitsDb(const LocateDb& db, const SceneView& scene, std::string* error) {
+  if (db.model_edge_count > 0 && db.model_edge_count != scene.edges.size()) {
+    *error =
+        "the model is not the one the database was built from (mapfix-db's model files, in its order): it "
+        "has " +
+        std::to_string(scene.edges.size()) + " edges, the database's model " +
+        std::to_string(db.model_edge_count) + " (a file added or missing)";
+    return false;
+  }
   for (std::uint32_t i = 0; i < db.lines.size(); ++i) {
     const std::string why = misfit(db, i, scene);
     if (why.empty()) continue;

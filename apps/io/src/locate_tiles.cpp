@@ -143,6 +143,7 @@ const char* locateDbConfigDifference(const LocateDb& a, const LocateDb& b) {
       a.hash.max_bases_per_view != b.hash.max_bases_per_view)
     return "basis selection (min length, separation, bases per view)";
   if (a.hash.min_series_length != b.hash.min_series_length) return "min series length";
+  if (a.model_edge_count != b.model_edge_count) return "model (its edge count)";
   return nullptr;
 }
 
@@ -254,6 +255,7 @@ bool mergeLocateDbs(const std::vector<const LocateDb*>& dbs, const std::vector<s
   out->tile_size_m = first.tile_size_m;
   out->wall_azimuth_rad.assign(first.wall_azimuth_rad, first.wall_azimuth_rad + first.wall_direction_count);
   out->map_sigma_m = first.map_sigma_m;
+  out->model_edge_count = first.model_edge_count;
   *duplicate_views = 0;
   std::set<std::vector<std::uint8_t>> seen;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> keyed;  // (key, merged basis)

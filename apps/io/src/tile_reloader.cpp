@@ -386,6 +386,7 @@ bool TileReloader::mergeInto(std::size_t count, Side* side, std::string* error) 
   h.tile_north = first.tile_north, h.tile_east = first.tile_east, h.tile_size_m = first.tile_size_m;
   setWallDirections(&h, first.wall_azimuth_rad, first.wall_direction_count);
   setMapSigma(&h, first.map_sigma_m);
+  setModelEdgeCount(&h, first.model_edge_count);
   h.payload_crc32 = crc32(out + sizeof h, at.end - sizeof h);
   std::memcpy(out, &h, sizeof h);
   const char* reason = "";

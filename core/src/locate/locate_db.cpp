@@ -187,6 +187,10 @@ void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::u
 
 void setMapSigma(LocateDbHeader* header, double map_sigma_m) { header->reserved[5] = map_sigma_m; }
 
+void setModelEdgeCount(LocateDbHeader* header, std::uint32_t edge_count) {
+  header->reserved[6] = double(edge_count);
+}
+
 // A kilometre bounds any map a drone flies by: beyond it (or negative, NaN) the header is broken.
 constexpr double kMaxMapSigmaM = 1000.0;
 
@@ -237,6 +241,10 @@ Status bindLocateDb(Span<const std::uint8_t> bytes, LocateDb* db, const char** r
   out.map_sigma_m = h.reserved[5];
   if (!(out.map_sigma_m >= 0.0 && out.map_sigma_m <= kMaxMapSigmaM))
     return fail(reason, "the map's sigma is not a length in [0, 1000] m");
+  const double edges = h.reserved[6];
+  if (!(edges >= 0.0 && edges <= double(UINT32_MAX) && edges == std::floor(edges)))
+    return fail(reason, "the model's edge count is not a whole number of edges");
+  out.model_edge_count = std::uint32_t(edges);
   if (!viewsValid(out)) return fail(reason, "a view points outside the line, basis or series sections");
   if (!basesValid(out)) return fail(reason, "a basis points outside its view");
   if (!keysValid(out)) return fail(reason, "the hash table's offsets or entries are out of range");

@@ -1,7 +1,8 @@
 // mapfix-locate --model --edge-check and --dilated-votes (docs/LOCALIZATION.md section 5): the
 // castle tower frames refused as ambiguous are located with the edge check at their true pose; a
-// model in another frame than the database's, or the check without a model, is refused by name;
-// the dilated vote table decides exactly as the plain one; --min-visible's floor.
+// model in another frame than the database's or with a file more or less, or the check without a
+// model, is refused by name; the dilated vote table decides exactly as the plain one; --min-visible's
+// floor.
 #include <unistd.h>
 
 #include <filesystem>
@@ -169,8 +170,16 @@ TEST_CASE("mapfix-locate --edge-check without --model, or a model in another fra
   out.clear();
   CHECK(run(tower.locate + chateau + " --edge-check 1.5", &out) == 1);
   CHECK(out.find("the model is not the one the database was built from") != std::string::npos);
-  CHECK(out.find("is not in the model") != std::string::npos);
+  CHECK(out.find("(a file added or missing)") != std::string::npos);
   CHECK(!std::filesystem::exists(tower.csv));  // refused before any frame
+  // Every file of the database's model, then a second cube where the file puts it: each database line
+  // still fits its edge (edges 0-28 unchanged), but the extra outline and occluders would change every
+  // pose's score.
+  out.clear();
+  CHECK(run(tower.locate + chateau + cube + place + cube + " --edge-check 1.5", &out) == 1);
+  CHECK(out.find("the model is not the one the database was built from") != std::string::npos);
+  CHECK(out.find("(a file added or missing)") != std::string::npos);
+  CHECK(!std::filesystem::exists(tower.csv));
 }
 
 }  // namespace mapfix

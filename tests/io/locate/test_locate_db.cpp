@@ -163,6 +163,29 @@ TEST_CASE("the map's sigma round-trips in the header's reserved[5]; old files (z
   }
 }
 
+TEST_CASE("the model's edge count round-trips in the header's reserved[6]; old files (zero) read unknown") {
+  Fixture f;
+  io::LoadedLocateDb db;
+  f.bind(&db);
+  CHECK(db.db.model_edge_count == f.scene.edges.size());  // buildLocateDb counts the scene it was given
+  CHECK(db.db.model_edge_count > 0);
+  LocateDbHeader h;
+  std::memcpy(&h, f.bytes.data(), sizeof h);
+  CHECK(h.reserved[6] == double(f.scene.edges.size()));
+  io::LocateDbData old = f.data;
+  old.model_edge_count = 0;  // every file before session 13
+  io::LoadedLocateDb unknown;
+  std::string error;
+  REQUIRE(io::bindLocateDbBytes(io::serializeLocateDb(old), &unknown, &error));
+  CHECK(unknown.db.model_edge_count == 0);
+  for (const double broken : {-1.0, 2.5, 1e12, std::nan("")}) {
+    std::vector<std::uint8_t> bytes = f.bytes;
+    std::memcpy(bytes.data() + offsetof(LocateDbHeader, reserved) + 6 * sizeof(double), &broken,
+                sizeof broken);
+    CHECK(refusal(bytes).find("the model's edge count") != std::string::npos);
+  }
+}
+
 TEST_CASE("a file whose checksum is right but whose indices point outside is refused") {
   Fixture f;
   f.data.bases[0].a = 60000;

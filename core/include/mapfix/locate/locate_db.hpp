@@ -47,6 +47,7 @@ struct LocateDbHeader {
   // reserved[0]: how many dominant horizontal wall directions follow (0 = none: files before
   // session 8), reserved[1..4]: their level azimuths in [0, pi) (LocateDb::wall_azimuth_rad).
   // reserved[5]: the map's error in metres (LocateDb::map_sigma_m; 0 = unknown: files before session 9).
+  // reserved[6]: the model's edge count (LocateDb::model_edge_count; 0 = unknown: files before session 13).
   double reserved[8];
 };
 static_assert(sizeof(LocateDbHeader) == 192, "the header is a file record");
@@ -76,6 +77,10 @@ struct LocateDb {
   // The map's error as its maker knows it (metres; mapfix-db --map-sigma), what the located poses'
   // covariance holds when LocalizerConfig::covariance_map_sigma_m is 0; 0: unknown.
   double map_sigma_m = 0.0;
+  // How many edges the model it was built from has (every file mapfix-db read, in order): the model a
+  // locator weighs poses against must have exactly these (a file appended after them would add
+  // outline and occluders the per-line checks cannot see); 0: unknown.
+  std::uint32_t model_edge_count = 0;
 
   std::size_t maxLinesPerView() const;
   Span<const DbLine> viewLines(std::uint32_t view) const;
@@ -93,6 +98,7 @@ LocateDbHeader makeLocateDbHeader(const LocateDbCounts& counts, const HashConfig
 void setWallDirections(LocateDbHeader* header, const double* azimuth_rad, std::uint32_t count);
 // The map's error (metres, LocateDb::map_sigma_m) into the header's reserved[5].
 void setMapSigma(LocateDbHeader* header, double map_sigma_m);
+void setModelEdgeCount(LocateDbHeader* header, std::uint32_t edge_count);
 
 // Checks and binds a whole file image; the buffer must be 8-byte aligned. On failure `reason`
 // points at a static sentence ("truncated: ...", "checksum mismatch", "version 2, this program

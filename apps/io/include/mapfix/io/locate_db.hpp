@@ -69,6 +69,7 @@ struct LocateDbData {
   // The model's dominant horizontal wall directions (LocateDb::wall_azimuth_rad), at most 4.
   std::vector<double> wall_azimuth_rad;
   double map_sigma_m = 0.0;  // LocateDb::map_sigma_m (0: unknown)
+  std::uint32_t model_edge_count = 0;  // LocateDb::model_edge_count (0: unknown)
 };
 
 // False with *error when it cannot be built; *no_view (when given) then says whether the reason is

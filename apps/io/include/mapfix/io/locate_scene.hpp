@@ -26,7 +26,8 @@ inline bool needsScene(const LocalizerConfig& c) {
 // A database line lies off its model edge by more than this: the model is not the database's.
 constexpr double kSceneFitToleranceM = 1e-3;
 
-// True when every database line's model edge exists in `scene`, is vertical there (the database's up
+// True when `scene` has the database's model edge count (when the file knows it: LocateDb::model_edge_count)
+// and every database line's model edge exists in `scene`, is vertical there (the database's up
 // axis) and holds the line's two model points within kSceneFitToleranceM. False with *error naming
 // the first line that does not, and how far off it is.
 bool checkSceneFitsDb(const LocateDb& db, const SceneView& scene, std::string* error);
