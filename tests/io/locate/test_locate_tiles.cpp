@@ -4,6 +4,7 @@
 // neighbour (tile_fixture.hpp). The reloader and the tile-set index: test_tile_reloader.cpp,
 // test_tile_index.cpp.
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -231,6 +232,20 @@ TEST_CASE("tile sets: a directory, missing neighbours, corrupted and mismatched 
                                std::filesystem::copy_options::overwrite_existing);
     const std::string why = loadError(s);
     CHECK(why.find(victim + ": refused, its conventional table") != std::string::npos);
+  }
+  // A tile whose model had another edge count (a file more or less when it was built) is refused too.
+  {
+    const std::string recount = dir.path + "/recount";
+    REQUIRE(b.writeTiles(recount, 0.0) >= 4);
+    io::LocateDbSource s = b.near(recount, 1.0);
+    REQUIRE(io::loadLocateDbSource(s, &db, &report, &error));
+    REQUIRE(report.loaded.size() >= 2);
+    const std::string victim = report.loaded.back();
+    std::vector<std::uint8_t> bytes = fileBytes(victim);
+    const double edges = double(b.scene.edges.size() + 1);
+    std::memcpy(bytes.data() + offsetof(LocateDbHeader, reserved) + 6 * sizeof(double), &edges, sizeof edges);
+    writeBytes(victim, bytes);
+    CHECK(loadError(s).find(victim + ": refused, its model (its edge count)") != std::string::npos);
   }
   // A corrupted tile is refused with its name and the reason.
   REQUIRE(io::loadLocateDbSource(b.near(stem, 1.0), &db, &report, &error));
