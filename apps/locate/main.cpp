@@ -30,7 +30,7 @@ const char* kUsage =
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
-    "                     [--dilated-votes]\n"
+    "                     [--dilated-votes] [--refit-tilt]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -79,6 +79,12 @@ const char* kUsage =
     "  kept every right pose measured (0.66-1.00; docs/LOCALIZATION.md section 7, session 12).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
+    "  --refit-tilt: a single frame is also refused as ambiguous when its best and runner-up hypotheses,\n"
+    "  each with its roll / pitch re-fitted about the AHRS's (1 deg prior, at most 3 deg), rank the\n"
+    "  other way or come within the ambiguity ratio: an AHRS tilt error that cost the true pose its\n"
+    "  lines no longer hands the frame to a turned twin. A refusal test only (the poses are the\n"
+    "  AHRS-tilt ones); on 49 unseen Castle-simu AHRS draws 17 -> 7 wrong, 784 -> 771 right of 1960\n"
+    "  (docs/LOCALIZATION.md section 7, Castle-simu, session 12 tilt re-fit).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
     "  magenta), the model's lines at the pose (found green, expected but not found red), a rejected\n"
     "  frame's best hypothesis in yellow, its runner-up in cyan; border green (located), yellow or\n"
@@ -159,8 +165,15 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     if (k == "--help" || k == "-h") return false;
-    if (k == "--dilated-votes") {  // a flag: no value
-      o->locate.localizer.vote_table_dilated = true;
+    // Flags: no value. The eval's switches of the same name take 0 or 1, which here would be read
+    // as the next option: refused by name.
+    if (k == "--dilated-votes" || k == "--refit-tilt") {
+      if (i + 1 < argc && (std::string(argv[i + 1]) == "0" || std::string(argv[i + 1]) == "1")) {
+        *error = k + " is a flag: it takes no value, not '" + argv[i + 1] + "'";
+        return false;
+      }
+      LocalizerConfig& c = o->locate.localizer;
+      *(k == "--dilated-votes" ? &c.vote_table_dilated : &c.refit_tilt_before_ranking) = true;
       continue;
     }
     if (i + 1 >= argc) {

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/image_file.hpp"
+#include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix_test.hpp"
 #include "temp_dir.hpp"
@@ -47,6 +49,22 @@ inline std::string castleModelArgs() {
   return " --model " + castleDir() + "/Models/chateau.cao --model " + castleDir() +
          "/Models/cube.cao --place " + testData("castle_simu/cube_placement.txt") +
          " --up +y --intrinsics 700,700,320,240";
+}
+
+// Castle-simu's camera (640x480, f 700) and its frame `frame` (1-based) as the programs read them.
+inline Intrinsics castleIntrinsics() {
+  Intrinsics k;
+  std::string error;
+  (void)io::parseIntrinsics("700,700,320,240", &k, &error);
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+inline bool readCastleFrame(int frame, io::GreyImage* image, std::string* error) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/Images/Image_%04d.pgm", frame);
+  return io::readGrey(castleDir() + name, image, error);
 }
 
 // An AHRS file (the tracker issue's CSV) for the first `frames` rows of the truth: exact roll and
@@ -102,6 +120,27 @@ inline std::vector<PoseRow> readPoseRows(const std::string& csv) {
     row.has_pose = read == 12 && statusHasPose(row.status);
     if (row.has_pose) row.camera_T_model = Pose::fromMatrix(m);
     rows.push_back(row);
+  }
+  return rows;
+}
+
+// The CSV's rows without the two time columns (features_ms, locate_ms: the machine's), which
+// everything else must match.
+inline std::vector<std::string> rowsWithoutTimes(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::ifstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    // Columns 21 and 22 (0-based) are features_ms, locate_ms; the reason (column 15) is quoted
+    // and holds no comma.
+    std::string kept;
+    std::size_t column = 0, start = 0;
+    for (std::size_t end = 0; end != std::string::npos; start = end + 1, ++column) {
+      end = line.find(',', start);
+      if (column != 21 && column != 22)
+        kept += line.substr(start, end == std::string::npos ? end : end - start) + ",";
+    }
+    rows.push_back(kept);
   }
   return rows;
 }

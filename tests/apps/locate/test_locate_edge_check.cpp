@@ -17,29 +17,9 @@ namespace {
 
 using test::exe;
 using test::run;
+using test::rowsWithoutTimes;
 
 constexpr double kDeg = 57.29577951308232;
-
-// The CSV's rows without the two time columns (features_ms, locate_ms: the machine's), which
-// everything else must match.
-std::vector<std::string> rowsWithoutTimes(const std::string& csv) {
-  std::vector<std::string> rows;
-  std::ifstream in(csv);
-  std::string line;
-  while (std::getline(in, line)) {
-    // Columns 21 and 22 (0-based) are features_ms, locate_ms; the reason (column 15) is quoted
-    // and holds no comma.
-    std::string kept;
-    std::size_t column = 0, start = 0;
-    for (std::size_t end = 0; end != std::string::npos; start = end + 1, ++column) {
-      end = line.find(',', start);
-      if (column != 21 && column != 22)
-        kept += line.substr(start, end == std::string::npos ? end : end - start) + ",";
-    }
-    rows.push_back(kept);
-  }
-  return rows;
-}
 
 }  // namespace
 
