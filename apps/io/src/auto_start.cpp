@@ -113,6 +113,12 @@ const Row kRows[] = {
         "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
         "memory about 9x (0: not, the default)",
         &LocalizerConfig::vote_table_dilated),
+    flagKey("refit_tilt_before_ranking",
+            "a single frame is also refused as ambiguous when its best and runner-up, their AHRS roll / "
+            "pitch re-fitted (1 deg prior, 3 deg at most), rank the other way or come within "
+            "ambiguity_ratio (0: not, the default; a refusal test only: on 49 unseen Castle-simu AHRS draws "
+            "17 -> 7 wrong, 784 -> 771 right frames of 1960; needs no model)",
+            &LocalizerConfig::refit_tilt_before_ranking),
     realKey("covariance_map_point_sigma_m", 0, 100,
             "each control point's own map error (metres) in the reported covariance of sweeps solved over "
             "all frames only (a single frame's start does not read it; 0: none)",

@@ -52,14 +52,9 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
   REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
   const std::string& db = tower.db;
   const Pose& tower_truth = tower.truth[kTower - 1].camera_T_model;
-  Intrinsics k;
-  REQUIRE(io::parseIntrinsics("700,700,320,240", &k, &error));
-  k.width = 640;
-  k.height = 480;
+  const Intrinsics k = test::castleIntrinsics();
   io::GreyImage image;
-  char name[32];
-  std::snprintf(name, sizeof name, "/Images/Image_%04d.pgm", kTower);
-  REQUIRE(io::readGrey(test::castleDir() + name, &image, &error));
+  REQUIRE_MESSAGE(test::readCastleFrame(kTower, &image, &error), error);
   const RollPitchYaw ahrs = ahrsFromCameraRModel(tower_truth.rotation, UpAxis::kPosY);
   const io::SceneData scene = castleScene(true), misplaced = castleScene(false);
   Pose pose;

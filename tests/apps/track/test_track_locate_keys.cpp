@@ -91,7 +91,10 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
       {"edge_check_ratio = -0.5", "edge_check_ratio -0.5: want a number in [0, 100]"},
       {"edge_check_min_share = 1.5", "edge_check_min_share 1.5: want a number in [0, 1]"},
       {"vote_table_dilated = 2", "vote_table_dilated 2: want 0 or 1"},
-      {"min_matched_visible_share = 1.5", "min_matched_visible_share 1.5: want a number in [0, 1]"}};
+      {"min_matched_visible_share = 1.5", "min_matched_visible_share 1.5: want a number in [0, 1]"},
+      {"refit_tilt_before_ranking = 2", "refit_tilt_before_ranking 2: want 0 or 1"},
+      {"refit_tilt_before_ranking = 0.5", "refit_tilt_before_ranking 0.5: want 0 or 1"},
+      {"refit_tilt_before_ranking = -1", "refit_tilt_before_ranking -1: want 0 or 1"}};
   for (const auto& line : kOutOfRange)
     CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
@@ -103,7 +106,7 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
 TEST_CASE(
     "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the "
     "edge "
-    "check, the dilated vote") {
+    "check, the dilated vote, the tilt re-fit") {
   test::TempDir dir;
   const std::string path =
       writeConfig(dir, "opt_in.cfg",
@@ -112,7 +115,8 @@ TEST_CASE(
                   "locate.position_map_sigma_m = 0.02\n"
                   "locate.covariance_map_point_sigma_m = 0.03\n"
                   "locate.edge_check_ratio = 1.5\nlocate.edge_check_min_share = 0.6\n"
-                  "locate.vote_table_dilated = 1\nlocate.min_matched_visible_share = 0.5\n");
+                  "locate.vote_table_dilated = 1\nlocate.min_matched_visible_share = 0.5\n"
+                  "locate.refit_tilt_before_ranking = 1\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -128,6 +132,8 @@ TEST_CASE(
   CHECK(c.edge_check_min_share == 0.6);
   CHECK(c.vote_table_dilated);
   CHECK(c.min_matched_visible_share == 0.5);
+  CHECK(c.refit_tilt_before_ranking);
+  CHECK_FALSE(c.refit_tilt_counts_lines);  // the refusal test only: the key sets no other field
   // A flag goes back to false with 0, and reads back as 0 / 1.
   const io::AutoStartOptions defaults;
   CHECK_FALSE(defaults.locate.localizer.cap_adds_best_bases);
@@ -160,7 +166,8 @@ TEST_CASE(
         "\nlocate.cap_adds_best_bases = 0  # ", "\nlocate.max_position_std_m = 0.5  # ",
         "\nlocate.position_map_sigma_m = 0  # ", "\nlocate.covariance_map_point_sigma_m = 0  # ",
         "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
-        "\nlocate.vote_table_dilated = 0  # ", "\nlocate.min_matched_visible_share = 0  # "})
+        "\nlocate.vote_table_dilated = 0  # ", "\nlocate.min_matched_visible_share = 0  # ",
+        "\nlocate.refit_tilt_before_ranking = 0  # "})
     CHECK_MESSAGE(out.find(line) != std::string::npos, line);
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);

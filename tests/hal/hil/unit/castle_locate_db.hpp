@@ -5,7 +5,12 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
+#include <cstdio>
+
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
@@ -49,6 +54,22 @@ inline bool writeCastleDb(const std::string& path, std::string* error) {
   return io::buildLocateDb(scene, castleDbOptions(error), &data, error) && io::writeLocateDb(path, data, error);
 }
 
+// The Castle-simu database in a temporary file (the caller unlinks it once the node has loaded
+// it); empty, with a message, without ViSP's data.
+inline std::string castleDbFile() {
+  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
+    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
+    return "";
+  }
+  char path[] = "/tmp/mapfix_node_auto_XXXXXX";
+  const int fd = ::mkstemp(path);
+  REQUIRE(fd >= 0);
+  ::close(fd);
+  std::string error;
+  REQUIRE_MESSAGE(writeCastleDb(path, &error), error);
+  return path;
+}
+
 // Tiles of tile_size_m as STEM_n<N>_e<E>.mfxdb (those with a usable view, as mapfix-db writes
 // them); how many (0 on an error).
 inline std::size_t writeCastleTiles(const std::string& stem, double tile_size_m, std::string* error) {
@@ -79,6 +100,25 @@ inline AutopilotState autopilotAttitude(const RollPitchYaw& camera_in_level, con
   ap.roll = float(rpy.roll_rad), ap.pitch = float(rpy.pitch_rad), ap.yaw = float(rpy.yaw_rad);
   ap.t_attitude_ns = t_ns - 5000000;
   return ap;
+}
+
+// Castle-simu's frame `frame` fed by hand to a pose source with the camera attitude
+// `camera_in_level` (the AHRS's roll / pitch / yaw): whether the localizer located it (the
+// source's located count went up); the source's estimate in *est.
+inline bool processCastleFrame(PoseSource* source, int frame, const RollPitchYaw& camera_in_level,
+                               const OutputFrames& frames, PoseEstimate* est) {
+  io::GreyImage image;
+  std::string error;
+  char path[64];
+  std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", frame);
+  REQUIRE_MESSAGE(io::readGrey(kCastle + path, &image, &error), error);
+  FrameSlot slot;
+  slot.luma = ImageU8(image.pixels.data(), 640, 480);
+  slot.t_capture_ns = slot.t_frame_ns = 1000000000;
+  const AutopilotState ap = autopilotAttitude(camera_in_level, frames, slot.t_capture_ns);
+  const std::uint64_t located = source->stats().located;
+  REQUIRE(source->process(slot, ap, est) >= 0);
+  return source->stats().located == located + 1;
 }
 
 }  // namespace mapfix::node

@@ -29,22 +29,6 @@ using namespace mapfix::node;
 
 namespace {
 
-// The Castle-simu database in a temporary file (the caller unlinks it once the node has loaded
-// it); empty, with a message, without ViSP's data.
-std::string castleDbFile() {
-  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
-    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
-    return "";
-  }
-  char path[] = "/tmp/mapfix_node_auto_XXXXXX";
-  const int fd = ::mkstemp(path);
-  REQUIRE(fd >= 0);
-  ::close(fd);
-  std::string error;
-  REQUIRE_MESSAGE(writeCastleDb(path, &error), error);
-  return path;
-}
-
 struct Run {
   int poses_before_start = 0, poses_while_blank = 0, relocalized_poses = 0, first_pose = -1;
   int lost_at = -1, restarted_at = -1, bad_quality = 0, worst_frame = -1, poses_settling = 0;

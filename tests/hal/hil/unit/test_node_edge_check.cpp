@@ -45,37 +45,21 @@ NodeConfig castleNode(const std::string& db_path, double edge_check, bool with_c
 // Frame kTower fed to the pose source with its true attitude: whether it was located.
 bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow>& truth,
                   const OutputFrames& frames) {
-  io::GreyImage image;
-  std::string error;
-  char path[64];
-  std::snprintf(path, sizeof path, "/Images/Image_%04d.pgm", kTower);
-  REQUIRE_MESSAGE(io::readGrey(kCastle + path, &image, &error), error);
-  FrameSlot slot;
-  slot.luma = ImageU8(image.pixels.data(), 640, 480);
-  slot.t_capture_ns = slot.t_frame_ns = 1000000000;
   const Pose& true_pose = truth[kTower - 1].camera_T_model;
-  const AutopilotState ap =
-      autopilotAttitude(ahrsFromCameraRModel(true_pose.rotation, UpAxis::kPosY), frames, slot.t_capture_ns);
   PoseEstimate est;
-  REQUIRE(source->process(slot, ap, &est) >= 0);
-  MESSAGE("frame " << kTower << ": " << source->stats().located
-                   << " located, last refusal: " << std::string(source->lastLocateReason()));
-  return source->stats().located == 1;
+  const bool located = processCastleFrame(
+      source, kTower, ahrsFromCameraRModel(true_pose.rotation, UpAxis::kPosY), frames, &est);
+  MESSAGE("frame " << kTower << ": located " << located << ", " << source->lastLocateReason());
+  return located;
 }
 
 }  // namespace
 
 TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle tower's turned rival") {
-  if (::access((kCastle + "/Images/Image_0001.pgm").c_str(), R_OK) != 0) {
-    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
-    return;
-  }
-  char db_path[] = "/tmp/mapfix_node_edge_XXXXXX";
-  const int fd = ::mkstemp(db_path);
-  REQUIRE(fd >= 0);
-  ::close(fd);
+  const std::string db_file = castleDbFile();
+  if (db_file.empty()) return;  // no ViSP data
+  const char* db_path = db_file.c_str();
   std::string error;
-  REQUIRE_MESSAGE(writeCastleDb(db_path, &error), error);
   std::vector<io::TrajectoryRow> truth;
   REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
   bool located[2] = {true, false};
