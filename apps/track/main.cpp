@@ -191,23 +191,21 @@ std::pair<int, int> frameNumberRange(const std::vector<io::FrameRef>& frames) {
   return range;
 }
 
-// With the default ekf.attitude_increment_window = 0 the prediction takes each AHRS increment as
-// good to ekf.attitude_increment_std_deg (0.15 degree). A log whose increments scatter by more
-// puts the predicted lines off by more than the gate allows, and right poses are refused: the
-// frames come out `predicted` with nothing else wrong (docs/TRACKER.md "Frames left predicted by
-// a noisy --ahrs": Castle-simu frames 1-5 with 1 degree of white AHRS noise, tracked 1, predicted
-// 4, streamed or preloaded alike). Said before the first frame and again in the summary, so that
-// it is not taken for a tracker or camera fault. The bound is twice the floor: Castle-simu's 40
-// frames track at a scatter of 0.28 degree (39 of 40) and not at 0.42 (16 of 40); the
-// simulator's campus and corridor flights scatter by 0.16 degree.
+// A log noisier than ekf.attitude_increment_std_deg trusts it to (ahrsTooNoisyForIncrementStd)
+// leaves right poses refused by the gate: the frames come out `predicted` with nothing else wrong
+// (docs/TRACKER.md "Frames left predicted by a noisy --ahrs": Castle-simu frames 1-5 with 1 degree
+// of white AHRS noise, tracked 1, predicted 4, streamed or preloaded alike). Said before the first
+// frame and again in the summary, so that it is not taken for a tracker or camera fault. The whole
+// log is known here (kNoisyAhrsLogSamples); mapfix-node, deciding while the stream comes, waits for
+// kNoisyAhrsStreamSamples.
 void warnNoisyAhrs(const Run& run, Session* s) {
-  if (run.ahrs.empty() || s->config.ekf.attitude_increment_window > 0.0) return;
+  if (run.ahrs.empty()) return;
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   const std::pair<int, int> range = frameNumberRange(run.frames);
-  const io::AhrsIncrementScatter scatter = io::ahrsIncrementScatter(run.ahrs, range.first, range.second);
+  const IncrementScatter scatter = io::ahrsIncrementScatter(run.ahrs, range.first, range.second);
+  if (!ahrsTooNoisyForIncrementStd(s->config.ekf, scatter, kNoisyAhrsLogSamples)) return;
   const double floor_deg = s->config.ekf.attitude_increment_std_rad * kRadToDeg;
-  const double scatter_deg = scatter.std_rad * kRadToDeg;
-  if (scatter.samples < 3 || scatter_deg <= 2.0 * floor_deg) return;
+  const double scatter_deg = scatter.stdRad() * kRadToDeg;
   s->noisy_ahrs_deg = scatter_deg;
   std::fprintf(stderr,
                "mapfix-track: warning: --ahrs %s: its frame-to-frame attitude increments scatter by %.2f "
@@ -215,7 +213,7 @@ void warnNoisyAhrs(const Run& run, Session* s) {
                "prediction trusts them to: right poses are likely refused by the gate and left `predicted`. "
                "Put `ekf.attitude_increment_window = 30` in a --config file (the filter then weighs the "
                "increments by their measured noise; docs/TRACKER.md).\n",
-               run.options.ahrs.c_str(), scatter_deg, scatter.samples, scatter_deg / floor_deg, floor_deg);
+               run.options.ahrs.c_str(), scatter_deg, scatter.samples(), scatter_deg / floor_deg, floor_deg);
 }
 
 bool preload(const Run& run, Session* s, std::string* error) {

@@ -269,25 +269,17 @@ bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::str
   return true;
 }
 
-AhrsIncrementScatter ahrsIncrementScatter(const std::vector<AhrsSample>& samples, int first, int last) {
-  AhrsIncrementScatter out;
-  double sum = 0.0;
-  Eigen::Vector3d previous_increment = Eigen::Vector3d::Zero();
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    const bool in_run = samples[i - 1].frame >= first && samples[i].frame <= last;
-    if (!in_run || samples[i].frame != samples[i - 1].frame + 1) continue;
-    const Eigen::Matrix3d before = cameraRLevel(samples[i - 1].rpy_rad).transpose();  // level_R_camera
-    const Eigen::Matrix3d after = cameraRLevel(samples[i].rpy_rad).transpose();
-    const Eigen::Vector3d increment = logSO3(before.transpose() * after);  // as PoseEkf::predictWithAttitude
-    const bool chained =
-        i >= 2 && samples[i - 1].frame == samples[i - 2].frame + 1 && samples[i - 2].frame >= first;
-    if (chained) {
-      sum += (increment - previous_increment).squaredNorm() / 9.0;  // 3 axes, 6 sigma^2 / 2 sigma^2
-      ++out.samples;
+IncrementScatter ahrsIncrementScatter(const std::vector<AhrsSample>& samples, int first, int last) {
+  IncrementScatter out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const int frame = samples[i].frame;
+    if (frame < first || frame > last) {
+      out.breakChain();
+      continue;
     }
-    previous_increment = increment;
+    if (i > 0 && frame != samples[i - 1].frame + 1) out.breakChain();
+    out.addAttitude(cameraRLevel(samples[i].rpy_rad).transpose());  // level_R_camera
   }
-  if (out.samples > 0) out.std_rad = std::sqrt(sum / out.samples);
   return out;
 }
 

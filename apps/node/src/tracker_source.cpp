@@ -232,6 +232,33 @@ bool TrackerPoseSource::gps(const AutopilotState& a, std::int64_t t_ns, GpsFix* 
   return true;
 }
 
+// With ekf.attitude_increment_window = 0 the tracker trusts each attitude increment to
+// ekf.attitude_increment_std_deg; an autopilot attitude that scatters by more than twice that
+// leaves right poses refused and the frames predicted (docs/TRACKER.md "Frames left predicted by a
+// noisy --ahrs"). Said once, in the log and to the autopilot, so that a bring-up does not take it
+// for a tracker or camera fault. A frame without attitude, or not the one after the last, breaks
+// the chain of increments.
+void TrackerPoseSource::watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera) {
+  if (warned_noisy_ahrs_) return;
+  if (level_R_camera == nullptr || frame.sequence != attitude_scatter_sequence_ + 1) attitude_scatter_.breakChain();
+  if (level_R_camera == nullptr) return;
+  attitude_scatter_.addAttitude(*level_R_camera);
+  attitude_scatter_sequence_ = frame.sequence;
+  if (!ahrsTooNoisyForIncrementStd(config_.ekf, attitude_scatter_, kNoisyAhrsStreamSamples)) return;
+  warned_noisy_ahrs_ = true;
+  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  const double scatter_deg = attitude_scatter_.stdRad() * kRadToDeg;
+  const double floor_deg = config_.ekf.attitude_increment_std_rad * kRadToDeg;
+  std::fprintf(stderr,
+               "mapfix-node: warning: the autopilot's attitude (ATTITUDE) changes from frame to frame with a "
+               "scatter of %.2f degree per axis (%d samples), %.1f times the %.2f degree "
+               "ekf.attitude_increment_std_deg the tracker trusts it to: right poses are likely refused by the "
+               "gate and left predicted. Put `ekf.attitude_increment_window = 30` in the pose.tracker_config "
+               "file (the tracker then weighs the increments by their measured noise; docs/TRACKER.md).\n",
+               scatter_deg, attitude_scatter_.samples(), scatter_deg / floor_deg, floor_deg);
+  if (notice_ == nullptr) notice_ = "mapfix: noisy AHRS, set attitude_increment_window";
+}
+
 int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& autopilot, PoseEstimate* out) {
   const std::int64_t t_us = frame.t_frame_ns / 1000;  // the time the frame shows (replays: nominal)
   if (sim_ahrs_ && frame.has_truth && frame.sequence != sim_rpy_sequence_) {
@@ -261,6 +288,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     input.level_R_camera_ahrs = &level_R_camera;
     ++attitude_frames_;
   }
+  watchAttitudeNoise(frame, input.level_R_camera_ahrs);
   GpsFix fix;
   if (gps(autopilot, frame.t_capture_ns, &fix)) input.gps = &fix;
   const bool was_lost = last_.status == TrackStatus::kLost;

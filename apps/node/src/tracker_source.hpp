@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mapfix/fuse/increment_scatter.hpp"
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/geodetic.hpp"
 #include "mapfix/geometry/level_frame.hpp"
@@ -97,6 +98,11 @@ class TrackerPoseSource final : public PoseSource {
   std::uint64_t gpsFixesUsed() const { return gps_fixes_; }
   const TrackOutput& last() const { return last_; }
   std::uint64_t attitudeFramesUsed() const { return attitude_frames_; }
+  // The scatter of the attitude increments the tracker was given (consecutive frames with a fresh
+  // attitude; no longer followed once warned), and whether the node has warned that it is too much
+  // for ekf.attitude_increment_std_deg (watchAttitudeNoise()).
+  const IncrementScatter& attitudeIncrementScatter() const { return attitude_scatter_; }
+  bool warnedNoisyAhrs() const { return warned_noisy_ahrs_; }
   const io::AutoStart* autoStart() const { return auto_start_.get(); }
   // Why the localizer refused its last frame (pose.init auto), for logs and tests.
   const char* lastLocateReason() const { return auto_start_ ? auto_start_->lastReason() : ""; }
@@ -115,6 +121,7 @@ class TrackerPoseSource final : public PoseSource {
   void retryAtGps(const std::string& error, std::int64_t t_ns);
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
+  void watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
 
   io::SceneData scene_;
@@ -157,6 +164,11 @@ class TrackerPoseSource final : public PoseSource {
   int hold_frames_ = 0;
   TrackOutput last_;
   std::uint64_t attitude_frames_ = 0;
+  // mapfix-track's noisy --ahrs warning, on the autopilot's attitude stream: averaged as the
+  // advised ekf.attitude_increment_window = 30 would, said once (watchAttitudeNoise()).
+  IncrementScatter attitude_scatter_{30.0};
+  std::uint64_t attitude_scatter_sequence_ = 0;  // the frame of the last attitude in attitude_scatter_
+  bool warned_noisy_ahrs_ = false;
   std::optional<LocalNed> gps_origin_;
   std::int64_t last_gps_ns_ = 0;  // the autopilot time stamp of the last fix used
   std::uint64_t gps_fixes_ = 0;

@@ -50,9 +50,7 @@ Status PoseEkf::configure(const EkfConfig& c) {
   for (std::int32_t dof = 1; dof <= 6; ++dof) gate_[dof] = chiSquareQuantile(c.gate_probability, dof);
   configured_ = true;
   initialized_ = false;
-  have_previous_increment_ = false;
-  increment_samples_ = 0;
-  increment_var_estimate_ = 0.0;
+  increment_scatter_ = IncrementScatter(c.attitude_increment_window);
   increment_std_rad_ = c.attitude_increment_std_rad;
   return Status::kOk;
 }
@@ -75,7 +73,7 @@ Status PoseEkf::init(std::int64_t t_us, const Pose& camera_T_model, const Matrix
   p_(ekf::kYawOffset, ekf::kYawOffset) = 1.0;  // replaced when the first AHRS sample arrives
   have_yaw_offset_ = false;
   have_previous_ahrs_ = false;
-  have_previous_increment_ = false;  // the next increment follows no earlier one; the estimate stays
+  increment_scatter_.breakChain();  // the next increment follows no earlier one; the estimate stays
   last_attitude_t_us_ = t_us;
   last_gps_t_us_ = t_us;
   pose_aid_ = attitude_aid_ = gps_aid_ = increment_aid_ = AidStatus();
@@ -173,18 +171,12 @@ Status PoseEkf::predictWithRateMeasurement(std::int64_t t_us, double dt_s, const
 }
 
 // The increment's variance per axis: the configured one, or the stream's estimate when larger
-// (EkfConfig::attitude_increment_window says why a third of the second differences' mean square).
+// (EkfConfig::attitude_increment_window and increment_scatter.hpp say why a third of the second
+// differences' mean square).
 double PoseEkf::incrementVariance(const Eigen::Vector3d& increment) {
   const double floor = config_.attitude_increment_std_rad * config_.attitude_increment_std_rad;
-  if (config_.attitude_increment_window > 0.0 && have_previous_increment_) {
-    const double sample = (increment - previous_increment_).squaredNorm() / 9.0;  // 3 axes, 6 / 2
-    ++increment_samples_;
-    const double weight = 1.0 / std::min(double(increment_samples_), config_.attitude_increment_window);
-    increment_var_estimate_ += weight * (sample - increment_var_estimate_);
-  }
-  previous_increment_ = increment;
-  have_previous_increment_ = true;
-  const double var = std::max(floor, increment_var_estimate_);
+  if (config_.attitude_increment_window > 0.0) increment_scatter_.addIncrement(increment);
+  const double var = std::max(floor, increment_scatter_.varianceRad2());
   increment_std_rad_ = std::sqrt(var);
   return var;
 }

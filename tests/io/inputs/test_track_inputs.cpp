@@ -125,18 +125,18 @@ std::vector<io::AhrsSample> panningAhrs(int frames, double noise_deg) {
 
 TEST_CASE("AHRS increment scatter: a smooth pan scatters by nothing, white noise by sqrt(2) sigma") {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
-  const io::AhrsIncrementScatter smooth = io::ahrsIncrementScatter(panningAhrs(40, 0.0), 1, 40);
-  CHECK(smooth.samples == 38);  // three consecutive frames a sample
-  CHECK(smooth.std_rad < 1e-9);
+  const IncrementScatter smooth = io::ahrsIncrementScatter(panningAhrs(40, 0.0), 1, 40);
+  CHECK(smooth.samples() == 38);  // three consecutive frames a sample
+  CHECK(smooth.stdRad() < 1e-9);
   // 1 degree of white noise (the localizer eval's Castle-simu AHRS): increments of sqrt(2) degree.
-  const io::AhrsIncrementScatter noisy = io::ahrsIncrementScatter(panningAhrs(400, 1.0), 1, 400);
-  CHECK(noisy.std_rad / kDeg > 0.85 * std::sqrt(2.0));
-  CHECK(noisy.std_rad / kDeg < 1.15 * std::sqrt(2.0));
+  const IncrementScatter noisy = io::ahrsIncrementScatter(panningAhrs(400, 1.0), 1, 400);
+  CHECK(noisy.stdRad() / kDeg > 0.85 * std::sqrt(2.0));
+  CHECK(noisy.stdRad() / kDeg < 1.15 * std::sqrt(2.0));
   // Only the frames tracked count, and a gap in the frame numbers breaks the chain.
   std::vector<io::AhrsSample> gappy = panningAhrs(10, 1.0);
-  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 3);       // (3,4,5) (4,5,6) (5,6,7)
-  gappy.erase(gappy.begin() + 4);                                  // frame 5 missing
-  CHECK(io::ahrsIncrementScatter(gappy, 1, 10).samples == 2 + 3);  // 1-4 and 6-10
-  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples == 0);
-  CHECK(io::ahrsIncrementScatter({}, 1, 10).std_rad == 0.0);
+  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples() == 3);       // (3,4,5) (4,5,6) (5,6,7)
+  gappy.erase(gappy.begin() + 4);                                    // frame 5 missing
+  CHECK(io::ahrsIncrementScatter(gappy, 1, 10).samples() == 2 + 3);  // 1-4 and 6-10
+  CHECK(io::ahrsIncrementScatter(gappy, 3, 7).samples() == 0);
+  CHECK(io::ahrsIncrementScatter({}, 1, 10).stdRad() == 0.0);
 }

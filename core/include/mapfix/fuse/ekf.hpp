@@ -14,6 +14,7 @@
 
 #include "mapfix/base/status.hpp"
 #include "mapfix/fuse/ekf_state.hpp"
+#include "mapfix/fuse/increment_scatter.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/pose.hpp"
 
@@ -183,10 +184,7 @@ class PoseEkf {
   EkfMatrix p_ = EkfMatrix::Zero();
   Eigen::Matrix3d previous_level_R_camera_ = Eigen::Matrix3d::Identity();
   // The AHRS increment noise estimate (attitude_increment_window); kept over (re)starts.
-  Eigen::Vector3d previous_increment_ = Eigen::Vector3d::Zero();
-  bool have_previous_increment_ = false;
-  int increment_samples_ = 0;
-  double increment_var_estimate_ = 0.0;
+  IncrementScatter increment_scatter_;
   double increment_std_rad_ = 0.0;
   AidStatus pose_aid_;
   AidStatus attitude_aid_;

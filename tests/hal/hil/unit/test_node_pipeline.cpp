@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "alloc_counter.hpp"
+#include "castle_sim_frames.hpp"
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/geometry/rotation.hpp"
 #include "mapfix/geometry/so3.hpp"
@@ -28,52 +29,7 @@ double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return logSO3(a * b.transpose()).norm() * 180.0 / M_PI;
 }
 double centreErrorM(const Pose& a, const Pose& b) { return (a.originOfInverse() - b.originOfInverse()).norm(); }
-
-// The embedded default: corridor scene and its 300-frame flight, tracker, ODOMETRY.
-NodeConfig simConfig() { return NodeConfig(); }
-
-// The flight the tracker tracks today (the built-in corridor and campus flights it does not yet at
-// the node's defaults, docs/HAL.md): ViSP's Castle-simu model rendered by the simulator along the data
-// set's own trajectory, played forward and back. px = py = 700, u0 = 320, v0 = 240 are the node's
-// default intrinsics.
-bool castleConfig(NodeConfig* cfg) {
-  const std::string castle = test::vispData("mbt-depth/Castle-simu/Models/chateau.cao");
-  if (::access(castle.c_str(), R_OK) != 0) return false;
-  cfg->model_up = "+y";
-  cfg->sim.model_files = {castle};
-  cfg->sim.trajectory_file = MAPFIX_CASTLE_GT;
-  cfg->sim.frames = 300;
-  return true;
-}
-
-// Renders frame k of the node's default simulator into a FrameSlot stamped at 30 Hz.
-struct SimFrames {
-  NodeParts parts;
-  std::vector<std::uint8_t> pixels;
-  FrameSlot slot;
-  explicit SimFrames(const NodeConfig& cfg) {
-    std::string error;
-    REQUIRE_MESSAGE(makeNodeParts(cfg, &parts, &error), error);
-    pixels.assign(std::size_t(cfg.capture.width) * std::size_t(cfg.capture.height), 0);
-    slot.luma = ImageU8(pixels.data(), cfg.capture.width, cfg.capture.height);
-  }
-  bool render(std::uint64_t k) {
-    slot.sequence = k;
-    slot.t_capture_ns = slot.t_frame_ns = 1000000000 + std::int64_t(k) * 33333333;
-    return parts.renderer->render(k, double(k) / 30.0, slot.luma, &slot.camera_T_model_truth) == 0;
-  }
-};
 }  // namespace
-
-// The Castle-simu flight's frames with the tracker as pose source; null (with a message) without ViSP data.
-std::unique_ptr<SimFrames> castleFrames() {
-  NodeConfig cfg = simConfig();
-  if (!castleConfig(&cfg)) {
-    MESSAGE("skipped: no ViSP data (scripts/deps.sh data)");
-    return nullptr;
-  }
-  return std::make_unique<SimFrames>(cfg);
-}
 
 TEST_CASE("sim camera: the built-in scene rendered at the flight's poses, no allocation per frame") {
   NodeConfig cfg = simConfig();
@@ -163,14 +119,8 @@ TEST_CASE("tracker pose source: the autopilot's attitude reaches the prediction"
   int poses = 0;
   for (int k = 0; k < n; ++k) {
     REQUIRE(sim.render(std::uint64_t(k)));
-    // The autopilot's body attitude, as it would report it: from the true camera attitude and the mounting.
+    const AutopilotState ap = autopilotAttitude(sim);
     const Eigen::Matrix3d ned_R_camera = level_R_model * sim.slot.camera_T_model_truth.rotation.transpose();
-    const Eigen::Matrix3d ned_R_body = ned_R_camera * sim.parts.frames.body_T_camera.rotation.transpose();
-    const RollPitchYaw rpy = rollPitchYawFromRotation(ned_R_body.transpose());
-    AutopilotState ap;
-    ap.has_attitude = true;
-    ap.roll = float(rpy.roll_rad), ap.pitch = float(rpy.pitch_rad), ap.yaw = float(rpy.yaw_rad);
-    ap.t_attitude_ns = sim.slot.t_capture_ns - 5000000;
     // The conversion back is the camera's attitude, to float precision.
     CHECK(rotationErrorDeg(levelRCameraFromAutopilot(ap, sim.parts.frames), ned_R_camera) < 1e-4);
     PoseEstimate est;

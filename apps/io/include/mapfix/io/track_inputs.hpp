@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "mapfix/fuse/increment_scatter.hpp"
 #include "mapfix/geometry/camera.hpp"
 #include "mapfix/geometry/pose.hpp"
 #include "mapfix/geometry/rotation.hpp"
@@ -30,19 +31,12 @@ struct AhrsSample {
 // CSV `frame,roll_deg,pitch_deg,yaw_deg` with a header line.
 bool loadAhrsCsv(const std::string& path, std::vector<AhrsSample>* out, std::string* error);
 
-// How much an AHRS log's frame-to-frame attitude increments scatter, per axis: the estimate the
-// tracker's ekf.attitude_increment_window makes from the stream (white noise of sigma gives
-// increments of variance 2 sigma^2 and second differences of 6 sigma^2; a third of the second
-// differences' mean square), over the log before the first frame. mapfix-track compares it with
-// the fixed ekf.attitude_increment_std_deg: a log noisier than that gets its right poses refused
-// by the gate. A sample is three consecutive rows with consecutive frame numbers within [first,
-// last] (the frames tracked). The motion's own change of rate counts too (Castle-simu's exact
-// attitude: 0.04 degree).
-struct AhrsIncrementScatter {
-  double std_rad = 0.0;  // 0 without a sample
-  int samples = 0;
-};
-AhrsIncrementScatter ahrsIncrementScatter(const std::vector<AhrsSample>& samples, int first, int last);
+// How much an AHRS log's frame-to-frame attitude increments scatter (IncrementScatter, a plain mean
+// of its samples), over the log before the first frame: mapfix-track compares it with the fixed
+// ekf.attitude_increment_std_deg (ahrsTooNoisyForIncrementStd): a log noisier than that gets its
+// right poses refused by the gate. A sample is three consecutive rows with consecutive frame
+// numbers within [first, last] (the frames tracked).
+IncrementScatter ahrsIncrementScatter(const std::vector<AhrsSample>& samples, int first, int last);
 
 struct GpsSample {
   int frame = 0;
