@@ -117,6 +117,7 @@ TEST_CASE("noisy autopilot attitude: warned once, naming the key; an exact one a
   MESSAGE("increment scatter: 1 degree noise " << noisy.scatter_deg << " deg (" << noisy.samples
                                                << " samples), exact " << exact.scatter_deg << " deg ("
                                                << exact.samples << " samples)");
+  MESSAGE("the node's log with the noisy attitude: " << noisy.log);
   // 1 degree of white noise: increments of sqrt(2) degree, far past the 0.3 degree bound; said once
   // (the estimate stops at the warning, after the 20 samples it waits for).
   CHECK(noisy.warned);
