@@ -237,13 +237,19 @@ bool TrackerPoseSource::gps(const AutopilotState& a, std::int64_t t_ns, GpsFix* 
 // leaves right poses refused and the frames predicted (docs/TRACKER.md "Frames left predicted by a
 // noisy --ahrs"). Said once, in the log and to the autopilot, so that a bring-up does not take it
 // for a tracker or camera fault. A frame without attitude, or not the one after the last, breaks
-// the chain of increments.
-void TrackerPoseSource::watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera) {
+// the chain of increments. An ATTITUDE stream slower than the camera gives a turning camera zero
+// increments and then a jump, which is scatter too: the warning says how many frames reused a
+// message, since the autopilot's stream rate is then the cause.
+void TrackerPoseSource::watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera,
+                                           std::int64_t t_attitude_ns) {
   if (warned_noisy_ahrs_) return;
-  if (level_R_camera == nullptr || frame.sequence != attitude_scatter_sequence_ + 1) attitude_scatter_.breakChain();
+  const bool chained = level_R_camera != nullptr && frame.sequence == attitude_scatter_sequence_ + 1;
+  if (!chained) attitude_scatter_.breakChain();
   if (level_R_camera == nullptr) return;
+  reused_attitudes_ += chained && t_attitude_ns == attitude_scatter_stamp_ns_;
   attitude_scatter_.addAttitude(*level_R_camera);
   attitude_scatter_sequence_ = frame.sequence;
+  attitude_scatter_stamp_ns_ = t_attitude_ns;
   if (!ahrsTooNoisyForIncrementStd(config_.ekf, attitude_scatter_, kNoisyAhrsStreamSamples)) return;
   warned_noisy_ahrs_ = true;
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
@@ -256,6 +262,12 @@ void TrackerPoseSource::watchAttitudeNoise(const FrameSlot& frame, const Eigen::
                "gate and left predicted. Put `ekf.attitude_increment_window = 30` in the pose.tracker_config "
                "file (the tracker then weighs the increments by their measured noise; docs/TRACKER.md).\n",
                scatter_deg, attitude_scatter_.samples(), scatter_deg / floor_deg, floor_deg);
+  if (reused_attitudes_ > 0)
+    std::fprintf(stderr,
+                 "mapfix-node: %d of those frames reused the ATTITUDE of the frame before: the autopilot sends it "
+                 "slower than the camera's frame rate, which a turning camera reads as noise; the window copes "
+                 "with that too, or raise the autopilot's ATTITUDE rate to the frame rate (docs/BRINGUP.md).\n",
+                 reused_attitudes_);
   if (notice_ == nullptr) notice_ = "mapfix: noisy AHRS, set attitude_increment_window";
 }
 
@@ -288,7 +300,7 @@ int TrackerPoseSource::process(const FrameSlot& frame, const AutopilotState& aut
     input.level_R_camera_ahrs = &level_R_camera;
     ++attitude_frames_;
   }
-  watchAttitudeNoise(frame, input.level_R_camera_ahrs);
+  watchAttitudeNoise(frame, input.level_R_camera_ahrs, autopilot.t_attitude_ns);
   GpsFix fix;
   if (gps(autopilot, frame.t_capture_ns, &fix)) input.gps = &fix;
   const bool was_lost = last_.status == TrackStatus::kLost;

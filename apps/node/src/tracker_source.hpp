@@ -121,7 +121,7 @@ class TrackerPoseSource final : public PoseSource {
   void retryAtGps(const std::string& error, std::int64_t t_ns);
   bool startPending(std::int64_t t_us);
   bool gravity(const FrameSlot& frame, const AutopilotState& autopilot, RollPitchYaw* ahrs);
-  void watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera);
+  void watchAttitudeNoise(const FrameSlot& frame, const Eigen::Matrix3d* level_R_camera, std::int64_t t_attitude_ns);
   int locate(const FrameSlot& frame, const AutopilotState& autopilot, std::int64_t t_us);
 
   io::SceneData scene_;
@@ -168,6 +168,8 @@ class TrackerPoseSource final : public PoseSource {
   // advised ekf.attitude_increment_window = 30 would, said once (watchAttitudeNoise()).
   IncrementScatter attitude_scatter_{30.0};
   std::uint64_t attitude_scatter_sequence_ = 0;  // the frame of the last attitude in attitude_scatter_
+  std::int64_t attitude_scatter_stamp_ns_ = 0;   // that attitude's ATTITUDE time stamp
+  int reused_attitudes_ = 0;  // increments from one ATTITUDE message to the same one (a slow stream)
   bool warned_noisy_ahrs_ = false;
   std::optional<LocalNed> gps_origin_;
   std::int64_t last_gps_ns_ = 0;  // the autopilot time stamp of the last fix used

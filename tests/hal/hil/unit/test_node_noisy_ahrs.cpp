@@ -76,25 +76,30 @@ struct AhrsRun {
   std::size_t steady_allocs = 0;
   double scatter_deg = 0.0;
   int samples = 0;
+  int poses = 0;  // frames sent (tracked)
   bool warned = false;
   std::string log;
 };
 
 // The Castle-simu flight's first `frames` frames (past its reversal at frame 39) with the autopilot
 // attitude carrying `noise_deg` of white noise; the node's notices, log and per-frame allocations.
-bool runWithAttitude(double noise_deg, int frames, const std::string& tracker_config, AhrsRun* run) {
+// every: a new ATTITUDE message every `every` frames (the frames between reuse the last one).
+bool runWithAttitude(double noise_deg, int frames, const std::string& tracker_config, AhrsRun* run, int every = 1) {
   std::unique_ptr<SimFrames> sim = castleFrames(tracker_config);
   if (!sim) return false;
   auto* source = dynamic_cast<TrackerPoseSource*>(sim->parts.poses.get());
   REQUIRE(source != nullptr);
   Noise noise{noise_deg};
   StderrCapture capture;
+  AutopilotState ap;
   for (int k = 0; k < frames; ++k) {
     REQUIRE(sim->render(std::uint64_t(k)));
-    const AutopilotState ap = autopilotAttitude(*sim, RollPitchYaw{noise.next(), noise.next(), noise.next()});
+    if (k % every == 0) ap = autopilotAttitude(*sim, RollPitchYaw{noise.next(), noise.next(), noise.next()});
     PoseEstimate est;
     const std::size_t before = test::threadAllocationCount();
-    REQUIRE(source->process(sim->slot, ap, &est) >= 0);
+    const int r = source->process(sim->slot, ap, &est);
+    REQUIRE(r >= 0);
+    run->poses += r == 1;
     const char* notice = source->takeNotice();
     if (k >= 5) run->steady_allocs += test::threadAllocationCount() - before;
     run->notices += notice != nullptr && std::string(notice) == kNotice;
@@ -116,7 +121,9 @@ TEST_CASE("noisy autopilot attitude: warned once, naming the key; an exact one a
   REQUIRE(runWithAttitude(1.0, kFrames, test::writeTempFile("ekf.attitude_increment_window = 30\n"), &windowed));
   MESSAGE("increment scatter: 1 degree noise " << noisy.scatter_deg << " deg (" << noisy.samples
                                                << " samples), exact " << exact.scatter_deg << " deg ("
-                                               << exact.samples << " samples)");
+                                               << exact.samples << " samples); poses sent: noisy "
+                                               << noisy.poses << ", exact " << exact.poses << ", noisy with window 30 "
+                                               << windowed.poses << " of " << kFrames);
   MESSAGE("the node's log with the noisy attitude: " << noisy.log);
   // 1 degree of white noise: increments of sqrt(2) degree, far past the 0.3 degree bound; said once
   // (the estimate stops at the warning, after the 20 samples it waits for).
@@ -126,6 +133,7 @@ TEST_CASE("noisy autopilot attitude: warned once, naming the key; an exact one a
   CHECK(noisy.notices == 1);
   CHECK(count(noisy.log, kLogLine) == 1);
   CHECK(count(noisy.log, "ekf.attitude_increment_window = 30") == 1);
+  CHECK(count(noisy.log, "reused the ATTITUDE") == 0);  // a new message every frame
   // The exact attitude (float precision) through the reversal: its motion alone stays under the bound.
   CHECK_FALSE(exact.warned);
   CHECK(exact.samples == kFrames - 2);
@@ -140,4 +148,21 @@ TEST_CASE("noisy autopilot attitude: warned once, naming the key; an exact one a
   CHECK(noisy.steady_allocs == 0);
   CHECK(exact.steady_allocs == 0);
   CHECK(windowed.steady_allocs == 0);
+}
+
+TEST_CASE("noisy autopilot attitude: an ATTITUDE stream slower than the camera is named as the cause") {
+  // The exact attitude, a new message every third frame (10 Hz at 30 fps, 72 ms old at most: used).
+  AhrsRun slow;
+  if (!runWithAttitude(0.0, 60, "", &slow, 3)) return;
+  MESSAGE("increment scatter, exact attitude every third frame: " << slow.scatter_deg << " deg (" << slow.samples
+                                                                 << " samples), " << slow.poses << " poses sent of 60; log: " << slow.log);
+  // Measured, not asserted: what the window does for it.
+  AhrsRun slow_windowed;
+  REQUIRE(runWithAttitude(0.0, 60, test::writeTempFile("ekf.attitude_increment_window = 30\n"), &slow_windowed, 3));
+  MESSAGE("with ekf.attitude_increment_window = 30: " << slow_windowed.poses << " poses sent of 60");
+  CHECK_FALSE(slow_windowed.warned);
+  CHECK(slow.warned);
+  CHECK(count(slow.log, kLogLine) == 1);
+  CHECK(count(slow.log, "reused the ATTITUDE of the frame before") == 1);
+  CHECK(slow.steady_allocs == 0);
 }
