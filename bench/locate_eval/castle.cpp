@@ -75,6 +75,7 @@ int runCastle(int argc, char** argv) {
   // other seed is a Castle set no rule has seen (the images and truth stay the same).
   unsigned long long ahrs_seed = 7;
   bool funnel = false;  // --funnel 1: where each frame is lost, against the truth (castle_funnel.hpp)
+  bool nees_frames = false;  // --nees 1: each located frame's NEES and reported standard deviations
   io::LocateFramesOptions options;
   // Castle-simu's facade views hold 5-8 lines each: verify against the views within 1 m of a
   // hypothesis, and ask for 5 agreeing lines (4 let two wrong poses through).
@@ -98,6 +99,8 @@ int runCastle(int argc, char** argv) {
       ahrs_seed = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--funnel")
       funnel = std::atoi(v.c_str()) != 0;
+    else if (k == "--nees")
+      nees_frames = std::atoi(v.c_str()) != 0;
     else if (k == "--time-budget")
       options.localizer.time_budget_ms = std::atof(v.c_str());
     else
@@ -133,7 +136,7 @@ int runCastle(int argc, char** argv) {
   if (ahrs_file != nullptr) std::fprintf(ahrs_file, "frame,roll_deg,pitch_deg,yaw_deg\n");
   int located = 0, good = 0, wrong = 0;
   std::vector<double> ms, pos_err, rot_err;
-  NeesStats nees;
+  NeesStats nees, right_nees, wrong_nees;  // all located; within 2 cm / 2 deg; the others
   int losses[6] = {};
   for (const io::TrajectoryRow& row : truth) {
     char path[512];
@@ -167,6 +170,7 @@ int runCastle(int argc, char** argv) {
       pos_err.push_back(e_pos);
       rot_err.push_back(e_rot);
       nees.add(out, {row.camera_T_model});
+      (within ? right_nees : wrong_nees).add(out, {row.camera_T_model});
     }
     std::printf(
         "frame %2d %-8s lines %3zu view %3u inliers %2u/%2u runner %2u hyp %4u  err %.4f m %.3f deg  %.2f ms "
@@ -174,6 +178,7 @@ int runCastle(int argc, char** argv) {
         int(row.frame), is_located ? "located" : "rejected", out.query_lines, out.result.view,
         out.result.inliers, out.result.expected, out.result.runner_up, out.result.hypotheses, e_pos, e_rot,
         out.locate_ms, out.result.reason);
+    if (is_located && nees_frames) std::printf("  %s; rms %.3f px\n", nees.last().c_str(), out.result.rms_px);
     if (is_located && std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr &&
         out.result.matched_visibility.lines > 0)
       debugUnseenMatchedLines(scene.view(), locator.query().camera, db.db, out.result);
@@ -190,6 +195,8 @@ int runCastle(int argc, char** argv) {
       truth.size(), located, good, wrong, ms[ms.size() / 2], ms.back(),
       pos_err.empty() ? 0.0 : pos_err[pos_err.size() / 2]);
   std::printf("castle-simu: %s\n", nees.summary().c_str());
+  std::printf("castle-simu right: %s\n", right_nees.summary().c_str());
+  std::printf("castle-simu wrong: %s\n", wrong_nees.summary().c_str());
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "nees.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <Eigen/Geometry>
@@ -47,6 +48,8 @@ void NeesStats::addPose(const Pose& estimate, const Matrix6d& covariance, const 
   const Eigen::AngleAxisd aa(truth.rotation * r.transpose());
   const Eigen::Vector3d dw = aa.angle() * aa.axis();
   const Eigen::Matrix3d cov_w = covariance.bottomRightCorner<3, 3>();
+  last_position_std_m_ = std::sqrt(cov_c.trace());
+  last_rotation_std_deg_ = std::sqrt(cov_w.trace()) * 180.0 / 3.14159265358979;
   position_.push_back(e.dot(cov_c.inverse() * e));
   rotation_.push_back(dw.dot(cov_w.inverse() * dw));
   (corners ? rotation_with_corners_ : rotation_without_corners_).push_back(rotation_.back());
@@ -81,6 +84,14 @@ std::string NeesStats::summary() const {
                 above95(rotation_), position_.size());
   return std::string(s) + "; rotation of frames with corners " + rotationSummary(rotation_with_corners_) + ", without " +
          rotationSummary(rotation_without_corners_);
+}
+
+std::string NeesStats::last() const {
+  if (position_.empty()) return "NEES: none";
+  char s[160];
+  std::snprintf(s, sizeof s, "NEES position %.1f rotation %.1f; std position %.4f m rotation %.3f deg", position_.back(),
+                rotation_.back(), last_position_std_m_, last_rotation_std_deg_);
+  return s;
 }
 
 }  // namespace mapfix::locate_eval

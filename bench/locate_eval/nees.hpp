@@ -23,11 +23,14 @@ class NeesStats {
   // "NEES position mean M median D (>7.8: K), rotation mean ... over N poses", then the rotation's of
   // the frames with and without corners.
   std::string summary() const;
+  // The last pose added: "NEES position P rotation R; std position S m rotation T deg" (--nees 1).
+  std::string last() const;
 
  private:
   void addPose(const Pose& estimate, const Matrix6d& covariance, const Pose& truth, bool corners);
   std::vector<double> position_, rotation_;
   std::vector<double> rotation_with_corners_, rotation_without_corners_;
+  double last_position_std_m_ = 0.0, last_rotation_std_deg_ = 0.0;
 };
 
 }  // namespace mapfix::locate_eval
