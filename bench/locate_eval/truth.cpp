@@ -187,6 +187,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.max_position_std_m = x;
   else if (key == "--covariance-map-sigma")  // metres: the map's error in the reported covariance
     options->localizer.covariance_map_sigma_m = x;
+  else if (key == "--covariance-min-rms")  // px (0: off): a single frame's covariance scaled by at least this RMS
+    options->localizer.covariance_min_rms_px = x;
   else if (key == "--covariance-ahrs")  // 0: all-frames sweeps report the AHRS priors scaled by sigma0^2
     options->localizer.covariance_ahrs_own_sigma = x != 0;
   else if (key == "--level-keeps-centre")  // 1 (default): one-frame sweeps keep the resected centre

@@ -90,6 +90,10 @@ const Row kRows[] = {
         "the map's error (metres) in the located pose's covariance, the tracker's start (0: the resection's "
         "own)",
         &LocalizerConfig::covariance_map_sigma_m),
+    realKey("covariance_min_rms_px", 0, 100,
+            "the located pose's covariance scaled by its resection's RMS held to at least this (pixels; 0: "
+            "off, the default): a chance close fit of few corners is not told to the tracker as exact",
+            &LocalizerConfig::covariance_min_rms_px),
     realKey(
         "edge_check_ratio", 0, 100,
         "a single frame refused as ambiguous is located when the image's edges show this x more of the "

@@ -522,7 +522,7 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                        std::max(result->rms_px, config_.control_sigma_px), config_.position_map_sigma_m);
   if (!positionFixed(position_std, result)) return;
   result->camera_T_model = r.camera_T_model;
-  result->covariance = r.covariance;
+  result->covariance = resectionCovarianceWithMinRms(r.covariance, result->rms_px, config_.covariance_min_rms_px);
   addMapCovariance(Span<const Pose>(&r.camera_T_model, 1),
                    controlPointSpread(Span<const PointObservation>(observations_.data(), n)),
                    covarianceMapSigma(), Span<Matrix6d>(&result->covariance, 1));

@@ -137,4 +137,10 @@ void addMapCovariance(Span<const Pose> poses, const ControlPointSpread& spread, 
     covariances[f] += mapCovariance(poses[f], spread, map_sigma_m);
 }
 
+Matrix6d resectionCovarianceWithMinRms(const Matrix6d& covariance, double rms_px, double min_rms_px) {
+  if (!(min_rms_px > 0.0) || !(rms_px > 0.0) || rms_px >= min_rms_px) return covariance;
+  const double scale = min_rms_px / rms_px;
+  return scale * scale * covariance;
+}
+
 }  // namespace mapfix

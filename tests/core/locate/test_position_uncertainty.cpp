@@ -277,3 +277,61 @@ TEST_CASE("map covariance: its shift and turn are the exact poses' differences f
   const Matrix6d model = mapCovariance(pose, spread, sigma);
   CHECK((model - expected).cwiseAbs().maxCoeff() < 1e-6 * model.cwiseAbs().maxCoeff());
 }
+
+namespace {
+
+// The rotation NEES of a resected pose at the origin (the truth), against a covariance of its delta.
+double rotationNees(const Pose& estimate, const Matrix6d& covariance) {
+  const Eigen::AngleAxisd aa(estimate.rotation.transpose());  // R_truth = exp(dw) R_estimate
+  const Eigen::Vector3d dw = aa.angle() * aa.axis();
+  return dw.dot(covariance.bottomRightCorner<3, 3>().inverse() * dw);
+}
+
+}  // namespace
+
+// Session 13 (issue 7, the located pose's covariance): a single frame's P2P rests on 4-8 corner ends,
+// and its covariance is scaled by their RMS. Five points (redundancy 4) with 0.3 px noise: the fit's
+// own sigma0 scatters so widely that the rotation NEES, 3 F(3, 4) rather than chi-square(3), passes
+// chi-square's 95 % point in about a fifth of the frames; with the RMS held to at least the noise's
+// sigma the covariance is at least the one a known 0.3 px gives, and at most 1 in 20 passes it.
+TEST_CASE("resection covariance: an RMS floor at the pixel noise makes a five-point P2P's rotation honest") {
+  const Camera camera(test::sweepIntrinsics());
+  std::vector<Eigen::Vector3d> corners = streetCorners();
+  corners.resize(5);
+  const double noise_px = 0.3;
+  ResectionOptions options;
+  options.loss = RobustLoss::kHuber;  // as the localizer solves it
+  P2pResection p2p;
+  REQUIRE(ok(p2p.init(16, options)));
+  std::mt19937 rng(13);
+  std::normal_distribution<double> n(0.0, noise_px);
+  const int trials = 400;
+  int raw_over = 0, floored_over = 0;
+  std::vector<PointObservation> obs = observe(camera, corners, corners);
+  const std::vector<PointObservation> exact = obs;
+  test::AllocationScope scope;
+  for (int t = 0; t < trials; ++t) {
+    for (std::size_t i = 0; i < obs.size(); ++i) obs[i].uv_px = exact[i].uv_px + Eigen::Vector2d(n(rng), n(rng));
+    const ResectionResult r = p2p.solve(camera, Span<const PointObservation>(obs.data(), obs.size()), Pose());
+    REQUIRE(r.ok());
+    const double rms_px = std::sqrt(r.summary.sigma0_sq);
+    const Matrix6d floored = resectionCovarianceWithMinRms(r.covariance, rms_px, noise_px);
+    raw_over += rotationNees(r.camera_T_model, r.covariance) > 7.815 ? 1 : 0;
+    floored_over += rotationNees(r.camera_T_model, floored) > 7.815 ? 1 : 0;
+  }
+  CHECK(scope.count() == 0);
+  MESSAGE("rotation NEES over 7.8: " << raw_over << " of " << trials << " as fitted, " << floored_over
+                                     << " with the RMS held to the noise");
+  CHECK(raw_over > trials / 10);
+  CHECK(floored_over <= trials / 20);
+}
+
+TEST_CASE("resection covariance: the RMS floor scales only a fit closer than it") {
+  Matrix6d c = Matrix6d::Identity();
+  c(0, 1) = c(1, 0) = 0.25;
+  CHECK(resectionCovarianceWithMinRms(c, 0.05, 0.0) == c);  // off: bit for bit
+  CHECK(resectionCovarianceWithMinRms(c, 0.5, 0.2) == c);   // a fit above the floor keeps its own
+  CHECK(resectionCovarianceWithMinRms(c, 0.0, 0.2) == c);   // an exact fit has nothing to rescale
+  const Matrix6d scaled = resectionCovarianceWithMinRms(c, 0.05, 0.2);
+  CHECK((scaled - 16.0 * c).cwiseAbs().maxCoeff() < 1e-12);
+}

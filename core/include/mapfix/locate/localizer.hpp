@@ -302,6 +302,12 @@ struct LocalizerConfig {
   // frame-attitude and position refusals stay as they were. Its own key, not position_map_sigma_m:
   // that one tunes a refusal (its threshold was measured with it), this one what a filter is told.
   double covariance_map_sigma_m = 0.0;
+  // Opt-in (> 0, pixels): a single-frame resection's reported covariance is scaled by its residuals'
+  // RMS held to at least this (resectionCovarianceWithMinRms, position_uncertainty.hpp). The RMS of
+  // 4-8 corner ends (redundancy 2-10) scatters widely: Castle-simu's right frames fit to 0.05-1.9 px
+  // and those under ~0.1 px were the overconfident ones (rotation NEES over 7.8 on 22 of 192, mean
+  // 2.5; docs/LOCALIZATION.md section 7, "Session 13 (located covariance)"). Only the report changes.
+  double covariance_min_rms_px = 0.0;
   // All-frames sweeps (sweep_all_frames): true: the reported frame covariances hold the AHRS priors
   // (sweep_tilt_sigma_rad, sweep_yaw_sigma_rad) at their own sigma and only the images' part scaled
   // by the fit's sigma0^2 (SweepPose::frameReportedCovariance); false: both scaled, the report before

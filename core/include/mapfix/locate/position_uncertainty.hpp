@@ -60,4 +60,11 @@ Matrix6d mapCovariance(const Pose& camera_T_model, const ControlPointSpread& spr
 void addMapCovariance(Span<const Pose> poses, const ControlPointSpread& spread, double map_sigma_m,
                       Span<Matrix6d> covariances);
 
+// A least-squares resection's covariance is sigma0^2 times its inverse information, sigma0 = rms_px
+// (in units of the observations' sigma, 1 px in the localizer). With a handful of points sigma0 is
+// itself a noisy estimate: a chance close fit reports a pose as many times too sure. This returns the
+// covariance as if the fit's RMS were max(rms_px, min_rms_px); unchanged when min_rms_px is not > 0
+// or rms_px is not > 0 (an exact fit's zero covariance cannot be rescaled).
+Matrix6d resectionCovarianceWithMinRms(const Matrix6d& covariance, double rms_px, double min_rms_px);
+
 }  // namespace mapfix
