@@ -55,7 +55,7 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
       writeConfig(dir, "track.cfg",
                   "# the localizer\nlocate.min_inliers = 7\nlocate.verify_radius_m = 2.5\n"
                   "ekf.lost_position_std_m = 0.05\nlocate.time_budget_ms = 40  # ms\n"
-                  "locate.covariance_map_sigma_m = 0.03\n");
+                  "locate.covariance_map_sigma_m = 0.03\nlocate.covariance_min_rms_px = 0.1\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -64,6 +64,7 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
   CHECK(locate.locate.localizer.verify_radius_m == 2.5);
   CHECK(locate.locate.localizer.time_budget_ms == 40.0);
   CHECK(locate.locate.localizer.covariance_map_sigma_m == 0.03);  // the tracker's start covariance
+  CHECK(locate.locate.localizer.covariance_min_rms_px == 0.1);
   CHECK(config.ekf.lost_position_std_m == 0.05);
   const io::AutoStartOptions defaults;
   CHECK(locate.locate.localizer.ambiguity_ratio == defaults.locate.localizer.ambiguity_ratio);
