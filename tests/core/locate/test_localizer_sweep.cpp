@@ -551,6 +551,39 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
   }
 }
 
+// covariance_min_rms_px (position_uncertainty.hpp resectionCovarianceWithMinRms), through the
+// one-frame resection (finishSingle, the path of every single frame): a floor above the fit's RMS
+// scales the reported covariance by (floor / RMS)^2 and changes nothing else; one below it leaves
+// every bit. No allocation.
+TEST_CASE("localizer: covariance_min_rms_px widens a fit closer than it, only the covariance") {
+  unsigned seed = 1;
+  test::SweepScene s;
+  PanoramaDb p;
+  SweepRun before;
+  for (; seed <= 12; ++seed) {
+    s = test::makeSweepScene(seed, 0.3);
+    p = PanoramaDb();
+    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
+    before = locateSweep(s, p, sweepConfig(false), true);
+    if (ok(before.result.status)) break;
+  }
+  CAPTURE(seed);
+  REQUIRE(ok(before.result.status));
+  REQUIRE(before.result.rms_px > 0.0);
+  LocalizerConfig wide = sweepConfig(false), below = sweepConfig(false);
+  wide.covariance_min_rms_px = 2.0 * before.result.rms_px;
+  below.covariance_min_rms_px = 0.5 * before.result.rms_px;
+  const SweepRun widened = locateSweep(s, p, wide, true);
+  const SweepRun same = locateSweep(s, p, below, true);
+  REQUIRE(ok(widened.result.status));
+  CHECK(widened.allocations == 0);
+  CHECK(widened.result.camera_T_model.rotation == before.result.camera_T_model.rotation);
+  CHECK(widened.result.camera_T_model.translation == before.result.camera_T_model.translation);
+  CHECK(std::string(widened.result.reason) == std::string(before.result.reason));
+  CHECK(widened.result.covariance.isApprox(4.0 * before.result.covariance, 1e-12));
+  CHECK(same.result.covariance == before.result.covariance);
+}
+
 // covariance_ahrs_own_sigma and covariance_map_point_sigma_m (SweepPose::frameReportedCovariance):
 // only the reported frame covariances change; the pose, its reason and which frames are posed (the
 // frame-attitude refusal reads neither option: SweepPose::frameAttitudeCovariance) stay bit for bit.
