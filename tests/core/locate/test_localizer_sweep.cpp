@@ -492,6 +492,22 @@ TEST_CASE("localizer: initialized again without sweep_verify_frame_yaw, it keeps
   CHECK(ok(again.status));
 }
 
+// The sweep of the first seed (1-12) this resection locates (most are refused by the one-frame P2P),
+// with its scene and database; the last seed's refusal when none is.
+namespace {
+SweepRun firstLocatedSweep(bool all_frames, test::SweepScene* s, PanoramaDb* p) {
+  SweepRun run;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    *s = test::makeSweepScene(seed, 0.3);
+    *p = PanoramaDb();
+    buildDb(*s, s->centre + Eigen::Vector3d(0.1, -0.05, 0.0), p);
+    run = locateSweep(*s, *p, sweepConfig(all_frames), true);
+    if (ok(run.result.status)) break;
+  }
+  return run;
+}
+}  // namespace
+
 // covariance_map_sigma_m (position_uncertainty.hpp mapCovariance): the located poses stay bit for bit,
 // their covariances grow by at least the map's translation in every frame (all frames) and in the
 // P2P's (one frame); 0 is the resection's covariance itself. No allocation either way.
@@ -499,19 +515,9 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
   const double sigma = 0.05;
   for (const bool all_frames : {true, false}) {
     CAPTURE(all_frames);
-    // The first seed whose sweep this resection locates (most are refused by the one-frame P2P).
-    unsigned seed = 1;
     test::SweepScene s;
     PanoramaDb p;
-    SweepRun before;
-    for (; seed <= 12; ++seed) {
-      s = test::makeSweepScene(seed, 0.3);
-      p = PanoramaDb();
-      buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
-      before = locateSweep(s, p, sweepConfig(all_frames), true);
-      if (ok(before.result.status)) break;
-    }
-    CAPTURE(seed);
+    const SweepRun before = firstLocatedSweep(all_frames, &s, &p);
     LocalizerConfig with_map = sweepConfig(all_frames);
     with_map.covariance_map_sigma_m = sigma;
     const SweepRun after = locateSweep(s, p, with_map, true);
@@ -556,18 +562,9 @@ TEST_CASE("localizer: covariance_map_sigma_m adds the map's error to every repor
 // scales the reported covariance by (floor / RMS)^2 and changes nothing else; one below it leaves
 // every bit. No allocation.
 TEST_CASE("localizer: covariance_min_rms_px widens a fit closer than it, only the covariance") {
-  unsigned seed = 1;
   test::SweepScene s;
   PanoramaDb p;
-  SweepRun before;
-  for (; seed <= 12; ++seed) {
-    s = test::makeSweepScene(seed, 0.3);
-    p = PanoramaDb();
-    buildDb(s, s.centre + Eigen::Vector3d(0.1, -0.05, 0.0), &p);
-    before = locateSweep(s, p, sweepConfig(false), true);
-    if (ok(before.result.status)) break;
-  }
-  CAPTURE(seed);
+  const SweepRun before = firstLocatedSweep(false, &s, &p);
   REQUIRE(ok(before.result.status));
   REQUIRE(before.result.rms_px > 0.0);
   LocalizerConfig wide = sweepConfig(false), below = sweepConfig(false);
