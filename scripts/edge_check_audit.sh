@@ -5,7 +5,9 @@
 #   MODE def: the defaults; chk: --edge-check 1 (ratio 1.5, share 0.5);
 #   all: every rival the check can weigh dropped (ratio 1e-6, share 0), so each checked frame's
 #        resected best is located and scored against the truth whatever its ratio and share.
-# usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|castlemore|block|segments|more]...
+#   The two refusal tests (session 13; scripts/refusal_table.py sums them): vis: --min-visible 0.5;
+#   tilt: --refit-tilt 1; vt: both; ll4 / ll180: --leave-line-out-deg 4 / 180; vtl4 / vtl180: all.
+# usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|castlemore|draws|blocklocated|block|segments|more|other]...
 set -eu
 bin=$1 out=$2 mode=$3
 shift 3
@@ -13,7 +15,14 @@ case $mode in
   def) extra="" ;;
   chk) extra="--edge-check 1" ;;
   all) extra="--edge-check-ratio 1e-6 --edge-check-min-share 0" ;;
-  *) echo "mode: def|chk|all" >&2; exit 2 ;;
+  vis) extra="--min-visible 0.5" ;;
+  tilt) extra="--refit-tilt 1" ;;
+  vt) extra="--refit-tilt 1 --min-visible 0.5" ;;
+  ll4) extra="--leave-line-out-deg 4" ;;  # the leave-line-out test (session 13); 180: only
+  ll180) extra="--leave-line-out-deg 180" ;;  # a line whose removal leaves < 4 points refuses
+  vtl4) extra="--refit-tilt 1 --min-visible 0.5 --leave-line-out-deg 4" ;;
+  vtl180) extra="--refit-tilt 1 --min-visible 0.5 --leave-line-out-deg 180" ;;
+  *) echo "mode: def|chk|all|vis|tilt|vt|ll4|ll180|vtl4|vtl180" >&2; exit 2 ;;
 esac
 mkdir -p "$out"
 
@@ -47,12 +56,22 @@ for group in "$@"; do
         run "castle-s$s" castle --ahrs-seed "$s"
         run "castle-both-s$s" castle --lines both --classify 0 --ahrs-seed "$s"
       done ;;
+    draws)  # every AHRS draw 1-50 (7 the one Castle was set on), default lines and both classes
+      for s in $(seq 1 50); do
+        run "castle-s$s" castle --ahrs-seed "$s"
+        run "castle-both-s$s" castle --lines both --classify 0 --ahrs-seed "$s"
+      done ;;
+    other)  # the sets compared line by line (no per-frame truth summed)
+      run rooms rooms
+      run block-sweeps block --sweeps 12 ;;
+    blocklocated)  # the only block seeds 6-60 whose defaults locate a frame (the session-11 audit)
+      for s in 16 31 44; do run "block-s$s" block --frames 48 --sweeps 0 --seed "$s"; done ;;
     block)
       for s in $(seq 6 60); do run "block-s$s" block --frames 48 --sweeps 0 --seed "$s"; done ;;
     segments)
       for s in $(seq 6 30); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
     more)  # segments beyond the audit's seeds (session 11 edge share ran 32-60 for its share)
       for s in $(seq 32 60); do run "seg-s$s" block --lines segments --frames 48 --sweeps 0 --seed "$s"; done ;;
-    *) echo "group: castle|castlemore|block|segments|more" >&2; exit 2 ;;
+    *) echo "group: castle|castlemore|draws|blocklocated|block|segments|more|other" >&2; exit 2 ;;
   esac
 done

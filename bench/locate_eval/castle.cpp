@@ -177,6 +177,10 @@ int runCastle(int argc, char** argv) {
     if (is_located && std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr &&
         out.result.matched_visibility.lines > 0)
       debugUnseenMatchedLines(scene.view(), locator.query().camera, db.db, out.result);
+    if (is_located && std::getenv("MAPFIX_LOCATE_DEBUG") != nullptr &&
+        std::string(std::getenv("MAPFIX_LOCATE_DEBUG")) == "2")
+      debugControlPoints(locator.query().camera, db.db, locator.query(), locator.localizer().levelRModel(),
+                         out.result, row.camera_T_model);
     if (funnel) printFunnel(castleFunnel(locator, db.db, out, row.camera_T_model, e_pos <= 0.02 && e_rot <= 2.0), losses);
   }
   if (funnel) printFunnelSummary(losses);

@@ -1,5 +1,7 @@
 #include "matched_lines.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -56,6 +58,59 @@ void debugUnseenMatchedLines(const SceneView& scene, const Camera& camera, const
       std::printf(" end z %.2f m (%.0f, %.0f) %s;", p.z(), uv.x(), uv.y(), where);
     }
     std::printf(" %s\n", back_faces_only ? "hidden by the front-face rule only" : "hidden or outside");
+  }
+}
+
+}  // namespace mapfix::locate_eval
+
+namespace mapfix::locate_eval {
+
+namespace {
+
+// Pixel distance of `px` from the image line through the projections of a and b (camera frame).
+double lineDistancePx(const Camera& camera, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      const Eigen::Vector2d& px) {
+  Eigen::Vector2d ua, ub;
+  if (!camera.project(a, &ua, 1e-6) || !camera.project(b, &ub, 1e-6)) return -1;
+  const Eigen::Vector2d d = (ub - ua).normalized();
+  const Eigen::Vector2d r = px - ua;
+  return std::abs(d.x() * r.y() - d.y() * r.x());
+}
+
+}  // namespace
+
+double tiltFromAhrsDeg(const LocateQuery& query, const Eigen::Matrix3d& level_R_model, const Pose& pose) {
+  const Eigen::Vector3d up_ahrs = query.frames[0].camera_R_level * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_pose = pose.rotation * level_R_model.transpose() * Eigen::Vector3d::UnitZ();
+  return std::acos(std::min(1.0, up_ahrs.dot(up_pose))) * 180.0 / 3.14159265358979;
+}
+
+void debugControlPoints(const Camera& camera, const LocateDb& db, const LocateQuery& query,
+                        const Eigen::Matrix3d& level_R_model, const LocateResult& result, const Pose& truth) {
+  std::printf("  tilt from the AHRS: located %.2f deg, truth %.2f deg\n",
+              tiltFromAhrsDeg(query, level_R_model, result.camera_T_model),
+              tiltFromAhrsDeg(query, level_R_model, truth));
+  for (const LineCorrespondence& match : result.inlier_matches) {
+    const QueryLine& ql = query.lines[match.query];
+    const DbLine& line = db.lines[match.line];
+    const Eigen::Vector3d ends[2] = {Eigen::Vector3d(line.top_model[0], line.top_model[1], line.top_model[2]),
+                                     Eigen::Vector3d(line.bottom_model[0], line.bottom_model[1],
+                                                     line.bottom_model[2])};
+    const Eigen::Vector2d px[2] = {ql.top_px, ql.bottom_px};
+    std::printf("  matched q%u -> line %u (edge %u) corners %u:", match.query, match.line, line.edge,
+                unsigned(ql.corner_ends));
+    for (const Pose* pose : {&result.camera_T_model, &truth}) {
+      const Eigen::Vector3d a = pose->apply(ends[0]), b = pose->apply(ends[1]);
+      std::printf(" %s line %.1f %.1f px ends", pose == &truth ? "truth" : "located",
+                  lineDistancePx(camera, a, b, px[0]), lineDistancePx(camera, a, b, px[1]));
+      for (int e = 0; e < 2; ++e) {
+        Eigen::Vector2d uv(0, 0);
+        const bool in = camera.project(e == 0 ? a : b, &uv, 1e-6);
+        std::printf(" %.1f", in ? (uv - px[e]).norm() : -1.0);
+      }
+      std::printf(";");
+    }
+    std::printf("\n");
   }
 }
 

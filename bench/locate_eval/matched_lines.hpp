@@ -11,4 +11,11 @@ namespace mapfix::locate_eval {
 void debugUnseenMatchedLines(const SceneView& scene, const Camera& camera, const LocateDb& db,
                              const LocateResult& result);
 
+// MAPFIX_LOCATE_DEBUG=2: a located frame's matched lines under its pose and the truth: each query
+// end's pixel distance from the model line's image and from its model corner (why a pose is off),
+// and the angle of the pose's and the truth's up from the AHRS's.
+double tiltFromAhrsDeg(const LocateQuery& query, const Eigen::Matrix3d& level_R_model, const Pose& pose);
+void debugControlPoints(const Camera& camera, const LocateDb& db, const LocateQuery& query,
+                        const Eigen::Matrix3d& level_R_model, const LocateResult& result, const Pose& truth);
+
 }  // namespace mapfix::locate_eval

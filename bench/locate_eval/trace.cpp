@@ -57,6 +57,9 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
   if (r.rms_px > 0)
     std::fprintf(stderr, " resection moved %.3f m %.3f deg kept %u wide %u std %.3f |", r.resection_shift_m,
                  r.resection_turn_rad * 57.29577951308232, r.resection_kept, r.resection_kept_wide, r.position_std_m);
+  if (r.leave_line_out_lines > 0)
+    std::fprintf(stderr, " leave line out %u lines turn %.3f deg shift %.4f m |", r.leave_line_out_lines,
+                 r.leave_line_out_turn_rad * 57.29577951308232, r.leave_line_out_shift_m);
   for (const ViewEvidence& e : r.verified) std::fprintf(stderr, " %u:%u/%u", e.view, e.inliers, e.expected);
   std::fprintf(stderr, " | yaw %a t %a %a %a | cam %a %a %a rms %a\n", r.level_pose.yaw_rad, r.level_pose.t.x(),
                r.level_pose.t.y(), r.level_pose.t.z(), r.camera_T_model.translation.x(),

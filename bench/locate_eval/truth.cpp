@@ -109,6 +109,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.report_matched_visibility = x != 0;
   else if (key == "--min-visible")  // LocalizerConfig::min_matched_visible_share (0: off)
     options->localizer.min_matched_visible_share = x;
+  else if (key == "--leave-line-out-deg")  // single_leave_line_out_max_turn_rad, in degrees (0: off)
+    options->localizer.single_leave_line_out_max_turn_rad = x * 3.14159265358979 / 180.0;
   else if (key ==
            "--visible-front-face")  // 1: the recheck hides edges whose faces all turn away (open models)
     options->matched_visibility.visible.require_front_face = x != 0;

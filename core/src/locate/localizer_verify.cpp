@@ -462,11 +462,13 @@ double midAzimuthGap(const QueryLine& a, const QueryLine& b) {
 }  // namespace
 
 std::size_t Localizer::singleControlPoints(const LocateQuery& query, std::uint32_t frame,
-                                           const LevelPose& pose, Span<const LineCorrespondence> matches) {
+                                           const LevelPose& pose, Span<const LineCorrespondence> matches,
+                                           std::size_t skip) {
   std::size_t n = 0;
-  for (const LineCorrespondence& match : matches) {
+  for (std::size_t m = 0; m < matches.size(); ++m) {
+    const LineCorrespondence& match = matches[m];
     const QueryLine& ql = query.lines[match.query];
-    if (ql.frame != frame) continue;
+    if (ql.frame != frame || m == skip) continue;
     (void)useControlPoints(query, ql, db_.lines[match.line], pose, level_R_model_, config_.end_tolerance,
                            [&](const Eigen::Vector3d& p_model, const Eigen::Vector2d& px) {
                              if (n < observations_.size())
@@ -512,6 +514,9 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "the pose hides its own matched lines";
     return;
   }
+  if (config_.single_leave_line_out_max_turn_rad > 0 &&
+      !agreesWithoutEachLine(query, best_frame, initial, r.camera_T_model, n, result))
+    return;
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mapfix/geometry/level_frame.hpp"
+#include "mapfix/geometry/pose.hpp"
 #include "mapfix/io/image_file.hpp"
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
@@ -19,6 +20,12 @@ namespace mapfix::test {
 
 inline std::string castleDir() { return vispData("mbt-depth/Castle-simu"); }
 inline bool castleInstalled() { return std::ifstream(castleDir() + "/Models/chateau.cao").good(); }
+
+// Castle-simu's criterion: located within 2 cm and 2 degrees of the truth.
+inline bool castleRight(const LocateResult& result, const Pose& truth) {
+  return ok(result.status) && positionError(result.camera_T_model, truth) < 0.02 &&
+         rotationErrorRad(result.camera_T_model, truth) < 2.0 * 3.14159265358979 / 180.0;
+}
 
 // The eval's database and the model it is built from.
 inline bool castleDb(io::LoadedLocateDb* db, io::SceneData* scene, std::string* error) {

@@ -18,8 +18,7 @@ namespace {
 constexpr double kDeg = 3.14159265358979 / 180.0;
 
 bool right(const test::LocatedRun& run, const io::TrajectoryRow& row) {
-  return ok(run.result.status) && positionError(run.result.camera_T_model, row.camera_T_model) < 0.02 &&
-         rotationErrorRad(run.result.camera_T_model, row.camera_T_model) < 2.0 * kDeg;
+  return test::castleRight(run.result, row.camera_T_model);
 }
 
 }  // namespace

@@ -204,6 +204,13 @@ struct LocalizerConfig {
   // report_matched_visibility: reported only (LocateResult::matched_visibility).
   double min_matched_visible_share = 0.0;
   bool report_matched_visibility = false;
+  // Single frames, opt-in (> 0, rad; docs/LOCALIZATION.md section 7 "Castle-simu", session 13): the
+  // resection again without each matched line's control points (a jackknife over the lines); the
+  // frame is refused when leaving one line out turns the pose by more than this, or leaves fewer
+  // than 4 points (the pose rests on that line). On Castle-simu's unseen AHRS draws every near-wrong
+  // pose (2.4-7.8 cm / 3.4-9.1 deg off) has 1-3 matched lines off their model edge under the truth
+  // (15-20 px), whose corners pull a 4-10-point resection: a pose one line makes is no fix.
+  double single_leave_line_out_max_turn_rad = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -442,6 +449,11 @@ struct LocateResult {
   // 0), how many of its consistent lines it keeps at the refined and at the match tolerance (what
   // the agreement test reads).
   double resection_shift_m = 0.0, resection_turn_rad = 0.0;
+  // LocalizerConfig::single_leave_line_out_max_turn_rad, once the resection fits: the largest turn
+  // and centre shift of the pose when one matched line's control points are left out (infinity:
+  // some line cannot be left out), and the lines left out.
+  double leave_line_out_turn_rad = 0.0, leave_line_out_shift_m = 0.0;
+  std::uint32_t leave_line_out_lines = 0;
   std::uint32_t resection_kept = 0, resection_kept_wide = 0;
   // Of the resected pose (position_uncertainty.hpp, LocalizerConfig::position_map_sigma_m), once
   // the resection fits; 0 before.
@@ -581,8 +593,13 @@ class Localizer {
   void reportResectionMove(const LocateQuery& query, const LevelPose& resected, LocateResult* result);
   // The control points of a single frame's resection (observations_): the corner ends of `matches`
   // in `frame` near their model corners under `pose`.
+  // in `frame` near their model corners under `pose`, but those of matches[skip].
   std::size_t singleControlPoints(const LocateQuery& query, std::uint32_t frame, const LevelPose& pose,
-                                  Span<const LineCorrespondence> matches);
+                                  Span<const LineCorrespondence> matches, std::size_t skip = SIZE_MAX);
+  // LocalizerConfig::single_leave_line_out_max_turn_rad (localizer_leave_line_out.cpp); leaves
+  // observations_ as the full set (n points) again.
+  bool agreesWithoutEachLine(const LocateQuery& query, std::uint32_t frame, const Pose& initial,
+                             const Pose& resected, std::size_t n, LocateResult* result);
   // LocalizerConfig::rival_rms_ratio (localizer_rival.cpp).
   struct HypothesisFit {
     bool resected = false;      // >= 4 control points and the resection converged
