@@ -1,7 +1,7 @@
 // Leave one line out (LocalizerConfig::single_leave_line_out_max_turn_rad, docs/LOCALIZATION.md
 // section 7 "Castle-simu", session 13): a single frame's resection again without each matched
-// line's control points. A near-wrong pose on Castle-simu is a right-place hypothesis with one to
-// three lines matched to the wrong model edge, whose corners pull the few-point resection some
+// line's control points. A near-wrong pose on Castle-simu is a right-place hypothesis with one or
+// more lines matched to the wrong model edge, whose corners pull the few-point resection some
 // degrees off; the other lines alone put the camera elsewhere, so one line decides the pose.
 #include <algorithm>
 #include <cmath>

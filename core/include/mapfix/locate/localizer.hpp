@@ -208,8 +208,10 @@ struct LocalizerConfig {
   // resection again without each matched line's control points (a jackknife over the lines); the
   // frame is refused when leaving one line out turns the pose by more than this, or leaves fewer
   // than 4 points (the pose rests on that line). On Castle-simu's unseen AHRS draws every near-wrong
-  // pose (2.4-7.8 cm / 3.4-9.1 deg off) has 1-3 matched lines off their model edge under the truth
-  // (15-20 px), whose corners pull a 4-10-point resection: a pose one line makes is no fix.
+  // pose (2.4-7.8 cm / 3.4-9.1 deg off) has 1-6 matched lines off their model edge under the truth
+  // (15.7-115 px), whose corners pull a 4-10-point resection: a pose one line makes is no fix.
+  // Measured there: at 180 deg (only a pose resting on one line refused) 4 of the 7 near wrongs the
+  // re-fit leaves are refused, and 7 right frames of 784; no limit reaches zero wrong.
   double single_leave_line_out_max_turn_rad = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
