@@ -25,8 +25,15 @@ for g in "$@"; do
 done
 
 missing=()
+native=$(dpkg --print-architecture)
 for p in "${wanted[@]}"; do
-  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  # The architecture named (native, else "all"): once the multiarch group's arm64 copy of a library
+  # is installed, a bare name matches both and prints two statuses.
+  if [[ $p == *:* ]]; then
+    status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  else
+    status=$(dpkg-query -W -f='${Status}' "$p:$native" 2>/dev/null || dpkg-query -W -f='${Status}' "$p:all" 2>/dev/null || true)
+  fi
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
 if [[ ${#missing[@]} -eq 0 ]]; then
