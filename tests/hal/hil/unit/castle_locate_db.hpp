@@ -2,12 +2,11 @@
 // Castle-simu's localizer database for the node's pose.init auto tests: one file, or a tile set,
 // as mapfix-db --model chateau.cao --model cube.cao --place cube_placement.txt --up +y [--tile-size]
 // writes it; and the autopilot attitude of a camera attitude.
-#include <string>
-#include <vector>
-
 #include <unistd.h>
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/image_file.hpp"
@@ -15,6 +14,7 @@
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
 #include "mapfix_test.hpp"
+#include "node_config.hpp"
 #include "pose_output.hpp"
 #include "pose_source.hpp"
 
@@ -87,6 +87,30 @@ inline std::size_t writeCastleTiles(const std::string& stem, double tile_size_m,
     ++written;
   }
   return written;
+}
+
+// A file of tests/data/castle_simu (beside the ground truth MAPFIX_CASTLE_GT).
+inline std::string castleTestData(const std::string& name) {
+  const std::string gt = MAPFIX_CASTLE_GT;
+  return gt.substr(0, gt.rfind('/')) + "/" + name;
+}
+
+// The simulator's Castle-simu on pose.init auto with the database at db_path, frames fed by hand
+// (no time budget): chateau and the placed cube (the database's model), or chateau alone (a tracker
+// model that is not the database's).
+inline NodeConfig castleAutoNode(const std::string& db_path, bool with_cube = true) {
+  NodeConfig cfg;
+  cfg.model_up = "+y";
+  cfg.sim.model_files = {kCastle + "/Models/chateau.cao"};
+  if (with_cube) {
+    cfg.sim.model_files.push_back(kCastle + "/Models/cube.cao");
+    cfg.sim.model_places = {"", castleTestData("cube_placement.txt")};
+  }
+  cfg.sim.trajectory_file = MAPFIX_CASTLE_GT;
+  cfg.pose_init = "auto";
+  cfg.database_file = db_path;
+  cfg.locate_budget_given = true;
+  return cfg;
 }
 
 // The autopilot's body attitude for a camera attitude (the node's default mounting).

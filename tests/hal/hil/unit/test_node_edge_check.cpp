@@ -22,21 +22,9 @@ namespace {
 
 constexpr int kTower = 18;
 
-// The simulator's Castle-simu (chateau and the placed cube: the database's model) on pose.init
-// auto; `edge_check` the pose.locate key. Empty parts.poses and *error when the node refuses.
+// Castle-simu on pose.init auto (castleAutoNode); `edge_check` the pose.locate key.
 NodeConfig castleNode(const std::string& db_path, double edge_check, bool with_cube) {
-  NodeConfig cfg;
-  cfg.model_up = "+y";
-  cfg.sim.model_files = {kCastle + "/Models/chateau.cao"};
-  const std::string gt = MAPFIX_CASTLE_GT;
-  if (with_cube) {
-    cfg.sim.model_files.push_back(kCastle + "/Models/cube.cao");
-    cfg.sim.model_places = {"", gt.substr(0, gt.rfind('/')) + "/cube_placement.txt"};
-  }
-  cfg.sim.trajectory_file = gt;
-  cfg.pose_init = "auto";
-  cfg.database_file = db_path;
-  cfg.locate_budget_given = true;  // frames fed by hand: no time budget
+  NodeConfig cfg = castleAutoNode(db_path, with_cube);
   std::string error;
   REQUIRE(io::setAutoStartOption("edge_check_ratio", edge_check, &cfg.locate, &error));
   return cfg;

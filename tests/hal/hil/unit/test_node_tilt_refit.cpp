@@ -26,21 +26,9 @@ namespace {
 
 constexpr int kTurnedFrame = 29;
 
-std::string castleTestData(const std::string& name) {
-  const std::string gt = MAPFIX_CASTLE_GT;
-  return gt.substr(0, gt.rfind('/')) + "/" + name;
-}
-
 // Castle-simu (chateau and the placed cube) on pose.init auto with the key at `refit`.
 NodeConfig castleNode(const std::string& db_path, bool refit) {
-  NodeConfig cfg;
-  cfg.model_up = "+y";
-  cfg.sim.model_files = {kCastle + "/Models/chateau.cao", kCastle + "/Models/cube.cao"};
-  cfg.sim.model_places = {"", castleTestData("cube_placement.txt")};
-  cfg.sim.trajectory_file = MAPFIX_CASTLE_GT;
-  cfg.pose_init = "auto";
-  cfg.database_file = db_path;
-  cfg.locate_budget_given = true;  // frames fed by hand: no time budget
+  NodeConfig cfg = castleAutoNode(db_path);
   std::string error;
   REQUIRE(io::setAutoStartOption("refit_tilt_before_ranking", refit ? 1 : 0, &cfg.locate, &error));
   return cfg;
