@@ -30,7 +30,7 @@ const char* kUsage =
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
-    "                     [--dilated-votes] [--refit-tilt]\n"
+    "                     [--dilated-votes] [--refit-tilt] [--leave-line-out DEG]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
     "  files or their directory. --near N,E (level-frame metres) loads only the tiles within --radius M\n"
@@ -85,6 +85,11 @@ const char* kUsage =
     "  lines no longer hands the frame to a turned twin. A refusal test only (the poses are the\n"
     "  AHRS-tilt ones); on 49 unseen Castle-simu AHRS draws 17 -> 7 wrong, 784 -> 771 right of 1960\n"
     "  (docs/LOCALIZATION.md section 7, Castle-simu, session 12 tilt re-fit).\n"
+    "  --leave-line-out DEG (0 = off, the default; needs no model): a single frame's resection is run\n"
+    "  again without each matched line in turn; the frame is refused when that turns the pose by more\n"
+    "  than DEG degrees, or leaves fewer than 4 control points ('the pose rests on one line's\n"
+    "  corners'). 180 refuses only the latter. A near-wrong pose pulled by one line matched to the\n"
+    "  wrong model edge is no fix (docs/LOCALIZATION.md section 7, Castle-simu, session 13).\n"
     "  --overlay DIR: DIR/overlay_NNNN.png per frame: the query's vertical lines (Left blue, Right\n"
     "  magenta), the model's lines at the pose (found green, expected but not found red), a rejected\n"
     "  frame's best hypothesis in yellow, its runner-up in cyan; border green (located), yellow or\n"
@@ -218,23 +223,28 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
         return false;
       }
       o->locate.localizer.heading_window_rad = deg * 3.14159265358979 / 180.0;
-    }
-    else if (k == "--bases-per-line") {
+    } else if (k == "--leave-line-out") {
+      const double deg = std::atof(v.c_str());
+      if (!(deg >= 0 && deg <= 180) || v.find_first_not_of("0123456789.") != std::string::npos) {
+        *error = "--leave-line-out wants degrees in [0, 180] (0: off), not '" + v + "'";
+        return false;
+      }
+      o->locate.localizer.single_leave_line_out_max_turn_rad = deg * 3.14159265358979 / 180.0;
+    } else if (k == "--bases-per-line") {
       const int n = std::atoi(v.c_str());
       if (v != "0" && v != "1") {
         *error = "--bases-per-line wants 0 (no cap, the default) or 1 (each image line in one query basis)";
         return false;
       }
       o->locate.localizer.max_bases_per_query_line = std::uint32_t(n);
-    }
-    else if (k == "--map-sigma") {
+    } else if (k == "--map-sigma") {
       o->locate.localizer.covariance_map_sigma_m = std::atof(v.c_str());
       if (!(o->locate.localizer.covariance_map_sigma_m >= 0)) {
         *error = "--map-sigma wants metres >= 0";
         return false;
       }
-    }
-    else if (k == "--classify") o->locate.vertical_lines.classify = std::atoi(v.c_str()) != 0;
+    } else if (k == "--classify")
+      o->locate.vertical_lines.classify = std::atoi(v.c_str()) != 0;
     else if (k == "--lines") {
       if (v != "corners" && v != "segments" && v != "both") {
         *error = "--lines wants corners, segments or both";

@@ -123,6 +123,12 @@ const Row kRows[] = {
             "ambiguity_ratio (0: not, the default; a refusal test only: on 49 unseen Castle-simu AHRS draws "
             "17 -> 7 wrong, 784 -> 771 right frames of 1960; needs no model)",
             &LocalizerConfig::refit_tilt_before_ranking),
+    realKey("single_leave_line_out_max_turn_rad", 0, 3.14159265358979,
+            "a single frame's resection is run again without each matched line in turn, and the frame "
+            "is refused when that turns the pose by more than this (radians) or leaves fewer than 4 control "
+            "points (0: off, the default; pi: only a pose resting on one line's corners is refused; needs "
+            "no model)",
+            &LocalizerConfig::single_leave_line_out_max_turn_rad),
     realKey("covariance_map_point_sigma_m", 0, 100,
             "each control point's own map error (metres) in the reported covariance of sweeps solved over "
             "all frames only (a single frame's start does not read it; 0: none)",
