@@ -30,6 +30,7 @@ const char* kUsage =
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
+    "                     [--min-outline S] [--outline-rival R]\n"
     "                     [--dilated-votes] [--refit-tilt] [--leave-line-out DEG]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
@@ -77,6 +78,14 @@ const char* kUsage =
     "  resected pose sees less than S of its own matched model lines' length (the hidden-line test at\n"
     "  the pose). 0.5 refuses the two far wrong block frames of session 11's audit (0.09 and 0.00) and\n"
     "  kept every right pose measured (0.66-1.00; docs/LOCALIZATION.md section 7, session 12).\n"
+    "  --min-outline S (needs --model; 0 = off, the default): a single frame is refused when the\n"
+    "  image's edges show less than S of its resected pose's visible model outline (every edge, the\n"
+    "  horizontals too). 0.5 was measured on Castle-simu: near-wrong poses a few degrees off show\n"
+    "  0.20-0.40, right ones 0.68-0.93 but one; on the outdoor block right poses show 0.30-0.77.\n"
+    "  --outline-rival R (needs --model; 0 = off): a single frame is refused as ambiguous when its\n"
+    "  runner-up, at its hypothesis or resected, shows at least R x the image-edge hits of the best's\n"
+    "  outline (1 measured on Castle-simu: the tower turned by 90 degrees; docs/LOCALIZATION.md\n"
+    "  section 7, Castle-simu, session 14).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --refit-tilt: a single frame is also refused as ambiguous when its best and runner-up hypotheses,\n"
@@ -137,7 +146,8 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 }
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
-// --edge-check, --edge-check-min-share, --min-visible. *taken: k is one of them.
+// --edge-check, --edge-check-min-share, --min-visible, --min-outline, --outline-rival. *taken: k is
+// one of them.
 bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken,
                       std::string* error) {
   *taken = true;
@@ -160,6 +170,10 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
     return parseNumber(k, v, 0, 1, &c.edge_check_min_share, error);
   } else if (k == "--min-visible") {
     return parseNumber(k, v, 0, 1, &c.min_matched_visible_share, error);
+  } else if (k == "--min-outline") {
+    return parseNumber(k, v, 0, 1, &c.min_pose_edge_share, error);
+  } else if (k == "--outline-rival") {
+    return parseNumber(k, v, 0, 100, &c.outline_rival_ratio, error);
   } else {
     *taken = false;
   }
@@ -291,7 +305,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     return false;
   }
   if (io::needsScene(o->locate.localizer) && o->models.empty()) {
-    *error = std::string(o->locate.localizer.edge_check_ratio > 0 ? "--edge-check" : "--min-visible") +
+    const std::string key = io::sceneKey(o->locate.localizer);
+    const char* flag = key == "edge_check_ratio"            ? "--edge-check"
+                       : key == "min_matched_visible_share" ? "--min-visible"
+                       : key == "min_pose_edge_share"       ? "--min-outline"
+                                                            : "--outline-rival";
+    *error = std::string(flag) +
              " needs --model FILE (the database's model, as given to mapfix-db: the check looks at it from "
              "the pose)";
     return false;

@@ -102,6 +102,11 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
     options->localizer.edge_check_ratio = x;
   else if (key == "--edge-check-min-share")
     options->localizer.edge_check_min_share = x;
+  else if (key == "--min-edge-share")  // min_pose_edge_share: refuse a single frame below this outline share
+    options->localizer.min_pose_edge_share = x;
+  else if (key ==
+           "--outline-rival")  // outline_rival_ratio: a runner-up outshining the best's outline refuses
+    options->localizer.outline_rival_ratio = x;
   else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)
     options->localizer.report_edge_share = x != 0;
   else if (key ==

@@ -112,6 +112,20 @@ const Row kRows[] = {
             "right pose measured; needs the tracker's model, the database's; one depth render per located "
             "frame)",
             &LocalizerConfig::min_matched_visible_share),
+    realKey(
+        "min_pose_edge_share", 0, 1,
+        "a single frame is refused when the image's edges show less than this share of its resected "
+        "pose's visible model outline, horizontals too (0: off, the default; 0.5 measured on Castle-simu, "
+        "where near-wrong poses show 0.20-0.40 and right ones 0.68-0.93 but one; on the outdoor block "
+        "right poses show 0.30-0.77; needs the tracker's model, the database's; one depth render per "
+        "located frame)",
+        &LocalizerConfig::min_pose_edge_share),
+    realKey("outline_rival_ratio", 0, 100,
+            "a single frame is refused as ambiguous when its runner-up, at its hypothesis or resected, "
+            "shows at least this x the image-edge hits of the best's resected outline (0: off, the "
+            "default; 1 measured on Castle-simu, where right frames' runner-ups show at most 0.74 x; needs "
+            "the tracker's model; two resections and up to three depth renders per frame with a runner-up)",
+            &LocalizerConfig::outline_rival_ratio),
     flagKey(
         "vote_table_dilated",
         "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
@@ -235,8 +249,7 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
 bool AutoStart::attachScene(const LocateDb& db, std::string* error) {
   if (!needsScene(options_.locate.localizer)) return true;
   // Named after the key that asked for the model.
-  const std::string key =
-      options_.locate.localizer.edge_check_ratio > 0 ? "edge_check_ratio" : "min_matched_visible_share";
+  const std::string key = sceneKey(options_.locate.localizer);
   if (!has_scene_) return *error = key + " needs the model (the tracker's, the database's)", false;
   if (!checkSceneFitsDb(db, scene_, error)) return *error = key + ": " + *error, false;
   return locator_.useScene(scene_, error);

@@ -29,16 +29,42 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
   return !(b.share() >= config_.edge_check_min_share && explains_more);
 }
 
-// The resected pose's own outline in the image, reported only: a pose made of another building's
-// lines (the block's far wrong singles) was expected to find little of its model's edges there, but
-// the block's right poses score as low as its wrong ones (docs/LOCALIZATION.md section 7 "Outdoor
-// block", session 11 edge share). Single frames only (a sweep's edge map would be one frame's).
-void Localizer::reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model,
-                                      LocateResult* result) {
-  if (!config_.report_edge_share || query.kind != ViewKind::kPerspective || query.image_support == nullptr)
-    return;
-  if (!query.image_support->support(camera_T_model, &result->pose_edge_support))
+// The best resected as finishSingle would, the rival both at its hypothesis (its lines' level pose
+// under the AHRS tilt) and resected, each asked of the image; the rival's larger count weighs (the
+// edge check's scores in the result: the best's and the rival's counted one). A rival's resection
+// from its few corners can leave its pose (Castle-simu s82 frame 23: the hypothesis 5 cm from the
+// truth, resected from 5 points to where the image shows a fifth of its outline).
+bool Localizer::rivalOutshinesBest(const LocateQuery& query, LocateResult* result) {
+  const RivalFits& fits = rivalFits(query, result);
+  if (!fits.best.resected ||
+      !query.image_support->support(fits.best.resection.camera_T_model, &result->edge_support))
+    return false;
+  const Eigen::Matrix3d& camera_R_level = query.frames[referenceFrame(query)].camera_R_level;
+  EdgeSupportScore rival;
+  if (query.image_support->support(runner_.pose.cameraTModel(level_R_model_, camera_R_level), &rival))
+    result->runner_up_edge_support = rival;
+  if (fits.rival.resected && query.image_support->support(fits.rival.resection.camera_T_model, &rival) &&
+      rival.hits > result->runner_up_edge_support.hits)
+    result->runner_up_edge_support = rival;
+  return result->runner_up_edge_support.segments > 0 &&
+         double(result->runner_up_edge_support.hits) >=
+             config_.outline_rival_ratio * double(result->edge_support.hits);
+}
+
+// The resected pose's own outline in the image. Reported (report_edge_share): a pose made of another
+// building's lines (the block's far wrong singles) was expected to find little of its model's edges
+// there, but the block's right poses score as low as its wrong ones (docs/LOCALIZATION.md section 7
+// "Outdoor block", session 11 edge share). A floor (min_pose_edge_share): Castle-simu's near wrongs,
+// turned a few degrees about the vertical lines they fit, leave the horizontals off their edges
+// (session 14). Single frames only (a sweep's edge map would be one frame's).
+bool Localizer::poseOutlineShown(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
+  const bool asked = config_.report_edge_share || config_.min_pose_edge_share > 0;
+  if (!asked || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return true;
+  if (!query.image_support->support(camera_T_model, &result->pose_edge_support)) {
     result->pose_edge_support = EdgeSupportScore();  // unknown: reported as not asked
+    return true;
+  }
+  return config_.min_pose_edge_share <= 0 || result->pose_edge_support.share() >= config_.min_pose_edge_share;
 }
 
 // A hypothesis's lines are matched in its database view's coordinates; the resection then moves the

@@ -404,6 +404,9 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   if (ambiguous && config_.edge_check_ratio > 0 && query.kind == ViewKind::kPerspective &&
       query.image_support != nullptr)
     ambiguous = rivalSurvivesEdgeCheck(query, result);
+  if (!ambiguous && runner_.valid && config_.outline_rival_ratio > 0 &&
+      query.kind == ViewKind::kPerspective && query.image_support != nullptr)
+    ambiguous = rivalOutshinesBest(query, result);
   if (fraction_ambiguous || ambiguous) {
     result->reason = "ambiguous: another pose fits nearly as well";
     return;
@@ -509,7 +512,6 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
                                  ? levelPoseKeepingCentre(r.camera_T_model, level_R_model_, reference_level)
                                  : levelPoseFrom(r.camera_T_model, level_R_model_, reference_level);
   reportResectionMove(query, resected, result);
-  reportPoseEdgeSupport(query, r.camera_T_model, result);
   if (!matchedLinesVisible(query, r.camera_T_model, result)) {
     result->reason = "the pose hides its own matched lines";
     return;
@@ -517,6 +519,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
   if (config_.single_leave_line_out_max_turn_rad > 0 &&
       !agreesWithoutEachLine(query, best_frame, initial, r.camera_T_model, n, result))
     return;
+  if (!poseOutlineShown(query, r.camera_T_model, result)) {
+    result->reason = "the image shows too little of the pose's outline";
+    return;
+  }
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

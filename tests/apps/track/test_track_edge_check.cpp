@@ -84,6 +84,15 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
   error.clear();
   CHECK_FALSE(visible_no_model.init(db, k, visible, &error));
   CHECK(error.find("min_matched_visible_share needs the model") != std::string::npos);
+  // So do the outline tests (session 14), each named.
+  for (const char* key : {"min_pose_edge_share", "outline_rival_ratio"}) {
+    io::AutoStartOptions outline;
+    REQUIRE(io::setAutoStartOption(key, 0.5, &outline, &error));
+    io::AutoStart outline_no_model;
+    error.clear();
+    CHECK_FALSE(outline_no_model.init(db, k, outline, &error));
+    CHECK_MESSAGE(error.find(std::string(key) + " needs the model") != std::string::npos, error);
+  }
 
   io::AutoStart checked;
   checked.setScene(scene.view());

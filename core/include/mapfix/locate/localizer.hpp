@@ -213,6 +213,25 @@ struct LocalizerConfig {
   // Measured there: at 180 deg (only a pose resting on one line refused) 4 of the 7 near wrongs the
   // re-fit leaves are refused, and 7 right frames of 784; no limit reaches zero wrong.
   double single_leave_line_out_max_turn_rad = 0.0;
+  // Single frames, opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", session 14 outline
+  // share): the frame is refused when the image's edges show less than this share of its resected
+  // pose's visible model outline (every edge the hidden-line test keeps, horizontals too: the
+  // share report_edge_share reports; LocateQuery::image_support, unknown: nothing changes). The
+  // vertical lines a near-wrong pose fits (3-9 deg off: one of them the image of another edge)
+  // say nothing of the roof and wall horizontals, which the turn puts off their image edges: on
+  // Castle-simu's unseen AHRS draws every near wrong shows 0.20-0.40, the right poses 0.68-0.93
+  // but one (0.37). On the outdoor block right poses show 0.30-0.77 (session 11): a floor refuses
+  // them there. 0.5 is edge_check_min_share's value (the share the edge check wants of a best).
+  double min_pose_edge_share = 0.0;
+  // Single frames, opt-in (> 0; session 14 outline rival): a frame the ambiguity rule accepts is
+  // refused as ambiguous when its runner-up (any count of lines), at its hypothesis or resected
+  // (the larger count), shows at least this x the image-edge hits of the best's resected outline:
+  // the lines said one pose, the rest of the model another. Castle-simu's tower turned by 90 or 180
+  // degrees outvotes its true pose by lines (6 to 2-4) while the true one shows more of the outline;
+  // right frames' runner-ups show at most 0.74 x their best's (150 AHRS draws). Costs two
+  // resections and up to three renders on every frame with a runner-up (LocateQuery::image_support;
+  // unknown: nothing changes).
+  double outline_rival_ratio = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -439,8 +458,8 @@ struct LocateResult {
   // LocalizerConfig::edge_check_ratio, when it was asked: how much of the resected best's and
   // rival's visible model outline the image shows (segments 0: not asked, or that pose not resected).
   EdgeSupportScore edge_support, runner_up_edge_support;
-  // LocalizerConfig::report_edge_share: the same of the single frame's resected pose, once its
-  // resection fits (segments 0: not asked).
+  // LocalizerConfig::report_edge_share or min_pose_edge_share: the same of the single frame's
+  // resected pose, once its resection fits (segments 0: not asked, or unknown).
   EdgeSupportScore pose_edge_support;
   // min_matched_visible_share or report_matched_visibility: the single frame's matched lines seen
   // from its resected pose, once its resection fits (lines 0: not asked or unknown).
@@ -557,9 +576,10 @@ class Localizer {
   // The position-uncertainty test (max_position_std_m): sets result->position_std_m, false (and the
   // reason) when the pose is not fixed to it.
   bool positionFixed(double position_std_m, LocateResult* result) const;
-  // LocalizerConfig::report_edge_share (localizer_edge_check.cpp): the resected pose's outline
-  // share into result->pose_edge_support.
-  void reportPoseEdgeSupport(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
+  // LocalizerConfig::report_edge_share or min_pose_edge_share (localizer_edge_check.cpp): the
+  // resected pose's outline share into result->pose_edge_support; false when it is below
+  // min_pose_edge_share.
+  bool poseOutlineShown(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
   // LocalizerConfig::min_matched_visible_share (localizer_edge_check.cpp): false when the pose hides
   // too much of its own matched lines; reports result->matched_visibility.
   bool matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
@@ -634,6 +654,9 @@ class Localizer {
   ResectionResult resectBest(const LocateQuery& query, std::size_t n, const Pose& initial);
   // LocalizerConfig::edge_check_ratio (localizer_edge_check.cpp).
   bool rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result);
+  // LocalizerConfig::outline_rival_ratio (localizer_edge_check.cpp): true when the runner-up's
+  // resected outline outshines the best's.
+  bool rivalOutshinesBest(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
   void guidedMatches(const LocateQuery& query, LocateResult* result);

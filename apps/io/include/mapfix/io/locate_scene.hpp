@@ -16,11 +16,21 @@
 
 namespace mapfix::io {
 
-// Whether the settings ask the model about a pose (useScene): the edge check, the outline share, the
-// matched lines' visibility recheck.
+// Whether the settings ask the model about a pose (useScene): the edge check, the outline share (its
+// report, its floor, the outline rival), the matched lines' visibility recheck.
 inline bool needsScene(const LocalizerConfig& c) {
   return c.edge_check_ratio > 0 || c.report_edge_share || c.report_matched_visibility ||
-         c.min_matched_visible_share > 0;
+         c.min_matched_visible_share > 0 || c.min_pose_edge_share > 0 || c.outline_rival_ratio > 0;
+}
+
+// The first setting that asks for the model (needsScene), by its LocalizerConfig name, which the
+// programs' errors name.
+inline const char* sceneKey(const LocalizerConfig& c) {
+  if (c.edge_check_ratio > 0) return "edge_check_ratio";
+  if (c.min_matched_visible_share > 0) return "min_matched_visible_share";
+  if (c.min_pose_edge_share > 0) return "min_pose_edge_share";
+  if (c.outline_rival_ratio > 0) return "outline_rival_ratio";
+  return c.report_edge_share ? "report_edge_share" : "report_matched_visibility";
 }
 
 // A database line lies off its model edge by more than this: the model is not the database's.

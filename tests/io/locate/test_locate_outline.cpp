@@ -1,0 +1,118 @@
+// The outline tests of a single frame (docs/LOCALIZATION.md section 7 "Castle-simu", session 14):
+// LocalizerConfig::min_pose_edge_share refuses a pose whose visible model outline the image's edges
+// mostly lack (Castle-simu's frame 25 under draw 3's AHRS, located 2.4 cm / 3.4 deg off by default:
+// its vertical lines fit, its roof and wall horizontals miss their edges); outline_rival_ratio
+// refuses a pose whose runner-up shows more of its outline (frame 23 under draw 26's AHRS: the
+// tower turned by 90 degrees, 0.52 m off, outvotes the true pose by lines). A right pose (frame 9,
+// exact AHRS) keeps its pose bit for bit under both. No allocation.
+#include <string>
+
+#include "castle_query.hpp"
+#include "located_run.hpp"
+
+using namespace mapfix;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979 / 180.0;
+
+// An AHRS draw's error for one frame: the eval's --ahrs-out of that seed minus --noise-deg 0 (deg).
+RollPitchYaw drawError(double roll_deg, double pitch_deg, double yaw_deg) {
+  RollPitchYaw e;
+  e.roll_rad = roll_deg * kDeg, e.pitch_rad = pitch_deg * kDeg, e.yaw_rad = yaw_deg * kDeg;
+  return e;
+}
+
+struct Runs {
+  test::LocatedRun plain, checked;
+};
+
+// The frame located with the model attached, without and with `set` applied to the configuration.
+template <typename Set>
+Runs locateBoth(int frame, const RollPitchYaw& draw, Set set) {
+  std::string error;
+  test::CastleFrameQuery castle;
+  REQUIRE_MESSAGE(castle.load(frame, true, &error, draw), error);
+  LocalizerConfig config = io::FrameLocator::localizerConfig(castle.options);
+  Runs runs;
+  runs.plain = test::locateOnce(castle.db.db, castle.locator.query(), config);
+  set(&config);
+  runs.checked = test::locateOnce(castle.db.db, castle.locator.query(), config);
+  const Pose& truth = castle.row.camera_T_model;
+  MESSAGE("frame " << frame << " default: " << std::string(runs.plain.result.reason) << ", "
+                   << positionError(runs.plain.result.camera_T_model, truth) << " m, "
+                   << rotationErrorRad(runs.plain.result.camera_T_model, truth) / kDeg
+                   << " deg; checked: " << std::string(runs.checked.result.reason) << ", outline share "
+                   << runs.checked.result.pose_edge_support.share() << ", best hits "
+                   << runs.checked.result.edge_support.hits << ", rival hits "
+                   << runs.checked.result.runner_up_edge_support.hits);
+  CHECK(runs.plain.allocations == 0);
+  CHECK(runs.checked.allocations == 0);
+  return runs;
+}
+
+bool wrong(const test::LocatedRun& run, const Pose& truth) {
+  return ok(run.result.status) && !test::castleRight(run.result, truth);
+}
+
+const Pose& truthOf(int frame) {
+  static std::vector<io::TrajectoryRow> rows;
+  std::string error;
+  if (rows.empty())
+    REQUIRE_MESSAGE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &rows, &error), error);
+  return rows.at(std::size_t(frame - 1)).camera_T_model;
+}
+
+}  // namespace
+
+TEST_CASE("min_pose_edge_share: a near-wrong pose whose horizontals miss the image's edges is refused") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  const Runs runs = locateBoth(25, drawError(-1.611296, 0.058691, 0.809235),
+                               [](LocalizerConfig* c) { c->min_pose_edge_share = 0.5; });
+  REQUIRE(wrong(runs.plain, truthOf(25)));  // the premise: a confident near-wrong pose by default
+  CHECK(runs.plain.result.pose_edge_support.segments == 0);  // not asked
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) == "the image shows too little of the pose's outline");
+  CHECK(runs.checked.result.pose_edge_support.segments > 0);
+  CHECK(runs.checked.result.pose_edge_support.share() < 0.45);  // 0.395 measured
+}
+
+TEST_CASE(
+    "outline_rival_ratio: the tower turned by 90 degrees is refused when its rival shows more outline") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  const Runs runs = locateBoth(23, drawError(1.565926, 1.696969, -0.848924),
+                               [](LocalizerConfig* c) { c->outline_rival_ratio = 1.0; });
+  REQUIRE(wrong(runs.plain, truthOf(23)));
+  CHECK(positionError(runs.plain.result.camera_T_model, truthOf(23)) > 0.3);  // 0.52 m, 89 deg
+  // Its outline alone would not refuse it: the turned tower shows most of its own.
+  CHECK(runs.plain.result.runner_up > 0);
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) == "ambiguous: another pose fits nearly as well");
+  CHECK(runs.checked.result.runner_up_edge_support.hits >= runs.checked.result.edge_support.hits);
+  CHECK(runs.checked.result.edge_support.share() > 0.55);  // 0.626 measured: above a 0.5 floor
+}
+
+TEST_CASE("the outline tests keep a right pose as it was") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  const Runs runs = locateBoth(9, RollPitchYaw(), [](LocalizerConfig* c) {
+    c->min_pose_edge_share = 0.5;
+    c->outline_rival_ratio = 1.0;
+  });
+  REQUIRE(ok(runs.plain.result.status));
+  REQUIRE(test::castleRight(runs.plain.result, truthOf(9)));
+  REQUIRE(ok(runs.checked.result.status));
+  CHECK(runs.checked.result.camera_T_model.matrix() == runs.plain.result.camera_T_model.matrix());
+  CHECK(runs.checked.result.pose_edge_support.share() > 0.6);
+  REQUIRE(runs.checked.result.runner_up > 0);  // its runner-up was weighed, and shows less
+  CHECK(runs.checked.result.runner_up_edge_support.segments > 0);
+  CHECK(runs.checked.result.runner_up_edge_support.hits < runs.checked.result.edge_support.hits);
+}
