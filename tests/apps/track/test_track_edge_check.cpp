@@ -104,7 +104,7 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
     located = checked.locate(image.view(), ahrs, &pose, &cov, &error);
     allocations = scope.count();
   }
-  REQUIRE_MESSAGE(located, checked.lastReason());
+  REQUIRE_MESSAGE(located, std::string(checked.lastReason()));
   CHECK(allocations == 0);
   CHECK(positionError(pose, tower_truth) < 0.02);
   CHECK(rotationErrorRad(pose, tower_truth) * kDeg < 2.0);

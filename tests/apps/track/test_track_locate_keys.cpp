@@ -371,7 +371,7 @@ std::size_t checkMoveTo(const io::AutoStartOptions& options) {
     allocations = scope.count();
   }
   CHECK(allocations == 0);
-  REQUIRE_MESSAGE(located, start.lastReason());
+  REQUIRE_MESSAGE(located, std::string(start.lastReason()));
   CHECK(positionError(pose, truth1) < 0.02);
   // A millimetre away the same tiles are around: nothing is reloaded; off the map the loaded tiles
   // stay in use.

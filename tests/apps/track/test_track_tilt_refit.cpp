@@ -53,7 +53,7 @@ TEST_CASE(
 
   io::AutoStart plain;  // the premise: a confident wrong start
   REQUIRE_MESSAGE(plain.init(tower.db, k, &error), error);
-  REQUIRE_MESSAGE(plain.locate(image.view(), ahrs, &pose, &cov, &error), plain.lastReason());
+  REQUIRE_MESSAGE(plain.locate(image.view(), ahrs, &pose, &cov, &error), std::string(plain.lastReason()));
   CHECK(positionError(pose, truth) > 0.5);
 
   io::AutoStartOptions options;

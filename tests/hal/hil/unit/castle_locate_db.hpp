@@ -146,3 +146,20 @@ inline bool processCastleFrame(PoseSource* source, int frame, const RollPitchYaw
 }
 
 }  // namespace mapfix::node
+
+namespace mapfix::node {
+
+// Castle-simu's frame `frame` fed to the pose source with the attitude of an AHRS log of
+// tests/data/castle_simu (`ahrs_file`, one of the eval's unseen draws): whether it was located;
+// *est the source's estimate.
+inline bool locatesUnderDraw(PoseSource* source, int frame, const std::string& ahrs_file,
+                             const OutputFrames& frames, PoseEstimate* est) {
+  std::vector<io::AhrsSample> samples;
+  std::string error;
+  REQUIRE_MESSAGE(io::loadAhrsCsv(castleTestData(ahrs_file), &samples, &error), error);
+  REQUIRE(samples.size() >= std::size_t(frame));
+  REQUIRE(samples[std::size_t(frame - 1)].frame == frame);
+  return processCastleFrame(source, frame, samples[std::size_t(frame - 1)].rpy_rad, frames, est);
+}
+
+}  // namespace mapfix::node

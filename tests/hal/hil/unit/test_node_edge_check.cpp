@@ -37,7 +37,7 @@ bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow
   PoseEstimate est;
   const bool located = processCastleFrame(
       source, kTower, ahrsFromCameraRModel(true_pose.rotation, UpAxis::kPosY), frames, &est);
-  MESSAGE("frame " << kTower << ": located " << located << ", " << source->lastLocateReason());
+  MESSAGE("frame " << kTower << ": located " << located << ", " << std::string(source->lastLocateReason()));
   return located;
 }
 
@@ -69,5 +69,47 @@ TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle 
         std::string::npos);
   NodeParts plain;  // without the key the same model is taken as before
   CHECK_MESSAGE(makeNodeParts(castleNode(db_path, 0.0, false), &plain, &error), error);
+  ::unlink(db_path);
+}
+
+// pose.locate.min_pose_edge_share (docs/LOCALIZATION.md section 7 "Session 14 (outline tests)"): the
+// node's localizer asks the tracker's model about the pose's whole outline too. Frame 25 under draw
+// 3's AHRS log, which the default starts on 2.4 cm / 3.4 deg off, is refused with the key; without
+// the database's model (chateau alone) the node refuses the key at set-up, by name.
+TEST_CASE("pose.locate.min_pose_edge_share: draw 3's near-wrong frame 25 refused, not started on") {
+  const std::string db_file = castleDbFile();
+  if (db_file.empty()) return;  // no ViSP data
+  const char* db_path = db_file.c_str();
+  std::string error;
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
+  constexpr int kFrame = 25;
+  bool located[2] = {false, true};
+  std::string reason[2];
+  PoseEstimate est[2];
+  for (int floor = 0; floor < 2; ++floor) {
+    NodeConfig cfg = castleAutoNode(db_path);
+    REQUIRE(io::setAutoStartOption("min_pose_edge_share", floor ? 0.5 : 0.0, &cfg.locate, &error));
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    REQUIRE(source != nullptr);
+    located[floor] = locatesUnderDraw(source, kFrame, "ahrs_seed3.csv", parts.frames, &est[floor]);
+    reason[floor] = source->lastLocateReason();
+    MESSAGE("floor " << floor << ": located " << located[floor] << ", " << reason[floor]);
+  }
+  REQUIRE(located[0]);  // the premise: the default starts 2.4 cm / 3.4 deg off
+  const Pose& true_pose = truth[kFrame - 1].camera_T_model;
+  CHECK(rotationErrorRad(est[0].camera_T_model, true_pose) > 2.0 * 3.14159265358979 / 180.0);
+  CHECK_FALSE(located[1]);
+  CHECK(reason[1] == "the image shows too little of the pose's outline");
+  NodeConfig other_model = castleAutoNode(db_path, false);
+  REQUIRE(io::setAutoStartOption("min_pose_edge_share", 0.5, &other_model.locate, &error));
+  NodeParts parts;
+  error.clear();
+  CHECK_FALSE(makeNodeParts(other_model, &parts, &error));
+  CHECK_MESSAGE(error.find("min_pose_edge_share: the model is not the one the database was built from") !=
+                    std::string::npos,
+                error);
   ::unlink(db_path);
 }

@@ -37,14 +37,9 @@ NodeConfig castleNode(const std::string& db_path, bool refit) {
 // Frame kTurnedFrame fed to the pose source with the draw-5 log's attitude: whether it was located;
 // *est the source's estimate.
 bool locatesTurnedFrame(TrackerPoseSource* source, const OutputFrames& frames, PoseEstimate* est) {
-  std::vector<io::AhrsSample> samples;
-  std::string error;
-  REQUIRE_MESSAGE(io::loadAhrsCsv(castleTestData("ahrs_seed5.csv"), &samples, &error), error);
-  REQUIRE(samples.size() >= std::size_t(kTurnedFrame));
-  REQUIRE(samples[kTurnedFrame - 1].frame == kTurnedFrame);
-  const bool located =
-      processCastleFrame(source, kTurnedFrame, samples[kTurnedFrame - 1].rpy_rad, frames, est);
-  MESSAGE("frame " << kTurnedFrame << ": located " << located << ", " << source->lastLocateReason());
+  const bool located = locatesUnderDraw(source, kTurnedFrame, "ahrs_seed5.csv", frames, est);
+  MESSAGE("frame " << kTurnedFrame << ": located " << located << ", "
+                   << std::string(source->lastLocateReason()));
   return located;
 }
 
