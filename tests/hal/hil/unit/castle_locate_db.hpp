@@ -13,6 +13,7 @@
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/model_loader.hpp"
 #include "mapfix/io/track_inputs.hpp"
+#include "mapfix/io/trajectory.hpp"
 #include "mapfix_test.hpp"
 #include "node_config.hpp"
 #include "pose_output.hpp"
@@ -68,6 +69,21 @@ inline std::string castleDbFile() {
   std::string error;
   REQUIRE_MESSAGE(writeCastleDb(path, &error), error);
   return path;
+}
+
+// What the node's pose.init auto tests start from: the database file (the test unlinks it) and the
+// truth. False, with a message, without ViSP's data.
+struct CastleAutoData {
+  std::string db;
+  std::vector<io::TrajectoryRow> truth;
+};
+
+inline bool loadCastleAutoData(CastleAutoData* data) {
+  data->db = castleDbFile();
+  if (data->db.empty()) return false;
+  std::string error;
+  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &data->truth, &error), error);
+  return true;
 }
 
 // Tiles of tile_size_m as STEM_n<N>_e<E>.mfxdb (those with a usable view, as mapfix-db writes

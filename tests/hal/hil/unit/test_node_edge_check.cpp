@@ -44,12 +44,11 @@ bool locatesTower(TrackerPoseSource* source, const std::vector<io::TrajectoryRow
 }  // namespace
 
 TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle tower's turned rival") {
-  const std::string db_file = castleDbFile();
-  if (db_file.empty()) return;  // no ViSP data
-  const char* db_path = db_file.c_str();
+  CastleAutoData data;
+  if (!loadCastleAutoData(&data)) return;  // no ViSP data
+  const char* db_path = data.db.c_str();
+  const std::vector<io::TrajectoryRow>& truth = data.truth;
   std::string error;
-  std::vector<io::TrajectoryRow> truth;
-  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
   bool located[2] = {true, false};
   for (int with_check = 0; with_check < 2; ++with_check) {
     NodeParts parts;
@@ -77,12 +76,11 @@ TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle 
 // 3's AHRS log, which the default starts on 2.4 cm / 3.4 deg off, is refused with the key; without
 // the database's model (chateau alone) the node refuses the key at set-up, by name.
 TEST_CASE("pose.locate.min_pose_edge_share: draw 3's near-wrong frame 25 refused, not started on") {
-  const std::string db_file = castleDbFile();
-  if (db_file.empty()) return;  // no ViSP data
-  const char* db_path = db_file.c_str();
+  CastleAutoData data;
+  if (!loadCastleAutoData(&data)) return;  // no ViSP data
+  const char* db_path = data.db.c_str();
+  const std::vector<io::TrajectoryRow>& truth = data.truth;
   std::string error;
-  std::vector<io::TrajectoryRow> truth;
-  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
   constexpr int kFrame = 25;
   bool located[2] = {false, true};
   std::string reason[2];

@@ -46,12 +46,11 @@ bool locatesTurnedFrame(TrackerPoseSource* source, const OutputFrames& frames, P
 }  // namespace
 
 TEST_CASE("pose.locate.refit_tilt_before_ranking: draw 5's turned-tower frame refused, not started on") {
-  const std::string db_file = castleDbFile();
-  if (db_file.empty()) return;  // no ViSP data
-  const char* db_path = db_file.c_str();
+  CastleAutoData data;
+  if (!loadCastleAutoData(&data)) return;  // no ViSP data
+  const char* db_path = data.db.c_str();
+  const std::vector<io::TrajectoryRow>& truth = data.truth;
   std::string error;
-  std::vector<io::TrajectoryRow> truth;
-  REQUIRE_MESSAGE(io::readTrajectoryCsv(MAPFIX_CASTLE_GT, &truth, &error), error);
   bool located[2] = {false, true};
   std::string reason[2];
   PoseEstimate est[2];
