@@ -3,8 +3,10 @@
 # build (core, hal, apps) with its core and hal tests under qemu-aarch64, the aarch64 firmware
 # build, and the armhf preset's core build. Installs missing Debian packages first.
 #
-# The build trees together take about MAPFIX_TREES_GB (below) of disk. MAPFIX_PRUNE_BUILDS=1 (CI sets it)
-# deletes each tree once no later stage reads it, so the peak is the largest tree, not their sum;
+# The build trees together take about MAPFIX_TREES_GB (below) of disk (session 14's fresh clone:
+# release and its TSan tree 0.17 GB, asan 5.7, aarch64-full 0.06, aarch64-board 0.01, armhf 0.02,
+# fuzz 0.9). MAPFIX_PRUNE_BUILDS=1 (CI sets it) deletes each tree once no later stage reads it, so
+# the peak is the largest tree, not their sum;
 # MAPFIX_MIN_FREE_GB (default: what the run needs, pruned or not) is checked before anything is built,
 # so a full disk fails at once with its numbers rather than in a linker 30 minutes in.
 set -euo pipefail
@@ -15,8 +17,8 @@ prune=${MAPFIX_PRUNE_BUILDS:-0}
 scripts/deps.sh build io data hal cross multiarch fuzz
 
 free_gb() { df -Pk . | awk 'NR == 2 { printf "%.1f", $4 / 1048576 }'; }
-trees_gb=${MAPFIX_TREES_GB:-20}
-peak_gb=${MAPFIX_PEAK_GB:-8}
+trees_gb=${MAPFIX_TREES_GB:-8}
+peak_gb=${MAPFIX_PEAK_GB:-7}
 need_gb=${MAPFIX_MIN_FREE_GB:-$([[ $prune == 1 ]] && echo "$peak_gb" || echo "$trees_gb")}
 if awk -v f="$(free_gb)" -v n="$need_gb" 'BEGIN { exit !(f < n) }'; then
   echo "scripts/test.sh: $(free_gb) GB free on $(df -P . | awk 'NR == 2 { print $6 }'), the build trees need" \
