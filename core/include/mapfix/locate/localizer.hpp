@@ -655,7 +655,7 @@ class Localizer {
   // LocalizerConfig::edge_check_ratio (localizer_edge_check.cpp).
   bool rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* result);
   // LocalizerConfig::outline_rival_ratio (localizer_edge_check.cpp): true when the runner-up's
-  // resected outline outshines the best's.
+  // outline (at its hypothesis or resected) outshines the best's resected one.
   bool rivalOutshinesBest(const LocateQuery& query, LocateResult* result);
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
