@@ -18,7 +18,7 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
   const HypothesisFit &rival = fits.rival, &best = fits.best;
   // Each scored when resected, for the report; the decision needs both.
   const bool best_scored =
-      best.resected && query.image_support->support(best.resection.camera_T_model, &result->edge_support);
+      best.resected && outlineSupport(query, best.resection.camera_T_model, &result->edge_support);
   const bool rival_scored = rival.resected && query.image_support->support(rival.resection.camera_T_model,
                                                                            &result->runner_up_edge_support);
   if (!fits.certain) return true;
@@ -37,7 +37,7 @@ bool Localizer::rivalSurvivesEdgeCheck(const LocateQuery& query, LocateResult* r
 bool Localizer::rivalOutshinesBest(const LocateQuery& query, LocateResult* result) {
   const RivalFits& fits = rivalFits(query, result);
   if (!fits.best.resected ||
-      !query.image_support->support(fits.best.resection.camera_T_model, &result->edge_support))
+      !outlineSupport(query, fits.best.resection.camera_T_model, &result->edge_support))
     return false;
   const Eigen::Matrix3d& camera_R_level = query.frames[referenceFrame(query)].camera_R_level;
   EdgeSupportScore rival;
@@ -60,11 +60,23 @@ bool Localizer::rivalOutshinesBest(const LocateQuery& query, LocateResult* resul
 bool Localizer::poseOutlineShown(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
   const bool asked = config_.report_edge_share || config_.min_pose_edge_share > 0;
   if (!asked || query.kind != ViewKind::kPerspective || query.image_support == nullptr) return true;
-  if (!query.image_support->support(camera_T_model, &result->pose_edge_support)) {
+  if (!outlineSupport(query, camera_T_model, &result->pose_edge_support)) {
     result->pose_edge_support = EdgeSupportScore();  // unknown: reported as not asked
     return true;
   }
   return config_.min_pose_edge_share <= 0 || result->pose_edge_support.share() >= config_.min_pose_edge_share;
+}
+
+bool Localizer::outlineSupport(const LocateQuery& query, const Pose& camera_T_model,
+                               EdgeSupportScore* score) {
+  ScoredOutline& last = last_outline_;
+  if (!last.valid || !samePose(last.camera_T_model, camera_T_model)) {
+    last.answered = query.image_support->support(camera_T_model, &last.score);
+    last.camera_T_model = camera_T_model;
+    last.valid = true;
+  }
+  *score = last.score;
+  return last.answered;
 }
 
 // A hypothesis's lines are matched in its database view's coordinates; the resection then moves the

@@ -364,6 +364,7 @@ void Localizer::finish(const LocateQuery& query, LocateResult* result) {
   result->out_of_time = out_of_time_;
   best_resection_.clear();
   rival_fits_.done = false;
+  last_outline_.valid = false;
   if (out_of_time_) {
     result->reason = "time budget spent";
     return;

@@ -12,14 +12,6 @@
 
 using namespace mapfix;
 
-namespace {
-
-bool samePose(const Pose& a, const Pose& b) {
-  return a.translation == b.translation && a.rotation == b.rotation;
-}
-
-}  // namespace
-
 TEST_CASE("report_edge_share: the located pose's outline share is reported and decides nothing") {
   if (!test::castleInstalled()) {
     MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");

@@ -6,6 +6,7 @@
 // tower turned by 90 degrees, 0.52 m off, outvotes the true pose by lines). A right pose (frame 9,
 // exact AHRS) keeps its pose bit for bit under both. No allocation.
 #include <string>
+#include <vector>
 
 #include "castle_query.hpp"
 #include "located_run.hpp"
@@ -63,6 +64,27 @@ const Pose& truthOf(int frame) {
   return rows.at(std::size_t(frame - 1)).camera_T_model;
 }
 
+// Passes the image's answers through and keeps the poses it was asked about.
+class RecordingSupport : public PoseImageSupport {
+ public:
+  explicit RecordingSupport(PoseImageSupport* image) : image_(image) {}
+  bool support(const Pose& camera_T_model, EdgeSupportScore* score) override {
+    if (asked.size() < asked.capacity()) asked.push_back(camera_T_model);
+    return image_->support(camera_T_model, score);
+  }
+  std::vector<Pose> asked;
+
+ private:
+  PoseImageSupport* image_;
+};
+
+std::size_t posesAskedTwice(const std::vector<Pose>& asked) {
+  std::size_t twice = 0;
+  for (std::size_t i = 0; i < asked.size(); ++i)
+    for (std::size_t j = i + 1; j < asked.size(); ++j) twice += samePose(asked[i], asked[j]) ? 1u : 0u;
+  return twice;
+}
+
 }  // namespace
 
 TEST_CASE("min_pose_edge_share: a near-wrong pose whose horizontals miss the image's edges is refused") {
@@ -115,4 +137,29 @@ TEST_CASE("the outline tests keep a right pose as it was") {
   REQUIRE(runs.checked.result.runner_up > 0);  // its runner-up was weighed, and shows less
   CHECK(runs.checked.result.runner_up_edge_support.segments > 0);
   CHECK(runs.checked.result.runner_up_edge_support.hits < runs.checked.result.edge_support.hits);
+}
+
+TEST_CASE("the outline tests ask the image about each pose once") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  std::string error;
+  test::CastleFrameQuery castle;
+  REQUIRE_MESSAGE(castle.load(9, true, &error, RollPitchYaw()), error);
+  LocalizerConfig config = io::FrameLocator::localizerConfig(castle.options);
+  config.min_pose_edge_share = 0.5;
+  config.outline_rival_ratio = 1.0;
+  LocateQuery query = castle.locator.query();
+  RecordingSupport recording(query.image_support);
+  recording.asked.reserve(16);  // before the run: its pushes must not allocate
+  query.image_support = &recording;
+  const test::LocatedRun run = test::locateOnce(castle.db.db, query, config);
+  REQUIRE(ok(run.result.status));
+  // The best's resected pose (the rival test's and the outline floor's), the runner-up at its
+  // hypothesis and resected: three poses, each rendered once.
+  CHECK(recording.asked.size() == 3);
+  CHECK(posesAskedTwice(recording.asked) == 0);
+  CHECK(run.result.pose_edge_support.hits == run.result.edge_support.hits);
+  CHECK(run.allocations == 0);
 }

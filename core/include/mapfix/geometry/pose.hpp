@@ -37,4 +37,10 @@ Pose interpolate(const Pose& a, const Pose& b, double s);
 double positionError(const Pose& camera_T_model_a, const Pose& camera_T_model_b);
 double rotationErrorRad(const Pose& a, const Pose& b);
 
+// Bit-for-bit equal: the same solver output, so anything computed from one holds for the other
+// (memos of a resection or an image score); no tolerance on purpose.
+inline bool samePose(const Pose& a, const Pose& b) {
+  return a.rotation == b.rotation && a.translation == b.translation;
+}
+
 }  // namespace mapfix

@@ -580,6 +580,8 @@ class Localizer {
   // resected pose's outline share into result->pose_edge_support; false when it is below
   // min_pose_edge_share.
   bool poseOutlineShown(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
+  // query.image_support->support(camera_T_model, score), remembered for the same pose (last_outline_).
+  bool outlineSupport(const LocateQuery& query, const Pose& camera_T_model, EdgeSupportScore* score);
   // LocalizerConfig::min_matched_visible_share (localizer_edge_check.cpp): false when the pose hides
   // too much of its own matched lines; reports result->matched_visibility.
   bool matchedLinesVisible(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
@@ -711,6 +713,16 @@ class Localizer {
   // solve it again (same control points, same start: the same result), and both fits. Reset by finish().
   ResectionMemo best_resection_;
   RivalFits rival_fits_;
+  // The image's score of the last pose asked of it by outlineSupport: the rival checks score the
+  // best's resected pose, and finishSingle's outline floor asks for the same pose again (one depth
+  // render and walk less per frame). Reset by finish().
+  struct ScoredOutline {
+    bool valid = false;
+    bool answered = false;  // PoseImageSupport::support's return
+    Pose camera_T_model;
+    EdgeSupportScore score;
+  };
+  ScoredOutline last_outline_;
   FixedVector<Hypothesis, kMaxVerifiedViews> view_best_;  // each verified view's best hypothesis
   FixedVector<ViewEvidence, kMaxVerifiedViews> verified_;
   std::uint32_t hypotheses_ = 0;

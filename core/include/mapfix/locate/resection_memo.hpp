@@ -43,9 +43,6 @@ class ResectionMemo {
   }
 
  private:
-  static bool samePose(const Pose& a, const Pose& b) {
-    return a.rotation == b.rotation && a.translation == b.translation;
-  }
   static bool samePoint(const PointObservation& a, const PointObservation& b) {
     return a.p_model == b.p_model && a.uv_px == b.uv_px && a.sigma_px == b.sigma_px;
   }
