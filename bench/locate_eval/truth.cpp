@@ -107,6 +107,11 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
   else if (key ==
            "--outline-rival")  // outline_rival_ratio: a runner-up outshining the best's outline refuses
     options->localizer.outline_rival_ratio = x;
+  else if (key ==
+           "--outline-climb")  // outline_climb_step_rad: both poses climb to their most edge hits first
+    options->localizer.outline_climb_step_rad = x * 3.14159265358979 / 180.0;
+  else if (key == "--outline-climb-levels")
+    options->localizer.outline_climb_levels = int(x);
   else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)
     options->localizer.report_edge_share = x != 0;
   else if (key ==

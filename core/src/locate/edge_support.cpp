@@ -1,5 +1,6 @@
 #include "mapfix/locate/edge_support.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 
 #include "mapfix/image/edge_line_check.hpp"
@@ -26,6 +27,24 @@ double overlapAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Vi
   }
   const double lo = std::max(0.0, std::min(t[0], t[1])), hi = std::min(length, std::max(t[0], t[1]));
   return std::max(0.0, hi - lo);
+}
+
+// One pattern-search step of climbOutline: `from` turned about camera axis `axis` (0-2) by `delta`
+// rad about its own centre, or moved along axis `axis` - 3 by delta x depth; taken (into *pose and
+// *best) when the image shows more of it.
+bool climbStep(PoseImageSupport& image, const Pose& from, int axis, double delta, double depth, Pose* pose,
+               EdgeSupportScore* best) {
+  Pose trial = from;  // a copy: `from` may be *pose
+  if (axis < 3) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(delta, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+    trial = Pose(turn * from.rotation, turn * from.translation);  // same camera centre
+  } else {
+    trial.translation += delta * depth * Eigen::Vector3d::Unit(axis - 3);
+  }
+  EdgeSupportScore score;
+  if (!image.support(trial, &score) || score.hits <= best->hits) return false;
+  *pose = trial, *best = score;
+  return true;
 }
 
 }  // namespace
@@ -92,6 +111,25 @@ Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera
     out->visible_m += std::min(seen, length);
   }
   return Status::kOk;
+}
+
+EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
+                              const OutlineClimb& climb, Pose* refined) {
+  Pose pose = start;
+  EdgeSupportScore best = start_score;
+  constexpr int kMaxRoundsPerLevel = 4;  // each round moves at most one step per axis and sign
+  double step = climb.step_rad;
+  for (int level = 0; level < climb.levels; ++level, step *= 0.5) {
+    for (int round = 0; round < kMaxRoundsPerLevel; ++round) {
+      bool moved = false;
+      for (int axis = 0; axis < 6; ++axis)
+        for (const double sign : {1.0, -1.0})
+          moved = climbStep(image, pose, axis, sign * step, climb.depth_m, &pose, &best) || moved;
+      if (!moved) break;
+    }
+  }
+  if (refined != nullptr) *refined = pose;
+  return best;
 }
 
 }  // namespace mapfix

@@ -41,14 +41,49 @@ bool Localizer::rivalOutshinesBest(const LocateQuery& query, LocateResult* resul
     return false;
   const Eigen::Matrix3d& camera_R_level = query.frames[referenceFrame(query)].camera_R_level;
   EdgeSupportScore rival;
-  if (query.image_support->support(runner_.pose.cameraTModel(level_R_model_, camera_R_level), &rival))
-    result->runner_up_edge_support = rival;
+  Pose rival_pose = runner_.pose.cameraTModel(level_R_model_, camera_R_level);
+  if (query.image_support->support(rival_pose, &rival)) result->runner_up_edge_support = rival;
   if (fits.rival.resected && query.image_support->support(fits.rival.resection.camera_T_model, &rival) &&
-      rival.hits > result->runner_up_edge_support.hits)
+      rival.hits > result->runner_up_edge_support.hits) {
     result->runner_up_edge_support = rival;
-  return result->runner_up_edge_support.segments > 0 &&
-         double(result->runner_up_edge_support.hits) >=
-             config_.outline_rival_ratio * double(result->edge_support.hits);
+    rival_pose = fits.rival.resection.camera_T_model;
+  }
+  if (result->runner_up_edge_support.segments == 0) return false;
+  if (config_.outline_climb_step_rad > 0)
+    climbBothOutlines(query, fits.best.resection.camera_T_model, rival_pose, result);
+  return double(result->runner_up_edge_support.hits) >=
+         config_.outline_rival_ratio * double(result->edge_support.hits);
+}
+
+// LocalizerConfig::outline_climb_step_rad: the rival climbed to its most image-edge hits, then the
+// best too when the climbed rival reaches the ratio (a climb never lowers a count, so a rival short
+// of the best's unclimbed count stays short); the result's scores are the compared ones. The
+// translation steps are scaled by the depth of the best's matched lines.
+void Localizer::climbBothOutlines(const LocateQuery& query, const Pose& best, const Pose& rival,
+                                  LocateResult* result) const {
+  OutlineClimb climb;
+  climb.step_rad = config_.outline_climb_step_rad;
+  climb.levels = config_.outline_climb_levels;
+  climb.depth_m = matchedDepth(best, result->inlier_matches);
+  result->runner_up_edge_support =
+      climbOutline(*query.image_support, rival, result->runner_up_edge_support, climb, nullptr);
+  if (double(result->runner_up_edge_support.hits) >=
+      config_.outline_rival_ratio * double(result->edge_support.hits))
+    result->edge_support = climbOutline(*query.image_support, best, result->edge_support, climb, nullptr);
+}
+
+// The mean depth of the matched database lines' midpoints at the pose (1 m when none is in front).
+double Localizer::matchedDepth(const Pose& camera_T_model, Span<const LineCorrespondence> matches) const {
+  double sum = 0.0;
+  int n = 0;
+  for (const LineCorrespondence& m : matches) {
+    const DbLine& line = db_.lines[m.line];
+    const Eigen::Vector3d mid = 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
+                                       Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
+    const double z = camera_T_model.apply(mid).z();
+    if (z > 0) sum += z, ++n;
+  }
+  return n > 0 ? sum / n : 1.0;
 }
 
 // The resected pose's own outline in the image. Reported (report_edge_share): a pose made of another

@@ -158,3 +158,76 @@ TEST_CASE("matched visibility: a pose sees the matched lines in front of it, not
                                          Span<const LineCorrespondence>(bad, 1),
                                          &none) == Status::kInvalidArgument);
 }
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979 / 180.0;
+
+// The scorer on one drawn edge map, as the localizer asks it (LocateQuery::image_support).
+class DrawnImage final : public PoseImageSupport {
+ public:
+  DrawnImage(const SceneView& scene, const DrawnEdges& edges, Scorer* scorer)
+      : scene_(scene), edges_(edges), scorer_(scorer) {}
+  bool support(const Pose& camera_T_model, EdgeSupportScore* score) override {
+    ++asked;
+    return ok(scorer_->support.score(scene_, edges_.map(), camera_T_model, score));
+  }
+  int asked = 0;
+
+ private:
+  SceneView scene_;  // a view: box.view() returns it by value
+  const DrawnEdges& edges_;
+  Scorer* scorer_;
+};
+
+}  // namespace
+
+TEST_CASE("climbOutline: a pose a degree and centimetres off climbs back onto its outline's edges") {
+  test::TestScene box;
+  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
+  box.deriveEdges(kUp);
+  const Pose truth = Pose::identity();
+  const DrawnEdges edges(box.view(), truth);
+  Scorer scorer;
+  DrawnImage image(box.view(), edges, &scorer);
+  // Off by 0.6 deg about a skew axis and 3 cm sideways (5 m away: 7 px and 4 px): nine samples in
+  // ten miss the 1-pixel band.
+  const Pose off(Eigen::AngleAxisd(0.6 * kDeg, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix(),
+                 Eigen::Vector3d(0.03, -0.01, 0.0));
+  EdgeSupportScore start, at_truth;
+  REQUIRE(image.support(off, &start));
+  REQUIRE(image.support(truth, &at_truth));
+  OutlineClimb climb;
+  climb.step_rad = 0.5 * kDeg;  // the session 15 setting: 0.5 then 0.25 deg
+  climb.levels = 2;
+  climb.depth_m = 5.0;
+  Pose refined;
+  EdgeSupportScore climbed;
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    climbed = climbOutline(image, off, start, climb, &refined);
+    allocations = scope.count();
+  }
+  MESSAGE("start " << start.share() << ", climbed " << climbed.share() << " (truth " << at_truth.share()
+                   << ") in " << image.asked << " asks; off by " << rotationErrorRad(off, truth) / kDeg
+                   << " deg -> " << rotationErrorRad(refined, truth) / kDeg << " deg, "
+                   << positionError(off, truth) << " -> " << positionError(refined, truth) << " m");
+  CHECK(start.share() < 0.2);
+  // Most of the outline back on its edges (0.75 measured; the pose need not be the truth's: a box
+  // at one depth trades a turn for a shift).
+  CHECK(climbed.share() > 0.6);
+  EdgeSupportScore again;
+  REQUIRE(image.support(refined, &again));
+  CHECK(again.hits == climbed.hits);  // the score returned is the pose returned's
+  CHECK(allocations == 0);
+  // A third, finer level puts all of it back (1.0 measured).
+  climb.levels = 3;
+  CHECK(climbOutline(image, off, start, climb, nullptr).share() > 0.95);
+  // On its edges already: it stays there (a step that gains one sample may be taken), nothing lost.
+  Pose stayed;
+  const EdgeSupportScore kept = climbOutline(image, truth, at_truth, climb, &stayed);
+  CHECK(kept.hits >= at_truth.hits);
+  CHECK(rotationErrorRad(stayed, truth) <= 0.25 * kDeg);
+  CHECK(positionError(stayed, truth) <= 0.25 * kDeg * climb.depth_m);
+}

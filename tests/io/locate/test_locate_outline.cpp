@@ -120,6 +120,33 @@ TEST_CASE(
   CHECK(runs.checked.result.edge_support.share() > 0.55);  // 0.626 measured: above a 0.5 floor
 }
 
+TEST_CASE("outline_climb_step_rad: a rival a few centimetres off its edges climbs past the turned tower") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  // Frame 20 under draw 61's AHRS: the tower turned by 90 degrees outvotes the true pose (6 lines
+  // to 4) and, as scored, outshines it too (877 hits to 779): the true runner-up, 3 cm off at its
+  // hypothesis, sits beside its edges.
+  auto both = [](LocalizerConfig* c) {
+    c->min_pose_edge_share = 0.5;
+    c->outline_rival_ratio = 1.0;
+  };
+  const Runs runs = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), [&](LocalizerConfig* c) {
+    both(c);
+    c->outline_climb_step_rad = 0.5 * kDeg;
+    c->outline_climb_levels = 2;
+  });
+  Runs unclimbed = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), both);
+  REQUIRE(wrong(unclimbed.checked, truthOf(20)));  // the premise: the outline tests alone keep it
+  CHECK(positionError(unclimbed.checked.result.camera_T_model, truthOf(20)) > 0.3);  // 0.54 m
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) == "ambiguous: another pose fits nearly as well");
+  CHECK(runs.checked.result.runner_up_edge_support.hits >
+        unclimbed.checked.result.runner_up_edge_support.hits);
+  CHECK(runs.checked.result.runner_up_edge_support.hits >= runs.checked.result.edge_support.hits);
+}
+
 TEST_CASE("the outline tests keep a right pose as it was") {
   if (!test::castleInstalled()) {
     MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
@@ -128,6 +155,7 @@ TEST_CASE("the outline tests keep a right pose as it was") {
   const Runs runs = locateBoth(9, RollPitchYaw(), [](LocalizerConfig* c) {
     c->min_pose_edge_share = 0.5;
     c->outline_rival_ratio = 1.0;
+    c->outline_climb_step_rad = 0.5 * kDeg;  // climbs only a rival that reaches the best's count
   });
   REQUIRE(ok(runs.plain.result.status));
   REQUIRE(test::castleRight(runs.plain.result, truthOf(9)));

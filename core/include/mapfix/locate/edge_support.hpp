@@ -87,4 +87,21 @@ class PoseImageSupport {
   }
 };
 
+// climbOutline's pattern search: each camera axis, both ways, turned about the camera centre by
+// step_rad and moved by step_rad x depth_m (the scene's depth: a move that shifts it across the
+// image as far as the turn), the step halved `levels` times.
+struct OutlineClimb {
+  double step_rad = 0.0;
+  int levels = 3;
+  double depth_m = 1.0;
+};
+
+// The most image-edge hits near `start` (its score `start_score`): a pose resected from a rival's
+// few corners, or a hypothesis under the AHRS tilt, can sit a degree or two and a few centimetres
+// off the edges of its own building, where the 1-pixel hit band misses much of the outline
+// (LocalizerConfig::outline_climb_step_rad). Never fewer hits than `start_score`; `*refined` gets
+// the pose climbed to (may be null). Allocates nothing.
+EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
+                              const OutlineClimb& climb, Pose* refined);
+
 }  // namespace mapfix

@@ -232,6 +232,16 @@ struct LocalizerConfig {
   // resections and up to three renders on every frame with a runner-up (LocateQuery::image_support;
   // unknown: nothing changes).
   double outline_rival_ratio = 0.0;
+  // With outline_rival_ratio, opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", session
+  // 15 outline climb): before that comparison the runner-up's pose is turned about its camera centre
+  // and moved to its most image-edge hits (climbOutline: steps of this, halved outline_climb_levels
+  // - 1 times; moves scaled by the depth of the best's matched lines), and the best's too when the
+  // climbed runner-up reaches the ratio (a climb never lowers a count). Castle-simu's true runner-up
+  // 3-5 cm off at its hypothesis, or resected from 4-6 corners, sits beside its edges, where the
+  // 1-pixel hit band misses most of its outline. 0.5 deg (2 levels): 8 -> 5 wrong on 10000 unseen
+  // frames, no right one lost; up to about 50 renders more per frame with a runner-up.
+  double outline_climb_step_rad = 0.0;
+  int outline_climb_levels = 2;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -659,6 +669,9 @@ class Localizer {
   // LocalizerConfig::outline_rival_ratio (localizer_edge_check.cpp): true when the runner-up's
   // outline (at its hypothesis or resected) outshines the best's resected one.
   bool rivalOutshinesBest(const LocateQuery& query, LocateResult* result);
+  void climbBothOutlines(const LocateQuery& query, const Pose& best, const Pose& rival,
+                         LocateResult* result) const;
+  double matchedDepth(const Pose& camera_T_model, Span<const LineCorrespondence> matches) const;
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
   void guidedMatches(const LocateQuery& query, LocateResult* result);
