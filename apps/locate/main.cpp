@@ -30,7 +30,7 @@ const char* kUsage =
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
-    "                     [--min-outline S] [--outline-rival R]\n"
+    "                     [--min-outline S] [--outline-rival R [--outline-climb DEG]]\n"
     "                     [--dilated-votes] [--refit-tilt] [--leave-line-out DEG]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
@@ -86,6 +86,10 @@ const char* kUsage =
     "  runner-up, at its hypothesis or resected, shows at least R x the image-edge hits of the best's\n"
     "  outline (1 measured on Castle-simu: the tower turned by 90 degrees; docs/LOCALIZATION.md\n"
     "  section 7, Castle-simu, session 14).\n"
+    "  --outline-climb DEG (with --outline-rival; 0 = off): before that comparison the runner-up's pose,\n"
+    "  and the best's when the runner-up then reaches R, is turned and moved to its most image-edge\n"
+    "  hits (steps of DEG, then DEG / 2). 0.5 measured on Castle-simu: 8 -> 5 wrong of 10000 unseen\n"
+    "  frames, no right one lost (session 15).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --refit-tilt: a single frame is also refused as ambiguous when its best and runner-up hypotheses,\n"
@@ -146,7 +150,8 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 }
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
-// --edge-check, --edge-check-min-share, --min-visible, --min-outline, --outline-rival. *taken: k is
+// --edge-check, --edge-check-min-share, --min-visible, --min-outline, --outline-rival,
+// --outline-climb. *taken: k is
 // one of them.
 bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken,
                       std::string* error) {
@@ -174,6 +179,10 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
     return parseNumber(k, v, 0, 1, &c.min_pose_edge_share, error);
   } else if (k == "--outline-rival") {
     return parseNumber(k, v, 0, 100, &c.outline_rival_ratio, error);
+  } else if (k == "--outline-climb") {
+    double deg = 0;
+    if (!parseNumber(k, v, 0, 5, &deg, error)) return false;
+    c.outline_climb_step_rad = deg * 3.14159265358979 / 180.0;
   } else {
     *taken = false;
   }
@@ -302,6 +311,10 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   }
   if (o->sweep < 1) {
     *error = "--sweep wants K >= 1";
+    return false;
+  }
+  if (io::unpairedKey(o->locate.localizer) != nullptr) {
+    *error = "--outline-climb needs --outline-rival R (it climbs the poses that test compares)";
     return false;
   }
   if (io::needsScene(o->locate.localizer) && o->models.empty()) {

@@ -126,6 +126,12 @@ const Row kRows[] = {
             "default; 1 measured on Castle-simu, where right frames' runner-ups show at most 0.74 x; needs "
             "the tracker's model; two resections and up to three depth renders per frame with a runner-up)",
             &LocalizerConfig::outline_rival_ratio),
+    realKey("outline_climb_step_rad", 0, 0.1,
+            "with outline_rival_ratio: the runner-up's pose, and the best's when the runner-up then reaches "
+            "the ratio, first turned and moved to their most image-edge hits, from this step halved once "
+            "(0: off, the default; 0.0087 = 0.5 deg measured on Castle-simu: 8 -> 5 wrong of 10000 unseen "
+            "frames, no right one lost; up to about 50 more depth renders per frame with a runner-up)",
+            &LocalizerConfig::outline_climb_step_rad),
     flagKey(
         "vote_table_dilated",
         "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
@@ -247,6 +253,9 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
 }
 
 bool AutoStart::attachScene(const LocateDb& db, std::string* error) {
+  if (const char* key = unpairedKey(options_.locate.localizer))
+    return *error = std::string(key) + " needs outline_rival_ratio (it climbs the poses that test compares)",
+           false;
   if (!needsScene(options_.locate.localizer)) return true;
   // Named after the key that asked for the model.
   const std::string key = sceneKey(options_.locate.localizer);

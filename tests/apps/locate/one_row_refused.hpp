@@ -12,6 +12,7 @@ namespace mapfix::test {
 
 struct OneRowRefused {
   std::string ahrs;     // tests/data's AHRS log of the draw
+  std::string base;     // appended to both commands (the flag's partner options)
   std::string flag;     // appended to the command
   int frame = 0;        // located wrong by default, rejected with the flag
   std::string reason;   // the rejected row's reason
@@ -24,7 +25,7 @@ inline void checkOneRowRefused(const OneRowRefused& c) {
   std::string out;
   CastleTower tower;  // the database and the truth
   REQUIRE_MESSAGE(castleTower(dir.path, &tower, &out), out);
-  const std::string locate = tower.locate + " --first 1 --last 40 --ahrs " + testData(c.ahrs);
+  const std::string locate = tower.locate + " --first 1 --last 40 --ahrs " + testData(c.ahrs) + c.base;
   out.clear();
   REQUIRE_MESSAGE(run(locate, &out) == 0, out);
   const std::vector<std::string> plain = rowsWithoutTimes(tower.csv);
@@ -37,7 +38,7 @@ inline void checkOneRowRefused(const OneRowRefused& c) {
   REQUIRE(flagged.size() == plain.size());
   REQUIRE(flagged_rows.size() == 40);
 
-  // The premise: by default the frame is a confident wrong pose (not within 2 cm and 2 deg).
+  // The premise: without the flag the frame is a confident wrong pose (not within 2 cm and 2 deg).
   const PoseRow& before = plain_rows[std::size_t(c.frame - 1)];
   REQUIRE(before.frame == c.frame);
   REQUIRE(before.has_pose);

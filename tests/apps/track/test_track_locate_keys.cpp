@@ -101,7 +101,8 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
       {"single_leave_line_out_max_turn_rad = -0.1",
        "single_leave_line_out_max_turn_rad -0.1: want a number in [0, 3.14159]"},
       {"min_pose_edge_share = 1.1", "min_pose_edge_share 1.1: want a number in [0, 1]"},
-      {"outline_rival_ratio = 101", "outline_rival_ratio 101: want a number in [0, 100]"}};
+      {"outline_rival_ratio = 101", "outline_rival_ratio 101: want a number in [0, 100]"},
+      {"outline_climb_step_rad = 0.2", "outline_climb_step_rad 0.2: want a number in [0, 0.1]"}};
   for (const auto& line : kOutOfRange)
     CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)
@@ -113,7 +114,7 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
 TEST_CASE(
     "locate.* keys for the opt-ins: the rival check, the capped vote's best bases, the position test, the "
     "edge "
-    "check, the dilated vote, the tilt re-fit, leave one line out, the outline tests") {
+    "check, the dilated vote, the tilt re-fit, leave one line out, the outline tests and climb") {
   test::TempDir dir;
   const std::string path =
       writeConfig(dir, "opt_in.cfg",
@@ -125,7 +126,8 @@ TEST_CASE(
                   "locate.vote_table_dilated = 1\nlocate.min_matched_visible_share = 0.5\n"
                   "locate.refit_tilt_before_ranking = 1\n"
                   "locate.single_leave_line_out_max_turn_rad = 0.07\n"
-                  "locate.min_pose_edge_share = 0.5\nlocate.outline_rival_ratio = 1\n");
+                  "locate.min_pose_edge_share = 0.5\nlocate.outline_rival_ratio = 1\n"
+                  "locate.outline_climb_step_rad = 0.0087\n");
   TrackerConfig config;
   io::AutoStartOptions locate;
   std::string error;
@@ -146,6 +148,8 @@ TEST_CASE(
   CHECK(c.single_leave_line_out_max_turn_rad == 0.07);
   CHECK(c.min_pose_edge_share == 0.5);
   CHECK(c.outline_rival_ratio == 1.0);
+  CHECK(c.outline_climb_step_rad == 0.0087);
+  CHECK(c.outline_climb_levels == LocalizerConfig().outline_climb_levels);  // no key: the measured 2
   // A flag goes back to false with 0, and reads back as 0 / 1.
   const io::AutoStartOptions defaults;
   CHECK_FALSE(defaults.locate.localizer.cap_adds_best_bases);
@@ -180,7 +184,8 @@ TEST_CASE(
         "\nlocate.edge_check_ratio = 0  # ", "\nlocate.edge_check_min_share = 0.5  # ",
         "\nlocate.vote_table_dilated = 0  # ", "\nlocate.min_matched_visible_share = 0  # ",
         "\nlocate.refit_tilt_before_ranking = 0  # ", "\nlocate.single_leave_line_out_max_turn_rad = 0  # ",
-        "\nlocate.min_pose_edge_share = 0  # ", "\nlocate.outline_rival_ratio = 0  # "})
+        "\nlocate.min_pose_edge_share = 0  # ", "\nlocate.outline_rival_ratio = 0  # ",
+        "\nlocate.outline_climb_step_rad = 0  # "})
     CHECK_MESSAGE(out.find(line) != std::string::npos, line);
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);

@@ -33,6 +33,12 @@ inline const char* sceneKey(const LocalizerConfig& c) {
   return c.report_edge_share ? "report_edge_share" : "report_matched_visibility";
 }
 
+// A setting that acts only with another (nullptr: none), by its LocalizerConfig name: the outline
+// climb is a step of the outline rival's comparison.
+inline const char* unpairedKey(const LocalizerConfig& c) {
+  return c.outline_climb_step_rad > 0 && c.outline_rival_ratio <= 0 ? "outline_climb_step_rad" : nullptr;
+}
+
 // A database line lies off its model edge by more than this: the model is not the database's.
 constexpr double kSceneFitToleranceM = 1e-3;
 
