@@ -89,10 +89,10 @@ class PoseImageSupport {
 
 // climbOutline's pattern search: each camera axis, both ways, turned about the camera centre by
 // step_rad and moved by step_rad x depth_m (the scene's depth: a move that shifts it across the
-// image as far as the turn), the step halved `levels` times.
+// image as far as the turn), at `levels` step sizes, each half the one before.
 struct OutlineClimb {
   double step_rad = 0.0;
-  int levels = 3;
+  int levels = 2;  // LocalizerConfig::outline_climb_levels'
   double depth_m = 1.0;
 };
 
