@@ -50,6 +50,9 @@ class FrameEdgeSupport final : public PoseImageSupport {
   bool support(const Pose& camera_T_model, EdgeSupportScore* score) override {
     return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score));
   }
+  bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) override {
+    return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score, true));
+  }
   // The model's hidden-line test at the pose (LocateFramesOptions::matched_visibility's).
   bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines,
                          Span<const LineCorrespondence> matches, MatchedVisibility* out) override {

@@ -30,7 +30,35 @@ bool hitAtPoint(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& p, b
   return hitAt(edges, roundToPixel(p.x(), edges.width), roundToPixel(p.y(), edges.height), x_major);
 }
 
+// gradeEdgeLine's distance across the major axis from (x, y) to the nearest edge pixel, looked for
+// within `radius` but never less than 1 (walkEdgeLine's hit band); one past the reach when none.
+int nearestEdgeAcross(ImageView<const std::uint8_t> edges, int x, int y, bool x_major, int radius) {
+  const int at = x_major ? y : x, size = x_major ? edges.height : edges.width;
+  const int reach = radius > 1 ? radius : 1;
+  for (int d = 0; d <= reach; ++d) {
+    for (const int across : {at - d, at + d}) {
+      if (across < 0 || across >= size) continue;
+      const int px = x_major ? x : across, py = x_major ? across : y;
+      if (isEdgeCode(edges.data[py * edges.stride + px])) return d;
+    }
+  }
+  return reach + 1;
+}
 }  // namespace
+
+GradedLineSupport gradeEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1,
+                                int end_margin, int radius) {
+  const bool x_major = std::abs(x1 - x0) >= std::abs(y1 - y0);
+  GradedLineSupport s;
+  forEachBresenhamPixel(x0, y0, x1, y1, [&](int x, int y, int i, int steps) {
+    if (i < end_margin || i > steps - end_margin) return;
+    const int d = nearestEdgeAcross(edges, x, y, x_major, radius);
+    ++s.samples;
+    s.hits += d <= 1 ? 1 : 0;
+    if (d <= radius) s.closeness += std::uint32_t(radius + 1 - d);
+  });
+  return s;
+}
 
 bool checkEdgeLinePoints(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                          const LineCheckConfig& config) {

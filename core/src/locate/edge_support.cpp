@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 
 #include "mapfix/image/edge_line_check.hpp"
 
@@ -29,22 +30,61 @@ double overlapAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Vi
   return std::max(0.0, hi - lo);
 }
 
-// One pattern-search step of climbOutline: `from` turned about camera axis `axis` (0-2) by `delta`
-// rad about its own centre, or moved along axis `axis` - 3 by delta x depth; taken (into *pose and
-// *best) when the image shows more of it.
-bool climbStep(PoseImageSupport& image, const Pose& from, int axis, double delta, double depth, Pose* pose,
-               EdgeSupportScore* best) {
-  Pose trial = from;  // a copy: `from` may be *pose
-  if (axis < 3) {
-    const Eigen::Matrix3d turn = Eigen::AngleAxisd(delta, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
-    trial = Pose(turn * from.rotation, turn * from.translation);  // same camera centre
-  } else {
-    trial.translation += delta * depth * Eigen::Vector3d::Unit(axis - 3);
+// The climb's order: closeness then hits (all closeness 0 when the image grades nothing), or hits
+// then closeness on the polish.
+bool climbsPast(const EdgeSupportScore& a, const EdgeSupportScore& b, bool by_hits) {
+  if (by_hits) return a.hits != b.hits ? a.hits > b.hits : a.closeness > b.closeness;
+  return a.closeness != b.closeness ? a.closeness > b.closeness : a.hits > b.hits;
+}
+
+// climbOutline's state: the pose climbed (its score) and the most hits met on the way.
+struct ClimbState {
+  Pose pose, most_pose;
+  EdgeSupportScore climbed, most;
+  bool by_hits = false;
+};
+
+// `from` turned by `delta` rad about camera axis `axis` (0-2) through its own centre, moved along
+// axis `axis` - 3 (3-5) by delta x depth, or orbited about axis `axis` - 6 (6-7) through the point
+// `depth` ahead by orbit_ratio x delta.
+Pose climbTrial(const Pose& from, int axis, double delta, const OutlineClimb& climb) {
+  if (axis >= 3 && axis < 6) {
+    Pose moved = from;
+    moved.translation += delta * climb.depth_m * Eigen::Vector3d::Unit(axis - 3);
+    return moved;
   }
+  const bool orbit = axis >= 6;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(orbit ? climb.orbit_ratio * delta : delta,
+                                                 Eigen::Vector3d::Unit(orbit ? axis - 6 : axis))
+                                   .toRotationMatrix();
+  const Eigen::Vector3d pivot(0.0, 0.0, orbit ? climb.depth_m : 0.0);  // camera coordinates
+  return Pose(turn * from.rotation, turn * (from.translation - pivot) + pivot);
+}
+
+// One pattern-search step of climbOutline: taken when the trial climbs past the pose.
+bool climbStep(PoseImageSupport& image, int axis, double delta, const OutlineClimb& climb,
+               ClimbState* state) {
+  const Pose trial = climbTrial(state->pose, axis, delta, climb);
   EdgeSupportScore score;
-  if (!image.support(trial, &score) || score.hits <= best->hits) return false;
-  *pose = trial, *best = score;
+  if (!image.gradedSupport(trial, &score)) return false;
+  if (score.hits > state->most.hits) state->most = score, state->most_pose = trial;
+  if (!climbsPast(score, state->climbed, state->by_hits)) return false;
+  state->pose = trial, state->climbed = score;
   return true;
+}
+
+// One step size of climbOutline: rounds over every axis and sign until none moves the pose.
+void climbLevel(PoseImageSupport& image, double step, bool orbits, const OutlineClimb& climb,
+                ClimbState* state) {
+  constexpr int kMaxRounds = 4;  // each round moves at most one step per axis and sign
+  const int axes = orbits ? 8 : 6;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    bool moved = false;
+    for (int axis = 0; axis < axes; ++axis)
+      for (const double sign : {1.0, -1.0})
+        moved = climbStep(image, axis, sign * step, climb, state) || moved;
+    if (!moved) return;
+  }
 }
 
 }  // namespace
@@ -68,7 +108,7 @@ Status EdgeSupport::init(const Camera& camera, const EdgeSupportConfig& config, 
 }
 
 Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> edges,
-                          const Pose& camera_T_model, EdgeSupportScore* out) {
+                          const Pose& camera_T_model, EdgeSupportScore* out, bool graded) {
   *out = EdgeSupportScore();
   if (!initialized_ || !edges.valid()) return Status::kInvalidArgument;
   // A full buffer still scores what fits (a model the configuration was not sized for: raise
@@ -77,13 +117,20 @@ Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> 
   if (!ok(visible) && visible != Status::kCapacityExceeded) return visible;
   for (const VisibleSegment& s : segments_) {
     if ((s.uv[1] - s.uv[0]).norm() < config_.min_length_px) continue;
-    const LineSupport walk =
-        walkEdgeLine(edges, roundToPixel(s.uv[0].x(), edges.width), roundToPixel(s.uv[0].y(), edges.height),
-                     roundToPixel(s.uv[1].x(), edges.width), roundToPixel(s.uv[1].y(), edges.height),
-                     config_.end_margin_px);
+    const int x0 = roundToPixel(s.uv[0].x(), edges.width), y0 = roundToPixel(s.uv[0].y(), edges.height);
+    const int x1 = roundToPixel(s.uv[1].x(), edges.width), y1 = roundToPixel(s.uv[1].y(), edges.height);
     ++out->segments;
-    out->samples += std::uint32_t(walk.samples);
-    out->hits += std::uint32_t(walk.hits);
+    if (graded) {
+      const GradedLineSupport walk =
+          gradeEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px, config_.graded_radius_px);
+      out->samples += std::uint32_t(walk.samples);
+      out->hits += std::uint32_t(walk.hits);
+      out->closeness += walk.closeness;
+    } else {
+      const LineSupport walk = walkEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px);
+      out->samples += std::uint32_t(walk.samples);
+      out->hits += std::uint32_t(walk.hits);
+    }
   }
   return Status::kOk;
 }
@@ -115,21 +162,27 @@ Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera
 
 EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
                               const OutlineClimb& climb, Pose* refined) {
-  Pose pose = start;
-  EdgeSupportScore best = start_score;
-  constexpr int kMaxRoundsPerLevel = 4;  // each round moves at most one step per axis and sign
-  double step = climb.step_rad;
-  for (int level = 0; level < climb.levels; ++level, step *= 0.5) {
-    for (int round = 0; round < kMaxRoundsPerLevel; ++round) {
-      bool moved = false;
-      for (int axis = 0; axis < 6; ++axis)
-        for (const double sign : {1.0, -1.0})
-          moved = climbStep(image, pose, axis, sign * step, climb.depth_m, &pose, &best) || moved;
-      if (!moved) break;
+  ClimbState state{start, start, start_score, start_score};
+  // The start's own graded score (start_score may be ungraded); unknown: the climb goes by hits.
+  EdgeSupportScore graded;
+  if (image.gradedSupport(start, &graded) && graded.hits >= start_score.hits)
+    state.climbed = state.most = graded;
+  // The graded levels, then the finest step once more on the 1-pixel band itself from the most hits
+  // met: the graded score finds the outline's basin, but its 4-pixel reach blurs the last pixels
+  // (the box of test_edge_support.cpp: 0.88 of its outline after three graded levels, 0.997 after
+  // the polish).
+  for (int level = 0; level <= climb.levels; ++level) {
+    const bool polish = level == climb.levels;
+    if (polish) {
+      state.by_hits = true;
+      state.pose = state.most_pose, state.climbed = state.most;
     }
+    const double step = std::ldexp(climb.step_rad, -std::max(0, std::min(level, climb.levels - 1)));
+    // Orbits on the coarsest level only: they undo a yaw error of degrees; finer steps polish.
+    climbLevel(image, step, climb.orbit_ratio > 0 && level == 0, climb, &state);
   }
-  if (refined != nullptr) *refined = pose;
-  return best;
+  if (refined != nullptr) *refined = state.most_pose;
+  return state.most;
 }
 
 }  // namespace mapfix

@@ -3,6 +3,7 @@
 // all on edges, the same box turned by a few degrees (its outline ~35 px off) is not; occluded
 // and back edges are not asked; score() does not allocate.
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 #include "../model/scene_fixture.hpp"
@@ -172,6 +173,12 @@ class DrawnImage final : public PoseImageSupport {
     ++asked;
     return ok(scorer_->support.score(scene_, edges_.map(), camera_T_model, score));
   }
+  bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) override {
+    if (!graded) return support(camera_T_model, score);
+    ++asked;
+    return ok(scorer_->support.score(scene_, edges_.map(), camera_T_model, score, true));
+  }
+  bool graded = true;  // false: the climb goes by hits alone
   int asked = 0;
 
  private:
@@ -214,20 +221,70 @@ TEST_CASE("climbOutline: a pose a degree and centimetres off climbs back onto it
                    << " deg -> " << rotationErrorRad(refined, truth) / kDeg << " deg, "
                    << positionError(off, truth) << " -> " << positionError(refined, truth) << " m");
   CHECK(start.share() < 0.2);
-  // Most of the outline back on its edges (0.75 measured; the pose need not be the truth's: a box
+  // Most of the outline back on its edges (0.83 measured; the pose need not be the truth's: a box
   // at one depth trades a turn for a shift).
   CHECK(climbed.share() > 0.6);
   EdgeSupportScore again;
   REQUIRE(image.support(refined, &again));
   CHECK(again.hits == climbed.hits);  // the score returned is the pose returned's
   CHECK(allocations == 0);
-  // A third, finer level puts all of it back (1.0 measured).
+  // A third, finer level puts all of it back (0.997 measured).
   climb.levels = 3;
-  CHECK(climbOutline(image, off, start, climb, nullptr).share() > 0.95);
+  const EdgeSupportScore third = climbOutline(image, off, start, climb, nullptr);
+  MESSAGE("three levels: " << third.share());
+  CHECK(third.share() > 0.95);
   // On its edges already: it stays there (a step that gains one sample may be taken), nothing lost.
   Pose stayed;
   const EdgeSupportScore kept = climbOutline(image, truth, at_truth, climb, &stayed);
   CHECK(kept.hits >= at_truth.hits);
   CHECK(rotationErrorRad(stayed, truth) <= 0.25 * kDeg);
   CHECK(positionError(stayed, truth) <= 0.25 * kDeg * climb.depth_m);
+}
+
+TEST_CASE(
+    "climbOutline: a yaw error traded for a shift is undone by orbits about the scene, on the graded score") {
+  test::TestScene box;
+  box.box(Eigen::Vector3d(-1, -1, 4), Eigen::Vector3d(1, 1, 6));  // ahead, its front face 4 m off
+  box.deriveEdges(kUp);
+  const Pose truth = Pose::identity();
+  const DrawnEdges edges(box.view(), truth);
+  Scorer scorer;
+  DrawnImage image(box.view(), edges, &scorer);
+  // Orbited by 4 deg about the vertical through a point 4 m ahead, then turned 0.4 deg about the
+  // camera's x axis: the front face's centre barely moves, yet 2 % of the outline is in the band.
+  const Eigen::Vector3d pivot(0, 0, 4);
+  const Eigen::Matrix3d orbit = Eigen::AngleAxisd(4 * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.4 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Pose off(turn * orbit, turn * (orbit * (truth.translation - pivot) + pivot));
+  EdgeSupportScore start;
+  REQUIRE(image.support(off, &start));
+  OutlineClimb climb;
+  climb.step_rad = 0.5 * kDeg;
+  climb.levels = 2;
+  climb.depth_m = 4.0;
+  struct Climbed {
+    EdgeSupportScore score;
+    double turn_deg, shift_m;  // from the truth
+  };
+  const auto climbed = [&](double orbit_ratio, bool graded) {
+    climb.orbit_ratio = orbit_ratio;
+    image.graded = graded;
+    Pose refined;
+    const EdgeSupportScore s = climbOutline(image, off, start, climb, &refined);
+    const Climbed c{s, rotationErrorRad(refined, truth) / kDeg, positionError(refined, truth)};
+    MESSAGE("orbit ratio " << orbit_ratio << std::string(graded ? ", graded" : ", hits") << ": "
+                           << start.share() << " -> " << s.share() << ", " << c.turn_deg << " deg, "
+                           << c.shift_m << " m from the truth");
+    return c;
+  };
+  const Climbed turns_only = climbed(0.0, true), by_hits = climbed(4.0, false), both = climbed(4.0, true);
+  CHECK(start.share() < 0.3);
+  // Turns and moves alone end where the outline is mostly back but the yaw is not (0.86, 3.8 deg).
+  CHECK(turns_only.turn_deg > 2.0);
+  // With orbits, all of it back; the graded score lands nearest the truth (0.17 deg, 0.4 mm; by
+  // hits alone 0.42 deg, 4 cm).
+  CHECK(both.score.share() > 0.95);
+  CHECK(both.turn_deg < 0.25);
+  CHECK(both.shift_m < 0.01);
+  CHECK(by_hits.turn_deg > both.turn_deg);
 }

@@ -147,6 +147,33 @@ TEST_CASE("outline_climb_step_rad: a rival a few centimetres off its edges climb
   CHECK(runs.checked.result.runner_up_edge_support.hits >= runs.checked.result.edge_support.hits);
 }
 
+TEST_CASE(
+    "outline_climb_step_rad: a rival whose yaw error is traded for a shift orbits back onto its edges") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  // Frame 23 under draw 82's AHRS: the turned tower again, but the true runner-up is 6.4 deg off in
+  // yaw and 4 cm aside (its few lines in place, the rest of the outline off), 0.30 of its outline
+  // shown to the best's 0.64. Turns and moves alone left it short (session 15); the orbits and
+  // the graded score bring it past the best (session 16).
+  const RollPitchYaw draw = drawError(-2.748366, 0.014998, -0.497387);
+  auto both = [](LocalizerConfig* c) {
+    c->min_pose_edge_share = 0.5;
+    c->outline_rival_ratio = 1.0;
+  };
+  const Runs runs = locateBoth(23, draw, [&](LocalizerConfig* c) {
+    both(c);
+    c->outline_climb_step_rad = 0.5 * kDeg;
+  });
+  Runs unclimbed = locateBoth(23, draw, both);
+  REQUIRE(wrong(unclimbed.checked, truthOf(23)));  // the premise: the outline tests alone keep it
+  CHECK(positionError(unclimbed.checked.result.camera_T_model, truthOf(23)) > 0.3);  // 0.52 m
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) == "ambiguous: another pose fits nearly as well");
+  CHECK(runs.checked.result.runner_up_edge_support.hits >= runs.checked.result.edge_support.hits);
+}
+
 TEST_CASE("the outline tests keep a right pose as it was") {
   if (!test::castleInstalled()) {
     MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");

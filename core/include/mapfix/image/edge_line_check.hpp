@@ -99,4 +99,17 @@ inline LineSupport walkEdgeLine(ImageView<const std::uint8_t> edges, int x0, int
   return walkEdgeLine(edges, x0, y0, x1, y1, end_margin, [](int, int) {});
 }
 
+// The same walk graded by distance: each sample scores radius + 1 - d for the nearest edge pixel d
+// pixels across the major axis (d <= radius; 0 beyond), summed into `closeness`; d <= 1 is a hit
+// as walkEdgeLine's. A pose a few pixels off its edges hits nothing in the 1-pixel band yet scores
+// here, more the nearer it gets: a slope to climb (locate/edge_support.hpp, climbOutline). Pixels
+// beyond the image's border are not read.
+struct GradedLineSupport {
+  int samples = 0;
+  int hits = 0;
+  std::uint32_t closeness = 0;
+};
+GradedLineSupport gradeEdgeLine(ImageView<const std::uint8_t> edges, int x0, int y0, int x1, int y1,
+                                int end_margin, int radius);
+
 }  // namespace mapfix

@@ -30,12 +30,14 @@ struct EdgeSupportConfig {
   std::size_t max_segments = 2048;  // visible pieces scored per pose (the rest is left out)
   double min_length_px = 10.0;      // shorter pieces are too short to walk
   int end_margin_px = 3;            // samples skipped at each end (Canny rounds corners off)
+  int graded_radius_px = 4;         // a graded score's reach across each piece (gradeEdgeLine)
 };
 
 struct EdgeSupportScore {
   std::uint32_t segments = 0;  // visible pieces walked
   std::uint32_t samples = 0;   // walk samples over all of them
   std::uint32_t hits = 0;
+  std::uint32_t closeness = 0;  // a graded score's gradeEdgeLine sum (0 when not graded)
   double share() const { return samples > 0 ? double(hits) / double(samples) : 0.0; }
 };
 
@@ -58,8 +60,9 @@ class EdgeSupport {
   static std::size_t arenaBytes(const Intrinsics& intrinsics, const EdgeSupportConfig& config);
   [[nodiscard]] Status init(const Camera& camera, const EdgeSupportConfig& config, Arena* arena);
   // `edges`: an EdgeDetector::edgeMap() of the frame (readable one pixel outside its bounds).
+  // `graded`: the closeness too (climbOutline's; misses read up to 2 x graded_radius_px + 1 pixels).
   [[nodiscard]] Status score(const SceneView& scene, ImageView<const std::uint8_t> edges,
-                             const Pose& camera_T_model, EdgeSupportScore* out);
+                             const Pose& camera_T_model, EdgeSupportScore* out, bool graded = false);
   // The visible share of `matches`' database lines (`lines`: LocateDb::lines) at the pose.
   [[nodiscard]] Status matchedVisibility(const SceneView& scene, const Pose& camera_T_model,
                                          Span<const DbLine> lines, Span<const LineCorrespondence> matches,
@@ -79,6 +82,11 @@ class PoseImageSupport {
   virtual ~PoseImageSupport() = default;
   // How much of the pose's visible model outline the frame shows; false: unknown.
   virtual bool support(const Pose& camera_T_model, EdgeSupportScore* score) = 0;
+  // The same with EdgeSupportScore::closeness (climbOutline's); left as support(), the climb goes
+  // by hits alone.
+  virtual bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) {
+    return support(camera_T_model, score);
+  }
   // How much of the matched database lines the pose sees through the caller's model (no image
   // needed, the model is the caller's too); false: unknown (no model).
   virtual bool matchedVisibility(const Pose& /*camera_T_model*/, Span<const DbLine> /*lines*/,
@@ -89,18 +97,27 @@ class PoseImageSupport {
 
 // climbOutline's pattern search: each camera axis, both ways, turned about the camera centre by
 // step_rad and moved by step_rad x depth_m (the scene's depth: a move that shifts it across the
-// image as far as the turn), at `levels` step sizes, each half the one before.
+// image as far as the turn); and orbited about the camera's x and y axes through the point depth_m
+// ahead by orbit_ratio x step_rad (the scene at that depth stays put while the rest swings: a
+// hypothesis's yaw error traded for a shift that keeps its few matched lines in place, which no
+// single turn or move undoes; coarsest level only), at `levels` step sizes, each half the one
+// before.
 struct OutlineClimb {
   double step_rad = 0.0;
   int levels = 2;  // LocalizerConfig::outline_climb_levels'
   double depth_m = 1.0;
+  // An orbit barely moves the scene near its pivot, so it steps further than a turn (0: no orbits;
+  // 2 and 4 gave the same totals on Castle-simu's draws 1-300).
+  double orbit_ratio = 4.0;
 };
 
 // The most image-edge hits near `start` (its score `start_score`): a pose resected from a rival's
-// few corners, or a hypothesis under the AHRS tilt, can sit a degree or two and a few centimetres
-// off the edges of its own building, where the 1-pixel hit band misses much of the outline
-// (LocalizerConfig::outline_climb_step_rad). Never fewer hits than `start_score`; `*refined` gets
-// the pose climbed to (may be null). Allocates nothing.
+// few corners, or a hypothesis under the AHRS tilt, can sit degrees and centimetres off the edges
+// of its own building, where the 1-pixel hit band misses much of the outline
+// (LocalizerConfig::outline_climb_step_rad). The search climbs the graded score (closeness, then
+// hits; PoseImageSupport::gradedSupport), then polishes the hits at the finest step from the most
+// met, and returns the most hits met on the way: never fewer than `start_score`; `*refined` gets
+// that pose (may be null). Allocates nothing.
 EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
                               const OutlineClimb& climb, Pose* refined);
 
