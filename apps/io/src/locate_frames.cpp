@@ -51,8 +51,16 @@ class FrameEdgeSupport final : public PoseImageSupport {
     return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score));
   }
   bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) override {
-    return ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, score, true));
+    const ImageView<const std::uint8_t> edges = features_->edges().edgeMap();
+    return ok(climbing_ ? scorer_->rescore(edges, camera_T_model, score, true)
+                        : scorer_->score(*scene_, edges, camera_T_model, score, true));
   }
+  // The climb's trials on the visible pieces at its start (one render instead of one per trial).
+  void beginClimb(const Pose& camera_T_model) override {
+    EdgeSupportScore start;
+    climbing_ = ok(scorer_->score(*scene_, features_->edges().edgeMap(), camera_T_model, &start));
+  }
+  void endClimb() override { climbing_ = false; }
   // The model's hidden-line test at the pose (LocateFramesOptions::matched_visibility's).
   bool matchedVisibility(const Pose& camera_T_model, Span<const DbLine> lines,
                          Span<const LineCorrespondence> matches, MatchedVisibility* out) override {
@@ -65,6 +73,7 @@ class FrameEdgeSupport final : public PoseImageSupport {
   EdgeSupport* scorer_ = nullptr;
   EdgeSupport* visibility_ = nullptr;
   const LineFeatureExtractor* features_ = nullptr;
+  bool climbing_ = false;
 };
 
 }  // namespace

@@ -30,6 +30,26 @@ double overlapAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Vi
   return std::max(0.0, hi - lo);
 }
 
+// Clips the segment a-b to [0, high.x] x [0, high.y] (Liang-Barsky); false when none of it is inside.
+bool clipToBox(const Eigen::Vector2d& high, Eigen::Vector2d* a, Eigen::Vector2d* b) {
+  const Eigen::Vector2d d = *b - *a;
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 2; ++k) {
+    const double lo = -(*a)[k], hi = high[k] - (*a)[k];  // d[k] * t must lie in [lo, hi]
+    if (d[k] == 0.0) {
+      if (lo > 0.0 || hi < 0.0) return false;
+      continue;
+    }
+    double ta = lo / d[k], tb = hi / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  const Eigen::Vector2d start = *a;
+  *a = start + t0 * d, *b = start + t1 * d;
+  return true;
+}
+
 // The climb's order: closeness then hits (all closeness 0 when the image grades nothing), or hits
 // then closeness on the polish.
 bool climbsPast(const EdgeSupportScore& a, const EdgeSupportScore& b, bool by_hits) {
@@ -98,6 +118,8 @@ Status EdgeSupport::init(const Camera& camera, const EdgeSupportConfig& config, 
   if (arena == nullptr || config.max_segments == 0 || config.end_margin_px < 0)
     return Status::kInvalidArgument;
   config_ = config;
+  camera_ = camera;
+  scored_ = false;
   const Status st = visible_.init(camera, config.visible, arena);
   if (!ok(st)) return st;
   const Span<VisibleSegment> storage = arena->allocate<VisibleSegment>(config.max_segments);
@@ -113,26 +135,46 @@ Status EdgeSupport::score(const SceneView& scene, ImageView<const std::uint8_t> 
   if (!initialized_ || !edges.valid()) return Status::kInvalidArgument;
   // A full buffer still scores what fits (a model the configuration was not sized for: raise
   // max_segments; the pieces kept are the first edges', whatever the pose).
+  scored_ = false;
   const Status visible = visible_.compute(scene, camera_T_model, &segments_);
   if (!ok(visible) && visible != Status::kCapacityExceeded) return visible;
+  scored_ = true;
+  for (const VisibleSegment& s : segments_) walk(edges, s.uv[0], s.uv[1], graded, out);
+  return Status::kOk;
+}
+
+Status EdgeSupport::rescore(ImageView<const std::uint8_t> edges, const Pose& camera_T_model,
+                            EdgeSupportScore* out, bool graded) const {
+  *out = EdgeSupportScore();
+  if (!scored_ || !edges.valid()) return Status::kInvalidArgument;
+  const Eigen::Vector2d high(edges.width - 1, edges.height - 1);
   for (const VisibleSegment& s : segments_) {
-    if ((s.uv[1] - s.uv[0]).norm() < config_.min_length_px) continue;
-    const int x0 = roundToPixel(s.uv[0].x(), edges.width), y0 = roundToPixel(s.uv[0].y(), edges.height);
-    const int x1 = roundToPixel(s.uv[1].x(), edges.width), y1 = roundToPixel(s.uv[1].y(), edges.height);
-    ++out->segments;
-    if (graded) {
-      const GradedLineSupport walk =
-          gradeEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px, config_.graded_radius_px);
-      out->samples += std::uint32_t(walk.samples);
-      out->hits += std::uint32_t(walk.hits);
-      out->closeness += walk.closeness;
-    } else {
-      const LineSupport walk = walkEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px);
-      out->samples += std::uint32_t(walk.samples);
-      out->hits += std::uint32_t(walk.hits);
-    }
+    Eigen::Vector2d a, b;
+    if (!camera_.project(camera_T_model.apply(s.p_model[0]), &a, config_.visible.near_m) ||
+        !camera_.project(camera_T_model.apply(s.p_model[1]), &b, config_.visible.near_m))
+      continue;
+    if (clipToBox(high, &a, &b)) walk(edges, a, b, graded, out);
   }
   return Status::kOk;
+}
+
+void EdgeSupport::walk(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b, bool graded, EdgeSupportScore* out) const {
+  if ((b - a).norm() < config_.min_length_px) return;
+  const int x0 = roundToPixel(a.x(), edges.width), y0 = roundToPixel(a.y(), edges.height);
+  const int x1 = roundToPixel(b.x(), edges.width), y1 = roundToPixel(b.y(), edges.height);
+  ++out->segments;
+  if (graded) {
+    const GradedLineSupport line =
+        gradeEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px, config_.graded_radius_px);
+    out->samples += std::uint32_t(line.samples);
+    out->hits += std::uint32_t(line.hits);
+    out->closeness += line.closeness;
+  } else {
+    const LineSupport line = walkEdgeLine(edges, x0, y0, x1, y1, config_.end_margin_px);
+    out->samples += std::uint32_t(line.samples);
+    out->hits += std::uint32_t(line.hits);
+  }
 }
 
 // Every matched line against every visible piece: a few tens of lines by a few hundred pieces.
@@ -162,11 +204,11 @@ Status EdgeSupport::matchedVisibility(const SceneView& scene, const Pose& camera
 
 EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
                               const OutlineClimb& climb, Pose* refined) {
+  image.beginClimb(start);
   ClimbState state{start, start, start_score, start_score};
   // The start's own graded score (start_score may be ungraded); unknown: the climb goes by hits.
   EdgeSupportScore graded;
-  if (image.gradedSupport(start, &graded) && graded.hits >= start_score.hits)
-    state.climbed = state.most = graded;
+  if (image.gradedSupport(start, &graded)) state.climbed = state.most = graded;
   // The graded levels, then the finest step once more on the 1-pixel band itself from the most hits
   // met: the graded score finds the outline's basin, but its 4-pixel reach blurs the last pixels
   // (the box of test_edge_support.cpp: 0.88 of its outline after three graded levels, 0.997 after
@@ -181,8 +223,13 @@ EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const 
     // Orbits on the coarsest level only: they undo a yaw error of degrees; finer steps polish.
     climbLevel(image, step, climb.orbit_ratio > 0 && level == 0, climb, &state);
   }
-  if (refined != nullptr) *refined = state.most_pose;
-  return state.most;
+  image.endClimb();
+  // The trials were scored on the start's visible pieces: the pose kept is rendered afresh.
+  EdgeSupportScore fresh;
+  const bool better = !samePose(state.most_pose, start) && image.support(state.most_pose, &fresh) &&
+                      fresh.hits > start_score.hits;
+  if (refined != nullptr) *refined = better ? state.most_pose : start;
+  return better ? fresh : start_score;
 }
 
 }  // namespace mapfix

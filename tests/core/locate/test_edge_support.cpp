@@ -176,15 +176,24 @@ class DrawnImage final : public PoseImageSupport {
   bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) override {
     if (!graded) return support(camera_T_model, score);
     ++asked;
-    return ok(scorer_->support.score(scene_, edges_.map(), camera_T_model, score, true));
+    return ok(climbing_ ? scorer_->support.rescore(edges_.map(), camera_T_model, score, true)
+                        : scorer_->support.score(scene_, edges_.map(), camera_T_model, score, true));
   }
+  // As the program's (io/locate_frames.cpp): the trials on the start's visible pieces.
+  void beginClimb(const Pose& camera_T_model) override {
+    EdgeSupportScore start;
+    climbing_ = frozen && ok(scorer_->support.score(scene_, edges_.map(), camera_T_model, &start));
+  }
+  void endClimb() override { climbing_ = false; }
   bool graded = true;  // false: the climb goes by hits alone
+  bool frozen = true;  // false: every trial rendered
   int asked = 0;
 
  private:
   SceneView scene_;  // a view: box.view() returns it by value
   const DrawnEdges& edges_;
   Scorer* scorer_;
+  bool climbing_ = false;
 };
 
 }  // namespace
@@ -221,18 +230,22 @@ TEST_CASE("climbOutline: a pose a degree and centimetres off climbs back onto it
                    << " deg -> " << rotationErrorRad(refined, truth) / kDeg << " deg, "
                    << positionError(off, truth) << " -> " << positionError(refined, truth) << " m");
   CHECK(start.share() < 0.2);
-  // Most of the outline back on its edges (0.83 measured; the pose need not be the truth's: a box
+  // Most of the outline back on its edges (0.76 measured; the pose need not be the truth's: a box
   // at one depth trades a turn for a shift).
   CHECK(climbed.share() > 0.6);
   EdgeSupportScore again;
   REQUIRE(image.support(refined, &again));
   CHECK(again.hits == climbed.hits);  // the score returned is the pose returned's
   CHECK(allocations == 0);
-  // A third, finer level puts all of it back (0.997 measured).
+  // A third, finer level puts all of it back when every trial is rendered (0.997 measured). On the
+  // start's pieces (the program's way) it ends at 0.78: the box runs off the image's right border,
+  // the start's pieces stop at that border 7 px short of the truth's (868 samples of 1056), and a
+  // turn traded for a shift fits those as well; the fresh render of where it ends shows the rest.
   climb.levels = 3;
-  const EdgeSupportScore third = climbOutline(image, off, start, climb, nullptr);
-  MESSAGE("three levels: " << third.share());
-  CHECK(third.share() > 0.95);
+  image.frozen = false;
+  CHECK(climbOutline(image, off, start, climb, nullptr).share() > 0.95);
+  image.frozen = true;
+  CHECK(climbOutline(image, off, start, climb, nullptr).share() > 0.6);
   // On its edges already: it stays there (a step that gains one sample may be taken), nothing lost.
   Pose stayed;
   const EdgeSupportScore kept = climbOutline(image, truth, at_truth, climb, &stayed);
@@ -287,4 +300,43 @@ TEST_CASE(
   CHECK(both.turn_deg < 0.25);
   CHECK(both.shift_m < 0.01);
   CHECK(by_hits.turn_deg > both.turn_deg);
+}
+
+TEST_CASE("edge support: rescore projects the last score's pieces, clipped to the image") {
+  test::TestScene box;
+  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
+  box.deriveEdges(kUp);
+  const Pose truth = Pose::identity();
+  const DrawnEdges edges(box.view(), truth);
+  Scorer scorer;
+  EdgeSupportScore none;
+  CHECK(scorer.support.rescore(edges.map(), truth, &none, false) ==
+        Status::kInvalidArgument);  // no pieces yet
+  EdgeSupportScore rendered, projected;
+  REQUIRE(ok(scorer.support.score(box.view(), edges.map(), truth, &rendered, true)));
+  std::size_t allocations = 0;
+  {
+    test::AllocationScope scope;
+    REQUIRE(ok(scorer.support.rescore(edges.map(), truth, &projected, true)));
+    allocations = scope.count();
+  }
+  // At the scored pose: the same pieces walked, the same counts.
+  CHECK(projected.segments == rendered.segments);
+  CHECK(projected.samples == rendered.samples);
+  CHECK(projected.hits == rendered.hits);
+  CHECK(projected.closeness == rendered.closeness);
+  CHECK(allocations == 0);
+  // Moved 1.5 m right: the box runs off the image's left border, its pieces are clipped to it
+  // (fewer samples, nothing read outside), and a move behind the box's front leaves those out.
+  Pose aside = truth;
+  aside.translation.x() -= 1.5;
+  EdgeSupportScore clipped;
+  REQUIRE(ok(scorer.support.rescore(edges.map(), aside, &clipped, true)));
+  CHECK(clipped.samples > 0);
+  CHECK(clipped.samples < rendered.samples);
+  Pose past = truth;
+  past.translation.z() -= 5.0;  // the camera 5 m ahead: the box's front 1 m behind it
+  EdgeSupportScore behind;
+  REQUIRE(ok(scorer.support.rescore(edges.map(), past, &behind, true)));
+  CHECK(behind.segments < rendered.segments);
 }

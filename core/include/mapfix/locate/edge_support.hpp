@@ -63,13 +63,23 @@ class EdgeSupport {
   // `graded`: the closeness too (climbOutline's; misses read up to 2 x graded_radius_px + 1 pixels).
   [[nodiscard]] Status score(const SceneView& scene, ImageView<const std::uint8_t> edges,
                              const Pose& camera_T_model, EdgeSupportScore* out, bool graded = false);
+  // The visible pieces of the last score() projected at `camera_T_model`, without the hidden-line
+  // test (four fifths of a score's cost): climbOutline's trials, a fraction of a degree from that
+  // pose, see what it sees. Pieces are clipped to the image; a piece reaching behind the camera is
+  // left out. kInvalidArgument before any score().
+  [[nodiscard]] Status rescore(ImageView<const std::uint8_t> edges, const Pose& camera_T_model,
+                               EdgeSupportScore* out, bool graded) const;
   // The visible share of `matches`' database lines (`lines`: LocateDb::lines) at the pose.
   [[nodiscard]] Status matchedVisibility(const SceneView& scene, const Pose& camera_T_model,
                                          Span<const DbLine> lines, Span<const LineCorrespondence> matches,
                                          MatchedVisibility* out);
 
  private:
+  void walk(ImageView<const std::uint8_t> edges, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+            bool graded, EdgeSupportScore* out) const;
   EdgeSupportConfig config_;
+  Camera camera_;
+  bool scored_ = false;  // segments_ holds a score()'s pieces
   VisibleLines visible_;
   ExternalVector<VisibleSegment> segments_;
   bool initialized_ = false;
@@ -87,6 +97,10 @@ class PoseImageSupport {
   virtual bool gradedSupport(const Pose& camera_T_model, EdgeSupportScore* score) {
     return support(camera_T_model, score);
   }
+  // climbOutline's trials near `camera_T_model` come between these two: gradedSupport may score
+  // them on what is visible there (EdgeSupport::rescore). Left as they are, every trial is rendered.
+  virtual void beginClimb(const Pose& /*camera_T_model*/) {}
+  virtual void endClimb() {}
   // How much of the matched database lines the pose sees through the caller's model (no image
   // needed, the model is the caller's too); false: unknown (no model).
   virtual bool matchedVisibility(const Pose& /*camera_T_model*/, Span<const DbLine> /*lines*/,
@@ -115,9 +129,10 @@ struct OutlineClimb {
 // few corners, or a hypothesis under the AHRS tilt, can sit degrees and centimetres off the edges
 // of its own building, where the 1-pixel hit band misses much of the outline
 // (LocalizerConfig::outline_climb_step_rad). The search climbs the graded score (closeness, then
-// hits; PoseImageSupport::gradedSupport), then polishes the hits at the finest step from the most
-// met, and returns the most hits met on the way: never fewer than `start_score`; `*refined` gets
-// that pose (may be null). Allocates nothing.
+// hits; PoseImageSupport::gradedSupport, between beginClimb and endClimb), then polishes the hits
+// at the finest step from the most met, and returns the support() of the pose with the most hits
+// met (rendered afresh), or `start_score` when that has no more hits than it: never fewer;
+// `*refined` gets the pose returned's (may be null). Allocates nothing.
 EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const EdgeSupportScore& start_score,
                               const OutlineClimb& climb, Pose* refined);
 
