@@ -3,6 +3,7 @@
 // all on edges, the same box turned by a few degrees (its outline ~35 px off) is not; occluded
 // and back edges are not asked; score() does not allocate.
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -196,16 +197,27 @@ class DrawnImage final : public PoseImageSupport {
   bool climbing_ = false;
 };
 
+// A box between two corners drawn into an edge map at the identity pose, its scorer, and the
+// localizer's view of that image.
+struct DrawnBox {
+  test::TestScene box;
+  std::unique_ptr<DrawnEdges> edges;
+  Scorer scorer;
+  std::unique_ptr<DrawnImage> image;
+  DrawnBox(const Eigen::Vector3d& low, const Eigen::Vector3d& high) {
+    box.box(low, high);
+    box.deriveEdges(kUp);
+    edges = std::make_unique<DrawnEdges>(box.view(), Pose::identity());
+    image = std::make_unique<DrawnImage>(box.view(), *edges, &scorer);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("climbOutline: a pose a degree and centimetres off climbs back onto its outline's edges") {
-  test::TestScene box;
-  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
-  box.deriveEdges(kUp);
+  DrawnBox drawn(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
+  DrawnImage& image = *drawn.image;
   const Pose truth = Pose::identity();
-  const DrawnEdges edges(box.view(), truth);
-  Scorer scorer;
-  DrawnImage image(box.view(), edges, &scorer);
   // Off by 0.6 deg about a skew axis and 3 cm sideways (5 m away: 7 px and 4 px): nine samples in
   // ten miss the 1-pixel band.
   const Pose off(Eigen::AngleAxisd(0.6 * kDeg, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix(),
@@ -256,13 +268,9 @@ TEST_CASE("climbOutline: a pose a degree and centimetres off climbs back onto it
 
 TEST_CASE(
     "climbOutline: a yaw error traded for a shift is undone by orbits about the scene, on the graded score") {
-  test::TestScene box;
-  box.box(Eigen::Vector3d(-1, -1, 4), Eigen::Vector3d(1, 1, 6));  // ahead, its front face 4 m off
-  box.deriveEdges(kUp);
+  DrawnBox drawn(Eigen::Vector3d(-1, -1, 4), Eigen::Vector3d(1, 1, 6));  // ahead, its front face 4 m off
+  DrawnImage& image = *drawn.image;
   const Pose truth = Pose::identity();
-  const DrawnEdges edges(box.view(), truth);
-  Scorer scorer;
-  DrawnImage image(box.view(), edges, &scorer);
   // Orbited by 4 deg about the vertical through a point 4 m ahead, then turned 0.4 deg about the
   // camera's x axis: the front face's centre barely moves, yet 2 % of the outline is in the band.
   const Eigen::Vector3d pivot(0, 0, 4);
@@ -303,21 +311,18 @@ TEST_CASE(
 }
 
 TEST_CASE("edge support: rescore projects the last score's pieces, clipped to the image") {
-  test::TestScene box;
-  box.box(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
-  box.deriveEdges(kUp);
+  DrawnBox drawn(Eigen::Vector3d(0.5, -2.5, 4), Eigen::Vector3d(2.5, -0.5, 6));
+  EdgeSupport& scorer = drawn.scorer.support;
+  const ImageView<const std::uint8_t> map = drawn.edges->map();
   const Pose truth = Pose::identity();
-  const DrawnEdges edges(box.view(), truth);
-  Scorer scorer;
   EdgeSupportScore none;
-  CHECK(scorer.support.rescore(edges.map(), truth, &none, false) ==
-        Status::kInvalidArgument);  // no pieces yet
+  CHECK(scorer.rescore(map, truth, &none, false) == Status::kInvalidArgument);  // no pieces yet
   EdgeSupportScore rendered, projected;
-  REQUIRE(ok(scorer.support.score(box.view(), edges.map(), truth, &rendered, true)));
+  REQUIRE(ok(scorer.score(drawn.box.view(), map, truth, &rendered, true)));
   std::size_t allocations = 0;
   {
     test::AllocationScope scope;
-    REQUIRE(ok(scorer.support.rescore(edges.map(), truth, &projected, true)));
+    REQUIRE(ok(scorer.rescore(map, truth, &projected, true)));
     allocations = scope.count();
   }
   // At the scored pose: the same pieces walked, the same counts.
@@ -331,12 +336,12 @@ TEST_CASE("edge support: rescore projects the last score's pieces, clipped to th
   Pose aside = truth;
   aside.translation.x() -= 1.5;
   EdgeSupportScore clipped;
-  REQUIRE(ok(scorer.support.rescore(edges.map(), aside, &clipped, true)));
+  REQUIRE(ok(scorer.rescore(map, aside, &clipped, true)));
   CHECK(clipped.samples > 0);
   CHECK(clipped.samples < rendered.samples);
   Pose past = truth;
   past.translation.z() -= 5.0;  // the camera 5 m ahead: the box's front 1 m behind it
   EdgeSupportScore behind;
-  REQUIRE(ok(scorer.support.rescore(edges.map(), past, &behind, true)));
+  REQUIRE(ok(scorer.rescore(map, past, &behind, true)));
   CHECK(behind.segments < rendered.segments);
 }
