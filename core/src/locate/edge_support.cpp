@@ -211,8 +211,8 @@ EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const 
   if (image.gradedSupport(start, &graded)) state.climbed = state.most = graded;
   // The graded levels, then the finest step once more on the 1-pixel band itself from the most hits
   // met: the graded score finds the outline's basin, but its 4-pixel reach blurs the last pixels
-  // (the box of test_edge_support.cpp: 0.88 of its outline after three graded levels, 0.997 after
-  // the polish).
+  // (the box of test_edge_support.cpp, every trial rendered: 0.88 of its outline after three graded
+  // levels, 0.997 after the polish).
   for (int level = 0; level <= climb.levels; ++level) {
     const bool polish = level == climb.levels;
     if (polish) {
@@ -224,7 +224,7 @@ EdgeSupportScore climbOutline(PoseImageSupport& image, const Pose& start, const 
     climbLevel(image, step, climb.orbit_ratio > 0 && level == 0, climb, &state);
   }
   image.endClimb();
-  // The trials were scored on the start's visible pieces: the pose kept is rendered afresh.
+  // The trials may have been scored on the start's visible pieces: the pose kept is rendered afresh.
   EdgeSupportScore fresh;
   const bool better = !samePose(state.most_pose, start) && image.support(state.most_pose, &fresh) &&
                       fresh.hits > start_score.hits;
