@@ -124,6 +124,9 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > kMaxQueryLines ||
       config.max_frames == 0)
     return Status::kInvalidArgument;
+  // The located pose's climb test climbs with the rival's settings: no step, no climb to measure.
+  if (config.located_climb_max_turn_rad > 0 && config.outline_climb_step_rad <= 0)
+    return Status::kInvalidArgument;
   config_ = config;
   db_ = db;
   level_R_model_ = mapfix::levelRModel(db.up);

@@ -61,15 +61,21 @@ bool Localizer::rivalOutshinesBest(const LocateQuery& query, LocateResult* resul
 // translation steps are scaled by the depth of the best's matched lines.
 void Localizer::climbBothOutlines(const LocateQuery& query, const Pose& best, const Pose& rival,
                                   LocateResult* result) const {
-  OutlineClimb climb;
-  climb.step_rad = config_.outline_climb_step_rad;
-  climb.levels = config_.outline_climb_levels;
-  climb.depth_m = matchedDepth(best, result->inlier_matches);
+  const OutlineClimb climb = outlineClimb(best, result->inlier_matches);
   result->runner_up_edge_support =
       climbOutline(*query.image_support, rival, result->runner_up_edge_support, climb, nullptr);
   if (double(result->runner_up_edge_support.hits) >=
       config_.outline_rival_ratio * double(result->edge_support.hits))
     result->edge_support = climbOutline(*query.image_support, best, result->edge_support, climb, nullptr);
+}
+
+OutlineClimb Localizer::outlineClimb(const Pose& camera_T_model,
+                                     Span<const LineCorrespondence> matches) const {
+  OutlineClimb climb;
+  climb.step_rad = config_.outline_climb_step_rad;
+  climb.levels = config_.outline_climb_levels;
+  climb.depth_m = matchedDepth(camera_T_model, matches);
+  return climb;
 }
 
 // The mean depth of the matched database lines' midpoints at the pose (1 m when none is in front).
@@ -100,6 +106,26 @@ bool Localizer::poseOutlineShown(const LocateQuery& query, const Pose& camera_T_
     return true;
   }
   return config_.min_pose_edge_share <= 0 || result->pose_edge_support.share() >= config_.min_pose_edge_share;
+}
+
+// LocalizerConfig::located_climb_max_turn_rad. The resection puts the pose where its few corner
+// ends fit; the climb, where the image shows its whole outline. Castle-simu's frame 29 fits 6
+// corners 2.1 deg off the truth with an RMS of 1.75 px and shows half of its outline, enough for the
+// share floor; its climb turns it 2.8 deg. A rotation, not a shift: the target is 2 deg, and the
+// climb's moves of right poses stay within a centimetre either way (docs/LOCALIZATION.md section 7).
+bool Localizer::poseStaysOnOutline(const LocateQuery& query, const Pose& camera_T_model,
+                                   LocateResult* result) {
+  if (config_.located_climb_max_turn_rad <= 0 || query.kind != ViewKind::kPerspective ||
+      query.image_support == nullptr)
+    return true;
+  EdgeSupportScore start;
+  if (!outlineSupport(query, camera_T_model, &start)) return true;  // unknown: nothing changes
+  Pose climbed;
+  climbOutline(*query.image_support, camera_T_model, start,
+               outlineClimb(camera_T_model, result->inlier_matches), &climbed);
+  result->located_climb_turn_rad =
+      Eigen::AngleAxisd(climbed.rotation * camera_T_model.rotation.transpose()).angle();
+  return result->located_climb_turn_rad <= config_.located_climb_max_turn_rad;
 }
 
 bool Localizer::outlineSupport(const LocateQuery& query, const Pose& camera_T_model,

@@ -524,6 +524,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "the image shows too little of the pose's outline";
     return;
   }
+  if (!poseStaysOnOutline(query, r.camera_T_model, result)) {
+    result->reason = "the image's edges turn the pose away";
+    return;
+  }
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

@@ -137,11 +137,20 @@ TEST_CASE("enhanced candidates: coverage finds the turned panorama's lines among
   CHECK(coverage.allocations == 0);
 }
 
-TEST_CASE("a localizer sized for more query lines than its 16-bit votes can count is refused") {
-  Panorama p;
+namespace {
+
+// A small database for the init tests: four lines around one spot.
+void buildFourLinePanorama(Panorama* p) {
   buildPanorama({queryLine(0.1, -0.3, 0.2, VlfSide::kLeft), queryLine(1.2, -0.3, 0.2, VlfSide::kRight),
                  queryLine(2.5, -0.2, 0.3, VlfSide::kLeft), queryLine(4.0, -0.3, 0.2, VlfSide::kRight)},
-                &p);
+                p);
+}
+
+}  // namespace
+
+TEST_CASE("a localizer sized for more query lines than its 16-bit votes can count is refused") {
+  Panorama p;
+  buildFourLinePanorama(&p);
   for (const std::uint32_t lines : {Localizer::kMaxQueryLines, Localizer::kMaxQueryLines + 1, 65535u}) {
     LocalizerConfig config;
     config.max_query_lines = lines;
@@ -150,5 +159,19 @@ TEST_CASE("a localizer sized for more query lines than its 16-bit votes can coun
     Localizer localizer;
     const bool accepted = ok(localizer.init(config, p.db, &arena));
     CHECK(accepted == (lines <= Localizer::kMaxQueryLines));
+  }
+}
+
+TEST_CASE("a localizer asked for the located pose's climb test without the climb's step is refused") {
+  Panorama p;
+  buildFourLinePanorama(&p);
+  for (const double step : {0.0, 0.0087}) {
+    LocalizerConfig config;
+    config.located_climb_max_turn_rad = 0.0175;
+    config.outline_climb_step_rad = step;
+    std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
+    Arena arena(memory.data(), memory.size());
+    Localizer localizer;
+    CHECK(ok(localizer.init(config, p.db, &arena)) == (step > 0));
   }
 }

@@ -242,6 +242,13 @@ struct LocalizerConfig {
   // frames, no right one lost; up to about 50 renders more per frame with a runner-up.
   double outline_climb_step_rad = 0.0;
   int outline_climb_levels = 2;
+  // Single frames, opt-in (> 0, radians; needs outline_climb_step_rad; docs/LOCALIZATION.md section 7
+  // "Castle-simu", session 17 located climb): the located pose is climbed onto the image's edges as
+  // the rival's is, and refused when the climb turns it by more than this: the image puts the
+  // model's outline elsewhere than its corners did. Castle-simu's frame 29 under some AHRS draws is
+  // resected 2.1 deg off from 6 corners and climbs 2.8 deg (to 0.95 deg off); right poses climb at
+  // most 0.5 deg at a 0.5 deg step (draws 1-600). One climb per located frame.
+  double located_climb_max_turn_rad = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
   // Sweeps, opt-in (docs/LOCALIZATION.md section 7, sessions 7 and 8): for the ambiguity rule,
@@ -471,6 +478,9 @@ struct LocateResult {
   // LocalizerConfig::report_edge_share or min_pose_edge_share: the same of the single frame's
   // resected pose, once its resection fits (segments 0: not asked, or unknown).
   EdgeSupportScore pose_edge_support;
+  // LocalizerConfig::located_climb_max_turn_rad: how far the climb turned the single frame's resected
+  // pose (radians; negative: not asked, or the image did not answer).
+  double located_climb_turn_rad = -1.0;
   // min_matched_visible_share or report_matched_visibility: the single frame's matched lines seen
   // from its resected pose, once its resection fits (lines 0: not asked or unknown).
   MatchedVisibility matched_visibility;
@@ -590,6 +600,9 @@ class Localizer {
   // resected pose's outline share into result->pose_edge_support; false when it is below
   // min_pose_edge_share.
   bool poseOutlineShown(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
+  // LocalizerConfig::located_climb_max_turn_rad (localizer_edge_check.cpp): the resected pose's climb
+  // turn into result->located_climb_turn_rad; false when it is past the limit.
+  bool poseStaysOnOutline(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
   // query.image_support->support(camera_T_model, score), remembered for the same pose (last_outline_).
   bool outlineSupport(const LocateQuery& query, const Pose& camera_T_model, EdgeSupportScore* score);
   // LocalizerConfig::min_matched_visible_share (localizer_edge_check.cpp): false when the pose hides
@@ -671,6 +684,9 @@ class Localizer {
   bool rivalOutshinesBest(const LocateQuery& query, LocateResult* result);
   void climbBothOutlines(const LocateQuery& query, const Pose& best, const Pose& rival,
                          LocateResult* result) const;
+  // The climb's settings (outline_climb_step_rad, _levels), its moves scaled by the depth of
+  // `matches`' lines at `camera_T_model`.
+  OutlineClimb outlineClimb(const Pose& camera_T_model, Span<const LineCorrespondence> matches) const;
   double matchedDepth(const Pose& camera_T_model, Span<const LineCorrespondence> matches) const;
   void addCandidate(std::uint32_t q, std::uint32_t line, float score);
   // LocalizerConfig::guided_matches (localizer_guided.cpp).
