@@ -30,7 +30,8 @@ const char* kUsage =
     "                     [--bases-per-line 0|1] [--heading-window DEG]\n"
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
-    "                     [--min-outline S] [--outline-rival R [--outline-climb DEG]]\n"
+    "                     [--min-outline S] [--outline-rival R] [--outline-climb DEG]\n"
+    "                     [--max-climb-turn DEG]\n"
     "                     [--dilated-votes] [--refit-tilt] [--leave-line-out DEG]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
@@ -86,10 +87,14 @@ const char* kUsage =
     "  runner-up, at its hypothesis or resected, shows at least R x the image-edge hits of the best's\n"
     "  outline (1 measured on Castle-simu: the tower turned by 90 degrees; docs/LOCALIZATION.md\n"
     "  section 7, Castle-simu, session 14).\n"
-    "  --outline-climb DEG (with --outline-rival; 0 = off): before that comparison the runner-up's pose,\n"
-    "  and the best's when the runner-up then reaches R, is turned and moved to its most image-edge\n"
-    "  hits (steps of DEG, then DEG / 2). 0.5 measured on Castle-simu: 8 -> 5 wrong of 10000 unseen\n"
-    "  frames, no right one lost (session 15).\n"
+    "  --outline-climb DEG (with --outline-rival or --max-climb-turn; 0 = off): before that comparison\n"
+    "  the runner-up's pose, and the best's when the runner-up then reaches R, is turned and moved to\n"
+    "  its most image-edge hits (steps of DEG, then DEG / 2). 0.5 measured on Castle-simu: 8 -> 5 wrong\n"
+    "  of 10000 unseen frames, no right one lost (session 15).\n"
+    "  --max-climb-turn DEG (with --outline-climb; 0 = off): a single frame is refused when climbing its\n"
+    "  located pose onto the image's edges turns it by more than DEG: the image puts the model's outline\n"
+    "  elsewhere than the pose's corners did. 1 measured on Castle-simu: a pose resected 2.1 deg off\n"
+    "  climbs 2.8 deg, right ones at most 0.5 deg (session 17).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --refit-tilt: a single frame is also refused as ambiguous when its best and runner-up hypotheses,\n"
@@ -151,7 +156,7 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
 // --edge-check, --edge-check-min-share, --min-visible, --min-outline, --outline-rival,
-// --outline-climb. *taken: k is
+// --outline-climb, --max-climb-turn. *taken: k is
 // one of them.
 bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken,
                       std::string* error) {
@@ -183,6 +188,10 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
     double deg = 0;
     if (!parseNumber(k, v, 0, 5, &deg, error)) return false;
     c.outline_climb_step_rad = deg * 3.14159265358979 / 180.0;
+  } else if (k == "--max-climb-turn") {
+    double deg = 0;
+    if (!parseNumber(k, v, 0, 10, &deg, error)) return false;
+    c.located_climb_max_turn_rad = deg * 3.14159265358979 / 180.0;
   } else {
     *taken = false;
   }
@@ -313,8 +322,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     *error = "--sweep wants K >= 1";
     return false;
   }
-  if (io::unpairedKey(o->locate.localizer) != nullptr) {
-    *error = "--outline-climb needs --outline-rival R (it climbs the poses that test compares)";
+  const io::UnpairedKey unpaired = io::unpairedKey(o->locate.localizer);
+  if (unpaired.key != nullptr) {
+    *error = std::string(unpaired.key) == "outline_climb_step_rad"
+                 ? "--outline-climb needs --outline-rival R or --max-climb-turn DEG (the climb is a step of "
+                   "those tests)"
+                 : "--max-climb-turn needs --outline-climb DEG (the climb it measures)";
     return false;
   }
   if (io::needsScene(o->locate.localizer) && o->models.empty()) {
@@ -322,7 +335,8 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
     const char* flag = key == "edge_check_ratio"            ? "--edge-check"
                        : key == "min_matched_visible_share" ? "--min-visible"
                        : key == "min_pose_edge_share"       ? "--min-outline"
-                                                            : "--outline-rival";
+                       : key == "outline_rival_ratio"       ? "--outline-rival"
+                                                            : "--max-climb-turn";
     *error = std::string(flag) +
              " needs --model FILE (the database's model, as given to mapfix-db: the check looks at it from "
              "the pose)";

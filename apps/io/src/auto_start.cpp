@@ -132,6 +132,12 @@ const Row kRows[] = {
             "(0: off, the default; 0.0087 = 0.5 deg measured on Castle-simu: 8 -> 5 wrong of 10000 unseen "
             "frames, no right one lost; up to about 50 more depth renders per frame with a runner-up)",
             &LocalizerConfig::outline_climb_step_rad),
+    realKey("located_climb_max_turn_rad", 0, 0.2,
+            "with outline_climb_step_rad: a single frame is refused when climbing its located pose onto the "
+            "image's edges turns it by more than this (0: off, the default; 0.0175 = 1 deg measured on "
+            "Castle-simu: a pose resected 2.1 deg off climbs 2.8 deg, right ones at most 0.5 deg; needs the "
+            "tracker's model; one climb per located frame)",
+            &LocalizerConfig::located_climb_max_turn_rad),
     flagKey(
         "vote_table_dilated",
         "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "
@@ -231,6 +237,12 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
 bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
                      std::string* error) {
   options_ = options;
+  // Before the localizer, which refuses an unpaired setting too but cannot say which.
+  const UnpairedKey unpaired = unpairedKey(options.locate.localizer);
+  if (unpaired.key != nullptr)
+    return *error = std::string(unpaired.key) + " needs " + unpaired.needs +
+                    " (the climb is a step of those tests)",
+           false;
   source_ = db;
   intrinsics_ = intrinsics;
   frames_.reserve(1);
@@ -253,9 +265,6 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
 }
 
 bool AutoStart::attachScene(const LocateDb& db, std::string* error) {
-  if (const char* key = unpairedKey(options_.locate.localizer))
-    return *error = std::string(key) + " needs outline_rival_ratio (it climbs the poses that test compares)",
-           false;
   if (!needsScene(options_.locate.localizer)) return true;
   // Named after the key that asked for the model.
   const std::string key = sceneKey(options_.locate.localizer);

@@ -6,7 +6,9 @@
 // (times aside). Both need the database's model; without it they are refused by name.
 // --outline-climb DEG (outline_climb_step_rad, session 15) climbs the rival test's poses first: under
 // draw 61 (tests/data/castle_simu/ahrs_seed61.csv) it refuses frame 20, the tower turned by 90 deg,
-// which the two alone keep; it needs --outline-rival.
+// which the two alone keep; it needs --outline-rival (or --max-climb-turn). --max-climb-turn DEG
+// (located_climb_max_turn_rad, session 17) refuses a located pose whose climb turns it past DEG:
+// under draw 160 (ahrs_seed160.csv) frame 29, resected 2.1 deg off.
 #include <string>
 
 #include "one_row_refused.hpp"
@@ -36,6 +38,51 @@ TEST_CASE("mapfix-locate --outline-climb 0.5: draw 61's turned tower at frame 20
   test::checkOneRowRefused(c);
 }
 
+TEST_CASE("mapfix-locate --max-climb-turn 1: draw 160's frame 29, 2.1 deg off, refused, the rest kept") {
+  test::OneRowRefused c;
+  c.ahrs = "castle_simu/ahrs_seed160.csv";
+  c.base = " " + test::castleModelArgs() + " --min-outline 0.5 --outline-rival 1 --outline-climb 0.5";
+  c.flag = "--max-climb-turn 1";
+  c.frame = 29;
+  c.reason = "the image's edges turn the pose away";
+  c.min_located = 12;  // 16 measured
+  test::checkOneRowRefused(c);
+}
+
+// With every outline test and the climb test, 4 agreeing lines instead of 5 (session 17, docs/LOCALIZATION.md
+// section 7 "Session 17 (four lines with the outline tests)"): under draw 160's AHRS log 26 -> 29 of
+// frames 1-40 located, every one within 2 cm / 2 deg.
+TEST_CASE("mapfix-locate with the outline tests and the climb test: four agreeing lines, every pose right") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-db").c_str(), X_OK) == 0,
+                  "build mapfix-db and mapfix-locate first");
+  test::TempDir dir;
+  std::string out;
+  test::CastleTower tower;
+  REQUIRE_MESSAGE(test::castleTower(dir.path, &tower, &out), out);
+  const std::string locate = tower.locate + " --first 1 --last 40 --ahrs " +
+                             test::testData("castle_simu/ahrs_seed160.csv") + " " + test::castleModelArgs() +
+                             " --edge-check 1.5 --min-outline 0.5 --outline-rival 1 --outline-climb 0.5"
+                             " --max-climb-turn 1";
+  int located[2] = {0, 0};
+  for (const int lines : {5, 4}) {
+    out.clear();
+    REQUIRE_MESSAGE(test::run(locate + " --min-lines " + std::to_string(lines), &out) == 0, out);
+    const std::vector<test::PoseRow> rows = test::readPoseRows(tower.csv);
+    REQUIRE(rows.size() == 40);
+    for (const test::PoseRow& row : rows) {
+      if (row.status != "located") continue;
+      REQUIRE(row.has_pose);
+      const Pose& truth = tower.truth[std::size_t(row.frame - 1)].camera_T_model;
+      INFO("--min-lines " << lines << ", frame " << row.frame);
+      CHECK(positionError(row.camera_T_model, truth) < 0.02);
+      CHECK(rotationErrorRad(row.camera_T_model, truth) * 180.0 / 3.14159265358979 < 2.0);
+      ++located[lines - 4];
+    }
+  }
+  CHECK(located[1] >= 24);         // 5 lines: 26 measured
+  CHECK(located[0] > located[1]);  // 4 lines: 29
+}
+
 TEST_CASE("mapfix-locate --min-outline and --outline-rival need the model and a number in range") {
   const std::string locate = test::exe("mapfix-locate") +
                              " --db none.mfxdb --intrinsics 700,700,320,240 --frames f%04d.pgm --ahrs a.csv"
@@ -45,7 +92,10 @@ TEST_CASE("mapfix-locate --min-outline and --outline-rival need the model and a 
       {" --outline-rival 1", "--outline-rival needs --model FILE"},
       {" --min-outline 1.5", "--min-outline wants a number in [0, 1], not '1.5'"},
       {" --outline-rival -1", "--outline-rival wants a number in [0, 100], not '-1'"},
-      {" --outline-climb 0.5", "--outline-climb needs --outline-rival R"},
+      {" --outline-climb 0.5", "--outline-climb needs --outline-rival R or --max-climb-turn DEG"},
+      {" --max-climb-turn 1", "--max-climb-turn needs --outline-climb DEG"},
+      {" --outline-climb 0.5 --max-climb-turn 1", "--max-climb-turn needs --model FILE"},
+      {" --outline-climb 0.5 --max-climb-turn 11", "--max-climb-turn wants a number in [0, 10], not '11'"},
       {" --outline-rival 1 --outline-climb 6", "--outline-climb wants a number in [0, 5], not '6'"}};
   for (const auto& r : kRefused) {
     std::string out;

@@ -93,14 +93,24 @@ TEST_CASE("io::AutoStart with edge_check_ratio: the tracker's model settles the 
     CHECK_FALSE(outline_no_model.init(db, k, outline, &error));
     CHECK_MESSAGE(error.find(std::string(key) + " needs the model") != std::string::npos, error);
   }
-  // The outline climb (session 15) acts inside the outline rival test: alone it is refused by name.
-  io::AutoStartOptions climb_alone;
-  REQUIRE(io::setAutoStartOption("outline_climb_step_rad", 0.0087, &climb_alone, &error));
-  io::AutoStart climbing;
-  climbing.setScene(scene.view());
-  error.clear();
-  CHECK_FALSE(climbing.init(db, k, climb_alone, &error));
-  CHECK_MESSAGE(error.find("outline_climb_step_rad needs outline_rival_ratio") != std::string::npos, error);
+  // The outline climb (session 15) acts inside the outline rival test or the located pose's climb
+  // test (session 17), which measures it: either alone is refused by name.
+  const struct {
+    const char* key;
+    double value;
+    const char* refusal;
+  } kUnpaired[] = {
+      {"outline_climb_step_rad", 0.0087, "outline_climb_step_rad needs outline_rival_ratio"},
+      {"located_climb_max_turn_rad", 0.0175, "located_climb_max_turn_rad needs outline_climb_step_rad"}};
+  for (const auto& u : kUnpaired) {
+    io::AutoStartOptions alone;
+    REQUIRE(io::setAutoStartOption(u.key, u.value, &alone, &error));
+    io::AutoStart climbing;
+    climbing.setScene(scene.view());
+    error.clear();
+    CHECK_FALSE(climbing.init(db, k, alone, &error));
+    CHECK_MESSAGE(error.find(u.refusal) != std::string::npos, error);
+  }
 
   io::AutoStart checked;
   checked.setScene(scene.view());

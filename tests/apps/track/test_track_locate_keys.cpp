@@ -102,7 +102,8 @@ TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start
        "single_leave_line_out_max_turn_rad -0.1: want a number in [0, 3.14159]"},
       {"min_pose_edge_share = 1.1", "min_pose_edge_share 1.1: want a number in [0, 1]"},
       {"outline_rival_ratio = 101", "outline_rival_ratio 101: want a number in [0, 100]"},
-      {"outline_climb_step_rad = 0.2", "outline_climb_step_rad 0.2: want a number in [0, 0.1]"}};
+      {"outline_climb_step_rad = 0.2", "outline_climb_step_rad 0.2: want a number in [0, 0.1]"},
+      {"located_climb_max_turn_rad = 0.3", "located_climb_max_turn_rad 0.3: want a number in [0, 0.2]"}};
   for (const auto& line : kOutOfRange)
     CHECK(refusal(dir, std::string("locate.") + line[0] + "\n") == bad + "1: locate." + line[1]);
   // The tracker-only loader (the node's tracker_config: its localizer keys are pose.locate.*)

@@ -4,7 +4,9 @@
 // its vertical lines fit, its roof and wall horizontals miss their edges); outline_rival_ratio
 // refuses a pose whose runner-up shows more of its outline (frame 23 under draw 26's AHRS: the
 // tower turned by 90 degrees, 0.52 m off, outvotes the true pose by lines). A right pose (frame 9,
-// exact AHRS) keeps its pose bit for bit under both. No allocation.
+// exact AHRS) keeps its pose bit for bit under both. located_climb_max_turn_rad refuses a pose its
+// climb onto the image's edges turns past the limit (frame 29 under draw 160, 2.1 deg off). No
+// allocation.
 #include <string>
 #include <vector>
 
@@ -50,6 +52,17 @@ Runs locateBoth(int frame, const RollPitchYaw& draw, Set set) {
   CHECK(runs.plain.allocations == 0);
   CHECK(runs.checked.allocations == 0);
   return runs;
+}
+
+// The two outline tests at their measured settings (session 14), and with the climb at its
+// measured step (session 15).
+void outlineTests(LocalizerConfig* c) {
+  c->min_pose_edge_share = 0.5;
+  c->outline_rival_ratio = 1.0;
+}
+void outlineTestsClimbing(LocalizerConfig* c) {
+  outlineTests(c);
+  c->outline_climb_step_rad = 0.5 * kDeg;
 }
 
 bool wrong(const test::LocatedRun& run, const Pose& truth) {
@@ -128,16 +141,11 @@ TEST_CASE("outline_climb_step_rad: a rival a few centimetres off its edges climb
   // Frame 20 under draw 61's AHRS: the tower turned by 90 degrees outvotes the true pose (6 lines
   // to 4) and, as scored, outshines it too (877 hits to 779): the true runner-up, 3 cm off at its
   // hypothesis, sits beside its edges.
-  auto both = [](LocalizerConfig* c) {
-    c->min_pose_edge_share = 0.5;
-    c->outline_rival_ratio = 1.0;
-  };
-  const Runs runs = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), [&](LocalizerConfig* c) {
-    both(c);
-    c->outline_climb_step_rad = 0.5 * kDeg;
+  const Runs runs = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), [](LocalizerConfig* c) {
+    outlineTestsClimbing(c);
     c->outline_climb_levels = 2;
   });
-  Runs unclimbed = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), both);
+  Runs unclimbed = locateBoth(20, drawError(-1.798552, -1.476295, 0.603909), outlineTests);
   REQUIRE(wrong(unclimbed.checked, truthOf(20)));  // the premise: the outline tests alone keep it
   CHECK(positionError(unclimbed.checked.result.camera_T_model, truthOf(20)) > 0.3);  // 0.54 m
   CHECK_FALSE(ok(runs.checked.result.status));
@@ -158,15 +166,8 @@ TEST_CASE(
   // shown to the best's 0.64. Turns and moves alone left it short (session 15); the orbits and
   // the graded score bring it past the best (session 16).
   const RollPitchYaw draw = drawError(-2.748366, 0.014998, -0.497387);
-  auto both = [](LocalizerConfig* c) {
-    c->min_pose_edge_share = 0.5;
-    c->outline_rival_ratio = 1.0;
-  };
-  const Runs runs = locateBoth(23, draw, [&](LocalizerConfig* c) {
-    both(c);
-    c->outline_climb_step_rad = 0.5 * kDeg;
-  });
-  Runs unclimbed = locateBoth(23, draw, both);
+  const Runs runs = locateBoth(23, draw, outlineTestsClimbing);
+  Runs unclimbed = locateBoth(23, draw, outlineTests);
   REQUIRE(wrong(unclimbed.checked, truthOf(23)));  // the premise: the outline tests alone keep it
   CHECK(positionError(unclimbed.checked.result.camera_T_model, truthOf(23)) > 0.3);  // 0.52 m
   CHECK_FALSE(ok(runs.checked.result.status));
@@ -174,16 +175,52 @@ TEST_CASE(
   CHECK(runs.checked.result.runner_up_edge_support.hits >= runs.checked.result.edge_support.hits);
 }
 
+TEST_CASE("located_climb_max_turn_rad: a pose resected 2.1 deg off, whose outline climbs away, is refused") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  // Frame 29 under draw 160's AHRS: 6 corners fit 2.1 deg off the truth, half of the outline shows
+  // (above the 0.5 floor) and no rival reaches it. Climbed onto the image's edges, the pose turns
+  // 2.8 deg (session 17).
+  const Runs runs = locateBoth(29, drawError(-2.050821, -0.934820, -0.544330), [](LocalizerConfig* c) {
+    outlineTestsClimbing(c);
+    c->located_climb_max_turn_rad = 1.0 * kDeg;
+  });
+  Runs unchecked = locateBoth(29, drawError(-2.050821, -0.934820, -0.544330), outlineTestsClimbing);
+  REQUIRE(wrong(unchecked.checked, truthOf(29)));  // the premise: the outline tests and climb keep it
+  CHECK(rotationErrorRad(unchecked.checked.result.camera_T_model, truthOf(29)) > 2.0 * kDeg);  // 2.14
+  CHECK(unchecked.checked.result.located_climb_turn_rad < 0);                                  // not asked
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) == "the image's edges turn the pose away");
+  CHECK(runs.checked.result.located_climb_turn_rad > 2.0 * kDeg);  // 2.83 measured
+}
+
+TEST_CASE("located_climb_max_turn_rad: a right pose climbs less than the limit and keeps its pose") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  // Frame 27 under the same draw: located 1.5 mm / 0.30 deg off.
+  const Runs runs = locateBoth(27, drawError(-0.344488, 0.994899, 0.952557), [](LocalizerConfig* c) {
+    c->outline_climb_step_rad = 0.5 * kDeg;
+    c->located_climb_max_turn_rad = 1.0 * kDeg;
+  });
+  REQUIRE(ok(runs.plain.result.status));
+  REQUIRE(test::castleRight(runs.plain.result, truthOf(27)));
+  REQUIRE(ok(runs.checked.result.status));
+  CHECK(runs.checked.result.camera_T_model.matrix() == runs.plain.result.camera_T_model.matrix());
+  CHECK(runs.checked.result.located_climb_turn_rad >= 0);
+  CHECK(runs.checked.result.located_climb_turn_rad <= 1.0 * kDeg);
+}
+
 TEST_CASE("the outline tests keep a right pose as it was") {
   if (!test::castleInstalled()) {
     MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
     return;
   }
-  const Runs runs = locateBoth(9, RollPitchYaw(), [](LocalizerConfig* c) {
-    c->min_pose_edge_share = 0.5;
-    c->outline_rival_ratio = 1.0;
-    c->outline_climb_step_rad = 0.5 * kDeg;  // climbs only a rival that reaches the best's count
-  });
+  // The climb climbs only a rival that reaches the best's count.
+  const Runs runs = locateBoth(9, RollPitchYaw(), outlineTestsClimbing);
   REQUIRE(ok(runs.plain.result.status));
   REQUIRE(test::castleRight(runs.plain.result, truthOf(9)));
   REQUIRE(ok(runs.checked.result.status));
@@ -203,8 +240,7 @@ TEST_CASE("the outline tests ask the image about each pose once") {
   test::CastleFrameQuery castle;
   REQUIRE_MESSAGE(castle.load(9, true, &error, RollPitchYaw()), error);
   LocalizerConfig config = io::FrameLocator::localizerConfig(castle.options);
-  config.min_pose_edge_share = 0.5;
-  config.outline_rival_ratio = 1.0;
+  outlineTests(&config);
   LocateQuery query = castle.locator.query();
   RecordingSupport recording(query.image_support);
   recording.asked.reserve(16);  // before the run: its pushes must not allocate
