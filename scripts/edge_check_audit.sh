@@ -8,7 +8,7 @@
 #   The two refusal tests (session 13; scripts/refusal_table.py sums them): vis: --min-visible 0.5;
 #   tilt: --refit-tilt 1; vt: both; ll4 / ll180: --leave-line-out-deg 4 / 180; vtl4 / vtl180: all.
 #   The outline tests (session 14): es: --min-edge-share 0.5 --outline-rival 1; tes: and --refit-tilt 1;
-#   esc: es and --outline-climb 0.5 (session 15).
+#   esc: es and --outline-climb 0.5 (session 15); escm: esc and --max-climb-turn 1 (session 17).
 # usage: scripts/edge_check_audit.sh BIN OUTDIR MODE [castle|castlemore|draws|blocklocated|block|segments|more|other]...
 set -eu
 bin=$1 out=$2 mode=$3
@@ -27,7 +27,8 @@ case $mode in
   es) extra="--min-edge-share 0.5 --outline-rival 1" ;;
   tes) extra="--refit-tilt 1 --min-edge-share 0.5 --outline-rival 1" ;;
   esc) extra="--min-edge-share 0.5 --outline-rival 1 --outline-climb 0.5" ;;
-  *) echo "mode: def|chk|all|vis|tilt|vt|ll4|ll180|vtl4|vtl180|es|tes|esc" >&2; exit 2 ;;
+  escm) extra="--min-edge-share 0.5 --outline-rival 1 --outline-climb 0.5 --max-climb-turn 1" ;;
+  *) echo "mode: def|chk|all|vis|tilt|vt|ll4|ll180|vtl4|vtl180|es|tes|esc|escm" >&2; exit 2 ;;
 esac
 mkdir -p "$out"
 

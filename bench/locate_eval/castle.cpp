@@ -93,6 +93,8 @@ int runCastle(int argc, char** argv) {
       options.localizer.verify_radius_m = std::atof(v.c_str());
     else if (k == "--min-lines")
       options.localizer.min_inliers = std::uint32_t(std::atoi(v.c_str()));
+    else if (k == "--min-fraction")  // of the view's expected lines found (min_inlier_fraction)
+      options.localizer.min_inlier_fraction = std::atof(v.c_str());
     else if (k == "--yaw-offset-deg")
       yaw_offset_rad = std::atof(v.c_str()) * 3.14159265358979 / 180.0;
     else if (k == "--ahrs-seed")

@@ -46,6 +46,9 @@ void traceOutcome(const char* label, int index, const io::LocateOutcome& out, co
   if (r.pose_edge_support.segments > 0)
     std::fprintf(stderr, " pose edge share %.3f (%u of %u, %u pieces) |", r.pose_edge_support.share(),
                  r.pose_edge_support.hits, r.pose_edge_support.samples, r.pose_edge_support.segments);
+  if (r.located_climb_turn_rad >= 0)
+    std::fprintf(stderr, " located climb turn %.3f deg |",
+                 r.located_climb_turn_rad * 180.0 / 3.14159265358979);
   const MatchedVisibility& mv = r.matched_visibility;
   if (mv.lines > 0)
     std::fprintf(stderr, " matched visible %.3f (%.1f of %.1f m, %u of %u lines) |", mv.share(), mv.visible_m,

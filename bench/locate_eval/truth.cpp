@@ -110,6 +110,9 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
   else if (key ==
            "--outline-climb")  // outline_climb_step_rad: both poses climb to their most edge hits first
     options->localizer.outline_climb_step_rad = x * 3.14159265358979 / 180.0;
+  else if (key ==
+           "--max-climb-turn")  // located_climb_max_turn_rad: refuse a located pose its climb turns past this
+    options->localizer.located_climb_max_turn_rad = x * 3.14159265358979 / 180.0;
   else if (key == "--outline-climb-levels")
     options->localizer.outline_climb_levels = int(x);
   else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)
