@@ -1,7 +1,9 @@
 // mapfix-track --init auto (issue 7): the localizer starts the tracker with no prior pose, and a
 // tracker that reports `lost` re-localizes by itself. Castle-simu with five blank frames (a
 // covered lens) in the middle; the config loses the track after a few of them (the default
-// 1 m position limit would carry the prediction through), so the recovery path runs.
+// 1 m position limit would carry the prediction through), so the recovery path runs. The shipped
+// exact-map config (docs/examples/exact_map_auto_start.cfg) refuses a wrong start that the
+// defaults take.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -91,6 +93,49 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
   const std::size_t from = out.rfind(' ', at - 1);
   const int restarts = std::atoi(out.substr(from + 1, at - from - 1).c_str());
   CHECK(restarts >= 2);  // the start and at least one recovery
+}
+
+// docs/examples/exact_map_auto_start.cfg as its users run it: every key in it taken, and the start
+// refused until the localizer's pose is right. Under draw 160's AHRS log the localizer without the
+// file's locate.* keys locates frame 29 1.4 cm / 2.14 deg off (tests/data/castle_simu/README.md)
+// and the track starts there (without any of them the run's largest error is 14.6 mm; without
+// located_climb_max_turn_rad alone frame 29 is tracked too). Measured with the file (session 18): frames
+// 29-31 refused (init), located at 32, 8 of the 12 frames tracked within 1.6 mm / 0.1 deg.
+TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg starts on a right pose") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
+                  "build mapfix-track and mapfix-db first");
+  test::TempDir dir;
+  std::string out, error;
+  const std::string db = dir.path + "/castle.mfxdb";
+  REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --out " + db,
+                    &out) == 0);
+  std::vector<io::TrajectoryRow> truth;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
+  REQUIRE(truth.size() >= 40);
+  const std::string csv = dir.path + "/track.csv";
+  out.clear();
+  const int code =
+      test::run(test::exe("mapfix-track") + test::castleModelArgs() + " --frames " + test::castleDir() +
+                    "/Images/Image_%04d.pgm --first 29 --last 40 --init auto --db " + db + " --ahrs " +
+                    test::testData("castle_simu/ahrs_seed160.csv") + " --config " +
+                    test::testData("../../docs/examples/exact_map_auto_start.cfg") + " --quiet --out " + csv,
+                &out);
+  INFO(out);
+  REQUIRE(code == 0);
+  const std::vector<test::PoseRow> rows = test::readPoseRows(csv);
+  REQUIRE(rows.size() == 12);
+  CHECK(rows.front().status == "init");  // frame 29 refused
+  int tracked = 0;
+  for (const test::PoseRow& r : rows) {
+    if (r.status != "tracked") continue;
+    INFO("frame " << r.frame);
+    REQUIRE(r.has_pose);
+    const Pose& t = truth[std::size_t(r.frame - 1)].camera_T_model;
+    CHECK(positionError(r.camera_T_model, t) < 0.005);
+    CHECK(rotationErrorRad(r.camera_T_model, t) < 0.5 * 0.0174533);
+    ++tracked;
+  }
+  CHECK(tracked >= 6);  // 8 measured
 }
 
 }  // namespace mapfix
