@@ -11,23 +11,30 @@ def pose(r, off):
     return R, t
 def centre(R, t):  # -R^T t
     return [-sum(R[i][j] * t[i] for i in range(3)) for j in range(3)]
-truth = {}
-with open(sys.argv[2] if len(sys.argv) > 2 else 'tests/data/castle_simu/gt.csv') as f:
-    rd = csv.reader(f); next(rd)
-    for r in rd: truth[int(r[0])] = pose(r, 1)
-loc = good = wrong = 0
-rows = []
-with open(sys.argv[1]) as f:
-    rd = csv.reader(f); next(rd)
-    for r in rd:
-        if r[1] != 'located': continue
-        loc += 1
-        R, t = pose(r, 2); Rt, tt = truth[int(r[0])]
-        a, b = centre(R, t), centre(Rt, tt)
-        e_pos = math.dist(a, b)
-        tr = sum(R[i][j] * Rt[i][j] for i in range(3) for j in range(3))  # trace(R Rt^T)
-        e_rot = math.degrees(math.acos(max(-1, min(1, (tr - 1) / 2))))
-        ok = e_pos <= 0.02 and e_rot <= 2.0
-        good += ok; wrong += not ok
-        if not ok: rows.append(f"frame {r[0]} {e_pos:.3f} m {e_rot:.1f} deg")
-print(f"located {loc} right {good} wrong {wrong}", "; ".join(rows))
+def read_truth(path):
+    truth = {}
+    with open(path) as f:
+        rd = csv.reader(f); next(rd)
+        for r in rd: truth[int(r[0])] = pose(r, 1)
+    return truth
+def errors(row, truth):
+    """A CSV row's pose (columns 2-13) against the truth: camera centre (m), rotation (deg)."""
+    R, t = pose(row, 2); Rt, tt = truth[int(row[0])]
+    tr = sum(R[i][j] * Rt[i][j] for i in range(3) for j in range(3))  # trace(R Rt^T)
+    return math.dist(centre(R, t), centre(Rt, tt)), math.degrees(math.acos(max(-1, min(1, (tr - 1) / 2))))
+def main():
+    truth = read_truth(sys.argv[2] if len(sys.argv) > 2 else 'tests/data/castle_simu/gt.csv')
+    loc = good = wrong = 0
+    rows = []
+    with open(sys.argv[1]) as f:
+        rd = csv.reader(f); next(rd)
+        for r in rd:
+            if r[1] != 'located': continue
+            loc += 1
+            e_pos, e_rot = errors(r, truth)
+            ok = e_pos <= 0.02 and e_rot <= 2.0
+            good += ok; wrong += not ok
+            if not ok: rows.append(f"frame {r[0]} {e_pos:.3f} m {e_rot:.1f} deg")
+    print(f"located {loc} right {good} wrong {wrong}", "; ".join(rows))
+if __name__ == '__main__':
+    main()
