@@ -3,7 +3,7 @@
 // covered lens) in the middle; the config loses the track after a few of them (the default
 // 1 m position limit would carry the prediction through), so the recovery path runs. The shipped
 // exact-map config (docs/examples/exact_map_auto_start.cfg) refuses a wrong start that the
-// defaults take.
+// defaults take, and a tracked pose on too few lines.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -95,47 +95,77 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
   CHECK(restarts >= 2);  // the start and at least one recovery
 }
 
-// docs/examples/exact_map_auto_start.cfg as its users run it: every key in it taken, and the start
-// refused until the localizer's pose is right. Under draw 160's AHRS log the localizer without the
-// file's locate.* keys locates frame 29 1.4 cm / 2.14 deg off (tests/data/castle_simu/README.md)
-// and the track starts there (without any of them the run's largest error is 14.6 mm; without
-// located_climb_max_turn_rad alone frame 29 is tracked too). Measured with the file (session 18): frames
-// 29-31 refused (init), located at 32, 8 of the 12 frames tracked within 1.6 mm / 0.1 deg.
-TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg starts on a right pose") {
-  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
-                  "build mapfix-track and mapfix-db first");
+namespace {
+
+// mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg, as its users run it, over
+// Castle-simu's frames FIRST-LAST under the AHRS log AHRS (tests/data); every row read back.
+std::vector<test::PoseRow> trackWithExampleConfig(int first, int last, const std::string& ahrs) {
   test::TempDir dir;
-  std::string out, error;
+  std::string out;
   const std::string db = dir.path + "/castle.mfxdb";
   REQUIRE(test::run(test::exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet --out " + db,
                     &out) == 0);
-  std::vector<io::TrajectoryRow> truth;
-  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
-  REQUIRE(truth.size() >= 40);
   const std::string csv = dir.path + "/track.csv";
   out.clear();
-  const int code =
-      test::run(test::exe("mapfix-track") + test::castleModelArgs() + " --frames " + test::castleDir() +
-                    "/Images/Image_%04d.pgm --first 29 --last 40 --init auto --db " + db + " --ahrs " +
-                    test::testData("castle_simu/ahrs_seed160.csv") + " --config " +
-                    test::testData("../../docs/examples/exact_map_auto_start.cfg") + " --quiet --out " + csv,
-                &out);
+  const int code = test::run(
+      test::exe("mapfix-track") + test::castleModelArgs() + " --frames " + test::castleDir() +
+          "/Images/Image_%04d.pgm --first " + std::to_string(first) + " --last " + std::to_string(last) +
+          " --init auto --db " + db + " --ahrs " + test::testData(ahrs) + " --config " +
+          test::testData("../../docs/examples/exact_map_auto_start.cfg") + " --quiet --out " + csv,
+      &out);
   INFO(out);
   REQUIRE(code == 0);
-  const std::vector<test::PoseRow> rows = test::readPoseRows(csv);
-  REQUIRE(rows.size() == 12);
-  CHECK(rows.front().status == "init");  // frame 29 refused
+  return test::readPoseRows(csv);
+}
+
+// The rows tracked, each checked against the truth: within 5 mm and 0.5 deg.
+int trackedOnTruth(const std::vector<test::PoseRow>& rows) {
+  std::vector<io::TrajectoryRow> truth;
+  std::string error;
+  REQUIRE(io::readTrajectoryCsv(test::testData("castle_simu/gt.csv"), &truth, &error));
   int tracked = 0;
   for (const test::PoseRow& r : rows) {
     if (r.status != "tracked") continue;
     INFO("frame " << r.frame);
     REQUIRE(r.has_pose);
+    REQUIRE(std::size_t(r.frame) <= truth.size());
     const Pose& t = truth[std::size_t(r.frame - 1)].camera_T_model;
     CHECK(positionError(r.camera_T_model, t) < 0.005);
     CHECK(rotationErrorRad(r.camera_T_model, t) < 0.5 * 0.0174533);
     ++tracked;
   }
-  CHECK(tracked >= 6);  // 8 measured
+  return tracked;
+}
+
+}  // namespace
+
+// The file's locate.* keys: the start refused until the localizer's pose is right. Under draw
+// 160's AHRS log the localizer without them locates frame 29 1.4 cm / 2.14 deg off
+// (tests/data/castle_simu/README.md) and the track starts there (without any of them the run's
+// largest error is 14.6 mm; without located_climb_max_turn_rad alone frame 29 is tracked too).
+// Measured with the file (session 18): frames 29-31 refused (init), located at 32, 8 of the 12
+// frames tracked within 1.6 mm / 0.1 deg.
+TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg starts on a right pose") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
+                  "build mapfix-track and mapfix-db first");
+  const std::vector<test::PoseRow> rows = trackWithExampleConfig(29, 40, "castle_simu/ahrs_seed160.csv");
+  REQUIRE(rows.size() == 12);
+  CHECK(rows.front().status == "init");  // frame 29 refused
+  CHECK(trackedOnTruth(rows) >= 6);      // 8 measured
+}
+
+// The file's accept.min_lines: a pose on too few lines is not taken. Under draw 161's AHRS log the
+// localizer starts the track right at frame 1 (1 mm / 0.1 deg), and with the tracker's default 5
+// lines frame 2 is taken 26 mm / 2.8 deg off on 6 lines, where the AHRS noise put its prediction,
+// and 30 of the 31 frames tracked stay 21-34 mm / 2.1-4.0 deg off. Measured with the file
+// (session 18): 39 of 40 tracked within 1.9 mm / 0.21 deg.
+TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg stays on the truth") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
+                  "build mapfix-track and mapfix-db first");
+  const std::vector<test::PoseRow> rows = trackWithExampleConfig(1, 40, "castle_simu/ahrs_seed161.csv");
+  REQUIRE(rows.size() == 40);
+  CHECK(rows.front().status == "tracked");  // located at frame 1
+  CHECK(trackedOnTruth(rows) >= 36);        // 39 measured
 }
 
 }  // namespace mapfix
