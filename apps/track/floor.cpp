@@ -156,9 +156,10 @@ struct Floor {
   Eigen::Vector3d last_error_camera = Eigen::Vector3d::Zero();
   double last_position_std_m = std::nan("");  // the last fit's a priori camera-centre std (nan: none)
 
-  // Do `edges` fix the pose as the tracker would ask of them? At least its min_lines distinct
-  // lines, and the unweighted fit's camera centre within its max_relative_position_std of the
-  // distance at the image-noise sigma the weighted fit gives a line point (0.5 px). Three or four
+  // Do `edges` fix the pose as the tracker would ask of them? At least the distinct lines it needs
+  // with the true pose's segments in view (TrackerConfig::linesNeeded), and the unweighted fit's
+  // camera centre within its max_relative_position_std of the distance at the image-noise sigma
+  // the weighted fit gives a line point (0.5 px). Three or four
   // lines, or lines that leave a direction free, give a least-squares pose anywhere along it (the
   // corridor's frame 23 was 57 m off).
   bool determined(const io::SceneData& exact, const io::SceneData& pert, const std::vector<int>& map,
@@ -166,7 +167,7 @@ struct Floor {
     int n = 0;
     (void)fit(exact, pert, map, truth, true, false, &n, &edges);
     const double distance = std::max(truth.translation.norm(), 1e-3);
-    return n >= config.min_lines && std::isfinite(last_position_std_m) &&
+    return n >= config.linesNeeded(visible.size()) && std::isfinite(last_position_std_m) &&
            0.5 * last_position_std_m <= config.max_relative_position_std * distance;
   }
 

@@ -1,6 +1,9 @@
 // The tracker's texture points (texture_points.hpp): sizing, the per-frame KLT step before the
 // refinement, and pruning / selection after it. Kept apart from tracker.cpp so that file stays
 // the pipeline.
+#include <algorithm>
+#include <cmath>
+
 #include "mapfix/track/tracker.hpp"
 
 namespace mapfix {
@@ -18,9 +21,14 @@ Status Tracker::initTexture(Arena& arena) {
   return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
 }
 
+int TrackerConfig::linesNeeded(std::size_t visible_segments) const {
+  const int by_share = std::min(line_share_cap, int(std::ceil(min_line_share * double(visible_segments))));
+  return std::max(min_lines, by_share);
+}
+
 // Texture points fix the pose together with fewer lines than edges alone need.
 bool Tracker::enoughLines(int lines) const {
-  if (lines >= config_.min_lines) return true;
+  if (lines >= config_.linesNeeded(visible_.size())) return true;
   return config_.texture.enabled && lines >= 3 && int(textureObservations().size()) >= config_.texture_min_pose_points;
 }
 

@@ -61,3 +61,21 @@ TEST_CASE("validateTrackerConfig names the first inconsistent key") {
   CHECK(validateTrackerConfig(c, &which) == Status::kInvalidArgument);
   CHECK(std::strcmp(which, "pass.third_px") == 0);
 }
+
+TEST_CASE("a pose needs min_lines, or the visible share's count up to its cap") {
+  TrackerConfig c;
+  CHECK(c.linesNeeded(40) == c.min_lines);  // the share is off by default
+  c.min_line_share = 0.5;
+  CHECK(c.linesNeeded(21) == 11);  // rounded up: 10.5 lines are not enough
+  CHECK(c.linesNeeded(6) == c.min_lines);
+  CHECK(c.linesNeeded(60) == 30);
+  c.line_share_cap = 12;
+  CHECK(c.linesNeeded(21) == 11);
+  CHECK(c.linesNeeded(60) == 12);  // many small far pieces in view: the cap asks for 12
+  c.min_lines = 14;
+  CHECK(c.linesNeeded(60) == 14);  // min_lines is a floor the cap does not lower
+  const TrackerConfigKey* share = findTrackerConfigKey("accept.min_line_share");
+  REQUIRE(share != nullptr);
+  CHECK(setTrackerConfigValue(&c, *share, 1.5) == Status::kInvalidArgument);
+  REQUIRE(findTrackerConfigKey("accept.line_share_cap") != nullptr);
+}

@@ -117,6 +117,33 @@ TEST_CASE("tracker follows rendered frames of two boxes, without allocating per 
   CHECK(allocations_after_first == 0);
 }
 
+// accept.min_line_share: the first frame from the truth is taken on L of its V visible segments;
+// a share asking for L + 1 lines refuses it (predicted), one asking for L takes it, and a cap of L takes
+// it whatever the share. Castle-simu's auto starts (docs/TRACKER.md "Automatic start").
+TEST_CASE("a pose on less than accept.min_line_share of the visible segments is not taken") {
+  auto firstFrame = [](const TrackerConfig& c) {
+    TrackerFixture fx(c);
+    Renderer renderer(fx.scene);
+    REQUIRE(ok(fx.tracker.start(0, truthAt(0), startCovariance())));
+    const std::vector<std::uint8_t> image = renderer.render(truthAt(1));
+    TrackOutput out;
+    (void)test::trackCounted(&fx.tracker, image.data(), 640, 480, 1, &out);
+    return out;
+  };
+  const TrackOutput plain = firstFrame(TrackerConfig());
+  REQUIRE(plain.status == TrackStatus::kTracked);
+  const int lines = plain.inlier_lines, visible = plain.visible_lines;
+  REQUIRE(lines < visible);  // the test needs a share below 1
+  TrackerConfig c;
+  c.min_line_share = (lines + 0.5) / visible;  // asks for L + 1 lines
+  CHECK(firstFrame(c).status == TrackStatus::kPredicted);
+  c.min_line_share = (lines - 0.5) / visible;  // asks for L lines
+  CHECK(firstFrame(c).status == TrackStatus::kTracked);
+  c.min_line_share = 1.0;
+  c.line_share_cap = lines;
+  CHECK(firstFrame(c).status == TrackStatus::kTracked);
+}
+
 TEST_CASE("a frame that shows no model line is predicted, and the tracker is lost past the bound") {
   TrackerFixture fx;
   Tracker& tracker = fx.tracker;

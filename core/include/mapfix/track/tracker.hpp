@@ -78,6 +78,12 @@ struct TrackerConfig {
   // segments the line broke into (linePointSigmaPx); false: each segment's two points share it.
   bool map_share_per_line = true;
   int min_lines = 5;                    // distinct model lines a pose needs (4 barely fix 6 dof: mbt/cube)
+  // With min_lines: the share of the model segments visible at the prediction a pose's lines must
+  // reach (0: off), asking at most line_share_cap lines. A count fits one scene (Castle-simu's 12
+  // of its ~20; a cube shows at most 9); a share alone fails where many small far pieces are in
+  // view (the flights of scripts/run.sh match a quarter to a half). docs/TRACKER.md "Automatic start".
+  double min_line_share = 0.0;
+  int line_share_cap = 1000;
   double max_relative_position_std = 0.03;  // camera-centre std dev / distance to the scene
   double max_rotation_std_rad = 0.035;      // 2 degrees
   bool refine_with_p2p = true;
@@ -111,6 +117,10 @@ struct TrackerConfig {
   // admits it; the start gate only for a pose it refuses (tracker.cpp, usesStartGateFor()). Off:
   // the start gate always (the figures in docs/TRACKER.md).
   bool start_prefer_filter = false;
+
+  // The distinct model lines a pose on edges alone needs when `visible_segments` are in view:
+  // min_lines, or the share's count when larger, up to line_share_cap.
+  int linesNeeded(std::size_t visible_segments) const;
 
   static ResectionOptions defaultResectionOptions();
   static EkfConfig defaultEkfConfig();
