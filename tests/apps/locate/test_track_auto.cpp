@@ -154,11 +154,12 @@ TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg 
   CHECK(trackedOnTruth(rows) >= 6);      // 8 measured
 }
 
-// The file's accept.min_lines: a pose on too few lines is not taken. Under draw 161's AHRS log the
-// localizer starts the track right at frame 1 (1 mm / 0.1 deg), and with the tracker's default 5
-// lines frame 2 is taken 26 mm / 2.8 deg off on 6 lines, where the AHRS noise put its prediction,
-// and 30 of the 31 frames tracked stay 21-34 mm / 2.1-4.0 deg off. Measured with the file
-// (session 18): 39 of 40 tracked within 1.9 mm / 0.21 deg.
+// The file's accept.min_line_share: a pose on too few of the lines in view is not taken. Under draw
+// 161's AHRS log the localizer starts the track right at frame 1 (1 mm / 0.1 deg), and with the
+// tracker's default 5 lines frame 2 is taken 26 mm / 2.8 deg off on 6 lines, where the AHRS noise
+// put its prediction, and 30 of the 31 frames tracked stay 21-34 mm / 2.1-4.0 deg off. Measured
+// with the file (sessions 18 and 19: accept.min_lines = 12, then the share): 39 of 40 tracked
+// within 1.9 mm / 0.21 deg.
 TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg stays on the truth") {
   REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
                   "build mapfix-track and mapfix-db first");
