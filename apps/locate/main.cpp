@@ -198,6 +198,47 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
   return true;
 }
 
+// The flag, with its value's name, that sets each LocalizerConfig key the checks after parsing
+// name (io::sceneKey, io::unpairedKey): the one place the errors learn the flags from.
+struct KeyFlag {
+  const char* key;
+  const char* flag;
+  const char* value;
+};
+constexpr KeyFlag kKeyFlags[] = {
+    {"edge_check_ratio", "--edge-check", "R"},
+    {"min_matched_visible_share", "--min-visible", "S"},
+    {"min_pose_edge_share", "--min-outline", "S"},
+    {"outline_rival_ratio", "--outline-rival", "R"},
+    {"outline_climb_step_rad", "--outline-climb", "DEG"},
+    {"located_climb_max_turn_rad", "--max-climb-turn", "DEG"},
+};
+
+const KeyFlag* flagOf(const std::string& key) {
+  for (const KeyFlag& f : kKeyFlags)
+    if (key == f.key) return &f;
+  return nullptr;
+}
+
+std::string flagName(const std::string& key) {
+  const KeyFlag* f = flagOf(key);
+  return f != nullptr ? f->flag : key;  // a key without a flag (a report) is named as it is
+}
+
+// "a or b" -> "--a A or --b B".
+std::string flagsWithValues(const std::string& keys) {
+  std::string out;
+  for (std::size_t from = 0;;) {
+    const std::size_t at = keys.find(" or ", from);
+    const std::string key = keys.substr(from, at == std::string::npos ? std::string::npos : at - from);
+    const KeyFlag* f = flagOf(key);
+    out += f != nullptr ? std::string(f->flag) + " " + f->value : key;
+    if (at == std::string::npos) return out;
+    out += " or ";
+    from = at + 4;
+  }
+}
+
 bool parse(int argc, char** argv, Options* o, std::string* error) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
@@ -324,20 +365,13 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
   }
   const io::UnpairedKey unpaired = io::unpairedKey(o->locate.localizer);
   if (unpaired.key != nullptr) {
-    *error = std::string(unpaired.key) == "outline_climb_step_rad"
-                 ? "--outline-climb needs --outline-rival R or --max-climb-turn DEG (the climb is a step of "
-                   "those tests)"
-                 : "--max-climb-turn needs --outline-climb DEG (the climb it measures)";
+    const bool climb = std::string(unpaired.key) == "outline_climb_step_rad";
+    *error = flagName(unpaired.key) + " needs " + flagsWithValues(unpaired.needs) +
+             (climb ? " (the climb is a step of those tests)" : " (the climb it measures)");
     return false;
   }
   if (io::needsScene(o->locate.localizer) && o->models.empty()) {
-    const std::string key = io::sceneKey(o->locate.localizer);
-    const char* flag = key == "edge_check_ratio"            ? "--edge-check"
-                       : key == "min_matched_visible_share" ? "--min-visible"
-                       : key == "min_pose_edge_share"       ? "--min-outline"
-                       : key == "outline_rival_ratio"       ? "--outline-rival"
-                                                            : "--max-climb-turn";
-    *error = std::string(flag) +
+    *error = flagName(io::sceneKey(o->locate.localizer)) +
              " needs --model FILE (the database's model, as given to mapfix-db: the check looks at it from "
              "the pose)";
     return false;
