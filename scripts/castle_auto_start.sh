@@ -4,12 +4,14 @@
 # file (default: docs/examples/exact_map_auto_start.cfg) and AHRS log. Per draw, then in all: frames
 # tracked, and of them those off by more than 2 cm / 2 deg (scripts/castle_track_score.py). The
 # AHRS logs are mapfix-locate-eval's (`castle --ahrs-seed S --ahrs-out`); draw 7 is the one every
-# Castle figure was set on and is left out. Resumable: a draw already run is not run again.
-# docs/TRACKER.md "Automatic start".
-# usage: scripts/castle_auto_start.sh BINDIR OUTDIR FROM TO [CONFIG]
+# Castle figure was set on and is left out. Resumable: a draw already run is not run again. FIRST
+# (default 1) starts both runs there instead of frame 1: a start within the sequence, as after a
+# loss. docs/TRACKER.md "Automatic start".
+# usage: scripts/castle_auto_start.sh BINDIR OUTDIR FROM TO [CONFIG [FIRST]]
 set -eu
-[ $# -ge 4 ] || { echo "usage: $0 BINDIR OUTDIR FROM TO [CONFIG]" >&2; exit 2; }
-bin=$1 out=$2 from=$3 to=$4
+[ $# -ge 4 ] || { echo "usage: $0 BINDIR OUTDIR FROM TO [CONFIG [FIRST]]" >&2; exit 2; }
+bin=$1 out=$2 from=$3 to=$4 first=${6:-1}
+case $first in [1-9] | [1-3][0-9] | 40) ;; *) echo "$0: FIRST $first: want a frame 1-40" >&2; exit 2 ;; esac
 here=$(cd "$(dirname "$0")" && pwd)
 config=${5:-$here/../docs/examples/exact_map_auto_start.cfg}
 castle=${MAPFIX_CASTLE_DIR:-/usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu}
@@ -24,13 +26,13 @@ model="--model $castle/Models/chateau.cao --model $castle/Models/cube.cao --plac
 mkdir -p "$out"
 # shellcheck disable=SC2086  # $model is a list of options
 [ -s "$out/castle.mfxdb" ] || "$bin/mapfix-db" $model --size 640x480 --quiet --out "$out/castle.mfxdb"
-# Frame 1's truth, its 12 pose columns (a 3x4 camera_T_model), as --init-pose reads them.
-sed -n 2p "$data/gt.csv" | cut -d, -f2-13 | tr ',' ' ' >"$out/gt1.txt"
+# Frame FIRST's truth, its 12 pose columns (a 3x4 camera_T_model), as --init-pose reads them.
+sed -n "$((first + 1))p" "$data/gt.csv" | cut -d, -f2-13 | tr ',' ' ' >"$out/gt$first.txt"
 track() {  # track START S: one run, its score in OUTDIR/START-S.score
   [ -s "$out/$1-$2.score" ] && return 0
-  if [ "$1" = auto ]; then start="--init auto --db $out/castle.mfxdb"; else start="--init-pose $out/gt1.txt"; fi
+  if [ "$1" = auto ]; then start="--init auto --db $out/castle.mfxdb"; else start="--init-pose $out/gt$first.txt"; fi
   # shellcheck disable=SC2086
-  nice "$bin/mapfix-track" $model --frames "$castle/Images/Image_%04d.pgm" --first 1 --last 40 $start \
+  nice "$bin/mapfix-track" $model --frames "$castle/Images/Image_%04d.pgm" --first "$first" --last 40 $start \
     --ahrs "$out/ahrs$2.csv" --config "$config" --quiet --out "$out/$1-$2.csv" >"$out/$1-$2.log" 2>&1 || {
     echo "$0: draw $2, $1 start: mapfix-track failed ($out/$1-$2.log)" >&2; exit 1; }
   python3 "$here/castle_track_score.py" "$out/$1-$2.csv" "$data/gt.csv" >"$out/$1-$2.score"
@@ -49,6 +51,6 @@ while [ "$s" -le "$to" ]; do
   fi
   s=$((s + 1))
 done
-awk '{ n++; a += $5; ao += $7; as += ($9 > 0); g += $12; go += $14 }
+awk -v frames=$((41 - first)) '{ n++; a += $5; ao += $7; as += ($9 > 0); g += $12; go += $14 }
   END { printf "draws %d: --init auto started %d, tracked %d, off %d; ground-truth start tracked %d, off %d (of %d frames)\n",
-        n, as, a, ao, g, go, 40 * n }' "$out/summary"
+        n, as, a, ao, g, go, frames * n }' "$out/summary"
