@@ -51,6 +51,15 @@ while [ "$s" -le "$to" ]; do
   fi
   s=$((s + 1))
 done
-awk -v frames=$((41 - first)) '{ n++; a += $5; ao += $7; as += ($9 > 0); g += $12; go += $14 }
-  END { printf "draws %d: --init auto started %d, tracked %d, off %d; ground-truth start tracked %d, off %d (of %d frames)\n",
-        n, as, a, ao, g, go, frames * n }' "$out/summary"
+# By field name: "draw S: auto tracked N off M started F first_off W; gt-start tracked ..." (score
+# files of older runs have no first_off, counted as 0).
+awk -v frames=$((41 - first)) '{ n++; part = 1
+    for (i = 1; i < NF; i++) {
+      if ($i == "gt-start") part = 2
+      if ($i == "tracked") t[part] += $(i + 1)
+      if ($i == "off") o[part] += $(i + 1)
+      if ($i == "first_off") w[part] += $(i + 1)
+      if ($i == "started" && part == 1 && $(i + 1) + 0 > 0) started++
+    } }
+  END { printf "draws %d: --init auto started %d (on a wrong pose %d), tracked %d, off %d; ground-truth start tracked %d, off %d (of %d frames)\n",
+        n, started, w[1], t[1], o[1], t[2], o[2], frames * n }' "$out/summary"
