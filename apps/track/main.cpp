@@ -152,6 +152,8 @@ bool setUp(const Run& run, Session* s, std::string* error) {
   s->k.height = first.height;
   io::AutoStartOptions locate;  // locate.* keys of the --config file
   if (!o.config.empty() && !io::loadTrackerConfig(o.config, &s->config, &locate, error)) return false;
+  // The map's declared accuracy decides the exact-map checks unless the file does (auto_start.hpp).
+  if (locate.given.count(io::kExactMapKey) == 0) locate.exact_map = !(s->config.map_sigma_m > 0);
   s->config.visible.up_model = upVector(o.up);
   s->config.ekf.level_R_model = levelRModel(o.up);
   s->arena_memory.resize(Tracker::arenaBytes(s->config, s->k));
@@ -167,6 +169,8 @@ bool setUp(const Run& run, Session* s, std::string* error) {
     s->auto_start->setScene(
         run.scene.view());  // locate.edge_check_ratio: the tracker's model is the database's
     if (!s->auto_start->init(databaseSource(run), s->k, locate, error)) return false;
+    if (!s->auto_start->exactMapNote().empty())
+      std::printf("mapfix-track: --init auto: %s\n", s->auto_start->exactMapNote().c_str());
     const io::LocateTileReport& tiles = s->auto_start->tiles();
     if (tiles.tiled) std::printf("mapfix-track: --init auto: %s\n", tiles.summary().c_str());
     if (const io::TileReloader* r = s->auto_start->tileReloader())

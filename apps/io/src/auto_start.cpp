@@ -183,6 +183,15 @@ std::string range(const AutoStartKey& k) {
   return buf;
 }
 
+void setField(const Row& f, double value, LocalizerConfig* c) {
+  if (f.real)
+    c->*f.real = value;
+  else if (f.whole)
+    c->*f.whole = std::uint32_t(value);
+  else
+    c->*f.flag = value != 0;
+}
+
 }  // namespace
 
 const std::vector<AutoStartKey>& autoStartKeys() {
@@ -205,6 +214,12 @@ double autoStartOption(const AutoStartOptions& options, const AutoStartKey& key)
 
 bool setAutoStartOption(const std::string& name, double value, AutoStartOptions* options,
                         std::string* error) {
+  if (name == kExactMapKey) {  // not a LocalizerConfig field: the switch of the exact-map checks
+    if (value != 0 && value != 1) return *error = name + ": want 0 or 1", false;
+    options->exact_map = value != 0;
+    options->given.insert(name);
+    return true;
+  }
   const std::size_t i = keyIndex(name);
   if (i == autoStartKeys().size()) return *error = name + ": not a localizer key (" + keyList() + ")", false;
   const AutoStartKey& k = autoStartKeys()[i];
@@ -213,19 +228,49 @@ bool setAutoStartOption(const std::string& name, double value, AutoStartOptions*
     std::snprintf(got, sizeof got, "%g", value);
     return *error = std::string(k.name) + " " + got + ": want " + range(k), false;
   }
-  const Row& f = kRows[i];
-  LocalizerConfig& c = options->locate.localizer;
-  if (f.real)
-    c.*f.real = value;
-  else if (f.whole)
-    c.*f.whole = std::uint32_t(value);
-  else
-    c.*f.flag = value != 0;
+  setField(kRows[i], value, &options->locate.localizer);
+  options->given.insert(k.name);
   return true;
 }
 
+const std::vector<ExactMapCheck>& exactMapChecks() {
+  // docs/examples/exact_map_auto_start.cfg's locate lines: 4 agreeing lines, as the outline tests
+  // refuse what the fifth did; the outline floor and rival; their climb; the located climb.
+  static const std::vector<ExactMapCheck> checks = {
+      {"min_inliers", 4},
+      {"edge_check_ratio", 1.5},
+      {"min_pose_edge_share", 0.5},
+      {"outline_rival_ratio", 1.0},
+      {"outline_climb_step_rad", 0.0087},
+      {"located_climb_max_turn_rad", 0.0175},
+  };
+  return checks;
+}
+
+AutoStartOptions withExactMapChecks(const AutoStartOptions& options) {
+  AutoStartOptions out = options;
+  LocalizerConfig& c = out.locate.localizer;
+  for (const ExactMapCheck& check : exactMapChecks()) {
+    if (out.given.count(check.key) == 0) setField(kRows[keyIndex(check.key)], check.value, &c);
+  }
+  const UnpairedKey unpaired = unpairedKey(c);
+  if (unpaired.key != nullptr && out.given.count(unpaired.key) == 0) {
+    if (std::string(unpaired.key) == "outline_climb_step_rad") c.outline_climb_step_rad = 0.0;
+    if (std::string(unpaired.key) == "located_climb_max_turn_rad") c.located_climb_max_turn_rad = 0.0;
+  }
+  return out;
+}
+
 std::string describeAutoStartOptions(const AutoStartOptions& options, const std::string& prefix) {
-  std::string out;
+  std::string out = "# " + prefix + kExactMapKey +
+                    " = 0 or 1: the exact-map checks (mapfix-track, mapfix-node: 1 when map.sigma_m is 0); "
+                    "each key they set:";
+  for (const ExactMapCheck& check : exactMapChecks()) {
+    char value[32];
+    std::snprintf(value, sizeof value, " %g", check.value);
+    out += std::string(" ") + check.key + value;
+  }
+  out += "\n";
   for (const AutoStartKey& k : autoStartKeys()) {
     char value[32];
     std::snprintf(value, sizeof value, "%g", autoStartOption(options, k));
@@ -237,6 +282,7 @@ std::string describeAutoStartOptions(const AutoStartOptions& options, const std:
 bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, const AutoStartOptions& options,
                      std::string* error) {
   options_ = options;
+  exact_map_note_.clear();
   // Before the localizer, which refuses an unpaired setting too but cannot say which.
   const UnpairedKey unpaired = unpairedKey(options.locate.localizer);
   if (unpaired.key != nullptr)
@@ -252,7 +298,8 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
   if (!db.near_set || std::filesystem::is_regular_file(db.path, ec)) {
     reloader_.reset();
     if (!loadLocateDbSource(db, &db_, &tiles_, error)) return false;
-    return locator_.init(db_.db, intrinsics, options.locate, error) && attachScene(db_.db, error);
+    useExactMapChecks(db_.db);
+    return locator_.init(db_.db, intrinsics, options_.locate, error) && attachScene(db_.db, error);
   }
   reloader_ = std::make_unique<TileReloader>();
   if (!reloader_->init(db.path, db.radius_m, FrameLocator::localizerConfig(options.locate), error) ||
@@ -260,8 +307,23 @@ bool AutoStart::init(const LocateDbSource& db, const Intrinsics& intrinsics, con
     return false;
   reloader_->swap();
   tiles_stale_ = true;
-  return locator_.init(reloader_->active(), intrinsics, options.locate, error, reloader_->localizerBytes()) &&
+  // The outline checks take no localizer memory: the reloader's sizing above still holds.
+  useExactMapChecks(reloader_->active());
+  return locator_.init(reloader_->active(), intrinsics, options_.locate, error,
+                       reloader_->localizerBytes()) &&
          attachScene(reloader_->active(), error);
+}
+
+void AutoStart::useExactMapChecks(const LocateDb& db) {
+  if (!options_.exact_map) return;
+  std::string why;
+  if (!has_scene_) {
+    exact_map_note_ = "the exact-map checks are off: no model given to the localizer";
+  } else if (!checkSceneFitsDb(db, scene_, &why)) {
+    exact_map_note_ = "the exact-map checks are off: " + why;
+  } else {
+    options_ = withExactMapChecks(options_);
+  }
 }
 
 bool AutoStart::attachScene(const LocateDb& db, std::string* error) {

@@ -74,7 +74,11 @@ io::LocateDbSource databaseSource(const NodeConfig& cfg) {
 // simulator (mapfix-sim's AHRS error: 1 degree of slow bias, a 3-degree yaw offset). A tile set
 // is loaded around pose.near; without it, with model.origin, around the first GPS fix (later);
 // with neither, whole.
-bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPoseSource* source, std::string* error) {
+bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, const TrackerConfig& tracker_config,
+                      TrackerPoseSource* source, std::string* error) {
+  io::AutoStartOptions options = localizerOptions(cfg);
+  // The map's declared accuracy decides the exact-map checks unless pose.locate does (auto_start.hpp).
+  if (options.given.count(io::kExactMapKey) == 0) options.exact_map = !(tracker_config.map_sigma_m > 0);
   std::unique_ptr<io::SimAhrs> ahrs;
   if (parts.renderer) ahrs = std::make_unique<io::SimAhrs>(cfg.sim.seed ^ 0xA4A5ull, cfg.nominal_fps, 1.0, 3.0);
   const io::LocateDbSource db = databaseSource(cfg);
@@ -85,13 +89,16 @@ bool startByLocalizer(const NodeConfig& cfg, const NodeParts& parts, TrackerPose
     if (!io::findLocateTiles(db.path, &files, error)) return *error = "pose.db " + *error, false;
     std::fprintf(stderr, "mapfix-node: pose.db %s: a tile set without pose.near: its tiles are loaded around the "
                  "first 3D GPS fix, not now\n", db.path.c_str());
-    source->setAutoStartAtGps(db, configuredIntrinsics(cfg), localizerOptions(cfg), std::move(ahrs));
+    source->setAutoStartAtGps(db, configuredIntrinsics(cfg), options, std::move(ahrs));
     return true;
   }
   auto auto_start = std::make_unique<io::AutoStart>();
   auto_start->setScene(source->scene().view());  // pose.locate.edge_check_ratio: the tracker's model
-  if (!auto_start->init(db, configuredIntrinsics(cfg), localizerOptions(cfg), error))
+  if (!auto_start->init(db, configuredIntrinsics(cfg), options, error))
     return *error = "pose.db " + cfg.database_file + ": " + *error, false;
+  if (!auto_start->exactMapNote().empty())
+    std::fprintf(stderr, "mapfix-node: pose.db %s: %s\n", db.path.c_str(),
+                 auto_start->exactMapNote().c_str());
   if (auto_start->tiles().tiled)
     std::fprintf(stderr, "mapfix-node: pose.db %s%s: %s\n", db.path.c_str(),
                  db.near_set ? " around pose.near" : " (no pose.near, no model.origin: every tile)",
@@ -116,7 +123,7 @@ bool makeTracker(const NodeConfig& cfg, NodeParts* parts, std::string* error) {
     source->setGpsOrigin(Geodetic{cfg.origin_lat_deg * kDeg, cfg.origin_lon_deg * kDeg, cfg.origin_alt_m});
   }
   if (cfg.pose_init == "auto") {
-    if (!startByLocalizer(cfg, *parts, source.get(), error)) return false;
+    if (!startByLocalizer(cfg, *parts, tracker_config, source.get(), error)) return false;
   } else {
     Pose start;
     if (!initialPose(cfg, *parts, &start, error)) return false;

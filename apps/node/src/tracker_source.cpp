@@ -142,6 +142,8 @@ void TrackerPoseSource::firstTilesDone(io::TileLoader::Poll polled, std::int64_t
   }
   std::fprintf(stderr, "mapfix-node: tiles at the first GPS fix (north %.2f, east %.2f m): %s\n", gps_start_->north_m,
                gps_start_->east_m, starting_->tiles().summary().c_str());
+  if (!starting_->exactMapNote().empty())
+    std::fprintf(stderr, "mapfix-node: tiles at the first GPS fix: %s\n", starting_->exactMapNote().c_str());
   if (const io::TileReloader* r = starting_->tileReloader())
     std::fprintf(stderr, "mapfix-node: tile reloads without allocation: %s\n", r->sizing().c_str());
   else

@@ -97,9 +97,10 @@ TEST_CASE("mapfix-track --init auto: starts from the localizer and re-localizes 
 
 namespace {
 
-// mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg, as its users run it, over
-// Castle-simu's frames FIRST-LAST under the AHRS log AHRS (tests/data); every row read back.
-std::vector<test::PoseRow> trackWithExampleConfig(int first, int last, const std::string& ahrs) {
+// mapfix-track --init auto with the --config file CONFIG over Castle-simu's frames FIRST-LAST
+// under the AHRS log AHRS (tests/data); every row read back.
+std::vector<test::PoseRow> trackWithConfig(int first, int last, const std::string& ahrs,
+                                           const std::string& config) {
   test::TempDir dir;
   std::string out;
   const std::string db = dir.path + "/castle.mfxdb";
@@ -107,15 +108,20 @@ std::vector<test::PoseRow> trackWithExampleConfig(int first, int last, const std
                     &out) == 0);
   const std::string csv = dir.path + "/track.csv";
   out.clear();
-  const int code = test::run(
-      test::exe("mapfix-track") + test::castleModelArgs() + " --frames " + test::castleDir() +
-          "/Images/Image_%04d.pgm --first " + std::to_string(first) + " --last " + std::to_string(last) +
-          " --init auto --db " + db + " --ahrs " + test::testData(ahrs) + " --config " +
-          test::testData("../../docs/examples/exact_map_auto_start.cfg") + " --quiet --out " + csv,
-      &out);
+  const int code =
+      test::run(test::exe("mapfix-track") + test::castleModelArgs() + " --frames " + test::castleDir() +
+                    "/Images/Image_%04d.pgm --first " + std::to_string(first) + " --last " +
+                    std::to_string(last) + " --init auto --db " + db + " --ahrs " + test::testData(ahrs) +
+                    " --config " + config + " --quiet --out " + csv,
+                &out);
   INFO(out);
   REQUIRE(code == 0);
   return test::readPoseRows(csv);
+}
+
+// The same with docs/examples/exact_map_auto_start.cfg, as its users run it.
+std::vector<test::PoseRow> trackWithExampleConfig(int first, int last, const std::string& ahrs) {
+  return trackWithConfig(first, last, ahrs, test::testData("../../docs/examples/exact_map_auto_start.cfg"));
 }
 
 // The rows tracked, each checked against the truth: within 5 mm and 0.5 deg.
@@ -152,6 +158,29 @@ TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg 
   REQUIRE(rows.size() == 12);
   CHECK(rows.front().status == "init");  // frame 29 refused
   CHECK(trackedOnTruth(rows) >= 6);      // 8 measured
+}
+
+// Without the file's locate lines, on an exact map (map.sigma_m 0, the default), io::AutoStart's
+// exact-map checks refuse frame 29 as the file does (measured: 29-31 init, 32 located, tracked
+// within 1.6 mm / 0.1 deg); with locate.exact_map_checks = 0 the localizer starts on frame 29,
+// 2.14 deg off, which the tracker then refines on this exact map.
+TEST_CASE("mapfix-track --init auto on an exact map: the exact-map checks are the default") {
+  REQUIRE_MESSAGE(::access(test::exe("mapfix-track").c_str(), X_OK) == 0,
+                  "build mapfix-track and mapfix-db first");
+  test::TempDir dir;
+  const std::string tracker_lines =
+      "accept.min_line_share = 0.5\naccept.line_share_cap = 12\n"
+      "ekf.attitude_increment_window = 30\n";
+  const std::string checked = dir.path + "/checked.cfg", unchecked = dir.path + "/unchecked.cfg";
+  std::ofstream(checked) << tracker_lines;
+  std::ofstream(unchecked) << "locate.exact_map_checks = 0\n" << tracker_lines;
+  std::vector<test::PoseRow> rows = trackWithConfig(29, 40, "castle_simu/ahrs_seed160.csv", checked);
+  REQUIRE(rows.size() == 12);
+  CHECK(rows.front().status == "init");
+  CHECK(trackedOnTruth(rows) >= 6);  // 8 measured
+  rows = trackWithConfig(29, 40, "castle_simu/ahrs_seed160.csv", unchecked);
+  REQUIRE(rows.size() == 12);
+  CHECK(rows.front().status == "tracked");
 }
 
 // The file's accept.min_line_share: a pose on too few of the lines in view is not taken. Under draw

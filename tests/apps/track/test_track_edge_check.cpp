@@ -140,25 +140,33 @@ TEST_CASE("mapfix-track --init auto: locate.edge_check_ratio starts the tracker 
                            " --init auto --db " + tower.db + " --ahrs " + dir.path +
                            "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
   const std::string track = test::exe("mapfix-track") + test::castleModelArgs() + rest;
+  // The key alone: the exact-map checks, which the exact map's default turns on, are off.
+  const std::string plain =
+      " --config " + writeFile(dir.path + "/plain.cfg", "locate.exact_map_checks = 0\n");
   const std::string edge =
-      " --config " + writeFile(dir.path + "/edge.cfg", "locate.edge_check_ratio = 1.5\n");
+      " --config " +
+      writeFile(dir.path + "/edge.cfg", "locate.exact_map_checks = 0\nlocate.edge_check_ratio = 1.5\n");
   out.clear();
-  REQUIRE(test::run(track, &out) == 0);
+  REQUIRE(test::run(track + plain, &out) == 0);
   INFO(out);
   std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
   REQUIRE(rows.size() == 3);
   CHECK(rows.front().status == "init");  // refused as ambiguous: no start
-  out.clear();
-  REQUIRE(test::run(track + edge, &out) == 0);
-  rows = test::readPoseRows(dir.path + "/track.csv");
-  REQUIRE(rows.size() == 3);
-  REQUIRE(rows.front().status == "tracked");
-  REQUIRE(rows.front().has_pose);
   const Pose& tower_truth = tower.truth[kTower - 1].camera_T_model;
-  CHECK(positionError(rows.front().camera_T_model, tower_truth) < 0.02);
-  CHECK(rotationErrorRad(rows.front().camera_T_model, tower_truth) * kDeg < 2.0);
+  // With the key, and with the exact-map checks (map.sigma_m 0, the default), which include it.
+  for (const std::string& config : {edge, std::string()}) {
+    out.clear();
+    REQUIRE(test::run(track + config, &out) == 0);
+    rows = test::readPoseRows(dir.path + "/track.csv");
+    REQUIRE(rows.size() == 3);
+    REQUIRE(rows.front().status == "tracked");
+    REQUIRE(rows.front().has_pose);
+    CHECK(positionError(rows.front().camera_T_model, tower_truth) < 0.02);
+    CHECK(rotationErrorRad(rows.front().camera_T_model, tower_truth) * kDeg < 2.0);
+  }
   // The cube without its placement: the tracker's model is not the database's; refused at start-up
-  // with the key, taken as before without it.
+  // with the key, taken as before without it; the exact-map checks, not asked for by name, are
+  // left off with a note.
   const std::string& c = test::castleDir();
   const std::string unplaced = test::exe("mapfix-track") + " --model " + c + "/Models/chateau.cao --model " +
                                c + "/Models/cube.cao --up +y --intrinsics 700,700,320,240" + rest;
@@ -167,7 +175,12 @@ TEST_CASE("mapfix-track --init auto: locate.edge_check_ratio starts the tracker 
   CHECK(out.find("edge_check_ratio: the model is not the one the database was built from") !=
         std::string::npos);
   out.clear();
+  CHECK(test::run(unplaced + plain, &out) == 0);
+  CHECK(out.find("exact-map checks") == std::string::npos);
+  out.clear();
   CHECK(test::run(unplaced, &out) == 0);
+  CHECK(out.find("the exact-map checks are off: the model is not the one the database was built from") !=
+        std::string::npos);
 }
 
 }  // namespace mapfix

@@ -49,6 +49,39 @@ std::string castleTiles(const test::TempDir& dir, const std::string& extra,
 
 }  // namespace
 
+// io::withExactMapChecks: every exact-map key not given takes its value; a key given keeps its own;
+// a climb left without the test it is a step of (by the keys given) is left off, as the localizer
+// refuses one alone; the switch takes 0 or 1 only.
+TEST_CASE("the exact-map checks fill what the configuration left unset, and stay consistent") {
+  std::string error;
+  const io::AutoStartOptions plain;
+  const io::AutoStartOptions all = io::withExactMapChecks(plain);
+  for (const io::ExactMapCheck& check : io::exactMapChecks()) {
+    CAPTURE(check.key);
+    for (const io::AutoStartKey& key : io::autoStartKeys()) {
+      if (std::string(key.name) == check.key) CHECK(io::autoStartOption(all, key) == check.value);
+    }
+  }
+  io::AutoStartOptions given;
+  REQUIRE(io::setAutoStartOption("min_inliers", 6, &given, &error));
+  CHECK(io::withExactMapChecks(given).locate.localizer.min_inliers == 6u);
+  CHECK(io::withExactMapChecks(given).locate.localizer.min_pose_edge_share == 0.5);
+  io::AutoStartOptions no_tests;  // neither test the climb is a step of
+  REQUIRE(io::setAutoStartOption("outline_rival_ratio", 0, &no_tests, &error));
+  REQUIRE(io::setAutoStartOption("located_climb_max_turn_rad", 0, &no_tests, &error));
+  CHECK(io::withExactMapChecks(no_tests).locate.localizer.outline_climb_step_rad == 0.0);
+  io::AutoStartOptions no_climb;  // the located climb's turn without its climb
+  REQUIRE(io::setAutoStartOption("outline_climb_step_rad", 0, &no_climb, &error));
+  CHECK(io::withExactMapChecks(no_climb).locate.localizer.located_climb_max_turn_rad == 0.0);
+  CHECK(io::withExactMapChecks(no_climb).locate.localizer.outline_rival_ratio == 1.0);
+  io::AutoStartOptions sw;
+  CHECK_FALSE(io::setAutoStartOption(io::kExactMapKey, 2, &sw, &error));
+  CHECK(error == "exact_map_checks: want 0 or 1");
+  REQUIRE(io::setAutoStartOption(io::kExactMapKey, 1, &sw, &error));
+  CHECK(sw.exact_map);
+  CHECK(sw.given.count(io::kExactMapKey) == 1);
+}
+
 TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start's localizer") {
   test::TempDir dir;
   const std::string path =
@@ -191,6 +224,10 @@ TEST_CASE(
   CHECK(out.find("cap_adds_best_bases = 0  # with max_bases_per_query_line 1, also vote the best bases the cap "
                  "left out") != std::string::npos);
   CHECK(out.find("; 0 or 1\n") != std::string::npos);
+  // The exact-map checks in a comment line (the file read back keeps them to map.sigma_m), each value.
+  CHECK(out.find("\n# locate.exact_map_checks = 0 or 1: ") != std::string::npos);
+  CHECK(out.find(" min_inliers 4 edge_check_ratio 1.5 min_pose_edge_share 0.5 outline_rival_ratio 1 "
+                 "outline_climb_step_rad 0.0087 located_climb_max_turn_rad 0.0175\n") != std::string::npos);
   test::TempDir dir;
   TrackerConfig config;
   io::AutoStartOptions locate;
@@ -288,14 +325,18 @@ TEST_CASE(
                             " --last " + std::to_string(kFirst + 2) + " --init auto --db " + tiles + " --near " +
                             std::to_string(p.x()) + "," + std::to_string(p.y()) + ",0.5 --ahrs " + dir.path +
                             "/ahrs.csv --quiet --out " + dir.path + "/track.csv";
+  // The key alone: without the exact-map checks (on by default on an exact map, and they settle
+  // this frame by the image's edges; test_track_edge_check.cpp).
+  const std::string plain = writeConfig(dir, "plain.cfg", "locate.exact_map_checks = 0\n");
   std::string out;
-  REQUIRE(test::run(track, &out) == 0);
+  REQUIRE(test::run(track + " --config " + plain, &out) == 0);
   INFO(out);
   std::vector<test::PoseRow> rows = test::readPoseRows(dir.path + "/track.csv");
   REQUIRE(rows.size() == 3);
   CHECK(rows.front().status != "tracked");
   // A 60-degree window holds the compass's 40-degree error and leaves the turned tower out.
-  const std::string window = writeConfig(dir, "window.cfg", "locate.heading_window_rad = 1.05\n");
+  const std::string window =
+      writeConfig(dir, "window.cfg", "locate.exact_map_checks = 0\nlocate.heading_window_rad = 1.05\n");
   out.clear();
   REQUIRE(test::run(track + " --config " + window, &out) == 0);
   rows = test::readPoseRows(dir.path + "/track.csv");

@@ -87,22 +87,31 @@ TEST_CASE(
                             std::to_string(kTurnedFrame) + " --last " + std::to_string(kTurnedFrame) +
                             " --init auto --db " + tower.db + " --ahrs " + seed5Ahrs() + " --quiet --out " +
                             csv;
+  // The key alone: the exact-map checks (on by default on an exact map) are off in both runs.
+  const std::string plain = dir.path + "/plain.cfg";
+  std::ofstream(plain) << "locate.exact_map_checks = 0\n";
   const std::string cfg = dir.path + "/refit.cfg";
-  std::ofstream(cfg) << "locate.refit_tilt_before_ranking = 1\n";
+  std::ofstream(cfg) << "locate.exact_map_checks = 0\nlocate.refit_tilt_before_ranking = 1\n";
   out.clear();
-  REQUIRE_MESSAGE(test::run(track, &out) == 0, out);
+  REQUIRE_MESSAGE(test::run(track + " --config " + plain, &out) == 0, out);
   std::vector<test::PoseRow> rows = test::readPoseRows(csv);
   REQUIRE(rows.size() == 1);
   REQUIRE(rows.front().status == "tracked");  // the premise: started on the turned tower
   REQUIRE(rows.front().has_pose);
   CHECK(positionError(rows.front().camera_T_model, tower.truth[kTurnedFrame - 1].camera_T_model) > 0.5);
+  // The exact-map checks by themselves do not start there either.
+  out.clear();
+  REQUIRE_MESSAGE(test::run(track, &out) == 0, out);
+  rows = test::readPoseRows(csv);
+  REQUIRE(rows.size() == 1);
+  CHECK(rows.front().status == "init");
   out.clear();
   REQUIRE_MESSAGE(test::run(track + " --config " + cfg, &out) == 0, out);
   rows = test::readPoseRows(csv);
   REQUIRE(rows.size() == 1);
   CHECK(rows.front().status == "init");  // refused: no start
   // A value that is not 0 or 1 is refused at start-up, by name.
-  std::ofstream(cfg) << "locate.refit_tilt_before_ranking = 2\n";
+  std::ofstream(cfg) << "locate.exact_map_checks = 0\nlocate.refit_tilt_before_ranking = 2\n";
   out.clear();
   CHECK(test::run(track + " --config " + cfg, &out) != 0);
   CHECK(out.find("locate.refit_tilt_before_ranking 2: want 0 or 1") != std::string::npos);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "mapfix/io/trajectory.hpp"
 #include "mapfix_test.hpp"
 #include "node_setup.hpp"
+#include "temp_dir.hpp"
 #include "tracker_source.hpp"
 
 using namespace mapfix;
@@ -26,6 +28,8 @@ constexpr int kTower = 18;
 NodeConfig castleNode(const std::string& db_path, double edge_check, bool with_cube) {
   NodeConfig cfg = castleAutoNode(db_path, with_cube);
   std::string error;
+  // The key alone: the exact-map checks (on by default on an exact map) are off.
+  REQUIRE(io::setAutoStartOption(io::kExactMapKey, 0, &cfg.locate, &error));
   REQUIRE(io::setAutoStartOption("edge_check_ratio", edge_check, &cfg.locate, &error));
   return cfg;
 }
@@ -71,6 +75,47 @@ TEST_CASE("pose.locate.edge_check_ratio: the tracker's model settles the castle 
   ::unlink(db_path);
 }
 
+// The exact-map checks (io::AutoStartOptions::exact_map): on when the tracker's map is exact
+// (map.sigma_m 0, the default), off when pose.tracker_config declares its error or pose.locate
+// turns them off; and left off, with the start going on, when the tracker's model is not the
+// database's.
+TEST_CASE("pose.init auto: the exact-map checks follow the tracker's map.sigma_m") {
+  CastleAutoData data;
+  if (!loadCastleAutoData(&data)) return;  // no ViSP data
+  test::TempDir dir;
+  const std::string inexact = dir.path + "/inexact.cfg";
+  std::ofstream(inexact) << "map.sigma_m = 0.05\n";
+  std::string error;
+  auto options = [&](const NodeConfig& cfg) {
+    NodeParts parts;
+    REQUIRE_MESSAGE(makeNodeParts(cfg, &parts, &error), error);
+    auto* source = dynamic_cast<TrackerPoseSource*>(parts.poses.get());
+    REQUIRE(source != nullptr);
+    REQUIRE(source->autoStart() != nullptr);
+    return source->autoStart()->options();
+  };
+  const io::AutoStartOptions exact = options(castleAutoNode(data.db));
+  CHECK(exact.locate.localizer.min_pose_edge_share == 0.5);
+  CHECK(exact.locate.localizer.min_inliers == 4u);
+  CHECK(exact.locate.localizer.located_climb_max_turn_rad > 0);
+  NodeConfig declared = castleAutoNode(data.db);
+  declared.tracker_config_file = inexact;
+  NodeConfig off = castleAutoNode(data.db);
+  REQUIRE(io::setAutoStartOption(io::kExactMapKey, 0, &off.locate, &error));
+  NodeConfig other_model = castleAutoNode(data.db, false);
+  for (const NodeConfig& cfg : {declared, off, other_model}) {
+    const io::AutoStartOptions o = options(cfg);
+    CHECK(o.locate.localizer.min_pose_edge_share == 0.0);
+    CHECK(o.locate.localizer.min_inliers == 5u);  // io::AutoStart's own default
+  }
+  // A key given keeps its value under the checks.
+  NodeConfig given = castleAutoNode(data.db);
+  REQUIRE(io::setAutoStartOption("min_inliers", 6, &given.locate, &error));
+  CHECK(options(given).locate.localizer.min_inliers == 6u);
+  CHECK(options(given).locate.localizer.min_pose_edge_share == 0.5);
+  ::unlink(data.db.c_str());
+}
+
 // pose.locate.min_pose_edge_share (docs/LOCALIZATION.md section 7 "Session 14 (outline tests)"): the
 // node's localizer asks the tracker's model about the pose's whole outline too. Frame 25 under draw
 // 3's AHRS log, which the default starts on 2.4 cm / 3.4 deg off, is refused with the key; without
@@ -87,6 +132,8 @@ TEST_CASE("pose.locate.min_pose_edge_share: draw 3's near-wrong frame 25 refused
   PoseEstimate est[2];
   for (int floor = 0; floor < 2; ++floor) {
     NodeConfig cfg = castleAutoNode(db_path);
+    // The key alone: the exact-map checks (on by default on an exact map) are off.
+    REQUIRE(io::setAutoStartOption(io::kExactMapKey, 0, &cfg.locate, &error));
     REQUIRE(io::setAutoStartOption("min_pose_edge_share", floor ? 0.5 : 0.0, &cfg.locate, &error));
     NodeParts parts;
     REQUIRE_MESSAGE(makeNodeParts(cfg, &parts, &error), error);

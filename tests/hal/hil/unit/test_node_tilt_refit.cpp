@@ -30,6 +30,8 @@ constexpr int kTurnedFrame = 29;
 NodeConfig castleNode(const std::string& db_path, bool refit) {
   NodeConfig cfg = castleAutoNode(db_path);
   std::string error;
+  // The key alone: the exact-map checks (on by default on an exact map) are off.
+  REQUIRE(io::setAutoStartOption(io::kExactMapKey, 0, &cfg.locate, &error));
   REQUIRE(io::setAutoStartOption("refit_tilt_before_ranking", refit ? 1 : 0, &cfg.locate, &error));
   return cfg;
 }

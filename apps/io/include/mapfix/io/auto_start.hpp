@@ -4,6 +4,7 @@
 // time, with that frame's AHRS roll and pitch as gravity (the localizer's vertical lines need it),
 // so an AHRS is required.
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -22,10 +23,32 @@ namespace mapfix::io {
 // wrong poses through there) and verification against the database views within 1 m of a
 // hypothesis instead of its own view only. A wrong start is worse than a late one: the tracker
 // then follows the wrong facade and the autopilot fuses it.
+//
+// On an exact map (`exact_map`; mapfix-track and mapfix-node set it when map.sigma_m is 0) the keys
+// of exactMapChecks() that the configuration leaves unset take the values measured wrong-free on
+// Castle-simu: the image's edges along each located pose's whole model outline (docs/TRACKER.md
+// "Where the start happens": from frame 29 of 599 AHRS draws, 24 starts on a wrong pose without them,
+// none with them). On a map off by tenths of a metre they refuse right poses too, so not there.
+// They need the model: without one given (setScene) or when it is not the database's, the start
+// goes on without them and exactMapNote() says why.
 struct AutoStartOptions {
   LocateFramesOptions locate = strictLocateOptions();
+  bool exact_map = false;
+  std::set<std::string> given;  // the keys setAutoStartOption() set: the exact-map values keep off them
   static LocateFramesOptions strictLocateOptions();
 };
+// The configuration's switch of the exact-map checks (0 or 1; setAutoStartOption takes it, and a
+// program leaves AutoStartOptions::exact_map as given then).
+constexpr const char* kExactMapKey = "exact_map_checks";
+// The exact-map settings: each key (autoStartKeys()) with its value.
+struct ExactMapCheck {
+  const char* key;
+  double value;
+};
+const std::vector<ExactMapCheck>& exactMapChecks();
+// `options` with every exact-map key it was not given set (an outline climb left without the test
+// it is a step of, by the keys given, is left off).
+AutoStartOptions withExactMapChecks(const AutoStartOptions& options);
 
 // The keys a configuration may set, named after LocalizerConfig's fields (mapfix-node:
 // pose.locate.KEY; mapfix-track --config: locate.KEY).
@@ -42,7 +65,8 @@ const std::vector<AutoStartKey>& autoStartKeys();
 // caller prefixes its section: pose.locate., locate.).
 bool setAutoStartOption(const std::string& key, double value, AutoStartOptions* options, std::string* error);
 double autoStartOption(const AutoStartOptions& options, const AutoStartKey& key);
-// Every key as `PREFIXkey = value  # help; range` lines (the defaults when options are the defaults).
+// Every key as `PREFIXkey = value  # help; range` lines (the defaults when options are the defaults),
+// after a comment line on PREFIXexact_map_checks and the values it sets.
 std::string describeAutoStartOptions(const AutoStartOptions& options, const std::string& prefix);
 
 class AutoStart {
@@ -80,7 +104,10 @@ class AutoStart {
   const char* lastReason() const { return outcome_.result.reason; }
   // The last attempt ran out of its time budget (LocalizerConfig::time_budget_ms).
   bool lastOutOfTime() const { return outcome_.result.out_of_time; }
+  // The options in use: init()'s, with the exact-map checks when they apply.
   const AutoStartOptions& options() const { return options_; }
+  // Empty, or why the exact-map checks asked for (AutoStartOptions::exact_map) are off.
+  const std::string& exactMapNote() const { return exact_map_note_; }
   // Which tiles init() (or the last move) loaded and which were missing (one file: loaded only).
   // After a move the report is rebuilt here (strings: it allocates; moveTo() does not).
   const LocateTileReport& tiles() const;
@@ -121,6 +148,9 @@ class AutoStart {
   int attempts_ = 0, located_ = 0;
   SceneView scene_;
   bool has_scene_ = false;
+  std::string exact_map_note_;
+  // The exact-map checks into options_ when asked for and the model fits `db` (before the locator).
+  void useExactMapChecks(const LocateDb& db);
   // The model into the locator when the options ask for it (after its init).
   bool attachScene(const LocateDb& db, std::string* error);
 };
