@@ -146,9 +146,10 @@ int trackedOnTruth(const std::vector<test::PoseRow>& rows) {
 }  // namespace
 
 // The file's locate.* keys: the start refused until the localizer's pose is right. Under draw
-// 160's AHRS log the localizer without them locates frame 29 1.4 cm / 2.14 deg off
-// (tests/data/castle_simu/README.md) and the track starts there (without any of them the run's
-// largest error is 14.6 mm; without located_climb_max_turn_rad alone frame 29 is tracked too).
+// 160's AHRS log the plain localizer (no such key, locate.exact_map_checks = 0) locates frame 29
+// 1.4 cm / 2.14 deg off (tests/data/castle_simu/README.md) and the track starts there (without
+// any of them the run's largest error is 14.6 mm; without located_climb_max_turn_rad alone frame
+// 29 is tracked too).
 // Measured with the file (session 18): frames 29-31 refused (init), located at 32, 8 of the 12
 // frames tracked within 1.6 mm / 0.1 deg.
 TEST_CASE("mapfix-track --init auto with docs/examples/exact_map_auto_start.cfg starts on a right pose") {
