@@ -172,7 +172,7 @@ std::size_t keyIndex(const std::string& name) {
 std::string keyList() {
   std::string names;
   for (const AutoStartKey& k : autoStartKeys()) names += std::string(names.empty() ? "" : ", ") + k.name;
-  return names;
+  return names + ", " + kExactMapKey;  // the switch is a key too, though no LocalizerConfig field
 }
 
 std::string range(const AutoStartKey& k) {

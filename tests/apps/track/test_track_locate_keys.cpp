@@ -80,6 +80,9 @@ TEST_CASE("the exact-map checks fill what the configuration left unset, and stay
   REQUIRE(io::setAutoStartOption(io::kExactMapKey, 1, &sw, &error));
   CHECK(sw.exact_map);
   CHECK(sw.given.count(io::kExactMapKey) == 1);
+  // A misspelt key's refusal lists every key, the switch among them.
+  CHECK_FALSE(io::setAutoStartOption("exact_map_check", 1, &sw, &error));
+  CHECK(error.find(std::string(", ") + io::kExactMapKey + ")") != std::string::npos);
 }
 
 TEST_CASE("locate.* keys of a mapfix-track --config file set the automatic start's localizer") {
