@@ -24,10 +24,14 @@ const char* kUsage =
     "fx,fy,cx,cy[,...]\n"
     "                 [--size WxH] [--views facade|grid|sphere|facade,grid,...] [--grid-spacing M] "
     "[--grid-height M]\n"
+    "                 [--facade-bins from-zero|on-axes]\n"
     "                 [--sphere-extent M] [--sphere-step DEG] [--tile-size M [--tile N,E]]\n"
     "                 [--tile-margin M] [--map-sigma M] [--threads N] [--quiet] --out DB\n"
     "  --map-sigma M: the model's error in metres, stored in the file: the localizer puts it in the\n"
     "  located poses' covariance (default 0: unknown, the resection's own covariance).\n"
+    "  --facade-bins on-axes: the facade views' wall-direction bins centred on multiples of 10 deg\n"
+    "  and refined to the walls' mean direction, so a map off by a little does not turn the views;\n"
+    "  from-zero (default): bins from 0 deg, as every figure in docs/LOCALIZATION.md was measured.\n"
     "  --views sphere: rings of views around every object at most --sphere-extent M (30) across, every\n"
     "  --sphere-step DEG (30) of azimuth at 0, 30 and 60 degrees of elevation.\n"
     "  --tile-size M alone writes every tile that holds a viewpoint as DB_n<N>_e<E>.mfxdb (north, east\n"
@@ -89,6 +93,12 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       o->build.facade = v.find("facade") != std::string::npos;
       o->build.grid = v.find("grid") != std::string::npos;
       o->build.sphere = v.find("sphere") != std::string::npos;
+    } else if (k == "--facade-bins") {
+      if (v != "from-zero" && v != "on-axes") {
+        *error = "--facade-bins wants from-zero or on-axes";
+        return false;
+      }
+      o->build.facade_bins_on_axes = v == "on-axes";
     } else if (k == "--sphere-extent") {
       o->build.sphere_max_extent_m = std::atof(v.c_str());
     } else if (k == "--sphere-step") {

@@ -63,13 +63,28 @@ std::vector<FaceInfo> faceInfo(const SceneData& scene) {
   return info;
 }
 
+// The area-weighted mean azimuth of the walls within 15 deg of `centre`: a peak refined.
+double meanWallAzimuth(const std::vector<double>& azimuth, const std::vector<double>& area, double centre) {
+  double weight = 0, offset = 0;  // about the centre, so the mean does not wrap
+  for (std::size_t i = 0; i < azimuth.size(); ++i) {
+    const double d = std::remainder(azimuth[i] - centre, kTwoPi);
+    if (area[i] > 0 && std::abs(d) <= 15 * kDeg) weight += area[i], offset += area[i] * d;
+  }
+  return weight > 0 ? centre + offset / weight : centre;
+}
+
 // Peaks of the area-weighted histogram of wall azimuths (level frame), 10-degree bins smoothed.
-std::vector<double> wallDirections(const std::vector<double>& azimuth, const std::vector<double>& area) {
+// on_axes (LocateDbBuildOptions::facade_bins_on_axes): the bins centred on multiples of 10 deg and
+// each peak refined to its walls' mean azimuth; otherwise bins from 0 deg, peaks at bin centres.
+std::vector<double> wallDirections(const std::vector<double>& azimuth, const std::vector<double>& area,
+                                   bool on_axes) {
   constexpr int kBins = 36;
+  constexpr double kBin = 10 * kDeg;
+  const double shift = on_axes ? 0.5 : 0.0;
   double h[kBins] = {};
   for (std::size_t i = 0; i < azimuth.size(); ++i) {
     if (area[i] <= 0) continue;
-    const int b = int(std::floor(azimuth[i] / (10 * kDeg))) % kBins;
+    const int b = int(std::floor(azimuth[i] / kBin + shift)) % kBins;
     h[(b + kBins) % kBins] += area[i];
   }
   double s[kBins];
@@ -77,9 +92,10 @@ std::vector<double> wallDirections(const std::vector<double>& azimuth, const std
   const double top = *std::max_element(s, s + kBins);
   std::vector<double> peaks;
   for (int b = 0; b < kBins; ++b) {
-    if (s[b] >= 0.1 * top && s[b] > 0 && s[b] >= s[(b + 1) % kBins] && s[b] > s[(b + kBins - 1) % kBins]) {
-      peaks.push_back((b + 0.5) * 10 * kDeg);
-    }
+    if (!(s[b] >= 0.1 * top && s[b] > 0 && s[b] >= s[(b + 1) % kBins] && s[b] > s[(b + kBins - 1) % kBins]))
+      continue;
+    const double centre = (b + 0.5 - shift) * kBin;
+    peaks.push_back(on_axes ? meanWallAzimuth(azimuth, area, centre) : centre);
   }
   return peaks;
 }
@@ -200,7 +216,7 @@ void facadeViews(const SceneData& scene, const LocateDbBuildOptions& o, std::vec
     wall_area[f] = info[f].area;
   }
   std::uint32_t group = 0;
-  for (double dir : wallDirections(azimuth, wall_area)) {
+  for (double dir : wallDirections(azimuth, wall_area, o.facade_bins_on_axes)) {
     std::vector<std::uint32_t> members;
     for (std::uint32_t f = 0; f < scene.faces.size(); ++f) {
       if (wall_area[f] > 0 && angleGap(azimuth[f], dir) < 25 * kDeg) members.push_back(f);

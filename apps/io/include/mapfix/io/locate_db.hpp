@@ -32,6 +32,14 @@ struct LocateDbBuildOptions {
   std::vector<double> facade_elevations_deg = {0.0, 25.0};
   double fill_fraction = 0.8;
   double group_gap_m = 2.0;  // faces of one direction closer than this are one group
+  // The direction histogram's 10-degree bins. false (the default, every figure measured so far):
+  // bins from 0 deg, so walls along the model's axes sit on a bin edge and a map off by a
+  // nanometre can turn the facade views by 10 deg (Castle-simu: 16 of 40 frames -> 10-16, one
+  // wrong pose; docs/LOCALIZATION.md section 4). true: bins centred on multiples of 10 deg, each
+  // peak refined to the area-weighted mean azimuth of its walls within 15 deg, so the views move
+  // with the map only as much as its walls turn. Opt-in until the results and tests set on the
+  // default views are measured again on these.
+  bool facade_bins_on_axes = false;
   // Panoramic grid (seed 7.3.2): positions spaced grid_spacing_m over the model's horizontal
   // extent at grid_height_m above its lowest point; explicit positions (model frame) are added.
   double grid_spacing_m = 2.0;
