@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli_support.hpp"
+#include "mapfix/geometry/level_frame.hpp"
 #include "mapfix/io/locate_db.hpp"
 
 namespace mapfix {
@@ -143,6 +144,33 @@ TEST_CASE("mapfix-db builds a Castle-simu database that mapfix-locate uses; brok
   out.clear();
   CHECK(run(exe("mapfix-locate") + " --db " + db, &out) == 2);
   CHECK(out.find("usage") != std::string::npos);
+}
+
+TEST_CASE(
+    "mapfix-db --facade-bins on-axes turns the castle's facade views onto its walls; other words refused") {
+  REQUIRE_MESSAGE(::access(exe("mapfix-db").c_str(), X_OK) == 0, "build mapfix-db first");
+  test::TempDir dir;
+  const std::string build = exe("mapfix-db") + test::castleModelArgs() + " --size 640x480 --quiet";
+  std::string out;
+  CHECK(run(build + " --facade-bins centred --out " + dir.path + "/x.mfxdb", &out) == 2);
+  CHECK(out.find("--facade-bins wants from-zero or on-axes") != std::string::npos);
+  io::LoadedLocateDb plain, on_axes;
+  std::string error;
+  REQUIRE(run(build + " --out " + dir.path + "/plain.mfxdb", &out) == 0);
+  REQUIRE(run(build + " --facade-bins on-axes --out " + dir.path + "/axes.mfxdb", &out) == 0);
+  REQUIRE(io::loadLocateDb(dir.path + "/plain.mfxdb", &plain, &error));
+  REQUIRE(io::loadLocateDb(dir.path + "/axes.mfxdb", &on_axes, &error));
+  REQUIRE(!on_axes.db.views.empty());
+  // The castle's walls face the model's axes (to 0.2 deg): the default views look 5 deg beside them.
+  const auto heading = [](const DbView& v) {  // of the optical axis, in the level frame (the model is y-up)
+    const Eigen::Vector3d axis =
+        levelRModel(UpAxis::kPosY) *
+        Eigen::Vector3d(v.camera_T_model[8], v.camera_T_model[9], v.camera_T_model[10]);
+    return std::atan2(axis.y(), axis.x()) * 180.0 / 3.14159265358979;
+  };
+  CHECK(std::abs(std::remainder(heading(plain.db.views[0]), 30.0)) == doctest::Approx(5.0).epsilon(1e-3));
+  // on-axes: at its walls' mean direction, which the castle's slightly turned faces put 0.17 deg off.
+  CHECK(std::abs(std::remainder(heading(on_axes.db.views[0]), 30.0)) < 0.5);
 }
 
 }  // namespace mapfix
