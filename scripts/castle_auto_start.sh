@@ -6,7 +6,9 @@
 # AHRS logs are mapfix-locate-eval's (`castle --ahrs-seed S --ahrs-out`); draw 7 is the one every
 # Castle figure was set on and is left out. Resumable: a draw already run is not run again. FIRST
 # (default 1) starts both runs there instead of frame 1: a start within the sequence, as after a
-# loss. docs/TRACKER.md "Automatic start".
+# loss. MAPFIX_CASTLE_MAP=FILE.obj gives the database and the tracker that map instead of the model
+# files (mapfix-locate-eval castle --map-error M --map-out FILE.obj: the map off as a survey's is;
+# the images stay the exact model's). docs/TRACKER.md "Automatic start".
 # usage: scripts/castle_auto_start.sh BINDIR OUTDIR FROM TO [CONFIG [FIRST]]
 set -eu
 [ $# -ge 4 ] || { echo "usage: $0 BINDIR OUTDIR FROM TO [CONFIG [FIRST]]" >&2; exit 2; }
@@ -23,6 +25,10 @@ done
 [ -r "$config" ] || { echo "$0: cannot read $config" >&2; exit 2; }
 model="--model $castle/Models/chateau.cao --model $castle/Models/cube.cao --place $data/cube_placement.txt
   --up +y --intrinsics 700,700,320,240"
+if [ -n "${MAPFIX_CASTLE_MAP:-}" ]; then
+  [ -r "$MAPFIX_CASTLE_MAP" ] || { echo "$0: cannot read MAPFIX_CASTLE_MAP $MAPFIX_CASTLE_MAP" >&2; exit 2; }
+  model="--model $MAPFIX_CASTLE_MAP --up +y --intrinsics 700,700,320,240"
+fi
 mkdir -p "$out"
 # shellcheck disable=SC2086  # $model is a list of options
 [ -s "$out/castle.mfxdb" ] || "$bin/mapfix-db" $model --size 640x480 --quiet --out "$out/castle.mfxdb"

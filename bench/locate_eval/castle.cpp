@@ -1,8 +1,10 @@
 // Castle-simu with no prior pose: every frame alone, conventional hashing against facade views of
 // chateau.cao + cube.cao, gravity from a simulated AHRS (truth + noise), scored against gt.csv.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "mapfix/io/locate_db.hpp"
 #include "mapfix/io/locate_frames.hpp"
 #include "mapfix/io/model_loader.hpp"
+#include "mapfix/io/obj_writer.hpp"
 #include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/trajectory.hpp"
 #include "matched_lines.hpp"
@@ -23,23 +26,82 @@ namespace {
 
 const std::string kCastle = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-simu";
 
-// The database and the model it was built from (the edge check's scene).
-bool castleDb(io::LoadedLocateDb* db, io::SceneData* scene, std::string* error) {
+// The castle and the cube each a survey block of the map, each face its outline: the mesh
+// perturbMesh moves as real maps are off (--map-error).
+bool castleSurveyMesh(const std::vector<io::ModelFile>& files, io::SimMesh* mesh, std::string* error) {
+  std::map<std::array<double, 3>, std::uint32_t> welded;
+  for (const io::ModelFile& file : files) {
+    io::ModelLoadOptions load;
+    load.scene.up = upVector(UpAxis::kPosY);
+    io::SceneData part;
+    io::LoadError le;
+    if (!io::loadModel({file}, load, &part, &le)) return *error = le.toString(), false;
+    mesh->beginGroup(file.path);
+    // One vertex per position, as the line model welds them: a point the file lists twice would
+    // otherwise be moved twice, apart, and split its edges.
+    std::vector<std::uint32_t> index;
+    for (const Eigen::Vector3d& v : part.vertices) {
+      const auto found = welded.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, std::uint32_t(0));
+      if (found.second) found.first->second = mesh->addVertex(v);
+      index.push_back(found.first->second);
+    }
+    for (const Face& f : part.faces) {
+      if (f.loop_count != 1)
+        return *error = file.path + ": a face with holes (--map-error takes none)", false;
+      const FaceLoop& l = part.loops[f.first_loop];
+      std::vector<std::uint32_t> loop;
+      for (std::uint32_t i = 0; i < l.count; ++i) loop.push_back(index[part.loop_indices[l.first + i]]);
+      (void)mesh->addPolygon(loop, 0);
+    }
+  }
+  return true;
+}
+
+// The largest distance any vertex moved: what --map-error's map is off by at worst.
+double largestVertexMove(const io::SimMesh& a, const io::SimMesh& b) {
+  double largest = 0;
+  for (std::size_t i = 0; i < a.vertices.size(); ++i)
+    largest = std::max(largest, (a.vertices[i] - b.vertices[i]).norm());
+  return largest;
+}
+
+// The database and the model it was built from (the edge check's scene): the files as loaded, or
+// with map_error_m > 0 the survey mesh perturbed as the block's map is (0.25 of it per plane).
+bool castleDb(double map_error_m, std::uint64_t map_seed, const std::string& map_out, bool bins_on_axes,
+              io::LoadedLocateDb* db, io::SceneData* scene, std::string* error) {
   io::ModelFile chateau{kCastle + "/Models/chateau.cao"};
   io::ModelFile cube{kCastle + "/Models/cube.cao"};
   Pose placement;
   if (!io::loadInitPose(std::string(MAPFIX_TEST_DATA) + "/castle_simu/cube_placement.txt", &placement, error))
     return false;
   cube.model_T_file = placement.matrix();
-  io::ModelLoadOptions load;
-  load.scene.up = upVector(UpAxis::kPosY);
-  io::LoadError le;
-  if (!io::loadModel({chateau, cube}, load, scene, &le)) {
-    *error = le.toString();
-    return false;
+  if (map_error_m > 0) {
+    io::SimMesh exact;
+    if (!castleSurveyMesh({chateau, cube}, &exact, error)) return false;
+    // perturbMesh snaps every vertex onto its planes' meeting point, which moves the castle's
+    // vertices by up to 0.7 mm at no error at all (its faces are not exactly planar): only the
+    // difference the error makes is applied to the exact vertices.
+    io::SimMesh map = io::perturbMesh(exact, map_error_m, 0.25 * map_error_m, map_seed);
+    const io::SimMesh snapped = io::perturbMesh(exact, 0.0, 0.0, map_seed);
+    for (std::size_t i = 0; i < map.vertices.size(); ++i)
+      map.vertices[i] = exact.vertices[i] + (map.vertices[i] - snapped.vertices[i]);
+    std::printf("castle-simu: map error %.4f m (seed %llu), largest vertex move %.4f m\n", map_error_m,
+                (unsigned long long)map_seed, largestVertexMove(exact, map));
+    *scene = sceneData(map, "castle", upVector(UpAxis::kPosY));
+    char comment[96];
+    std::snprintf(comment, sizeof comment, "Castle-simu map off by %g m (seed %llu), up +y", map_error_m,
+                  (unsigned long long)map_seed);
+    if (!map_out.empty() && !io::writeObj(map_out, map, comment, error)) return false;
+  } else {
+    if (!map_out.empty()) return *error = "--map-out: only with --map-error", false;
+    io::ModelLoadOptions load;
+    load.scene.up = upVector(UpAxis::kPosY);
+    io::LoadError le;
+    if (!io::loadModel({chateau, cube}, load, scene, &le)) return *error = le.toString(), false;
   }
   io::LocateDbBuildOptions o;
   o.up = UpAxis::kPosY;
+  o.facade_bins_on_axes = bins_on_axes;
   (void)io::parseIntrinsics("700,700,320,240", &o.intrinsics, error);
   o.intrinsics.width = 640;
   o.intrinsics.height = 480;
@@ -76,6 +138,10 @@ int runCastle(int argc, char** argv) {
   unsigned long long ahrs_seed = 7;
   bool funnel = false;  // --funnel 1: where each frame is lost, against the truth (castle_funnel.hpp)
   bool nees_frames = false;  // --nees 1: each located frame's NEES and reported standard deviations
+  double map_error_m = 0;    // --map-error: 0, the model files as they are (the images' own model)
+  std::uint64_t map_seed = 1;
+  std::string map_out;
+  bool bins_on_axes = false;
   io::LocateFramesOptions options;
   // Castle-simu's facade views hold 5-8 lines each: verify against the views within 1 m of a
   // hypothesis, and ask for 5 agreeing lines (4 let two wrong poses through).
@@ -103,6 +169,14 @@ int runCastle(int argc, char** argv) {
       funnel = std::atoi(v.c_str()) != 0;
     else if (k == "--nees")
       nees_frames = std::atoi(v.c_str()) != 0;
+    else if (k == "--map-error")  // metres: the database's and the checks' map off as perturbMesh moves it
+      map_error_m = std::atof(v.c_str());
+    else if (k == "--map-out")  // the perturbed map as OBJ (castle frame, already placed), for the programs
+      map_out = v;
+    else if (k == "--facade-bins")  // on-axes: LocateDbBuildOptions::facade_bins_on_axes
+      bins_on_axes = v == "on-axes";
+    else if (k == "--map-seed")
+      map_seed = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--time-budget")
       options.localizer.time_budget_ms = std::atof(v.c_str());
     else
@@ -112,7 +186,8 @@ int runCastle(int argc, char** argv) {
   io::LoadedLocateDb db;
   io::SceneData scene;
   // The model is loaded either way: the edge check needs it with a database file too.
-  const bool loaded = castleDb(&db, &scene, &error) && (db_path.empty() || io::loadLocateDb(db_path, &db, &error));
+  const bool loaded = castleDb(map_error_m, map_seed, map_out, bins_on_axes, &db, &scene, &error) &&
+                      (db_path.empty() || io::loadLocateDb(db_path, &db, &error));
   std::vector<io::TrajectoryRow> truth;
   if (!loaded ||
       !io::readTrajectoryCsv(std::string(MAPFIX_TEST_DATA) + "/castle_simu/gt.csv", &truth, &error)) {

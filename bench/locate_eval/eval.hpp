@@ -23,8 +23,10 @@ RollPitchYaw simulatedAhrs(const Pose& camera_T_model, UpAxis up, double noise_d
 // The generated scenes' camera: f = 400 px, 640 x 480, principal point at the centre.
 Intrinsics evalIntrinsics();
 
-// The localizer's model of a generated scene (z up): every polygon of `mesh`, one block `name`.
-io::SceneData sceneData(const io::SimMesh& mesh, const char* name);
+// The localizer's model of a generated scene (z up unless told): every polygon of `mesh`, one
+// block `name`.
+io::SceneData sceneData(const io::SimMesh& mesh, const char* name,
+                        const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 // The true level pose of a query frame: yaw from the true rotation, t from the true camera centre.
 LevelPose truthLevelPose(const Pose& truth, const Eigen::Matrix3d& level_R_model,
                          const Eigen::Matrix3d& camera_R_level);

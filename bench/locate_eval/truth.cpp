@@ -9,14 +9,14 @@
 
 namespace mapfix::locate_eval {
 
-io::SceneData sceneData(const io::SimMesh& mesh, const char* name) {
+io::SceneData sceneData(const io::SimMesh& mesh, const char* name, const Eigen::Vector3d& up) {
   io::SceneBuilder builder;
   for (const Eigen::Vector3d& v : mesh.vertices) (void)builder.addVertex(v);
   io::LoadError error;
   for (const std::vector<std::uint32_t>& loop : mesh.polygons)
     (void)builder.addPolygon(loop, "", {name, 0}, &error);
   io::SceneOptions options;
-  options.up = Eigen::Vector3d::UnitZ();
+  options.up = up;
   return builder.finish(options);
 }
 
