@@ -31,7 +31,7 @@ const char* kUsage =
     "                     [--model FILE [--place 4x4FILE] [--model FILE ...] [--up AXIS]]\n"
     "                     [--edge-check RATIO [--edge-check-min-share S]] [--min-visible S]\n"
     "                     [--min-outline S] [--outline-rival R] [--outline-climb DEG]\n"
-    "                     [--max-climb-turn DEG]\n"
+    "                     [--max-climb-turn DEG] [--orbit-rival R]\n"
     "                     [--dilated-votes] [--refit-tilt] [--leave-line-out DEG]\n"
     "                     [--overlay DIR] --out FILE.csv\n"
     "  --db DB: a database file, or a tile set (mapfix-db --tile-size): a prefix of DB_n<N>_e<E>.mfxdb\n"
@@ -95,6 +95,10 @@ const char* kUsage =
     "  located pose onto the image's edges turns it by more than DEG: the image puts the model's outline\n"
     "  elsewhere than the pose's corners did. 1 measured on Castle-simu: a pose resected 2.1 deg off\n"
     "  climbs 2.8 deg, right ones at most 0.5 deg (session 17).\n"
+    "  --orbit-rival R (needs --model; 0 = off): a single frame is refused as ambiguous when its located\n"
+    "  pose carried 90, 180 or 270 degrees round the vertical through its matched lines, climbed onto the\n"
+    "  image's edges (--outline-climb), shows at least R x the located pose's hits. 0.8 measured on\n"
+    "  Castle-simu: the tower turned by 90 or 180 degrees refused, no right frame lost (session 20).\n"
     "  --dilated-votes: vote from a table dilated at start-up: the same decisions, the vote about 7x\n"
     "  faster, the table's memory about 9x (docs/LOCALIZATION.md section 7, outdoor block, session 11).\n"
     "  --refit-tilt: a single frame is also refused as ambiguous when its best and runner-up hypotheses,\n"
@@ -156,7 +160,7 @@ bool parseNumber(const std::string& key, const std::string& v, double lo, double
 
 // The database's model and the edge check that walks its outline: --model, --place, --up,
 // --edge-check, --edge-check-min-share, --min-visible, --min-outline, --outline-rival,
-// --outline-climb, --max-climb-turn. *taken: k is
+// --outline-climb, --max-climb-turn, --orbit-rival. *taken: k is
 // one of them.
 bool parseModelOption(const std::string& k, const std::string& v, Options* o, bool* taken,
                       std::string* error) {
@@ -192,6 +196,8 @@ bool parseModelOption(const std::string& k, const std::string& v, Options* o, bo
     double deg = 0;
     if (!parseNumber(k, v, 0, 10, &deg, error)) return false;
     c.located_climb_max_turn_rad = deg * 3.14159265358979 / 180.0;
+  } else if (k == "--orbit-rival") {
+    return parseNumber(k, v, 0, 100, &c.orbit_rival_ratio, error);
   } else {
     *taken = false;
   }
@@ -212,6 +218,7 @@ constexpr KeyFlag kKeyFlags[] = {
     {"outline_rival_ratio", "--outline-rival", "R"},
     {"outline_climb_step_rad", "--outline-climb", "DEG"},
     {"located_climb_max_turn_rad", "--max-climb-turn", "DEG"},
+    {"orbit_rival_ratio", "--orbit-rival", "R"},
 };
 
 const KeyFlag* flagOf(const std::string& key) {

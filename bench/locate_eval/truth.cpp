@@ -113,6 +113,8 @@ bool parseLineOption(const std::string& key, const std::string& value, io::Locat
   else if (key ==
            "--max-climb-turn")  // located_climb_max_turn_rad: refuse a located pose its climb turns past this
     options->localizer.located_climb_max_turn_rad = x * 3.14159265358979 / 180.0;
+  else if (key == "--orbit-rival")
+    options->localizer.orbit_rival_ratio = x;
   else if (key == "--outline-climb-levels")
     options->localizer.outline_climb_levels = int(x);
   else if (key == "--edge-share")  // 1: every located single frame's outline share in the trace (report only)

@@ -138,6 +138,14 @@ const Row kRows[] = {
             "Castle-simu: a pose resected 2.1 deg off climbs 2.8 deg, right ones at most 0.5 deg; needs the "
             "tracker's model; one climb per located frame)",
             &LocalizerConfig::located_climb_max_turn_rad),
+    realKey(
+        "orbit_rival_ratio", 0, 100,
+        "a single frame is refused as ambiguous when its located pose carried 90, 180 or 270 deg round "
+        "the vertical through its matched lines, climbed onto the image's edges (outline_climb_step_rad), "
+        "shows at least this times the located pose's climbed hits (0: off, the default; 0.8 measured on "
+        "Castle-simu: the tower turned by 90 or 180 deg refused, no right frame lost; needs the tracker's "
+        "model; three renders and climbs per located frame)",
+        &LocalizerConfig::orbit_rival_ratio),
     flagKey(
         "vote_table_dilated",
         "vote from a table dilated at start-up: the same decisions, the vote about 7x faster, the table's "

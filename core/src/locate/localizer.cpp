@@ -124,8 +124,10 @@ Status Localizer::init(const LocalizerConfig& config, const LocateDb& db, Arena*
   if (arena == nullptr || config.max_query_lines == 0 || config.max_query_lines > kMaxQueryLines ||
       config.max_frames == 0)
     return Status::kInvalidArgument;
-  // The located pose's climb test climbs with the rival's settings: no step, no climb to measure.
-  if (config.located_climb_max_turn_rad > 0 && config.outline_climb_step_rad <= 0)
+  // The located pose's climb test and the orbit rival climb with the rival's settings: no step, no
+  // climb to measure or to compare by.
+  if ((config.located_climb_max_turn_rad > 0 || config.orbit_rival_ratio > 0) &&
+      config.outline_climb_step_rad <= 0)
     return Status::kInvalidArgument;
   config_ = config;
   db_ = db;

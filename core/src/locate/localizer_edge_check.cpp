@@ -128,6 +128,43 @@ bool Localizer::poseStaysOnOutline(const LocateQuery& query, const Pose& camera_
   return result->located_climb_turn_rad <= config_.located_climb_max_turn_rad;
 }
 
+// LocalizerConfig::orbit_rival_ratio. The pivot is the centre of the matched lines: the building
+// whose vertical lines the pose rests on, about whose axis its turned twin stands. Each orbit is
+// the camera carried round that vertical, camera_T_model o M with M(p) = turn^T (p - c) + c, so the
+// matched lines land where the twin's would; the climb then corrects what the pivot's offset from
+// the tower's real axis leaves. Compared climbed with climbed: an unclimbed orbit of the truth sits
+// beside its edges as far as the wrong pose sat beside them.
+bool Localizer::orbitsFallShort(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
+  if (config_.orbit_rival_ratio <= 0 || query.kind != ViewKind::kPerspective ||
+      query.image_support == nullptr)
+    return true;
+  EdgeSupportScore start;
+  if (!outlineSupport(query, camera_T_model, &start)) return true;  // unknown: nothing changes
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  for (const LineCorrespondence& m : result->inlier_matches) {
+    const DbLine& line = db_.lines[m.line];
+    pivot += 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
+                    Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
+  }
+  if (result->inlier_matches.empty()) return true;
+  pivot /= double(result->inlier_matches.size());
+  const OutlineClimb climb = outlineClimb(camera_T_model, result->inlier_matches);
+  const EdgeSupportScore best = climbOutline(*query.image_support, camera_T_model, start, climb, nullptr);
+  const Eigen::Vector3d up = level_R_model_.transpose() * Eigen::Vector3d::UnitZ();
+  for (int quarter = 1; quarter <= 3; ++quarter) {
+    const Eigen::Matrix3d turn =
+        Eigen::AngleAxisd(quarter * 1.5707963267948966, up).toRotationMatrix();  // 90 deg steps
+    const Pose orbit(
+        camera_T_model.rotation * turn.transpose(),
+        camera_T_model.rotation * (pivot - turn.transpose() * pivot) + camera_T_model.translation);
+    EdgeSupportScore seen;
+    if (!query.image_support->support(orbit, &seen)) continue;
+    const EdgeSupportScore climbed = climbOutline(*query.image_support, orbit, seen, climb, nullptr);
+    if (double(climbed.hits) >= config_.orbit_rival_ratio * double(best.hits)) return false;
+  }
+  return true;
+}
+
 bool Localizer::outlineSupport(const LocateQuery& query, const Pose& camera_T_model,
                                EdgeSupportScore* score) {
   ScoredOutline& last = last_outline_;

@@ -528,6 +528,10 @@ void Localizer::finishSingle(const LocateQuery& query, LocateResult* result) {
     result->reason = "the image's edges turn the pose away";
     return;
   }
+  if (!orbitsFallShort(query, r.camera_T_model, result)) {
+    result->reason = "ambiguous: the pose turned about the scene shows as much";
+    return;
+  }
   const bool agreement_tested = query.kind == ViewKind::kPanorama || config_.single_keeps_agreement;
   if (agreement_tested && !keepsAgreement(query, resected, result->inliers)) {
     result->reason = "the resection leaves the lines' pose";

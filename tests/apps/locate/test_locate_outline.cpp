@@ -8,7 +8,10 @@
 // draw 61 (tests/data/castle_simu/ahrs_seed61.csv) it refuses frame 20, the tower turned by 90 deg,
 // which the two alone keep; it needs --outline-rival (or --max-climb-turn). --max-climb-turn DEG
 // (located_climb_max_turn_rad, session 17) refuses a located pose whose climb turns it past DEG:
-// under draw 160 (ahrs_seed160.csv) frame 29, resected 2.1 deg off.
+// under draw 160 (ahrs_seed160.csv) frame 29, resected 2.1 deg off. --orbit-rival R
+// (orbit_rival_ratio, session 20) refuses a located pose whose orbit about its matched lines, climbed,
+// shows R x its hits: under draw 5 (ahrs_seed5.csv) frame 29, the tower turned by 180 deg, which the
+// defaults locate 0.73 m off.
 #include <string>
 
 #include "one_row_refused.hpp"
@@ -46,6 +49,18 @@ TEST_CASE("mapfix-locate --max-climb-turn 1: draw 160's frame 29, 2.1 deg off, r
   c.frame = 29;
   c.reason = "the image's edges turn the pose away";
   c.min_located = 12;  // 16 measured
+  test::checkOneRowRefused(c);
+}
+
+TEST_CASE(
+    "mapfix-locate --orbit-rival 0.8: draw 5's tower turned by 180 deg at frame 29 refused, the rest kept") {
+  test::OneRowRefused c;
+  c.ahrs = "castle_simu/ahrs_seed5.csv";
+  c.base = " " + test::castleModelArgs();
+  c.flag = "--outline-climb 0.5 --orbit-rival 0.8";
+  c.frame = 29;
+  c.reason = "ambiguous: the pose turned about the scene shows as much";
+  c.min_located = 10;  // 12 measured
   test::checkOneRowRefused(c);
 }
 
@@ -96,7 +111,10 @@ TEST_CASE("mapfix-locate --min-outline and --outline-rival need the model and a 
       {" --max-climb-turn 1", "--max-climb-turn needs --outline-climb DEG"},
       {" --outline-climb 0.5 --max-climb-turn 1", "--max-climb-turn needs --model FILE"},
       {" --outline-climb 0.5 --max-climb-turn 11", "--max-climb-turn wants a number in [0, 10], not '11'"},
-      {" --outline-rival 1 --outline-climb 6", "--outline-climb wants a number in [0, 5], not '6'"}};
+      {" --outline-rival 1 --outline-climb 6", "--outline-climb wants a number in [0, 5], not '6'"},
+      {" --orbit-rival 0.8", "--orbit-rival needs --outline-climb DEG"},
+      {" --outline-climb 0.5 --orbit-rival 0.8", "--orbit-rival needs --model FILE"},
+      {" --outline-climb 0.5 --orbit-rival 101", "--orbit-rival wants a number in [0, 100], not '101'"}};
   for (const auto& r : kRefused) {
     std::string out;
     INFO(r[0]);

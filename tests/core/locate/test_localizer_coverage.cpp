@@ -162,16 +162,21 @@ TEST_CASE("a localizer sized for more query lines than its 16-bit votes can coun
   }
 }
 
-TEST_CASE("a localizer asked for the located pose's climb test without the climb's step is refused") {
+TEST_CASE(
+    "a localizer asked for the located pose's climb test or the orbit rival without the climb's step is "
+    "refused") {
   Panorama p;
   buildFourLinePanorama(&p);
-  for (const double step : {0.0, 0.0087}) {
-    LocalizerConfig config;
-    config.located_climb_max_turn_rad = 0.0175;
-    config.outline_climb_step_rad = step;
-    std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
-    Arena arena(memory.data(), memory.size());
-    Localizer localizer;
-    CHECK(ok(localizer.init(config, p.db, &arena)) == (step > 0));
+  for (const bool orbit : {false, true}) {
+    for (const double step : {0.0, 0.0087}) {
+      LocalizerConfig config;
+      (orbit ? config.orbit_rival_ratio : config.located_climb_max_turn_rad) = orbit ? 0.8 : 0.0175;
+      config.outline_climb_step_rad = step;
+      std::vector<unsigned char> memory(Localizer::arenaBytes(config, p.db));
+      Arena arena(memory.data(), memory.size());
+      Localizer localizer;
+      CAPTURE(orbit);
+      CHECK(ok(localizer.init(config, p.db, &arena)) == (step > 0));
+    }
   }
 }

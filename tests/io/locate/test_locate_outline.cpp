@@ -5,7 +5,9 @@
 // refuses a pose whose runner-up shows more of its outline (frame 23 under draw 26's AHRS: the
 // tower turned by 90 degrees, 0.52 m off, outvotes the true pose by lines). A right pose (frame 9,
 // exact AHRS) keeps its pose bit for bit under both. located_climb_max_turn_rad refuses a pose its
-// climb onto the image's edges turns past the limit (frame 29 under draw 160, 2.1 deg off). No
+// climb onto the image's edges turns past the limit (frame 29 under draw 160, 2.1 deg off).
+// orbit_rival_ratio refuses a pose whose orbit about its matched lines, climbed, shows as much of
+// the image's edges (frame 29 under draw 5: the tower turned by 180 degrees, 0.73 m off). No
 // allocation.
 #include <string>
 #include <vector>
@@ -212,6 +214,43 @@ TEST_CASE("located_climb_max_turn_rad: a right pose climbs less than the limit a
   CHECK(runs.checked.result.camera_T_model.matrix() == runs.plain.result.camera_T_model.matrix());
   CHECK(runs.checked.result.located_climb_turn_rad >= 0);
   CHECK(runs.checked.result.located_climb_turn_rad <= 1.0 * kDeg);
+}
+
+// The orbit rival at its measured ratio (session 20), with the climb it compares by.
+void orbitRival(LocalizerConfig* c) {
+  c->outline_climb_step_rad = 0.5 * kDeg;
+  c->orbit_rival_ratio = 0.8;
+}
+
+TEST_CASE(
+    "orbit_rival_ratio: the tower turned by 180 deg, whose orbit about its lines shows as much, is refused") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  // Frame 29 under draw 5's AHRS: 6 lines of the tower's back fit its front turned by 180 deg, and
+  // no runner-up is near the truth; the defaults locate it 0.73 m off.
+  const Runs runs = locateBoth(29, drawError(2.005523, -0.825887, -0.630122), orbitRival);
+  REQUIRE(wrong(runs.plain, truthOf(29)));  // the premise
+  CHECK(positionError(runs.plain.result.camera_T_model, truthOf(29)) > 0.5);
+  CHECK_FALSE(ok(runs.checked.result.status));
+  CHECK(std::string(runs.checked.result.reason) ==
+        "ambiguous: the pose turned about the scene shows as much");
+}
+
+TEST_CASE("orbit_rival_ratio: a right pose's orbits show less of the image, and it keeps its pose") {
+  if (!test::castleInstalled()) {
+    MESSAGE("Castle-simu not installed (scripts/deps.sh data): skipped");
+    return;
+  }
+  for (const int frame : {9, 27}) {
+    CAPTURE(frame);
+    const Runs runs = locateBoth(frame, RollPitchYaw(), orbitRival);
+    REQUIRE(ok(runs.plain.result.status));
+    REQUIRE(test::castleRight(runs.plain.result, truthOf(frame)));
+    REQUIRE(ok(runs.checked.result.status));
+    CHECK(runs.checked.result.camera_T_model.matrix() == runs.plain.result.camera_T_model.matrix());
+  }
 }
 
 TEST_CASE("the outline tests keep a right pose as it was") {

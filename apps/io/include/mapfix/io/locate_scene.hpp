@@ -17,11 +17,12 @@
 namespace mapfix::io {
 
 // Whether the settings ask the model about a pose (useScene): the edge check, the outline share (its
-// report, its floor, the outline rival), the matched lines' visibility recheck.
+// report, its floor, the outline rival), the located climb, the orbit rival, the matched lines'
+// visibility recheck.
 inline bool needsScene(const LocalizerConfig& c) {
   return c.edge_check_ratio > 0 || c.report_edge_share || c.report_matched_visibility ||
          c.min_matched_visible_share > 0 || c.min_pose_edge_share > 0 || c.outline_rival_ratio > 0 ||
-         c.located_climb_max_turn_rad > 0;
+         c.located_climb_max_turn_rad > 0 || c.orbit_rival_ratio > 0;
 }
 
 // The first setting that asks for the model (needsScene), by its LocalizerConfig name, which the
@@ -32,21 +33,26 @@ inline const char* sceneKey(const LocalizerConfig& c) {
   if (c.min_pose_edge_share > 0) return "min_pose_edge_share";
   if (c.outline_rival_ratio > 0) return "outline_rival_ratio";
   if (c.located_climb_max_turn_rad > 0) return "located_climb_max_turn_rad";
+  if (c.orbit_rival_ratio > 0) return "orbit_rival_ratio";
   return c.report_edge_share ? "report_edge_share" : "report_matched_visibility";
 }
 
 // A setting that acts only with another, by their LocalizerConfig names (key nullptr: none): the
-// outline climb is a step of the outline rival's comparison or of the located pose's climb test,
-// which measures that climb.
+// outline climb is a step of the outline rival's comparison, of the located pose's climb test,
+// which measures that climb, or of the orbit rival's, whose orbits are compared climbed.
 struct UnpairedKey {
   const char* key = nullptr;
   const char* needs = nullptr;
 };
 inline UnpairedKey unpairedKey(const LocalizerConfig& c) {
-  if (c.outline_climb_step_rad > 0 && c.outline_rival_ratio <= 0 && c.located_climb_max_turn_rad <= 0)
-    return {"outline_climb_step_rad", "outline_rival_ratio or located_climb_max_turn_rad"};
+  if (c.outline_climb_step_rad > 0 && c.outline_rival_ratio <= 0 && c.located_climb_max_turn_rad <= 0 &&
+      c.orbit_rival_ratio <= 0)
+    return {"outline_climb_step_rad",
+            "outline_rival_ratio or located_climb_max_turn_rad or orbit_rival_ratio"};
   if (c.located_climb_max_turn_rad > 0 && c.outline_climb_step_rad <= 0)
     return {"located_climb_max_turn_rad", "outline_climb_step_rad"};
+  if (c.orbit_rival_ratio > 0 && c.outline_climb_step_rad <= 0)
+    return {"orbit_rival_ratio", "outline_climb_step_rad"};
   return {};
 }
 
