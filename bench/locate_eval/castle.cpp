@@ -29,7 +29,6 @@ const std::string kCastle = std::string(MAPFIX_VISP_DATA) + "/mbt-depth/Castle-s
 // The castle and the cube each a survey block of the map, each face its outline: the mesh
 // perturbMesh moves as real maps are off (--map-error).
 bool castleSurveyMesh(const std::vector<io::ModelFile>& files, io::SimMesh* mesh, std::string* error) {
-  std::map<std::array<double, 3>, std::uint32_t> welded;
   for (const io::ModelFile& file : files) {
     io::ModelLoadOptions load;
     load.scene.up = upVector(UpAxis::kPosY);
@@ -37,14 +36,12 @@ bool castleSurveyMesh(const std::vector<io::ModelFile>& files, io::SimMesh* mesh
     io::LoadError le;
     if (!io::loadModel({file}, load, &part, &le)) return *error = le.toString(), false;
     mesh->beginGroup(file.path);
-    // One vertex per position, as the line model welds them: a point the file lists twice would
-    // otherwise be moved twice, apart, and split its edges.
-    std::vector<std::uint32_t> index;
-    for (const Eigen::Vector3d& v : part.vertices) {
-      const auto found = welded.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, std::uint32_t(0));
-      if (found.second) found.first->second = mesh->addVertex(v);
-      index.push_back(found.first->second);
-    }
+    // One vertex per position, welded as the line model welds them (io::weldVertices): a point the
+    // file lists twice would otherwise be moved twice, apart, and split its edges.
+    const std::vector<std::uint32_t> canonical = io::weldVertices(part.vertices);
+    std::vector<std::uint32_t> index(part.vertices.size());
+    for (std::size_t i = 0; i < part.vertices.size(); ++i)
+      index[i] = canonical[i] == i ? mesh->addVertex(part.vertices[i]) : index[canonical[i]];
     for (const Face& f : part.faces) {
       if (f.loop_count != 1)
         return *error = file.path + ": a face with holes (--map-error takes none)", false;
