@@ -3,7 +3,10 @@
 // by 90 or 180 degrees shows the same verticals, but the rest of the model (roof and wall
 // horizontals, slanted edges, the other buildings) lands elsewhere under the turned pose
 // (docs/LOCALIZATION.md section 7 "Castle-simu", session 11 edge check).
+#include <algorithm>
+
 #include "mapfix/locate/localizer.hpp"
+#include "mapfix/locate/orbit_pivot.hpp"
 
 namespace mapfix {
 
@@ -134,33 +137,81 @@ bool Localizer::poseStaysOnOutline(const LocateQuery& query, const Pose& camera_
 // matched lines land where the twin's would; the climb then corrects what the pivot's offset from
 // the tower's real axis leaves. Compared climbed with climbed: an unclimbed orbit of the truth sits
 // beside its edges as far as the wrong pose sat beside them.
+namespace {
+
+Eigen::Vector3d lineMiddle(const DbLine& line) {
+  return 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
+                Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
+}
+
+}  // namespace
+
+// The middles of the model's vertical lines within `radius_m` of `centre` (seen from above), each
+// model edge once, at most `cap`: the lines a turn of the matched scene may land on (symmetryPivot).
+int Localizer::modelLinesAround(const Eigen::Vector3d& centre, const Eigen::Vector3d& up, double radius_m,
+                                Eigen::Vector3d* out, int cap) {
+  if (++edge_stamp_ == 0) {
+    for (std::uint32_t& s : edge_stamps_) s = 0;
+    edge_stamp_ = 1;
+  }
+  int n = 0;
+  for (const DbLine& line : db_.lines) {
+    std::uint32_t& stamp = edge_stamps_[std::size_t(line.edge) * 2];
+    if (stamp == edge_stamp_ || n == cap) continue;
+    const Eigen::Vector3d middle = lineMiddle(line);
+    const Eigen::Vector3d away = middle - centre;
+    if ((away - away.dot(up) * up).norm() > radius_m) continue;
+    stamp = edge_stamp_;
+    out[n++] = middle;
+  }
+  return n;
+}
+
 bool Localizer::orbitsFallShort(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
   if (config_.orbit_rival_ratio <= 0 || query.kind != ViewKind::kPerspective ||
-      query.image_support == nullptr)
+      query.image_support == nullptr || result->inlier_matches.empty())
     return true;
   EdgeSupportScore start;
   if (!outlineSupport(query, camera_T_model, &start)) return true;  // unknown: nothing changes
-  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
-  for (const LineCorrespondence& m : result->inlier_matches) {
-    const DbLine& line = db_.lines[m.line];
-    pivot += 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
-                    Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
+  const Eigen::Vector3d up = level_R_model_.transpose() * Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d matched[kOrbitPivotMaxLines];
+  const std::size_t n = std::min<std::size_t>(result->inlier_matches.size(), kOrbitPivotMaxLines);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    matched[i] = lineMiddle(db_.lines[result->inlier_matches[i].line]);
+    mean += matched[i] / double(n);
   }
-  if (result->inlier_matches.empty()) return true;
-  pivot /= double(result->inlier_matches.size());
+  double spread = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d away = matched[i] - mean;
+    spread = std::max(spread, 2 * (away - away.dot(up) * up).norm());
+  }
+  Eigen::Vector3d around[kOrbitPivotMaxTargets];
+  const int targets = modelLinesAround(mean, up, spread, around, kOrbitPivotMaxTargets);
   const OutlineClimb climb = outlineClimb(camera_T_model, result->inlier_matches);
   const EdgeSupportScore best = climbOutline(*query.image_support, camera_T_model, start, climb, nullptr);
-  const Eigen::Vector3d up = level_R_model_.transpose() * Eigen::Vector3d::UnitZ();
-  for (int quarter = 1; quarter <= 3; ++quarter) {
-    const Eigen::Matrix3d turn =
-        Eigen::AngleAxisd(quarter * 1.5707963267948966, up).toRotationMatrix();  // 90 deg steps
+  // True when the located pose turned by `angle` about the vertical through `pivot`, climbed onto
+  // the image's edges, shows orbit_rival_ratio x the located pose's (climbed) hits.
+  const auto outshines = [&](const Eigen::Vector3d& pivot, double angle) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, up).toRotationMatrix();
     const Pose orbit(
         camera_T_model.rotation * turn.transpose(),
         camera_T_model.rotation * (pivot - turn.transpose() * pivot) + camera_T_model.translation);
     EdgeSupportScore seen;
-    if (!query.image_support->support(orbit, &seen)) continue;
+    if (!query.image_support->support(orbit, &seen)) return false;
     const EdgeSupportScore climbed = climbOutline(*query.image_support, orbit, seen, climb, nullptr);
-    if (double(climbed.hits) >= config_.orbit_rival_ratio * double(best.hits)) return false;
+    return double(climbed.hits) >= config_.orbit_rival_ratio * double(best.hits);
+  };
+  for (int quarter = 1; quarter <= 3; ++quarter) {
+    const double angle = quarter * 1.5707963267948966;  // 90 deg steps
+    if (outshines(mean, angle)) return false;
+    // Also about the centre of the turn that lands the matched lines on model lines, when that is
+    // not the mean: a repeating scene's own centre (orbit_pivot.hpp).
+    Eigen::Vector3d centre;
+    if (symmetryPivot(Span<const Eigen::Vector3d>(matched, n), Span<const Eigen::Vector3d>(around, targets),
+                      up, angle, &centre) &&
+        (centre - mean).norm() > 1e-9 && outshines(centre, angle))
+      return false;
   }
   return true;
 }

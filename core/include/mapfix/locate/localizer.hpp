@@ -249,16 +249,18 @@ struct LocalizerConfig {
   // resected 2.1 deg off from 6 corners and climbs 2.8 deg (to 0.95 deg off); right poses climb at
   // most 0.5 deg at a 0.5 deg step (draws 1-600). One climb per located frame.
   double located_climb_max_turn_rad = 0.0;
-  // Single frames, opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", session 20 orbit
-  // rival): the located pose orbited about the vertical through its matched lines' centre by 90,
-  // 180 and 270 deg, each climbed onto the image's edges (outline_climb_step_rad's climb; none when
-  // that is 0), and the frame refused as ambiguous when one shows at least this times the hits of
-  // the located pose climbed the same way. A near-square tower turned by 90 or 180 deg shows the
-  // same vertical lines; its rival from the hashing is often not the truth (under other database
-  // views, a map a nanometre off), but the turned pose's orbit is. 0.8 measured on Castle-simu: the
-  // defaults' 17 -> 11 wrong of draws 1-50, the exact-map checks' 11 -> 0 and 15 -> 8 wrong of
-  // 2000 frames on nanometre maps (in and out of sample), no right frame lost in any run; three
-  // renders and three climbs per located frame.
+  // Single frames, opt-in (> 0; docs/LOCALIZATION.md section 7 "Castle-simu", sessions 20 and 21
+  // orbit rival): the located pose orbited by 90, 180 and 270 deg about the vertical through its
+  // matched lines' mean and, when another, through the centre of the turn that lands them on the
+  // model's lines around them (symmetryPivot, orbit_pivot.hpp), each climbed onto the image's edges
+  // (outline_climb_step_rad's climb), and the frame refused as ambiguous when one shows at least
+  // this times the hits of the located pose climbed the same way. A near-square tower turned by 90
+  // or 180 deg shows the same vertical lines; its rival from the hashing is often not the truth
+  // (under other database views, a map a nanometre off), but the turned pose's orbit is. 0.8
+  // measured on Castle-simu: the defaults' 17 -> 6 wrong of draws 1-50; the exact-map checks' 0 of
+  // draws 1-600 kept, 11 -> 0 and 15 -> 0 wrong of 2000 frames on nanometre maps (in and out of
+  // sample), the on-axes views' 355 -> 0 of draws 1-300; of the right frames on maps within 1 mm,
+  // one lost (of 14655); three to six renders and climbs per located frame.
   double orbit_rival_ratio = 0.0;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 0.17;
@@ -614,6 +616,9 @@ class Localizer {
   // LocalizerConfig::located_climb_max_turn_rad (localizer_edge_check.cpp): the resected pose's climb
   // turn into result->located_climb_turn_rad; false when it is past the limit.
   bool poseStaysOnOutline(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
+  // The middles of the model's vertical lines near `centre` (localizer_edge_check.cpp): their count.
+  int modelLinesAround(const Eigen::Vector3d& centre, const Eigen::Vector3d& up, double radius_m,
+                       Eigen::Vector3d* out, int cap);
   // LocalizerConfig::orbit_rival_ratio (localizer_edge_check.cpp): no orbit of the located pose
   // about its scene shows as much of the image's edges (true when off or unknown).
   bool orbitsFallShort(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result);
