@@ -141,10 +141,11 @@ const Row kRows[] = {
     realKey(
         "orbit_rival_ratio", 0, 100,
         "a single frame is refused as ambiguous when its located pose carried 90, 180 or 270 deg round "
-        "the vertical through its matched lines, climbed onto the image's edges (outline_climb_step_rad), "
-        "shows at least this times the located pose's climbed hits (0: off, the default; 0.8 measured on "
-        "Castle-simu: the tower turned by 90 or 180 deg refused, no right frame lost; needs the tracker's "
-        "model; three renders and climbs per located frame)",
+        "the vertical through its matched lines (their mean, and the centre of the turn that lands them on "
+        "model lines), climbed onto the image's edges (outline_climb_step_rad), shows at least this times "
+        "the located pose's climbed hits (0: off, the library default; 0.8 measured on Castle-simu: the "
+        "tower turned by 90 or 180 deg refused, no right frame lost on maps within 0.5 mm; needs the "
+        "tracker's model; three to six renders and climbs per located frame)",
         &LocalizerConfig::orbit_rival_ratio),
     flagKey(
         "vote_table_dilated",
@@ -243,7 +244,9 @@ bool setAutoStartOption(const std::string& name, double value, AutoStartOptions*
 
 const std::vector<ExactMapCheck>& exactMapChecks() {
   // docs/examples/exact_map_auto_start.cfg's locate lines: 4 agreeing lines, as the outline tests
-  // refuse what the fifth did; the outline floor and rival; their climb; the located climb.
+  // refuse what the fifth did; the outline floor and rival; their climb; the located climb; the
+  // orbit rival (session 21: a map a nanometre off puts other database views under the same model,
+  // and on them the tower turned by 90 or 180 deg got through the others).
   static const std::vector<ExactMapCheck> checks = {
       {"min_inliers", 4},
       {"edge_check_ratio", 1.5},
@@ -251,6 +254,7 @@ const std::vector<ExactMapCheck>& exactMapChecks() {
       {"outline_rival_ratio", 1.0},
       {"outline_climb_step_rad", 0.0087},
       {"located_climb_max_turn_rad", 0.0175},
+      {"orbit_rival_ratio", 0.8},
   };
   return checks;
 }
@@ -261,11 +265,11 @@ AutoStartOptions withExactMapChecks(const AutoStartOptions& options) {
   for (const ExactMapCheck& check : exactMapChecks()) {
     if (out.given.count(check.key) == 0) setField(kRows[keyIndex(check.key)], check.value, &c);
   }
-  const UnpairedKey unpaired = unpairedKey(c);
-  if (unpaired.key != nullptr && out.given.count(unpaired.key) == 0) {
-    if (std::string(unpaired.key) == "outline_climb_step_rad") c.outline_climb_step_rad = 0.0;
-    if (std::string(unpaired.key) == "located_climb_max_turn_rad") c.located_climb_max_turn_rad = 0.0;
-  }
+  // A given climb step of 0 leaves both climb tests unpaired; a given step with every test it is a
+  // step of turned off leaves the step. Each not given goes off; a given one is init's error.
+  for (UnpairedKey unpaired = unpairedKey(c); unpaired.key != nullptr && out.given.count(unpaired.key) == 0;
+       unpaired = unpairedKey(c))
+    setField(kRows[keyIndex(unpaired.key)], 0.0, &c);
   return out;
 }
 

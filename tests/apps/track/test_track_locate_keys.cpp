@@ -14,6 +14,7 @@
 #include "alloc_counter.hpp"
 #include "mapfix/io/auto_start.hpp"
 #include "mapfix/io/image_file.hpp"
+#include "mapfix/io/locate_scene.hpp"
 #include "mapfix/io/track_inputs.hpp"
 #include "mapfix/io/tracker_config_file.hpp"
 
@@ -66,14 +67,24 @@ TEST_CASE("the exact-map checks fill what the configuration left unset, and stay
   REQUIRE(io::setAutoStartOption("min_inliers", 6, &given, &error));
   CHECK(io::withExactMapChecks(given).locate.localizer.min_inliers == 6u);
   CHECK(io::withExactMapChecks(given).locate.localizer.min_pose_edge_share == 0.5);
-  io::AutoStartOptions no_tests;  // neither test the climb is a step of
+  io::AutoStartOptions no_tests;  // none of the tests the climb is a step of
   REQUIRE(io::setAutoStartOption("outline_rival_ratio", 0, &no_tests, &error));
   REQUIRE(io::setAutoStartOption("located_climb_max_turn_rad", 0, &no_tests, &error));
+  CHECK(io::withExactMapChecks(no_tests).locate.localizer.outline_climb_step_rad == 0.0087);  // the orbits
+  REQUIRE(io::setAutoStartOption("orbit_rival_ratio", 0, &no_tests, &error));
   CHECK(io::withExactMapChecks(no_tests).locate.localizer.outline_climb_step_rad == 0.0);
-  io::AutoStartOptions no_climb;  // the located climb's turn without its climb
+  io::AutoStartOptions no_climb;  // the located climb's turn and the orbits without their climb
   REQUIRE(io::setAutoStartOption("outline_climb_step_rad", 0, &no_climb, &error));
-  CHECK(io::withExactMapChecks(no_climb).locate.localizer.located_climb_max_turn_rad == 0.0);
-  CHECK(io::withExactMapChecks(no_climb).locate.localizer.outline_rival_ratio == 1.0);
+  const LocalizerConfig unclimbed = io::withExactMapChecks(no_climb).locate.localizer;
+  CHECK(unclimbed.located_climb_max_turn_rad == 0.0);
+  CHECK(unclimbed.orbit_rival_ratio == 0.0);
+  CHECK(unclimbed.outline_rival_ratio == 1.0);
+  CHECK(io::unpairedKey(unclimbed).key == nullptr);
+  io::AutoStartOptions given_orbit;  // a given orbit rival without its climb stays, for init to refuse
+  REQUIRE(io::setAutoStartOption("outline_climb_step_rad", 0, &given_orbit, &error));
+  REQUIRE(io::setAutoStartOption("orbit_rival_ratio", 0.8, &given_orbit, &error));
+  CHECK(std::string(io::unpairedKey(io::withExactMapChecks(given_orbit).locate.localizer).key) ==
+        "orbit_rival_ratio");
   io::AutoStartOptions sw;
   CHECK_FALSE(io::setAutoStartOption(io::kExactMapKey, 2, &sw, &error));
   CHECK(error == "exact_map_checks: want 0 or 1");
@@ -230,7 +241,8 @@ TEST_CASE(
   // The exact-map checks in a comment line (the file read back keeps them to map.sigma_m), each value.
   CHECK(out.find("\n# locate.exact_map_checks = 0 or 1: ") != std::string::npos);
   CHECK(out.find(" min_inliers 4 edge_check_ratio 1.5 min_pose_edge_share 0.5 outline_rival_ratio 1 "
-                 "outline_climb_step_rad 0.0087 located_climb_max_turn_rad 0.0175\n") != std::string::npos);
+                 "outline_climb_step_rad 0.0087 located_climb_max_turn_rad 0.0175 orbit_rival_ratio 0.8\n") !=
+        std::string::npos);
   test::TempDir dir;
   TrackerConfig config;
   io::AutoStartOptions locate;

@@ -98,6 +98,7 @@ TEST_CASE("pose.init auto: the exact-map checks follow the tracker's map.sigma_m
   CHECK(exact.locate.localizer.min_pose_edge_share == 0.5);
   CHECK(exact.locate.localizer.min_inliers == 4u);
   CHECK(exact.locate.localizer.located_climb_max_turn_rad > 0);
+  CHECK(exact.locate.localizer.orbit_rival_ratio == 0.8);
   NodeConfig declared = castleAutoNode(data.db);
   declared.tracker_config_file = inexact;
   NodeConfig off = castleAutoNode(data.db);

@@ -28,7 +28,9 @@ namespace mapfix::io {
 // of exactMapChecks() that the configuration leaves unset take the values measured wrong-free on
 // Castle-simu: the image's edges along each located pose's whole model outline (docs/TRACKER.md
 // "Where the start happens": from frame 29 of 599 AHRS draws, 24 starts on a wrong pose without them,
-// none with them). On a map off by tenths of a metre they refuse right poses too, so not there.
+// none with them), and the orbit rival (session 21: on a map a nanometre off, whose database views
+// differ, the tower turned by 180 deg got through the others). On a map off by tenths of a metre
+// they refuse right poses too, so not there.
 // They need the model: without one given (setScene) or when it is not the database's, the start
 // goes on without them and exactMapNote() says why.
 struct AutoStartOptions {
