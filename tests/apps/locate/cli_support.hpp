@@ -153,10 +153,12 @@ struct CastleTower {
   std::vector<io::TrajectoryRow> truth;
 };
 
-inline bool castleTower(const std::string& dir, CastleTower* tower, std::string* output) {
+inline bool castleTower(const std::string& dir, CastleTower* tower, std::string* output,
+                        const std::string& db_flags = "") {
   tower->db = dir + "/castle.mfxdb";
   tower->csv = dir + "/located.csv";
-  if (run(exe("mapfix-db") + castleModelArgs() + " --size 640x480 --quiet --out " + tower->db, output) != 0)
+  if (run(exe("mapfix-db") + castleModelArgs() + db_flags + " --size 640x480 --quiet --out " + tower->db,
+          output) != 0)
     return false;
   if (!io::readTrajectoryCsv(testData("castle_simu/gt.csv"), &tower->truth, output)) return false;
   writeCastleAhrs(tower->truth, 21, dir + "/ahrs.csv");

@@ -12,6 +12,7 @@ namespace mapfix::test {
 
 struct OneRowRefused {
   std::string ahrs;     // tests/data's AHRS log of the draw
+  std::string db;       // mapfix-db's options beyond the castle's (" --facade-bins on-axes")
   std::string base;     // appended to both commands (the flag's partner options)
   std::string flag;     // appended to the command
   int frame = 0;        // located wrong by default, rejected with the flag
@@ -24,7 +25,7 @@ inline void checkOneRowRefused(const OneRowRefused& c) {
   TempDir dir;
   std::string out;
   CastleTower tower;  // the database and the truth
-  REQUIRE_MESSAGE(castleTower(dir.path, &tower, &out), out);
+  REQUIRE_MESSAGE(castleTower(dir.path, &tower, &out, c.db), out);
   const std::string locate = tower.locate + " --first 1 --last 40 --ahrs " + testData(c.ahrs) + c.base;
   out.clear();
   REQUIRE_MESSAGE(run(locate, &out) == 0, out);

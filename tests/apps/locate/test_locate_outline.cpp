@@ -64,6 +64,26 @@ TEST_CASE(
   test::checkOneRowRefused(c);
 }
 
+// Session 21: on the on-axes views the checks set locates draw 5's frame 33 with the tower turned by
+// 89 deg, 0.52 m off, on three of its four corners; the orbits about their mean fall short, the
+// orbits about the centre of the turn that lands them on the model's corners refuse it.
+TEST_CASE(
+    "mapfix-locate --orbit-rival 0.8, on-axes views: draw 5's tower turned by 89 deg at frame 33 refused, "
+    "the "
+    "rest kept") {
+  test::OneRowRefused c;
+  c.ahrs = "castle_simu/ahrs_seed5.csv";
+  c.db = " --facade-bins on-axes";
+  c.base = " " + test::castleModelArgs() +
+           " --min-lines 4 --edge-check 1.5 --min-outline 0.5 --outline-rival 1 --outline-climb 0.5"
+           " --max-climb-turn 1";
+  c.flag = "--orbit-rival 0.8";
+  c.frame = 33;
+  c.reason = "ambiguous: the pose turned about the scene shows as much";
+  c.min_located = 16;  // 19 measured
+  test::checkOneRowRefused(c);
+}
+
 // With every outline test and the climb test, 4 agreeing lines instead of 5 (session 17, docs/LOCALIZATION.md
 // section 7 "Session 17 (four lines with the outline tests)"): under draw 160's AHRS log 26 -> 29 of
 // frames 1-40 located, every one within 2 cm / 2 deg.
