@@ -81,15 +81,21 @@ OutlineClimb Localizer::outlineClimb(const Pose& camera_T_model,
   return climb;
 }
 
+namespace {
+
+Eigen::Vector3d lineMiddle(const DbLine& line) {
+  return 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
+                Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
+}
+
+}  // namespace
+
 // The mean depth of the matched database lines' midpoints at the pose (1 m when none is in front).
 double Localizer::matchedDepth(const Pose& camera_T_model, Span<const LineCorrespondence> matches) const {
   double sum = 0.0;
   int n = 0;
   for (const LineCorrespondence& m : matches) {
-    const DbLine& line = db_.lines[m.line];
-    const Eigen::Vector3d mid = 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
-                                       Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
-    const double z = camera_T_model.apply(mid).z();
+    const double z = camera_T_model.apply(lineMiddle(db_.lines[m.line])).z();
     if (z > 0) sum += z, ++n;
   }
   return n > 0 ? sum / n : 1.0;
@@ -137,15 +143,6 @@ bool Localizer::poseStaysOnOutline(const LocateQuery& query, const Pose& camera_
 // matched lines land where the twin's would; the climb then corrects what the pivot's offset from
 // the tower's real axis leaves. Compared climbed with climbed: an unclimbed orbit of the truth sits
 // beside its edges as far as the wrong pose sat beside them.
-namespace {
-
-Eigen::Vector3d lineMiddle(const DbLine& line) {
-  return 0.5 * (Eigen::Map<const Eigen::Vector3d>(line.top_model) +
-                Eigen::Map<const Eigen::Vector3d>(line.bottom_model));
-}
-
-}  // namespace
-
 // The middles of the model's vertical lines within `radius_m` of `centre` (seen from above), each
 // model edge once, at most `cap`: the lines a turn of the matched scene may land on (symmetryPivot).
 int Localizer::modelLinesAround(const Eigen::Vector3d& centre, const Eigen::Vector3d& up, double radius_m,
