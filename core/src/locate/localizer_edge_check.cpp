@@ -137,12 +137,6 @@ bool Localizer::poseStaysOnOutline(const LocateQuery& query, const Pose& camera_
   return result->located_climb_turn_rad <= config_.located_climb_max_turn_rad;
 }
 
-// LocalizerConfig::orbit_rival_ratio. The pivot is the centre of the matched lines: the building
-// whose vertical lines the pose rests on, about whose axis its turned twin stands. Each orbit is
-// the camera carried round that vertical, camera_T_model o M with M(p) = turn^T (p - c) + c, so the
-// matched lines land where the twin's would; the climb then corrects what the pivot's offset from
-// the tower's real axis leaves. Compared climbed with climbed: an unclimbed orbit of the truth sits
-// beside its edges as far as the wrong pose sat beside them.
 // The middles of the model's vertical lines within `radius_m` of `centre` (seen from above), each
 // model edge once, at most `cap`: the lines a turn of the matched scene may land on (symmetryPivot).
 int Localizer::modelLinesAround(const Eigen::Vector3d& centre, const Eigen::Vector3d& up, double radius_m,
@@ -164,6 +158,15 @@ int Localizer::modelLinesAround(const Eigen::Vector3d& centre, const Eigen::Vect
   return n;
 }
 
+// LocalizerConfig::orbit_rival_ratio. The pivots: the centre of the matched lines, the building
+// whose vertical lines the pose rests on, about whose axis its turned twin stands; and the centre
+// of the turn that lands the matched lines on the model's lines (symmetryPivot), that axis itself
+// when only some of the building's corners are matched (session 21: three of the tower's four put
+// the mean 3 cm off it, too far for the climb). Each orbit is the camera carried round a pivot's
+// vertical, camera_T_model o M with M(p) = turn^T (p - c) + c, so the matched lines land where the
+// twin's would; the climb then corrects what the pivot's offset from the tower's real axis leaves.
+// Compared climbed with climbed: an unclimbed orbit of the truth sits beside its edges as far as
+// the wrong pose sat beside them.
 bool Localizer::orbitsFallShort(const LocateQuery& query, const Pose& camera_T_model, LocateResult* result) {
   if (config_.orbit_rival_ratio <= 0 || query.kind != ViewKind::kPerspective ||
       query.image_support == nullptr || result->inlier_matches.empty())
